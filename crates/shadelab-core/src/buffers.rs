@@ -1,0 +1,83 @@
+//! Output buffers of a render: HDR colour, window depth, primitive id, coverage count and an
+//! optional interpolated scalar. Invariant: every buffer has `width * height` entries, row 0 first
+//! (the top row), and a pixel is covered iff its primitive id is not [`NO_PRIM`].
+
+use glam::Vec3;
+
+/// Primitive id of an uncovered pixel.
+pub const NO_PRIM: u32 = u32::MAX;
+
+/// The buffers of one rendered image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Framebuffer {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Linear HDR colour (unclamped).
+    pub color: Vec<Vec3>,
+    /// Window depth in [0, 1] of the visible fragment (1 where uncovered).
+    pub depth: Vec<f32>,
+    /// Visible primitive (index into the render's primitive table) or [`NO_PRIM`].
+    pub prim: Vec<u32>,
+    /// How many primitives covered the pixel centre (saturating; before the depth test).
+    pub coverage: Vec<u8>,
+    /// The mesh's scalar attribute interpolated like the shading (NaN where not available).
+    pub scalar: Vec<f32>,
+    /// Eye-space depth z0 of the visible point (∞ where uncovered).
+    pub eye_depth: Vec<f32>,
+}
+
+impl Framebuffer {
+    /// Buffers cleared to `background`, or `None` if `width * height` is zero or overflows.
+    pub fn new(width: u32, height: u32, background: Vec3) -> Option<Self> {
+        let n = (width as usize).checked_mul(height as usize)?;
+        if n == 0 {
+            return None;
+        }
+        Some(Self {
+            width,
+            height,
+            color: vec![background; n],
+            depth: vec![1.0; n],
+            prim: vec![NO_PRIM; n],
+            coverage: vec![0; n],
+            scalar: vec![f32::NAN; n],
+            eye_depth: vec![f32::INFINITY; n],
+        })
+    }
+
+    /// Linear index of pixel (x, y).
+    #[inline]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+
+    /// Colour at (x, y).
+    #[inline]
+    pub fn at(&self, x: u32, y: u32) -> Vec3 {
+        self.color[self.index(x, y)]
+    }
+
+    /// Whether (x, y) is covered by a visible primitive.
+    #[inline]
+    pub fn covered(&self, x: u32, y: u32) -> bool {
+        self.prim[self.index(x, y)] != NO_PRIM
+    }
+
+    /// Number of covered pixels.
+    pub fn covered_pixels(&self) -> usize {
+        self.prim.iter().filter(|&&p| p != NO_PRIM).count()
+    }
+
+    /// Luminance (Rec. 709 weights) of every pixel, unclamped.
+    pub fn luminance(&self) -> Vec<f32> {
+        self.color.iter().map(|c| luminance(*c)).collect()
+    }
+}
+
+/// Rec. 709 relative luminance of a linear RGB colour.
+#[inline]
+pub fn luminance(c: Vec3) -> f32 {
+    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
+}

@@ -1,0 +1,453 @@
+//! Coverage: clipping in clip space, the top-left fill rule on exact integer edge functions, and the
+//! textbook scanline walk for polygons. Owns which pixel centres a primitive covers and the weights
+//! of its vertices there, nothing else: no shading, no depth policy, no allocation per pixel.
+//!
+//! Invariant: two triangles sharing an edge (the same two snapped screen vertices) cover each pixel
+//! centre on that edge exactly once, because edge functions are exact `i64` values (`E_ba = −E_ab`)
+//! and the tie rule is antisymmetric in the edge direction.
+
+use glam::{Vec3, Vec4};
+
+/// Sub-pixel precision of snapped screen positions (8 bits, like conformant GL rasterizers).
+pub const SUBPIXEL_BITS: u32 = 8;
+const SUB: f64 = (1u32 << SUBPIXEL_BITS) as f64;
+const HALF: i64 = 1 << (SUBPIXEL_BITS - 1);
+
+/// Guard band in NDC units: vertices beyond ±GUARD are clipped against the guard planes, which
+/// keeps snapped coordinates below 2^26 sub-pixels so that edge-function products fit in i64.
+pub const GUARD: f32 = 16.0;
+
+/// Largest width or height the rasterizer accepts (keeps snapped coordinates in range).
+pub const MAX_DIMENSION: u32 = 32_768;
+
+/// A rectangle of pixels `[x0, x1) × [y0, y1)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rect {
+    /// first column
+    pub x0: u32,
+    /// first row
+    pub y0: u32,
+    /// one past the last column
+    pub x1: u32,
+    /// one past the last row
+    pub y1: u32,
+}
+
+/// How weights are interpolated across the screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Perspective-correct (GL's default `smooth`): linear in object space.
+    #[default]
+    Perspective,
+    /// Screen-linear (GL's `noperspective`): linear in screen space; exists to measure distortion.
+    Affine,
+}
+
+/// A vertex after projection: clip position and the viewport it maps into.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipVertex {
+    /// Clip-space position (x, y, z, w).
+    pub clip: Vec4,
+}
+
+/// A fragment: pixel, window depth and the weights of the primitive's vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fragment {
+    /// column
+    pub x: u32,
+    /// row
+    pub y: u32,
+    /// Window depth in [0, 1] (affine in screen space, as in GL).
+    pub z: f32,
+    /// Weights of up to four of the primitive's vertices (indices into its vertex list).
+    pub corners: [u16; 4],
+    /// The weights; they sum to 1.
+    pub weights: [f32; 4],
+}
+
+/// Screen mapping of a viewport of `width × height` pixels (row 0 at the top).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viewport {
+    /// width in pixels
+    pub width: u32,
+    /// height in pixels
+    pub height: u32,
+}
+
+impl Viewport {
+    /// Screen position (pixels, y down) and window depth of a clip-space point with w > 0.
+    #[inline]
+    pub fn to_screen(&self, c: Vec4) -> Vec3 {
+        let inv_w = 1.0 / c.w;
+        let ndc = c.truncate() * inv_w;
+        Vec3::new(
+            (ndc.x + 1.0) * 0.5 * self.width as f32,
+            (1.0 - ndc.y) * 0.5 * self.height as f32,
+            (ndc.z + 1.0) * 0.5,
+        )
+    }
+}
+
+/// A polygon vertex during clipping: clip position, perspective weights λ over the original
+/// triangle's vertices, and the screen-linear weights μ of the same point.
+#[derive(Clone, Copy, Debug)]
+struct CVert {
+    clip: Vec4,
+    lambda: Vec3,
+}
+
+/// Signed distance of `c` to clip plane `k` (≥ 0 inside).
+#[inline]
+fn plane_dist(c: Vec4, k: usize) -> f32 {
+    match k {
+        0 => c.z + c.w,         // near: z ≥ −w
+        1 => c.w - c.z,         // far: z ≤ w
+        2 => GUARD * c.w - c.x, // guard planes
+        3 => GUARD * c.w + c.x,
+        4 => GUARD * c.w - c.y,
+        _ => GUARD * c.w + c.y,
+    }
+}
+
+/// Sutherland–Hodgman clip of a convex polygon against one plane.
+fn clip_plane(input: &[CVert], k: usize, out: &mut Vec<CVert>) {
+    out.clear();
+    for i in 0..input.len() {
+        let a = input[i];
+        let b = input[(i + 1) % input.len()];
+        let da = plane_dist(a.clip, k);
+        let db = plane_dist(b.clip, k);
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            let t = da / (da - db);
+            out.push(CVert {
+                clip: a.clip.lerp(b.clip, t),
+                lambda: a.lambda.lerp(b.lambda, t),
+            });
+        }
+    }
+}
+
+/// Snapped integer screen point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct IPoint {
+    x: i64,
+    y: i64,
+}
+
+#[inline]
+fn snap(v: f32) -> i64 {
+    (v as f64 * SUB).round() as i64
+}
+
+/// Edge function of edge a→b at p, exact in i64 (coordinates below 2^27 in magnitude).
+#[inline]
+fn edge(a: IPoint, b: IPoint, px: i64, py: i64) -> i64 {
+    (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)
+}
+
+/// Whether a centre exactly on edge a→b (of a triangle with positive edge functions inside) is
+/// covered. Antisymmetric under reversing the edge, so a shared edge goes to exactly one side.
+#[inline]
+fn owns_edge(a: IPoint, b: IPoint) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    dy < 0 || (dy == 0 && dx > 0)
+}
+
+/// Result of rasterizing one primitive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct RasterStats {
+    /// Whether the primitive had zero area on screen (after snapping) or was fully clipped.
+    pub culled: bool,
+    /// Fragments emitted.
+    pub fragments: u64,
+}
+
+/// Rasterize a triangle given in clip space, emitting fragments inside `rect` with the weights of
+/// the three vertices (perspective-correct or affine). Clips against near, far and guard planes.
+pub fn triangle(
+    clip: [Vec4; 3],
+    vp: Viewport,
+    rect: Rect,
+    interp: Interpolation,
+    mut emit: impl FnMut(Fragment),
+) -> RasterStats {
+    let mut stats = RasterStats::default();
+    if clip.iter().any(|c| !c.is_finite()) {
+        stats.culled = true;
+        return stats;
+    }
+    // Which planes does the triangle cross? Near and far always matter; guard only when outside.
+    let mut need = [false; 6];
+    let mut all_out = false;
+    for (k, n) in need.iter_mut().enumerate() {
+        let d = clip.map(|c| plane_dist(c, k));
+        if d.iter().all(|&x| x < 0.0) {
+            all_out = true;
+        }
+        *n = d.iter().any(|&x| x < 0.0);
+    }
+    if all_out {
+        stats.culled = true;
+        return stats;
+    }
+    let base = [
+        CVert {
+            clip: clip[0],
+            lambda: Vec3::X,
+        },
+        CVert {
+            clip: clip[1],
+            lambda: Vec3::Y,
+        },
+        CVert {
+            clip: clip[2],
+            lambda: Vec3::Z,
+        },
+    ];
+    if !need.iter().any(|&n| n) {
+        raster_clipped(&base, clip, vp, rect, interp, &mut emit, &mut stats);
+        return stats;
+    }
+    let mut poly: Vec<CVert> = base.to_vec();
+    let mut tmp = Vec::with_capacity(9);
+    for k in 0..6 {
+        if need[k] {
+            clip_plane(&poly, k, &mut tmp);
+            std::mem::swap(&mut poly, &mut tmp);
+            if poly.len() < 3 {
+                stats.culled = true;
+                return stats;
+            }
+        }
+    }
+    // Fan of the clipped convex polygon. Shared interior diagonals are covered once by the fill rule.
+    for i in 1..poly.len() - 1 {
+        raster_clipped(
+            &[poly[0], poly[i], poly[i + 1]],
+            clip,
+            vp,
+            rect,
+            interp,
+            &mut emit,
+            &mut stats,
+        );
+    }
+    stats
+}
+
+fn raster_clipped(
+    t: &[CVert; 3],
+    orig: [Vec4; 3],
+    vp: Viewport,
+    rect: Rect,
+    interp: Interpolation,
+    emit: &mut impl FnMut(Fragment),
+    stats: &mut RasterStats,
+) {
+    let s = t.map(|v| vp.to_screen(v.clip));
+    let mut p = s.map(|v| IPoint {
+        x: snap(v.x),
+        y: snap(v.y),
+    });
+    // Per-vertex interpolation data: weights over the original vertices as seen from this
+    // sub-triangle's vertex, pre-divided by w for perspective, or the screen-linear μ for affine.
+    let mut wts = [Vec3::ZERO; 3];
+    let mut inv_w = [0.0f32; 3];
+    for k in 0..3 {
+        let w = t[k].clip.w;
+        match interp {
+            Interpolation::Perspective => {
+                inv_w[k] = 1.0 / w;
+                wts[k] = t[k].lambda * inv_w[k];
+            }
+            Interpolation::Affine => {
+                // μ_j = λ_j w_j / w (the same point's weights in screen space).
+                let ow = Vec3::new(orig[0].w, orig[1].w, orig[2].w);
+                wts[k] = t[k].lambda * ow / w;
+                inv_w[k] = 1.0;
+            }
+        }
+    }
+    let mut z = s.map(|v| v.z);
+    let mut area = edge(p[0], p[1], p[2].x, p[2].y);
+    if area == 0 {
+        stats.culled = true;
+        return;
+    }
+    if area < 0 {
+        // Make edge functions positive inside by swapping two vertices.
+        p.swap(1, 2);
+        wts.swap(1, 2);
+        inv_w.swap(1, 2);
+        z.swap(1, 2);
+        area = -area;
+    }
+    let xmin = p.iter().map(|q| q.x).min().unwrap_or(0);
+    let xmax = p.iter().map(|q| q.x).max().unwrap_or(0);
+    let ymin = p.iter().map(|q| q.y).min().unwrap_or(0);
+    let ymax = p.iter().map(|q| q.y).max().unwrap_or(0);
+    // Pixel x covers centre x*SUB + HALF; first centre ≥ xmin.
+    let px0 = ((xmin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.x0 as i64);
+    let px1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(rect.x1 as i64 - 1);
+    let py0 = ((ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.y0 as i64);
+    let py1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(rect.y1 as i64 - 1);
+    if px0 > px1 || py0 > py1 {
+        return;
+    }
+    // Edge k is opposite vertex k: e0 = edge(p1, p2), proportional to λ0.
+    let ends = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
+    let bias: [i64; 3] = ends.map(|(a, b)| if owns_edge(a, b) { 0 } else { -1 });
+    let step_x: [i64; 3] = ends.map(|(a, b)| -(b.y - a.y) << SUBPIXEL_BITS);
+    let step_y: [i64; 3] = ends.map(|(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
+    let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
+    let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
+    let mut row: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    let inv_area = 1.0 / area as f64;
+    for py in py0..=py1 {
+        let mut e = row;
+        for px in px0..=px1 {
+            if (e[0] | e[1] | e[2]) >= 0 {
+                // Screen barycentrics of this sub-triangle, from exact edge values.
+                let b = [0, 1, 2].map(|k| ((e[k] - bias[k]) as f64 * inv_area) as f32);
+                let zf = b[0] * z[0] + b[1] * z[1] + b[2] * z[2];
+                let mut w = b[0] * wts[0] + b[1] * wts[1] + b[2] * wts[2];
+                let den = b[0] * inv_w[0] + b[1] * inv_w[1] + b[2] * inv_w[2];
+                w /= den;
+                emit(Fragment {
+                    x: px as u32,
+                    y: py as u32,
+                    z: zf,
+                    corners: [0, 1, 2, 0],
+                    weights: [w.x, w.y, w.z, 0.0],
+                });
+                stats.fragments += 1;
+            }
+            for k in 0..3 {
+                e[k] += step_x[k];
+            }
+        }
+        for k in 0..3 {
+            row[k] += step_y[k];
+        }
+    }
+}
+
+/// Rasterize a polygon by the textbook scanline method: on each row through pixel centres,
+/// interpolate along the two crossing edges, then along the span between them. Returns `None` if
+/// the polygon is not wholly in front of the near plane and inside the guard band (the caller then
+/// triangulates it). Handles convex and non-convex polygons (even-odd spans).
+///
+/// The weights at a pixel combine at most four vertices (the two endpoints of each crossing edge),
+/// which is why the result depends on the polygon's orientation on screen.
+pub fn scanline_polygon(
+    clip: &[Vec4],
+    vp: Viewport,
+    rect: Rect,
+    interp: Interpolation,
+    mut emit: impl FnMut(Fragment),
+) -> Option<RasterStats> {
+    let mut stats = RasterStats::default();
+    if clip.len() < 3 || clip.len() > u16::MAX as usize {
+        return None;
+    }
+    for &c in clip {
+        if !c.is_finite() || (0..6).any(|k| plane_dist(c, k) < 0.0) {
+            return None;
+        }
+    }
+    let s: Vec<Vec3> = clip.iter().map(|&c| vp.to_screen(c)).collect();
+    let p: Vec<IPoint> = s
+        .iter()
+        .map(|v| IPoint {
+            x: snap(v.x),
+            y: snap(v.y),
+        })
+        .collect();
+    let inv_w: Vec<f32> = match interp {
+        Interpolation::Perspective => clip.iter().map(|c| 1.0 / c.w).collect(),
+        Interpolation::Affine => vec![1.0; clip.len()],
+    };
+    let ymin = p.iter().map(|q| q.y).min()?;
+    let ymax = p.iter().map(|q| q.y).max()?;
+    let py0 = ((ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.y0 as i64);
+    let py1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(rect.y1 as i64 - 1);
+    let n = clip.len();
+    // One crossing: x on the row, and the edge's endpoints with the parameter along it.
+    struct Cross {
+        x: f64,
+        a: usize,
+        b: usize,
+        t: f32,
+    }
+    let mut xs: Vec<Cross> = Vec::with_capacity(n);
+    for py in py0..=py1 {
+        let cy = (py << SUBPIXEL_BITS) + HALF;
+        xs.clear();
+        for i in 0..n {
+            let (mut a, mut b) = (i, (i + 1) % n);
+            // Canonical direction (top to bottom) so a shared edge gives the same crossing.
+            if p[a].y > p[b].y || (p[a].y == p[b].y && p[a].x > p[b].x) {
+                std::mem::swap(&mut a, &mut b);
+            }
+            // Half-open in y: rows with ya ≤ cy < yb (horizontal edges never cross).
+            if !(p[a].y <= cy && cy < p[b].y) {
+                continue;
+            }
+            let t = (cy - p[a].y) as f64 / (p[b].y - p[a].y) as f64;
+            let x = p[a].x as f64 + t * (p[b].x - p[a].x) as f64;
+            xs.push(Cross {
+                x,
+                a,
+                b,
+                t: t as f32,
+            });
+        }
+        xs.sort_by(|l, r| l.x.total_cmp(&r.x));
+        for pair in xs.chunks_exact(2) {
+            let (l, r) = (&pair[0], &pair[1]);
+            // Pixel centres with xl ≤ cx < xr.
+            let first = ((l.x - HALF as f64) / SUB).ceil() as i64;
+            let last = ((r.x - HALF as f64) / SUB).ceil() as i64 - 1;
+            let first = first.max(rect.x0 as i64);
+            let last = last.min(rect.x1 as i64 - 1);
+            if first > last {
+                continue;
+            }
+            // Edge endpoint values, pre-divided by w for perspective.
+            let (la, lb, ra, rb) = (inv_w[l.a], inv_w[l.b], inv_w[r.a], inv_w[r.b]);
+            let zl = s[l.a].z + l.t * (s[l.b].z - s[l.a].z);
+            let zr = s[r.a].z + r.t * (s[r.b].z - s[r.a].z);
+            for px in first..=last {
+                let cx = ((px << SUBPIXEL_BITS) + HALF) as f64;
+                let u = if r.x > l.x {
+                    ((cx - l.x) / (r.x - l.x)) as f32
+                } else {
+                    0.0
+                };
+                // Weights along the edges, then along the span.
+                let mut w = [
+                    (1.0 - u) * (1.0 - l.t) * la,
+                    (1.0 - u) * l.t * lb,
+                    u * (1.0 - r.t) * ra,
+                    u * r.t * rb,
+                ];
+                let den: f32 = w.iter().sum();
+                for x in &mut w {
+                    *x /= den;
+                }
+                emit(Fragment {
+                    x: px as u32,
+                    y: py as u32,
+                    z: zl + u * (zr - zl),
+                    corners: [l.a as u16, l.b as u16, r.a as u16, r.b as u16],
+                    weights: w,
+                });
+                stats.fragments += 1;
+            }
+        }
+    }
+    Some(stats)
+}
