@@ -1,1 +1,40 @@
-fn main() {}
+//! The `shadelab` command line: parses arguments, validates them into a plan, runs one
+//! subcommand. Every user error is printed as a chain naming the file, key or flag, and the
+//! process exits non-zero; nothing here panics on bad input.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Render meshes with the classic illumination and shading models and measure what goes wrong
+/// when shading is interpolated.
+#[derive(Parser, Debug)]
+#[command(name = "shadelab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene file to PNG / EXR (and depth / primitive id buffers).
+    Render(cmd::render::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => cmd::render::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! Images of render buffers: 8-bit PNG (clamped; linear or sRGB-encoded), float RGBA scanline EXR
+//! (alpha = coverage), and aux images of depth and primitive id. Readers for `compare`.
+
+use crate::output::write_atomic_with;
+use anyhow::{Context, Result, bail};
+use glam::Vec3;
+use shadelab_core::{Framebuffer, NO_PRIM};
+use std::path::Path;
+
+/// How 8-bit output encodes linear values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Encoding8 {
+    /// Store the clamped linear value (value × 255, rounded). The default: our numbers are linear.
+    #[default]
+    Linear,
+    /// Apply the sRGB transfer function before quantising.
+    Srgb,
+}
+
+/// sRGB transfer function (IEC 61966-2-1).
+#[inline]
+pub fn srgb_encode(x: f32) -> f32 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Quantise a linear value to 8 bits after clamping to [0, 1].
+#[inline]
+pub fn to_u8(x: f32, enc: Encoding8) -> u8 {
+    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    let x = match enc {
+        Encoding8::Linear => x,
+        Encoding8::Srgb => srgb_encode(x),
+    };
+    (x * 255.0 + 0.5) as u8
+}
+
+/// Encode RGB8 pixels as PNG and write them atomically.
+pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    write_atomic_with(path, |w| {
+        image::codecs::png::PngEncoder::new(w)
+            .write_image_checked(rgb, width, height)
+            .with_context(|| format!("encoding PNG {}", path.display()))
+    })
+}
+
+trait WriteChecked {
+    fn write_image_checked(self, rgb: &[u8], w: u32, h: u32) -> Result<()>;
+}
+
+impl<W: std::io::Write> WriteChecked for image::codecs::png::PngEncoder<W> {
+    fn write_image_checked(self, rgb: &[u8], w: u32, h: u32) -> Result<()> {
+        use image::ImageEncoder;
+        self.write_image(rgb, w, h, image::ExtendedColorType::Rgb8)?;
+        Ok(())
+    }
+}
+
+/// Colour buffer as clamped 8-bit PNG.
+pub fn write_color_png(path: &Path, fb: &Framebuffer, enc: Encoding8) -> Result<()> {
+    let rgb: Vec<u8> = fb
+        .color
+        .iter()
+        .flat_map(|c| c.to_array().map(|x| to_u8(x, enc)))
+        .collect();
+    write_png_rgb8(path, fb.width, fb.height, &rgb)
+}
+
+/// Float RGBA scanline EXR of linear HDR values (alpha = coverage). Scanline, not tiled: common
+/// readers (tinyexr) crash on tiled files (ECOSYSTEM.md).
+pub fn write_rgba_exr(path: &Path, width: u32, height: u32, rgba: &[[f32; 4]]) -> Result<()> {
+    use exr::prelude::*;
+    let (w, h) = (width as usize, height as usize);
+    let px = |x: usize, y: usize| rgba[y * w + x];
+    let channels = SpecificChannels::rgba(|Vec2(x, y)| {
+        let p = px(x, y);
+        (p[0], p[1], p[2], p[3])
+    });
+    let image = Image::from_encoded_channels((w, h), Encoding::SMALL_LOSSLESS, channels);
+    write_atomic_with(path, |wr| {
+        image
+            .write()
+            .to_buffered(wr)
+            .map_err(|e| anyhow::anyhow!("encoding EXR: {e}"))
+    })
+}
+
+/// The colour buffer as an EXR with coverage in alpha.
+pub fn write_color_exr(path: &Path, fb: &Framebuffer) -> Result<()> {
+    let rgba: Vec<[f32; 4]> = fb
+        .color
+        .iter()
+        .zip(&fb.prim)
+        .map(|(c, &p)| [c.x, c.y, c.z, if p == NO_PRIM { 0.0 } else { 1.0 }])
+        .collect();
+    write_rgba_exr(path, fb.width, fb.height, &rgba)
+}
+
+/// Depth (EXR, window depth in R, eye depth in G) and primitive id (PNG, a colour per id, and
+/// EXR with the id as a float) into `dir`.
+pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
+    let rgba: Vec<[f32; 4]> = fb
+        .depth
+        .iter()
+        .zip(&fb.eye_depth)
+        .zip(&fb.prim)
+        .map(|((&d, &e), &p)| {
+            let id = if p == NO_PRIM { -1.0 } else { p as f32 };
+            [
+                d,
+                if e.is_finite() { e } else { -1.0 },
+                id,
+                if p == NO_PRIM { 0.0 } else { 1.0 },
+            ]
+        })
+        .collect();
+    write_rgba_exr(&dir.join("depth_eye_prim.exr"), fb.width, fb.height, &rgba)?;
+    let rgb: Vec<u8> = fb.prim.iter().flat_map(|&p| id_color(p)).collect();
+    write_png_rgb8(&dir.join("prim_id.png"), fb.width, fb.height, &rgb)?;
+    let dmax = fb
+        .depth
+        .iter()
+        .copied()
+        .filter(|&d| d < 1.0)
+        .fold(0.0f32, f32::max);
+    let dmin = fb.depth.iter().copied().fold(1.0f32, f32::min);
+    let span = (dmax - dmin).max(1e-12);
+    let grey: Vec<u8> = fb
+        .depth
+        .iter()
+        .flat_map(|&d| {
+            let v = if d >= 1.0 {
+                0
+            } else {
+                to_u8(1.0 - (d - dmin) / span * 0.9, Encoding8::Linear)
+            };
+            [v, v, v]
+        })
+        .collect();
+    write_png_rgb8(&dir.join("depth.png"), fb.width, fb.height, &grey)
+}
+
+/// A stable pseudo-random colour for a primitive id (black for none).
+pub fn id_color(p: u32) -> [u8; 3] {
+    if p == NO_PRIM {
+        return [0, 0, 0];
+    }
+    let h = (p as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    [
+        (h >> 40) as u8 | 0x30,
+        (h >> 48) as u8 | 0x30,
+        (h >> 56) as u8 | 0x30,
+    ]
+}
+
+/// An image read for comparison: linear float RGB and coverage (from alpha; 1 where absent).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedImage {
+    /// width
+    pub width: u32,
+    /// height
+    pub height: u32,
+    /// RGB values (PNG: byte / 255; EXR: as stored)
+    pub rgb: Vec<Vec3>,
+    /// coverage in [0, 1]
+    pub alpha: Vec<f32>,
+    /// whether the file is HDR (EXR)
+    pub hdr: bool,
+}
+
+/// Read a PNG or EXR file.
+pub fn read_image(path: &Path) -> Result<LoadedImage> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => {
+            let img = image::ImageReader::open(path)
+                .with_context(|| format!("opening {}", path.display()))?
+                .with_guessed_format()?
+                .decode()
+                .with_context(|| format!("decoding PNG {}", path.display()))?
+                .to_rgba32f();
+            let (width, height) = img.dimensions();
+            let mut rgb = Vec::with_capacity((width * height) as usize);
+            let mut alpha = Vec::with_capacity((width * height) as usize);
+            for p in img.pixels() {
+                rgb.push(Vec3::new(p[0], p[1], p[2]));
+                alpha.push(p[3]);
+            }
+            Ok(LoadedImage {
+                width,
+                height,
+                rgb,
+                alpha,
+                hdr: false,
+            })
+        }
+        "exr" => {
+            use exr::prelude::*;
+            let img = read_first_rgba_layer_from_file(
+                path,
+                |res, _| {
+                    let (w, h) = (res.width(), res.height());
+                    (w, h, vec![[0.0f32; 4]; w * h])
+                },
+                |(w, _, px), Vec2(x, y), (r, g, b, a): (f32, f32, f32, f32)| {
+                    px[y * *w + x] = [r, g, b, a];
+                },
+            )
+            .with_context(|| format!("decoding EXR {}", path.display()))?;
+            let (w, h, px) = img.layer_data.channel_data.pixels;
+            Ok(LoadedImage {
+                width: w as u32,
+                height: h as u32,
+                rgb: px.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect(),
+                alpha: px.iter().map(|p| p[3]).collect(),
+                hdr: true,
+            })
+        }
+        _ => bail!(
+            "{}: unsupported image type; expected .png or .exr",
+            path.display()
+        ),
+    }
+}

@@ -1,0 +1,159 @@
+//! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
+
+use anyhow::{Context, Result, bail};
+use shadelab_core::render;
+use shadelab_report::images::{self, Encoding8};
+use shadelab_report::output::{guard_inputs, write_atomic};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of `shadelab render`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// 8-bit PNG output (clamped; linear values unless --srgb).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+    /// Encode the PNG with the sRGB transfer function.
+    #[arg(long)]
+    pub srgb: bool,
+    /// Float RGBA scanline EXR output (alpha = coverage).
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Folder for depth and primitive-id buffers.
+    #[arg(long)]
+    pub aux: Option<PathBuf>,
+    /// Override the shading model: flat | gouraud | phong.
+    #[arg(long)]
+    pub shading: Option<String>,
+    /// Override the interpolation: perspective | affine.
+    #[arg(long)]
+    pub interpolation: Option<String>,
+    /// Override the image width.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Override the image height.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Worker threads (output is identical for any count).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Render K times and report the median frame time.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
+    /// Write timing and counts as JSON.
+    #[arg(long)]
+    pub stats_json: Option<PathBuf>,
+    /// Largest image in pixels.
+    #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_PIXELS)]
+    pub max_pixels: u64,
+    /// Allow an output path to overwrite an input file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Run `shadelab render`.
+pub fn run(a: Args) -> Result<ExitCode> {
+    if a.threads == 0 {
+        bail!("--threads must be at least 1");
+    }
+    if a.repeat == 0 {
+        bail!("--repeat must be at least 1");
+    }
+    if a.output.is_none() && a.exr.is_none() && a.aux.is_none() && a.stats_json.is_none() {
+        bail!("nothing to write: give -o OUT.png, --exr OUT.exr, --aux DIR or --stats-json FILE");
+    }
+    let loaded = shadelab_scene::load_scene(&a.scene)?;
+    let mut scene = loaded.scene;
+    for (src, m) in loaded.mesh_sources.iter().zip(&scene.meshes) {
+        eprintln!(
+            "mesh {}: {} vertices, {} faces; {}",
+            src.path.display(),
+            m.positions.len(),
+            m.face_count(),
+            src.normals_note
+        );
+    }
+    if let Some(s) = &a.shading {
+        scene.options.shading = shadelab_scene::parse_shading(s)
+            .with_context(|| format!("--shading: expected flat, gouraud or phong, got '{s}'"))?;
+    }
+    if let Some(s) = &a.interpolation {
+        scene.options.interpolation =
+            shadelab_scene::parse_interpolation(s).with_context(|| {
+                format!("--interpolation: expected perspective or affine, got '{s}'")
+            })?;
+    }
+    if let Some(w) = a.width {
+        scene.width = w;
+    }
+    if let Some(h) = a.height {
+        scene.height = h;
+    }
+    scene.options.threads = a.threads;
+    scene.options.max_pixels = a.max_pixels;
+    let mut inputs = vec![a.scene.as_path()];
+    inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
+    for out in [&a.output, &a.exr, &a.stats_json].into_iter().flatten() {
+        guard_inputs(out, &inputs, a.force)?;
+    }
+
+    let mut times = Vec::with_capacity(a.repeat);
+    let mut out = None;
+    for _ in 0..a.repeat {
+        let t = Instant::now();
+        let r = render(&scene).with_context(|| format!("rendering {}", a.scene.display()))?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        out = Some(r);
+    }
+    let out = out.expect("repeat ≥ 1");
+    let fb = &out.fb;
+    if out.stats.zero_area_faces > 0 {
+        eprintln!("skipped {} zero-area faces", out.stats.zero_area_faces);
+    }
+    if let Some(p) = &a.output {
+        let enc = if a.srgb {
+            Encoding8::Srgb
+        } else {
+            Encoding8::Linear
+        };
+        images::write_color_png(p, fb, enc)?;
+    }
+    if let Some(p) = &a.exr {
+        images::write_color_exr(p, fb)?;
+    }
+    if let Some(d) = &a.aux {
+        images::write_aux(d, fb)?;
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let covered = fb.covered_pixels();
+    if let Some(p) = &a.stats_json {
+        let stats = serde_json::json!({
+            "scene": a.scene.display().to_string(),
+            "width": fb.width,
+            "height": fb.height,
+            "threads": a.threads,
+            "repeat": a.repeat,
+            "covered_pixels": covered,
+            "frame_ms_median": median,
+            "frame_ms_min": times[0],
+            "frame_ms_max": times[times.len() - 1],
+            "mpix_per_s": (fb.width as f64 * fb.height as f64) / (median * 1e3),
+            "covered_mpix_per_s": covered as f64 / (median * 1e3),
+            "triangles": out.stats.triangles,
+            "scanline_polygons": out.stats.scanline_polygons,
+            "zero_area_faces": out.stats.zero_area_faces,
+            "culled": out.stats.culled,
+            "fragments": out.stats.fragments,
+        });
+        write_atomic(p, serde_json::to_string_pretty(&stats)?.as_bytes())?;
+    }
+    eprintln!(
+        "rendered {}×{} ({} covered pixels, {} triangles) in {:.2} ms (median of {})",
+        fb.width, fb.height, covered, out.stats.triangles, median, a.repeat
+    );
+    Ok(ExitCode::SUCCESS)
+}
