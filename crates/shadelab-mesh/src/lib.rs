@@ -1,4 +1,10 @@
-//! The mesh layer of shadelab: OBJ input and output (through tobj), and (to come) generators with
-//! analytic normals, vertex-normal weightings and topology. Builds on [`shadelab_core::Mesh`].
+//! The mesh layer of shadelab, built on [`shadelab_core::Mesh`] (the one mesh type: polygons
+//! kept, single-indexed):
+//! - [`generate`]: generators named with their parameters (`"uv-sphere-32x16"`), each with the
+//!   analytic surface it approximates, and the registry [`generate::generate`];
+//! - [`triangulate`]: fan or chosen-diagonal triangulation on demand;
+//! - [`obj`]: OBJ input and output through tobj, with line-numbered errors.
 
+pub mod generate;
 pub mod obj;
+pub mod triangulate;

@@ -1,0 +1,3 @@
+//! Integration tests of shadelab-mesh, one module per topic.
+
+mod generate;
