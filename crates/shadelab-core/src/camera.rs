@@ -197,4 +197,19 @@ impl Camera {
     pub fn eye_depth(&self, p: Vec3) -> f32 {
         (p - self.eye).dot(self.forward())
     }
+
+    /// `clip_from_world` for an image of `width × height` pixels.
+    pub fn clip_from_world(&self, width: u32, height: u32) -> Mat4 {
+        self.clip_from_view(width as f32 / height as f32) * self.view_from_world()
+    }
+
+    /// Screen position (pixels, row 0 at the top, centres at +0.5) and window depth of world point
+    /// `p`, or `None` if it is behind the eye (w ≤ 0).
+    pub fn screen_from_world(&self, p: Vec3, width: u32, height: u32) -> Option<Vec3> {
+        let c = self.clip_from_world(width, height) * p.extend(1.0);
+        if c.w <= 0.0 {
+            return None;
+        }
+        Some(crate::raster::Viewport { width, height }.to_screen(c))
+    }
 }

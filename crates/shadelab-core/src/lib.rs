@@ -17,6 +17,7 @@ pub mod mesh;
 pub mod raster;
 pub mod render;
 pub mod scene;
+pub mod stats;
 
 pub use buffers::{Framebuffer, NO_PRIM};
 pub use camera::{Camera, CameraError, Projection};
