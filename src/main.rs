@@ -20,12 +20,15 @@ struct Cli {
 enum Command {
     /// Render a scene file to PNG / EXR (and depth / primitive id buffers).
     Render(cmd::render::Args),
+    /// Measure one artifact of interpolated shading (see `shadelab analyze --help`).
+    Analyze(cmd::analyze::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
+        Command::Analyze(a) => cmd::analyze::run(a),
     };
     match result {
         Ok(code) => code,

@@ -3,6 +3,8 @@
 //! or line, and what was expected. Invariant: a scene returned by [`load_scene`] renders without a
 //! scene-graph error (names resolved, no cycles, finite numbers).
 
+pub mod input;
+
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use shadelab_core::{

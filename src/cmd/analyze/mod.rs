@@ -1,0 +1,101 @@
+//! `shadelab analyze NAME INPUT`: one analyzer per artifact. Each takes a scene file, an OBJ mesh or
+//! a generator name, writes a text summary to stdout, JSON with `--json FILE` and plots with
+//! `--plots DIR`. Shared arguments and helpers live here; each analyzer is a submodule.
+
+use anyhow::{Context, Result, bail};
+use shadelab_report::output::write_atomic;
+use shadelab_scene::input::{Input, ViewSpec};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// `shadelab analyze` and its analyzers.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    pub which: Which,
+}
+
+/// The analyzers.
+#[derive(clap::Subcommand, Debug)]
+pub enum Which {}
+
+/// Arguments every analyzer takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Common {
+    /// A scene file (.toml), a mesh (.obj) or a generator name (e.g. uv-sphere-32x16).
+    pub input: String,
+    /// Write the report as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write plots (PNG and SVG) into this folder.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Image width for a bare mesh (scene files keep their own unless given).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height for a bare mesh (scene files keep their own unless given).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Perspective camera with this vertical field of view (degrees) for a bare mesh; orthographic otherwise.
+    #[arg(long)]
+    pub fovy_deg: Option<f32>,
+    /// Worker threads (results are identical for any count).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+}
+
+impl Common {
+    /// Load the input and check the shared flags.
+    pub fn load(&self) -> Result<Input> {
+        if self.threads == 0 {
+            bail!("--threads must be at least 1");
+        }
+        for (flag, v) in [("--width", self.width), ("--height", self.height)] {
+            if v == Some(0) {
+                bail!("{flag} must be at least 1");
+            }
+        }
+        if let Some(f) = self.fovy_deg {
+            if !(f.is_finite() && f > 0.0 && f < 180.0) {
+                bail!("--fovy-deg must be in (0, 180), got {f}");
+            }
+        }
+        shadelab_scene::input::load_input(&self.input).map_err(anyhow::Error::msg)
+    }
+
+    /// The default view for a bare mesh, with this command's overrides.
+    pub fn view(&self, mut v: ViewSpec) -> ViewSpec {
+        v.width = self.width.unwrap_or(v.width);
+        v.height = self.height.unwrap_or(v.height);
+        if self.fovy_deg.is_some() {
+            v.fovy_deg = self.fovy_deg;
+        }
+        v
+    }
+
+    /// Write `report` as pretty JSON to `--json`, if given.
+    pub fn write_json<T: serde::Serialize>(&self, report: &T) -> Result<()> {
+        if let Some(p) = &self.json {
+            let text = serde_json::to_string_pretty(report).context("serialising the report")?;
+            write_atomic(p, text.as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+        Ok(())
+    }
+
+    /// The plots folder, if `--plots` was given (created).
+    pub fn plots_dir(&self) -> Result<Option<&Path>> {
+        match &self.plots {
+            Some(d) => {
+                std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+                Ok(Some(d.as_path()))
+            }
+            None => Ok(None),
+        }
+    }
+}
+
+/// Run `shadelab analyze`.
+pub fn run(a: Args) -> Result<ExitCode> {
+    match a.which {}
+}
