@@ -17,7 +17,7 @@
 //! - Faceted shapes: `cube` shares its 8 corners (so it is a closed manifold and its vertex normals
 //!   can be averaged); its stored normals are the corner diagonals `(±1, ±1, ±1)/√3`, the normal
 //!   every symmetric weighting gives there. For hard edges, split it with
-//!   `normals::with_crease`. `corrugated-N` stores `+y` at every vertex: the averaged
+//!   [`crate::normals::with_crease`]. `corrugated-N` stores `+y` at every vertex: the averaged
 //!   normal of the strip (exact at every interior vertex for any weighting, by symmetry, and set
 //!   at the two end columns too), which is the lecture's failure: the strip then shades as a flat
 //!   plane. The planar patches store their plane's normal.

@@ -3,8 +3,13 @@
 //! - [`generate`]: generators named with their parameters (`"uv-sphere-32x16"`), each with the
 //!   analytic surface it approximates, and the registry [`generate::generate`];
 //! - [`triangulate`]: fan or chosen-diagonal triangulation on demand;
+//! - [`normals`]: vertex normals (uniform, area, angle, Max weightings), crease splitting, welding;
+//! - [`topology`]: edge adjacency, boundary / non-manifold edges, duplicates, T-junctions;
 //! - [`obj`]: OBJ input and output through tobj, with line-numbered errors.
 
+mod fxhash;
 pub mod generate;
+pub mod normals;
 pub mod obj;
+pub mod topology;
 pub mod triangulate;

@@ -1,3 +1,5 @@
 //! Integration tests of shadelab-mesh, one module per topic.
 
 mod generate;
+mod normals;
+mod topology;
