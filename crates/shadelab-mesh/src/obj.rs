@@ -1,8 +1,12 @@
 //! OBJ input and output through tobj, keeping polygons and the file's normals. Invariant: a
-//! returned mesh passes [`shadelab_core::Mesh::validate`]; every failure names the file.
+//! returned mesh passes [`shadelab_core::Mesh::validate`]; every failure names the file, and the
+//! line where the fault is on one line (tobj's own errors carry no line: when tobj or the mesh
+//! check fails, the text is scanned once more to find it, so valid files pay nothing extra).
 
+use crate::normals::{Weighting, vertex_normals};
 use glam::Vec3;
 use shadelab_core::Mesh;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -11,7 +15,8 @@ use thiserror::Error;
 pub enum NormalsSource {
     /// Given in the file (`vn` records), one per vertex after single-indexing.
     FromFile,
-    /// Missing in the file: computed as area-weighted averages of the face normals.
+    /// Missing in the file: computed as area-weighted averages of the face normals
+    /// ([`Weighting::Area`], zero-area faces excluded).
     ComputedAreaWeighted,
 }
 
@@ -27,7 +32,7 @@ pub struct LoadedObj {
 /// Why an OBJ file could not be used.
 #[derive(Debug, Error)]
 pub enum ObjError {
-    /// tobj failed to read or parse the file.
+    /// tobj failed to read or parse the file, and no single line could be blamed.
     #[error("{path}: {message}")]
     Parse {
         /// the file
@@ -43,6 +48,24 @@ pub enum ObjError {
         /// the broken invariant
         source: shadelab_core::MeshError,
     },
+    /// A line of the file is malformed.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// the file
+        path: PathBuf,
+        /// 1-based line number
+        line: usize,
+        /// what is wrong and what was expected
+        message: String,
+    },
+    /// The file has no faces.
+    #[error("{path}: {message}")]
+    Empty {
+        /// the file
+        path: PathBuf,
+        /// "the file is empty" or "no faces (f lines)"
+        message: String,
+    },
 }
 
 /// Read an OBJ file as one polygon mesh (faces are not triangulated).
@@ -52,15 +75,33 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
         triangulate: false,
         ..Default::default()
     };
-    let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| ObjError::Parse {
-        path: path.to_owned(),
-        message: e.to_string(),
-    })?;
+    // tobj is not known to panic on malformed text; the guard turns a panic into an error.
+    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &opts));
+    let models = match loaded {
+        Ok(Ok((models, _materials))) => models,
+        Ok(Err(e)) => return Err(locate(path, &format!("tobj: {e}"))),
+        Err(_) => return Err(locate(path, "tobj panicked while parsing")),
+    };
+    match assemble(&models) {
+        Ok(Some(l)) => Ok(l),
+        Ok(None) => Err(locate(path, "no faces")),
+        Err(source) => match locate(path, &source.to_string()) {
+            ObjError::Parse { .. } => Err(ObjError::Invalid {
+                path: path.to_owned(),
+                source,
+            }),
+            e => Err(e),
+        },
+    }
+}
+
+fn assemble(models: &[tobj::Model]) -> Result<Option<LoadedObj>, shadelab_core::MeshError> {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
-    let mut faces: Vec<Vec<u32>> = Vec::new();
+    let mut indices: Vec<u32> = Vec::new();
+    let mut offsets: Vec<u32> = vec![0];
     let mut all_have_normals = true;
-    for m in &models {
+    for m in models {
         let mesh = &m.mesh;
         let base = positions.len() as u32;
         let nv = mesh.positions.len() / 3;
@@ -79,33 +120,231 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
             all_have_normals = false;
             normals.extend(std::iter::repeat_n(Vec3::ZERO, nv));
         }
-        let mut start = 0usize;
-        let arities: Vec<u32> = if mesh.face_arities.is_empty() {
-            vec![3; mesh.indices.len() / 3]
+        indices.extend(mesh.indices.iter().map(|&i| i + base));
+        let start = *offsets.last().expect("offsets start with 0");
+        if mesh.face_arities.is_empty() {
+            // tobj leaves the arities empty when every face is a triangle.
+            offsets.extend((1..=mesh.indices.len() as u32 / 3).map(|k| start + 3 * k));
         } else {
-            mesh.face_arities.clone()
-        };
-        for a in arities {
-            let f = &mesh.indices[start..start + a as usize];
-            faces.push(f.iter().map(|&i| i + base).collect());
-            start += a as usize;
+            let mut at = start;
+            for &a in &mesh.face_arities {
+                at += a;
+                offsets.push(at);
+            }
         }
     }
-    let invalid = |source| ObjError::Invalid {
-        path: path.to_owned(),
-        source,
+    if offsets.len() < 2 {
+        return Ok(None);
+    }
+    let mut mesh = Mesh {
+        positions,
+        normals: Vec::new(),
+        scalars: Vec::new(),
+        indices,
+        offsets,
     };
-    let mut mesh = Mesh::new(positions, &faces).map_err(invalid)?;
+    mesh.validate()?;
     let source = if all_have_normals {
-        mesh = mesh.with_normals(normals).map_err(invalid)?;
+        mesh = mesh.with_normals(normals)?;
         NormalsSource::FromFile
     } else {
-        let n = shadelab_core::render::fallback_normals(&mesh);
-        mesh = mesh.with_normals(n).map_err(invalid)?;
+        mesh.normals = vertex_normals(&mesh, Weighting::Area).normals;
         NormalsSource::ComputedAreaWeighted
     };
-    Ok(LoadedObj {
+    Ok(Some(LoadedObj {
         mesh,
         normals: source,
-    })
+    }))
+}
+
+/// Find the line that made loading fail; `fallback` is used when no line is to blame.
+fn locate(path: &Path, fallback: &str) -> ObjError {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            return ObjError::Parse {
+                path: path.to_owned(),
+                message: format!("cannot read the file: {e}"),
+            };
+        }
+    };
+    let text = String::from_utf8_lossy(&bytes);
+    match scan(&text) {
+        Scan::Fault { line, message } => ObjError::Line {
+            path: path.to_owned(),
+            line,
+            message,
+        },
+        Scan::Empty(message) => ObjError::Empty {
+            path: path.to_owned(),
+            message: message.into(),
+        },
+        Scan::Clean => ObjError::Parse {
+            path: path.to_owned(),
+            message: fallback.to_owned(),
+        },
+    }
+}
+
+/// What [`scan`] found.
+#[derive(Debug, PartialEq, Eq)]
+enum Scan {
+    /// The first malformed line.
+    Fault { line: usize, message: String },
+    /// No faces at all.
+    Empty(&'static str),
+    /// Nothing this scan checks is wrong.
+    Clean,
+}
+
+/// Check the records tobj and the mesh invariants need: `v`/`vn` coordinates (three finite
+/// numbers), `f` records (at least three corners; every index a non-zero integer that resolves
+/// in range, negative ones relative to the records read so far, positive ones against the
+/// file's totals, as tobj resolves them).
+fn scan(text: &str) -> Scan {
+    let records = || {
+        text.lines().enumerate().filter_map(|(i, l)| {
+            let l = l.split('#').next().unwrap_or("").trim();
+            let mut t = l.split_whitespace();
+            t.next().map(|k| (i + 1, k, t))
+        })
+    };
+    let mut totals = [0i64; 3];
+    for (_, k, _) in records() {
+        match k {
+            "v" => totals[0] += 1,
+            "vt" => totals[1] += 1,
+            "vn" => totals[2] += 1,
+            _ => {}
+        }
+    }
+    let mut seen = [0i64; 3];
+    let mut faces = 0usize;
+    let fault = |line: usize, message: String| Scan::Fault { line, message };
+    for (line, k, mut rest) in records() {
+        match k {
+            "v" | "vn" => {
+                let what = if k == "v" { "vertex" } else { "normal" };
+                for axis in ["x", "y", "z"] {
+                    let Some(tok) = rest.next() else {
+                        return fault(
+                            line,
+                            format!(
+                                "{what} record `{k}` needs 3 coordinates (x y z), {axis} is missing"
+                            ),
+                        );
+                    };
+                    match tok.parse::<f32>() {
+                        Ok(c) if c.is_finite() => {}
+                        Ok(_) => {
+                            return fault(
+                                line,
+                                format!(
+                                    "{what} coordinate {axis} = {tok:?} is not a finite number"
+                                ),
+                            );
+                        }
+                        Err(_) => {
+                            return fault(
+                                line,
+                                format!("{what} coordinate {axis} = {tok:?} is not a number"),
+                            );
+                        }
+                    }
+                }
+                seen[if k == "v" { 0 } else { 2 }] += 1;
+            }
+            "vt" => seen[1] += 1,
+            "f" => {
+                let corners: Vec<&str> = rest.collect();
+                if corners.len() < 3 {
+                    return fault(
+                        line,
+                        format!(
+                            "face has {} corner(s); a face needs at least 3",
+                            corners.len()
+                        ),
+                    );
+                }
+                for c in corners {
+                    for (slot, part) in c.split('/').enumerate().take(3) {
+                        if part.is_empty() && slot > 0 {
+                            continue; // `v//vn` or `v/vt/`
+                        }
+                        let what = ["vertex", "texture", "normal"][slot];
+                        let Ok(i) = part.parse::<i64>() else {
+                            return fault(
+                                line,
+                                format!(
+                                    "face corner {c:?}: {what} index {part:?} is not an integer"
+                                ),
+                            );
+                        };
+                        if i == 0 {
+                            return fault(
+                                line,
+                                format!(
+                                    "face corner {c:?}: {what} index 0 is invalid (OBJ indices start at 1; negative ones count back from the last record)"
+                                ),
+                            );
+                        }
+                        if i < 0 && seen[slot] + i < 0 {
+                            return fault(
+                                line,
+                                format!(
+                                    "face corner {c:?}: relative {what} index {i} reaches before the first record ({} {what} record(s) read so far)",
+                                    seen[slot]
+                                ),
+                            );
+                        }
+                        if i > totals[slot] {
+                            return fault(
+                                line,
+                                format!(
+                                    "face corner {c:?}: {what} index {i} is out of range (the file has {} {what} record(s))",
+                                    totals[slot]
+                                ),
+                            );
+                        }
+                    }
+                }
+                faces += 1;
+            }
+            _ => {}
+        }
+    }
+    if text.trim().is_empty() {
+        Scan::Empty("the file is empty; expected OBJ records (v, f)")
+    } else if faces == 0 {
+        Scan::Empty("the file has no faces (f records)")
+    } else {
+        Scan::Clean
+    }
+}
+
+/// The mesh as OBJ text: `v` records (shortest round-trip decimals, so reading back gives the
+/// same f32 bits), `vn` records if the mesh has normals, and one `f` record per polygon
+/// (`v//vn` when normals are present). Scalars are not written (OBJ has no such record).
+pub fn obj_to_string(mesh: &Mesh) -> String {
+    let mut s = String::with_capacity(40 * mesh.positions.len() + 24 * mesh.indices.len() + 64);
+    s.push_str("# written by shadelab\n");
+    for p in &mesh.positions {
+        let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
+    }
+    let with_normals = !mesh.normals.is_empty();
+    for n in &mesh.normals {
+        let _ = writeln!(s, "vn {} {} {}", n.x, n.y, n.z);
+    }
+    for face in mesh.faces() {
+        s.push('f');
+        for &i in face {
+            if with_normals {
+                let _ = write!(s, " {}//{}", i + 1, i + 1);
+            } else {
+                let _ = write!(s, " {}", i + 1);
+            }
+        }
+        s.push('\n');
+    }
+    s
 }

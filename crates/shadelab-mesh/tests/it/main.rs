@@ -2,4 +2,5 @@
 
 mod generate;
 mod normals;
+mod obj;
 mod topology;
