@@ -13,10 +13,12 @@
 pub mod buffers;
 pub mod camera;
 pub mod illum;
+pub mod kernel;
 pub mod mesh;
 pub mod raster;
 pub mod render;
 pub mod scene;
+pub mod simd;
 pub mod stats;
 
 pub use buffers::{Framebuffer, NO_PRIM};

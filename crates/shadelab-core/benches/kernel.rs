@@ -1,0 +1,99 @@
+//! Per-pixel shading kernel alone: a G-buffer of position and normal → colour, for m = 1, 4, 8
+//! point lights with attenuation and a linear depth cue (issue 8's configuration), against the
+//! exact scalar model. Throughput in pixels per second.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::Vec3;
+use shadelab_core::kernel::{self, GBuf, Out, Viewer};
+use shadelab_core::{Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Projection, Specular};
+use std::hint::black_box;
+
+/// Pixels in the G-buffer: one 1080p frame's worth of covered pixels (~80 % of 1920×1080).
+const N_PIXELS: usize = 1_658_880;
+
+fn lighting(m: usize) -> Lighting {
+    let lights = (0..m)
+        .map(|i| {
+            let a = i as f32 * 0.7;
+            Light {
+                attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
+                ..Light::point(Vec3::new(4.0 * a.cos(), 3.0, 4.0 + a.sin()), Vec3::splat(1.0 / m as f32 + 0.2))
+            }
+        })
+        .collect();
+    Lighting {
+        ambient: Vec3::splat(0.1),
+        lights,
+        specular: Specular::Phong,
+        depth_cue: Some(DepthCue::new(2.0, 10.0, 1.0, 0.0, Vec3::splat(0.5)).unwrap()),
+    }
+}
+
+/// A seeded G-buffer of points on a unit sphere facing the camera, with their normals.
+fn gbuffer() -> [Vec<f32>; 6] {
+    let mut cols: [Vec<f32>; 6] = Default::default();
+    let mut s = 0x2545_F491_4F6C_DD1Du64;
+    for _ in 0..N_PIXELS {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        let u = (s >> 40) as f32 / (1u64 << 24) as f32;
+        let v = ((s >> 16) & 0xff_ffff) as f32 / (1u64 << 24) as f32;
+        let th = u * std::f32::consts::TAU;
+        let z = v;
+        let r = (1.0 - z * z).sqrt();
+        let p = Vec3::new(r * th.cos(), r * th.sin(), z);
+        for k in 0..3 {
+            cols[k].push(p[k]);
+            cols[k + 3].push(p[k] * 1.01);
+        }
+    }
+    cols
+}
+
+fn bench(c: &mut Criterion) {
+    let cols = gbuffer();
+    let cam = Camera::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, Projection::Perspective { fovy: 0.7 }, 0.1, 100.0).unwrap();
+    let m = Material::PLASTIC;
+    let mut group = c.benchmark_group("kernel/phong");
+    group.throughput(Throughput::Elements(N_PIXELS as u64));
+    group.sample_size(20);
+    let (mut r, mut g, mut b) = (vec![0.0; N_PIXELS], vec![0.0; N_PIXELS], vec![0.0; N_PIXELS]);
+    for lights in [1usize, 4, 8] {
+        let l = lighting(lights);
+        group.bench_with_input(BenchmarkId::new("lanes", lights), &lights, |bch, _| {
+            bch.iter(|| {
+                kernel::shade(
+                    &l,
+                    &m,
+                    Viewer::of(&cam),
+                    GBuf { p: [&cols[0], &cols[1], &cols[2]], n: [&cols[3], &cols[4], &cols[5]] },
+                    Vec3::Z,
+                    Out { c: [&mut r, &mut g, &mut b] },
+                );
+                black_box(&r);
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("scalar", lights), &lights, |bch, _| {
+            bch.iter(|| {
+                for i in 0..N_PIXELS {
+                    let p = Vec3::new(cols[0][i], cols[1][i], cols[2][i]);
+                    let n = Vec3::new(cols[3][i], cols[4][i], cols[5][i]).normalize();
+                    let c = l.shade(&m, p, n, cam.to_viewer(p), cam.eye_depth(p));
+                    r[i] = c.x;
+                    g[i] = c.y;
+                    b[i] = c.z;
+                }
+                black_box(&r);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = bench
+}
+criterion_main!(benches);

@@ -1,0 +1,81 @@
+//! Run-time choice of the CPU's vector unit for the hot loops: the same generic code is compiled
+//! three times (AVX-512, AVX2 + FMA, and the baseline) and the widest the CPU supports runs. Users
+//! need no `target-cpu=native`. This is the only module with `unsafe` code.
+//!
+//! Invariant: every path computes the same function; only the instruction selection differs
+//! (FMA contraction may change the last bits, well inside [`crate::kernel::KERNEL_TOLERANCE`]).
+#![allow(unsafe_code)]
+
+/// Which code path [`dispatch`] takes on this CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// AVX-512F/VL (16 lanes per register).
+    Avx512,
+    /// AVX2 with FMA (8 lanes).
+    Avx2,
+    /// The compile-time baseline (SSE2 on x86-64).
+    Baseline,
+}
+
+/// The widest supported level, honouring `SHADELAB_SIMD=baseline|avx2|avx512` to force a lower one.
+pub fn level() -> Level {
+    use std::sync::OnceLock;
+    static LEVEL: OnceLock<Level> = OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let detected = detect();
+        match std::env::var("SHADELAB_SIMD").as_deref() {
+            Ok("baseline") => Level::Baseline,
+            Ok("avx2") if detected != Level::Baseline => Level::Avx2,
+            _ => detected,
+        }
+    })
+}
+
+fn detect() -> Level {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            return Level::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            return Level::Avx2;
+        }
+    }
+    Level::Baseline
+}
+
+/// Run `f` compiled for the widest vector unit available. `f` should be a closure around an
+/// `#[inline(always)]` kernel so that its body is compiled inside the feature-enabled frame.
+#[inline(always)]
+pub fn dispatch<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    {
+        match level() {
+            // SAFETY: `level()` returned Avx512 only after detecting avx512f, avx512vl, avx2 and fma,
+            // exactly the features `run_avx512` enables.
+            Level::Avx512 => return unsafe { run_avx512(f) },
+            // SAFETY: `level()` returned Avx2 only after detecting both avx2 and fma.
+            Level::Avx2 => return unsafe { run_avx2(f) },
+            Level::Baseline => {}
+        }
+    }
+    f()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+#[inline]
+unsafe fn run_avx512<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
