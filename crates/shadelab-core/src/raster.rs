@@ -272,6 +272,8 @@ fn raster_clipped(
         }
     }
     let mut z = s.map(|v| v.z);
+    // Unsnapped screen positions for the weights (see `interp_area` below).
+    let mut sf = s.map(|v| (v.x as f64, v.y as f64));
     let mut area = edge(p[0], p[1], p[2].x, p[2].y);
     if area == 0 {
         stats.culled = true;
@@ -283,6 +285,7 @@ fn raster_clipped(
         wts.swap(1, 2);
         inv_w.swap(1, 2);
         z.swap(1, 2);
+        sf.swap(1, 2);
         area = -area;
     }
     let xmin = p.iter().map(|q| q.x).min().unwrap_or(0);
@@ -305,13 +308,34 @@ fn raster_clipped(
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
     let mut row: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    // Coverage uses the snapped vertices (exact, watertight); the weights use the unsnapped ones,
+    // as GL's barycentrics are defined on the vertices' window coordinates (GL 4.6 §14.6.1) and
+    // llvmpipe computes them. Weights of the snapped triangle are off by up to (1/512 px) / size,
+    // 7e-4 in Gouraud colour on 5 px triangles against llvmpipe (tests/glref.rs). A triangle that
+    // snapping changed by half its area or more (sub-pixel slivers) keeps the snapped weights,
+    // which stay in [0, 1] where the unsnapped ones would extrapolate far outside.
+    let fedge = |a: (f64, f64), b: (f64, f64), x: f64, y: f64| {
+        (b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0)
+    };
+    let sub_area = area as f64 / (SUB * SUB);
+    let interp_area = fedge(sf[0], sf[1], sf[2].0, sf[2].1);
+    let unsnapped = interp_area > 0.5 * sub_area && interp_area < 2.0 * sub_area;
+    let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
     let inv_area = 1.0 / area as f64;
+    let inv_interp_area = 1.0 / interp_area;
     for py in py0..=py1 {
         let mut e = row;
+        let cy = py as f64 + 0.5;
         for px in px0..=px1 {
             if (e[0] | e[1] | e[2]) >= 0 {
-                // Screen barycentrics of this sub-triangle, from exact edge values.
-                let b = [0, 1, 2].map(|k| ((e[k] - bias[k]) as f64 * inv_area) as f32);
+                // Screen barycentrics of this sub-triangle at the pixel centre.
+                let b = if unsnapped {
+                    let cx = px as f64 + 0.5;
+                    [0, 1, 2]
+                        .map(|k| (fedge(fends[k].0, fends[k].1, cx, cy) * inv_interp_area) as f32)
+                } else {
+                    [0, 1, 2].map(|k| ((e[k] - bias[k]) as f64 * inv_area) as f32)
+                };
                 let zf = b[0] * z[0] + b[1] * z[1] + b[2] * z[2];
                 let mut w = b[0] * wts[0] + b[1] * wts[1] + b[2] * wts[2];
                 let den = b[0] * inv_w[0] + b[1] * inv_w[1] + b[2] * inv_w[2];
