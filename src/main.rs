@@ -20,6 +20,12 @@ struct Cli {
 enum Command {
     /// Render a scene file to PNG / EXR (and depth / primitive id buffers).
     Render(cmd::render::Args),
+    /// Predict the tessellation a surface needs at a given size, and verify it by rendering.
+    Advise(cmd::advise::Args),
+    /// Compare two PNG/EXR images: coverage, absolute differences, FLIP (LDR and HDR).
+    Compare(cmd::compare::Args),
+    /// Run every analyzer over the fixtures (and your meshes) and write an HTML/Markdown report.
+    Report(cmd::report::Args),
     /// Measure one artifact of interpolated shading (see `shadelab analyze --help`).
     Analyze(cmd::analyze::Args),
 }
@@ -28,6 +34,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
+        Command::Advise(a) => cmd::advise::run(a),
+        Command::Compare(a) => cmd::compare::run(a),
+        Command::Report(a) => cmd::report::run(a),
         Command::Analyze(a) => cmd::analyze::run(a),
     };
     match result {

@@ -1,4 +1,7 @@
 //! One module per subcommand: `Args` (clap) and `run(Args) -> anyhow::Result<ExitCode>`.
 
+pub mod advise;
 pub mod analyze;
+pub mod compare;
 pub mod render;
+pub mod report;
