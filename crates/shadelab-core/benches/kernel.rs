@@ -5,11 +5,15 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use shadelab_core::kernel::{self, GBuf, Out, Viewer};
-use shadelab_core::{Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Projection, Specular};
+use shadelab_core::{
+    Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Projection,
+    Specular,
+};
 use std::hint::black_box;
 
-/// Pixels in the G-buffer: one 1080p frame's worth of covered pixels (~80 % of 1920×1080).
-const N_PIXELS: usize = 1_658_880;
+/// Pixels in the G-buffer: 64 Ki pixels (2.3 MB of inputs and outputs), which stays in cache as
+/// the renderer's per-band G-buffer does; a whole 1080p G-buffer (60 MB) measures DRAM instead.
+const N_PIXELS: usize = 65_536;
 
 fn lighting(m: usize) -> Lighting {
     let lights = (0..m)
@@ -17,7 +21,10 @@ fn lighting(m: usize) -> Lighting {
             let a = i as f32 * 0.7;
             Light {
                 attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
-                ..Light::point(Vec3::new(4.0 * a.cos(), 3.0, 4.0 + a.sin()), Vec3::splat(1.0 / m as f32 + 0.2))
+                ..Light::point(
+                    Vec3::new(4.0 * a.cos(), 3.0, 4.0 + a.sin()),
+                    Vec3::splat(1.0 / m as f32 + 0.2),
+                )
             }
         })
         .collect();
@@ -53,12 +60,24 @@ fn gbuffer() -> [Vec<f32>; 6] {
 
 fn bench(c: &mut Criterion) {
     let cols = gbuffer();
-    let cam = Camera::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, Projection::Perspective { fovy: 0.7 }, 0.1, 100.0).unwrap();
+    let cam = Camera::new(
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective { fovy: 0.7 },
+        0.1,
+        100.0,
+    )
+    .unwrap();
     let m = Material::PLASTIC;
     let mut group = c.benchmark_group("kernel/phong");
     group.throughput(Throughput::Elements(N_PIXELS as u64));
     group.sample_size(20);
-    let (mut r, mut g, mut b) = (vec![0.0; N_PIXELS], vec![0.0; N_PIXELS], vec![0.0; N_PIXELS]);
+    let (mut r, mut g, mut b) = (
+        vec![0.0; N_PIXELS],
+        vec![0.0; N_PIXELS],
+        vec![0.0; N_PIXELS],
+    );
     for lights in [1usize, 4, 8] {
         let l = lighting(lights);
         group.bench_with_input(BenchmarkId::new("lanes", lights), &lights, |bch, _| {
@@ -67,9 +86,14 @@ fn bench(c: &mut Criterion) {
                     &l,
                     &m,
                     Viewer::of(&cam),
-                    GBuf { p: [&cols[0], &cols[1], &cols[2]], n: [&cols[3], &cols[4], &cols[5]] },
+                    GBuf {
+                        p: [&cols[0], &cols[1], &cols[2]],
+                        n: [&cols[3], &cols[4], &cols[5]],
+                    },
                     Vec3::Z,
-                    Out { c: [&mut r, &mut g, &mut b] },
+                    Out {
+                        c: [&mut r, &mut g, &mut b],
+                    },
                 );
                 black_box(&r);
             })

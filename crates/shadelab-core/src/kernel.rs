@@ -47,7 +47,11 @@ pub struct Viewer {
 impl Viewer {
     /// The viewer of a camera.
     pub fn of(cam: &crate::Camera) -> Self {
-        Self { eye: cam.eye, forward: cam.forward(), at_infinity: cam.is_orthographic() }
+        Self {
+            eye: cam.eye,
+            forward: cam.forward(),
+            at_infinity: cam.is_orthographic(),
+        }
     }
 }
 
@@ -67,7 +71,8 @@ fn exp2_neg(x: f32) -> f32 {
         + f * (1.0
             + f * (0.5
                 + f * (1.0 / 6.0
-                    + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
+                    + f * (1.0 / 24.0
+                        + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
     let scale = f32::from_bits(((i as i32 + 127) as u32) << 23);
     p * scale
 }
@@ -85,7 +90,8 @@ fn log2_pos(x: f32) -> f32 {
     e += big as i32;
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let series = s * (2.0 + s2 * (2.0 / 3.0 + s2 * (2.0 / 5.0 + s2 * (2.0 / 7.0 + s2 * (2.0 / 9.0)))));
+    let series =
+        s * (2.0 + s2 * (2.0 / 3.0 + s2 * (2.0 / 5.0 + s2 * (2.0 / 7.0 + s2 * (2.0 / 9.0)))));
     e as f32 + series * std::f32::consts::LOG2_E
 }
 
@@ -93,7 +99,11 @@ fn log2_pos(x: f32) -> f32 {
 #[inline(always)]
 fn pow_guarded(x: f32, n: f32) -> f32 {
     // x > 1 happens only through rounding of unit vectors: the exponent is clamped to ≤ 0 there.
-    if x > 0.0 { exp2_neg((n * log2_pos(x.max(f32::MIN_POSITIVE))).min(0.0)) } else { 0.0 }
+    if x > 0.0 {
+        exp2_neg((n * log2_pos(x.max(f32::MIN_POSITIVE))).min(0.0))
+    } else {
+        0.0
+    }
 }
 
 /// Per-light constants, hoisted out of the pixel loop.
@@ -108,8 +118,15 @@ struct K {
 
 /// Shade `g` into `out` with the model of `lighting` and material `m`.
 /// `fallback` gives the normal used where the interpolated one is degenerate.
-pub fn shade(lighting: &Lighting, m: &Material, viewer: Viewer, g: GBuf<'_>, fallback: Vec3, out: Out<'_>) {
-    crate::simd::dispatch(|| shade_generic(lighting, m, viewer, g, fallback, out))
+pub fn shade(
+    lighting: &Lighting,
+    m: &Material,
+    viewer: Viewer,
+    g: GBuf<'_>,
+    fallback: Vec3,
+    out: Out<'_>,
+) {
+    crate::simd::shade_kernel(lighting, m, viewer, g, fallback, out)
 }
 
 /// The kernel body: written as independent lane loops over fixed-size chunks so that the
@@ -153,18 +170,23 @@ pub(crate) fn shade_generic(
     let mut start = 0;
     while start < n_pix {
         let len = LANES.min(n_pix - start);
-        let mut px = [0.0f32; LANES];
-        let mut py = [0.0f32; LANES];
-        let mut pz = [0.0f32; LANES];
-        let mut nx = [0.0f32; LANES];
-        let mut ny = [0.0f32; LANES];
-        let mut nz = [1.0f32; LANES];
-        px[..len].copy_from_slice(&g.p[0][start..start + len]);
-        py[..len].copy_from_slice(&g.p[1][start..start + len]);
-        pz[..len].copy_from_slice(&g.p[2][start..start + len]);
-        nx[..len].copy_from_slice(&g.n[0][start..start + len]);
-        ny[..len].copy_from_slice(&g.n[1][start..start + len]);
-        nz[..len].copy_from_slice(&g.n[2][start..start + len]);
+        // Full chunks load with constant-length copies (vector moves); only the tail pads.
+        let load = |src: &[f32], pad: f32| -> [f32; LANES] {
+            match src[start..].get(..LANES) {
+                Some(full) => full.try_into().unwrap_or([pad; LANES]),
+                None => {
+                    let mut a = [pad; LANES];
+                    a[..len].copy_from_slice(&src[start..start + len]);
+                    a
+                }
+            }
+        };
+        let px = load(g.p[0], 0.0);
+        let py = load(g.p[1], 0.0);
+        let pz = load(g.p[2], 0.0);
+        let mut nx = load(g.n[0], 0.0);
+        let mut ny = load(g.n[1], 0.0);
+        let mut nz = load(g.n[2], 1.0);
         // Renormalise N; V toward the viewer.
         let mut vx = [0.0f32; LANES];
         let mut vy = [0.0f32; LANES];
@@ -181,7 +203,11 @@ pub(crate) fn shade_generic(
                 vy[i] = -viewer.forward.y;
                 vz[i] = -viewer.forward.z;
             } else {
-                let (dx, dy, dz) = (viewer.eye.x - px[i], viewer.eye.y - py[i], viewer.eye.z - pz[i]);
+                let (dx, dy, dz) = (
+                    viewer.eye.x - px[i],
+                    viewer.eye.y - py[i],
+                    viewer.eye.z - pz[i],
+                );
                 let inv = 1.0 / (dx * dx + dy * dy + dz * dz).max(MIN_LEN2).sqrt();
                 vx[i] = dx * inv;
                 vy[i] = dy * inv;
@@ -192,39 +218,59 @@ pub(crate) fn shade_generic(
         let mut gg = [ambient.y; LANES];
         let mut b = [ambient.z; LANES];
         for k in &lights {
-            for i in 0..LANES {
-                let (lx, ly, lz, att) = if k.point {
+            // L and f_att per lane; the light's kind is decided once per chunk, not per lane.
+            let mut lx = [0.0f32; LANES];
+            let mut ly = [0.0f32; LANES];
+            let mut lz = [0.0f32; LANES];
+            let mut att = [1.0f32; LANES];
+            if k.point {
+                let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
+                for i in 0..LANES {
                     let (dx, dy, dz) = (k.pos.x - px[i], k.pos.y - py[i], k.pos.z - pz[i]);
                     let d2 = dx * dx + dy * dy + dz * dz;
                     let d = d2.sqrt();
                     let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
-                    let mut att = 1.0 / (k.c[0] + k.c[1] * d + k.c[2] * d2);
-                    if k.clamp {
-                        att = att.min(1.0);
-                    }
-                    (dx * inv, dy * inv, dz * inv, att)
-                } else {
-                    (k.pos.x, k.pos.y, k.pos.z, 1.0)
-                };
-                let n_dot_l = nx[i] * lx + ny[i] * ly + nz[i] * lz;
-                let x = if blinn {
-                    let (hx, hy, hz) = (lx + vx[i], ly + vy[i], lz + vz[i]);
+                    lx[i] = dx * inv;
+                    ly[i] = dy * inv;
+                    lz[i] = dz * inv;
+                    att[i] = (1.0 / (k.c[0] + k.c[1] * d + k.c[2] * d2)).min(att_max);
+                }
+            } else {
+                lx = [k.pos.x; LANES];
+                ly = [k.pos.y; LANES];
+                lz = [k.pos.z; LANES];
+            }
+            let mut ndl = [0.0f32; LANES];
+            let mut x = [0.0f32; LANES];
+            for i in 0..LANES {
+                ndl[i] = nx[i] * lx[i] + ny[i] * ly[i] + nz[i] * lz[i];
+            }
+            if blinn {
+                for i in 0..LANES {
+                    let (hx, hy, hz) = (lx[i] + vx[i], ly[i] + vy[i], lz[i] + vz[i]);
                     let h2 = hx * hx + hy * hy + hz * hz;
                     let inv = 1.0 / h2.max(MIN_LEN2).sqrt();
-                    if h2 > MIN_LEN2 { (nx[i] * hx + ny[i] * hy + nz[i] * hz) * inv } else { 0.0 }
-                } else {
+                    let c = (nx[i] * hx + ny[i] * hy + nz[i] * hz) * inv;
+                    x[i] = if h2 > MIN_LEN2 { c } else { 0.0 };
+                }
+            } else {
+                for i in 0..LANES {
                     // R·V with R = 2 (N·L) N − L.
-                    let two = 2.0 * n_dot_l;
-                    (two * nx[i] - lx) * vx[i] + (two * ny[i] - ly) * vy[i] + (two * nz[i] - lz) * vz[i]
-                };
-                let spec = pow_guarded(x, m.n);
-                let lit = n_dot_l > 0.0;
-                let ndl = if lit { n_dot_l } else { 0.0 };
+                    let two = 2.0 * ndl[i];
+                    x[i] = (two * nx[i] - lx[i]) * vx[i]
+                        + (two * ny[i] - ly[i]) * vy[i]
+                        + (two * nz[i] - lz[i]) * vz[i];
+                }
+            }
+            for i in 0..LANES {
+                let spec = pow_guarded(x[i], m.n);
+                let lit = ndl[i] > 0.0;
+                let d = if lit { ndl[i] } else { 0.0 };
                 let spec = if lit { spec } else { 0.0 };
-                let a = att;
-                r[i] += a * k.intensity.x * (kd.x * ndl + ks.x * spec);
-                gg[i] += a * k.intensity.y * (kd.y * ndl + ks.y * spec);
-                b[i] += a * k.intensity.z * (kd.z * ndl + ks.z * spec);
+                let a = att[i];
+                r[i] += a * k.intensity.x * (kd.x * d + ks.x * spec);
+                gg[i] += a * k.intensity.y * (kd.y * d + ks.y * spec);
+                b[i] += a * k.intensity.z * (kd.z * d + ks.z * spec);
             }
         }
         if let Some(dc) = dc {
@@ -239,9 +285,12 @@ pub(crate) fn shade_generic(
                 b[i] = s0 * b[i] + (1.0 - s0) * dc.color.z;
             }
         }
-        out_r[start..start + len].copy_from_slice(&r[..len]);
-        out_g[start..start + len].copy_from_slice(&gg[..len]);
-        out_b[start..start + len].copy_from_slice(&b[..len]);
+        for (dst, src) in [(&mut *out_r, &r), (&mut *out_g, &gg), (&mut *out_b, &b)] {
+            match dst[start..].get_mut(..LANES) {
+                Some(full) => full.copy_from_slice(src),
+                None => dst[start..start + len].copy_from_slice(&src[..len]),
+            }
+        }
         start += len;
     }
 }

@@ -41,41 +41,53 @@ fn detect() -> Level {
         {
             return Level::Avx512;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
             return Level::Avx2;
         }
     }
     Level::Baseline
 }
 
-/// Run `f` compiled for the widest vector unit available. `f` should be a closure around an
-/// `#[inline(always)]` kernel so that its body is compiled inside the feature-enabled frame.
-#[inline(always)]
-pub fn dispatch<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    {
-        match level() {
-            // SAFETY: `level()` returned Avx512 only after detecting avx512f, avx512vl, avx2 and fma,
-            // exactly the features `run_avx512` enables.
-            Level::Avx512 => return unsafe { run_avx512(f) },
-            // SAFETY: `level()` returned Avx2 only after detecting both avx2 and fma.
-            Level::Avx2 => return unsafe { run_avx2(f) },
-            Level::Baseline => {}
+/// Generates, for a kernel marked `#[inline(always)]`, a dispatcher that calls a copy of it compiled
+/// for the widest vector unit available (a closure would not do: it is compiled for the baseline
+/// unless the optimiser happens to inline it into the feature-enabled frame).
+macro_rules! multiversion {
+    ($(#[$m:meta])* $vis:vis fn $name:ident => $kernel:path, ($($arg:ident: $ty:ty),* $(,)?)) => {
+        $(#[$m])*
+        $vis fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+                unsafe fn avx512($($arg: $ty),*) {
+                    $kernel($($arg),*)
+                }
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn avx2($($arg: $ty),*) {
+                    $kernel($($arg),*)
+                }
+                match level() {
+                    // SAFETY: `level()` returns Avx512 only after detecting avx512f, avx512vl,
+                    // avx2 and fma: exactly the features `avx512` enables.
+                    Level::Avx512 => return unsafe { avx512($($arg),*) },
+                    // SAFETY: `level()` returns Avx2 only after detecting avx2 and fma.
+                    Level::Avx2 => return unsafe { avx2($($arg),*) },
+                    Level::Baseline => {}
+                }
+            }
+            $kernel($($arg),*)
         }
-    }
-    f()
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-#[inline]
-unsafe fn run_avx512<R>(f: impl FnOnce() -> R) -> R {
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline]
-unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
-    f()
+multiversion! {
+    /// [`crate::kernel::shade`] compiled for the widest vector unit available.
+    pub(crate) fn shade_kernel => crate::kernel::shade_generic, (
+        lighting: &crate::Lighting,
+        m: &crate::Material,
+        viewer: crate::kernel::Viewer,
+        g: crate::kernel::GBuf<'_>,
+        fallback: glam::Vec3,
+        out: crate::kernel::Out<'_>,
+    )
 }
