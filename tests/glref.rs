@@ -1,0 +1,205 @@
+//! Acceptance check of shadelab's core against a conformant OpenGL rasterizer (issue 2): random
+//! scenes the core was not tuned on, rendered in every shading model (flat, Gouraud, Phong) and
+//! interpolation (perspective, affine), by `shadelab_core::render` and by Mesa's llvmpipe through
+//! OSMesa evaluating the same equations in GLSL (tools/glref). On pixels both cover, 99.9 % of the
+//! float values must agree within 1e-4 and all within 2e-3; coverage may differ only where a
+//! pixel centre lies within 1e-3 px of a projected triangle edge.
+//!
+//! Without OSMesa the test prints why and passes; with `SHADELAB_REQUIRE_GLREF=1` (CI, after
+//! `tools/glref/install.sh`) it fails instead. `SHADELAB_GLREF_SEEDS=7,8,9` renders other scenes.
+
+#[path = "glref/compare.rs"]
+mod compare;
+#[path = "glref/harness.rs"]
+mod harness;
+#[path = "glref/scenes.rs"]
+mod scenes;
+
+use compare::Figures;
+use shadelab_core::{Interpolation, Shading, render};
+use std::io::Write as _;
+
+/// REFERENCE.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
+/// residue is f32 rounding in a different evaluation order (llvmpipe's plane equations, pow,
+/// normalize), amplified by the specular exponent.
+const VALUE_TOL: f32 = 1e-4;
+/// Share of values that must be within [`VALUE_TOL`] (issue 2).
+const FRACTION_WITHIN: f64 = 0.999;
+/// No value on a pixel both cover may differ by more than this (issue 2): larger differences
+/// would mean a different equation, not rounding.
+const MAX_TOL: f32 = 2e-3;
+/// A coverage mismatch is only allowed for a centre this close (px) to a projected edge: both
+/// rasterizers snap to 1/256 px and may choose differently only for centres on an edge.
+const EDGE_TOL_PX: f64 = 1e-3;
+
+/// The scenes rendered by default: the first eight seeds, never tuned (seeds 5–364 were also
+/// checked once by hand with `SHADELAB_GLREF_SEEDS`, see tools/glref/README.md).
+const SEEDS: [u64; 8] = [1, 2, 3, 4, 5, 6, 7, 8];
+
+const MODES: [(Shading, Interpolation); 6] = [
+    (Shading::Flat, Interpolation::Perspective),
+    (Shading::Flat, Interpolation::Affine),
+    (Shading::Gouraud, Interpolation::Perspective),
+    (Shading::Gouraud, Interpolation::Affine),
+    (Shading::Phong, Interpolation::Perspective),
+    (Shading::Phong, Interpolation::Affine),
+];
+
+/// Printed outside the test harness's capture so that a skip or the figures are always visible.
+fn say(msg: &str) {
+    let _ = writeln!(std::io::stderr(), "{msg}");
+}
+
+fn skip_or_fail(why: &str) {
+    let required = std::env::var("SHADELAB_REQUIRE_GLREF").is_ok_and(|v| !v.is_empty() && v != "0");
+    if required {
+        panic!("glref: OpenGL reference unavailable but SHADELAB_REQUIRE_GLREF is set: {why}");
+    }
+    say(&format!(
+        "glref: SKIPPED the OpenGL comparison (run tools/glref/install.sh to enable it): {why}"
+    ));
+}
+
+fn seeds() -> Vec<u64> {
+    match std::env::var("SHADELAB_GLREF_SEEDS") {
+        Ok(s) if !s.trim().is_empty() => s
+            .split(',')
+            .map(|t| {
+                t.trim().parse().unwrap_or_else(|_| {
+                    panic!("SHADELAB_GLREF_SEEDS: expected comma-separated integers, found '{t}'")
+                })
+            })
+            .collect(),
+        _ => SEEDS.to_vec(),
+    }
+}
+
+/// Core vs GL on unseen scenes, every shading model and interpolation (issue 2, "Done when").
+#[test]
+fn reference_gl_matches_core_on_unseen_scenes() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let dir = exe.parent().expect("harness in a directory").to_path_buf();
+    let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
+    let mut failures = Vec::new();
+    for seed in seeds() {
+        let mut scene = scenes::random_scene(seed);
+        say(&format!("glref: seed {seed}: {}", scenes::describe(&scene)));
+        for (mi, &(shading, interpolation)) in MODES.iter().enumerate() {
+            scene.options.shading = shading;
+            scene.options.interpolation = interpolation;
+            let label = format!("seed {seed} {shading:?}/{interpolation:?}");
+            let out = render(&scene).unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
+            let tris = harness::world_triangles(&scene, &out.instances);
+            assert!(
+                harness::same_order(&tris, &out.primitives),
+                "{label}: the draw list's triangles are not the core's primitive table"
+            );
+            let list = harness::draw_list(&scene, &tris);
+            let name = format!("s{seed}_{shading:?}_{interpolation:?}");
+            let gl = match harness::run(&exe, &dir, &name, &list, scene.width, scene.height) {
+                Ok(g) => g,
+                Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+            };
+            let cam = &scene.camera;
+            let clip_from_world = cam.clip_from_view(scene.width as f32 / scene.height as f32)
+                * cam.view_from_world();
+            let screen =
+                compare::screen_triangles(&tris, clip_from_world, scene.width, scene.height);
+            let f = compare::compare(&label, &out, &gl, &screen, VALUE_TOL, EDGE_TOL_PX);
+            if f.both == 0 {
+                failures.push(format!("{label}: no pixel covered by both renderers"));
+            }
+            if f.fraction_within() < FRACTION_WITHIN {
+                failures.push(format!(
+                    "{label}: {:.5} of values within {VALUE_TOL:e} (need {FRACTION_WITHIN})",
+                    f.fraction_within()
+                ));
+            }
+            if f.max_abs > MAX_TOL {
+                failures.push(format!(
+                    "{label}: max |core − GL| = {:.3e} at {} (limit {MAX_TOL:e})",
+                    f.max_abs, f.max_at
+                ));
+            }
+            if f.mismatch_max_dist >= EDGE_TOL_PX {
+                failures.push(format!(
+                    "{label}: coverage differs ({} core-only, {} GL-only) at a centre {:.3e} px \
+                     from the nearest edge (limit {EDGE_TOL_PX:e})",
+                    f.core_only, f.gl_only, f.mismatch_max_dist
+                ));
+            }
+            if f.tri_far > 0 {
+                failures.push(format!(
+                    "{label}: {} pixels show different triangles away from any edge (depth test)",
+                    f.tri_far
+                ));
+            }
+            per_mode[mi].add(&f);
+        }
+    }
+    say("glref: core vs OpenGL (llvmpipe), all scenes added up per mode:");
+    say(&format!(
+        "  {:<20} {:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>9} {:>9} {:>8} {:>11}",
+        "mode",
+        "images",
+        "pixels",
+        "within 1e-4",
+        "n > 1e-4",
+        "max |d|",
+        "cov. diff",
+        "tri@edge",
+        "tri@isect",
+        "tri far",
+        "max dist px"
+    ));
+    for (f, (s, i)) in per_mode.iter().zip(MODES) {
+        say(&format!(
+            "  {:<20} {:>6} {:>8} {:>12.6} {:>9} {:>10.3e} {:>9} {:>9} {:>9} {:>8} {:>11.2e}",
+            format!("{s:?}/{i:?}"),
+            f.images,
+            f.both,
+            f.fraction_within(),
+            f.values - f.within,
+            f.max_abs,
+            f.core_only + f.gl_only,
+            f.tri_at_edge,
+            f.tri_at_intersection,
+            f.tri_far,
+            f.mismatch_max_dist
+        ));
+    }
+    assert!(
+        failures.is_empty(),
+        "core and GL disagree:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// Point–segment distance: interior projection, endpoints, and a degenerate segment.
+#[test]
+fn analytic_segment_distance() {
+    use shadelab_core::glam::DVec2;
+    let (a, b) = (DVec2::new(0.0, 0.0), DVec2::new(4.0, 0.0));
+    assert_eq!(compare::segment_distance(DVec2::new(1.0, 3.0), a, b), 3.0);
+    assert_eq!(compare::segment_distance(DVec2::new(7.0, 4.0), a, b), 5.0);
+    assert_eq!(compare::segment_distance(DVec2::new(-3.0, -4.0), a, b), 5.0);
+    assert_eq!(compare::segment_distance(DVec2::new(3.0, 4.0), a, a), 5.0);
+}
+
+/// The depth-equality line of two planes z = x and z = 2x − 4 is x = 4; the centre (1, 7) lies 3 px
+/// from it.
+#[test]
+fn analytic_depth_tie_distance() {
+    use shadelab_core::glam::{DVec2, DVec3};
+    let plane = |k: f64, c: f64| {
+        [(0.0, 0.0), (10.0, 0.0), (0.0, 10.0)].map(|(x, y)| DVec3::new(x, y, k * x + c))
+    };
+    let d = compare::depth_tie_distance(DVec2::new(1.0, 7.0), &plane(1.0, 0.0), &plane(2.0, -4.0));
+    assert!((d - 3.0).abs() < 1e-12, "{d}");
+    let parallel =
+        compare::depth_tie_distance(DVec2::new(1.0, 7.0), &plane(1.0, 0.0), &plane(1.0, 1.0));
+    assert!(parallel.is_infinite());
+}

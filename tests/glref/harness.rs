@@ -1,0 +1,268 @@
+//! The bridge to tools/glref: flattens a scene into the harness's draw list (world-space
+//! triangles in the core's primitive order, camera matrices as the core computes them, lights and
+//! materials), compiles the C harness, runs it and reads its float buffer back with row 0 at the
+//! top. Invariant: triangle k of the draw list is the core's primitive k, so GL's
+//! `gl_PrimitiveID` and the core's primitive ids name the same triangle.
+
+use shadelab_core::glam::{Mat4, Vec3, Vec4};
+use shadelab_core::illum::unit_normal;
+use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
+use shadelab_core::{ClampVertexColors, Instance, Interpolation, Shading};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One triangle in world space, as both renderers see it.
+#[derive(Clone, Copy, Debug)]
+pub struct WorldTri {
+    /// Material index.
+    pub material: usize,
+    /// World positions.
+    pub p: [Vec3; 3],
+    /// Unit world normals (normal matrix, renormalised; +z if degenerate, as the core does).
+    pub n: [Vec3; 3],
+    /// Unit world facet normal.
+    pub facet: Vec3,
+    /// Centroid (where flat shading evaluates the model).
+    pub centroid: Vec3,
+    /// Which instance, face and mesh corners it came from (to check the order against the core).
+    pub origin: (u32, u32, [u32; 3]),
+}
+
+/// Fan-triangulate every face of every instance, skipping zero-area faces and triangles as
+/// REFERENCE.md §2 and the core do, transforming positions with `world_from_object` and normals
+/// with the inverse transpose (`Instance::normal_matrix`), renormalised.
+pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
+    let mut out = Vec::new();
+    for (ii, inst) in instances.iter().enumerate() {
+        let mesh = &scene.meshes[inst.mesh];
+        for f in 0..mesh.face_count() {
+            if unit_normal(mesh.face_normal_unnormalized(f)).is_none() {
+                continue;
+            }
+            let face = mesh.face(f);
+            for k in 1..face.len() - 1 {
+                let corners = [face[0], face[k], face[k + 1]];
+                let po = corners.map(|c| mesh.positions[c as usize]);
+                let Some(_) = unit_normal((po[1] - po[0]).cross(po[2] - po[0])) else {
+                    continue;
+                };
+                let Some(facet) =
+                    unit_normal(inst.normal_matrix * (po[1] - po[0]).cross(po[2] - po[0]))
+                else {
+                    continue;
+                };
+                let p = po.map(|q| inst.world_from_object.transform_point3(q));
+                let n = corners.map(|c| {
+                    unit_normal(inst.normal_matrix * mesh.normals[c as usize]).unwrap_or(Vec3::Z)
+                });
+                out.push(WorldTri {
+                    material: inst.material,
+                    p,
+                    n,
+                    facet,
+                    centroid: (p[0] + p[1] + p[2]) / 3.0,
+                    origin: (ii as u32, f as u32, corners),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Whether our triangle list is the core's primitive table, in order.
+pub fn same_order(tris: &[WorldTri], prims: &[Primitive]) -> bool {
+    tris.len() == prims.len()
+        && tris
+            .iter()
+            .zip(prims)
+            .all(|(t, p)| t.origin == (p.instance, p.face, p.corners) && !p.polygon)
+}
+
+fn v3(s: &mut String, v: Vec3) {
+    // `{:e}` prints the shortest decimal that round-trips to the same f32; strtof reads it back
+    // exactly, so both renderers see bit-identical inputs.
+    write!(s, " {:e} {:e} {:e}", v.x, v.y, v.z).expect("write to String");
+}
+
+fn m4(s: &mut String, m: Mat4) {
+    for x in m.to_cols_array() {
+        write!(s, " {x:e}").expect("write to String");
+    }
+}
+
+/// The draw list (format: tools/glref/README.md) of `scene` drawn with its options.
+pub fn draw_list(scene: &Scene, tris: &[WorldTri]) -> String {
+    let cam = &scene.camera;
+    let o = &scene.options;
+    let l = &scene.lighting;
+    let mut s = String::from("glref 1\n");
+    writeln!(s, "size {} {}", scene.width, scene.height).unwrap();
+    s.push_str("view");
+    m4(&mut s, cam.view_from_world());
+    s.push_str("\nproj");
+    m4(
+        &mut s,
+        cam.clip_from_view(scene.width as f32 / scene.height as f32),
+    );
+    s.push_str("\neye");
+    v3(&mut s, cam.eye);
+    s.push_str("\nforward");
+    v3(&mut s, cam.forward());
+    let ortho = matches!(cam.projection, Projection::Orthographic { .. });
+    let shading = match o.shading {
+        Shading::Flat => 0,
+        Shading::Gouraud => 1,
+        Shading::Phong => 2,
+    };
+    writeln!(
+        s,
+        "\northo {}\nshading {shading}\naffine {}\nclamp {}\nblinn {}",
+        ortho as u8,
+        (o.interpolation == Interpolation::Affine) as u8,
+        (o.clamp_vertex_colors == ClampVertexColors::Clamp) as u8,
+        (l.specular == Specular::BlinnPhong) as u8,
+    )
+    .unwrap();
+    s.push_str("ambient");
+    v3(&mut s, l.ambient);
+    match &l.depth_cue {
+        None => s.push_str("\ndepthcue 0\n"),
+        Some(dc) => {
+            write!(
+                s,
+                "\ndepthcue 1 {:e} {:e} {:e} {:e}",
+                dc.z_front, dc.z_back, dc.s_front, dc.s_back
+            )
+            .unwrap();
+            v3(&mut s, dc.color);
+            s.push('\n');
+        }
+    }
+    writeln!(s, "lights {}", l.lights.len()).unwrap();
+    for light in &l.lights {
+        match light.kind {
+            LightKind::Point { position } => {
+                s.push_str("point");
+                v3(&mut s, position);
+            }
+            LightKind::Directional { to_light } => {
+                s.push_str("dir");
+                v3(&mut s, to_light);
+            }
+        }
+        v3(&mut s, light.intensity);
+        v3(&mut s, Vec3::from_array(light.attenuation.c));
+        let clamp = light.attenuation.clamp == AttenuationClamp::AtMostOne;
+        writeln!(s, " {}", clamp as u8).unwrap();
+    }
+    writeln!(s, "materials {}", scene.materials.len()).unwrap();
+    for m in &scene.materials {
+        for v in [m.ka, m.kd, m.ks, m.od] {
+            v3(&mut s, v);
+        }
+        writeln!(s, " {:e}", m.n).unwrap();
+    }
+    writeln!(s, "triangles {}", tris.len()).unwrap();
+    for t in tris {
+        write!(s, "{}", t.material).unwrap();
+        for k in 0..3 {
+            v3(&mut s, t.p[k]);
+            v3(&mut s, t.n[k]);
+        }
+        v3(&mut s, t.centroid);
+        v3(&mut s, t.facet);
+        s.push('\n');
+    }
+    s
+}
+
+/// Why the harness is not available.
+#[derive(Debug)]
+pub struct Unavailable(pub String);
+
+/// Exit code of the harness when it cannot make an OSMesa context (tools/glref/glref.c).
+const EXIT_NO_CONTEXT: i32 = 77;
+
+/// Compile tools/glref/glref.c into the test's scratch directory and return the binary's path.
+pub fn build() -> Result<PathBuf, Unavailable> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/glref/glref.c");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glref");
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Unavailable(format!("cannot create {}: {e}", dir.display())))?;
+    let exe = dir.join("glref");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = Command::new(&cc)
+        .args(["-O2", "-std=c99", "-o"])
+        .arg(&exe)
+        .arg(&src)
+        .args(["-lOSMesa", "-lm"])
+        .output()
+        .map_err(|e| Unavailable(format!("cannot run the C compiler '{cc}': {e}")))?;
+    if !out.status.success() {
+        return Err(Unavailable(format!(
+            "compiling {} with '{cc} ... -lOSMesa' failed (is libosmesa6-dev installed? run \
+             tools/glref/install.sh):\n{}",
+            src.display(),
+            String::from_utf8_lossy(&out.stderr).trim_end()
+        )));
+    }
+    Ok(exe)
+}
+
+/// GL's image: RGB per pixel and GL's primitive id (None where GL covered nothing), row 0 = top.
+pub struct GlImage {
+    /// Linear colour.
+    pub color: Vec<Vec3>,
+    /// `gl_PrimitiveID` of the visible triangle.
+    pub prim: Vec<Option<u32>>,
+}
+
+/// Run the harness on `list` (written to `dir/name.txt`), returning GL's image.
+pub fn run(
+    exe: &Path,
+    dir: &Path,
+    name: &str,
+    list: &str,
+    w: u32,
+    h: u32,
+) -> Result<GlImage, Unavailable> {
+    let list_path = dir.join(format!("{name}.txt"));
+    let out_path = dir.join(format!("{name}.f32"));
+    std::fs::write(&list_path, list).expect("writing the draw list into the scratch directory");
+    let out = Command::new(exe)
+        .arg(&list_path)
+        .arg(&out_path)
+        .env("LIBGL_ALWAYS_SOFTWARE", "1")
+        .output()
+        .expect("running the compiled harness");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => {}
+        Some(EXIT_NO_CONTEXT) => return Err(Unavailable(stderr.trim_end().to_string())),
+        _ => panic!(
+            "glref harness failed on {}: {}",
+            list_path.display(),
+            stderr.trim_end()
+        ),
+    }
+    let bytes = std::fs::read(&out_path).expect("reading the harness output");
+    let (w, h) = (w as usize, h as usize);
+    assert_eq!(bytes.len(), 16 * w * h, "harness output size for {w}×{h}");
+    let f: Vec<f32> = bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    let mut color = vec![Vec3::ZERO; w * h];
+    let mut prim = vec![None; w * h];
+    for gl_row in 0..h {
+        // GL stores rows bottom-up (window y up); our row 0 is the top row.
+        let row = h - 1 - gl_row;
+        for x in 0..w {
+            let px = Vec4::from_slice(&f[4 * (gl_row * w + x)..]);
+            color[row * w + x] = px.truncate();
+            prim[row * w + x] = (px.w > 0.0).then(|| px.w as u32 - 1);
+        }
+    }
+    Ok(GlImage { color, prim })
+}

@@ -1,0 +1,446 @@
+/*
+ * glref: renders a shadelab draw list with a conformant OpenGL rasterizer (Mesa's OSMesa, llvmpipe)
+ * into a float colour buffer, evaluating shared/REFERENCE.md §1–2 in GLSL exactly as
+ * crates/shadelab-core does (illum.rs: Lighting::shade, light_term; render.rs: flat / Gouraud /
+ * Phong). It exists so tests/glref.rs can check the core against an independent renderer.
+ *
+ * Usage: glref DRAWLIST OUT.f32
+ *   DRAWLIST  text file written by tests/glref.rs (format: tools/glref/README.md)
+ *   OUT.f32   width*height*4 little-endian f32 (RGBA), rows bottom-up as GL stores them;
+ *             RGB = the model, A = gl_PrimitiveID + 1 (0 where nothing covers the pixel centre).
+ * Exit codes: 0 ok, 2 bad input, 3 OpenGL error, 77 no usable OSMesa context (caller skips).
+ *
+ * Invariant: no clamping anywhere except where the model clamps (Gouraud vertex colours when the
+ * draw list says so); the colour attachment is GL_RGBA32F and depth is GL_DEPTH_COMPONENT32F.
+ */
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_LIGHTS 8
+#define MAX_MATERIALS 32
+
+static void die(int code, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("glref: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    exit(code);
+}
+
+/* ---- draw list parsing ------------------------------------------------------------------- */
+
+static FILE *in_file;
+static const char *in_name;
+static int in_line = 1;
+
+/* Next whitespace-separated token; tracks line numbers for error messages. */
+static const char *token(void) {
+    static char buf[128];
+    int c, n = 0;
+    do {
+        c = fgetc(in_file);
+        if (c == '\n') in_line++;
+    } while (c == ' ' || c == '\t' || c == '\n' || c == '\r');
+    if (c == EOF) die(2, "%s:%d: unexpected end of file", in_name, in_line);
+    while (c != EOF && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
+        if (n + 1 >= (int)sizeof buf) die(2, "%s:%d: token too long", in_name, in_line);
+        buf[n++] = (char)c;
+        c = fgetc(in_file);
+    }
+    if (c == '\n') ungetc(c, in_file);
+    buf[n] = 0;
+    return buf;
+}
+
+static void expect(const char *word) {
+    const char *t = token();
+    if (strcmp(t, word) != 0)
+        die(2, "%s:%d: expected '%s', found '%s'", in_name, in_line, word, t);
+}
+
+static float num(void) {
+    const char *t = token();
+    char *end;
+    /* strtof rounds correctly, and the writer prints shortest round-trip f32: values are exact. */
+    float v = strtof(t, &end);
+    if (*end != 0) die(2, "%s:%d: expected a number, found '%s'", in_name, in_line, t);
+    return v;
+}
+
+static long integer(long lo, long hi) {
+    const char *t = token();
+    char *end;
+    long v = strtol(t, &end, 10);
+    if (*end != 0 || v < lo || v > hi)
+        die(2, "%s:%d: expected an integer in [%ld, %ld], found '%s'", in_name, in_line, lo, hi, t);
+    return v;
+}
+
+static void nums(float *dst, int n) {
+    for (int i = 0; i < n; i++) dst[i] = num();
+}
+
+/* ---- GLSL ---------------------------------------------------------------------------------- */
+
+/* The model, shared by the vertex stage (flat, Gouraud) and the fragment stage (Phong). */
+static const char *glsl_model =
+    "struct Material { vec3 ka; vec3 kd; vec3 ks; vec3 od; float n; };\n"
+    "uniform Material u_mat[" "32" "];\n"
+    "uniform int u_nlights;\n"
+    "uniform int u_lkind[8];      // 0 point, 1 directional\n"
+    "uniform vec3 u_lvec[8];      // position or unit direction toward the light\n"
+    "uniform vec3 u_lint[8];      // I_p\n"
+    "uniform vec3 u_latt[8];      // c1, c2, c3\n"
+    "uniform int u_lclamp[8];     // 1: min(1, f_att)\n"
+    "uniform vec3 u_ambient;\n"
+    "uniform int u_blinn;\n"
+    "uniform int u_dc;            // depth cue on?\n"
+    "uniform vec4 u_dcp;          // z_front, z_back, s_front, s_back\n"
+    "uniform vec3 u_dccol;\n"
+    "uniform vec3 u_eye;\n"
+    "uniform vec3 u_forward;\n"
+    "uniform int u_ortho;\n"
+    "\n"
+    "// illum.rs spec_pow: x^n for x > 0, else 0 (so 0^0 never lights a surface turned away).\n"
+    "float spec_pow(float x, float n) { return x > 0.0 ? pow(x, n) : 0.0; }\n"
+    "\n"
+    "// illum.rs light_term: k_d O_d (N.L) + k_s spec, 0 where N.L <= 0.\n"
+    "vec3 light_term(int m, vec3 n, vec3 l, vec3 v) {\n"
+    "  float n_dot_l = dot(n, l);\n"
+    "  if (n_dot_l <= 0.0) return vec3(0.0);\n"
+    "  float spec;\n"
+    "  if (u_blinn == 0) {\n"
+    "    vec3 r = 2.0 * dot(n, l) * n - l;           // Foley eq. 16.16\n"
+    "    spec = spec_pow(dot(r, v), u_mat[m].n);\n"
+    "  } else {\n"
+    "    vec3 lv = l + v;\n"
+    "    float len = length(lv);\n"
+    "    float rcp = 1.0 / len;                      // glam try_normalize\n"
+    "    if (len > 0.0 && !isinf(rcp)) spec = spec_pow(dot(n, lv * rcp), u_mat[m].n);\n"
+    "    else spec = 0.0;\n"
+    "  }\n"
+    "  return u_mat[m].kd * u_mat[m].od * n_dot_l + u_mat[m].ks * spec;\n"
+    "}\n"
+    "\n"
+    "// illum.rs Lighting::shade: ambient + sum of f_att I_p [..], then depth cue at eye depth z0.\n"
+    "vec3 shade(int m, vec3 p, vec3 n, vec3 v, float z0) {\n"
+    "  vec3 i = u_ambient * u_mat[m].ka * u_mat[m].od;\n"
+    "  for (int k = 0; k < u_nlights; k++) {\n"
+    "    vec3 l; float att;\n"
+    "    if (u_lkind[k] == 1) { l = u_lvec[k]; att = 1.0; }\n"
+    "    else {\n"
+    "      vec3 to = u_lvec[k] - p;\n"
+    "      float d = length(to);\n"
+    "      if (d > 1.1754944e-30) {\n"
+    "        l = to / d;\n"
+    "        att = 1.0 / (u_latt[k].x + u_latt[k].y * d + u_latt[k].z * d * d);\n"
+    "        if (u_lclamp[k] == 1) att = min(att, 1.0);\n"
+    "      } else { l = vec3(0.0); att = 0.0; }\n"
+    "    }\n"
+    "    if (att == 0.0) continue;\n"
+    "    i += att * u_lint[k] * light_term(m, n, l, v);\n"
+    "  }\n"
+    "  if (u_dc == 1) {\n"
+    "    float s0;\n"
+    "    if (z0 <= u_dcp.x) s0 = u_dcp.z;\n"
+    "    else if (z0 >= u_dcp.y) s0 = u_dcp.w;\n"
+    "    else s0 = u_dcp.z + (z0 - u_dcp.x) / (u_dcp.y - u_dcp.x) * (u_dcp.w - u_dcp.z);\n"
+    "    i = s0 * i + (1.0 - s0) * u_dccol;\n"
+    "  }\n"
+    "  return i;\n"
+    "}\n"
+    "\n"
+    "// camera.rs to_viewer / eye_depth.\n"
+    "vec3 to_viewer(vec3 p) {\n"
+    "  if (u_ortho == 1) return -u_forward;\n"
+    "  vec3 d = u_eye - p;\n"
+    "  float len = length(d);\n"
+    "  float rcp = 1.0 / len;\n"
+    "  return (len > 0.0 && !isinf(rcp)) ? d * rcp : -u_forward;  // glam normalize_or\n"
+    "}\n"
+    "float eye_depth(vec3 p) { return dot(p - u_eye, u_forward); }\n"
+    "\n"
+    "// illum.rs unit_normal with a fallback.\n"
+    "vec3 unit_normal_or(vec3 n, vec3 fallback) {\n"
+    "  float len2 = dot(n, n);\n"
+    "  return (!isinf(len2) && len2 > 1e-30) ? n / sqrt(len2) : fallback;\n"
+    "}\n";
+
+/* %s slots: interpolation qualifier (smooth / noperspective), then the model. */
+static const char *vs_fmt =
+    "#version 330 core\n"
+    "%s"
+    "uniform mat4 u_view;\n"
+    "uniform mat4 u_proj;\n"
+    "uniform int u_shading;  // 0 flat, 1 Gouraud, 2 Phong\n"
+    "uniform int u_clamp;\n"
+    "layout(location = 0) in vec3 a_pos;       // world position\n"
+    "layout(location = 1) in vec3 a_nrm;       // unit world normal (normal matrix, renormalised)\n"
+    "layout(location = 2) in vec3 a_centroid;  // triangle centroid (same on all three vertices)\n"
+    "layout(location = 3) in vec3 a_facet;     // unit facet normal (same on all three vertices)\n"
+    "layout(location = 4) in float a_mat;\n"
+    "flat out int v_mat;\n"
+    "flat out vec3 v_flat;\n"
+    "flat out vec3 v_facet;\n"
+    "%s out vec3 v_color;\n"
+    "%s out vec3 v_pos;\n"
+    "%s out vec3 v_nrm;\n"
+    "void main() {\n"
+    "  int m = int(a_mat);\n"
+    "  v_mat = m;\n"
+    "  v_facet = a_facet;\n"
+    "  v_pos = a_pos;\n"
+    "  v_nrm = a_nrm;\n"
+    "  v_flat = vec3(0.0);\n"
+    "  v_color = vec3(0.0);\n"
+    "  if (u_shading == 0)\n"
+    "    v_flat = shade(m, a_centroid, a_facet, to_viewer(a_centroid), eye_depth(a_centroid));\n"
+    "  if (u_shading == 1) {\n"
+    "    vec3 c = shade(m, a_pos, a_nrm, to_viewer(a_pos), eye_depth(a_pos));\n"
+    "    v_color = u_clamp == 1 ? clamp(c, 0.0, 1.0) : c;\n"
+    "  }\n"
+    "  gl_Position = u_proj * (u_view * vec4(a_pos, 1.0));\n"
+    "}\n";
+
+static const char *fs_fmt =
+    "#version 330 core\n"
+    "%s"
+    "uniform int u_shading;\n"
+    "flat in int v_mat;\n"
+    "flat in vec3 v_flat;\n"
+    "flat in vec3 v_facet;\n"
+    "%s in vec3 v_color;\n"
+    "%s in vec3 v_pos;\n"
+    "%s in vec3 v_nrm;\n"
+    "layout(location = 0) out vec4 o_color;\n"
+    "void main() {\n"
+    "  vec3 c;\n"
+    "  if (u_shading == 0) c = v_flat;\n"
+    "  else if (u_shading == 1) c = v_color;\n"
+    "  else {\n"
+    "    vec3 n = unit_normal_or(v_nrm, v_facet);\n"
+    "    c = shade(v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
+    "  }\n"
+    "  o_color = vec4(c, float(gl_PrimitiveID + 1));\n"
+    "}\n";
+
+static GLuint compile(GLenum kind, const char *src) {
+    GLuint s = glCreateShader(kind);
+    glShaderSource(s, 1, &src, NULL);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetShaderInfoLog(s, sizeof log, NULL, log);
+        die(3, "%s shader failed to compile:\n%s", kind == GL_VERTEX_SHADER ? "vertex" : "fragment",
+            log);
+    }
+    return s;
+}
+
+static GLint loc(GLuint prog, const char *name) { return glGetUniformLocation(prog, name); }
+
+int main(int argc, char **argv) {
+    if (argc != 3) die(2, "usage: glref DRAWLIST OUT.f32");
+    in_name = argv[1];
+    in_file = fopen(in_name, "r");
+    if (!in_file) die(2, "cannot open draw list %s", in_name);
+
+    expect("glref");
+    if (integer(1, 1) != 1) die(2, "unsupported version");
+    expect("size");
+    int width = (int)integer(1, 4096), height = (int)integer(1, 4096);
+    float view[16], proj[16], eye[3], forward[3];
+    expect("view");
+    nums(view, 16);
+    expect("proj");
+    nums(proj, 16);
+    expect("eye");
+    nums(eye, 3);
+    expect("forward");
+    nums(forward, 3);
+    expect("ortho");
+    int ortho = (int)integer(0, 1);
+    expect("shading");
+    int shading = (int)integer(0, 2);
+    expect("affine");
+    int affine = (int)integer(0, 1);
+    expect("clamp");
+    int clamp_colors = (int)integer(0, 1);
+    expect("blinn");
+    int blinn = (int)integer(0, 1);
+    expect("ambient");
+    float ambient[3];
+    nums(ambient, 3);
+    expect("depthcue");
+    int dc = (int)integer(0, 1);
+    float dcp[4] = {0, 1, 1, 1}, dccol[3] = {0, 0, 0};
+    if (dc) {
+        nums(dcp, 4);
+        nums(dccol, 3);
+    }
+    expect("lights");
+    int nlights = (int)integer(0, MAX_LIGHTS);
+    int lkind[MAX_LIGHTS] = {0}, lclamp[MAX_LIGHTS] = {0};
+    float lvec[MAX_LIGHTS * 3] = {0}, lint[MAX_LIGHTS * 3] = {0}, latt[MAX_LIGHTS * 3] = {0};
+    for (int k = 0; k < nlights; k++) {
+        const char *kind = token();
+        if (strcmp(kind, "point") == 0) lkind[k] = 0;
+        else if (strcmp(kind, "dir") == 0) lkind[k] = 1;
+        else die(2, "%s:%d: expected 'point' or 'dir', found '%s'", in_name, in_line, kind);
+        nums(lvec + 3 * k, 3);
+        nums(lint + 3 * k, 3);
+        nums(latt + 3 * k, 3);
+        lclamp[k] = (int)integer(0, 1);
+    }
+    expect("materials");
+    int nmat = (int)integer(1, MAX_MATERIALS);
+    float mat[MAX_MATERIALS][13];
+    for (int m = 0; m < nmat; m++) nums(mat[m], 13);
+    expect("triangles");
+    long ntri = integer(1, 1 << 22);
+    /* Per vertex: pos 3, normal 3, centroid 3, facet 3, material 1. */
+    enum { STRIDE = 13 };
+    float *verts = malloc(sizeof(float) * STRIDE * 3 * (size_t)ntri);
+    if (!verts) die(2, "out of memory for %ld triangles", ntri);
+    for (long t = 0; t < ntri; t++) {
+        float m = (float)integer(0, nmat - 1);
+        float pn[18], cf[6];
+        nums(pn, 18);
+        nums(cf, 6);
+        for (int k = 0; k < 3; k++) {
+            float *v = verts + STRIDE * (3 * t + k);
+            memcpy(v, pn + 6 * k, 6 * sizeof(float));
+            memcpy(v + 6, cf, 6 * sizeof(float));
+            v[12] = m;
+        }
+    }
+    fclose(in_file);
+
+    /* ---- context: GL 3.3 core, drawing into our own float FBO --------------------------- */
+    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
+                           OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                           OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, NULL);
+    if (!ctx) die(77, "OSMesaCreateContextAttribs failed (no OpenGL 3.3 core via OSMesa)");
+    unsigned char *dummy = calloc((size_t)width * height, 4);
+    if (!OSMesaMakeCurrent(ctx, dummy, GL_UNSIGNED_BYTE, width, height))
+        die(77, "OSMesaMakeCurrent failed");
+    fprintf(stderr, "glref: %s, %s\n", (const char *)glGetString(GL_RENDERER),
+            (const char *)glGetString(GL_VERSION));
+
+    GLuint fbo, rb[2];
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(2, rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        die(3, "float framebuffer (RGBA32F + DEPTH32F) is incomplete");
+
+    /* ---- program --------------------------------------------------------------------- */
+    const char *q = affine ? "noperspective" : "smooth";
+    size_t cap = strlen(glsl_model) + strlen(vs_fmt) + strlen(fs_fmt) + 256;
+    char *vs = malloc(cap), *fs = malloc(cap);
+    snprintf(vs, cap, vs_fmt, glsl_model, q, q, q);
+    snprintf(fs, cap, fs_fmt, glsl_model, q, q, q);
+    GLuint prog = glCreateProgram();
+    glAttachShader(prog, compile(GL_VERTEX_SHADER, vs));
+    glAttachShader(prog, compile(GL_FRAGMENT_SHADER, fs));
+    glLinkProgram(prog);
+    GLint ok = 0;
+    glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetProgramInfoLog(prog, sizeof log, NULL, log);
+        die(3, "program failed to link:\n%s", log);
+    }
+    glUseProgram(prog);
+    glUniformMatrix4fv(loc(prog, "u_view"), 1, GL_FALSE, view);
+    glUniformMatrix4fv(loc(prog, "u_proj"), 1, GL_FALSE, proj);
+    glUniform1i(loc(prog, "u_shading"), shading);
+    glUniform1i(loc(prog, "u_clamp"), clamp_colors);
+    glUniform1i(loc(prog, "u_blinn"), blinn);
+    glUniform1i(loc(prog, "u_ortho"), ortho);
+    glUniform3fv(loc(prog, "u_eye"), 1, eye);
+    glUniform3fv(loc(prog, "u_forward"), 1, forward);
+    glUniform3fv(loc(prog, "u_ambient"), 1, ambient);
+    glUniform1i(loc(prog, "u_dc"), dc);
+    glUniform4fv(loc(prog, "u_dcp"), 1, dcp);
+    glUniform3fv(loc(prog, "u_dccol"), 1, dccol);
+    glUniform1i(loc(prog, "u_nlights"), nlights);
+    if (nlights > 0) {
+        glUniform1iv(loc(prog, "u_lkind"), nlights, lkind);
+        glUniform1iv(loc(prog, "u_lclamp"), nlights, lclamp);
+        glUniform3fv(loc(prog, "u_lvec"), nlights, lvec);
+        glUniform3fv(loc(prog, "u_lint"), nlights, lint);
+        glUniform3fv(loc(prog, "u_latt"), nlights, latt);
+    }
+    static const char *fields[] = {"ka", "kd", "ks", "od"};
+    for (int m = 0; m < nmat; m++) {
+        char name[64];
+        for (int f = 0; f < 4; f++) {
+            snprintf(name, sizeof name, "u_mat[%d].%s", m, fields[f]);
+            glUniform3fv(loc(prog, name), 1, mat[m] + 3 * f);
+        }
+        snprintf(name, sizeof name, "u_mat[%d].n", m);
+        glUniform1f(loc(prog, name), mat[m][12]);
+    }
+
+    /* ---- geometry and draw ------------------------------------------------------------- */
+    GLuint vao, vbo;
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * STRIDE * 3 * ntri), verts,
+                 GL_STATIC_DRAW);
+    const int offs[5] = {0, 3, 6, 9, 12}, sizes[5] = {3, 3, 3, 3, 1};
+    for (int a = 0; a < 5; a++) {
+        glEnableVertexAttribArray(a);
+        glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, STRIDE * sizeof(float),
+                              (const void *)(sizeof(float) * offs[a]));
+    }
+
+    /* Same viewport as the core: the whole image, pixel centres at +0.5 (GL's convention). */
+    glViewport(0, 0, width, height);
+    glDepthRange(0.0, 1.0);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    glDisable(GL_DITHER);
+    glDisable(GL_MULTISAMPLE);
+    glClampColor(GL_CLAMP_READ_COLOR, GL_FALSE);
+    glClearColor(0, 0, 0, 0);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(3 * ntri));
+
+    float *out = malloc(sizeof(float) * 4 * (size_t)width * height);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, out);
+    GLenum err = glGetError();
+    if (err != GL_NO_ERROR) die(3, "OpenGL error 0x%04x", err);
+
+    FILE *o = fopen(argv[2], "wb");
+    if (!o) die(2, "cannot create %s", argv[2]);
+    size_t n = (size_t)4 * width * height;
+    if (fwrite(out, sizeof(float), n, o) != n || fclose(o) != 0) die(2, "cannot write %s", argv[2]);
+    OSMesaDestroyContext(ctx);
+    return 0;
+}
