@@ -1,0 +1,535 @@
+//! Missed specular highlights: the same scene shaded by Gouraud (model at the vertices, colours
+//! interpolated) and by Phong (normals interpolated, model per pixel), compared on the specular
+//! peak (REFERENCE.md §4), with the closed-form loss of [`predict`] beside the measurement and
+//! designed sweeps over tessellation and shininess ([`sweep`]).
+//!
+//! Measures (on luminance of the HDR image):
+//! - `peak_loss = 1 − G/P`, G and P the brightest covered pixel of the Gouraud and Phong images
+//!   (0 when Gouraud keeps the whole peak; it can dip just below 0 when a pixel centre misses the
+//!   Phong peak that a vertex hits);
+//! - `peak_shift_px`: distance between the two peaks, each the centroid of the pixels within
+//!   [`Config::tie_rel`] of its maximum (a Gouraud maximum spread along an edge between two
+//!   equally lit vertices has its centroid mid-edge);
+//! - `area_lost_fraction`: of the pixels where Phong is at least half its peak, the fraction
+//!   where Gouraud is not;
+//! - per primitive, the drop of its brightest pixel from Phong to Gouraud relative to the Phong
+//!   peak (a map of where highlights are missed).
+//!
+//! By default only the specular term is compared (materials' k_a and k_d set to 0, depth cue
+//! off), so that the closed form applies and diffuse light does not dilute the loss; Gouraud
+//! vertex colours are left unclamped so that only interpolation, not the [0, 1] clamp, is
+//! measured. Invariant: both renders share the scene's geometry, camera and resolution, so their
+//! primitive ids agree pixel for pixel.
+
+pub mod predict;
+pub mod sweep;
+
+pub use predict::{Prediction, predicted_loss};
+pub use sweep::{Placement, Sweep, SweepPoint};
+
+use glam::Vec3;
+use serde::Serialize;
+use shadelab_core::buffers::luminance;
+use shadelab_core::render::fallback_normals;
+use shadelab_core::{
+    ClampVertexColors, LightKind, NO_PRIM, RenderError, RenderOutput, Scene, Shading, render,
+};
+use std::collections::HashSet;
+use thiserror::Error;
+
+/// What is measured: a scene (its shading option is ignored: both models are rendered).
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// The scene.
+    pub scene: Scene,
+}
+
+/// Which part of the model is compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Component {
+    /// The specular term alone (k_a = k_d = 0, no depth cue): what the closed form predicts.
+    #[default]
+    Specular,
+    /// The whole model as the scene defines it.
+    Total,
+}
+
+/// Analysis parameters.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Config {
+    /// The compared component.
+    pub component: Component,
+    /// Pixels within this fraction of a maximum count as that maximum (for the peak position).
+    pub tie_rel: f64,
+    /// Primitives whose brightest Phong pixel is at least this fraction of the Phong peak get a
+    /// record in [`Report::triangles`].
+    pub record_min_rel: f64,
+    /// Designed sweeps to run besides the scene (none by default).
+    pub sweep: Option<Sweep>,
+}
+
+impl Config {
+    /// Specular component, ties within 1e-4, records for primitives reaching 10 % of the peak,
+    /// no sweep.
+    pub const DEFAULT: Self = Self {
+        component: Component::Specular,
+        tie_rel: 1e-4,
+        record_min_rel: 0.1,
+        sweep: None,
+    };
+
+    /// Check every parameter, naming the bad one.
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(self.tie_rel.is_finite() && (0.0..1.0).contains(&self.tie_rel)) {
+            return Err(Error::Config(format!(
+                "tie_rel must be in [0, 1), got {}",
+                self.tie_rel
+            )));
+        }
+        if !(self.record_min_rel.is_finite() && (0.0..=1.0).contains(&self.record_min_rel)) {
+            return Err(Error::Config(format!(
+                "record_min_rel must be in [0, 1], got {}",
+                self.record_min_rel
+            )));
+        }
+        if let Some(s) = &self.sweep {
+            s.validate()?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why the analysis could not run.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A parameter is out of range.
+    #[error("highlights: {0}")]
+    Config(String),
+    /// No light: there is no highlight to miss.
+    #[error(
+        "highlights: the scene has no lights, so there is no specular highlight to compare; \
+         add a light"
+    )]
+    NoLights,
+    /// No material has a specular term.
+    #[error(
+        "highlights: no material has a specular coefficient k_s > 0 (or its exponent n is not \
+         positive), so there is no highlight; give a material k_s > 0 and n > 0"
+    )]
+    NoSpecular,
+    /// Nothing visible is lit specularly.
+    #[error(
+        "highlights: no visible pixel shows a highlight under Phong shading (the lights are \
+         behind the surfaces, or the mesh is out of view)"
+    )]
+    NoHighlight,
+    /// A render failed.
+    #[error("highlights: rendering the scene: {0}")]
+    Render(#[from] RenderError),
+}
+
+/// One primitive near the highlight.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TriangleRecord {
+    /// Index into the render's primitives.
+    pub prim: u32,
+    /// Instance index.
+    pub instance: u32,
+    /// Face of the instance's mesh.
+    pub face: u32,
+    /// Mesh vertex ids of the triangle.
+    pub corners: [u32; 3],
+    /// Brightest pixel of this primitive under Phong shading.
+    pub phong_max: f64,
+    /// Brightest pixel of this primitive under Gouraud shading.
+    pub gouraud_max: f64,
+    /// `(phong_max − gouraud_max) / Phong peak`.
+    pub missed: f64,
+    /// Phong reaches half the peak here and Gouraud does not: a highlight missed outright.
+    pub highlight_lost: bool,
+}
+
+/// Image-sized data for plots (not written to JSON). NaN means uncovered.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Maps {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Luminance under Phong shading.
+    pub phong: Vec<f32>,
+    /// Luminance under Gouraud shading.
+    pub gouraud: Vec<f32>,
+    /// Per-pixel value of its primitive's `missed`.
+    pub missed: Vec<f32>,
+}
+
+/// Gouraud against Phong on one scene.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    /// `1 − G/P` (relative, normally in [0, 1]).
+    pub peak_loss: f64,
+    /// Distance between the Phong and Gouraud peaks, pixels.
+    pub peak_shift_px: f64,
+    /// Fraction of Phong's half-peak area that Gouraud does not reach.
+    pub area_lost_fraction: f64,
+    /// Phong peak luminance P.
+    pub phong_peak: f64,
+    /// Gouraud peak luminance G.
+    pub gouraud_peak: f64,
+    /// Where the Phong peak is (pixels, centres at +0.5).
+    pub phong_peak_px: [f64; 2],
+    /// Where the Gouraud peak is.
+    pub gouraud_peak_px: [f64; 2],
+    /// Pixels at or above half the Phong peak under Phong shading.
+    pub area_phong_px: usize,
+    /// Pixels at or above half the Phong peak under Gouraud shading.
+    pub area_gouraud_px: usize,
+    /// The closed form for this scene (`None` without a usable light and material).
+    pub prediction: Option<Prediction>,
+}
+
+/// The result of [`analyze`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// `1 − G/P`, relative peak loss.
+    pub peak_loss: f64,
+    /// Shift of the peak, pixels.
+    pub peak_shift_px: f64,
+    /// Fraction of the half-peak highlight area lost.
+    pub area_lost_fraction: f64,
+    /// The compared component.
+    pub component: Component,
+    /// Everything measured on the scene.
+    pub comparison: Comparison,
+    /// Primitives reaching [`Config::record_min_rel`] of the Phong peak, most missed first.
+    pub triangles: Vec<TriangleRecord>,
+    /// The designed sweep, if asked for.
+    pub sweep: Vec<SweepPoint>,
+    /// Worst |measured − predicted| / predicted over sweep points with a prediction above
+    /// [`sweep::MIN_PREDICTION`] (`None` without such points).
+    pub sweep_worst_relative_error: Option<f64>,
+    /// Image-sized maps (not written to JSON).
+    #[serde(skip)]
+    pub maps: Maps,
+    /// Partial-result notes.
+    pub warnings: Vec<String>,
+}
+
+/// The scene as compared: specular only if asked, Gouraud colours unclamped.
+fn prepared(scene: &Scene, component: Component) -> Scene {
+    let mut s = scene.clone();
+    if component == Component::Specular {
+        for m in &mut s.materials {
+            m.ka = Vec3::ZERO;
+            m.kd = Vec3::ZERO;
+        }
+        s.lighting.depth_cue = None;
+    }
+    s.options.clamp_vertex_colors = ClampVertexColors::Unclamped;
+    s
+}
+
+fn check_scene(scene: &Scene) -> Result<(), Error> {
+    if scene.lighting.lights.is_empty() {
+        return Err(Error::NoLights);
+    }
+    if !scene
+        .materials
+        .iter()
+        .any(|m| m.ks.max_element() > 0.0 && m.n > 0.0)
+    {
+        return Err(Error::NoSpecular);
+    }
+    Ok(())
+}
+
+/// Centroid (pixels) of the covered pixels within `tie_rel` of `peak`.
+fn peak_centroid(lum: &[f32], prim: &[u32], width: usize, peak: f64, tie_rel: f64) -> [f64; 2] {
+    let floor = peak - tie_rel * peak.abs();
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
+    for (i, (&l, &p)) in lum.iter().zip(prim).enumerate() {
+        if p != NO_PRIM && l as f64 >= floor {
+            sx += (i % width) as f64 + 0.5;
+            sy += (i / width) as f64 + 0.5;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        [f64::NAN, f64::NAN]
+    } else {
+        [sx / n as f64, sy / n as f64]
+    }
+}
+
+/// Everything [`compare`] computes, with the per-primitive records and maps.
+struct Measured {
+    comparison: Comparison,
+    triangles: Vec<TriangleRecord>,
+    maps: Maps,
+    warnings: Vec<String>,
+}
+
+/// Render `scene` with Gouraud and with Phong shading and compare the highlights.
+fn compare(scene: &Scene, cfg: &Config) -> Result<Measured, Error> {
+    check_scene(scene)?;
+    let s = prepared(scene, cfg.component);
+    let phong = render(&Scene {
+        options: s.options.with_shading(Shading::Phong),
+        ..s.clone()
+    })?;
+    let gouraud = render(&Scene {
+        options: s.options.with_shading(Shading::Gouraud),
+        ..s.clone()
+    })?;
+    let mut warnings = Vec::new();
+    let fb = &phong.fb;
+    let (w, h) = (fb.width as usize, fb.height as usize);
+    if gouraud.fb.prim != fb.prim {
+        warnings.push(
+            "the Gouraud and Phong renders cover different pixels (they should not): \
+             per-primitive figures use the Phong render's primitives"
+                .into(),
+        );
+    }
+    let lum_of = |o: &RenderOutput| -> Vec<f32> {
+        o.fb.color
+            .iter()
+            .zip(&o.fb.prim)
+            .map(|(&c, &p)| if p == NO_PRIM { f32::NAN } else { luminance(c) })
+            .collect()
+    };
+    let lp = lum_of(&phong);
+    let lg = lum_of(&gouraud);
+    let max_of = |l: &[f32]| {
+        l.iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, |a, b| a.max(b as f64))
+    };
+    let p_peak = max_of(&lp);
+    let g_peak = max_of(&lg);
+    if !(p_peak.is_finite() && p_peak > 0.0) {
+        return Err(Error::NoHighlight);
+    }
+    let p_at = peak_centroid(&lp, &fb.prim, w, p_peak, cfg.tie_rel);
+    let g_at = peak_centroid(&lg, &gouraud.fb.prim, w, g_peak, cfg.tie_rel);
+    let half = 0.5 * p_peak;
+    let in_p: Vec<bool> = lp.iter().map(|&v| v as f64 >= half).collect();
+    let in_g: Vec<bool> = lg.iter().map(|&v| v as f64 >= half).collect();
+    let area_p = in_p.iter().filter(|&&b| b).count();
+    let area_g = in_g.iter().filter(|&&b| b).count();
+    let lost = in_p.iter().zip(&in_g).filter(|&(&p, &g)| p && !g).count();
+
+    // Per primitive: brightest pixel under each model.
+    let np = phong.primitives.len();
+    let mut pmax = vec![f64::NEG_INFINITY; np];
+    let mut gmax = vec![f64::NEG_INFINITY; np];
+    for i in 0..w * h {
+        let p = fb.prim[i];
+        if p == NO_PRIM {
+            continue;
+        }
+        pmax[p as usize] = pmax[p as usize].max(lp[i] as f64);
+        if lg[i].is_finite() {
+            gmax[p as usize] = gmax[p as usize].max(lg[i] as f64);
+        }
+    }
+    let missed: Vec<f64> = (0..np)
+        .map(|k| {
+            if pmax[k].is_finite() && gmax[k].is_finite() {
+                (pmax[k] - gmax[k]) / p_peak
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let map_missed: Vec<f32> = fb
+        .prim
+        .iter()
+        .map(|&p| {
+            if p == NO_PRIM {
+                f32::NAN
+            } else {
+                missed[p as usize] as f32
+            }
+        })
+        .collect();
+    let mut triangles: Vec<TriangleRecord> = (0..np)
+        .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
+        .map(|k| {
+            let q = &phong.primitives[k];
+            TriangleRecord {
+                prim: k as u32,
+                instance: q.instance,
+                face: q.face,
+                corners: q.corners,
+                phong_max: pmax[k],
+                gouraud_max: gmax[k],
+                missed: missed[k],
+                highlight_lost: pmax[k] >= half && gmax[k] < half,
+            }
+        })
+        .collect();
+    triangles.sort_by(|a, b| b.missed.total_cmp(&a.missed).then(a.prim.cmp(&b.prim)));
+
+    let prediction = predict_for(&s, &phong, &in_p, &mut warnings);
+    let comparison = Comparison {
+        peak_loss: 1.0 - g_peak / p_peak,
+        peak_shift_px: ((p_at[0] - g_at[0]).powi(2) + (p_at[1] - g_at[1]).powi(2)).sqrt(),
+        area_lost_fraction: if area_p > 0 {
+            lost as f64 / area_p as f64
+        } else {
+            0.0
+        },
+        phong_peak: p_peak,
+        gouraud_peak: g_peak,
+        phong_peak_px: p_at,
+        gouraud_peak_px: g_at,
+        area_phong_px: area_p,
+        area_gouraud_px: area_g,
+        prediction,
+    };
+    Ok(Measured {
+        comparison,
+        triangles,
+        maps: Maps {
+            width: fb.width,
+            height: fb.height,
+            phong: lp,
+            gouraud: lg,
+            missed: map_missed,
+        },
+        warnings,
+    })
+}
+
+/// The closed form for the rendered scene: the vertex normal nearest the mirror normal among
+/// the vertices of the primitives that show the Phong highlight (≥ half its peak), with the
+/// first light (warning if there are more: the closed form is for one highlight).
+fn predict_for(
+    scene: &Scene,
+    out: &RenderOutput,
+    in_highlight: &[bool],
+    warnings: &mut Vec<String>,
+) -> Option<Prediction> {
+    let light = scene.lighting.lights.first()?;
+    if scene.lighting.lights.len() > 1 {
+        warnings.push(format!(
+            "{} lights: the prediction uses the first one only",
+            scene.lighting.lights.len()
+        ));
+    }
+    if scene.options.polygon_mode == shadelab_core::PolygonMode::Scanline {
+        warnings.push(
+            "scanline polygons: the candidate vertices are each polygon's first three".into(),
+        );
+    }
+    let cam = &scene.camera;
+    let mut seen: HashSet<(u32, u32)> = HashSet::new();
+    let mut normals_cache: Vec<Option<Vec<Vec3>>> = vec![None; scene.meshes.len()];
+    let mut best: Option<(f64, u32, u32)> = None;
+    for (i, &inside) in in_highlight.iter().enumerate() {
+        let p = out.fb.prim[i];
+        if !inside || p == NO_PRIM {
+            continue;
+        }
+        let q = &out.primitives[p as usize];
+        for &v in &q.corners {
+            if !seen.insert((q.instance, v)) {
+                continue;
+            }
+            let inst = &out.instances[q.instance as usize];
+            let mesh = &scene.meshes[inst.mesh];
+            let normals: &[Vec3] = if mesh.normals.is_empty() {
+                normals_cache[inst.mesh].get_or_insert_with(|| fallback_normals(mesh))
+            } else {
+                &mesh.normals
+            };
+            let pw = inst
+                .world_from_object
+                .transform_point3(mesh.positions[v as usize]);
+            let Some(n) = (inst.normal_matrix * normals[v as usize]).try_normalize() else {
+                continue;
+            };
+            let (l, _) = light.l_and_att(pw);
+            let Some(hv) = (l + cam.to_viewer(pw)).try_normalize() else {
+                continue;
+            };
+            let delta = (n.dot(hv) as f64).clamp(-1.0, 1.0).acos();
+            if best.is_none_or(|(d, _, _)| delta < d) {
+                best = Some((delta, q.instance, v));
+            }
+        }
+    }
+    let (delta, instance, vertex) = best?;
+    let inst = &out.instances[instance as usize];
+    let shininess = scene.materials[inst.material].n as f64;
+    let directional = matches!(light.kind, LightKind::Directional { .. });
+    let exact = directional
+        && cam.is_orthographic()
+        && match scene.lighting.specular {
+            shadelab_core::Specular::BlinnPhong => true,
+            shadelab_core::Specular::Phong => match light.kind {
+                LightKind::Directional { to_light } => {
+                    to_light.distance(-cam.forward()) <= L_EQUALS_V_TOL
+                }
+                LightKind::Point { .. } => false,
+            },
+        };
+    Some(Prediction {
+        delta_deg: delta.to_degrees(),
+        shininess,
+        predicted_loss: predicted_loss(scene.lighting.specular, delta, shininess),
+        formula: predict::formula(scene.lighting.specular),
+        exact,
+        nearest_vertex: [instance, vertex],
+    })
+}
+
+/// Light and view directions this close (as unit vectors) count as equal for the exactness of
+/// the Phong closed form: f32 rounding of a normalised direction.
+const L_EQUALS_V_TOL: f32 = 1e-5;
+
+/// Compare Gouraud and Phong highlights on `input.scene` (and run the sweep if configured).
+pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
+    cfg.validate()?;
+    let m = compare(&input.scene, cfg)?;
+    let mut warnings = m.warnings;
+    let sweep = match &cfg.sweep {
+        Some(s) => sweep::run(s, input.scene.options.threads)?,
+        None => Vec::new(),
+    };
+    let sweep_worst_relative_error = sweep::worst_relative_error(&sweep);
+    if m.comparison.phong_peak > 1.0 {
+        warnings.push(format!(
+            "the Phong peak {:.3} exceeds 1: an 8-bit display clamps both images, which hides \
+             part of the loss measured here on HDR values",
+            m.comparison.phong_peak
+        ));
+    }
+    Ok(Report {
+        peak_loss: m.comparison.peak_loss,
+        peak_shift_px: m.comparison.peak_shift_px,
+        area_lost_fraction: m.comparison.area_lost_fraction,
+        component: cfg.component,
+        comparison: m.comparison,
+        triangles: m.triangles,
+        sweep,
+        sweep_worst_relative_error,
+        maps: m.maps,
+        warnings,
+    })
+}
+
+/// Compare one scene without the sweep or records (used by the sweep).
+pub fn compare_scene(scene: &Scene, cfg: &Config) -> Result<Comparison, Error> {
+    compare(scene, cfg).map(|m| m.comparison)
+}

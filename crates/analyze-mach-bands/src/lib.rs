@@ -1,0 +1,790 @@
+//! Mach bands: how much the shading jumps across mesh edges, in value (C0, flat shading) and in
+//! slope (C1, Gouraud shading), and the bright and dark bands a viewer's lateral inhibition makes
+//! of them (REFERENCE.md §4).
+//!
+//! The scene is rendered once with primitive ids. Along every row and every column, each pair of
+//! adjacent pixels whose primitives belong to two faces sharing a mesh edge (vertices welded by
+//! position) is a *crossing* of that edge. Pixels where the primitive changes to background, or
+//! to a face turned away from the viewer, are silhouettes; two faces that share no edge are an
+//! occlusion; two triangles of one polygon meet at an internal diagonal: none of these is a Mach
+//! edge. At a crossing a line is fitted to up to `k` pixels on each side, each within its own
+//! primitive, and both lines are evaluated at the point where the projected edge crosses the
+//! scanline:
+//!
+//! - C0 = value of the higher-numbered face minus value of the lower-numbered face there;
+//! - C1 = slope after the edge minus slope before it, along the scan direction, divided by
+//!   |n·d| (n the edge's unit normal on screen, d the scan direction). For an interpolant that
+//!   is continuous across the edge, the gradient jump is normal to the edge, so this is the jump
+//!   of the derivative across the edge, per pixel, whatever the scan direction: positive where
+//!   the profile bends upward. It does not depend on the direction of crossing.
+//!
+//! A crossing is measured only by scanlines that meet the edge at |n·d| ≥ `min_normal_cos` (0.5
+//! by default): every edge direction meets rows or columns at |n·d| ≥ 1/√2, so every edge is
+//! measured, and nearly parallel scanlines, which see few pixels per side, are not used.
+//!
+//! The perceived image is the [`perception`] model applied to the same signal; at each crossing
+//! the band overshoot and undershoot are the largest positive and negative `perceived − actual`
+//! within `band_window_sigmas` surround σ of the crossing, on the two faces of the edge.
+//!
+//! Invariant: the report only aggregates crossings; every number in it comes from one render of
+//! the input scene as given (its shading model, interpolation and resolution).
+
+pub mod fit;
+pub mod perception;
+pub mod topology;
+
+pub use perception::{Inhibition, perceive_1d, perceive_2d};
+
+use fit::Line;
+use glam::DVec2;
+use serde::Serialize;
+use shadelab_core::stats::summarize;
+use shadelab_core::{NO_PRIM, RenderError, RenderOutput, Scene, Shading, render};
+use std::collections::HashMap;
+use thiserror::Error;
+use topology::{EdgeKey, MeshTopology, screen, world_position};
+
+/// What is measured: a scene, rendered as its options say.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// The scene (camera, lights, meshes, shading model).
+    pub scene: Scene,
+}
+
+/// Which per-pixel value is analysed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Signal {
+    /// Rec. 709 luminance of the HDR colour (what the viewer sees, before any clamp).
+    #[default]
+    Luminance,
+    /// The mesh's scalar attribute as interpolated by the renderer (a ramp is drawn exactly;
+    /// uncovered pixels count as 0 for the perception model). Needs no light.
+    Scalar,
+}
+
+/// Analysis parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Config {
+    /// The value analysed.
+    pub signal: Signal,
+    /// Pixels `k` fitted on each side of an edge (at most; fewer when the primitive is narrower).
+    pub fit_pixels: usize,
+    /// Fewest pixels a side needs for its line (2 determine a slope).
+    pub min_fit_pixels: usize,
+    /// Smallest |n·d| between the edge's screen normal and the scan direction that is measured.
+    pub min_normal_cos: f64,
+    /// Viewing distance in pixels per degree of visual angle (60 ≈ a 24" 1080p screen at 80 cm).
+    pub ppd: f64,
+    /// The lateral-inhibition model.
+    pub inhibition: Inhibition,
+    /// Half-width of the window searched for a band at each crossing, in surround σ.
+    pub band_window_sigmas: f64,
+}
+
+impl Config {
+    /// k = 4 pixels per side (at least 2), |n·d| ≥ 0.5, 60 ppd, the default inhibition model,
+    /// bands searched within 3 surround σ.
+    pub const DEFAULT: Self = Self {
+        signal: Signal::Luminance,
+        fit_pixels: 4,
+        min_fit_pixels: 2,
+        min_normal_cos: 0.5,
+        ppd: 60.0,
+        inhibition: Inhibition::DEFAULT,
+        band_window_sigmas: 3.0,
+    };
+
+    /// Check every parameter, naming the bad one.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.min_fit_pixels < 2 {
+            return bad(format!(
+                "min_fit_pixels must be at least 2 (a line needs two pixels), got {}",
+                self.min_fit_pixels
+            ));
+        }
+        if self.fit_pixels < self.min_fit_pixels {
+            return bad(format!(
+                "fit_pixels (k) must be at least {} , got {}",
+                self.min_fit_pixels, self.fit_pixels
+            ));
+        }
+        if !(self.ppd.is_finite() && self.ppd > 0.0) {
+            return bad(format!(
+                "ppd (pixels per degree) must be a positive finite number, got {}",
+                self.ppd
+            ));
+        }
+        if !(self.min_normal_cos.is_finite()
+            && self.min_normal_cos > 0.0
+            && self.min_normal_cos <= std::f64::consts::FRAC_1_SQRT_2)
+        {
+            return bad(format!(
+                "min_normal_cos must be in (0, 1/√2] so that every edge is measured by rows or \
+                 columns, got {}",
+                self.min_normal_cos
+            ));
+        }
+        if !(self.band_window_sigmas.is_finite() && self.band_window_sigmas > 0.0) {
+            return bad(format!(
+                "band_window_sigmas must be positive and finite, got {}",
+                self.band_window_sigmas
+            ));
+        }
+        self.inhibition.validate().map_err(Error::Config)
+    }
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why the analysis could not run.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A parameter is out of range.
+    #[error("mach-bands: {0}")]
+    Config(String),
+    /// Luminance is analysed but nothing lights the scene.
+    #[error(
+        "mach-bands: the scene has no lights, so every face shows only its ambient term and \
+         there is no shading to jump across edges; add a light, or analyse the scalar signal"
+    )]
+    NoLights,
+    /// The scalar signal is analysed but no mesh carries scalars.
+    #[error(
+        "mach-bands: the scalar signal was asked for, but no visible mesh has a scalar \
+         attribute; give the mesh scalars or analyse luminance"
+    )]
+    NoScalars,
+    /// The render failed.
+    #[error("mach-bands: rendering the scene: {0}")]
+    Render(#[from] RenderError),
+}
+
+/// The direction of a scanline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    /// Along a row (x increases).
+    Row,
+    /// Along a column (y increases, downward).
+    Column,
+}
+
+/// One scanline crossing a mesh edge.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Crossing {
+    /// Direction of the scanline.
+    pub axis: Axis,
+    /// Row (for [`Axis::Row`]) or column index.
+    pub line: u32,
+    /// Where the projected edge crosses the scanline, in pixels along it (centres at +0.5).
+    pub position: f64,
+    /// Index into [`Report::edges`].
+    pub edge: usize,
+    /// Value jump (higher-numbered face minus lower-numbered face) at the crossing.
+    pub c0: f64,
+    /// Slope jump across the edge, per pixel along the edge normal (positive: bends upward).
+    pub c1: f64,
+    /// Largest `perceived − actual` near the crossing (≥ 0): a bright band.
+    pub overshoot: f64,
+    /// Largest `actual − perceived` near the crossing (≥ 0): a dark band.
+    pub undershoot: f64,
+    /// Pixels fitted before and after the crossing.
+    pub fit_pixels: [usize; 2],
+}
+
+/// Aggregate over the crossings of one mesh edge between two faces.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EdgeRecord {
+    /// Instance index (into the render's instances).
+    pub instance: u32,
+    /// The edge's two mesh vertex ids, ascending (welded by position: the first vertex at each).
+    pub vertices: [u32; 2],
+    /// The two faces, ascending; C0 is the value on `faces[1]` minus the value on `faces[0]`.
+    pub faces: [u32; 2],
+    /// Screen positions (pixels) of the two vertices.
+    pub screen: [[f64; 2]; 2],
+    /// Crossings measured.
+    pub count: usize,
+    /// Mean signed C0.
+    pub c0_mean: f64,
+    /// Smallest signed C0.
+    pub c0_min: f64,
+    /// Largest signed C0.
+    pub c0_max: f64,
+    /// Largest |C0|.
+    pub c0_abs_max: f64,
+    /// Mean C1 (per pixel).
+    pub c1_mean: f64,
+    /// Smallest C1.
+    pub c1_min: f64,
+    /// Largest C1.
+    pub c1_max: f64,
+    /// Largest |C1|.
+    pub c1_abs_max: f64,
+    /// Mean perceived overshoot.
+    pub overshoot_mean: f64,
+    /// Largest perceived overshoot.
+    pub overshoot_max: f64,
+    /// Mean perceived undershoot.
+    pub undershoot_mean: f64,
+    /// Largest perceived undershoot.
+    pub undershoot_max: f64,
+}
+
+/// How the pixel pairs with a primitive change were classified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+pub struct Counts {
+    /// Pairs of adjacent pixels with different primitives (rows and columns).
+    pub prim_changes: usize,
+    /// Measured crossings of mesh edges.
+    pub crossings: usize,
+    /// Changes to or from background, or to a face turned away from the viewer.
+    pub silhouette: usize,
+    /// Two primitives of one face (an internal diagonal of a triangulated polygon).
+    pub same_face: usize,
+    /// Faces of different instances, or sharing no edge (occlusion, or only a vertex).
+    pub occlusion: usize,
+    /// A shared edge met by the scanline at |n·d| below `min_normal_cos` (measured the other way).
+    pub grazing: usize,
+    /// A side with fewer than `min_fit_pixels` usable pixels in its primitive.
+    pub short_fit: usize,
+    /// The shared edge's projection does not pass between the two pixels (a coincidence of
+    /// occlusion).
+    pub off_edge: usize,
+}
+
+/// A scanline profile: the signal and its perception along one row or column.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Profile {
+    /// Direction.
+    pub axis: Axis,
+    /// Row or column index.
+    pub line: u32,
+    /// The signal (what the perception model was given) at each pixel.
+    pub actual: Vec<f32>,
+    /// The perceived brightness at each pixel.
+    pub perceived: Vec<f32>,
+    /// Whether each pixel is covered by a primitive.
+    pub covered: Vec<bool>,
+    /// Mach-edge crossings on this line: (position along it in pixels, C0, C1).
+    pub edges: Vec<(f64, f64, f64)>,
+}
+
+/// Per-pixel maps for plots (not written to JSON: they are image-sized). NaN means no data.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Maps {
+    /// |C0| at the two pixels of each crossing (the largest where several meet).
+    pub c0: Vec<f32>,
+    /// |C1| likewise.
+    pub c1: Vec<f32>,
+    /// The analysed signal.
+    pub signal: Vec<f32>,
+    /// `perceived − actual` at every pixel.
+    pub band: Vec<f32>,
+}
+
+/// The result of [`analyze`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Largest |C0| over all crossings.
+    pub c0_jump_max: f64,
+    /// Mean |C0| over all crossings.
+    pub c0_jump_mean: f64,
+    /// Largest |C1| (per pixel) over all crossings.
+    pub c1_jump_max: f64,
+    /// Mean |C1| over all crossings.
+    pub c1_jump_mean: f64,
+    /// Largest perceived band (over- or undershoot) at any crossing.
+    pub perceived_band_max: f64,
+    /// Largest overshoot (bright band) at any crossing.
+    pub perceived_overshoot_max: f64,
+    /// Largest undershoot (dark band) at any crossing.
+    pub perceived_undershoot_max: f64,
+    /// Shading model of the render ("flat", "gouraud", "phong").
+    pub shading: &'static str,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// The parameters used.
+    pub config: Config,
+    /// Centre and surround σ in pixels at the configured ppd.
+    pub sigmas_px: [f64; 2],
+    /// Classification of primitive changes.
+    pub counts: Counts,
+    /// One record per mesh edge crossed, sorted by instance, then vertices.
+    pub edges: Vec<EdgeRecord>,
+    /// The row (or column) with the most crossings, nearest the centre among ties.
+    pub profile: Profile,
+    /// Every crossing (not written to JSON: the per-edge records aggregate them).
+    #[serde(skip)]
+    pub crossings: Vec<Crossing>,
+    /// Image-sized maps for plots (not written to JSON).
+    #[serde(skip)]
+    pub maps: Maps,
+    /// Partial-result notes.
+    pub warnings: Vec<String>,
+}
+
+/// Name of a shading model as written in reports.
+pub fn shading_name(s: Shading) -> &'static str {
+    match s {
+        Shading::Flat => "flat",
+        Shading::Gouraud => "gouraud",
+        Shading::Phong => "phong",
+    }
+}
+
+#[derive(Default)]
+struct EdgeAcc {
+    c0: Vec<f64>,
+    c1: Vec<f64>,
+    over: Vec<f64>,
+    under: Vec<f64>,
+}
+
+/// A scanline: pixel `i` along it is `fb` index `base + i * stride`; `n` pixels.
+#[derive(Clone, Copy)]
+struct Scan {
+    axis: Axis,
+    line: u32,
+    base: usize,
+    stride: usize,
+    n: usize,
+}
+
+impl Scan {
+    #[inline]
+    fn pix(&self, i: usize) -> usize {
+        self.base + i * self.stride
+    }
+    /// (along, across) coordinates of a screen point for this scan direction.
+    #[inline]
+    fn coords(&self, p: DVec2) -> (f64, f64) {
+        match self.axis {
+            Axis::Row => (p.x, p.y),
+            Axis::Column => (p.y, p.x),
+        }
+    }
+}
+
+/// Render `input.scene` and measure every crossing of a mesh edge (see the crate docs).
+pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
+    cfg.validate()?;
+    let scene = &input.scene;
+    if cfg.signal == Signal::Luminance && scene.lighting.lights.is_empty() {
+        return Err(Error::NoLights);
+    }
+    let out = render(scene)?;
+    let RenderOutput {
+        fb,
+        primitives,
+        instances,
+        ..
+    } = &out;
+    let (w, h) = (fb.width as usize, fb.height as usize);
+    let raw: Vec<f32> = match cfg.signal {
+        Signal::Luminance => fb.luminance(),
+        Signal::Scalar => fb.scalar.clone(),
+    };
+    if cfg.signal == Signal::Scalar
+        && !raw
+            .iter()
+            .zip(&fb.prim)
+            .any(|(s, &p)| p != NO_PRIM && s.is_finite())
+    {
+        return Err(Error::NoScalars);
+    }
+    // The perception model sees every pixel: uncovered (NaN) scalars count as 0.
+    let signal: Vec<f32> = raw
+        .iter()
+        .map(|&v| if v.is_finite() { v } else { 0.0 })
+        .collect();
+    let perceived = perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd);
+    let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
+    let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;
+
+    let mut topo: Vec<Option<MeshTopology>> = vec![None; scene.meshes.len()];
+    for inst in instances.iter() {
+        if topo[inst.mesh].is_none() {
+            topo[inst.mesh] = Some(MeshTopology::build(&scene.meshes[inst.mesh]));
+        }
+    }
+    let topo_of = |inst: u32| {
+        topo[instances[inst as usize].mesh]
+            .as_ref()
+            .expect("built for every instance")
+    };
+    // Screen positions of edge vertices, cached per (instance, vertex).
+    let mut screen_cache: HashMap<(u32, u32), Option<DVec2>> = HashMap::new();
+    let mut vertex_screen = |inst: u32, v: u32| -> Option<DVec2> {
+        *screen_cache.entry((inst, v)).or_insert_with(|| {
+            let i = &instances[inst as usize];
+            screen(
+                &scene.camera,
+                world_position(&scene.meshes[i.mesh], i, v),
+                fb.width,
+                fb.height,
+            )
+        })
+    };
+
+    let mut counts = Counts::default();
+    let mut edge_index: HashMap<(u32, u32, u32, EdgeKey), usize> = HashMap::new();
+    let mut edge_keys: Vec<(u32, [u32; 2], EdgeKey, [DVec2; 2])> = Vec::new();
+    let mut accs: Vec<EdgeAcc> = Vec::new();
+    let mut crossings: Vec<Crossing> = Vec::new();
+    let mut map_c0 = vec![f32::NAN; w * h];
+    let mut map_c1 = vec![f32::NAN; w * h];
+
+    let scans = (0..h)
+        .map(|y| Scan {
+            axis: Axis::Row,
+            line: y as u32,
+            base: y * w,
+            stride: 1,
+            n: w,
+        })
+        .chain((0..w).map(|x| Scan {
+            axis: Axis::Column,
+            line: x as u32,
+            base: x,
+            stride: w,
+            n: h,
+        }));
+    for scan in scans {
+        let across = scan.line as f64 + 0.5;
+        for i in 0..scan.n.saturating_sub(1) {
+            let (ia, ib) = (scan.pix(i), scan.pix(i + 1));
+            let (pa, pb) = (fb.prim[ia], fb.prim[ib]);
+            if pa == pb {
+                continue;
+            }
+            counts.prim_changes += 1;
+            if pa == NO_PRIM || pb == NO_PRIM {
+                counts.silhouette += 1;
+                continue;
+            }
+            let (qa, qb) = (&primitives[pa as usize], &primitives[pb as usize]);
+            if qa.instance != qb.instance {
+                counts.occlusion += 1;
+                continue;
+            }
+            if qa.face == qb.face {
+                counts.same_face += 1;
+                continue;
+            }
+            let inst = qa.instance;
+            let t = topo_of(inst);
+            let (ta, tb) = (i as f64 + 0.5, i as f64 + 1.5);
+            // The shared edge whose projection crosses this scanline between the two centres.
+            let mut best: Option<(EdgeKey, f64, f64, [DVec2; 2])> = None;
+            let mut any_shared = false;
+            let mut grazing = false;
+            for e in t.shared_edges(qa.face as usize, qb.face as usize) {
+                any_shared = true;
+                let (Some(a), Some(b)) = (vertex_screen(inst, e.0), vertex_screen(inst, e.1))
+                else {
+                    continue;
+                };
+                let (a_al, a_ac) = scan.coords(a);
+                let (b_al, b_ac) = scan.coords(b);
+                let len = (b - a).length();
+                let d_ac = b_ac - a_ac;
+                if len <= 0.0 {
+                    continue;
+                }
+                let cos = d_ac.abs() / len;
+                if cos < cfg.min_normal_cos {
+                    grazing = true;
+                    continue;
+                }
+                let pos = a_al + (across - a_ac) / d_ac * (b_al - a_al);
+                // The rasterizer's edge (snapped to 1/256 px) separates the two centres; the
+                // unsnapped one may sit up to 1/512 px beyond either.
+                const SNAP_SLACK: f64 = 1.0 / 256.0;
+                if pos < ta - SNAP_SLACK || pos > tb + SNAP_SLACK {
+                    continue;
+                }
+                let mid = 0.5 * (ta + tb);
+                if best.is_none_or(|(_, p, _, _)| (pos - mid).abs() < (p - mid).abs()) {
+                    best = Some((e, pos, cos, [a, b]));
+                }
+            }
+            let Some((edge, pos, cos, ends)) = best else {
+                if !any_shared {
+                    counts.occlusion += 1;
+                } else if grazing {
+                    counts.grazing += 1;
+                } else {
+                    counts.off_edge += 1;
+                }
+                continue;
+            };
+            // A face turned away from the viewer is seen edge-on or through a gap: silhouette.
+            let i_ref = &instances[inst as usize];
+            let mesh = &scene.meshes[i_ref.mesh];
+            let mid_world =
+                0.5 * (world_position(mesh, i_ref, edge.0) + world_position(mesh, i_ref, edge.1));
+            let to_eye = scene.camera.to_viewer(mid_world);
+            if qa.facet_normal.dot(to_eye) <= 0.0 || qb.facet_normal.dot(to_eye) <= 0.0 {
+                counts.silhouette += 1;
+                continue;
+            }
+            // Fits: up to k pixels on each side within the same primitive.
+            let side = |start: usize, step: isize, prim: u32| -> Vec<(f64, f64)> {
+                let mut s = Vec::with_capacity(cfg.fit_pixels);
+                let mut j = start as isize;
+                while s.len() < cfg.fit_pixels && j >= 0 && (j as usize) < scan.n {
+                    let k = scan.pix(j as usize);
+                    if fb.prim[k] != prim || !raw[k].is_finite() {
+                        break;
+                    }
+                    s.push((j as f64 + 0.5, raw[k] as f64));
+                    j += step;
+                }
+                s
+            };
+            let sa = side(i, -1, pa);
+            let sb = side(i + 1, 1, pb);
+            let (Some(la), Some(lb)) = (
+                (sa.len() >= cfg.min_fit_pixels)
+                    .then(|| Line::fit(&sa))
+                    .flatten(),
+                (sb.len() >= cfg.min_fit_pixels)
+                    .then(|| Line::fit(&sb))
+                    .flatten(),
+            ) else {
+                counts.short_fit += 1;
+                continue;
+            };
+            let (va, vb) = (la.at(pos), lb.at(pos));
+            let c0 = if qa.face < qb.face { vb - va } else { va - vb };
+            let c1 = (lb.slope - la.slope) / cos;
+            // Bands: extremes of perceived − actual within the window, on the edge's two faces.
+            let (mut over, mut under) = (0.0f64, 0.0f64);
+            for (start, step, face) in
+                [(i as isize, -1isize, qa.face), (i as isize + 1, 1, qb.face)]
+            {
+                let mut j = start;
+                let mut taken = 0;
+                while taken < window && j >= 0 && (j as usize) < scan.n {
+                    let k = scan.pix(j as usize);
+                    let p = fb.prim[k];
+                    if p == NO_PRIM
+                        || primitives[p as usize].instance != inst
+                        || primitives[p as usize].face != face
+                    {
+                        break;
+                    }
+                    let d = band[k] as f64;
+                    over = over.max(d);
+                    under = under.max(-d);
+                    taken += 1;
+                    j += step;
+                }
+            }
+            let (f_lo, f_hi) = (qa.face.min(qb.face), qa.face.max(qb.face));
+            let next = edge_keys.len();
+            let ei = *edge_index.entry((inst, f_lo, f_hi, edge)).or_insert(next);
+            if ei == next {
+                edge_keys.push((inst, [f_lo, f_hi], edge, ends));
+                accs.push(EdgeAcc::default());
+            }
+            let acc = &mut accs[ei];
+            acc.c0.push(c0);
+            acc.c1.push(c1);
+            acc.over.push(over);
+            acc.under.push(under);
+            for k in [ia, ib] {
+                map_c0[k] = map_c0[k].max(c0.abs() as f32);
+                map_c1[k] = map_c1[k].max(c1.abs() as f32);
+            }
+            counts.crossings += 1;
+            crossings.push(Crossing {
+                axis: scan.axis,
+                line: scan.line,
+                position: pos,
+                edge: ei,
+                c0,
+                c1,
+                overshoot: over,
+                undershoot: under,
+                fit_pixels: [sa.len(), sb.len()],
+            });
+        }
+    }
+
+    // Per-edge records, sorted; crossings re-pointed at the sorted order.
+    let mut order: Vec<usize> = (0..edge_keys.len()).collect();
+    order.sort_by_key(|&i| {
+        let (inst, faces, e, _) = edge_keys[i];
+        (inst, e, faces)
+    });
+    let mut new_index = vec![0usize; order.len()];
+    let edges: Vec<EdgeRecord> = order
+        .iter()
+        .enumerate()
+        .map(|(new, &old)| {
+            new_index[old] = new;
+            let (instance, faces, e, ends) = edge_keys[old];
+            let a = &accs[old];
+            let s0 = summarize(a.c0.iter().copied());
+            let s1 = summarize(a.c1.iter().copied());
+            let so = summarize(a.over.iter().copied());
+            let su = summarize(a.under.iter().copied());
+            EdgeRecord {
+                instance,
+                vertices: [e.0, e.1],
+                faces,
+                screen: ends.map(|p| [p.x, p.y]),
+                count: s0.count,
+                c0_mean: s0.mean,
+                c0_min: s0.min,
+                c0_max: s0.max,
+                c0_abs_max: s0.max.abs().max(s0.min.abs()),
+                c1_mean: s1.mean,
+                c1_min: s1.min,
+                c1_max: s1.max,
+                c1_abs_max: s1.max.abs().max(s1.min.abs()),
+                overshoot_mean: so.mean,
+                overshoot_max: so.max,
+                undershoot_mean: su.mean,
+                undershoot_max: su.max,
+            }
+        })
+        .collect();
+    for c in &mut crossings {
+        c.edge = new_index[c.edge];
+    }
+
+    let abs0 = summarize(crossings.iter().map(|c| c.c0.abs()));
+    let abs1 = summarize(crossings.iter().map(|c| c.c1.abs()));
+    let over_max = crossings.iter().map(|c| c.overshoot).fold(0.0, f64::max);
+    let under_max = crossings.iter().map(|c| c.undershoot).fold(0.0, f64::max);
+
+    let profile = pick_profile(&crossings, fb.width, fb.height, |axis, line| {
+        let scan = match axis {
+            Axis::Row => Scan {
+                axis,
+                line,
+                base: line as usize * w,
+                stride: 1,
+                n: w,
+            },
+            Axis::Column => Scan {
+                axis,
+                line,
+                base: line as usize,
+                stride: w,
+                n: h,
+            },
+        };
+        let idx: Vec<usize> = (0..scan.n).map(|i| scan.pix(i)).collect();
+        (
+            idx.iter().map(|&k| signal[k]).collect(),
+            idx.iter().map(|&k| perceived[k]).collect(),
+            idx.iter().map(|&k| fb.prim[k] != NO_PRIM).collect(),
+        )
+    });
+
+    let mut warnings = Vec::new();
+    if crossings.is_empty() {
+        warnings.push(
+            "no mesh edge was crossed between two visible faces: nothing to measure (is the \
+             mesh a single face, or seen edge-on?)"
+                .to_string(),
+        );
+    }
+    if counts.short_fit > 0 {
+        warnings.push(format!(
+            "{} crossings skipped: a side had fewer than {} pixels of its primitive on the \
+             scanline (narrow or sliver triangles; raise the resolution to measure them)",
+            counts.short_fit, cfg.min_fit_pixels
+        ));
+    }
+    Ok(Report {
+        c0_jump_max: abs0.max,
+        c0_jump_mean: abs0.mean,
+        c1_jump_max: abs1.max,
+        c1_jump_mean: abs1.mean,
+        perceived_band_max: over_max.max(under_max),
+        perceived_overshoot_max: over_max,
+        perceived_undershoot_max: under_max,
+        shading: shading_name(scene.options.shading),
+        width: fb.width,
+        height: fb.height,
+        config: *cfg,
+        sigmas_px: {
+            let (a, b) = cfg.inhibition.sigmas_px(cfg.ppd);
+            [a, b]
+        },
+        counts,
+        edges,
+        profile,
+        crossings,
+        maps: Maps {
+            c0: map_c0,
+            c1: map_c1,
+            signal,
+            band,
+        },
+        warnings,
+    })
+}
+
+type ProfileData = (Vec<f32>, Vec<f32>, Vec<bool>);
+
+/// The row with the most crossings (nearest the centre among ties); a column if no row has any
+/// and some column does; the centre row if there are none at all.
+fn pick_profile(
+    crossings: &[Crossing],
+    width: u32,
+    height: u32,
+    data: impl Fn(Axis, u32) -> ProfileData,
+) -> Profile {
+    let best = |axis: Axis, n: u32| -> Option<(u32, usize)> {
+        let mut count = vec![0usize; n as usize];
+        for c in crossings.iter().filter(|c| c.axis == axis) {
+            count[c.line as usize] += 1;
+        }
+        let centre = n as f64 / 2.0;
+        (0..n)
+            .filter(|&l| count[l as usize] > 0)
+            .max_by(|&a, &b| {
+                count[a as usize].cmp(&count[b as usize]).then_with(|| {
+                    let da = (a as f64 + 0.5 - centre).abs();
+                    let db = (b as f64 + 0.5 - centre).abs();
+                    db.total_cmp(&da)
+                })
+            })
+            .map(|l| (l, count[l as usize]))
+    };
+    let (axis, line) = match (best(Axis::Row, height), best(Axis::Column, width)) {
+        (Some((r, _)), _) => (Axis::Row, r),
+        (None, Some((c, _))) => (Axis::Column, c),
+        (None, None) => (Axis::Row, height / 2),
+    };
+    let (actual, perceived, covered) = data(axis, line);
+    let mut edges: Vec<(f64, f64, f64)> = crossings
+        .iter()
+        .filter(|c| c.axis == axis && c.line == line)
+        .map(|c| (c.position, c.c0, c.c1))
+        .collect();
+    edges.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Profile {
+        axis,
+        line,
+        actual,
+        perceived,
+        covered,
+        edges,
+    }
+}

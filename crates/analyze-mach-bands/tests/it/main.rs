@@ -1,0 +1,48 @@
+//! Closed-form checks of the Mach-band analyzer: the flat and Gouraud cylinder (exact jumps of
+//! the rendered geometry), the ramp between two plateaus (bands at the knees only), and bad input.
+
+mod cylinder;
+mod errors;
+mod ramp;
+
+use glam::Vec3;
+use shadelab_core::{
+    Camera, Light, Lighting, Material, Projection, RenderOptions, Scene, Shading, Specular,
+};
+
+/// An orthographic camera on the +z axis looking at the origin, `height` world units tall.
+pub fn ortho_camera(height: f32) -> Camera {
+    Camera::new(
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { height },
+        0.5,
+        8.0,
+    )
+    .expect("valid camera")
+}
+
+/// One white directional light toward `to_light`, ambient `ambient`, Phong specular model.
+pub fn lighting(to_light: Vec3, ambient: f32) -> Lighting {
+    Lighting {
+        ambient: Vec3::splat(ambient),
+        lights: vec![Light::directional(to_light, Vec3::ONE).expect("non-zero direction")],
+        specular: Specular::Phong,
+        depth_cue: None,
+    }
+}
+
+/// A scene of one mesh with `material`, shaded by `shading`.
+pub fn scene(
+    mesh: shadelab_core::Mesh,
+    material: Material,
+    camera: Camera,
+    lighting: Lighting,
+    size: u32,
+    shading: Shading,
+) -> Scene {
+    let mut s = Scene::single(mesh, material, camera, lighting, size, size);
+    s.options = RenderOptions::DEFAULT.with_shading(shading);
+    s
+}
