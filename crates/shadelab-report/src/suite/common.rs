@@ -301,3 +301,54 @@ pub fn row_profile(fb: &Framebuffer, y: u32) -> Vec<(f64, f64)> {
         })
         .collect()
 }
+
+/// Longest array kept whole in `metrics.json`; longer per-record lists (per edge, per vertex)
+/// keep their first entries and say how many there were, so the file stays small.
+pub const MAX_METRIC_ARRAY: usize = 64;
+
+/// A report as JSON with long arrays cut to [`MAX_METRIC_ARRAY`] entries (plus a
+/// `KEY_total` count beside each cut one).
+pub fn pruned<T: serde::Serialize>(report: &T) -> Result<Value> {
+    fn cut(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                let mut totals = Vec::new();
+                for (k, x) in map.iter_mut() {
+                    if let Value::Array(a) = x {
+                        if a.len() > MAX_METRIC_ARRAY {
+                            totals.push((format!("{k}_total"), a.len()));
+                            a.truncate(MAX_METRIC_ARRAY);
+                        }
+                    }
+                    cut(x);
+                }
+                for (k, n) in totals {
+                    map.insert(k, json!(n));
+                }
+            }
+            Value::Array(a) => a.iter_mut().for_each(cut),
+            _ => {}
+        }
+    }
+    let mut v = serde_json::to_value(report).context("serialising an analyzer report")?;
+    cut(&mut v);
+    Ok(v)
+}
+
+/// A scene for a mesh with a custom view.
+pub fn scene_with(
+    mesh: &shadelab_core::Mesh,
+    view: &shadelab_scene::input::ViewSpec,
+) -> Result<Scene> {
+    shadelab_scene::input::scene_for_mesh(mesh.clone(), view).map_err(anyhow::Error::msg)
+}
+
+/// `(measured, closed form)` numbers as table cells with their relative difference.
+pub fn vs(measured: f64, closed: f64) -> [String; 3] {
+    let rel = if closed != 0.0 {
+        crate::page::num((measured - closed) / closed)
+    } else {
+        crate::page::num(measured - closed)
+    };
+    [crate::page::num(measured), crate::page::num(closed), rel]
+}

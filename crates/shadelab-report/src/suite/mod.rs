@@ -9,6 +9,8 @@
 //! timestamps, timings or absolute paths.
 
 mod common;
+mod highlights;
+mod mach;
 mod shading;
 mod user;
 
@@ -116,7 +118,11 @@ pub fn fixture_set(quick: bool, fixture_dir: Option<&Path>) -> Result<Vec<MeshSo
 
 /// Every section of the report, in page order.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
-    let mut v = vec![shading::job()];
+    let mut v = vec![
+        shading::job(),
+        mach::job(),
+        highlights::job(),
+    ];
     v.extend(user::jobs(plan));
     v
 }
