@@ -28,7 +28,7 @@ pub use illum::{
 };
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    ClampVertexColors, Interpolation, PolygonMode, Primitive, RenderError, RenderOptions,
+    ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError, RenderOptions,
     RenderOutput, Shading, render,
 };
 pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};

@@ -320,32 +320,72 @@ fn raster_clipped(
     let sub_area = area as f64 / (SUB * SUB);
     let interp_area = fedge(sf[0], sf[1], sf[2].0, sf[2].1);
     let unsnapped = interp_area > 0.5 * sub_area && interp_area < 2.0 * sub_area;
-    let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
-    let inv_area = 1.0 / area as f64;
-    let inv_interp_area = 1.0 / interp_area;
+    // Screen barycentrics b_k are affine in the pixel centre: b_k = C_k + A_k dx + B_k dy with
+    // (dx, dy) the offset from the first pixel centre of the box. So are everything they weight
+    // (z, the weights pre-divided by w, and 1/w): set up each plane once in f64, then evaluate it
+    // per pixel with two multiply-adds, without drift (no incremental accumulation).
+    let (ox, oy) = (px0 as f64 + 0.5, py0 as f64 + 0.5);
+    let bary_planes: [[f64; 3]; 3] = if unsnapped {
+        let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
+        fends.map(|(a, b)| {
+            let inv = 1.0 / interp_area;
+            [
+                fedge(a, b, ox, oy) * inv,
+                -(b.1 - a.1) * inv,
+                (b.0 - a.0) * inv,
+            ]
+        })
+    } else {
+        [0, 1, 2].map(|k| {
+            let (a, b) = ends[k];
+            let inv = 1.0 / area as f64;
+            let c = edge(
+                a,
+                b,
+                (px0 << SUBPIXEL_BITS) + HALF,
+                (py0 << SUBPIXEL_BITS) + HALF,
+            ) as f64;
+            [
+                c * inv,
+                -((b.y - a.y) as f64) * SUB * inv,
+                (b.x - a.x) as f64 * SUB * inv,
+            ]
+        })
+    };
+    // Planes stay in f64: the loop is scalar, so f64 costs what f32 does, and it keeps the
+    // weights within ~1e-7 of exact under strong perspective (1/w varying tenfold).
+    let plane = |v: [f32; 3]| -> [f64; 3] {
+        let mut out = [0.0f64; 3];
+        for k in 0..3 {
+            for c in 0..3 {
+                out[c] += bary_planes[k][c] * v[k] as f64;
+            }
+        }
+        out
+    };
+    let pz = plane(z);
+    let pw = [
+        plane([wts[0].x, wts[1].x, wts[2].x]),
+        plane([wts[0].y, wts[1].y, wts[2].y]),
+        plane([wts[0].z, wts[1].z, wts[2].z]),
+    ];
+    let pd = plane(inv_w);
+    let eval = |pl: &[f64; 3], dx: f64, dy: f64| pl[0] + pl[1] * dx + pl[2] * dy;
     for py in py0..=py1 {
         let mut e = row;
-        let cy = py as f64 + 0.5;
+        let dy = (py - py0) as f64;
         for px in px0..=px1 {
             if (e[0] | e[1] | e[2]) >= 0 {
-                // Screen barycentrics of this sub-triangle at the pixel centre.
-                let b = if unsnapped {
-                    let cx = px as f64 + 0.5;
-                    [0, 1, 2]
-                        .map(|k| (fedge(fends[k].0, fends[k].1, cx, cy) * inv_interp_area) as f32)
-                } else {
-                    [0, 1, 2].map(|k| ((e[k] - bias[k]) as f64 * inv_area) as f32)
-                };
-                let zf = b[0] * z[0] + b[1] * z[1] + b[2] * z[2];
-                let mut w = b[0] * wts[0] + b[1] * wts[1] + b[2] * wts[2];
-                let den = b[0] * inv_w[0] + b[1] * inv_w[1] + b[2] * inv_w[2];
-                w /= den;
+                let dx = (px - px0) as f64;
+                let zf = eval(&pz, dx, dy) as f32;
+                let inv_den = 1.0 / eval(&pd, dx, dy);
+                let w = [0, 1, 2].map(|c| (eval(&pw[c], dx, dy) * inv_den) as f32);
                 emit(Fragment {
                     x: px as u32,
                     y: py as u32,
                     z: zf,
                     corners: [0, 1, 2, 0],
-                    weights: [w.x, w.y, w.z, 0.0],
+                    weights: [w[0], w[1], w[2], 0.0],
                 });
                 stats.fragments += 1;
             }

@@ -48,6 +48,100 @@ pub enum ClampVertexColors {
     Unclamped,
 }
 
+/// Which evaluation of the model Phong shading uses per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PhongKernel {
+    /// The lane kernel ([`crate::kernel`]), within [`crate::kernel::KERNEL_TOLERANCE`] of the
+    /// scalar model. The default.
+    #[default]
+    Lanes,
+    /// The scalar model ([`crate::Lighting::shade`]) pixel by pixel: the exact reference.
+    Scalar,
+}
+
+/// A run of Phong pixels of one material, in structure-of-arrays form.
+struct PhongBatch {
+    material: Option<crate::Material>,
+    index: Vec<usize>,
+    cols: [Vec<f32>; 6],
+    out: [Vec<f32>; 3],
+}
+
+impl PhongBatch {
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::<f32>::with_capacity(n);
+        Self {
+            material: None,
+            index: Vec::with_capacity(n),
+            cols: [v(), v(), v(), v(), v(), v()],
+            out: [v(), v(), v()],
+        }
+    }
+
+    fn accepts(&self, m: &crate::Material) -> bool {
+        self.material.as_ref() == Some(m)
+    }
+
+    fn push(&mut self, j: usize, p: Vec3, n: Vec3) {
+        self.index.push(j);
+        for k in 0..3 {
+            self.cols[k].push(p[k]);
+            self.cols[k + 3].push(n[k]);
+        }
+    }
+
+    /// Shade the batch into `col` and empty it.
+    fn flush(
+        &mut self,
+        light: &crate::Lighting,
+        cam: &crate::Camera,
+        kernel: PhongKernel,
+        col: &mut [Vec3],
+    ) {
+        let Some(m) = self.material else { return };
+        if self.index.is_empty() {
+            return;
+        }
+        match kernel {
+            PhongKernel::Lanes => {
+                let n = self.index.len();
+                for o in &mut self.out {
+                    o.clear();
+                    o.resize(n, 0.0);
+                }
+                let [r, g, b] = &mut self.out;
+                let c = &self.cols;
+                crate::kernel::shade(
+                    light,
+                    &m,
+                    crate::kernel::Viewer::of(cam),
+                    crate::kernel::GBuf {
+                        p: [&c[0], &c[1], &c[2]],
+                        n: [&c[3], &c[4], &c[5]],
+                    },
+                    Vec3::Z,
+                    crate::kernel::Out { c: [r, g, b] },
+                );
+                for (k, &j) in self.index.iter().enumerate() {
+                    col[j] = Vec3::new(self.out[0][k], self.out[1][k], self.out[2][k]);
+                }
+            }
+            PhongKernel::Scalar => {
+                for (k, &j) in self.index.iter().enumerate() {
+                    let c = &self.cols;
+                    let p = Vec3::new(c[0][k], c[1][k], c[2][k]);
+                    let n = unit_normal(Vec3::new(c[3][k], c[4][k], c[5][k])).unwrap_or(Vec3::Z);
+                    col[j] = light.shade(&m, p, n, cam.to_viewer(p), cam.eye_depth(p));
+                }
+            }
+        }
+        self.index.clear();
+        for c in &mut self.cols {
+            c.clear();
+        }
+    }
+}
+
 /// Largest image (in pixels) rendered unless the options raise it: 2^25 pixels (8K UHD fits),
 /// about 2.2 GB of buffers at ~65 bytes per pixel.
 pub const DEFAULT_MAX_PIXELS: u64 = 1 << 25;
@@ -77,6 +171,8 @@ pub struct RenderOptions {
     pub max_instances: usize,
     /// Cap on transformed vertices.
     pub max_vertices: u64,
+    /// Per-pixel evaluation for Phong shading.
+    pub kernel: PhongKernel,
 }
 
 impl RenderOptions {
@@ -90,6 +186,7 @@ impl RenderOptions {
         max_pixels: DEFAULT_MAX_PIXELS,
         max_instances: DEFAULT_MAX_INSTANCES,
         max_vertices: DEFAULT_MAX_VERTICES,
+        kernel: PhongKernel::Lanes,
     };
 
     /// The same options with another shading model.
@@ -483,8 +580,15 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
             let start = bi * rows_per_band * w;
             let (prims, pool, vis, prim_ids, instances) =
                 (&prims, &pool, &vis, &fb.prim, &instances);
+            let kernel = opts.kernel;
             s.spawn(move || {
-                for (j, out) in col.iter_mut().enumerate() {
+                // Phong pixels are gathered into a structure-of-arrays batch per run of one
+                // material within a row, then shaded together (lane kernel or scalar model).
+                let mut batch = PhongBatch::with_capacity(w);
+                for j in 0..col.len() {
+                    if j % w == 0 {
+                        batch.flush(light, cam, kernel, col);
+                    }
                     let i = start + j;
                     let pid = prim_ids[i];
                     if pid == crate::NO_PRIM {
@@ -492,7 +596,6 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
                     }
                     let pr = &prims[pid as usize];
                     let inst = &instances[pr.instance as usize];
-                    let mat = &scene.materials[inst.material];
                     let v = &vis[i];
                     let mut pw = Vec3::ZERO;
                     for k in 0..4 {
@@ -508,7 +611,7 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
                         }
                         sca[j] = s;
                     }
-                    *out = match shading {
+                    col[j] = match shading {
                         Shading::Flat => pr.flat_color,
                         Shading::Gouraud => {
                             let mut c = Vec3::ZERO;
@@ -522,11 +625,22 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
                             for k in 0..4 {
                                 n += v.weights[k] * pool.normal[v.verts[k] as usize];
                             }
-                            let n = unit_normal(n).unwrap_or(pr.facet_normal);
-                            light.shade(mat, pw, n, cam.to_viewer(pw), eye[j])
+                            // Degenerate interpolated normals fall back to the facet normal here,
+                            // so the batch holds only normalisable ones.
+                            if unit_normal(n).is_none() {
+                                n = pr.facet_normal;
+                            }
+                            let material = &scene.materials[inst.material];
+                            if !batch.accepts(material) {
+                                batch.flush(light, cam, kernel, col);
+                                batch.material = Some(*material);
+                            }
+                            batch.push(j, pw, n);
+                            continue;
                         }
                     };
                 }
+                batch.flush(light, cam, kernel, col);
             });
         }
     });

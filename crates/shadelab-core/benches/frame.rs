@@ -1,0 +1,154 @@
+//! Full frames (vertex stage + rasterize + depth test + shade): 1920×1080, a 64×32 UV sphere
+//! covering ~80 % of the frame, Phong with m point lights (attenuation, linear depth cue) — the
+//! configuration issue 8 compares with llvmpipe — plus flat and Gouraud, 1 vs 2 threads, scaling
+//! with triangle count and with resolution. Throughput in frame pixels per second.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::Vec3;
+use shadelab_core::{
+    Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, PhongKernel,
+    Projection, Scene, Shading, Specular, render,
+};
+use std::hint::black_box;
+
+/// A UV sphere of radius 1 with `seg × rings` quads (triangles at the poles) and radial normals.
+fn uv_sphere(seg: u32, rings: u32) -> Mesh {
+    let mut pos = Vec::new();
+    for j in 0..=rings {
+        let th = std::f32::consts::PI * j as f32 / rings as f32;
+        for i in 0..=seg {
+            let ph = std::f32::consts::TAU * i as f32 / seg as f32;
+            pos.push(Vec3::new(
+                th.sin() * ph.cos(),
+                th.cos(),
+                -th.sin() * ph.sin(),
+            ));
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..rings {
+        for i in 0..seg {
+            let a = j * (seg + 1) + i;
+            let (b, c, d) = (a + 1, a + seg + 2, a + seg + 1);
+            if j == 0 {
+                faces.push(vec![a, d, c]);
+            } else if j == rings - 1 {
+                faces.push(vec![a, d, b]);
+            } else {
+                faces.push(vec![a, d, c, b]);
+            }
+        }
+    }
+    let normals = pos.clone();
+    Mesh::new(pos, &faces)
+        .unwrap()
+        .with_normals(normals)
+        .unwrap()
+}
+
+/// The benchmark scene: the sphere fills ~80 % of a 16:9 frame under a 40° perspective camera.
+pub fn scene(
+    width: u32,
+    height: u32,
+    seg: u32,
+    rings: u32,
+    lights: usize,
+    shading: Shading,
+) -> Scene {
+    let cam = Camera::new(
+        Vec3::new(0.0, 0.0, 2.04),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: 40f32.to_radians(),
+        },
+        0.5,
+        10.0,
+    )
+    .unwrap();
+    let lights = (0..lights)
+        .map(|i| {
+            let a = i as f32 * 0.9;
+            Light {
+                attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
+                ..Light::point(
+                    Vec3::new(3.0 * a.cos(), 2.0 + 0.3 * a, 3.0 + a.sin()),
+                    Vec3::splat(0.8),
+                )
+            }
+        })
+        .collect();
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.1),
+        lights,
+        specular: Specular::Phong,
+        depth_cue: Some(DepthCue::new(1.0, 3.1, 1.0, 0.0, Vec3::splat(0.3)).unwrap()),
+    };
+    let mut s = Scene::single(
+        uv_sphere(seg, rings),
+        Material::PLASTIC,
+        cam,
+        lighting,
+        width,
+        height,
+    );
+    s.options.shading = shading;
+    s
+}
+
+fn frames(c: &mut Criterion) {
+    let mut g = c.benchmark_group("frame/1080p");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(1920 * 1080));
+    for (name, shading) in [("flat", Shading::Flat), ("gouraud", Shading::Gouraud)] {
+        let s = scene(1920, 1080, 64, 32, 1, shading);
+        g.bench_function(BenchmarkId::new(name, "m1_t1"), |b| {
+            b.iter(|| black_box(render(&s).unwrap()))
+        });
+    }
+    for m in [1usize, 4, 8] {
+        for threads in [1usize, 2] {
+            let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
+            s.options.threads = threads;
+            g.bench_function(BenchmarkId::new("phong", format!("m{m}_t{threads}")), |b| {
+                b.iter(|| black_box(render(&s).unwrap()))
+            });
+        }
+        let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
+        s.options.kernel = PhongKernel::Scalar;
+        g.bench_function(BenchmarkId::new("phong_scalar", format!("m{m}_t1")), |b| {
+            b.iter(|| black_box(render(&s).unwrap()))
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("frame/triangles");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(960 * 540));
+    for (seg, rings) in [(32u32, 16u32), (128, 64), (256, 128), (724, 362)] {
+        let s = scene(960, 540, seg, rings, 1, Shading::Phong);
+        let tris = 2 * seg as u64 * (rings as u64 - 1);
+        g.bench_function(BenchmarkId::new("phong", format!("{tris}")), |b| {
+            b.iter(|| black_box(render(&s).unwrap()))
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("frame/resolution");
+    g.sample_size(10);
+    for (w, h) in [(480u32, 270u32), (960, 540), (1920, 1080), (3840, 2160)] {
+        let s = scene(w, h, 64, 32, 1, Shading::Phong);
+        g.throughput(Throughput::Elements(w as u64 * h as u64));
+        g.bench_function(BenchmarkId::new("phong", format!("{w}x{h}")), |b| {
+            b.iter(|| black_box(render(&s).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = frames
+}
+criterion_main!(benches);
