@@ -28,6 +28,12 @@ enum Command {
     Report(cmd::report::Args),
     /// Measure one artifact of interpolated shading (see `shadelab analyze --help`).
     Analyze(cmd::analyze::Args),
+    /// Write the fixture set: generator meshes (OBJ) and the scenes that use them.
+    Fixtures(cmd::fixtures::Args),
+    /// Print a mesh's counts (faces, zero-area faces, boundary/non-manifold edges, T-junctions).
+    MeshInfo(cmd::mesh_info::Args),
+    /// Recompute a mesh's vertex normals (uniform/area/angle/max weights, optional crease).
+    Normals(cmd::normals::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +44,9 @@ fn main() -> ExitCode {
         Command::Compare(a) => cmd::compare::run(a),
         Command::Report(a) => cmd::report::run(a),
         Command::Analyze(a) => cmd::analyze::run(a),
+        Command::Fixtures(a) => cmd::fixtures::run(a),
+        Command::MeshInfo(a) => cmd::mesh_info::run(a),
+        Command::Normals(a) => cmd::normals::run(a),
     };
     match result {
         Ok(code) => code,

@@ -3,5 +3,8 @@
 pub mod advise;
 pub mod analyze;
 pub mod compare;
+pub mod fixtures;
+pub mod mesh_info;
+pub mod normals;
 pub mod render;
 pub mod report;

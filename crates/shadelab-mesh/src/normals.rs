@@ -6,9 +6,10 @@
 //! Sums are accumulated in f64 (positions are f32): a vertex whose incident normals nearly cancel
 //! keeps its direction to ~1e-12 instead of ~1e-6.
 
-use crate::fxhash::FxHashMap;
+use crate::fxhash::{FxHashMap, FxHasher};
 use glam::{DVec3, Vec3};
 use shadelab_core::Mesh;
+use std::hash::Hasher;
 
 /// How the face normals around a vertex are weighted. For a corner with edges `e1`, `e2` leaving
 /// the vertex, interior angle `α` and unit face normal `n` (Newell's, so polygons work too):
@@ -466,48 +467,96 @@ pub(crate) fn weld_map(mesh: &Mesh, rel_tol: f32) -> (Vec<u32>, usize) {
         }
         return (rep, merged);
     }
-    // Cells of side 2·tol: every point within tol of p lies in one of the 2×2×2 cells nearest
-    // to p (the cell of p and, per axis, the neighbour on the side of p's half of its cell).
-    // Kept vertices are chained per cell through `next` (no allocation per cell).
-    let inv = 1.0 / (2.0 * tol as f64);
-    let mut head: FxHashMap<[i64; 3], u32> = FxHashMap::default();
-    head.reserve(n);
-    let mut next = vec![u32::MAX; n];
-    let tol2 = tol * tol;
+    // Sort-based grid (no hash table of cells): cells of side `c` between 2·tol and 32·tol, as
+    // close to the vertex spacing as that allows. Each vertex is filed under its own cell and
+    // under every neighbouring cell its tol-ball reaches (rare when c ≫ tol), so two vertices
+    // within tol always share a cell key. Entries sorted by key give runs of candidates; the
+    // close pairs found there decide the representatives in index order.
+    let diag = match mesh.bounds() {
+        Some((lo, hi)) => (hi - lo).length() as f64,
+        None => 0.0,
+    };
+    let tol = tol as f64;
+    let spacing = diag / (n.max(1) as f64).sqrt();
+    let c = spacing.clamp(2.0 * tol, 32.0 * tol);
+    let inv = 1.0 / c;
+    let key = |cell: [i64; 3]| -> u64 {
+        let mut h = FxHasher::default();
+        for x in cell {
+            h.write_i64(x);
+        }
+        h.finish()
+    };
+    let mut entries: Vec<(u64, u32)> = Vec::with_capacity(n + n / 4);
     for (i, &p) in mesh.positions.iter().enumerate() {
         let s = p.as_dvec3() * inv;
-        let c = s.floor();
-        let cell = c.as_i64vec3().to_array();
-        let side = (s - c).to_array().map(|f| if f < 0.5 { -1 } else { 1 });
-        let mut found: Option<u32> = None;
-        for dx in [0, side[0]] {
-            for dy in [0, side[1]] {
-                for dz in [0, side[2]] {
-                    let mut k = *head
-                        .get(&[cell[0] + dx, cell[1] + dy, cell[2] + dz])
-                        .unwrap_or(&u32::MAX);
-                    while k != u32::MAX {
-                        if (mesh.positions[k as usize] - p).length_squared() <= tol2
-                            && found.is_none_or(|f| k < f)
-                        {
-                            found = Some(k);
-                        }
-                        k = next[k as usize];
-                    }
+        let base = s.floor();
+        let cell = base.as_i64vec3().to_array();
+        let f = (s - base).to_array();
+        // Per axis: 0 (ball inside the cell) or ±1 (ball crosses into that neighbour).
+        let reach: [i64; 3] = f.map(|f| {
+            if f * c < tol {
+                -1
+            } else if (1.0 - f) * c <= tol {
+                1
+            } else {
+                0
+            }
+        });
+        let axis = |r: i64| {
+            if r == 0 {
+                &[0i64][..]
+            } else if r < 0 {
+                &[0, -1][..]
+            } else {
+                &[0, 1][..]
+            }
+        };
+        for &dx in axis(reach[0]) {
+            for &dy in axis(reach[1]) {
+                for &dz in axis(reach[2]) {
+                    entries.push((key([cell[0] + dx, cell[1] + dy, cell[2] + dz]), i as u32));
                 }
             }
         }
-        match found {
-            Some(k) => {
-                merged += 1;
-                rep.push(k);
+    }
+    entries.sort_unstable();
+    let tol2 = (tol * tol) as f32;
+    let mut pairs: Vec<(u32, u32)> = Vec::new(); // (later, earlier)
+    let mut run = 0;
+    while run < entries.len() {
+        let mut end = run + 1;
+        while end < entries.len() && entries[end].0 == entries[run].0 {
+            end += 1;
+        }
+        for x in run..end {
+            for y in x + 1..end {
+                let (u, v) = (entries[x].1, entries[y].1);
+                if (mesh.positions[u as usize] - mesh.positions[v as usize]).length_squared()
+                    <= tol2
+                {
+                    pairs.push((u.max(v), u.min(v)));
+                }
             }
-            None => {
-                let slot = head.entry(cell).or_insert(u32::MAX);
-                next[i] = *slot;
-                *slot = i as u32;
-                rep.push(i as u32);
+        }
+        run = end;
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    rep.extend(0..n as u32);
+    let mut k = 0;
+    for v in 0..n as u32 {
+        let mut best: Option<u32> = None;
+        while k < pairs.len() && pairs[k].0 == v {
+            let u = pairs[k].1;
+            if rep[u as usize] == u && best.is_none_or(|b| u < b) {
+                best = Some(u);
             }
+            k += 1;
+        }
+        if let Some(u) = best {
+            rep[v as usize] = u;
+            merged += 1;
         }
     }
     (rep, merged)

@@ -1,7 +1,14 @@
 //! OBJ input and output through tobj, keeping polygons and the file's normals. Invariant: a
 //! returned mesh passes [`shadelab_core::Mesh::validate`]; every failure names the file, and the
-//! line where the fault is on one line (tobj's own errors carry no line: when tobj or the mesh
-//! check fails, the text is scanned once more to find it, so valid files pay nothing extra).
+//! line where the fault is on one line.
+//!
+//! Before tobj sees a file, a byte-level pass checks every face index (non-zero, relative ones
+//! resolving in range, positive ones within the file's record counts, at least three corners).
+//! That pass is needed for correctness, not only for line numbers: tobj 4.0 multiplies texture
+//! and normal indices unchecked, which panics on overflow in debug builds and silently picks a
+//! wrong record in release builds. Its cost on a 1M-triangle file is in benches/README.md. When
+//! anything fails (this pass, tobj, or the mesh invariants, e.g. a NaN coordinate), a slower
+//! scan finds the line to blame.
 
 use crate::normals::{Weighting, vertex_normals};
 use glam::Vec3;
@@ -68,15 +75,31 @@ pub enum ObjError {
     },
 }
 
-/// Read an OBJ file as one polygon mesh (faces are not triangulated).
+/// Read an OBJ file as one polygon mesh (faces are not triangulated). Polylines (`l`) are
+/// ignored; materials are not read. A `v` record's optional w divides x, y, z (as tobj does).
 pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
     let opts = tobj::LoadOptions {
         single_index: true,
         triangulate: false,
         ..Default::default()
     };
-    // tobj is not known to panic on malformed text; the guard turns a panic into an error.
-    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &opts));
+    let bytes = std::fs::read(path).map_err(|e| ObjError::Parse {
+        path: path.to_owned(),
+        message: format!("cannot read the file: {e}"),
+    })?;
+    let bytes = match indices_ok(&bytes) {
+        None => return Err(locate(path, "malformed face record")),
+        // tobj reads an `l` record of three or more points as a polygon: drop polylines.
+        Some(true) => without_polylines(&bytes),
+        Some(false) => bytes,
+    };
+    // With indices checked tobj is not known to panic; the guard turns one into an error.
+    let loaded = std::panic::catch_unwind(|| {
+        tobj::load_obj_buf(&mut std::io::Cursor::new(&bytes), &opts, |_| {
+            // Materials are not used: do not open .mtl files.
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+    });
     let models = match loaded {
         Ok(Ok((models, _materials))) => models,
         Ok(Err(e)) => return Err(locate(path, &format!("tobj: {e}"))),
@@ -157,6 +180,102 @@ fn assemble(models: &[tobj::Model]) -> Result<Option<LoadedObj>, shadelab_core::
     }))
 }
 
+/// Fast check of every `f` record: at least three corners, and each index (vertex, texture,
+/// normal) a non-zero integer that resolves in range (negative: relative to the records read so
+/// far; positive: at most the file's count), and likewise every `l` record (≥ 2 corners).
+/// `None` means "run [`scan`] to say where"; `Some(has_polylines)` otherwise.
+fn indices_ok(bytes: &[u8]) -> Option<bool> {
+    let mut polylines = false;
+    let mut seen = [0i64; 3];
+    let mut max_pos = [0i64; 3];
+    for line in bytes.split(|&b| b == b'\n') {
+        let mut i = 0;
+        while i < line.len() && (line[i] == b' ' || line[i] == b'\t') {
+            i += 1;
+        }
+        let rest = &line[i..];
+        let ws = |k: usize| rest.len() > k && (rest[k] == b' ' || rest[k] == b'\t');
+        if rest.first() == Some(&b'v') {
+            if ws(1) {
+                seen[0] += 1;
+            } else if rest.get(1) == Some(&b't') && ws(2) {
+                seen[1] += 1;
+            } else if rest.get(1) == Some(&b'n') && ws(2) {
+                seen[2] += 1;
+            }
+            continue;
+        }
+        // `f` faces and `l` polylines (tobj parses both alike; polylines are dropped later).
+        let min_corners = match rest.first() {
+            Some(b'f') if ws(1) => 3,
+            Some(b'l') if ws(1) => {
+                polylines = true;
+                2
+            }
+            _ => continue,
+        };
+        let mut corners = 0;
+        // tobj reads no comment after a record: a `#` here fails the digit check below.
+        let body = &rest[1..];
+        for tok in body
+            .split(|&b| b == b' ' || b == b'\t' || b == b'\r')
+            .filter(|t| !t.is_empty())
+        {
+            corners += 1;
+            for (slot, part) in tok.split(|&b| b == b'/').enumerate() {
+                if slot > 2 {
+                    return None;
+                }
+                if part.is_empty() {
+                    if slot == 0 {
+                        return None;
+                    }
+                    continue;
+                }
+                let (neg, digits) = match part[0] {
+                    b'-' => (true, &part[1..]),
+                    b'+' => (false, &part[1..]),
+                    _ => (false, part),
+                };
+                if digits.is_empty() || digits.len() > 18 {
+                    return None;
+                }
+                let mut v = 0i64;
+                for &d in digits {
+                    if !d.is_ascii_digit() {
+                        return None;
+                    }
+                    v = 10 * v + (d - b'0') as i64;
+                }
+                if v == 0 || (neg && v > seen[slot]) {
+                    return None;
+                }
+                if !neg {
+                    max_pos[slot] = max_pos[slot].max(v);
+                }
+            }
+        }
+        if corners < min_corners {
+            return None;
+        }
+    }
+    (0..3).all(|k| max_pos[k] <= seen[k]).then_some(polylines)
+}
+
+/// The text with its `l` records removed.
+fn without_polylines(bytes: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(bytes.len());
+    for line in bytes.split_inclusive(|&b| b == b'\n') {
+        let t = line.trim_ascii_start();
+        let polyline =
+            t.first() == Some(&b'l') && t.get(1).is_some_and(|b| b.is_ascii_whitespace());
+        if !polyline {
+            out.extend_from_slice(line);
+        }
+    }
+    out
+}
+
 /// Find the line that made loading fail; `fallback` is used when no line is to blame.
 fn locate(path: &Path, fallback: &str) -> ObjError {
     let bytes = match std::fs::read(path) {
@@ -204,9 +323,10 @@ enum Scan {
 fn scan(text: &str) -> Scan {
     let records = || {
         text.lines().enumerate().filter_map(|(i, l)| {
-            let l = l.split('#').next().unwrap_or("").trim();
             let mut t = l.split_whitespace();
-            t.next().map(|k| (i + 1, k, t))
+            t.next()
+                .filter(|k| !k.starts_with('#'))
+                .map(|k| (i + 1, k, t))
         })
     };
     let mut totals = [0i64; 3];
@@ -225,22 +345,49 @@ fn scan(text: &str) -> Scan {
         match k {
             "v" | "vn" => {
                 let what = if k == "v" { "vertex" } else { "normal" };
-                for axis in ["x", "y", "z"] {
-                    let Some(tok) = rest.next() else {
-                        return fault(
-                            line,
-                            format!(
-                                "{what} record `{k}` needs 3 coordinates (x y z), {axis} is missing"
-                            ),
-                        );
-                    };
+                let toks: Vec<&str> = rest.collect();
+                let expected = if k == "v" {
+                    "x y z, x y z w or x y z r g b (tobj reads no comment after a record)"
+                } else {
+                    "x y z"
+                };
+                let ok_count = if k == "v" {
+                    matches!(toks.len(), 3 | 4 | 6)
+                } else {
+                    toks.len() >= 3
+                };
+                // tobj reads the first three values of a normal and ignores the rest.
+                let toks = if k == "vn" {
+                    &toks[..toks.len().min(3)]
+                } else {
+                    &toks[..]
+                };
+                if !ok_count {
+                    return fault(
+                        line,
+                        format!(
+                            "{what} record `{k}` has {} value(s); expected {expected}",
+                            toks.len()
+                        ),
+                    );
+                }
+                let names = [
+                    "x",
+                    "y",
+                    "z",
+                    if toks.len() == 4 { "w" } else { "r" },
+                    "g",
+                    "b",
+                ];
+                for (tok, axis) in toks.iter().zip(names) {
                     match tok.parse::<f32>() {
-                        Ok(c) if c.is_finite() => {}
+                        Ok(c) if c.is_finite() && !(axis == "w" && c == 0.0) => {}
                         Ok(_) => {
                             return fault(
                                 line,
                                 format!(
-                                    "{what} coordinate {axis} = {tok:?} is not a finite number"
+                                    "{what} coordinate {axis} = {tok:?} is not a finite{} number",
+                                    if axis == "w" { ", non-zero" } else { "" }
                                 ),
                             );
                         }
@@ -254,19 +401,42 @@ fn scan(text: &str) -> Scan {
                 }
                 seen[if k == "v" { 0 } else { 2 }] += 1;
             }
-            "vt" => seen[1] += 1,
-            "f" => {
+            "vt" => {
+                let toks: Vec<&str> = rest.take(2).collect();
+                if toks.len() < 2 || toks.iter().any(|t| t.parse::<f32>().is_err()) {
+                    return fault(
+                        line,
+                        format!("texture record `vt` needs 2 numbers (u v), got {toks:?}"),
+                    );
+                }
+                seen[1] += 1;
+            }
+            "usemtl" if rest.next().is_none() => {
+                return fault(line, "`usemtl` needs a material name".into());
+            }
+            "f" | "l" => {
                 let corners: Vec<&str> = rest.collect();
-                if corners.len() < 3 {
+                let (min, what) = if k == "f" {
+                    (3, "face")
+                } else {
+                    (2, "polyline")
+                };
+                if corners.len() < min {
                     return fault(
                         line,
                         format!(
-                            "face has {} corner(s); a face needs at least 3",
+                            "{what} has {} corner(s); a {what} needs at least {min}",
                             corners.len()
                         ),
                     );
                 }
                 for c in corners {
+                    if c.split('/').count() > 3 {
+                        return fault(
+                            line,
+                            format!("face corner {c:?}: expected v, v/vt, v//vn or v/vt/vn"),
+                        );
+                    }
                     for (slot, part) in c.split('/').enumerate().take(3) {
                         if part.is_empty() && slot > 0 {
                             continue; // `v//vn` or `v/vt/`
@@ -308,7 +478,7 @@ fn scan(text: &str) -> Scan {
                         }
                     }
                 }
-                faces += 1;
+                faces += (k == "f") as usize;
             }
             _ => {}
         }

@@ -1,10 +1,12 @@
 //! Mesh topology: edge adjacency, boundary and non-manifold edges (after welding by position),
 //! duplicate vertices and T-junctions. Invariant: every search is near-linear (CSR buckets and a
-//! uniform grid, no all-pairs loop), so a 1M-triangle mesh is reported in a fraction of a second.
+//! sparse grid, no all-pairs loop), so a 1M-triangle mesh is reported in a fraction of a second.
 
+use crate::fxhash::{FxHashMap, FxHasher};
 use crate::normals::{self, DEFAULT_WELD_REL_TOL};
 use glam::{DVec3, Vec3};
 use shadelab_core::Mesh;
+use std::hash::Hasher;
 
 /// Undirected edges of a mesh with the faces around each, as stored (no welding).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -93,6 +95,8 @@ pub struct TopologyOptions {
     /// A vertex is on an edge when its distance to the edge's line is at most this × the edge's
     /// length, and it is farther than that from both ends.
     pub t_junction_rel_tol: f32,
+    /// Which vertices and edges are compared.
+    pub t_junction_search: TJunctionSearch,
 }
 
 /// Default T-junction tolerance: 1e-4 of the edge length, which absorbs the rounding of OBJ
@@ -105,6 +109,7 @@ impl Default for TopologyOptions {
         Self {
             weld_rel_tol: DEFAULT_WELD_REL_TOL,
             t_junction_rel_tol: DEFAULT_T_JUNCTION_REL_TOL,
+            t_junction_search: TJunctionSearch::OpenEdges,
         }
     }
 }
@@ -158,7 +163,12 @@ pub fn topology(mesh: &Mesh, opts: &TopologyOptions) -> TopologyReport {
     let adj = EdgeAdjacency::new(&welded.mesh);
     let boundary_edges = adj.boundary_edges().count();
     let non_manifold_edges = adj.non_manifold_edges().count();
-    let mut t_junctions = t_junctions(&welded.mesh, &adj, opts.t_junction_rel_tol);
+    let mut t_junctions = t_junctions_with(
+        &welded.mesh,
+        &adj,
+        opts.t_junction_rel_tol,
+        opts.t_junction_search,
+    );
     for t in &mut t_junctions {
         t.vertex = original[t.vertex as usize];
         t.edge = (original[t.edge.0 as usize], original[t.edge.1 as usize]);
@@ -177,118 +187,174 @@ pub fn topology(mesh: &Mesh, opts: &TopologyOptions) -> TopologyReport {
     }
 }
 
-/// Largest number of grid cells per vertex for the T-junction search (memory bound).
-const GRID_CELLS_PER_VERTEX: f64 = 2.0;
+/// Which vertices and edges the T-junction search compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TJunctionSearch {
+    /// Edges with other than two faces (after welding) against the vertices of such edges.
+    /// Every T-junction that opens a crack is found: the unsplit side's edge (a, b) has only its
+    /// own face (the split side uses (a, c) and (c, b) instead), and the T-vertex c ends those
+    /// edges of the split side, which are boundary edges too. The default: near-linear in the
+    /// number of open edges, nothing on a closed mesh.
+    OpenEdges,
+    /// Every vertex against every edge (also finds vertices lying on interior edges of another
+    /// sheet of the surface, i.e. intersecting geometry). Near-linear too, but on the whole mesh.
+    AllEdges,
+}
+
+/// Most cells a tolerance-padded edge box may span before the search walks the edge instead.
+const MAX_BOX_CELLS: usize = 64;
+
+/// T-junctions of `mesh` (indices as in `mesh`, which should be welded) against every edge of
+/// `adj`: [`t_junctions_with`] and [`TJunctionSearch::AllEdges`].
+pub fn t_junctions(mesh: &Mesh, adj: &EdgeAdjacency, rel_tol: f32) -> Vec<TJunction> {
+    t_junctions_with(mesh, adj, rel_tol, TJunctionSearch::AllEdges)
+}
 
 /// T-junctions of `mesh` (indices as in `mesh`, which should be welded) against the edges of
-/// `adj`. Vertices go into a uniform grid with cells about one mean edge long; each edge visits
-/// the cells its (tolerance-padded) bounding box covers.
-pub fn t_junctions(mesh: &Mesh, adj: &EdgeAdjacency, rel_tol: f32) -> Vec<TJunction> {
-    let Some((lo, hi)) = mesh.bounds() else {
-        return Vec::new();
+/// `adj` that `search` selects. Candidate vertices go into a sparse grid (cells about one mean candidate edge long,
+/// sorted by cell key); each candidate edge visits the cells its tolerance-padded box covers,
+/// or for long edges the cells along it.
+pub fn t_junctions_with(
+    mesh: &Mesh,
+    adj: &EdgeAdjacency,
+    rel_tol: f32,
+    search: TJunctionSearch,
+) -> Vec<TJunction> {
+    let edges: Vec<usize> = match search {
+        TJunctionSearch::OpenEdges => (0..adj.edges.len())
+            .filter(|&e| adj.faces_of(e).len() != 2)
+            .collect(),
+        TJunctionSearch::AllEdges => (0..adj.edges.len()).collect(),
     };
-    if adj.edges.is_empty() {
+    if edges.is_empty() {
         return Vec::new();
     }
     let p: Vec<DVec3> = mesh.positions.iter().map(|q| q.as_dvec3()).collect();
-    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
-    let extent = (hi - lo).max(DVec3::splat(1e-30));
-    let mean_edge = adj
-        .edges
-        .iter()
-        .map(|&[a, b]| (p[a as usize] - p[b as usize]).length())
-        .sum::<f64>()
-        / adj.edges.len() as f64;
-    let max_cells = (GRID_CELLS_PER_VERTEX * p.len() as f64).max(1.0);
-    let mut h = mean_edge.max(extent.max_element() * 1e-9);
-    let dims = |h: f64| (extent / h).floor() + DVec3::ONE;
-    while dims(h).element_product() > max_cells {
-        h *= 1.25;
+    let mut candidate = vec![false; p.len()];
+    match search {
+        TJunctionSearch::OpenEdges => {
+            for &e in &edges {
+                let [a, b] = adj.edges[e];
+                candidate[a as usize] = true;
+                candidate[b as usize] = true;
+            }
+        }
+        TJunctionSearch::AllEdges => {
+            for &i in &mesh.indices {
+                candidate[i as usize] = true;
+            }
+        }
     }
-    let d = dims(h);
-    let (nx, ny, nz) = (d.x as usize, d.y as usize, d.z as usize);
-    let cell_of = |q: DVec3| -> [usize; 3] {
-        let c = ((q - lo) / h).floor();
-        [
-            (c.x.max(0.0) as usize).min(nx - 1),
-            (c.y.max(0.0) as usize).min(ny - 1),
-            (c.z.max(0.0) as usize).min(nz - 1),
-        ]
+    let len = |e: usize| {
+        let [a, b] = adj.edges[e];
+        (p[a as usize] - p[b as usize]).length()
     };
-    let flat = |c: [usize; 3]| (c[2] * ny + c[1]) * nx + c[0];
-    // CSR grid: vertices sorted by cell. Vertices no face uses are not searched.
-    let mut used = vec![false; p.len()];
-    for &i in &mesh.indices {
-        used[i as usize] = true;
-    }
-    let ncells = nx * ny * nz;
-    let mut start = vec![0u32; ncells + 1];
-    let cells: Vec<usize> = p.iter().map(|&q| flat(cell_of(q))).collect();
-    for (v, &c) in cells.iter().enumerate() {
-        if used[v] {
-            start[c + 1] += 1;
+    let extent = mesh
+        .bounds()
+        .map_or(1.0, |(lo, hi)| (hi - lo).max_element() as f64)
+        .max(1e-30);
+    let h = (edges.iter().map(|&e| len(e)).sum::<f64>() / edges.len() as f64).max(extent * 1e-9);
+    let inv = 1.0 / h;
+    let cell_of = |q: DVec3| (q * inv).floor().as_i64vec3().to_array();
+    let key = |c: [i64; 3]| -> u64 {
+        let mut hs = FxHasher::default();
+        for x in c {
+            hs.write_i64(x);
         }
-    }
-    for c in 0..ncells {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; start[ncells] as usize];
-    for (v, &c) in cells.iter().enumerate() {
-        if used[v] {
-            sorted[fill[c] as usize] = v as u32;
-            fill[c] += 1;
+        hs.finish()
+    };
+    let mut entries: Vec<(u64, u32)> = (0..p.len())
+        .filter(|&v| candidate[v])
+        .map(|v| (key(cell_of(p[v])), v as u32))
+        .collect();
+    entries.sort_unstable();
+    let mut ranges: FxHashMap<u64, (u32, u32)> = FxHashMap::default();
+    let mut i = 0;
+    while i < entries.len() {
+        let mut j = i + 1;
+        while j < entries.len() && entries[j].0 == entries[i].0 {
+            j += 1;
         }
+        ranges.insert(entries[i].0, (i as u32, j as u32));
+        i = j;
     }
     let tol = rel_tol.max(0.0) as f64;
     let mut out = Vec::new();
-    for (e, &[a, b]) in adj.edges.iter().enumerate() {
+    let mut keys: Vec<u64> = Vec::new();
+    for e in edges {
+        let [a, b] = adj.edges[e];
         let (pa, pb) = (p[a as usize], p[b as usize]);
         let ab = pb - pa;
         let len2 = ab.length_squared();
         if len2 == 0.0 {
             continue;
         }
-        let pad = DVec3::splat(tol * len2.sqrt());
+        let pad = tol * len2.sqrt();
+        keys.clear();
         let (c0, c1) = (cell_of(pa.min(pb) - pad), cell_of(pa.max(pb) + pad));
-        let tol2 = tol * tol * len2;
-        for z in c0[2]..=c1[2] {
-            for y in c0[1]..=c1[1] {
-                for x in c0[0]..=c1[0] {
-                    let c = flat([x, y, z]);
-                    for &v in &sorted[start[c] as usize..start[c + 1] as usize] {
-                        if v == a || v == b {
-                            continue;
-                        }
-                        let ac = p[v as usize] - pa;
-                        let t = ac.dot(ab) / len2;
-                        if t <= 0.0 || t >= 1.0 {
-                            continue;
-                        }
-                        let off = ac - t * ab;
-                        if off.length_squared() > tol2
-                            || ac.length_squared() <= tol2
-                            || (p[v as usize] - pb).length_squared() <= tol2
-                        {
-                            continue;
-                        }
-                        let in_face = adj
-                            .faces_of(e)
-                            .iter()
-                            .any(|&f| mesh.face(f as usize).contains(&v));
-                        if !in_face {
-                            out.push(TJunction {
-                                vertex: v,
-                                edge: (a, b),
-                                t: t as f32,
-                                position: mesh.positions[v as usize],
-                            });
+        let span = |k: usize| (c1[k] - c0[k] + 1) as usize;
+        if span(0) * span(1) * span(2) <= MAX_BOX_CELLS || pad > 0.5 * h {
+            for z in c0[2]..=c1[2] {
+                for y in c0[1]..=c1[1] {
+                    for x in c0[0]..=c1[0] {
+                        keys.push(key([x, y, z]));
+                    }
+                }
+            }
+        } else {
+            // Samples at most h/2 apart: a point within pad (< h/2) of the edge is within h of
+            // a sample, so in the 3×3×3 block around the sample's cell.
+            let steps = (2.0 * len2.sqrt() * inv).ceil() as usize;
+            for s in 0..=steps {
+                let c = cell_of(pa + ab * (s as f64 / steps as f64));
+                for dz in -1..=1 {
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            keys.push(key([c[0] + dx, c[1] + dy, c[2] + dz]));
                         }
                     }
                 }
             }
         }
+        keys.sort_unstable();
+        keys.dedup();
+        let tol2 = tol * tol * len2;
+        for k in &keys {
+            let Some(&(s0, s1)) = ranges.get(k) else {
+                continue;
+            };
+            for &(_, v) in &entries[s0 as usize..s1 as usize] {
+                if v == a || v == b {
+                    continue;
+                }
+                let ac = p[v as usize] - pa;
+                let t = ac.dot(ab) / len2;
+                if t <= 0.0 || t >= 1.0 {
+                    continue;
+                }
+                let off = ac - t * ab;
+                if off.length_squared() > tol2
+                    || ac.length_squared() <= tol2
+                    || (p[v as usize] - pb).length_squared() <= tol2
+                {
+                    continue;
+                }
+                let in_face = adj
+                    .faces_of(e)
+                    .iter()
+                    .any(|&f| mesh.face(f as usize).contains(&v));
+                if !in_face {
+                    out.push(TJunction {
+                        vertex: v,
+                        edge: (a, b),
+                        t: t as f32,
+                        position: mesh.positions[v as usize],
+                    });
+                }
+            }
+        }
     }
     out.sort_by_key(|t| (t.vertex, t.edge));
+    out.dedup();
     out
 }

@@ -64,7 +64,7 @@ fn analytic_malformed_files_name_the_file_and_line() {
             "v2.obj",
             "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".into(),
             Some(1),
-            "z is missing",
+            "expected x y z",
         ),
         (
             "vn.obj",
@@ -77,6 +77,62 @@ fn analytic_malformed_files_name_the_file_and_line() {
             format!("{TRI}f 1 2 99999999999999999999\n"),
             Some(4),
             "not an integer",
+        ),
+        // tobj 4.0 multiplies this index unchecked (a debug-build panic found by mutation).
+        (
+            "vt.obj",
+            format!("{TRI}vt 0 0\nvt 1 0\nf 1/1 2/-24 3/1\n"),
+            Some(6),
+            "texture index -24",
+        ),
+        (
+            "novt.obj",
+            format!("{TRI}f 1/1 2/1 3/1\n"),
+            Some(4),
+            "texture index 1 is out of range",
+        ),
+        (
+            "crlf.obj",
+            format!("{TRI}f 1 2 3\r\nf 1 2 9\r\n").replace('\n', "\r\n"),
+            Some(5),
+            "out of range",
+        ),
+        (
+            "vcomment.obj",
+            "v 0 0 0\nv 1 0 0 # x\nv 0 1 0\nf 1 2 3\n".into(),
+            Some(2),
+            "no comment",
+        ),
+        (
+            "fcomment.obj",
+            format!("{TRI}f 1 2 3 # tri\n"),
+            Some(4),
+            "not an integer",
+        ),
+        (
+            "w0.obj",
+            "v 0 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".into(),
+            Some(1),
+            "non-zero",
+        ),
+        (
+            "slots.obj",
+            format!("{TRI}f 1 2///1 3\n"),
+            Some(4),
+            "expected v, v/vt",
+        ),
+        ("vt1.obj", format!("{TRI}vt 10\nf 1 2 3\n"), Some(4), "u v"),
+        (
+            "usemtl.obj",
+            format!("{TRI}usemtl\nf 1 2 3\n"),
+            Some(4),
+            "material name",
+        ),
+        (
+            "line.obj",
+            format!("{TRI}l 1 -9\nf 1 2 3\n"),
+            Some(4),
+            "reaches before",
         ),
         ("empty.obj", String::new(), None, "empty"),
         ("blank.obj", "# nothing\n\n".into(), None, "no faces"),
@@ -98,6 +154,21 @@ fn analytic_malformed_files_name_the_file_and_line() {
     }
     let missing = load_obj(&PathBuf::from("/nonexistent/shadelab.obj")).unwrap_err();
     assert!(missing.to_string().contains("/nonexistent/shadelab.obj"));
+}
+
+#[test]
+fn analytic_tolerated_syntax_loads() {
+    // Leading blanks, tabs, CRLF, comment lines, `v//vn` and `v/vt/vn` corners, a w component.
+    // Materials are not read, polylines are dropped.
+    let text = "mtllib missing.mtl\r\n  v 0 0 0\r\n# c\r\nv\t1 0 0\r\nv 0 2 0 2\r\nvt 0 0\r\n\
+                vn 0 0 1\r\nusemtl red\r\nl 1 2 3\r\nf 1/1/1 2//1 +3/1/-1\r\nl 3 1\r\n";
+    let l = load_obj(&temp("syntax.obj", text)).unwrap();
+    assert_eq!(l.mesh.face_count(), 1);
+    assert_eq!(l.mesh.indices.len(), 3);
+    assert!(
+        l.mesh.positions.contains(&glam::Vec3::Y),
+        "w divides: (0, 2, 0) / 2"
+    );
 }
 
 #[test]

@@ -5,8 +5,11 @@ use glam::Vec3;
 use proptest::prelude::*;
 use shadelab_core::Mesh;
 use shadelab_mesh::generate::{EXAMPLE_NAMES, T_JUNCTION_VERTEX, generate};
+use shadelab_mesh::normals::weld;
 use shadelab_mesh::obj::load_obj;
-use shadelab_mesh::topology::{EdgeAdjacency, TopologyOptions, topology};
+use shadelab_mesh::topology::{
+    EdgeAdjacency, TJunctionSearch, TopologyOptions, t_junctions_with, topology,
+};
 use std::path::PathBuf;
 
 fn fixture(rel: &str) -> PathBuf {
@@ -167,4 +170,56 @@ proptest! {
         prop_assert_eq!(j.edge, (1, 2));
         prop_assert!((j.t - t).abs() < 1e-5);
     }
+}
+
+#[test]
+fn analytic_open_edge_search_equals_the_exhaustive_one() {
+    let (grid, _) = grid_with_split_centre();
+    let meshes = vec![
+        grid,
+        generate("t-junction-patch").unwrap().mesh,
+        generate("cylinder-16-capped").unwrap().mesh,
+        load_obj(&fixture("meshes/bunny.obj")).unwrap().mesh,
+    ];
+    for m in meshes {
+        let w = weld(&m, 1e-6).mesh;
+        let adj = EdgeAdjacency::new(&w);
+        let open = t_junctions_with(&w, &adj, 1e-4, TJunctionSearch::OpenEdges);
+        let all = t_junctions_with(&w, &adj, 1e-4, TJunctionSearch::AllEdges);
+        assert_eq!(open, all);
+    }
+}
+
+#[test]
+fn analytic_weld_finds_pairs_across_grid_cells() {
+    // Pairs of points 0.5 tol apart placed across every multiple of a small step, so some pairs
+    // straddle the weld grid's cell boundaries wherever they fall.
+    let m = generate("plane-64x64").unwrap().mesh;
+    let mut positions = m.positions.clone();
+    let diag = 2.0f32 * 2f32.sqrt();
+    let tol = 1e-6 * diag;
+    let n = positions.len();
+    for i in 0..n {
+        let d = [
+            glam::Vec3::X,
+            glam::Vec3::Y,
+            glam::Vec3::new(1.0, 1.0, 0.0).normalize(),
+        ][i % 3];
+        positions.push(positions[i] + 0.5 * tol * d);
+    }
+    let faces: Vec<Vec<u32>> = m
+        .faces()
+        .map(|f| f.iter().map(|&v| v + n as u32).collect())
+        .collect();
+    let mut all_faces: Vec<Vec<u32>> = m.faces().map(|f| f.to_vec()).collect();
+    all_faces.extend(faces);
+    let doubled = Mesh::new(positions, &all_faces).unwrap();
+    let w = weld(&doubled, 1e-6);
+    assert_eq!(w.merged_vertices, n, "every copy merges into its original");
+    assert!(
+        w.remap[n..]
+            .iter()
+            .enumerate()
+            .all(|(i, &r)| r as usize == i)
+    );
 }
