@@ -191,10 +191,12 @@ pub fn build() -> Result<PathBuf, Unavailable> {
     std::fs::create_dir_all(&dir)
         .map_err(|e| Unavailable(format!("cannot create {}: {e}", dir.display())))?;
     let exe = dir.join("glref");
+    // Compile under a private name, then rename: two test processes never see a half-written file.
+    let tmp = dir.join(format!("glref.{}.tmp", std::process::id()));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let out = Command::new(&cc)
         .args(["-O2", "-std=c99", "-o"])
-        .arg(&exe)
+        .arg(&tmp)
         .arg(&src)
         .args(["-lOSMesa", "-lm"])
         .output()
@@ -207,6 +209,8 @@ pub fn build() -> Result<PathBuf, Unavailable> {
             String::from_utf8_lossy(&out.stderr).trim_end()
         )));
     }
+    std::fs::rename(&tmp, &exe)
+        .map_err(|e| Unavailable(format!("cannot move the harness to {}: {e}", exe.display())))?;
     Ok(exe)
 }
 
