@@ -2,6 +2,10 @@
 //! a generator name, writes a text summary to stdout, JSON with `--json FILE` and plots with
 //! `--plots DIR`. Shared arguments and helpers live here; each analyzer is a submodule.
 
+pub mod silhouette;
+pub mod rotation;
+pub mod perspective;
+
 use anyhow::{Context, Result, bail};
 use shadelab_report::output::write_atomic;
 use shadelab_scene::input::{Input, ViewSpec};
@@ -17,7 +21,14 @@ pub struct Args {
 
 /// The analyzers.
 #[derive(clap::Subcommand, Debug)]
-pub enum Which {}
+pub enum Which {
+    /// Perspective distortion: affine against perspective-correct interpolation, error against depth ratio.
+    Perspective(perspective::Args),
+    /// Rotation dependence: values at fixed points as the mesh turns, scanline against triangles.
+    Rotation(rotation::Args),
+    /// Polygonal silhouettes: the rendered outline against the true one, a sweep over N.
+    Silhouette(silhouette::Args),
+}
 
 /// Arguments every analyzer takes.
 #[derive(clap::Args, Debug, Clone)]
@@ -97,5 +108,9 @@ impl Common {
 
 /// Run `shadelab analyze`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    match a.which {}
+    match a.which {
+        Which::Perspective(a) => perspective::run(a),
+        Which::Rotation(a) => rotation::run(a),
+        Which::Silhouette(a) => silhouette::run(a),
+    }
 }

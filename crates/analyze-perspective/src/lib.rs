@@ -1,0 +1,608 @@
+//! Perspective distortion: what affine (screen-linear, GL `noperspective`) interpolation gets
+//! wrong against perspective-correct interpolation, per pixel and per triangle.
+//!
+//! The scene is rendered four times: {Gouraud, Phong} × {perspective-correct, affine}. Compared
+//! per pixel: the Gouraud intensity, the Phong lighting, the Phong interpolated normal (evaluated
+//! here with the renderer's weights, since the framebuffer does not store normals), and an
+//! attribute linear in object space (the mesh's `scalars`, rendered into `fb.scalar`; a mesh
+//! without scalars gets each vertex's eye depth, normalised to [0, 1] over the mesh).
+//! Per triangle: its depth ratio ρ = max w / min w over its vertices and its largest attribute
+//! error, normalised by the attribute's range over the triangle, beside the closed form
+//! (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4), which bounds it and is reached on an edge running from
+//! the nearest to the farthest vertex with the attribute going 0→1 along it.
+//!
+//! Invariant: the four renders share geometry, so coverage and primitive ids are identical; a pixel
+//! is compared only where both interpolations saw the same primitive.
+
+pub mod fixture;
+
+pub use fixture::{QuadView, closed_form, receding_quad};
+
+use glam::{DVec2, DVec3, Vec3};
+use serde::Serialize;
+use shadelab_core::buffers::luminance;
+use shadelab_core::raster::{SUBPIXEL_BITS, Viewport};
+use shadelab_core::{
+    Interpolation, NO_PRIM, Projection, RenderError, RenderOutput, Scene, Shading, render,
+};
+use thiserror::Error;
+
+/// A triangle's normalised error may exceed the closed form by this much before it counts as a
+/// violation: f32 interpolation in the renderer (~1e-6) and vertex snapping to 1/256 px, which
+/// moves the affine weights by up to ~1/256 px over the triangle's extent.
+pub const BOUND_TOL: f64 = 2e-3;
+
+/// A generalised winding number of the mesh around the eye above this means the eye is inside.
+pub const INSIDE_WINDING: f64 = 0.5;
+
+/// What is measured.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Display name.
+    pub name: String,
+    /// The scene; its shading and interpolation options are overridden by the four renders.
+    pub scene: Scene,
+}
+
+/// How to measure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Per-triangle records kept in the report (the worst by normalised error first).
+    pub max_triangle_records: usize,
+    /// Logarithmic ρ bins of the error-against-ρ table.
+    pub rho_bins: usize,
+}
+
+impl Config {
+    /// Up to 10 000 triangle records and 12 ρ bins.
+    pub const DEFAULT: Self = Self {
+        max_triangle_records: 10_000,
+        rho_bins: 12,
+    };
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why the analysis cannot run.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A render failed.
+    #[error("rendering {what}: {source}")]
+    Render {
+        /// which render
+        what: &'static str,
+        /// why
+        source: RenderError,
+    },
+    /// Nothing covers a pixel.
+    #[error("the scene covers no pixel of the {width}×{height} image: nothing to compare")]
+    NothingVisible {
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
+}
+
+/// Summary of one difference map.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MapSummary {
+    /// Largest absolute difference.
+    pub max: f64,
+    /// Mean absolute difference over the compared pixels.
+    pub mean: f64,
+    /// Pixels compared.
+    pub pixels: usize,
+}
+
+/// One triangle (or scanline polygon) of the render.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TriangleRecord {
+    /// Index into the render's primitive table.
+    pub primitive: u32,
+    /// Instance it belongs to.
+    pub instance: u32,
+    /// Mesh face it came from.
+    pub face: u32,
+    /// Depth ratio ρ = max w / min w of its vertices.
+    pub rho: f64,
+    /// Range (max − min) of the attribute over its vertices.
+    pub attribute_range: f64,
+    /// Pixels of it compared.
+    pub pixels: usize,
+    /// Largest |affine − perspective| attribute difference on it.
+    pub max_error: f64,
+    /// `max_error / attribute_range` (0 when the range is 0).
+    pub normalized_error: f64,
+    /// (√ρ − 1)/(√ρ + 1).
+    pub closed_form: f64,
+}
+
+/// Error against ρ over a bin of triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RhoBin {
+    /// Lower edge of ρ.
+    pub rho_lo: f64,
+    /// Upper edge of ρ.
+    pub rho_hi: f64,
+    /// Triangles in the bin.
+    pub triangles: usize,
+    /// Largest normalised error in the bin.
+    pub max_normalized_error: f64,
+    /// The closed form at the bin's upper edge (the bound for the bin).
+    pub closed_form_hi: f64,
+}
+
+/// Per-pixel maps (not serialised: large). NaN where not compared.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Maps {
+    /// |affine − perspective| attribute.
+    pub attribute: Vec<f32>,
+    /// |affine − perspective| Gouraud luminance.
+    pub gouraud: Vec<f32>,
+    /// |affine − perspective| Phong luminance.
+    pub phong: Vec<f32>,
+    /// Angle between the affine and the perspective interpolated normal, degrees.
+    pub normal_deg: Vec<f32>,
+}
+
+/// The perspective-distortion report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The input.
+    pub input: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Camera projection.
+    pub projection: String,
+    /// Where the attribute comes from.
+    pub attribute: String,
+    /// Largest |affine − perspective| attribute difference over the image.
+    pub max_error: f64,
+    /// Mean |affine − perspective| attribute difference over the compared pixels.
+    pub mean_error: f64,
+    /// Largest depth ratio ρ of a drawn triangle.
+    pub max_rho: f64,
+    /// (√ρ − 1)/(√ρ + 1) at `max_rho`.
+    pub closed_form_at_max_rho: f64,
+    /// Largest normalised triangle error (error / attribute range over the triangle).
+    pub max_normalized_error: f64,
+    /// Triangles whose normalised error exceeds the closed form by more than [`BOUND_TOL`].
+    pub bound_violations: usize,
+    /// The attribute map summary (same figures as `max_error`, `mean_error`).
+    pub attribute_map: MapSummary,
+    /// Gouraud intensity (luminance) difference.
+    pub gouraud_intensity: MapSummary,
+    /// Phong lighting (luminance) difference.
+    pub phong_lighting: MapSummary,
+    /// Phong interpolated-normal angle difference, degrees (triangles only).
+    pub phong_normal_deg: MapSummary,
+    /// Error against ρ.
+    pub by_rho: Vec<RhoBin>,
+    /// Triangles drawn (with pixels compared).
+    pub triangles_total: usize,
+    /// Per-triangle records, worst normalised error first (at most `max_triangle_records`).
+    pub triangles: Vec<TriangleRecord>,
+    /// Problems that did not stop the analysis.
+    pub warnings: Vec<String>,
+    /// Per-pixel maps for plots.
+    #[serde(skip)]
+    pub maps: Maps,
+}
+
+fn render_with(
+    scene: &Scene,
+    shading: Shading,
+    interp: Interpolation,
+    what: &'static str,
+) -> Result<RenderOutput, Error> {
+    let mut s = scene.clone();
+    s.options.shading = shading;
+    s.options.interpolation = interp;
+    render(&s).map_err(|source| Error::Render { what, source })
+}
+
+/// Generalised winding number of the drawn triangles around `p` (1 inside a closed mesh).
+pub fn winding_number(scene: &Scene, p: DVec3) -> f64 {
+    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
+        return 0.0;
+    };
+    let mut omega = 0.0;
+    for inst in &instances {
+        let mesh = &scene.meshes[inst.mesh];
+        let m = inst.world_from_object.as_dmat4();
+        let sign = m.determinant().signum();
+        let world: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
+            .collect();
+        for face in mesh.faces() {
+            for k in 1..face.len() - 1 {
+                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
+                let (la, lb, lc) = (a.length(), b.length(), c.length());
+                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+                omega += sign * 2.0 * a.dot(b.cross(c)).atan2(den);
+            }
+        }
+    }
+    omega / (4.0 * std::f64::consts::PI)
+}
+
+/// Give every mesh without scalars the eye depth of its vertices (under its first instance),
+/// normalised to [0, 1]. Returns a description of the attribute.
+fn ensure_attribute(scene: &mut Scene, warnings: &mut Vec<String>) -> String {
+    let instances = scene
+        .graph
+        .instances(scene.options.max_instances)
+        .unwrap_or_default();
+    let mut generated = 0;
+    for (mi, mesh) in scene.meshes.iter_mut().enumerate() {
+        if !mesh.scalars.is_empty() {
+            continue;
+        }
+        let Some(inst) = instances.iter().find(|i| i.mesh == mi) else {
+            continue;
+        };
+        let depth: Vec<f32> = mesh
+            .positions
+            .iter()
+            .map(|&p| {
+                scene
+                    .camera
+                    .eye_depth(inst.world_from_object.transform_point3(p))
+            })
+            .collect();
+        let lo = depth.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = depth.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let span = hi - lo;
+        if span <= 0.0 {
+            warnings.push(format!(
+                "mesh {mi} has no scalars and constant eye depth: its attribute is constant 0"
+            ));
+        }
+        mesh.scalars = depth
+            .iter()
+            .map(|&d| if span > 0.0 { (d - lo) / span } else { 0.0 })
+            .collect();
+        generated += 1;
+    }
+    match (generated, scene.meshes.len()) {
+        (0, _) => "mesh scalars".into(),
+        (g, n) if g == n => "eye depth of each vertex, normalised to [0, 1] over its mesh (the \
+                             mesh has no scalars; linear in object space)"
+            .into(),
+        (g, n) => format!(
+            "mesh scalars; {g} of {n} meshes have none and use their vertices' eye depth, \
+             normalised to [0, 1]"
+        ),
+    }
+}
+
+/// Snap a screen coordinate to the rasterizer's 1/256 px grid.
+#[inline]
+fn snap(v: f32) -> f64 {
+    let s = (1u32 << SUBPIXEL_BITS) as f64;
+    (v as f64 * s).round() / s
+}
+
+/// Per-primitive data for the normal map: snapped screen corners, 1/w, world normals.
+struct TriGeom {
+    p: [DVec2; 3],
+    inv_w: [f64; 3],
+    n: [DVec3; 3],
+}
+
+/// Measure `input` (see the crate docs).
+pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    let mut warnings = Vec::new();
+    let mut scene = input.scene.clone();
+    let attribute = ensure_attribute(&mut scene, &mut warnings);
+    let (w, h) = (scene.width, scene.height);
+    let cam_point = if scene.camera.is_orthographic() {
+        scene.camera.eye + scene.camera.near * scene.camera.forward()
+    } else {
+        scene.camera.eye
+    };
+    let winding = winding_number(&scene, cam_point.as_dvec3());
+    if winding > INSIDE_WINDING {
+        warnings.push(format!(
+            "the camera is inside the mesh (winding number {winding:.2}): only the inside is \
+             seen, and triangles crossing the eye plane are left out"
+        ));
+    }
+
+    let gp = render_with(
+        &scene,
+        Shading::Gouraud,
+        Interpolation::Perspective,
+        "Gouraud, perspective-correct",
+    )?;
+    let ga = render_with(
+        &scene,
+        Shading::Gouraud,
+        Interpolation::Affine,
+        "Gouraud, affine",
+    )?;
+    let pp = render_with(
+        &scene,
+        Shading::Phong,
+        Interpolation::Perspective,
+        "Phong, perspective-correct",
+    )?;
+    let pa = render_with(
+        &scene,
+        Shading::Phong,
+        Interpolation::Affine,
+        "Phong, affine",
+    )?;
+    let n_pix = gp.fb.prim.len();
+    if gp.fb.covered_pixels() == 0 {
+        return Err(Error::NothingVisible {
+            width: w,
+            height: h,
+        });
+    }
+
+    // Per primitive: depth ratio, attribute range, and geometry for the normal map.
+    let clip_from_world = scene.camera.clip_from_world(w, h);
+    let vp = Viewport {
+        width: w,
+        height: h,
+    };
+    let fallback: Vec<Option<Vec<Vec3>>> = scene
+        .meshes
+        .iter()
+        .map(|m| {
+            m.normals
+                .is_empty()
+                .then(|| shadelab_core::render::fallback_normals(m))
+        })
+        .collect();
+    let mut behind_eye = 0usize;
+    let mut polygons = 0usize;
+    let prim_info: Vec<(f64, f64, Option<TriGeom>)> = gp
+        .primitives
+        .iter()
+        .map(|pr| {
+            let inst = &gp.instances[pr.instance as usize];
+            let mesh = &scene.meshes[inst.mesh];
+            let verts: Vec<u32> = if pr.polygon {
+                mesh.face(pr.face as usize).to_vec()
+            } else {
+                pr.corners.to_vec()
+            };
+            let world: Vec<Vec3> = verts
+                .iter()
+                .map(|&v| {
+                    inst.world_from_object
+                        .transform_point3(mesh.positions[v as usize])
+                })
+                .collect();
+            let clip: Vec<glam::Vec4> = world
+                .iter()
+                .map(|p| clip_from_world * p.extend(1.0))
+                .collect();
+            let ws: Vec<f64> = clip.iter().map(|c| c.w as f64).collect();
+            let (wmin, wmax) = ws
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            let rho = if wmin > 0.0 {
+                wmax / wmin
+            } else {
+                f64::INFINITY
+            };
+            let sc: Vec<f64> = verts
+                .iter()
+                .map(|&v| mesh.scalars[v as usize] as f64)
+                .collect();
+            let range = sc.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - sc.iter().copied().fold(f64::INFINITY, f64::min);
+            let geom = if wmin <= 0.0 {
+                behind_eye += 1;
+                None
+            } else if pr.polygon {
+                polygons += 1;
+                None
+            } else {
+                let normals: &[Vec3] = fallback[inst.mesh].as_deref().unwrap_or(&mesh.normals);
+                let s = [0, 1, 2].map(|k| vp.to_screen(clip[k]));
+                Some(TriGeom {
+                    p: s.map(|q| DVec2::new(snap(q.x), snap(q.y))),
+                    inv_w: [0, 1, 2].map(|k| 1.0 / ws[k]),
+                    n: [0, 1, 2].map(|k| {
+                        (inst.normal_matrix * normals[verts[k] as usize])
+                            .as_dvec3()
+                            .normalize_or_zero()
+                    }),
+                })
+            };
+            (rho, range, geom)
+        })
+        .collect();
+    if behind_eye > 0 {
+        warnings.push(format!(
+            "{behind_eye} primitives have a vertex at or behind the eye plane: their depth ratio \
+             is undefined and they are left out of the per-triangle figures"
+        ));
+    }
+    if polygons > 0 {
+        warnings.push(format!(
+            "{polygons} primitives are scanline polygons: the normal map covers triangles only"
+        ));
+    }
+
+    // Per pixel.
+    let nan = vec![f32::NAN; n_pix];
+    let mut maps = Maps {
+        attribute: nan.clone(),
+        gouraud: nan.clone(),
+        phong: nan.clone(),
+        normal_deg: nan,
+    };
+    let mut per_prim: Vec<(usize, f64)> = vec![(0, 0.0); gp.primitives.len()];
+    let mut mismatched = 0usize;
+    let wu = w as usize;
+    for i in 0..n_pix {
+        let pid = gp.fb.prim[i];
+        if pid == NO_PRIM {
+            continue;
+        }
+        if ga.fb.prim[i] != pid || pp.fb.prim[i] != pid || pa.fb.prim[i] != pid {
+            mismatched += 1;
+            continue;
+        }
+        let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
+        maps.attribute[i] = da;
+        maps.gouraud[i] = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
+        maps.phong[i] = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
+        let (rho, _, geom) = &prim_info[pid as usize];
+        if rho.is_finite() {
+            let e = &mut per_prim[pid as usize];
+            e.0 += 1;
+            e.1 = e.1.max(da as f64);
+        }
+        if let Some(g) = geom {
+            let c = DVec2::new((i % wu) as f64 + 0.5, (i / wu) as f64 + 0.5);
+            let area = (g.p[1] - g.p[0]).perp_dot(g.p[2] - g.p[0]);
+            if area != 0.0 {
+                let b = [
+                    (g.p[2] - g.p[1]).perp_dot(c - g.p[1]) / area,
+                    (g.p[0] - g.p[2]).perp_dot(c - g.p[2]) / area,
+                    (g.p[1] - g.p[0]).perp_dot(c - g.p[0]) / area,
+                ];
+                let lam_den: f64 = (0..3).map(|k| b[k] * g.inv_w[k]).sum();
+                let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
+                for k in 0..3 {
+                    na += b[k] * g.n[k];
+                    np += b[k] * g.inv_w[k] / lam_den * g.n[k];
+                }
+                if let (Some(na), Some(np)) = (na.try_normalize(), np.try_normalize()) {
+                    maps.normal_deg[i] = na.dot(np).clamp(-1.0, 1.0).acos().to_degrees() as f32;
+                }
+            }
+        }
+    }
+    if mismatched > 0 {
+        warnings.push(format!(
+            "{mismatched} pixels saw different primitives in the four renders and were skipped"
+        ));
+    }
+    let summary = |m: &[f32]| {
+        let s = shadelab_core::stats::summarize(m.iter().map(|&v| v as f64));
+        MapSummary {
+            max: s.max,
+            mean: s.mean,
+            pixels: s.count,
+        }
+    };
+    let attribute_map = summary(&maps.attribute);
+
+    // Per triangle.
+    let mut triangles: Vec<TriangleRecord> = gp
+        .primitives
+        .iter()
+        .enumerate()
+        .filter(|(pi, _)| per_prim[*pi].0 > 0)
+        .map(|(pi, pr)| {
+            let (rho, range, _) = prim_info[pi];
+            let (pixels, max_error) = per_prim[pi];
+            TriangleRecord {
+                primitive: pi as u32,
+                instance: pr.instance,
+                face: pr.face,
+                rho,
+                attribute_range: range,
+                pixels,
+                max_error,
+                normalized_error: if range > 0.0 { max_error / range } else { 0.0 },
+                closed_form: closed_form(rho),
+            }
+        })
+        .collect();
+    let triangles_total = triangles.len();
+    let max_rho = triangles.iter().map(|t| t.rho).fold(1.0, f64::max);
+    let bound_violations = triangles
+        .iter()
+        .filter(|t| t.normalized_error > t.closed_form + BOUND_TOL)
+        .count();
+    if bound_violations > 0 {
+        warnings.push(format!(
+            "{bound_violations} triangles exceed the closed form (√ρ − 1)/(√ρ + 1) by more than \
+             {BOUND_TOL}"
+        ));
+    }
+    let max_normalized_error = triangles
+        .iter()
+        .map(|t| t.normalized_error)
+        .fold(0.0, f64::max);
+
+    // Error against ρ in logarithmic bins over [1, max ρ].
+    let bins = config.rho_bins.max(1);
+    let lr = max_rho.ln().max(1e-12);
+    let mut by_rho: Vec<RhoBin> = (0..bins)
+        .map(|k| {
+            let lo = (lr * k as f64 / bins as f64).exp();
+            let hi = (lr * (k + 1) as f64 / bins as f64).exp();
+            RhoBin {
+                rho_lo: lo,
+                rho_hi: hi,
+                triangles: 0,
+                max_normalized_error: 0.0,
+                closed_form_hi: closed_form(hi),
+            }
+        })
+        .collect();
+    for t in &triangles {
+        let k = ((t.rho.ln() / lr * bins as f64) as usize).min(bins - 1);
+        let b = &mut by_rho[k];
+        b.triangles += 1;
+        b.max_normalized_error = b.max_normalized_error.max(t.normalized_error);
+    }
+    by_rho.retain(|b| b.triangles > 0);
+    triangles.sort_by(|a, b| b.normalized_error.total_cmp(&a.normalized_error));
+    if triangles.len() > config.max_triangle_records {
+        warnings.push(format!(
+            "{} triangle records kept of {} (the worst by normalised error)",
+            config.max_triangle_records,
+            triangles.len()
+        ));
+        triangles.truncate(config.max_triangle_records);
+    }
+
+    Ok(Report {
+        input: input.name.clone(),
+        width: w,
+        height: h,
+        projection: match scene.camera.projection {
+            Projection::Orthographic { height } => format!("orthographic (view height {height})"),
+            Projection::Perspective { fovy } => {
+                format!("perspective (fovy {:.1}°)", fovy.to_degrees())
+            }
+        },
+        attribute,
+        max_error: attribute_map.max,
+        mean_error: attribute_map.mean,
+        max_rho,
+        closed_form_at_max_rho: closed_form(max_rho),
+        max_normalized_error,
+        bound_violations,
+        attribute_map,
+        gouraud_intensity: summary(&maps.gouraud),
+        phong_lighting: summary(&maps.phong),
+        phong_normal_deg: summary(&maps.normal_deg),
+        by_rho,
+        triangles_total,
+        triangles,
+        warnings,
+        maps,
+    })
+}

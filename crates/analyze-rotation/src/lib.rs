@@ -1,0 +1,639 @@
+//! Rotation dependence (REFERENCE.md §4): the value interpolated at a fixed point of an object
+//! as the object turns about the view axis, frame by frame (an animation of K angles), drawn as
+//! whole polygons by the textbook scanline walk and as triangles (both diagonals of each quad).
+//! For the saddle square with vertex values (0, 1, 0, 1) the scanline centre value is 0.5 at 0°
+//! and 0 or 1 at 45°; triangles are invariant, but the two diagonal splits give 0 and 1.
+//!
+//! - The rotation is a roll of the camera about its view axis (eye and target fixed), so that
+//!   vertex colours, which depend on the light, normal and eye, stay the same in every frame:
+//!   only the orientation on screen changes. Seen by the viewer the object turns
+//!   counter-clockwise by the frame's angle.
+//! - The value at a point is evaluated analytically at the point's exact screen position with the
+//!   renderer's own interpolation (same snapped vertices, same scanline rule; [`eval`]), so it does
+//!   not jump with the pixel grid. The pixel containing the point is also read from the render
+//!   (`fb.scalar` or the luminance of `fb.color`) as a check; those figures are reported apart.
+//!
+//! Invariant: a point's value depends only on the mode and the angle; the renders and the
+//! analytic evaluation share the camera of each frame.
+
+pub mod eval;
+
+use eval::{Projected, over_triangles, project, scanline_weights};
+use glam::{DVec2, Quat, Vec3};
+use serde::Serialize;
+use shadelab_core::buffers::luminance;
+use shadelab_core::raster::Viewport;
+use shadelab_core::{
+    ClampVertexColors, Interpolation, Mesh, NO_PRIM, PolygonMode, Projection, RenderError, Scene,
+    Shading, render,
+};
+use shadelab_mesh::triangulate::{Diagonal, Triangulation, triangulate};
+use thiserror::Error;
+
+/// Default points followed: the centroids of up to this many faces.
+pub const MAX_DEFAULT_POINTS: usize = 64;
+
+/// A point given by the user lies on a face if it is this close to its plane, relative to the
+/// face's size.
+pub const ON_FACE_REL_TOL: f32 = 1e-4;
+
+/// A generalised winding number of the mesh around the eye above this means the eye is inside.
+pub const INSIDE_WINDING: f64 = 0.5;
+
+/// The value followed at each point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Quantity {
+    /// The mesh's scalars if it has them, else the Gouraud luminance.
+    #[default]
+    Auto,
+    /// The mesh's `scalars` (rendered into `fb.scalar`).
+    Scalar,
+    /// Luminance of the Gouraud-interpolated vertex colours.
+    GouraudLuminance,
+}
+
+/// How polygons are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Whole polygons by the scanline walk (`PolygonMode::Scanline`).
+    Scanline,
+    /// Triangles, quads split along this diagonal (other polygons fan from vertex 0).
+    Triangulated(Diagonal),
+}
+
+impl Mode {
+    /// The three modes compared.
+    pub const ALL: [Mode; 3] = [
+        Mode::Scanline,
+        Mode::Triangulated(Diagonal::V0V2),
+        Mode::Triangulated(Diagonal::V1V3),
+    ];
+
+    /// Name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Scanline => "scanline",
+            Mode::Triangulated(Diagonal::V0V2) => "triangulated_v0v2",
+            Mode::Triangulated(Diagonal::V1V3) => "triangulated_v1v3",
+        }
+    }
+}
+
+/// What is measured.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Display name.
+    pub name: String,
+    /// The scene; its first drawn instance carries the followed points.
+    pub scene: Scene,
+    /// Object-space points to follow (on faces of that instance's mesh); `None`: face centroids.
+    pub points: Option<Vec<Vec3>>,
+}
+
+/// How to measure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Number of frames K (≥ 2).
+    pub angles: usize,
+    /// Total turn in degrees; frame k is at `sweep_deg · k / K` (360: a full, cyclic turn).
+    pub sweep_deg: f64,
+    /// What is followed.
+    pub quantity: Quantity,
+}
+
+impl Config {
+    /// 24 frames over a full turn (15° steps, so 0° and 45° are frames).
+    pub const DEFAULT: Self = Self {
+        angles: 24,
+        sweep_deg: 360.0,
+        quantity: Quantity::Auto,
+    };
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why the analysis cannot run.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// Too few frames.
+    #[error("rotation needs at least 2 angles (frames) to compare, got K = {0}")]
+    TooFewAngles(usize),
+    /// Bad sweep.
+    #[error("the sweep must be a positive number of degrees, at most 360, got {0}")]
+    BadSweep(f64),
+    /// Nothing drawn.
+    #[error("the scene draws no mesh")]
+    NoInstance,
+    /// Scalars asked for but missing.
+    #[error(
+        "the mesh has no scalars to follow; use the Gouraud luminance or give a mesh with scalars"
+    )]
+    NoScalars,
+    /// A user point is on no face.
+    #[error("point ({x}, {y}, {z}) lies on no face of the mesh (object space)")]
+    PointOffMesh {
+        /// x
+        x: f32,
+        /// y
+        y: f32,
+        /// z
+        z: f32,
+    },
+    /// No point could be followed.
+    #[error(
+        "no followed point is in front of the camera and inside its face in any frame; nothing \
+         to measure"
+    )]
+    NothingVisible,
+    /// A render failed.
+    #[error("rendering frame {frame} ({mode}): {source}")]
+    Render {
+        /// frame index
+        frame: usize,
+        /// mode name
+        mode: &'static str,
+        /// why
+        source: RenderError,
+    },
+}
+
+/// One mode's figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModeReport {
+    /// Mode name (`scanline`, `triangulated_v0v2`, `triangulated_v1v3`).
+    pub mode: &'static str,
+    /// Largest range (max − min over angles) of a point's value.
+    pub max_range: f64,
+    /// Largest standard deviation over angles of a point's value.
+    pub max_std: f64,
+    /// Largest frame-to-frame change of a point's value.
+    pub max_flicker: f64,
+    /// `max_range` of the values read from the pixel containing each point.
+    pub pixel_max_range: f64,
+    /// `max_flicker` of the pixel values.
+    pub pixel_max_flicker: f64,
+    /// Largest |pixel value − analytic value| (the pixel centre is up to 0.71 px off the point).
+    pub pixel_max_offset: f64,
+}
+
+/// One point's values in one mode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Track {
+    /// Analytic value per frame (NaN, as null, where the point is not seen).
+    pub values: Vec<f64>,
+    /// Pixel value per frame (NaN where the pixel shows another face or nothing).
+    pub pixel: Vec<f64>,
+    /// max − min of `values`.
+    pub range: f64,
+    /// Standard deviation of `values`.
+    pub std: f64,
+    /// Largest frame-to-frame change of `values` (cyclic for a full turn).
+    pub flicker: f64,
+}
+
+/// A followed point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PointReport {
+    /// Object-space position.
+    pub object: [f32; 3],
+    /// Face of the mesh it lies on.
+    pub face: usize,
+    /// Per mode, in the order of `modes`.
+    pub tracks: Vec<Track>,
+    /// Largest |V0V2 − V1V3| over the frames.
+    pub split_disagreement: f64,
+}
+
+/// The rotation-dependence report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The input.
+    pub input: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Camera projection.
+    pub projection: String,
+    /// What is followed.
+    pub quantity: String,
+    /// How values at the points are obtained.
+    pub evaluation: String,
+    /// Frame angles, degrees.
+    pub angles_deg: Vec<f64>,
+    /// Largest `max_range` over the modes.
+    pub max_range: f64,
+    /// Largest `max_flicker` over the modes.
+    pub max_flicker: f64,
+    /// Largest disagreement between the two diagonal splits at a point.
+    pub split_disagreement: f64,
+    /// Per mode.
+    pub modes: Vec<ModeReport>,
+    /// Per point.
+    pub points: Vec<PointReport>,
+    /// Problems that did not stop the analysis.
+    pub warnings: Vec<String>,
+}
+
+/// Generalised winding number of the drawn triangles around `p` (1 inside a closed mesh).
+pub fn winding_number(scene: &Scene, p: glam::DVec3) -> f64 {
+    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
+        return 0.0;
+    };
+    let mut omega = 0.0;
+    for inst in &instances {
+        let mesh = &scene.meshes[inst.mesh];
+        let m = inst.world_from_object.as_dmat4();
+        let sign = m.determinant().signum();
+        let world: Vec<glam::DVec3> = mesh
+            .positions
+            .iter()
+            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
+            .collect();
+        for face in mesh.faces() {
+            for k in 1..face.len() - 1 {
+                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
+                let (la, lb, lc) = (a.length(), b.length(), c.length());
+                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+                omega += sign * 2.0 * a.dot(b.cross(c)).atan2(den);
+            }
+        }
+    }
+    omega / (4.0 * std::f64::consts::PI)
+}
+
+/// The face of `mesh` that `p` lies on (in its plane within tolerance, inside its polygon).
+fn face_of(mesh: &Mesh, p: Vec3) -> Option<usize> {
+    (0..mesh.face_count()).find(|&f| {
+        let face = mesh.face(f);
+        let Some(n) = mesh.face_normal_unnormalized(f).try_normalize() else {
+            return false;
+        };
+        let o = mesh.positions[face[0] as usize];
+        let size = face
+            .iter()
+            .map(|&v| mesh.positions[v as usize].distance(o))
+            .fold(0.0f32, f32::max);
+        if (p - o).dot(n).abs() > ON_FACE_REL_TOL * size.max(f32::MIN_POSITIVE) {
+            return false;
+        }
+        // Even-odd test in the face's plane.
+        let (u, v) = n.any_orthonormal_pair();
+        let q = |x: Vec3| ((x - o).dot(u), (x - o).dot(v));
+        let (px, py) = q(p);
+        let mut inside = false;
+        for k in 0..face.len() {
+            let (ax, ay) = q(mesh.positions[face[k] as usize]);
+            let (bx, by) = q(mesh.positions[face[(k + 1) % face.len()] as usize]);
+            if (ay > py) != (by > py) && px < ax + (py - ay) * (bx - ax) / (by - ay) {
+                inside = !inside;
+            }
+        }
+        inside
+    })
+}
+
+/// Triangles of a face's local vertex list for a mode (the renderer's splits).
+fn split(len: usize, mode: Mode) -> Vec<[usize; 3]> {
+    match (mode, len) {
+        (Mode::Triangulated(Diagonal::V1V3), 4) => vec![[0, 1, 3], [1, 2, 3]],
+        _ => (1..len - 1).map(|k| [0, k, k + 1]).collect(),
+    }
+}
+
+fn track(values: Vec<f64>, pixel: Vec<f64>, cyclic: bool) -> Track {
+    let s = shadelab_core::stats::summarize(values.iter().copied());
+    let n = values.len();
+    let pairs = if cyclic { n } else { n.saturating_sub(1) };
+    let flicker = (0..pairs)
+        .map(|k| (values[(k + 1) % n] - values[k]).abs())
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max);
+    Track {
+        range: if s.count > 0 { s.max - s.min } else { f64::NAN },
+        std: s.std,
+        flicker,
+        values,
+        pixel,
+    }
+}
+
+/// Measure `input` (see the crate docs).
+pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    if config.angles < 2 {
+        return Err(Error::TooFewAngles(config.angles));
+    }
+    if !(config.sweep_deg.is_finite() && config.sweep_deg > 0.0 && config.sweep_deg <= 360.0) {
+        return Err(Error::BadSweep(config.sweep_deg));
+    }
+    let scene = &input.scene;
+    let mut warnings = Vec::new();
+    let instances = scene
+        .graph
+        .instances(scene.options.max_instances)
+        .map_err(|e| Error::Render {
+            frame: 0,
+            mode: "setup",
+            source: e.into(),
+        })?;
+    let inst = *instances.first().ok_or(Error::NoInstance)?;
+    if instances.len() > 1 {
+        warnings.push(format!(
+            "the scene draws {} instances; points are followed on the first ({})",
+            instances.len(),
+            scene.graph.nodes[inst.node].name
+        ));
+    }
+    let mesh = &scene.meshes[inst.mesh];
+    let cam_point = if scene.camera.is_orthographic() {
+        scene.camera.eye + scene.camera.near * scene.camera.forward()
+    } else {
+        scene.camera.eye
+    };
+    let winding = winding_number(scene, cam_point.as_dvec3());
+    if winding > INSIDE_WINDING {
+        warnings.push(format!(
+            "the camera is inside the mesh (winding number {winding:.2}): points on faces \
+             behind the eye are not seen"
+        ));
+    }
+
+    // What is followed, per vertex.
+    let use_scalar = match config.quantity {
+        Quantity::Scalar if mesh.scalars.is_empty() => return Err(Error::NoScalars),
+        Quantity::Scalar => true,
+        Quantity::GouraudLuminance => false,
+        Quantity::Auto => !mesh.scalars.is_empty(),
+    };
+    let normals = if mesh.normals.is_empty() {
+        shadelab_core::render::fallback_normals(mesh)
+    } else {
+        mesh.normals.clone()
+    };
+    let mat = &scene.materials[inst.material];
+    let vert_vals: Vec<f64> = (0..mesh.positions.len())
+        .map(|v| {
+            if use_scalar {
+                return mesh.scalars[v] as f64;
+            }
+            // As the renderer's Gouraud vertex stage; the camera roll changes neither V nor z0.
+            let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
+            let nw = (inst.normal_matrix * normals[v]).normalize_or(Vec3::Z);
+            let c = scene.lighting.shade(
+                mat,
+                pw,
+                nw,
+                scene.camera.to_viewer(pw),
+                scene.camera.eye_depth(pw),
+            );
+            let c = match scene.options.clamp_vertex_colors {
+                ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
+                ClampVertexColors::Unclamped => c,
+            };
+            luminance(c) as f64
+        })
+        .collect();
+
+    // The followed points.
+    let points: Vec<(Vec3, usize)> = match &input.points {
+        Some(ps) => ps
+            .iter()
+            .map(|&p| {
+                face_of(mesh, p).map(|f| (p, f)).ok_or(Error::PointOffMesh {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                })
+            })
+            .collect::<Result<_, _>>()?,
+        None => {
+            let polys: Vec<usize> = (0..mesh.face_count())
+                .filter(|&f| mesh.face(f).len() > 3)
+                .collect();
+            let faces: Vec<usize> = if polys.is_empty() {
+                warnings.push(
+                    "the mesh has only triangles: scanline and triangulated drawing agree, and \
+                     the points are triangle centroids"
+                        .into(),
+                );
+                (0..mesh.face_count()).collect()
+            } else {
+                polys
+            };
+            let step = faces.len().div_ceil(MAX_DEFAULT_POINTS).max(1);
+            if step > 1 {
+                warnings.push(format!(
+                    "following the centroids of {} of {} faces",
+                    faces.len().div_ceil(step),
+                    faces.len()
+                ));
+            }
+            faces
+                .iter()
+                .step_by(step)
+                .map(|&f| {
+                    let face = mesh.face(f);
+                    let c = face
+                        .iter()
+                        .map(|&v| mesh.positions[v as usize])
+                        .sum::<Vec3>()
+                        / face.len() as f32;
+                    (c, f)
+                })
+                .collect()
+        }
+    };
+    if !mesh.faces().any(|f| f.len() == 4) {
+        warnings.push(
+            "the mesh has no quads: both diagonal splits are the same fan, so they agree".into(),
+        );
+    }
+
+    let k_frames = config.angles;
+    let angles_deg: Vec<f64> = (0..k_frames)
+        .map(|k| config.sweep_deg * k as f64 / k_frames as f64)
+        .collect();
+    let cyclic = config.sweep_deg == 360.0;
+    let perspective = scene.options.interpolation == Interpolation::Perspective;
+    let (w, h) = (scene.width, scene.height);
+    let vp = Viewport {
+        width: w,
+        height: h,
+    };
+    let fwd = scene.camera.forward();
+
+    // values[mode][point][frame], pixel likewise.
+    let mut values = vec![vec![vec![f64::NAN; k_frames]; points.len()]; Mode::ALL.len()];
+    let mut pixel = values.clone();
+    let mut outside = 0usize;
+    for (mi, &mode) in Mode::ALL.iter().enumerate() {
+        // The mesh as drawn in this mode, and the face each drawn face comes from.
+        let mut s = scene.clone();
+        s.options.shading = Shading::Gouraud;
+        let source_face: Option<Vec<u32>> = match mode {
+            Mode::Scanline => {
+                s.options.polygon_mode = PolygonMode::Scanline;
+                None
+            }
+            Mode::Triangulated(d) => {
+                let t = triangulate(mesh, Triangulation::QuadDiagonal(d));
+                s.meshes[inst.mesh] = t.mesh;
+                s.options.polygon_mode = PolygonMode::Triangulate;
+                Some(t.source_face)
+            }
+        };
+        for (k, &deg) in angles_deg.iter().enumerate() {
+            let mut cam = scene.camera;
+            // Rolling the up vector right-handedly about the view direction turns the image
+            // content counter-clockwise as the viewer sees it.
+            cam.up = Quat::from_axis_angle(fwd, (deg as f32).to_radians()) * scene.camera.up;
+            s.camera = cam;
+            let out = render(&s).map_err(|source| Error::Render {
+                frame: k,
+                mode: mode.name(),
+                source,
+            })?;
+            let clip_from_world = cam.clip_from_world(w, h);
+            for (pi, &(p, f)) in points.iter().enumerate() {
+                let face = mesh.face(f);
+                let pw = inst.world_from_object.transform_point3(p);
+                let c = clip_from_world * pw.extend(1.0);
+                if c.w.is_nan() || c.w <= 0.0 {
+                    continue;
+                }
+                let qs = vp.to_screen(c);
+                let q = DVec2::new(qs.x as f64, qs.y as f64);
+                let clip: Vec<_> = face
+                    .iter()
+                    .map(|&v| {
+                        clip_from_world
+                            * inst
+                                .world_from_object
+                                .transform_point3(mesh.positions[v as usize])
+                                .extend(1.0)
+                    })
+                    .collect();
+                let Some(poly): Option<Projected> = project(&clip, vp, perspective) else {
+                    continue;
+                };
+                let local: Vec<f64> = face.iter().map(|&v| vert_vals[v as usize]).collect();
+                let v = if mode == Mode::Scanline && face.len() > 3 {
+                    scanline_weights(&poly, q)
+                        .map(|ws| ws.iter().map(|&(i, x)| x * local[i]).sum::<f64>())
+                } else {
+                    over_triangles(&poly, &split(face.len(), mode), &local, q)
+                };
+                match v {
+                    Some(v) => values[mi][pi][k] = v,
+                    None => outside += 1,
+                }
+                // The pixel containing the point, if it shows the point's face.
+                if q.x >= 0.0 && q.y >= 0.0 && q.x < w as f64 && q.y < h as f64 {
+                    let i = out.fb.index(q.x as u32, q.y as u32);
+                    let pid = out.fb.prim[i];
+                    if pid != NO_PRIM {
+                        let pr = &out.primitives[pid as usize];
+                        let src = match &source_face {
+                            Some(sf) => sf[pr.face as usize] as usize,
+                            None => pr.face as usize,
+                        };
+                        if pr.instance == 0 && src == f {
+                            pixel[mi][pi][k] = if use_scalar {
+                                out.fb.scalar[i] as f64
+                            } else {
+                                luminance(out.fb.color[i]) as f64
+                            };
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if outside > 0 {
+        warnings.push(format!(
+            "{outside} point evaluations fell outside their face on screen (a non-convex face's \
+             centroid, or a face seen edge-on) and were left out"
+        ));
+    }
+    if values.iter().flatten().flatten().all(|v| !v.is_finite()) {
+        return Err(Error::NothingVisible);
+    }
+
+    let mut point_reports = Vec::with_capacity(points.len());
+    for (pi, &(p, f)) in points.iter().enumerate() {
+        let tracks: Vec<Track> = (0..Mode::ALL.len())
+            .map(|mi| track(values[mi][pi].clone(), pixel[mi][pi].clone(), cyclic))
+            .collect();
+        let split_disagreement = (0..k_frames)
+            .map(|k| (values[1][pi][k] - values[2][pi][k]).abs())
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max);
+        point_reports.push(PointReport {
+            object: p.to_array(),
+            face: f,
+            tracks,
+            split_disagreement,
+        });
+    }
+    let fmax = |it: &mut dyn Iterator<Item = f64>| it.filter(|x| x.is_finite()).fold(0.0, f64::max);
+    let modes: Vec<ModeReport> = Mode::ALL
+        .iter()
+        .enumerate()
+        .map(|(mi, &mode)| {
+            let tr = || point_reports.iter().map(move |p| &p.tracks[mi]);
+            let pix: Vec<Track> = point_reports
+                .iter()
+                .map(|p| track(p.tracks[mi].pixel.clone(), Vec::new(), cyclic))
+                .collect();
+            ModeReport {
+                mode: mode.name(),
+                max_range: fmax(&mut tr().map(|t| t.range)),
+                max_std: fmax(&mut tr().map(|t| t.std)),
+                max_flicker: fmax(&mut tr().map(|t| t.flicker)),
+                pixel_max_range: fmax(&mut pix.iter().map(|t| t.range)),
+                pixel_max_flicker: fmax(&mut pix.iter().map(|t| t.flicker)),
+                pixel_max_offset: fmax(
+                    &mut tr()
+                        .flat_map(|t| t.values.iter().zip(&t.pixel).map(|(a, b)| (a - b).abs())),
+                ),
+            }
+        })
+        .collect();
+    Ok(Report {
+        input: input.name.clone(),
+        width: w,
+        height: h,
+        projection: match scene.camera.projection {
+            Projection::Orthographic { height } => format!("orthographic (view height {height})"),
+            Projection::Perspective { fovy } => {
+                format!("perspective (fovy {:.1}°)", fovy.to_degrees())
+            }
+        },
+        quantity: if use_scalar {
+            "mesh scalars".into()
+        } else {
+            "Gouraud luminance (Rec. 709) of the vertex colours".into()
+        },
+        evaluation: format!(
+            "analytic: the renderer's {} interpolation (scanline walk over the polygon, or \
+             barycentric over its triangles; vertices snapped to 1/256 px) evaluated at the \
+             point's exact screen position; `pixel` values are read from the pixel containing it",
+            if perspective {
+                "perspective-correct"
+            } else {
+                "affine"
+            }
+        ),
+        angles_deg,
+        max_range: fmax(&mut modes.iter().map(|m| m.max_range)),
+        max_flicker: fmax(&mut modes.iter().map(|m| m.max_flicker)),
+        split_disagreement: fmax(&mut point_reports.iter().map(|p| p.split_disagreement)),
+        modes,
+        points: point_reports,
+        warnings,
+    })
+}

@@ -1,0 +1,352 @@
+//! The measured outline of a render. From the geometry: the contour edges of the drawn meshes
+//! (boundary edges, and edges whose two triangles face opposite ways from the viewer). From the
+//! coverage: the cracks between a covered and an uncovered pixel centre. Each crack is crossed
+//! by the outline; where a contour edge crosses it, that crossing is the outline's sub-pixel
+//! position, otherwise the crack's midpoint stands for it (pixel-level, within ½ px).
+//!
+//! Invariant: every outline point comes from a crack of the coverage, so the outline is exactly
+//! what the rasterizer drew, located with the edges it drew it from.
+
+use crate::geom::{Projector, SegmentIndex, point_segment_distance, segment_crossing};
+use glam::{DVec2, DVec3};
+use shadelab_core::{Camera, Framebuffer, NO_PRIM, Scene};
+use std::collections::HashMap;
+
+/// A piece of a contour edge is snapped to the edge's end when its outermost crack crossing is
+/// this close (px) to it, so that the pieces of two outline edges meet at their shared vertex
+/// (crossings lie at most √2 px apart along the outline). Farther from the end the outline
+/// leaves the edge where another contour edge crosses it on screen (an occlusion, or a switch
+/// between contour chains); the piece is extended to that crossing if it lies within this
+/// distance, and ends at its last crack crossing otherwise.
+const SNAP_TO_END_PX: f64 = 2.0;
+
+/// A contour edge counts as crossing a crack if it passes within this distance (px) of the
+/// crack's ends: the rasterizer snaps vertices to 1/256 px, so an edge drawn through a pixel
+/// centre may lie up to ~0.003 px to either side of the unsnapped edge seen here.
+const CROSS_TOL_PX: f64 = 0.01;
+
+/// Two pieces closer than this (px) meet: no chord is needed between them.
+const TOUCH_PX: f64 = 1e-6;
+
+/// Screen positions are keyed at this resolution (1/64 px) to join edge ends that are the same
+/// point on screen (split vertices, shared corners).
+const KEY_SCALE: f64 = 64.0;
+
+/// A piece of a contour edge that the coverage shows to be on the outline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Start (px).
+    pub a: DVec2,
+    /// End (px).
+    pub b: DVec2,
+}
+
+/// An outline vertex where two outline edges meet, with the turning angle between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corner {
+    /// Screen position (px).
+    pub at: DVec2,
+    /// Exterior angle between the two edges, radians (2π/N at each vertex of a regular N-gon).
+    pub turning: f64,
+}
+
+/// The outline extracted from one render.
+#[derive(Clone, Debug, Default)]
+pub struct Outline {
+    /// Outline pieces of contour edges (sub-pixel geometry).
+    pub pieces: Vec<Piece>,
+    /// Crack midpoints with no contour edge crossing them (pixel-level geometry).
+    pub pixel_points: Vec<DVec2>,
+    /// Chords joining consecutive outline points (along the coverage boundary) that lie on
+    /// pieces which do not meet: where the outline is the envelope of contour edges crossing
+    /// each other within a pixel, or located only to the pixel.
+    pub chords: Vec<[DVec2; 2]>,
+    /// Cracks located on a contour edge.
+    pub subpixel_cracks: usize,
+    /// Covered pixels on the image border (the outline leaves the image there).
+    pub border_pixels: usize,
+    /// Coverage mask, row 0 first.
+    pub covered: Vec<bool>,
+    /// Number of covered pixels.
+    pub covered_count: usize,
+    /// Outline vertices joining exactly two outline pieces.
+    pub corners: Vec<Corner>,
+    /// Contour edges skipped because an end is behind the eye.
+    pub edges_behind_eye: usize,
+    /// Contour edges found (after merging duplicates on screen).
+    pub contour_edges: usize,
+}
+
+fn key(p: DVec2) -> (i64, i64) {
+    (
+        (p.x * KEY_SCALE).round() as i64,
+        (p.y * KEY_SCALE).round() as i64,
+    )
+}
+
+/// Unit vector from the surface toward the viewer at `p` (constant for orthographic cameras).
+pub fn to_viewer(camera: &Camera, p: DVec3) -> DVec3 {
+    let f = camera.forward().as_dvec3();
+    if camera.is_orthographic() {
+        -f
+    } else {
+        camera.eye.as_dvec3() - p
+    }
+}
+
+/// Screen segments of the contour edges of every drawn instance, merged where two coincide on
+/// screen, and the number of edges skipped for being behind the eye.
+pub fn contour_edges(scene: &Scene, proj: &Projector) -> (Vec<[DVec2; 2]>, usize) {
+    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
+        return (Vec::new(), 0);
+    };
+    let mut segs = Vec::new();
+    let mut seen: HashMap<[(i64, i64); 2], ()> = HashMap::new();
+    let mut behind = 0usize;
+    for inst in &instances {
+        let mesh = &scene.meshes[inst.mesh];
+        // World positions exactly as the renderer computes them (f32), then widened.
+        let world: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| inst.world_from_object.transform_point3(p).as_dvec3())
+            .collect();
+        // Per undirected edge: (triangles, facing the viewer, facing away).
+        let mut edges: HashMap<(u32, u32), (u32, u32, u32)> = HashMap::new();
+        for face in mesh.faces() {
+            // The renderer's fan; its interior diagonals are ordinary edges between two
+            // triangles of one (planar) face, so they never become contour edges.
+            for k in 1..face.len() - 1 {
+                let t = [face[0], face[k], face[k + 1]];
+                let [a, b, c] = t.map(|v| world[v as usize]);
+                let n = (b - a).cross(c - a);
+                if n.length_squared() == 0.0 {
+                    continue;
+                }
+                let s = n.dot(to_viewer(&scene.camera, (a + b + c) / 3.0));
+                for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    let e = edges.entry((u.min(v), u.max(v))).or_default();
+                    e.0 += 1;
+                    if s > 0.0 {
+                        e.1 += 1;
+                    } else if s < 0.0 {
+                        e.2 += 1;
+                    }
+                }
+            }
+        }
+        let mut keys: Vec<_> = edges.into_iter().collect();
+        keys.sort_unstable_by_key(|(k, _)| *k);
+        for ((u, v), (n, front, back)) in keys {
+            let boundary = n == 1;
+            let fold = front > 0 && back > 0;
+            let edge_on = front + back < n;
+            if !(boundary || fold || edge_on) {
+                continue;
+            }
+            let (Some(a), Some(b)) = (
+                proj.to_screen(world[u as usize]),
+                proj.to_screen(world[v as usize]),
+            ) else {
+                behind += 1;
+                continue;
+            };
+            let (ka, kb) = (key(a), key(b));
+            if ka == kb {
+                continue;
+            }
+            let k = if ka < kb { [ka, kb] } else { [kb, ka] };
+            if seen.insert(k, ()).is_none() {
+                segs.push([a, b]);
+            }
+        }
+    }
+    (segs, behind)
+}
+
+/// Extract the outline of `fb`, rendered from `scene`.
+pub fn extract(scene: &Scene, fb: &Framebuffer) -> Outline {
+    let proj = Projector::new(&scene.camera, fb.width, fb.height);
+    let (segs, behind) = contour_edges(scene, &proj);
+    let (w, h) = (fb.width as usize, fb.height as usize);
+    let lo = DVec2::splat(-2.0);
+    let hi = DVec2::new(w as f64 + 2.0, h as f64 + 2.0);
+    let index = SegmentIndex::new(segs, lo, hi, 2.0);
+    let covered: Vec<bool> = fb.prim.iter().map(|&p| p != NO_PRIM).collect();
+    let covered_count = covered.iter().filter(|&&c| c).count();
+    let centre = |i: usize| DVec2::new((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+
+    let mut out = Outline {
+        covered_count,
+        edges_behind_eye: behind,
+        contour_edges: index.segments().len(),
+        ..Default::default()
+    };
+    // Per contour edge: the parameter range of crack crossings on it.
+    let mut range: Vec<Option<(f64, f64)>> = vec![None; index.segments().len()];
+    let mut cand = Vec::new();
+    // Per crack, its outline point and the contour edge it lies on (None: pixel-level), for the
+    // horizontal neighbour pairs (x, y)–(x + 1, y) and the vertical ones (x, y)–(x, y + 1).
+    type Crack = Option<(DVec2, Option<usize>)>;
+    let mut hcrack: Vec<Crack> = vec![None; w * h];
+    let mut vcrack: Vec<Crack> = vec![None; w * h];
+    let mut crack = |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>) {
+        let (c_in, c_out) = (centre(inside), centre(outside));
+        index.near_segment(c_in, c_out, &mut cand);
+        // The outline is where coverage ends: of the edges crossing the crack, the one nearest
+        // the uncovered centre.
+        let mut best: Option<(f64, usize, f64)> = None;
+        for &s in &cand {
+            let [a, b] = index.segments()[s];
+            if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
+                && best.is_none_or(|(bt, _, _)| t_crack > bt)
+            {
+                best = Some((t_crack, s, t_seg));
+            }
+        }
+        match best {
+            Some((tc, s, t)) => {
+                out.subpixel_cracks += 1;
+                let r = range[s].get_or_insert((t, t));
+                r.0 = r.0.min(t);
+                r.1 = r.1.max(t);
+                (c_in.lerp(c_out, tc), Some(s))
+            }
+            None => {
+                let m = 0.5 * (c_in + c_out);
+                out.pixel_points.push(m);
+                (m, None)
+            }
+        }
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if covered[i] && (x == 0 || y == 0 || x + 1 == w || y + 1 == h) {
+                out.border_pixels += 1;
+            }
+            if x + 1 < w && covered[i] != covered[i + 1] {
+                let (a, b) = if covered[i] { (i, i + 1) } else { (i + 1, i) };
+                hcrack[i] = Some(crack(a, b, &mut out));
+            }
+            if y + 1 < h && covered[i] != covered[i + w] {
+                let (a, b) = if covered[i] { (i, i + w) } else { (i + w, i) };
+                vcrack[i] = Some(crack(a, b, &mut out));
+            }
+        }
+    }
+
+    // Pieces, and the ends at which they reach their edge's end (candidate corners).
+    let mut ends: HashMap<(i64, i64), Vec<(DVec2, DVec2)>> = HashMap::new();
+    let mut piece_of: Vec<Option<usize>> = vec![None; index.segments().len()];
+    for (s, r) in range.iter().enumerate() {
+        let Some((t0, t1)) = *r else { continue };
+        let [a, b] = index.segments()[s];
+        let len = (b - a).length();
+        // Extend the end at parameter `t` (moving toward `t_far`) to the nearest crossing with
+        // another contour edge within SNAP_TO_END_PX, if any.
+        let mut extend = |t: f64, t_far: f64| -> f64 {
+            let (from, to) = (a.lerp(b, t), a.lerp(b, t_far));
+            index.near_segment(from, to, &mut cand);
+            cand.iter()
+                .filter(|&&o| o != s)
+                .filter_map(|&o| {
+                    let [c, d] = index.segments()[o];
+                    segment_crossing(from, to, c, d, 0.0).map(|(u, _)| u)
+                })
+                .filter(|&u| u > 0.0)
+                .min_by(f64::total_cmp)
+                .map_or(t, |u| t + u * (t_far - t))
+        };
+        let ext = SNAP_TO_END_PX / len;
+        let t0 = if t0 * len <= SNAP_TO_END_PX {
+            0.0
+        } else {
+            extend(t0, t0 - ext)
+        };
+        let t1 = if (1.0 - t1) * len <= SNAP_TO_END_PX {
+            1.0
+        } else {
+            extend(t1, t1 + ext)
+        };
+        piece_of[s] = Some(out.pieces.len());
+        out.pieces.push(Piece {
+            a: a.lerp(b, t0),
+            b: a.lerp(b, t1),
+        });
+        if t0 == 0.0 {
+            ends.entry(key(a)).or_default().push((a, b));
+        }
+        if t1 == 1.0 {
+            ends.entry(key(b)).or_default().push((b, a));
+        }
+    }
+    let mut corners: Vec<Corner> = ends
+        .into_values()
+        .filter(|v| v.len() == 2)
+        .filter_map(|v| {
+            let (d1, d2) = (v[0].1 - v[0].0, v[1].1 - v[1].0);
+            let c = d1.dot(d2) / (d1.length() * d2.length());
+            c.is_finite().then(|| Corner {
+                at: v[0].0,
+                turning: std::f64::consts::PI - c.clamp(-1.0, 1.0).acos(),
+            })
+        })
+        .collect();
+    corners.sort_by(|p, q| {
+        (p.at.y, p.at.x)
+            .partial_cmp(&(q.at.y, q.at.x))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out.corners = corners;
+
+    // Consecutive cracks along the coverage boundary share a 2×2 cell of pixel centres (the
+    // marching-squares pairing; in a saddle cell, the sides around each covered corner pair up).
+    let touch = |p: &Piece, q: &Piece| {
+        segment_crossing(p.a, p.b, q.a, q.b, 0.0).is_some()
+            || [
+                point_segment_distance(p.a, q.a, q.b),
+                point_segment_distance(p.b, q.a, q.b),
+                point_segment_distance(q.a, p.a, p.b),
+                point_segment_distance(q.b, p.a, p.b),
+            ]
+            .iter()
+            .any(|&d| d <= TOUCH_PX)
+    };
+    for y in 0..h.saturating_sub(1) {
+        for x in 0..w.saturating_sub(1) {
+            let i = y * w + x;
+            let sides = [hcrack[i], vcrack[i + 1], hcrack[i + w], vcrack[i]]; // top right bottom left
+            let pairs: &[(usize, usize)] = match sides.iter().filter(|c| c.is_some()).count() {
+                2 => &[(9, 9)],
+                4 if covered[i] => &[(0, 3), (1, 2)],
+                4 => &[(0, 1), (2, 3)],
+                _ => &[],
+            };
+            let present: Vec<usize> = (0..4).filter(|&k| sides[k].is_some()).collect();
+            for &(a, b) in pairs {
+                let (a, b) = if a == 9 {
+                    (present[0], present[1])
+                } else {
+                    (a, b)
+                };
+                let (Some((pa, sa)), Some((pb, sb))) = (sides[a], sides[b]) else {
+                    continue;
+                };
+                let joined = match (sa, sb) {
+                    (Some(sa), Some(sb)) if sa == sb => true,
+                    (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
+                        (Some(p), Some(q)) => touch(&out.pieces[p], &out.pieces[q]),
+                        _ => false,
+                    },
+                    _ => false,
+                };
+                if !joined {
+                    out.chords.push([pa, pb]);
+                }
+            }
+        }
+    }
+    out.covered = covered;
+    out
+}

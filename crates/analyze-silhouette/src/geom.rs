@@ -1,0 +1,280 @@
+//! Screen-space geometry in f64 pixels: projection and unprojection with a camera, and a uniform
+//! grid of segments for nearest-distance and crossing queries. Invariant: a query point inside
+//! the grid's rectangle gets the exact distance to the nearest indexed segment (the ring search
+//! stops only when no unvisited cell can hold a closer one).
+
+use glam::{DMat4, DVec2, DVec3, DVec4};
+use shadelab_core::Camera;
+
+/// A camera's projection for an image of `width × height`, in f64.
+#[derive(Clone, Copy, Debug)]
+pub struct Projector {
+    clip_from_world: DMat4,
+    world_from_clip: DMat4,
+    width: f64,
+    height: f64,
+}
+
+impl Projector {
+    /// The projector of `camera` for a `width × height` image.
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        let m = camera.clip_from_world(width, height).as_dmat4();
+        Self {
+            clip_from_world: m,
+            world_from_clip: m.inverse(),
+            width: width as f64,
+            height: height as f64,
+        }
+    }
+
+    /// Screen position (pixels, row 0 at the top, centres at +0.5) of world point `p`, or `None`
+    /// behind the eye. The same mapping as `raster::Viewport::to_screen`, without snapping.
+    pub fn to_screen(&self, p: DVec3) -> Option<DVec2> {
+        let c = self.clip_from_world * p.extend(1.0);
+        if c.w <= 0.0 || !c.is_finite() {
+            return None;
+        }
+        Some(DVec2::new(
+            (c.x / c.w + 1.0) * 0.5 * self.width,
+            (1.0 - c.y / c.w) * 0.5 * self.height,
+        ))
+    }
+
+    /// The world segment from the near plane to the far plane through screen point `q`.
+    pub fn ray(&self, q: DVec2) -> (DVec3, DVec3) {
+        let ndc_x = 2.0 * q.x / self.width - 1.0;
+        let ndc_y = 1.0 - 2.0 * q.y / self.height;
+        let un = |z: f64| {
+            let h = self.world_from_clip * DVec4::new(ndc_x, ndc_y, z, 1.0);
+            h.truncate() / h.w
+        };
+        (un(-1.0), un(1.0))
+    }
+}
+
+/// Distance from `p` to the segment `[a, b]`.
+#[inline]
+pub fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
+}
+
+/// Parameters `(s, t)`, clamped to [0, 1], at which segments `p0→p1` and `q0→q1` cross, if they
+/// do or would with each extended by `tol` (px) at both ends.
+#[inline]
+pub fn segment_crossing(
+    p0: DVec2,
+    p1: DVec2,
+    q0: DVec2,
+    q1: DVec2,
+    tol: f64,
+) -> Option<(f64, f64)> {
+    let r = p1 - p0;
+    let s = q1 - q0;
+    let den = r.perp_dot(s);
+    if den == 0.0 {
+        return None;
+    }
+    let d = q0 - p0;
+    let t_p = d.perp_dot(s) / den;
+    let t_q = d.perp_dot(r) / den;
+    let (ep, eq) = (tol / r.length(), tol / s.length());
+    let inside = |t: f64, e: f64| (-e..=1.0 + e).contains(&t);
+    (inside(t_p, ep) && inside(t_q, eq)).then(|| (t_p.clamp(0.0, 1.0), t_q.clamp(0.0, 1.0)))
+}
+
+/// Most cells a grid may have (bounds memory for huge or scattered inputs).
+const MAX_CELLS: usize = 1 << 22;
+
+/// A uniform grid over a rectangle holding segments (a point is a segment of length zero).
+pub struct SegmentIndex {
+    segs: Vec<[DVec2; 2]>,
+    origin: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+}
+
+impl SegmentIndex {
+    /// Index `segs` over the rectangle `[lo, hi]` (segments outside it are filed in its border
+    /// cells, so distances from points inside stay exact) with cells of about `cell` pixels.
+    pub fn new(segs: Vec<[DVec2; 2]>, lo: DVec2, hi: DVec2, cell: f64) -> Self {
+        let ext = (hi - lo).max(DVec2::splat(1.0));
+        let mut cell = cell.max(1e-3);
+        while (ext.x / cell).ceil() * (ext.y / cell).ceil() > MAX_CELLS as f64 {
+            cell *= 2.0;
+        }
+        let nx = ((ext.x / cell).ceil() as usize).max(1);
+        let ny = ((ext.y / cell).ceil() as usize).max(1);
+        let mut idx = Self {
+            segs,
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+        };
+        for i in 0..idx.segs.len() {
+            let [a, b] = idx.segs[i];
+            // Walk the segment in quarter-cell steps; a cell it only grazes lands in a neighbour,
+            // which the queries allow for with one ring of margin.
+            let steps = ((b - a).length() / (0.25 * cell)).ceil().clamp(1.0, 1e6) as usize;
+            let mut last = usize::MAX;
+            for k in 0..=steps {
+                let c = idx.cell_of(a.lerp(b, k as f64 / steps as f64));
+                let ci = c.1 * nx + c.0;
+                if ci != last {
+                    idx.cells[ci].push(i as u32);
+                    last = ci;
+                }
+            }
+        }
+        for c in &mut idx.cells {
+            c.sort_unstable();
+            c.dedup();
+        }
+        idx
+    }
+
+    /// The segments.
+    pub fn segments(&self) -> &[[DVec2; 2]] {
+        &self.segs
+    }
+
+    fn cell_of(&self, p: DVec2) -> (usize, usize) {
+        let c = (p - self.origin) / self.cell;
+        let cx = if c.x.is_finite() { c.x.floor() } else { 0.0 };
+        let cy = if c.y.is_finite() { c.y.floor() } else { 0.0 };
+        (
+            cx.clamp(0.0, (self.nx - 1) as f64) as usize,
+            cy.clamp(0.0, (self.ny - 1) as f64) as usize,
+        )
+    }
+
+    /// Distance from `p` to the nearest segment and its index, or `None` if the index is empty.
+    pub fn nearest(&self, p: DVec2) -> Option<(f64, usize)> {
+        if self.segs.is_empty() {
+            return None;
+        }
+        let (cx, cy) = self.cell_of(p);
+        let mut best: Option<(f64, usize)> = None;
+        let max_r = self.nx.max(self.ny);
+        for r in 0..=max_r {
+            // Cells beyond ring r are at least (r − 1) cells away once the filing margin is
+            // allowed for (see `new`).
+            if let Some((d, _)) = best
+                && d <= (r as f64 - 1.0) * self.cell
+            {
+                break;
+            }
+            let (x0, x1) = (cx as i64 - r as i64, cx as i64 + r as i64);
+            let (y0, y1) = (cy as i64 - r as i64, cy as i64 + r as i64);
+            for y in y0..=y1 {
+                if y < 0 || y >= self.ny as i64 {
+                    continue;
+                }
+                let on_edge_row = y == y0 || y == y1;
+                let mut x = x0;
+                while x <= x1 {
+                    if x >= 0 && x < self.nx as i64 {
+                        for &s in &self.cells[y as usize * self.nx + x as usize] {
+                            let [a, b] = self.segs[s as usize];
+                            let d = point_segment_distance(p, a, b);
+                            if best.is_none_or(|(bd, _)| d < bd) {
+                                best = Some((d, s as usize));
+                            }
+                        }
+                    }
+                    // Interior rows of the ring only visit their two end cells.
+                    x += if on_edge_row || x == x1 { 1 } else { x1 - x0 };
+                }
+            }
+        }
+        best
+    }
+
+    /// Indices of segments filed within one cell of the bounding box of `[a, b]`.
+    pub fn near_segment(&self, a: DVec2, b: DVec2, out: &mut Vec<usize>) {
+        out.clear();
+        let (ax, ay) = self.cell_of(a.min(b));
+        let (bx, by) = self.cell_of(a.max(b));
+        for y in ay.saturating_sub(1)..=(by + 1).min(self.ny - 1) {
+            for x in ax.saturating_sub(1)..=(bx + 1).min(self.nx - 1) {
+                out.extend(self.cells[y * self.nx + x].iter().map(|&s| s as usize));
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+}
+
+/// Points every `step` pixels along `[a, b]`, both ends included.
+pub fn sample_segment(a: DVec2, b: DVec2, step: f64, out: &mut Vec<DVec2>) {
+    let n = ((b - a).length() / step).ceil().clamp(1.0, 1e6) as usize;
+    for k in 0..=n {
+        out.push(a.lerp(b, k as f64 / n as f64));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_matches_brute_force() {
+        // A deterministic scatter of segments of mixed lengths.
+        let mut segs = Vec::new();
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let a = DVec2::new(rnd() * 100.0, rnd() * 80.0);
+            let len = if rnd() < 0.2 { 40.0 } else { 2.0 };
+            let b = a + DVec2::new(rnd() - 0.5, rnd() - 0.5) * len;
+            segs.push([a, b]);
+        }
+        let idx = SegmentIndex::new(segs.clone(), DVec2::ZERO, DVec2::new(100.0, 80.0), 2.0);
+        for _ in 0..500 {
+            let p = DVec2::new(rnd() * 100.0, rnd() * 80.0);
+            let brute = segs
+                .iter()
+                .map(|[a, b]| point_segment_distance(p, *a, *b))
+                .fold(f64::INFINITY, f64::min);
+            let (d, _) = idx.nearest(p).unwrap();
+            assert!((d - brute).abs() < 1e-12, "{d} vs {brute} at {p}");
+        }
+    }
+
+    #[test]
+    fn crossing_of_perpendicular_segments() {
+        let c = segment_crossing(
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(0.5, -1.0),
+            DVec2::new(0.5, 1.0),
+            0.0,
+        );
+        assert_eq!(c, Some((0.25, 0.5)));
+        assert!(
+            segment_crossing(
+                DVec2::ZERO,
+                DVec2::X,
+                DVec2::new(2.0, -1.0),
+                DVec2::new(2.0, 1.0),
+                0.5,
+            )
+            .is_none()
+        );
+    }
+}

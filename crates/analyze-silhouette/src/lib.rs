@@ -1,0 +1,797 @@
+//! Silhouette faceting: how far the rendered outline of a tessellated surface lies from the true
+//! outline under the same camera (REFERENCE.md §4: a regular N-gon of projected radius r px
+//! deviates by at most r(1 − cos(π/N)); ε px needs N ≥ π / acos(1 − ε/r)).
+//!
+//! - The measured outline comes from the render's coverage, located to sub-pixel precision on
+//!   the contour edges that produced it ([`extract`]).
+//! - The reference is the analytic outline of the generator's surface ([`reference`]), or the
+//!   outline of a finer reference mesh extracted the same way as the input's.
+//! - Deviation is measured both ways (input → reference and reference → input), Hausdorff-style.
+//! - A sweep over N rebuilds the generator family ([`family`]) under the same camera, beside the
+//!   closed form, and the N needed for a target ε is computed and verified by rendering.
+//!
+//! Invariant: every figure is in pixels of the input's image; the camera is the input's for every
+//! render (sweep members, reference mesh), so only the tessellation changes.
+
+pub mod extract;
+pub mod family;
+pub mod geom;
+pub mod reference;
+
+use extract::Outline;
+use family::Family;
+use geom::{SegmentIndex, sample_segment};
+use glam::{DVec2, DVec3};
+use serde::Serialize;
+use shadelab_core::{Mesh, Projection, RenderError, Scene, render};
+use shadelab_mesh::generate::AnalyticSurface;
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Spacing (px) of the points at which outlines are sampled for the deviation: small against
+/// the deviations measured (the largest error it causes is at a polygon vertex, where the
+/// sampled chord cuts the corner by much less than a pixel).
+pub const SAMPLE_STEP_PX: f64 = 0.25;
+
+/// A coverage overlap (intersection over union) below this makes a warning: the reference is
+/// then probably misplaced and the deviations measure that, not faceting.
+pub const POOR_OVERLAP_IOU: f64 = 0.5;
+
+/// A generalised winding number of the mesh around the eye above this means the eye is inside.
+pub const INSIDE_WINDING: f64 = 0.5;
+
+/// A finer mesh of the same object to compare with.
+#[derive(Clone, Debug)]
+pub struct ReferenceMesh {
+    /// Display name (file name).
+    pub name: String,
+    /// The mesh, in the same object space as the input's mesh.
+    pub mesh: Mesh,
+}
+
+/// What is measured.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Display name (generator name or file name); a generator name enables the sweep over N.
+    pub name: String,
+    /// The scene: one mesh (possibly drawn by several nodes), camera, image size.
+    pub scene: Scene,
+    /// The exact surface of the mesh (object space), if known.
+    pub surface: Option<AnalyticSurface>,
+    /// A reference mesh; when given it is the reference, even if `surface` is known.
+    pub reference: Option<ReferenceMesh>,
+}
+
+/// How to measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Segment counts of the sweep (empty: no sweep). Needs a generator family input.
+    pub sweep_n: Vec<u32>,
+    /// Target deviation ε (px) for which the needed N is computed and verified.
+    pub target_eps_px: Option<f64>,
+}
+
+impl Config {
+    /// The sweep of the issue: N = 8, 16, 32, 64, 128, and ε = 0.5 px.
+    pub fn standard() -> Self {
+        Self {
+            sweep_n: vec![8, 16, 32, 64, 128],
+            target_eps_px: Some(0.5),
+        }
+    }
+
+    /// Only the input itself: no sweep, no target.
+    pub fn single() -> Self {
+        Self {
+            sweep_n: Vec::new(),
+            target_eps_px: None,
+        }
+    }
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::standard()
+    }
+}
+
+/// Why the silhouette cannot be measured.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// No reference outline is available.
+    #[error(
+        "no reference outline for '{0}': it has no analytic surface with an outline (sphere, \
+         cylinder, cone, torus generators have one); give a finer mesh with --reference MESH.obj"
+    )]
+    NoReference(String),
+    /// The scene holds several meshes.
+    #[error("the scene holds {0} meshes; silhouette analysis compares one mesh with its reference")]
+    MultipleMeshes(usize),
+    /// The eye is inside the mesh or the surface.
+    #[error(
+        "the camera is inside the {what} (winding number {winding:.2}); the silhouette is only \
+         defined from outside: move the eye out"
+    )]
+    CameraInside {
+        /// "mesh" or "analytic surface"
+        what: &'static str,
+        /// generalised winding number of the mesh around the eye (1 for the surface test)
+        winding: f64,
+    },
+    /// Nothing covers a pixel.
+    #[error("the input covers no pixel of the {width}×{height} image: nothing to outline")]
+    NothingVisible {
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
+    /// The reference is out of view.
+    #[error("the reference {0} has no outline inside the image")]
+    ReferenceNotVisible(String),
+    /// The reference mesh and the input do not overlap at all.
+    #[error(
+        "the reference mesh {0} does not overlap the input under this camera (no pixel covered \
+         by both); it must be a finer tessellation of the same object, in the same object space"
+    )]
+    NoOverlap(String),
+    /// A render failed.
+    #[error("rendering {what}: {source}")]
+    Render {
+        /// which render
+        what: String,
+        /// why
+        source: RenderError,
+    },
+}
+
+/// One direction of the comparison.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Direction {
+    /// Largest distance (px) from a sample of one outline to the other outline.
+    pub max_px: f64,
+    /// Mean distance (px) over the samples (uniform in arc length).
+    pub mean_px: f64,
+    /// Number of samples.
+    pub samples: usize,
+}
+
+/// Counts describing the measured outline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct OutlineStats {
+    /// Covered pixels.
+    pub covered_pixels: usize,
+    /// Cracks (covered/uncovered neighbour pairs) located on a contour edge.
+    pub subpixel_cracks: usize,
+    /// Cracks located only to the pixel (no contour edge crosses them).
+    pub pixel_level_cracks: usize,
+    /// Contour edges of the mesh on screen.
+    pub contour_edges: usize,
+    /// Covered pixels on the image border.
+    pub border_pixels: usize,
+}
+
+/// An outline vertex with its turning angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CornerRecord {
+    /// Screen x (px).
+    pub x: f64,
+    /// Screen y (px).
+    pub y: f64,
+    /// Polar angle about the reference outline's centre, degrees in [0, 360), y down.
+    pub polar_deg: f64,
+    /// Exterior (turning) angle, degrees.
+    pub turning_deg: f64,
+}
+
+/// Summary of the turning angles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TurningSummary {
+    /// Vertices where exactly two outline edges meet.
+    pub count: usize,
+    /// Mean turning angle, degrees.
+    pub mean_deg: f64,
+    /// Largest turning angle, degrees.
+    pub max_deg: f64,
+    /// Smallest turning angle, degrees.
+    pub min_deg: f64,
+    /// 360/N for a family input (the turning angle of a regular N-gon).
+    pub regular_polygon_deg: Option<f64>,
+}
+
+/// One member of the sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// Segments around the axis.
+    pub n: u32,
+    /// The generator name rendered.
+    pub mesh: String,
+    /// Measured maximum deviation (px).
+    pub max_deviation_px: f64,
+    /// Measured mean deviation (px).
+    pub mean_deviation_px: f64,
+    /// r(1 − cos(π/N)) with r = `radius_px`.
+    pub closed_form_px: f64,
+}
+
+/// The N needed for a target ε and its verification by rendering.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetCheck {
+    /// Target ε (px).
+    pub eps_px: f64,
+    /// N ≥ π / acos(1 − ε/r), rounded up.
+    pub n_needed: u32,
+    /// The member with `n_needed` segments, rendered.
+    pub at_n: SweepRow,
+    /// The member with one segment fewer, rendered (should exceed ε).
+    pub at_n_minus_1: Option<SweepRow>,
+    /// Whether the measured deviation at `n_needed` is within ε.
+    pub meets_target: bool,
+}
+
+/// Per-sample detail for plots (not serialised: large).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Detail {
+    /// Input outline samples: (x, y, distance to the reference) px.
+    pub measured: Vec<[f64; 3]>,
+    /// Reference outline samples: (x, y, distance to the input outline) px.
+    pub reference: Vec<[f64; 3]>,
+    /// Coverage mask of the input render, row 0 first.
+    pub covered: Vec<bool>,
+    /// Centre of the reference outline (px): the middle of its bounding box.
+    pub centroid: [f64; 2],
+}
+
+/// The silhouette report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The input.
+    pub input: String,
+    /// What it is compared with.
+    pub reference: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Camera projection.
+    pub projection: String,
+    /// Hausdorff distance between the two outlines (px): the larger of both directions' maxima.
+    pub max_deviation_px: f64,
+    /// Mean of the two directions' mean distances (px).
+    pub mean_deviation_px: f64,
+    /// Input outline → reference outline.
+    pub input_to_reference: Direction,
+    /// Reference outline → input outline.
+    pub reference_to_input: Direction,
+    /// Circumradius (px) of the reference outline about its centre (the middle of its bounding
+    /// box): the r of the closed form.
+    pub radius_px: f64,
+    /// Segments N of the input, for a generator family.
+    pub n: Option<u32>,
+    /// r(1 − cos(π/N)) for the input's N.
+    pub closed_form_px: Option<f64>,
+    /// Intersection over union of input and reference coverage (reference meshes only).
+    pub coverage_iou: Option<f64>,
+    /// The measured outline.
+    pub outline: OutlineStats,
+    /// Turning angles summary.
+    pub turning: TurningSummary,
+    /// Outline vertices, sorted by polar angle.
+    pub corners: Vec<CornerRecord>,
+    /// The sweep over N.
+    pub sweep: Vec<SweepRow>,
+    /// N for a target ε.
+    pub target: Option<TargetCheck>,
+    /// Problems that did not stop the analysis.
+    pub warnings: Vec<String>,
+    /// Samples for plots.
+    #[serde(skip)]
+    pub detail: Detail,
+}
+
+/// r(1 − cos(π/N)): the sagitta of a regular N-gon inscribed in a circle of radius r.
+pub fn closed_form(radius_px: f64, n: u32) -> f64 {
+    radius_px * (1.0 - (PI / n as f64).cos())
+}
+
+/// The smallest N with r(1 − cos(π/N)) ≤ ε: N ≥ π / acos(1 − ε/r), and at least 3.
+pub fn n_needed(radius_px: f64, eps_px: f64) -> u32 {
+    let c = (1.0 - eps_px / radius_px).clamp(-1.0, 1.0);
+    let n = (PI / c.acos()).ceil();
+    if n.is_finite() {
+        (n as u32).max(3)
+    } else {
+        u32::MAX
+    }
+}
+
+/// A set of outline geometry with its samples.
+struct Geometry {
+    index: SegmentIndex,
+    samples: Vec<DVec2>,
+}
+
+fn bounds(w: u32, h: u32) -> (DVec2, DVec2) {
+    (
+        DVec2::splat(-2.0),
+        DVec2::new(w as f64 + 2.0, h as f64 + 2.0),
+    )
+}
+
+/// Samples within this distance (px) of the centre of a covered pixel on the image border are
+/// left out of both directions: the image edge cuts the measured outline there, not the mesh.
+pub const BORDER_EXCLUSION_PX: f64 = 2.0;
+
+/// The image and which of its border pixels are covered: where samples are comparable.
+struct Frame<'a> {
+    w: u32,
+    h: u32,
+    covered: &'a [bool],
+}
+
+impl Frame<'_> {
+    fn keeps(&self, p: DVec2) -> bool {
+        let (wf, hf) = (self.w as f64, self.h as f64);
+        if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= wf && p.y <= hf) {
+            return false;
+        }
+        let r = BORDER_EXCLUSION_PX;
+        let (w, h) = (self.w as i64, self.h as i64);
+        let near = |x: i64, y: i64| {
+            (0..w).contains(&x)
+                && (0..h).contains(&y)
+                && self.covered[(y * w + x) as usize]
+                && p.distance(DVec2::new(x as f64 + 0.5, y as f64 + 0.5)) <= r
+        };
+        let (x0, x1) = ((p.x - r).floor() as i64, (p.x + r).ceil() as i64);
+        let (y0, y1) = ((p.y - r).floor() as i64, (p.y + r).ceil() as i64);
+        let near_side = |fixed: i64, lo: i64, hi: i64, vertical: bool| {
+            (lo..=hi).any(|t| {
+                if vertical {
+                    near(fixed, t)
+                } else {
+                    near(t, fixed)
+                }
+            })
+        };
+        !((p.y <= r + 0.5 && near_side(0, x0, x1, false))
+            || (p.y >= hf - r - 0.5 && near_side(h - 1, x0, x1, false))
+            || (p.x <= r + 0.5 && near_side(0, y0, y1, true))
+            || (p.x >= wf - r - 0.5 && near_side(w - 1, y0, y1, true)))
+    }
+}
+
+/// Geometry of segments and points; samples only where comparable (see [`Frame`]).
+fn geometry(segs: Vec<[DVec2; 2]>, frame: &Frame) -> Geometry {
+    let (w, h) = (frame.w, frame.h);
+    let mut samples = Vec::new();
+    for &[a, b] in &segs {
+        sample_segment(a, b, SAMPLE_STEP_PX, &mut samples);
+    }
+    samples.retain(|&p| frame.keeps(p));
+    samples.dedup();
+    let (lo, hi) = bounds(w, h);
+    Geometry {
+        index: SegmentIndex::new(segs, lo, hi, 2.0),
+        samples,
+    }
+}
+
+fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
+    let mut segs: Vec<[DVec2; 2]> = o.pieces.iter().map(|p| [p.a, p.b]).collect();
+    segs.extend(o.pixel_points.iter().map(|&p| [p, p]));
+    segs.extend(o.chords.iter().copied());
+    geometry(segs, frame)
+}
+
+/// Distances of `from`'s samples to `to`.
+fn distances(from: &Geometry, to: &Geometry) -> Vec<f64> {
+    from.samples
+        .iter()
+        .map(|&p| to.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+        .collect()
+}
+
+fn direction(d: &[f64]) -> Direction {
+    let s = shadelab_core::stats::summarize(d.iter().copied());
+    Direction {
+        max_px: s.max,
+        mean_px: s.mean,
+        samples: s.count,
+    }
+}
+
+/// The two-way comparison of an input outline with the reference.
+struct Comparison {
+    to_ref: Vec<f64>,
+    from_ref: Vec<f64>,
+    max: f64,
+    mean: f64,
+}
+
+fn compare(input: &Geometry, reference: &Geometry) -> Comparison {
+    let to_ref = distances(input, reference);
+    let from_ref = distances(reference, input);
+    let (a, b) = (direction(&to_ref), direction(&from_ref));
+    Comparison {
+        max: a.max_px.max(b.max_px),
+        mean: 0.5 * (a.mean_px + b.mean_px),
+        to_ref,
+        from_ref,
+    }
+}
+
+fn render_named(scene: &Scene, what: &str) -> Result<shadelab_core::RenderOutput, Error> {
+    render(scene).map_err(|source| Error::Render {
+        what: what.to_owned(),
+        source,
+    })
+}
+
+/// Generalised winding number of the triangles of every drawn instance of `scene` around `p`
+/// (van Oosterom & Strackee's solid angle; 1 inside a closed outward mesh, 0 outside).
+pub fn winding_number(scene: &Scene, p: DVec3) -> f64 {
+    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
+        return 0.0;
+    };
+    let mut omega = 0.0;
+    for inst in &instances {
+        let mesh = &scene.meshes[inst.mesh];
+        let m = inst.world_from_object.as_dmat4();
+        let sign = m.determinant().signum();
+        let world: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
+            .collect();
+        for face in mesh.faces() {
+            for k in 1..face.len() - 1 {
+                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
+                let (la, lb, lc) = (a.length(), b.length(), c.length());
+                let num = a.dot(b.cross(c));
+                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+                omega += sign * 2.0 * num.atan2(den);
+            }
+        }
+    }
+    omega / (4.0 * PI)
+}
+
+fn projection_name(scene: &Scene) -> String {
+    match scene.camera.projection {
+        Projection::Orthographic { height } => format!("orthographic (view height {height})"),
+        Projection::Perspective { fovy } => format!("perspective (fovy {:.1}°)", fovy.to_degrees()),
+    }
+}
+
+/// The point whose inside-ness decides "camera inside": the eye for a perspective camera, the
+/// centre of the near plane for an orthographic one (where its view volume starts).
+fn camera_point(scene: &Scene) -> DVec3 {
+    let c = &scene.camera;
+    if c.is_orthographic() {
+        (c.eye + c.near * c.forward()).as_dvec3()
+    } else {
+        c.eye.as_dvec3()
+    }
+}
+
+/// Measure the silhouette of `input` (see the crate docs).
+pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    let scene = &input.scene;
+    if scene.meshes.len() != 1 {
+        return Err(Error::MultipleMeshes(scene.meshes.len()));
+    }
+    let (w, h) = (scene.width, scene.height);
+    let mut warnings = Vec::new();
+    let winding = winding_number(scene, camera_point(scene));
+    if winding > INSIDE_WINDING {
+        return Err(Error::CameraInside {
+            what: "mesh",
+            winding,
+        });
+    }
+    let instances = scene
+        .graph
+        .instances(scene.options.max_instances)
+        .map_err(|e| Error::Render {
+            what: input.name.clone(),
+            source: e.into(),
+        })?;
+    // Depth range: a near or far plane through the mesh makes part of the outline a clip edge.
+    let (near, far) = (scene.camera.near, scene.camera.far);
+    let clipped = instances.iter().any(|i| {
+        scene.meshes[i.mesh].positions.iter().any(|&p| {
+            let z = scene
+                .camera
+                .eye_depth(i.world_from_object.transform_point3(p));
+            !(near..=far).contains(&z)
+        })
+    });
+    if clipped {
+        warnings.push(format!(
+            "part of the mesh lies outside the depth range [{near}, {far}]: the clip planes cut \
+             it, and the outline there is the cut, not the silhouette"
+        ));
+    }
+
+    let out = render_named(scene, &input.name)?;
+    let measured = extract::extract(scene, &out.fb);
+    if measured.covered_count == 0 {
+        return Err(Error::NothingVisible {
+            width: w,
+            height: h,
+        });
+    }
+    if measured.border_pixels > 0 {
+        warnings.push(format!(
+            "{} covered pixels touch the image border: the outline leaves the image there; \
+             outline samples within {BORDER_EXCLUSION_PX} px of them are left out",
+            measured.border_pixels
+        ));
+    }
+    let frame = Frame {
+        w,
+        h,
+        covered: &measured.covered,
+    };
+    if measured.edges_behind_eye > 0 {
+        warnings.push(format!(
+            "{} contour edges have an end behind the eye and were skipped",
+            measured.edges_behind_eye
+        ));
+    }
+    let pixel_level = measured.pixel_points.len();
+    if pixel_level > 0 {
+        warnings.push(format!(
+            "{pixel_level} outline cracks are crossed by no contour edge and are located only to \
+             the pixel (±0.5 px)"
+        ));
+    }
+
+    // The reference outline.
+    let (ref_name, ref_geom, iou) = match (&input.reference, &input.surface) {
+        (Some(r), _) => {
+            let mut rs = scene.clone();
+            rs.meshes[0] = r.mesh.clone();
+            let wr = winding_number(&rs, camera_point(&rs));
+            if wr > INSIDE_WINDING {
+                return Err(Error::CameraInside {
+                    what: "reference mesh",
+                    winding: wr,
+                });
+            }
+            let ro = render_named(&rs, &r.name)?;
+            let ref_outline = extract::extract(&rs, &ro.fb);
+            if ref_outline.covered_count == 0 {
+                return Err(Error::ReferenceNotVisible(format!("mesh {}", r.name)));
+            }
+            let both = measured
+                .covered
+                .iter()
+                .zip(&ref_outline.covered)
+                .filter(|(a, b)| **a && **b)
+                .count();
+            let either = measured
+                .covered
+                .iter()
+                .zip(&ref_outline.covered)
+                .filter(|(a, b)| **a || **b)
+                .count();
+            if both == 0 {
+                return Err(Error::NoOverlap(r.name.clone()));
+            }
+            let iou = both as f64 / either as f64;
+            if iou < POOR_OVERLAP_IOU {
+                warnings.push(format!(
+                    "the reference mesh overlaps the input poorly (coverage IoU {iou:.3} < \
+                     {POOR_OVERLAP_IOU}): the deviations then measure misplacement, not faceting"
+                ));
+            }
+            (
+                format!("mesh {} ({} faces)", r.name, r.mesh.face_count()),
+                outline_geometry(&ref_outline, &frame),
+                Some(iou),
+            )
+        }
+        (None, Some(s)) if reference::supported(s) => {
+            if !scene.camera.is_orthographic()
+                && reference::inside_surface(s, &instances, scene.camera.eye.as_dvec3())
+            {
+                return Err(Error::CameraInside {
+                    what: "analytic surface",
+                    winding: 1.0,
+                });
+            }
+            let ao = reference::analytic_outline(s, &instances, &scene.camera, w, h).map_err(
+                |e| match e {
+                    reference::OutlineError::EyeInside => Error::CameraInside {
+                        what: "analytic surface",
+                        winding: 1.0,
+                    },
+                    reference::OutlineError::Unsupported(_) => {
+                        Error::NoReference(input.name.clone())
+                    }
+                },
+            )?;
+            (
+                format!("analytic {}", surface_name(s)),
+                geometry(ao.segments, &frame),
+                None,
+            )
+        }
+        _ => return Err(Error::NoReference(input.name.clone())),
+    };
+    if ref_geom.samples.is_empty() {
+        return Err(Error::ReferenceNotVisible(ref_name));
+    }
+
+    // Circumradius of the reference about its centre (the middle of its bounding box: exact for
+    // a circle or an ellipse, and insensitive to uneven sampling).
+    let (lo, hi) = ref_geom.samples.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let centroid = 0.5 * (lo + hi);
+    let radius_px = ref_geom
+        .samples
+        .iter()
+        .map(|p| p.distance(centroid))
+        .fold(0.0, f64::max);
+
+    let input_geom = outline_geometry(&measured, &frame);
+    let cmp = compare(&input_geom, &ref_geom);
+    let (to_ref, from_ref) = (direction(&cmp.to_ref), direction(&cmp.from_ref));
+
+    let family = Family::parse(&input.name);
+    let n = family.map(|(_, n)| n);
+    let polar = |p: DVec2| {
+        let d = p - centroid;
+        d.y.atan2(d.x).to_degrees().rem_euclid(360.0)
+    };
+    let mut corners: Vec<CornerRecord> = measured
+        .corners
+        .iter()
+        .map(|c| CornerRecord {
+            x: c.at.x,
+            y: c.at.y,
+            polar_deg: polar(c.at),
+            turning_deg: c.turning.to_degrees(),
+        })
+        .collect();
+    corners.sort_by(|a, b| a.polar_deg.total_cmp(&b.polar_deg));
+    let ts = shadelab_core::stats::summarize(corners.iter().map(|c| c.turning_deg));
+    let turning = TurningSummary {
+        count: ts.count,
+        mean_deg: ts.mean,
+        max_deg: ts.max,
+        min_deg: ts.min,
+        regular_polygon_deg: n.map(|n| 360.0 / n as f64),
+    };
+
+    // The sweep and the target.
+    let measure_member = |f: &Family, n: u32| -> Result<SweepRow, String> {
+        let mesh = f.build(n)?;
+        let mut s = scene.clone();
+        s.meshes[0] = mesh;
+        let o = render(&s).map_err(|e| e.to_string())?;
+        let m = extract::extract(&s, &o.fb);
+        // Compared where the input's outline is comparable (the reference's frame).
+        let c = compare(&outline_geometry(&m, &frame), &ref_geom);
+        Ok(SweepRow {
+            n,
+            mesh: f.name(n),
+            max_deviation_px: c.max,
+            mean_deviation_px: c.mean,
+            closed_form_px: closed_form(radius_px, n),
+        })
+    };
+    let mut sweep = Vec::new();
+    let mut target = None;
+    match family {
+        Some((f, _)) => {
+            for &k in &config.sweep_n {
+                match measure_member(&f, k) {
+                    Ok(r) => sweep.push(r),
+                    Err(e) => warnings.push(format!("sweep member N = {k} skipped: {e}")),
+                }
+            }
+            if let Some(eps) = config.target_eps_px {
+                let nn = n_needed(radius_px, eps);
+                match measure_member(&f, nn) {
+                    Ok(at_n) => {
+                        let below = (nn > 3).then(|| measure_member(&f, nn - 1).ok()).flatten();
+                        target = Some(TargetCheck {
+                            eps_px: eps,
+                            n_needed: nn,
+                            meets_target: at_n.max_deviation_px <= eps,
+                            at_n,
+                            at_n_minus_1: below,
+                        });
+                    }
+                    Err(e) => warnings.push(format!(
+                        "target ε = {eps} px needs N = {nn}, which could not be rendered: {e}"
+                    )),
+                }
+            }
+        }
+        None if !config.sweep_n.is_empty() || config.target_eps_px.is_some() => {
+            warnings.push(format!(
+                "no sweep over N: '{}' is not a generator of the uv-sphere, cylinder, cone or \
+                 torus families",
+                input.name
+            ));
+        }
+        None => {}
+    }
+
+    let detail = Detail {
+        measured: input_geom
+            .samples
+            .iter()
+            .zip(&cmp.to_ref)
+            .map(|(p, d)| [p.x, p.y, *d])
+            .collect(),
+        reference: ref_geom
+            .samples
+            .iter()
+            .zip(&cmp.from_ref)
+            .map(|(p, d)| [p.x, p.y, *d])
+            .collect(),
+        covered: measured.covered.clone(),
+        centroid: [centroid.x, centroid.y],
+    };
+    Ok(Report {
+        input: input.name.clone(),
+        reference: ref_name,
+        width: w,
+        height: h,
+        projection: projection_name(scene),
+        max_deviation_px: cmp.max,
+        mean_deviation_px: cmp.mean,
+        input_to_reference: to_ref,
+        reference_to_input: from_ref,
+        radius_px,
+        n,
+        closed_form_px: n.map(|n| closed_form(radius_px, n)),
+        coverage_iou: iou,
+        outline: OutlineStats {
+            covered_pixels: measured.covered_count,
+            subpixel_cracks: measured.subpixel_cracks,
+            pixel_level_cracks: pixel_level,
+            contour_edges: measured.contour_edges,
+            border_pixels: measured.border_pixels,
+        },
+        turning,
+        corners,
+        sweep,
+        target,
+        warnings,
+        detail,
+    })
+}
+
+fn surface_name(s: &AnalyticSurface) -> String {
+    match *s {
+        AnalyticSurface::Sphere { radius, .. } => format!("sphere (radius {radius})"),
+        AnalyticSurface::Cylinder {
+            radius,
+            height,
+            capped,
+            ..
+        } => format!(
+            "cylinder (radius {radius}, height {height}{})",
+            if capped { ", capped" } else { "" }
+        ),
+        AnalyticSurface::Cone {
+            radius,
+            height,
+            capped,
+            ..
+        } => format!(
+            "cone (radius {radius}, height {height}{})",
+            if capped { ", capped" } else { "" }
+        ),
+        AnalyticSurface::Torus { major, minor } => format!("torus ({major}, {minor})"),
+        AnalyticSurface::Plane { .. } => "plane".into(),
+    }
+}

@@ -1,0 +1,202 @@
+//! The measured deviation against r(1 − cos(π/N)), the N needed for ε, turning angles, and the
+//! order of convergence where no closed form applies.
+
+use crate::scenes::{R_PX, input, oblique, pole_view};
+use analyze_silhouette::{Config, ReferenceMesh, analyze, closed_form, n_needed};
+use glam::Vec3;
+use shadelab_mesh::generate::generate;
+
+/// The issue's tolerance: within 0.5 px of R(1 − cos(π/N)).
+const ISSUE_TOL_PX: f64 = 0.5;
+
+/// What the method actually achieves orthographically: outline points are exact crossings of
+/// the unsnapped projected edges (the rasterizer's 1/256 px snapping moves coverage, not them),
+/// sampled every 0.25 px, which misses the sagitta's peak by far less than 1e-3 px.
+const EXACT_TOL_PX: f64 = 2e-3;
+
+#[test]
+fn analytic_uv_sphere_pole_view_deviation_is_the_sagitta_for_n_8_to_128() {
+    let r = analyze(
+        &pole_view("uv-sphere-32x16"),
+        &Config {
+            sweep_n: vec![8, 12, 16, 24, 32, 48, 64, 96, 128],
+            target_eps_px: None,
+        },
+    )
+    .unwrap();
+    assert!(
+        (r.radius_px - R_PX).abs() < 1e-3,
+        "outline radius {}",
+        r.radius_px
+    );
+    assert_eq!(r.sweep.len(), 9);
+    for row in &r.sweep {
+        let expected = closed_form(R_PX, row.n);
+        let err = (row.max_deviation_px - expected).abs();
+        assert!(
+            err <= ISSUE_TOL_PX,
+            "N = {}: {} vs {expected}",
+            row.n,
+            row.max_deviation_px
+        );
+        assert!(
+            err <= EXACT_TOL_PX,
+            "N = {}: {} vs {expected}",
+            row.n,
+            row.max_deviation_px
+        );
+        // The closed form beside it uses the measured reference radius.
+        assert!((row.closed_form_px - expected).abs() < 1e-4);
+    }
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+}
+
+#[test]
+fn analytic_turning_angles_of_the_equator_polygon_are_360_over_n() {
+    let r = analyze(&pole_view("uv-sphere-24x12"), &Config::single()).unwrap();
+    assert_eq!(r.turning.count, 24);
+    // Vertices are projected in f32 before the angle is taken: ~1e-4° of rounding.
+    for c in &r.corners {
+        assert!((c.turning_deg - 15.0).abs() < 1e-3, "{c:?}");
+    }
+    assert_eq!(r.turning.regular_polygon_deg, Some(15.0));
+    // Both directions agree on a convex polygon inscribed in its circle.
+    assert!((r.input_to_reference.max_px - r.reference_to_input.max_px).abs() < EXACT_TOL_PX);
+}
+
+#[test]
+fn analytic_n_needed_for_eps_is_verified_by_rendering() {
+    let r = analyze(
+        &pole_view("uv-sphere-32x16"),
+        &Config {
+            sweep_n: vec![],
+            target_eps_px: Some(0.5),
+        },
+    )
+    .unwrap();
+    let t = r.target.expect("a target check");
+    // π / acos(1 − 0.5/204.8) = 44.96…
+    assert_eq!(t.n_needed, n_needed(R_PX, 0.5));
+    assert_eq!(t.n_needed, 45);
+    assert!(t.meets_target && t.at_n.max_deviation_px <= 0.5);
+    let below = t.at_n_minus_1.expect("N − 1 rendered");
+    assert!(below.max_deviation_px > 0.5, "{below:?}");
+}
+
+#[test]
+fn analytic_torus_top_view_outer_circle_sets_the_deviation() {
+    // Outer radius 1.25 at ortho height 3: r = 1.25 · 512 / 3 px.
+    let r = analyze(
+        &input("torus-64x16", Vec3::Y * 4.0, None, 3.0),
+        &Config::single(),
+    )
+    .unwrap();
+    let r_px = 1.25 * 512.0 / 3.0;
+    assert!((r.radius_px - r_px).abs() < 1e-3);
+    assert!((r.max_deviation_px - closed_form(r_px, 64)).abs() < EXACT_TOL_PX);
+    // Outer and inner circle: 64 vertices each.
+    assert_eq!(r.turning.count, 128);
+}
+
+#[test]
+fn analytic_perspective_pole_view_is_near_the_closed_form() {
+    // In perspective the outline polygon is the ring nearest the true contour circle, whose
+    // vertices lie slightly inside the true outline: the deviation exceeds the sagitta by that
+    // offset, which shrinks as the rings get finer.
+    let cfg = Config {
+        sweep_n: vec![64, 128],
+        target_eps_px: None,
+    };
+    let r = analyze(
+        &input("uv-sphere-64x32", Vec3::Y * 4.0, Some(40.0), 0.0),
+        &cfg,
+    )
+    .unwrap();
+    for row in &r.sweep {
+        let cf = closed_form(r.radius_px, row.n);
+        assert!(row.max_deviation_px >= cf - EXACT_TOL_PX, "{row:?}");
+        assert!(row.max_deviation_px - cf <= ISSUE_TOL_PX, "{row:?}");
+    }
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+}
+
+/// Where no closed form applies (an oblique torus, a perspective cone), the deviation must still
+/// fall like 1/N² (pbrt-style order check): about 4× per doubling of N.
+#[test]
+fn analytic_oblique_views_converge_quadratically() {
+    let cfg = Config {
+        sweep_n: vec![32, 64, 128],
+        target_eps_px: None,
+    };
+    for inp in [
+        input("torus-32x16", oblique(), None, 3.0),
+        input("cone-32-capped", oblique(), Some(50.0), 0.0),
+        input("cylinder-32", oblique(), Some(50.0), 0.0),
+    ] {
+        let r = analyze(&inp, &cfg).unwrap();
+        for w in r.sweep.windows(2) {
+            let ratio = w[0].max_deviation_px / w[1].max_deviation_px;
+            assert!(
+                (2.5..6.0).contains(&ratio),
+                "{}: {} → {}: ratio {ratio}",
+                inp.name,
+                w[0].max_deviation_px,
+                w[1].max_deviation_px
+            );
+        }
+    }
+}
+
+#[test]
+fn analytic_reference_mesh_gives_the_same_answer_as_the_analytic_outline() {
+    let mut inp = pole_view("uv-sphere-32x16");
+    inp.reference = Some(ReferenceMesh {
+        name: "uv-sphere-512x256".into(),
+        mesh: generate("uv-sphere-512x256").unwrap().mesh,
+    });
+    let r = analyze(&inp, &Config::single()).unwrap();
+    // The reference is itself a 512-gon: r(1 − cos(π/512)) = 0.004 px inside the circle.
+    let expected = closed_form(R_PX, 32) - closed_form(R_PX, 512);
+    assert!(
+        (r.max_deviation_px - expected).abs() < 2.0 * EXACT_TOL_PX,
+        "{}",
+        r.max_deviation_px
+    );
+    assert!(r.coverage_iou.unwrap() > 0.99);
+}
+
+#[test]
+fn analytic_arbitrary_mesh_against_itself_deviates_by_nothing() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/meshes/bunny.obj"
+    );
+    let bunny = shadelab_mesh::obj::load_obj(std::path::Path::new(path))
+        .unwrap()
+        .mesh;
+    let mut inp = input("uv-sphere-8x4", oblique(), Some(40.0), 0.0);
+    let (lo, hi) = bunny.bounds().unwrap();
+    let (c, size) = (0.5 * (lo + hi), (hi - lo).length());
+    inp.scene.camera = shadelab_core::Camera::new(
+        c + Vec3::new(0.3, 0.2, 1.0).normalize() * 2.0 * size,
+        c,
+        Vec3::Y,
+        shadelab_core::Projection::Perspective { fovy: 0.6 },
+        0.1 * size,
+        10.0 * size,
+    )
+    .unwrap();
+    inp.scene.meshes[0] = bunny.clone();
+    inp.name = "bunny.obj".into();
+    inp.surface = None;
+    inp.reference = Some(ReferenceMesh {
+        name: "bunny.obj".into(),
+        mesh: bunny,
+    });
+    let r = analyze(&inp, &Config::standard()).unwrap();
+    // The same render twice: the same points, up to rounding of the distance computations.
+    assert!(r.max_deviation_px < 1e-9, "{}", r.max_deviation_px);
+    assert_eq!(r.coverage_iou, Some(1.0));
+    assert!(r.outline.subpixel_cracks > 500);
+    assert!(r.warnings.iter().any(|w| w.contains("no sweep")));
+}
