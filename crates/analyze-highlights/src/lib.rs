@@ -192,6 +192,8 @@ pub struct Comparison {
     pub area_phong_px: usize,
     /// Pixels at or above half the Phong peak under Gouraud shading.
     pub area_gouraud_px: usize,
+    /// Pixels at or above half the Phong peak under Phong shading but not under Gouraud.
+    pub area_lost_px: usize,
     /// The closed form for this scene (`None` without a usable light and material).
     pub prediction: Option<Prediction>,
 }
@@ -395,6 +397,7 @@ fn compare(scene: &Scene, cfg: &Config) -> Result<Measured, Error> {
         gouraud_peak_px: g_at,
         area_phong_px: area_p,
         area_gouraud_px: area_g,
+        area_lost_px: lost,
         prediction,
     };
     Ok(Measured {

@@ -24,7 +24,10 @@
 //!
 //! The perceived image is the [`perception`] model applied to the same signal; at each crossing
 //! the band overshoot and undershoot are the largest positive and negative `perceived − actual`
-//! within `band_window_sigmas` surround σ of the crossing, on the two faces of the edge.
+//! within `band_window_sigmas` surround σ of the crossing, on the two faces of the edge. For
+//! those per-edge bands the model is applied with the background filled from the nearest surface
+//! pixel ([`fill_from_nearest`]), so that the step at a silhouette, a band of its own, does not
+//! spill onto Mach edges near the outline; the profile and the band map show the image as seen.
 //!
 //! Invariant: the report only aggregates crossings; every number in it comes from one render of
 //! the input scene as given (its shading model, interpolation and resolution).
@@ -33,7 +36,7 @@ pub mod fit;
 pub mod perception;
 pub mod topology;
 
-pub use perception::{Inhibition, perceive_1d, perceive_2d};
+pub use perception::{Inhibition, fill_from_nearest, perceive_1d, perceive_2d};
 
 use fit::Line;
 use glam::DVec2;
@@ -59,7 +62,7 @@ pub enum Signal {
     #[default]
     Luminance,
     /// The mesh's scalar attribute as interpolated by the renderer (a ramp is drawn exactly;
-    /// uncovered pixels count as 0 for the perception model). Needs no light.
+    /// uncovered pixels take the nearest covered pixel's value). Needs no light.
     Scalar,
 }
 
@@ -401,13 +404,30 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     {
         return Err(Error::NoScalars);
     }
-    // The perception model sees every pixel: uncovered (NaN) scalars count as 0.
-    let signal: Vec<f32> = raw
+    // What the viewer sees: luminance everywhere, background included. The scalar has no
+    // background value, so there uncovered pixels take the nearest covered pixel's value.
+    let covered: Vec<bool> = fb
+        .prim
         .iter()
-        .map(|&v| if v.is_finite() { v } else { 0.0 })
+        .zip(&raw)
+        .map(|(&p, v)| p != NO_PRIM && v.is_finite())
         .collect();
+    let filled = fill_from_nearest(&raw, &covered, w, h);
+    let signal: Vec<f32> = match cfg.signal {
+        Signal::Luminance => raw.clone(),
+        Signal::Scalar => filled.clone(),
+    };
     let perceived = perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd);
     let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    // The bands at a Mach edge are measured without the silhouettes: on the surface with the
+    // background filled from the nearest surface pixel, so a step to the background does not
+    // add its own band to edges near the outline.
+    let band_at_edges: Vec<f32> = if filled == signal {
+        band.clone()
+    } else {
+        let p = perceive_2d(&filled, w, h, &cfg.inhibition, cfg.ppd);
+        p.iter().zip(&filled).map(|(p, s)| p - s).collect()
+    };
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
     let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;
 
@@ -584,7 +604,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                     {
                         break;
                     }
-                    let d = band[k] as f64;
+                    let d = band_at_edges[k] as f64;
                     over = over.max(d);
                     under = under.max(-d);
                     taken += 1;

@@ -171,3 +171,38 @@ pub fn perceive_2d(
         .map(|(c, s)| ((1.0 + model.strength) * c - model.strength * s) as f32)
         .collect()
 }
+
+/// `values` with every pixel where `known` is false replaced by the value of the nearest known
+/// pixel (4-connected breadth-first order from all known pixels at once; ties go to the pixel
+/// reached first, scanning known pixels in row order). Used so that a silhouette against the
+/// background does not add its own (Chevreul) band to the Mach bands measured on the surface.
+/// An image with no known pixel is returned unchanged.
+pub fn fill_from_nearest(values: &[f32], known: &[bool], width: usize, height: usize) -> Vec<f32> {
+    let mut out = values.to_vec();
+    let mut done = known.to_vec();
+    let mut queue: std::collections::VecDeque<usize> =
+        (0..width * height).filter(|&i| known[i]).collect();
+    while let Some(i) = queue.pop_front() {
+        let (x, y) = (i % width, i / width);
+        let mut visit = |j: usize| {
+            if !done[j] {
+                done[j] = true;
+                out[j] = out[i];
+                queue.push_back(j);
+            }
+        };
+        if x > 0 {
+            visit(i - 1);
+        }
+        if x + 1 < width {
+            visit(i + 1);
+        }
+        if y > 0 {
+            visit(i - width);
+        }
+        if y + 1 < height {
+            visit(i + width);
+        }
+    }
+    out
+}

@@ -5,6 +5,8 @@
 pub mod silhouette;
 pub mod rotation;
 pub mod perspective;
+pub mod mach_bands;
+pub mod highlights;
 
 use anyhow::{Context, Result, bail};
 use shadelab_report::output::write_atomic;
@@ -28,6 +30,10 @@ pub enum Which {
     Rotation(rotation::Args),
     /// Polygonal silhouettes: the rendered outline against the true one, a sweep over N.
     Silhouette(silhouette::Args),
+    /// Mach bands: C0 and C1 jumps of the shading across mesh edges, and the perceived bands.
+    MachBands(mach_bands::Args),
+    /// Missed specular highlights: Gouraud against Phong, with the closed form 1 − cos^n(2δ).
+    Highlights(highlights::Args),
 }
 
 /// Arguments every analyzer takes.
@@ -112,5 +118,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Which::Perspective(a) => perspective::run(a),
         Which::Rotation(a) => rotation::run(a),
         Which::Silhouette(a) => silhouette::run(a),
+        Which::MachBands(a) => mach_bands::run(a),
+        Which::Highlights(a) => highlights::run(a),
     }
 }

@@ -1,0 +1,274 @@
+//! `shadelab analyze mach-bands INPUT`: value (C0) and slope (C1) jumps of the shading across
+//! every mesh edge, and the bright and dark bands a lateral-inhibition model predicts a viewer
+//! sees there at `--ppd` pixels per degree. Plots: a scanline profile (actual against perceived,
+//! edges marked) and maps of the jumps and of the bands.
+
+use analyze_mach_bands::{Axis, Config, Inhibition, Input as MbInput, Report, Signal, analyze};
+use anyhow::{Result, bail};
+use glam::Vec3;
+use shadelab_core::Shading;
+use shadelab_report::output::guard_inputs;
+use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
+use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Arguments of `shadelab analyze mach-bands`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub common: super::Common,
+    /// Shading model: flat | gouraud | phong (default: the scene file's; gouraud for a bare mesh).
+    #[arg(long)]
+    pub shading: Option<String>,
+    /// The value analysed: luminance (of the HDR colour) or scalar (the mesh's scalar attribute).
+    #[arg(long, default_value = "luminance")]
+    pub signal: String,
+    /// Pixels k fitted on each side of an edge (at least 2).
+    #[arg(long, value_name = "K", default_value_t = Config::DEFAULT.fit_pixels)]
+    pub fit_pixels: usize,
+    /// Viewing distance in pixels per degree of visual angle.
+    #[arg(long, value_name = "PPD", default_value_t = Config::DEFAULT.ppd)]
+    pub ppd: f64,
+    /// Lateral inhibition: standard deviation of the excitatory centre, arcminutes.
+    #[arg(long, value_name = "ARCMIN", default_value_t = Inhibition::DEFAULT.center_arcmin)]
+    pub center_arcmin: f64,
+    /// Lateral inhibition: standard deviation of the inhibitory surround, arcminutes.
+    #[arg(long, value_name = "ARCMIN", default_value_t = Inhibition::DEFAULT.surround_arcmin)]
+    pub surround_arcmin: f64,
+    /// Lateral inhibition: strength of the surround (0 = no bands).
+    #[arg(long, value_name = "S", default_value_t = Inhibition::DEFAULT.strength)]
+    pub inhibition: f64,
+    /// Direction toward the (directional) light for a bare mesh, e.g. 0.17,0,0.98.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction)]
+    pub light_from: Option<Vec3>,
+    /// Direction from the mesh toward the eye for a bare mesh.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction)]
+    pub view_from: Option<Vec3>,
+}
+
+/// Parse `X,Y,Z` into a finite, non-zero direction (for `--light-from` and `--view-from`).
+pub fn parse_direction(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got {s:?}"
+        ));
+    };
+    let num = |t: &str| {
+        t.parse::<f32>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{t:?} is not a finite number (in {s:?})"))
+    };
+    let v = Vec3::new(num(x)?, num(y)?, num(z)?);
+    if v.length_squared() == 0.0 {
+        return Err(format!("the direction {s:?} is the zero vector"));
+    }
+    Ok(v)
+}
+
+/// The default view of a bare mesh, seen from `view_from` (up +y, or ∓z when looking along y)
+/// and lit from `light_from`.
+pub fn bare_view(view_from: Option<Vec3>, light_from: Option<Vec3>) -> ViewSpec {
+    let mut v = ViewSpec::DEFAULT;
+    if let Some(d) = view_from {
+        v.to_eye = d.normalize();
+        if v.to_eye.cross(Vec3::Y).length() < 1e-3 {
+            v.up = -Vec3::Z * v.to_eye.y.signum();
+        }
+    }
+    if let Some(l) = light_from {
+        v.to_light = l;
+    }
+    v
+}
+
+/// Check the flags into a [`Config`] before any work, naming the bad flag.
+fn config(a: &Args) -> Result<Config> {
+    let signal = match a.signal.as_str() {
+        "luminance" => Signal::Luminance,
+        "scalar" => Signal::Scalar,
+        s => bail!("--signal must be luminance or scalar, got {s:?}"),
+    };
+    if a.fit_pixels < 2 {
+        bail!(
+            "--fit-pixels must be at least 2 (a line needs two pixels), got {}",
+            a.fit_pixels
+        );
+    }
+    for (flag, v) in [
+        ("--ppd", a.ppd),
+        ("--center-arcmin", a.center_arcmin),
+        ("--surround-arcmin", a.surround_arcmin),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{flag} must be a positive finite number, got {v}");
+        }
+    }
+    if a.surround_arcmin <= a.center_arcmin {
+        bail!(
+            "--surround-arcmin ({}) must be larger than --center-arcmin ({})",
+            a.surround_arcmin,
+            a.center_arcmin
+        );
+    }
+    if !(a.inhibition.is_finite() && a.inhibition >= 0.0) {
+        bail!(
+            "--inhibition must be a finite number ≥ 0, got {}",
+            a.inhibition
+        );
+    }
+    Ok(Config {
+        signal,
+        fit_pixels: a.fit_pixels,
+        ppd: a.ppd,
+        inhibition: Inhibition {
+            center_arcmin: a.center_arcmin,
+            surround_arcmin: a.surround_arcmin,
+            strength: a.inhibition,
+        },
+        ..Config::DEFAULT
+    })
+}
+
+/// Run `shadelab analyze mach-bands`.
+pub fn run(a: Args) -> Result<ExitCode> {
+    let cfg = config(&a)?;
+    let shading = match &a.shading {
+        Some(s) => Some(shadelab_scene::parse_shading(s).ok_or_else(|| {
+            anyhow::anyhow!("--shading must be flat, gouraud or phong, got {s:?}")
+        })?),
+        None => None,
+    };
+    let loaded = a.common.load()?;
+    let (name, mut scene) = match loaded {
+        Input::Mesh(m) => {
+            let mut view = a.common.view(bare_view(a.view_from, a.light_from));
+            view.shading = Shading::Gouraud;
+            let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
+            (m.name, scene)
+        }
+        Input::Scene(s) => {
+            if a.light_from.is_some() || a.view_from.is_some() {
+                bail!(
+                    "--light-from and --view-from apply to a bare mesh; a scene file has its own \
+                     lights and camera"
+                );
+            }
+            let mut scene = s.scene;
+            scene.width = a.common.width.unwrap_or(scene.width);
+            scene.height = a.common.height.unwrap_or(scene.height);
+            (a.common.input.clone(), scene)
+        }
+    };
+    if let Some(s) = shading {
+        scene.options.shading = s;
+    }
+    scene.options.threads = a.common.threads;
+    let input_path = Path::new(&a.common.input);
+    if let Some(j) = &a.common.json {
+        guard_inputs(j, &[input_path], false)?;
+    }
+    let report = analyze(&MbInput { scene }, &cfg)?;
+    print_summary(&name, &report);
+    a.common.write_json(&report)?;
+    if let Some(dir) = a.common.plots_dir()? {
+        plots(dir, &report)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(name: &str, r: &Report) {
+    println!(
+        "mach-bands {name}: {} shading, {}×{} px, {:?} signal",
+        r.shading, r.width, r.height, r.config.signal
+    );
+    println!(
+        "  {} mesh edges, {} crossings (k = {} px per side)",
+        r.edges.len(),
+        r.counts.crossings,
+        r.config.fit_pixels
+    );
+    println!(
+        "  C0 jump: max {:.6}, mean {:.6}; C1 jump: max {:.6}/px, mean {:.6}/px",
+        r.c0_jump_max, r.c0_jump_mean, r.c1_jump_max, r.c1_jump_mean
+    );
+    println!(
+        "  perceived bands at {} ppd (σ {:.2} / {:.2} px): max {:.6} (bright {:.6}, dark {:.6})",
+        r.config.ppd,
+        r.sigmas_px[0],
+        r.sigmas_px[1],
+        r.perceived_band_max,
+        r.perceived_overshoot_max,
+        r.perceived_undershoot_max
+    );
+    let c = &r.counts;
+    println!(
+        "  primitive changes {}: silhouette {}, internal diagonals {}, occlusion {}, \
+         grazing {}, too few pixels {}, off edge {}",
+        c.prim_changes, c.silhouette, c.same_face, c.occlusion, c.grazing, c.short_fit, c.off_edge
+    );
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+fn plots(dir: &Path, r: &Report) -> Result<()> {
+    let p = &r.profile;
+    let along = |v: &[f32]| -> Vec<(f64, f64)> {
+        v.iter()
+            .enumerate()
+            .map(|(i, &y)| (i as f64 + 0.5, y as f64))
+            .collect()
+    };
+    let what = match p.axis {
+        Axis::Row => "row",
+        Axis::Column => "column",
+    };
+    let mut written = line_chart(
+        &dir.join("mach_profile"),
+        &LineChart {
+            title: format!(
+                "Scanline profile, {what} {} ({} shading; grey lines: mesh edges)",
+                p.line, r.shading
+            ),
+            x_label: format!("pixel along the {what}"),
+            y_label: "value".into(),
+            series: vec![
+                Series::new("actual", along(&p.actual), Mark::Line),
+                Series::new(
+                    format!("perceived ({} ppd)", r.config.ppd),
+                    along(&p.perceived),
+                    Mark::Line,
+                ),
+            ],
+            vlines: p.edges.iter().map(|e| e.0).collect(),
+            ..Default::default()
+        },
+    )?;
+    let (w, h) = (r.width, r.height);
+    for (file, values) in [
+        ("mach_c0_map.png", &r.maps.c0),
+        ("mach_c1_map.png", &r.maps.c1),
+    ] {
+        let path = dir.join(file);
+        heatmap_png(&path, w, h, values, None)?;
+        written.push(path);
+    }
+    let m = r
+        .maps
+        .band
+        .iter()
+        .map(|v| v.abs())
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, f32::max)
+        .max(1e-9);
+    let path = dir.join("mach_band_map.png");
+    heatmap_png(&path, w, h, &r.maps.band, Some((-m, m)))?;
+    written.push(path);
+    for p in written {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
