@@ -314,11 +314,11 @@ pub fn pruned<T: serde::Serialize>(report: &T) -> Result<Value> {
             Value::Object(map) => {
                 let mut totals = Vec::new();
                 for (k, x) in map.iter_mut() {
-                    if let Value::Array(a) = x {
-                        if a.len() > MAX_METRIC_ARRAY {
-                            totals.push((format!("{k}_total"), a.len()));
-                            a.truncate(MAX_METRIC_ARRAY);
-                        }
+                    if let Value::Array(a) = x
+                        && a.len() > MAX_METRIC_ARRAY
+                    {
+                        totals.push((format!("{k}_total"), a.len()));
+                        a.truncate(MAX_METRIC_ARRAY);
                     }
                     cut(x);
                 }

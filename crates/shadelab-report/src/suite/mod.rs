@@ -8,10 +8,14 @@
 //! its own sub-folder, and results are collected in section order. `metrics.json` holds no
 //! timestamps, timings or absolute paths.
 
+mod advice;
 mod common;
 mod highlights;
 mod mach;
+mod perspective;
+mod rotation;
 mod shading;
+mod silhouette;
 mod user;
 
 pub use common::{Ctx, MeshSource, Settings, SourceKind};
@@ -121,7 +125,11 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut v = vec![
         shading::job(),
         mach::job(),
+        silhouette::job(),
+        perspective::job(),
+        rotation::job(),
         highlights::job(),
+        advice::job(),
     ];
     v.extend(user::jobs(plan));
     v
@@ -218,6 +226,7 @@ pub fn write_report(plan: &Plan, dir: &Path, progress: &Progress) -> Result<usiz
     });
     let mut text = serde_json::to_string_pretty(&all).context("serialising metrics.json")?;
     text.push('\n');
+    pool.install(|| recompress_pngs(dir))?;
     write_atomic(&dir.join("metrics.json"), text.as_bytes())?;
     write_atomic(&dir.join("report.md"), doc.to_markdown().as_bytes())?;
     write_atomic(&dir.join("index.html"), doc.to_html().as_bytes())?;
@@ -229,4 +238,50 @@ pub fn write_report(plan: &Plan, dir: &Path, progress: &Progress) -> Result<usiz
     }
     progress.step("page written");
     Ok(doc.sections.len())
+}
+
+/// Every file under `dir` with extension `ext`, sorted.
+fn files_with(dir: &Path, ext: &str) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))? {
+            let p = e?.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == ext) {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Re-encode the report's PNGs with the best deflate level and adaptive filters: the plots
+/// shrink about 3.5× (145 kB → 40 kB for a line chart), which keeps a committed report small.
+/// Lossless and deterministic; runs on the section pool.
+fn recompress_pngs(dir: &Path) -> Result<()> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let files = files_with(dir, "png")?;
+    files
+        .par_iter()
+        .map(|p| -> Result<()> {
+            let img = image::open(p)
+                .with_context(|| format!("re-reading {}", p.display()))?
+                .into_rgb8();
+            let mut bytes = Vec::new();
+            PngEncoder::new_with_quality(&mut bytes, CompressionType::Best, FilterType::Adaptive)
+                .write_image(
+                    img.as_raw(),
+                    img.width(),
+                    img.height(),
+                    image::ExtendedColorType::Rgb8,
+                )
+                .with_context(|| format!("encoding {}", p.display()))?;
+            write_atomic(p, &bytes)
+        })
+        .collect::<Result<Vec<()>>>()?;
+    Ok(())
 }

@@ -1,0 +1,178 @@
+//! Polygonal silhouettes (analyze-silhouette): a UV sphere seen along its axis, whose outline
+//! is the regular N-gon of the equator, against the true circle; swept over N beside
+//! r(1 − cos(π/N)). Invariant: files go under `silhouette/` only.
+
+use super::common::{pruned, scene_with, view_for, vs};
+use super::{Ctx, Job, SectionOut};
+use crate::page::{Block, Figure, Section, Table, num};
+use crate::plots::{self, LineChart, Mark, Series};
+use analyze_silhouette::{Config, Input, analyze, closed_form};
+use anyhow::{Context, Result};
+use glam::Vec3;
+use serde_json::json;
+
+/// The generator shown.
+const MESH: &str = "uv-sphere-16x8";
+
+/// The job of this section.
+pub fn job() -> Job {
+    Job {
+        id: "silhouette".into(),
+        label: "polygonal silhouette".into(),
+        run: Box::new(run),
+    }
+}
+
+fn run(ctx: &Ctx) -> Result<SectionOut> {
+    let size = ctx.settings.size;
+    let mut sec = Section::new("silhouette", "Polygonal silhouettes");
+    sec.para(
+        "The lecture's first problem with interpolated shading: the silhouette stays \
+         polygonal whatever the shading, because shading changes colours, not coverage. A \
+         regular N-gon inscribed in a circle of projected radius r pixels lies at most \
+         r(1 − cos(π/N)) inside it, so ε pixels need N ≥ π / acos(1 − ε/r) (REFERENCE.md §4). \
+         The sphere is seen along its axis, so its outline is the equator's N-gon; the \
+         analyzer locates the rendered outline to sub-pixel precision and measures its \
+         distance to the true circle both ways.",
+    );
+    let g = shadelab_mesh::generate::generate(MESH)?;
+    let mut v = view_for(MESH, size);
+    v.to_eye = Vec3::Y;
+    v.up = Vec3::Z;
+    v.to_light = Vec3::new(-0.4, 0.768, 0.5);
+    let scene = scene_with(&g.mesh, &v)?;
+    let t = ctx.triplet(
+        "silhouette/sphere",
+        &scene,
+        &format!("{MESH} from the pole"),
+    )?;
+    sec.push(Block::Figures(t.figures.clone()));
+    let sweep_n = if ctx.plan.quick {
+        vec![8, 16, 32, 64]
+    } else {
+        vec![6, 8, 12, 16, 24, 32, 48, 64, 96, 128]
+    };
+    let cfg = Config {
+        sweep_n,
+        target_eps_px: Some(0.5),
+    };
+    let r = analyze(
+        &Input {
+            name: MESH.into(),
+            scene,
+            surface: g.surface,
+            reference: None,
+        },
+        &cfg,
+    )
+    .context("silhouette analysis")?;
+    let mut table = Table::new([
+        "mesh",
+        "max deviation (px), measured",
+        "r(1 − cos(π/N))",
+        "rel. diff",
+        "mean deviation (px)",
+    ]);
+    let cf = r.closed_form_px.unwrap_or(f64::NAN);
+    let [m, k, d] = vs(r.max_deviation_px, cf);
+    table.row([MESH.to_string(), m, k, d, num(r.mean_deviation_px)]);
+    for row in &r.sweep {
+        let [m, k, d] = vs(row.max_deviation_px, row.closed_form_px);
+        table.row([row.mesh.clone(), m, k, d, num(row.mean_deviation_px)]);
+    }
+    sec.push(Block::Para(format!(
+        "Projected radius r = {} px ({}×{} image).",
+        num(r.radius_px),
+        r.width,
+        r.height
+    )));
+    sec.push(Block::Table(table));
+    if let Some(tc) = &r.target {
+        sec.push(Block::Para(format!(
+            "For ε = {} px the closed form asks N ≥ {}; rendered at N = {} the deviation is {} px \
+             ({}){}.",
+            num(tc.eps_px),
+            tc.n_needed,
+            tc.at_n.n,
+            num(tc.at_n.max_deviation_px),
+            if tc.meets_target {
+                "within ε"
+            } else {
+                "above ε"
+            },
+            tc.at_n_minus_1
+                .as_ref()
+                .map(|m| format!("; at N = {} it is {} px", m.n, num(m.max_deviation_px)))
+                .unwrap_or_default()
+        )));
+    }
+    let stem = "silhouette/plots/deviation-vs-n";
+    let dense: Vec<(f64, f64)> = (3..=r.sweep.iter().map(|s| s.n).max().unwrap_or(64))
+        .map(|n| (n as f64, closed_form(r.radius_px, n)))
+        .collect();
+    plots::line_chart(
+        &ctx.path(stem),
+        &LineChart {
+            title: "silhouette deviation against N".into(),
+            x_label: "segments N".into(),
+            y_label: "max deviation (px)".into(),
+            series: vec![
+                Series::new(
+                    "measured",
+                    r.sweep
+                        .iter()
+                        .map(|s| (s.n as f64, s.max_deviation_px))
+                        .collect(),
+                    Mark::Points,
+                ),
+                Series::new("r(1 − cos(π/N))", dense, Mark::Line),
+            ],
+            log_x: true,
+            log_y: true,
+            ..Default::default()
+        },
+    )?;
+    let mut figs = vec![
+        Figure::new(
+            format!("{stem}.png"),
+            "measured deviation and the closed form",
+        )
+        .with_link("SVG", format!("{stem}.svg")),
+    ];
+    if !r.detail.measured.is_empty() {
+        let stem = "silhouette/plots/deviation-around-outline";
+        let c = r.detail.centroid;
+        let mut pts: Vec<(f64, f64)> = r
+            .detail
+            .measured
+            .iter()
+            .map(|p| {
+                let a = (p[1] - c[1]).atan2(p[0] - c[0]).to_degrees();
+                (if a < 0.0 { a + 360.0 } else { a }, p[2])
+            })
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        plots::line_chart(
+            &ctx.path(stem),
+            &LineChart {
+                title: format!("{MESH}: distance of the rendered outline to the circle"),
+                x_label: "polar angle (°)".into(),
+                y_label: "distance (px)".into(),
+                series: vec![Series::new("rendered outline", pts, Mark::Line)],
+                ..Default::default()
+            },
+        )?;
+        figs.push(
+            Figure::new(format!("{stem}.png"), "deviation around the outline")
+                .with_link("SVG", format!("{stem}.svg")),
+        );
+    }
+    sec.push(Block::Figures(figs));
+    for w in &r.warnings {
+        sec.push(Block::Note(w.clone()));
+    }
+    Ok(SectionOut {
+        section: sec,
+        metrics: json!({ "mesh": MESH, "report": pruned(&r)? }),
+    })
+}
