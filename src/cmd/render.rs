@@ -62,6 +62,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.repeat == 0 {
         bail!("--repeat must be at least 1");
     }
+    let max_side = shadelab_core::raster::MAX_DIMENSION;
+    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
+        if let Some(v) = v.filter(|&v| v == 0 || v > max_side) {
+            bail!("{flag} {v}: expected 1 to {max_side} pixels");
+        }
+    }
     if a.output.is_none() && a.exr.is_none() && a.aux.is_none() && a.stats_json.is_none() {
         bail!("nothing to write: give -o OUT.png, --exr OUT.exr, --aux DIR or --stats-json FILE");
     }
@@ -98,6 +104,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
     inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
     for out in [&a.output, &a.exr, &a.stats_json].into_iter().flatten() {
         guard_inputs(out, &inputs, a.force)?;
+        // Checked before any output is written, so that a run failing on its second output does
+        // not leave the first one replaced.
+        if out.is_dir() {
+            bail!("{} is a folder; give a file name", out.display());
+        }
+    }
+    if let Some(d) = a.aux.as_ref().filter(|d| d.exists() && !d.is_dir()) {
+        bail!("--aux {}: exists and is not a folder", d.display());
     }
 
     let mut times = Vec::with_capacity(a.repeat);

@@ -283,8 +283,19 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
         let msg = e.message().to_string();
         match e.span() {
             Some(span) => {
-                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-                ctx.err(format!("line {line}: {msg}"))
+                let start = span.start.min(text.len());
+                let line = text[..start].matches('\n').count() + 1;
+                // Quote the offending line: toml's message names the expected type but not the
+                // key (e.g. `invalid type: string "32", expected u32`).
+                let line_text: String = text
+                    .lines()
+                    .nth(line - 1)
+                    .unwrap_or("")
+                    .trim()
+                    .chars()
+                    .take(80)
+                    .collect();
+                ctx.err(format!("line {line} (`{line_text}`): {msg}"))
             }
             None => ctx.err(msg),
         }
@@ -292,6 +303,17 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
     let dir = path.parent().unwrap_or(Path::new("."));
 
     // Image.
+    let max_side = shadelab_core::raster::MAX_DIMENSION;
+    for (key, v) in [
+        ("image.width", file.image.width),
+        ("image.height", file.image.height),
+    ] {
+        if v == 0 || v > max_side {
+            return Err(ctx.err(format!(
+                "key `{key}`: expected 1 to {max_side} pixels, got {v}"
+            )));
+        }
+    }
     let background = match file.image.background {
         Some(b) => ctx.vec3("image.background", b)?,
         None => Vec3::ZERO,
