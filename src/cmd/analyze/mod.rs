@@ -7,6 +7,7 @@ pub mod rotation;
 pub mod perspective;
 pub mod mach_bands;
 pub mod highlights;
+pub mod normals;
 
 use anyhow::{Context, Result, bail};
 use shadelab_report::output::write_atomic;
@@ -34,6 +35,8 @@ pub enum Which {
     MachBands(mach_bands::Args),
     /// Missed specular highlights: Gouraud against Phong, with the closed form 1 − cos^n(2δ).
     Highlights(highlights::Args),
+    /// Unrepresentative vertex normals: spread, weighting errors, hidden geometry (corrugated strip).
+    Normals(normals::Args),
 }
 
 /// Arguments every analyzer takes.
@@ -120,5 +123,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Which::Silhouette(a) => silhouette::run(a),
         Which::MachBands(a) => mach_bands::run(a),
         Which::Highlights(a) => highlights::run(a),
+        Which::Normals(a) => normals::run(a),
     }
 }
