@@ -66,7 +66,7 @@ fn unproject_to_plane(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 1 << 16, ..ProptestConfig::default() })]
 
     /// Perspective-correct interpolation is linear in object space: a mesh `scalars` attribute
     /// s(p) = a·p + b on a planar triangle or quad (random transform with non-uniform scale,

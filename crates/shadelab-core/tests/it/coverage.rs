@@ -194,7 +194,7 @@ fn build_patch(p: &Patch, o: Vec3, e1: Vec3, e2: Vec3) -> (Vec<Vec3>, Vec<[u32; 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 1 << 16, ..ProptestConfig::default() })]
 
     /// Coplanar, non-overlapping triangles (a fan, or a grid of quads split along random
     /// diagonals) under a random perspective camera: coverage is never above 1; it is exactly 1
@@ -427,7 +427,7 @@ fn closed_mesh() -> impl Strategy<Value = Mesh> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 1 << 16, ..ProptestConfig::default() })]
 
     /// A closed convex mesh (octahedron or subdivided cube) under a random affine transform and a
     /// random perspective camera: coverage is 0 or 2 at every centre (front + back, never one of
@@ -495,7 +495,7 @@ fn int_hull(mut pts: Vec<(i64, i64)>) -> Vec<(i64, i64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 1 << 16, ..ProptestConfig::default() })]
 
     /// Exact silhouette ties: a bipyramid whose equator vertices and apexes sit exactly on pixel
     /// centres, seen along its axis by an orthographic camera with one world unit per pixel. Its
