@@ -12,6 +12,7 @@ mod advice;
 mod common;
 mod highlights;
 mod mach;
+mod normals;
 mod perspective;
 mod rotation;
 mod shading;
@@ -128,6 +129,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         silhouette::job(),
         perspective::job(),
         rotation::job(),
+        normals::job(),
         highlights::job(),
         advice::job(),
     ];
