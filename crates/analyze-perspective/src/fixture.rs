@@ -15,6 +15,9 @@ pub const FOVY_DEG: f32 = 60.0;
 /// Half-extent of the quad on screen, in NDC.
 pub const NDC_EXTENT: f32 = 0.8;
 
+/// Largest depth ratio of the fixture: beyond it the far plane's f32 depth loses the quad.
+pub const MAX_RHO: f32 = 1e6;
+
 /// How the receding quad is viewed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum QuadView {
@@ -26,8 +29,10 @@ pub enum QuadView {
 
 /// The receding quad with depth ratio `rho` ≥ 1 in a `width × height` image.
 pub fn receding_quad(rho: f32, view: QuadView, width: u32, height: u32) -> Result<Scene, String> {
-    if !(rho.is_finite() && rho >= 1.0) {
-        return Err(format!("the depth ratio ρ must be a number ≥ 1, got {rho}"));
+    if !(rho.is_finite() && (1.0..=MAX_RHO).contains(&rho)) {
+        return Err(format!(
+            "the depth ratio ρ must be a number ≥ 1 and at most {MAX_RHO:e} (f32 depth), got {rho}"
+        ));
     }
     if width == 0 || height == 0 {
         return Err("the image must be at least 1×1".into());

@@ -145,8 +145,8 @@ pub enum Error {
     },
     /// No point could be followed.
     #[error(
-        "no followed point is in front of the camera and inside its face in any frame; nothing \
-         to measure"
+        "no followed point could be evaluated in any frame: each is behind the eye or its face \
+         is seen edge-on (zero area on screen); view the mesh from another direction"
     )]
     NothingVisible,
     /// A render failed.
@@ -537,11 +537,13 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                     let pid = out.fb.prim[i];
                     if pid != NO_PRIM {
                         let pr = &out.primitives[pid as usize];
+                        // Faces are numbered per mesh: only the followed instance's count.
                         let src = match &source_face {
-                            Some(sf) => sf[pr.face as usize] as usize,
-                            None => pr.face as usize,
+                            _ if pr.instance != 0 => None,
+                            Some(sf) => sf.get(pr.face as usize).map(|&x| x as usize),
+                            None => Some(pr.face as usize),
                         };
-                        if pr.instance == 0 && src == f {
+                        if src == Some(f) {
                             pixel[mi][pi][k] = if use_scalar {
                                 out.fb.scalar[i] as f64
                             } else {

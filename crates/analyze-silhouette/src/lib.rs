@@ -37,6 +37,10 @@ pub const SAMPLE_STEP_PX: f64 = 0.25;
 /// then probably misplaced and the deviations measure that, not faceting.
 pub const POOR_OVERLAP_IOU: f64 = 0.5;
 
+/// Largest N rendered for the sweep or the target check (a uv-sphere-4096x2048 has 8 million
+/// faces); larger ones are reported, not rendered.
+pub const MAX_RENDERED_N: u32 = 4096;
+
 /// A generalised winding number of the mesh around the eye above this means the eye is inside.
 pub const INSIDE_WINDING: f64 = 0.5;
 
@@ -670,6 +674,11 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
 
     // The sweep and the target.
     let measure_member = |f: &Family, n: u32| -> Result<SweepRow, String> {
+        if n > MAX_RENDERED_N {
+            return Err(format!(
+                "N = {n} is more than {MAX_RENDERED_N}, the largest rendered"
+            ));
+        }
         let mesh = f.build(n)?;
         let mut s = scene.clone();
         s.meshes[0] = mesh;

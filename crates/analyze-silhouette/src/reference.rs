@@ -15,7 +15,7 @@ use crate::geom::Projector;
 use glam::{DMat4, DVec2, DVec3};
 use shadelab_core::{Camera, Instance};
 use shadelab_mesh::generate::AnalyticSurface;
-use std::f64::consts::TAU;
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// Probe distances (px) to either side of a candidate point when deciding whether it is on the
 /// outline, tried in turn until the two probes disagree. A candidate hidden by less than the
@@ -411,44 +411,34 @@ impl Surface {
             AnalyticSurface::Torus { major, minor } => {
                 let (rr, r) = (major as f64, minor as f64);
                 // p = R u + r n, n = cos θ u + sin θ y. Contour: A cos θ + B sin θ = c with
-                // (A, B, c) = (u·e − R, e_y, r) for an eye, (u·f, f_y, 0) for a direction.
-                for sign in [1.0, -1.0] {
-                    let mut piece: Vec<DVec3> = Vec::new();
-                    let mut pieces = Vec::new();
-                    let mut starts_at_zero = false;
-                    for k in 0..CURVE_SAMPLES {
-                        let phi = TAU * k as f64 / CURVE_SAMPLES as f64;
-                        let u = DVec3::new(phi.cos(), 0.0, phi.sin());
-                        let (ca, cb, c) = match viewer {
-                            Viewer::Eye(e) => (u.dot(e) - rr, e.y, r),
-                            Viewer::Dir(f) => (u.dot(f), f.y, 0.0),
-                        };
-                        let rho = ca.hypot(cb);
-                        if rho <= c.abs() || rho < 1e-12 {
-                            if !piece.is_empty() {
-                                pieces.push(std::mem::take(&mut piece));
-                            }
-                            continue;
-                        }
-                        if k == 0 {
-                            starts_at_zero = true;
-                        }
-                        let theta = cb.atan2(ca) + sign * (c / rho).acos();
-                        let n = theta.cos() * u + theta.sin() * DVec3::Y;
-                        piece.push(rr * u + r * n);
+                // (A, B, c) = (u·e − R, e_y, r) for an eye, (u·f, f_y, 0) for a direction:
+                // θ = atan2(B, A) ± acos(c / √(A² + B²)), none where √(A² + B²) < c.
+                let point = |phi: f64, sign: f64| -> Option<DVec3> {
+                    let u = DVec3::new(phi.cos(), 0.0, phi.sin());
+                    let (ca, cb, c) = match viewer {
+                        Viewer::Eye(e) => (u.dot(e) - rr, e.y, r),
+                        Viewer::Dir(f) => (u.dot(f), f.y, 0.0),
+                    };
+                    let rho = ca.hypot(cb);
+                    if rho < 1e-12 || rho < c {
+                        return None;
                     }
-                    if pieces.is_empty() {
-                        out.push((piece, true));
-                    } else {
-                        // A gap: a piece running to the end continues one that starts at 0.
-                        if !piece.is_empty() && starts_at_zero {
-                            let mut first = pieces.remove(0);
-                            piece.append(&mut first);
-                            pieces.insert(0, piece);
-                        } else if !piece.is_empty() {
-                            pieces.push(piece);
-                        }
-                        out.extend(pieces.into_iter().map(|p| (p, false)));
+                    let theta = cb.atan2(ca) + sign * (c / rho).min(1.0).acos();
+                    Some(rr * u + r * (theta.cos() * u + theta.sin() * DVec3::Y))
+                };
+                let step = TAU * (rr + r) / CURVE_SAMPLES as f64;
+                for sign in [1.0, -1.0] {
+                    out.extend(trace_branch(|phi| point(phi, sign), step));
+                }
+                // Seen orthographically at right angles to the axis, the whole tube circle at
+                // the longitudes where u ⟂ f is contour (A = B = c = 0 there).
+                if let Viewer::Dir(f) = viewer
+                    && f.y.abs() < 1e-12
+                {
+                    let beta = f.z.atan2(f.x);
+                    for phi in [beta + FRAC_PI_2, beta - FRAC_PI_2] {
+                        let u = DVec3::new(phi.cos(), 0.0, phi.sin());
+                        out.push(circle(rr * u, r, u.cross(DVec3::Y)));
                     }
                 }
             }
@@ -460,6 +450,96 @@ impl Surface {
         }
         Ok(out)
     }
+}
+
+/// Bisection steps locating where a contour branch ends (2^-40 of a sample step).
+const BOUNDARY_BISECTIONS: usize = 40;
+
+/// Refinement depth between two samples of a branch (2^16 points at most per interval).
+const MAX_REFINE_DEPTH: u32 = 16;
+
+/// Sample the contour branch `f(φ)` (`None` where it does not exist) over φ ∈ [0, 2π): closed if
+/// it exists everywhere, else open pieces that run to the exact ends of their φ intervals (where
+/// the branch meets its twin), refined wherever consecutive points are more than `2 step` apart
+/// in space (a branch sweeping fast near a gap or a degenerate view).
+fn trace_branch(f: impl Fn(f64) -> Option<DVec3>, step: f64) -> Vec<(Vec<DVec3>, bool)> {
+    let m = CURVE_SAMPLES;
+    let phi = |k: usize| TAU * k as f64 / m as f64;
+    let vals: Vec<Option<DVec3>> = (0..m).map(|k| f(phi(k))).collect();
+    fn refine(
+        f: &impl Fn(f64) -> Option<DVec3>,
+        (pa, a): (f64, DVec3),
+        (pb, b): (f64, DVec3),
+        step: f64,
+        depth: u32,
+        out: &mut Vec<DVec3>,
+    ) {
+        if depth >= MAX_REFINE_DEPTH || a.distance(b) <= 2.0 * step {
+            return;
+        }
+        let pm = 0.5 * (pa + pb);
+        if let Some(mid) = f(pm) {
+            refine(f, (pa, a), (pm, mid), step, depth + 1, out);
+            out.push(mid);
+            refine(f, (pm, mid), (pb, b), step, depth + 1, out);
+        }
+    }
+    // Where the branch starts to exist between an absent φ `lo` and a present φ `hi`.
+    let boundary = |mut lo: f64, mut hi: f64| -> Option<(f64, DVec3)> {
+        for _ in 0..BOUNDARY_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if f(mid).is_some() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        f(hi).map(|p| (hi, p))
+    };
+    let Some(gap) = vals.iter().position(Option::is_none) else {
+        let mut pts = Vec::with_capacity(m);
+        for k in 0..m {
+            let (a, b) = (
+                vals[k].unwrap_or_default(),
+                vals[(k + 1) % m].unwrap_or_default(),
+            );
+            pts.push(a);
+            refine(&f, (phi(k), a), (phi(k + 1), b), step, 0, &mut pts);
+        }
+        return vec![(pts, true)];
+    };
+    // Walk once around from the first gap; φ runs past 2π, which cos and sin do not mind.
+    let mut pieces = Vec::new();
+    let mut cur: Vec<DVec3> = Vec::new();
+    let mut last: Option<(f64, DVec3)> = None;
+    for j in gap + 1..=gap + m {
+        let (pj, vj) = (phi(j), vals[j % m]);
+        match (last, vj) {
+            (None, Some(v)) => {
+                if let Some(b) = boundary(phi(j - 1), pj) {
+                    cur.push(b.1);
+                    refine(&f, b, (pj, v), step, 0, &mut cur);
+                }
+                cur.push(v);
+                last = Some((pj, v));
+            }
+            (Some(l), Some(v)) => {
+                refine(&f, l, (pj, v), step, 0, &mut cur);
+                cur.push(v);
+                last = Some((pj, v));
+            }
+            (Some(l), None) => {
+                if let Some(b) = boundary(pj, l.0) {
+                    refine(&f, l, b, step, 0, &mut cur);
+                    cur.push(b.1);
+                }
+                pieces.push((std::mem::take(&mut cur), false));
+                last = None;
+            }
+            (None, None) => {}
+        }
+    }
+    pieces
 }
 
 /// Which instances draw the surface, with their object-from-world matrices.

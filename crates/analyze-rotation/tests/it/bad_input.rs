@@ -105,3 +105,40 @@ fn triangle_only_mesh_says_so() {
     );
     assert!(r.split_disagreement < 1e-9);
 }
+
+#[test]
+fn second_mesh_in_the_scene_does_not_confuse_face_numbers() {
+    // The followed saddle quad shares the view with a cube drawn in front of part of it: the
+    // cube's faces (numbered in its own mesh) must not be mistaken for the quad's.
+    let mut i = input("saddle-quad");
+    let cube = shadelab_mesh::generate::generate("cube").unwrap().mesh;
+    i.scene.meshes.push(cube);
+    i.scene.graph.nodes.push(shadelab_core::Node {
+        name: "cube".into(),
+        transform: shadelab_core::Transform::Trs {
+            translate: Vec3::new(0.5, 0.5, 0.5),
+            axis: Vec3::Z,
+            angle: 0.3,
+            scale: Vec3::splat(0.1),
+        },
+        children: vec![],
+        mesh: Some((1, 0)),
+    });
+    let r = analyze(
+        &i,
+        &Config {
+            angles: 6,
+            ..Config::DEFAULT
+        },
+    )
+    .unwrap();
+    assert!(
+        r.warnings.iter().any(|w| w.contains("2 instances")),
+        "{:?}",
+        r.warnings
+    );
+    // The cube hides the centre: pixel values are missing there, analytic ones are not.
+    let t = &r.points[0].tracks[0];
+    assert!(t.values.iter().all(|v| v.is_finite()));
+    assert!(t.pixel.iter().all(|v| v.is_nan()), "{:?}", t.pixel);
+}

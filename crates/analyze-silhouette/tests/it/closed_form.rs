@@ -130,6 +130,8 @@ fn analytic_oblique_views_converge_quadratically() {
     };
     for inp in [
         input("torus-32x16", oblique(), None, 3.0),
+        // Exactly side-on: the tube's end circles are whole contour circles (a degenerate view).
+        input("torus-16x8", Vec3::X * 4.0, None, 3.0),
         input("cone-32-capped", oblique(), Some(50.0), 0.0),
         input("cylinder-32", oblique(), Some(50.0), 0.0),
     ] {
