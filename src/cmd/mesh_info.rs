@@ -77,6 +77,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "t_junctions": r.t_junctions.len(),
             "t_junction_list": tj,
             "t_junction_list_truncated": listed.len() < r.t_junctions.len(),
+            "t_junction_indices": "0-based vertex indices of the loaded mesh (tobj numbers vertices by first use in the faces, not by v record)",
             "bounds": { "min": lo.to_array(), "max": hi.to_array() },
             "normals": normals,
             "weld_rel_tol": a.weld_tol,
@@ -97,6 +98,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         println!("  T-junctions         {}", r.t_junctions.len());
         println!("  bounds              {lo} .. {hi}");
         println!("  normals             {normals}");
+        if !listed.is_empty() {
+            println!(
+                "  (vertex indices: 0-based, in load order: tobj numbers vertices by first use)"
+            );
+        }
         for t in listed {
             println!(
                 "    T-vertex {} on edge ({}, {}) at t = {} {}",
