@@ -29,7 +29,7 @@ pub struct Args {
     /// Segment counts N of the sweep (generator families only).
     #[arg(long, value_name = "N,N,...", value_delimiter = ',', default_values_t = [8u32, 16, 32, 64, 128])]
     pub sweep: Vec<u32>,
-    /// Skip the sweep over N.
+    /// Skip the sweep over N and the target check (only the input itself is measured).
     #[arg(long)]
     pub no_sweep: bool,
     /// Target deviation ε in pixels: N ≥ π / acos(1 − ε/r) is computed and verified by rendering.
