@@ -147,7 +147,9 @@ impl Light {
             LightKind::Point { position } => {
                 let to = position - p;
                 let d = to.length();
-                if d > f32::MIN_POSITIVE * 1e8 {
+                // A distance that overflows f32 (points ~1e19 away) would make f_att NaN via
+                // 0 · ∞; such a light contributes nothing, like one at the point itself.
+                if d > f32::MIN_POSITIVE * 1e8 && d.is_finite() {
                     (to / d, self.attenuation.factor(d))
                 } else {
                     (Vec3::ZERO, 0.0)
@@ -348,5 +350,23 @@ pub fn unit_normal(n: Vec3) -> Option<Vec3> {
         Some(n / len2.sqrt())
     } else {
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression (fuzz/raster_triangle crash-55e4a6b9): a point ~1e22 from a light overflowed the
+    /// distance to ∞ and made f_att = 1 / (1 + 0·∞) NaN; the light now contributes nothing there.
+    #[test]
+    fn far_points_get_finite_light() {
+        let l = Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::ONE);
+        let p = Vec3::new(5.8e22, 0.19, 5.5e-19);
+        let (dir, att) = l.l_and_att(p);
+        assert!(dir.is_finite() && att.is_finite());
+        let lighting = Lighting { ambient: Vec3::splat(0.1), lights: vec![l], ..Default::default() };
+        let c = lighting.shade(&Material::PLASTIC, p, Vec3::X, Vec3::Z, 0.0);
+        assert!(c.is_finite(), "{c}");
     }
 }

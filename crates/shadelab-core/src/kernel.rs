@@ -233,7 +233,9 @@ pub(crate) fn shade_generic(
                     lx[i] = dx * inv;
                     ly[i] = dy * inv;
                     lz[i] = dz * inv;
-                    att[i] = (1.0 / (k.c[0] + k.c[1] * d + k.c[2] * d2)).min(att_max);
+                    let a = (1.0 / (k.c[0] + k.c[1] * d + k.c[2] * d2)).min(att_max);
+                    // As in `Light::l_and_att`: an overflowing distance contributes nothing.
+                    att[i] = if d2.is_finite() { a } else { 0.0 };
                 }
             } else {
                 lx = [k.pos.x; LANES];
