@@ -34,6 +34,8 @@ enum Command {
     MeshInfo(cmd::mesh_info::Args),
     /// Recompute a mesh's vertex normals (uniform/area/angle/max weights, optional crease).
     Normals(cmd::normals::Args),
+    /// Run every mesh-level check (T-junctions, degenerate faces, topology, normals, faceting) as diagnostics.
+    Lint(cmd::lint::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Fixtures(a) => cmd::fixtures::run(a),
         Command::MeshInfo(a) => cmd::mesh_info::run(a),
         Command::Normals(a) => cmd::normals::run(a),
+        Command::Lint(a) => cmd::lint::run(a),
     };
     match result {
         Ok(code) => code,

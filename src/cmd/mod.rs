@@ -4,6 +4,7 @@ pub mod advise;
 pub mod analyze;
 pub mod compare;
 pub mod fixtures;
+pub mod lint;
 pub mod mesh_info;
 pub mod normals;
 pub mod render;

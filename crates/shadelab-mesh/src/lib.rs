@@ -11,5 +11,6 @@ mod fxhash;
 pub mod generate;
 pub mod normals;
 pub mod obj;
+pub mod repair;
 pub mod topology;
 pub mod triangulate;

@@ -7,6 +7,7 @@ pub mod rotation;
 pub mod perspective;
 pub mod mach_bands;
 pub mod highlights;
+pub mod shared_vertices;
 pub mod normals;
 
 use anyhow::{Context, Result, bail};
@@ -35,6 +36,8 @@ pub enum Which {
     MachBands(mach_bands::Args),
     /// Missed specular highlights: Gouraud against Phong, with the closed form 1 − cos^n(2δ).
     Highlights(highlights::Args),
+    /// Shared vertices (T-junctions): the shading jump at each, cracks and double hits, repair.
+    SharedVertices(shared_vertices::Args),
     /// Unrepresentative vertex normals: spread, weighting errors, hidden geometry (corrugated strip).
     Normals(normals::Args),
 }
@@ -123,6 +126,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Which::Silhouette(a) => silhouette::run(a),
         Which::MachBands(a) => mach_bands::run(a),
         Which::Highlights(a) => highlights::run(a),
+        Which::SharedVertices(a) => shared_vertices::run(a),
         Which::Normals(a) => normals::run(a),
     }
 }
