@@ -12,10 +12,12 @@ mod advice;
 mod common;
 mod highlights;
 mod mach;
+mod matrix;
 mod normals;
 mod perspective;
 mod rotation;
 mod shading;
+mod shared;
 mod silhouette;
 mod user;
 
@@ -129,9 +131,11 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         silhouette::job(),
         perspective::job(),
         rotation::job(),
+        shared::job(),
         normals::job(),
         highlights::job(),
         advice::job(),
+        matrix::job(),
     ];
     v.extend(user::jobs(plan));
     v

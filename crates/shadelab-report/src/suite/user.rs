@@ -58,8 +58,28 @@ fn run(ctx: &Ctx, i: usize, id: &str) -> Result<SectionOut> {
         metrics.insert(name.to_string(), nums);
     }
     sec.push(Block::Table(table));
+    // Every analyzer in the default scene.
+    let (mut cells, mut analyses, mut notes) = super::matrix::analyze_all(ctx, m)?;
+    let (extra, more, more_notes) = super::matrix::mesh_level(ctx, m)?;
+    cells.extend(extra);
+    if let (Value::Object(a), Value::Object(b)) = (&mut analyses, more) {
+        a.extend(b);
+    }
+    notes.extend(more_notes);
+    let mut all = Table::new(super::matrix::HEADER);
+    all.row(cells);
+    sec.push(Block::Heading("Every analyzer on this mesh".into()));
+    sec.push(Block::Table(all));
+    if !notes.is_empty() {
+        sec.push(Block::List(notes));
+    }
     Ok(SectionOut {
         section: sec,
-        metrics: json!({ "name": m.name, "sha256": m.sha256, "renders": Value::Object(metrics) }),
+        metrics: json!({
+            "name": m.name,
+            "sha256": m.sha256,
+            "renders": Value::Object(metrics),
+            "analyzers": analyses,
+        }),
     })
 }

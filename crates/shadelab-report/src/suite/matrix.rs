@@ -1,0 +1,284 @@
+//! Every analyzer on one mesh (a fixture or the user's), in its default scene: the headline
+//! number of each, for the "every analyzer on every fixture" table and the user-mesh sections.
+//! An analyzer that does not apply (no analytic surface for the silhouette, no highlight) gives
+//! a note, not a failure. Invariant: writes no files.
+
+use super::common::{MeshSource, pruned, scene_of};
+use super::{Ctx, Job, SectionOut};
+use crate::page::{Block, Section, Table, num};
+use anyhow::Result;
+use serde_json::{Map, Value, json};
+use shadelab_core::Shading;
+
+/// Column headers of [`cells`].
+pub const HEADER: [&str; 9] = [
+    "mesh",
+    "flat max |C0|",
+    "Gouraud max |C1| (px⁻¹)",
+    "highlight loss (closed form)",
+    "silhouette dev. px (r(1 − cos π/N))",
+    "affine error / range (bound)",
+    "rotation range, scanline",
+    "T-vertices (max jump)",
+    "normals: flagged / error °",
+];
+
+/// The headline numbers of every analyzer on `m`, as table cells, JSON, and notes.
+pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec<String>)> {
+    let size = ctx.settings.size;
+    let scene = scene_of(m, size)?;
+    let mut notes = Vec::new();
+    let mut json = Map::new();
+    let mut cells = vec![m.name.clone()];
+    let mut note = |what: &str, e: String| notes.push(format!("{}: {what}: {e}", m.name));
+
+    // Mach bands on the flat and Gouraud renders.
+    let mach = |shading| {
+        let mut s = scene.clone();
+        s.options.shading = shading;
+        s.options.threads = 1;
+        analyze_mach_bands::analyze(
+            &analyze_mach_bands::Input { scene: s },
+            &analyze_mach_bands::Config::DEFAULT,
+        )
+    };
+    match (mach(Shading::Flat), mach(Shading::Gouraud)) {
+        (Ok(f), Ok(g)) => {
+            cells.push(num(f.c0_jump_max));
+            cells.push(num(g.c1_jump_max));
+            json.insert(
+                "mach_bands".into(),
+                json!({
+                    "flat_c0_jump_max": f.c0_jump_max,
+                    "gouraud_c1_jump_max": g.c1_jump_max,
+                    "gouraud_perceived_band_max": g.perceived_band_max,
+                }),
+            );
+        }
+        (f, g) => {
+            for e in [f.err(), g.err()].into_iter().flatten() {
+                note("mach bands", e.to_string());
+            }
+            cells.extend(["–".into(), "–".into()]);
+        }
+    }
+    // Highlights.
+    match analyze_highlights::analyze(
+        &analyze_highlights::Input {
+            scene: scene.clone(),
+        },
+        &analyze_highlights::Config::DEFAULT,
+    ) {
+        Ok(h) => {
+            let pred = h.comparison.prediction.as_ref().map(|p| p.predicted_loss);
+            cells.push(format!(
+                "{} ({})",
+                num(h.peak_loss),
+                pred.map_or("–".into(), num)
+            ));
+            json.insert(
+                "highlights".into(),
+                json!({ "peak_loss": h.peak_loss, "predicted_loss": pred }),
+            );
+        }
+        Err(e) => {
+            note("highlights", e.to_string());
+            cells.push("–".into());
+        }
+    }
+    // Silhouette (needs the analytic surface).
+    match analyze_silhouette::analyze(
+        &analyze_silhouette::Input {
+            name: m.name.clone(),
+            scene: scene.clone(),
+            surface: m.input.surface,
+            reference: None,
+        },
+        &analyze_silhouette::Config::single(),
+    ) {
+        Ok(s) => {
+            cells.push(format!(
+                "{} ({})",
+                num(s.max_deviation_px),
+                s.closed_form_px.map_or("–".into(), num)
+            ));
+            json.insert(
+                "silhouette".into(),
+                json!({ "max_deviation_px": s.max_deviation_px, "closed_form_px": s.closed_form_px }),
+            );
+        }
+        Err(e) => {
+            note("silhouette", e.to_string());
+            cells.push("–".into());
+        }
+    }
+    // Perspective distortion, through a 40° perspective camera.
+    let mut v = super::common::view_for(&m.name, size);
+    v.fovy_deg = Some(40.0);
+    match super::common::scene_with(&m.input.mesh, &v).and_then(|s| {
+        analyze_perspective::analyze(
+            &analyze_perspective::Input {
+                name: m.name.clone(),
+                scene: s,
+            },
+            &analyze_perspective::Config::DEFAULT,
+        )
+        .map_err(anyhow::Error::from)
+    }) {
+        Ok(p) => {
+            cells.push(format!(
+                "{} ({})",
+                num(p.max_normalized_error),
+                num(p.closed_form_at_max_rho)
+            ));
+            json.insert(
+                "perspective".into(),
+                json!({
+                    "max_normalized_error": p.max_normalized_error,
+                    "closed_form_at_max_rho": p.closed_form_at_max_rho,
+                    "max_rho": p.max_rho,
+                    "bound_violations": p.bound_violations,
+                }),
+            );
+        }
+        Err(e) => {
+            note("perspective", e.to_string());
+            cells.push("–".into());
+        }
+    }
+    // Rotation dependence at the face centroids, 8 frames over a half turn.
+    match analyze_rotation::analyze(
+        &analyze_rotation::Input {
+            name: m.name.clone(),
+            scene: scene.clone(),
+            points: None,
+        },
+        &analyze_rotation::Config {
+            angles: 8,
+            sweep_deg: 180.0,
+            ..analyze_rotation::Config::DEFAULT
+        },
+    ) {
+        Ok(r) => {
+            let scan = r.modes.iter().find(|x| x.mode == "scanline");
+            cells.push(scan.map_or("–".into(), |s| num(s.max_range)));
+            json.insert(
+                "rotation".into(),
+                json!({
+                    "max_range": r.max_range,
+                    "split_disagreement": r.split_disagreement,
+                    "scanline_max_range": scan.map(|s| s.max_range),
+                }),
+            );
+        }
+        Err(e) => {
+            note("rotation", e.to_string());
+            cells.push("–".into());
+        }
+    }
+    Ok((cells, Value::Object(json), notes))
+}
+
+/// The job of the fixture table.
+pub fn job() -> Job {
+    Job {
+        id: "every-analyzer".into(),
+        label: "every analyzer on every fixture".into(),
+        run: Box::new(run),
+    }
+}
+
+fn run(ctx: &Ctx) -> Result<SectionOut> {
+    let mut sec = Section::new("every-analyzer", "Every analyzer on every fixture");
+    sec.para(
+        "Each fixture in its default scene (orthographic, one directional light, white \
+         plastic; a 40° perspective camera for the affine check) through every analyzer, \
+         with the closed form in brackets where the analyzer has one for that scene. The \
+         sections above use designed scenes where the closed forms are exact; here the \
+         numbers show how large each artifact is on ordinary meshes.",
+    );
+    let mut table = Table::new(HEADER);
+    let mut metrics = Map::new();
+    let mut notes = Vec::new();
+    for m in &ctx.plan.fixtures {
+        let (mut cells, mut j, n) = analyze_all(ctx, m)?;
+        let (extra, ej, en) = mesh_level(ctx, m)?;
+        cells.extend(extra);
+        if let (Value::Object(a), Value::Object(b)) = (&mut j, ej) {
+            a.extend(b);
+        }
+        table.row(cells);
+        metrics.insert(m.name.clone(), j);
+        notes.extend(n);
+        notes.extend(en);
+    }
+    sec.push(Block::Table(table));
+    if !notes.is_empty() {
+        sec.push(Block::Heading("Where an analyzer does not apply".into()));
+        sec.push(Block::List(notes));
+    }
+    Ok(SectionOut {
+        section: sec,
+        metrics: Value::Object(metrics),
+    })
+}
+
+/// The analyzers of the later crates that look at the mesh (T-junctions, vertex normals): their
+/// two cells, JSON and notes.
+pub fn mesh_level(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec<String>)> {
+    let scene = scene_of(m, ctx.settings.size)?;
+    let mut cells = Vec::new();
+    let mut json = Map::new();
+    let mut notes = Vec::new();
+    match analyze_shared_vertices::analyze(
+        &analyze_shared_vertices::Input { scene },
+        &analyze_shared_vertices::Config::DEFAULT,
+    ) {
+        Ok(r) => {
+            cells.push(format!("{} ({})", r.t_vertices, num(r.max_abs_jump)));
+            json.insert(
+                "shared_vertices".into(),
+                json!({
+                    "t_vertices": r.t_vertices,
+                    "max_abs_jump": r.max_abs_jump,
+                    "crack_pixels": r.crack_pixels,
+                    "double_hit_pixels": r.double_hit_pixels,
+                }),
+            );
+        }
+        Err(e) => {
+            notes.push(format!("{}: shared vertices: {e}", m.name));
+            cells.push("–".into());
+        }
+    }
+    match analyze_normals::analyze(
+        &analyze_normals::Input {
+            name: m.name.clone(),
+            mesh: m.input.mesh.clone(),
+            surface: m.input.surface,
+        },
+        &analyze_normals::Config::DEFAULT,
+    ) {
+        Ok(r) => {
+            let err = r.given_error.map(|s| s.max.to_degrees());
+            cells.push(format!(
+                "{} / {}",
+                r.flagged_vertices,
+                err.map_or("–".into(), num)
+            ));
+            json.insert(
+                "normals".into(),
+                json!({
+                    "flagged_vertices": r.flagged_vertices,
+                    "given_error_max_deg": err,
+                    "spread_rad": pruned(&r.spread)?,
+                }),
+            );
+        }
+        Err(e) => {
+            notes.push(format!("{}: normals: {e}", m.name));
+            cells.push("–".into());
+        }
+    }
+    Ok((cells, Value::Object(json), notes))
+}
