@@ -207,6 +207,8 @@ pub struct CoverageDiff {
     pub height: u32,
     /// Original minus repaired coverage per pixel (negative: crack; positive: double hit).
     pub diff: Vec<i16>,
+    /// Whether the repaired render covers the pixel (the mesh's expected coverage).
+    pub covered: Vec<bool>,
 }
 
 /// The analysis result.
@@ -497,6 +499,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
             width: scene.width,
             height: scene.height,
             diff,
+            covered: rep.fb.coverage.iter().map(|&c| c > 0).collect(),
         });
     }
     let max_abs_jump = vertices.iter().map(|v| v.jump.abs()).fold(0.0, f64::max);

@@ -229,7 +229,13 @@ fn plots(dir: &Path, r: &Report) -> Result<()> {
         written.extend(line_chart(&dir.join(format!("jump-edge-{k:03}")), &chart)?);
     }
     if let Some(d) = &r.coverage_diff {
-        let values: Vec<f32> = d.diff.iter().map(|&v| v as f32).collect();
+        // −1 crack, +1 double hit, 0 covered as expected, no data (grey) outside the mesh.
+        let values: Vec<f32> = d
+            .diff
+            .iter()
+            .zip(&d.covered)
+            .map(|(&v, &c)| if c || v != 0 { v as f32 } else { f32::NAN })
+            .collect();
         let path = dir.join("coverage-change.png");
         heatmap_png(&path, d.width, d.height, &values, Some((-1.0, 1.0)))?;
         written.push(path);
