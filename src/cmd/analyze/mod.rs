@@ -2,13 +2,13 @@
 //! a generator name, writes a text summary to stdout, JSON with `--json FILE` and plots with
 //! `--plots DIR`. Shared arguments and helpers live here; each analyzer is a submodule.
 
-pub mod silhouette;
-pub mod rotation;
-pub mod perspective;
-pub mod mach_bands;
 pub mod highlights;
-pub mod shared_vertices;
+pub mod mach_bands;
 pub mod normals;
+pub mod perspective;
+pub mod rotation;
+pub mod shared_vertices;
+pub mod silhouette;
 
 use anyhow::{Context, Result, bail};
 use shadelab_report::output::write_atomic;
@@ -26,20 +26,20 @@ pub struct Args {
 /// The analyzers.
 #[derive(clap::Subcommand, Debug)]
 pub enum Which {
-    /// Perspective distortion: affine against perspective-correct interpolation, error against depth ratio.
-    Perspective(perspective::Args),
-    /// Rotation dependence: values at fixed points as the mesh turns, scanline against triangles.
-    Rotation(rotation::Args),
     /// Polygonal silhouettes: the rendered outline against the true one, a sweep over N.
     Silhouette(silhouette::Args),
+    /// Rotation dependence: values at fixed points as the mesh turns, scanline against triangles.
+    Rotation(rotation::Args),
+    /// Perspective distortion: affine against perspective-correct interpolation, error against depth ratio.
+    Perspective(perspective::Args),
+    /// Unrepresentative vertex normals: spread, weighting errors, hidden geometry (corrugated strip).
+    Normals(normals::Args),
     /// Mach bands: C0 and C1 jumps of the shading across mesh edges, and the perceived bands.
     MachBands(mach_bands::Args),
     /// Missed specular highlights: Gouraud against Phong, with the closed form 1 − cos^n(2δ).
     Highlights(highlights::Args),
     /// Shared vertices (T-junctions): the shading jump at each, cracks and double hits, repair.
     SharedVertices(shared_vertices::Args),
-    /// Unrepresentative vertex normals: spread, weighting errors, hidden geometry (corrugated strip).
-    Normals(normals::Args),
 }
 
 /// Arguments every analyzer takes.
@@ -78,10 +78,10 @@ impl Common {
                 bail!("{flag} must be at least 1");
             }
         }
-        if let Some(f) = self.fovy_deg {
-            if !(f.is_finite() && f > 0.0 && f < 180.0) {
-                bail!("--fovy-deg must be in (0, 180), got {f}");
-            }
+        if let Some(f) = self.fovy_deg
+            && !(f.is_finite() && f > 0.0 && f < 180.0)
+        {
+            bail!("--fovy-deg must be in (0, 180), got {f}");
         }
         shadelab_scene::input::load_input(&self.input).map_err(anyhow::Error::msg)
     }
@@ -121,12 +121,12 @@ impl Common {
 /// Run `shadelab analyze`.
 pub fn run(a: Args) -> Result<ExitCode> {
     match a.which {
-        Which::Perspective(a) => perspective::run(a),
-        Which::Rotation(a) => rotation::run(a),
         Which::Silhouette(a) => silhouette::run(a),
+        Which::Rotation(a) => rotation::run(a),
+        Which::Perspective(a) => perspective::run(a),
+        Which::Normals(a) => normals::run(a),
         Which::MachBands(a) => mach_bands::run(a),
         Which::Highlights(a) => highlights::run(a),
         Which::SharedVertices(a) => shared_vertices::run(a),
-        Which::Normals(a) => normals::run(a),
     }
 }
