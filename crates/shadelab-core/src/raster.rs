@@ -86,6 +86,16 @@ impl Viewport {
             (ndc.z + 1.0) * 0.5,
         )
     }
+
+    /// Whether a screen position (from [`Viewport::to_screen`]) is finite and within the guard
+    /// band (|ndc x|, |ndc y| ≤ [`GUARD`], with one NDC unit of slack for rounding), where snapped
+    /// coordinates stay below 2^27 sub-pixels and edge functions cannot overflow.
+    #[inline]
+    pub fn in_guard_band(&self, s: Vec3) -> bool {
+        let (hx, hy) = (0.5 * self.width as f32, 0.5 * self.height as f32);
+        let lim = GUARD + 1.0;
+        (s.x - hx).abs() <= lim * hx && (s.y - hy).abs() <= lim * hy && s.z.is_finite()
+    }
 }
 
 /// A polygon vertex during clipping: clip position, perspective weights λ over the original
@@ -121,10 +131,20 @@ fn clip_plane(input: &[CVert], k: usize, out: &mut Vec<CVert>) {
             out.push(a);
         }
         if (da >= 0.0) != (db >= 0.0) {
-            let t = da / (da - db);
+            // Interpolate from the endpoint nearer the plane (the inside one on a tie). The
+            // parameter is then at most 1/2, so the point stays accurate when the other endpoint
+            // is very far: from the far end, t rounds to 1 and the "intersection" is the near
+            // endpoint itself, e.g. the eye with w = 0. And the two triangles sharing this edge,
+            // which walk it in opposite directions, get bit-identical points (no crack).
+            let (p, q, dp, dq) = if da.abs() < db.abs() || (da.abs() == db.abs() && da >= 0.0) {
+                (a, b, da, db)
+            } else {
+                (b, a, db, da)
+            };
+            let t = dp / (dp - dq);
             out.push(CVert {
-                clip: a.clip.lerp(b.clip, t),
-                lambda: a.lambda.lerp(b.lambda, t),
+                clip: p.clip.lerp(q.clip, t),
+                lambda: p.lambda.lerp(q.lambda, t),
             });
         }
     }
@@ -248,6 +268,12 @@ fn raster_clipped(
     stats: &mut RasterStats,
 ) {
     let s = t.map(|v| vp.to_screen(v.clip));
+    if !s.iter().all(|v| vp.in_guard_band(*v)) {
+        // Only rounding can leave a clipped vertex at w ≤ 0 or outside the guard band; its
+        // snapped position would overflow the integer edge functions. Nothing to draw.
+        stats.culled = true;
+        return;
+    }
     let mut p = s.map(|v| IPoint {
         x: snap(v.x),
         y: snap(v.y),
@@ -423,6 +449,11 @@ pub fn scanline_polygon(
         }
     }
     let s: Vec<Vec3> = clip.iter().map(|&c| vp.to_screen(c)).collect();
+    if !s.iter().all(|v| vp.in_guard_band(*v)) {
+        // A vertex at w = 0 (the clip-space origin passes every plane test) or below f32's
+        // normal range: the caller's triangle path culls it.
+        return None;
+    }
     let p: Vec<IPoint> = s
         .iter()
         .map(|v| IPoint {
