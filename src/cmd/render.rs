@@ -49,6 +49,15 @@ pub struct Args {
     /// Largest image in pixels.
     #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
+    /// Most mesh instances the scene graph may expand to.
+    #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_INSTANCES)]
+    pub max_instances: usize,
+    /// Most transformed vertices (all instances together).
+    #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_VERTICES)]
+    pub max_vertices: u64,
+    /// Most triangles after fan triangulation (all instances together).
+    #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
     /// Allow an output path to overwrite an input file.
     #[arg(long)]
     pub force: bool,
@@ -100,6 +109,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     scene.options.threads = a.threads;
     scene.options.max_pixels = a.max_pixels;
+    scene.options.max_instances = a.max_instances;
+    scene.options.max_vertices = a.max_vertices;
+    scene.options.max_triangles = a.max_triangles;
     let mut inputs = vec![a.scene.as_path()];
     inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
     for out in [&a.output, &a.exr, &a.stats_json].into_iter().flatten() {

@@ -152,6 +152,11 @@ pub const DEFAULT_MAX_INSTANCES: usize = 1_000_000;
 /// Largest number of transformed vertices (all instances together) unless raised.
 pub const DEFAULT_MAX_VERTICES: u64 = 50_000_000;
 
+/// Largest number of triangles (fan triangulation, all instances together) unless raised: the
+/// primitive table costs about 64 bytes per triangle, so 50 M triangles take about 3.2 GB. A
+/// mesh with few vertices and many faces is not bounded by [`DEFAULT_MAX_VERTICES`].
+pub const DEFAULT_MAX_TRIANGLES: u64 = 50_000_000;
+
 /// Render options (named presets instead of rows of bools).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
@@ -171,6 +176,8 @@ pub struct RenderOptions {
     pub max_instances: usize,
     /// Cap on transformed vertices.
     pub max_vertices: u64,
+    /// Cap on triangles after fan triangulation, all instances together.
+    pub max_triangles: u64,
     /// Per-pixel evaluation for Phong shading.
     pub kernel: PhongKernel,
 }
@@ -186,6 +193,7 @@ impl RenderOptions {
         max_pixels: DEFAULT_MAX_PIXELS,
         max_instances: DEFAULT_MAX_INSTANCES,
         max_vertices: DEFAULT_MAX_VERTICES,
+        max_triangles: DEFAULT_MAX_TRIANGLES,
         kernel: PhongKernel::Lanes,
     };
 
@@ -234,11 +242,23 @@ pub enum RenderError {
     },
     /// Too many vertices after instancing.
     #[error(
-        "scene expands to {vertices} transformed vertices, over the limit of {limit}; reduce instancing or raise the limit"
+        "scene expands to {vertices} transformed vertices, over the limit of {limit}; reduce \
+         instancing, or raise the limit (RenderOptions::max_vertices, `shadelab render --max-vertices`)"
     )]
     TooManyVertices {
         /// how many
         vertices: u64,
+        /// the cap
+        limit: u64,
+    },
+    /// Too many triangles after instancing.
+    #[error(
+        "scene expands to {triangles} triangles, over the limit of {limit}; reduce instancing or \
+         the meshes, or raise the limit (RenderOptions::max_triangles, `shadelab render --max-triangles`)"
+    )]
+    TooManyTriangles {
+        /// how many (saturating)
+        triangles: u64,
         /// the cap
         limit: u64,
     },
@@ -349,6 +369,21 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         return Err(RenderError::TooManyVertices {
             vertices,
             limit: opts.max_vertices,
+        });
+    }
+    // Checked before the primitive table is built: its size follows the faces, not the vertices.
+    let mesh_triangles: Vec<u64> = scene
+        .meshes
+        .iter()
+        .map(|m| m.triangle_count() as u64)
+        .collect();
+    let triangles = instances
+        .iter()
+        .fold(0u64, |acc, i| acc.saturating_add(mesh_triangles[i.mesh]));
+    if triangles > opts.max_triangles {
+        return Err(RenderError::TooManyTriangles {
+            triangles,
+            limit: opts.max_triangles,
         });
     }
 

@@ -9,6 +9,10 @@ use thiserror::Error;
 /// Index of a node in [`SceneGraph::nodes`].
 pub type NodeId = usize;
 
+/// Node visits [`SceneGraph::instances`] allows per allowed instance (group nodes above the mesh
+/// nodes, e.g. a chain of 16 groups above each of `max_instances` instances).
+pub const VISITS_PER_INSTANCE: u64 = 16;
+
 /// A node's local transform.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Transform {
@@ -93,11 +97,29 @@ pub enum SceneError {
     SingularTransform(String),
     /// Too many instances.
     #[error(
-        "scene graph expands to more than {limit} mesh instances; raise the limit or share less"
+        "scene graph expands to {count} mesh instances (paths from a root to a mesh node), over \
+         the limit of {limit}; share less, or raise the limit (RenderOptions::max_instances, \
+         `shadelab render --max-instances`)"
     )]
     TooManyInstances {
+        /// How many instances the graph expands to (saturating).
+        count: u64,
         /// the cap
         limit: usize,
+    },
+    /// Walking the graph would take too many node visits (deep chains above many instances).
+    #[error(
+        "scene graph traversal would visit {visits} nodes for {instances} mesh instances, over \
+         the limit of {limit} visits ({VISITS_PER_INSTANCE} per allowed instance); flatten deep \
+         chains of groups, or raise the instance limit (`shadelab render --max-instances`)"
+    )]
+    TooManyVisits {
+        /// Node visits of the traversal (saturating).
+        visits: u64,
+        /// Mesh instances.
+        instances: u64,
+        /// the cap
+        limit: u64,
     },
     /// Nothing to draw.
     #[error("scene graph has no root node (every node is somebody's child)")]
@@ -197,20 +219,89 @@ impl SceneGraph {
         Ok(())
     }
 
+    /// How many paths lead from a root to each node (saturating), and whether each node has a
+    /// mesh at or below it. Counted over a topological order (Kahn), without recursion, in
+    /// O(nodes + edges) whatever the number of paths; a shared child is counted once per path.
+    pub fn path_counts(&self) -> Result<(Vec<u64>, Vec<bool>), SceneError> {
+        let n = self.nodes.len();
+        let mut indegree = vec![0usize; n];
+        for node in &self.nodes {
+            for &c in &node.children {
+                let Some(d) = indegree.get_mut(c) else {
+                    return Err(SceneError::DanglingChild {
+                        node: node.name.clone(),
+                        child: c,
+                    });
+                };
+                *d += 1;
+            }
+        }
+        let mut order: Vec<NodeId> = (0..n).filter(|&i| indegree[i] == 0).collect();
+        let mut paths = vec![0u64; n];
+        for &r in &order {
+            paths[r] = 1;
+        }
+        let mut k = 0;
+        while k < order.len() {
+            let id = order[k];
+            k += 1;
+            for &c in &self.nodes[id].children {
+                paths[c] = paths[c].saturating_add(paths[id]);
+                indegree[c] -= 1;
+                if indegree[c] == 0 {
+                    order.push(c);
+                }
+            }
+        }
+        if order.len() < n {
+            let on_cycle = (0..n).find(|&i| indegree[i] > 0).unwrap_or(0);
+            return Err(SceneError::Cycle(self.nodes[on_cycle].name.clone()));
+        }
+        let mut below = vec![false; n];
+        for &id in order.iter().rev() {
+            let node = &self.nodes[id];
+            below[id] = node.mesh.is_some() || node.children.iter().any(|&c| below[c]);
+        }
+        Ok((paths, below))
+    }
+
     /// Every drawn instance, in depth-first order of the node list (deterministic), at most `limit`.
+    ///
+    /// The number of instances and of node visits is counted first ([`Self::path_counts`]), so a
+    /// graph that expands to too many is rejected before anything is allocated or walked; groups
+    /// with no mesh below them are not walked at all. The walk is iterative (no recursion,
+    /// whatever the depth); at most `limit × VISITS_PER_INSTANCE` node visits are allowed.
     pub fn instances(&self, limit: usize) -> Result<Vec<Instance>, SceneError> {
-        let mut out = Vec::new();
+        let (paths, below) = self.path_counts()?;
+        let count = (0..self.nodes.len())
+            .filter(|&i| self.nodes[i].mesh.is_some())
+            .fold(0u64, |acc, i| acc.saturating_add(paths[i]));
+        if count > limit as u64 {
+            return Err(SceneError::TooManyInstances { count, limit });
+        }
+        let visits = (0..self.nodes.len())
+            .filter(|&i| below[i])
+            .fold(0u64, |acc, i| acc.saturating_add(paths[i]));
+        let visit_limit = (limit as u64)
+            .saturating_mul(VISITS_PER_INSTANCE)
+            .max(self.nodes.len() as u64);
+        if visits > visit_limit {
+            return Err(SceneError::TooManyVisits {
+                visits,
+                instances: count,
+                limit: visit_limit,
+            });
+        }
+        let mut out = Vec::with_capacity(count as usize);
         let mut stack: Vec<(NodeId, Mat4)> = Vec::new();
-        for root in self.roots().into_iter().rev() {
+        for root in self.roots().into_iter().rev().filter(|&r| below[r]) {
             stack.push((root, Mat4::IDENTITY));
         }
         while let Some((id, parent)) = stack.pop() {
             let node = &self.nodes[id];
             let world = parent * node.transform.matrix();
             if let Some((mesh, material)) = node.mesh {
-                if out.len() >= limit {
-                    return Err(SceneError::TooManyInstances { limit });
-                }
+                debug_assert!(out.len() < limit, "counted beforehand");
                 let m3 = Mat3::from_mat4(world);
                 let det = m3.determinant();
                 if !det.is_finite() || det.abs() < 1e-30 || !world.is_finite() {
@@ -224,7 +315,7 @@ impl SceneGraph {
                     normal_matrix: m3.inverse().transpose(),
                 });
             }
-            for &c in node.children.iter().rev() {
+            for &c in node.children.iter().rev().filter(|&&c| below[c]) {
                 stack.push((c, world));
             }
         }

@@ -75,6 +75,61 @@ pub enum ObjError {
     },
 }
 
+/// Largest OBJ file [`load_obj`] reads (1 GiB, some 15 M triangles with normals), unless the
+/// environment variable [`INPUT_LIMIT_ENV`] sets another number of bytes. Checked before
+/// reading: the whole file is held in memory while tobj parses it.
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
+/// Environment variable that overrides the input size limits (a number of bytes).
+pub const INPUT_LIMIT_ENV: &str = "SHADELAB_MAX_INPUT_BYTES";
+
+/// The input size limit: [`INPUT_LIMIT_ENV`] if set to a number of bytes, else `default`.
+pub fn input_limit(default: u64) -> u64 {
+    std::env::var(INPUT_LIMIT_ENV)
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(default)
+}
+
+/// Read at most `limit` bytes of `path`, naming what `what` is in the errors: a folder, a file
+/// over the limit (by its size, or by reading past the limit for special files such as
+/// `/dev/zero` whose size is unknown) and I/O errors are refused with a message that says how to
+/// raise the limit.
+pub fn read_with_limit(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
+    use std::io::Read as _;
+    let too_big = |size: Option<u64>| {
+        let size = size.map_or("larger than the limit".to_string(), |n| {
+            format!("{n} bytes, over the limit")
+        });
+        format!(
+            "the file is {size} of {limit} bytes for {what}; set {INPUT_LIMIT_ENV}=BYTES to \
+             raise it"
+        )
+    };
+    let f = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let meta = f
+        .metadata()
+        .map_err(|e| format!("cannot read the file: {e}"))?;
+    if meta.is_dir() {
+        return Err(format!("is a folder; expected {what}"));
+    }
+    if meta.len() > limit {
+        return Err(too_big(Some(meta.len())));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    f.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read the file: {e}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big(None));
+    }
+    Ok(bytes)
+}
+
+fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
+    read_with_limit(path, input_limit(MAX_OBJ_BYTES), "an OBJ file")
+}
+
 /// Read an OBJ file as one polygon mesh (faces are not triangulated). Polylines (`l`) are
 /// ignored; materials are not read. A `v` record's optional w divides x, y, z (as tobj does).
 pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
@@ -83,9 +138,9 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
         triangulate: false,
         ..Default::default()
     };
-    let bytes = std::fs::read(path).map_err(|e| ObjError::Parse {
+    let bytes = read_limited(path).map_err(|message| ObjError::Parse {
         path: path.to_owned(),
-        message: format!("cannot read the file: {e}"),
+        message,
     })?;
     let bytes = match indices_ok(&bytes) {
         None => return Err(locate(path, "malformed face record")),
@@ -278,12 +333,12 @@ fn without_polylines(bytes: &[u8]) -> Vec<u8> {
 
 /// Find the line that made loading fail; `fallback` is used when no line is to blame.
 fn locate(path: &Path, fallback: &str) -> ObjError {
-    let bytes = match std::fs::read(path) {
+    let bytes = match read_limited(path) {
         Ok(b) => b,
-        Err(e) => {
+        Err(message) => {
             return ObjError::Parse {
                 path: path.to_owned(),
-                message: format!("cannot read the file: {e}"),
+                message,
             };
         }
     };

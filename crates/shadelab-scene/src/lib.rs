@@ -268,11 +268,27 @@ impl Ctx<'_> {
     }
 }
 
+/// Largest scene file [`load_scene`] reads (64 MiB), unless the environment variable
+/// `SHADELAB_MAX_INPUT_BYTES` ([`shadelab_mesh::obj::INPUT_LIMIT_ENV`]) sets another number of
+/// bytes. Checked before reading.
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+
 /// Load and validate a scene file, loading its meshes relative to the file's folder.
 pub fn load_scene(path: &Path) -> Result<LoadedScene, SceneFileError> {
     let ctx = Ctx { path };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ctx.err(format!("cannot read the scene file: {e}")))?;
+    let bytes = shadelab_mesh::obj::read_with_limit(
+        path,
+        shadelab_mesh::obj::input_limit(MAX_SCENE_BYTES),
+        "a scene file",
+    )
+    .map_err(|e| ctx.err(format!("cannot read the scene file: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        ctx.err(format!(
+            "line {line}: not UTF-8 text (byte {at}); a scene file is TOML text"
+        ))
+    })?;
     parse_scene(&text, path)
 }
 
