@@ -59,11 +59,14 @@ impl Viewer {
 /// [`crate::illum::unit_normal`]'s guard); the renderer passes the facet normal instead.
 const MIN_LEN2: f32 = 1e-30;
 
-/// 2^x for x ≤ 0 (clamped at −126), via round-to-nearest and a degree-7 polynomial on
-/// [−0.5, 0.5]: truncation error (½ ln 2)^8 / 8! ≈ 5e-9 relative.
+/// 2^x for x ≤ 0, via round-to-nearest and a degree-7 polynomial on [−0.5, 0.5]: truncation
+/// error (½ ln 2)^8 / 8! ≈ 5e-9 relative. Results below 2^−125 are flushed to 0: they are far
+/// below any tolerance, and denormal results would make every later multiply take a slow
+/// microcode path (measured: the m = 1 kernel ran ~5× slower on highlight-free pixels).
 #[inline(always)]
 fn exp2_neg(x: f32) -> f32 {
-    let x = x.max(-126.0);
+    let tiny = x < -125.0;
+    let x = x.max(-125.0);
     let i = x.round();
     let f = (x - i) * std::f32::consts::LN_2;
     // e^f, Horner.
@@ -74,7 +77,7 @@ fn exp2_neg(x: f32) -> f32 {
                     + f * (1.0 / 24.0
                         + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
     let scale = f32::from_bits(((i as i32 + 127) as u32) << 23);
-    p * scale
+    if tiny { 0.0 } else { p * scale }
 }
 
 /// log2(x) for x > 0 (normal floats): exponent from the bits, mantissa mapped into
