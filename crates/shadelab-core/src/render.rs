@@ -319,6 +319,11 @@ struct Pool {
     has_scalar: Vec<bool>,
 }
 
+thread_local! {
+    /// The visibility buffer of the last render on this thread, kept for the next one.
+    static VIS_POOL: std::cell::RefCell<Vec<Vis>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Per-pixel visibility record (the deferred G-buffer).
 #[derive(Clone, Copy)]
 struct Vis {
@@ -506,13 +511,19 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
     let mut fb = Framebuffer::new(width, height, scene.background)
         .ok_or(RenderError::EmptyImage { width, height })?;
     let n_pix = fb.color.len();
-    let mut vis = vec![
+    // The visibility buffer (36 bytes a pixel) is reused across renders on this thread: a fresh
+    // one costs a page fault per 4 KiB on first touch, which was ~70 % of a 1080p flat frame
+    // (benches/frame.rs, perf). Stale entries are never read: shading reads a pixel's record only
+    // where this render wrote its primitive id.
+    let mut vis = VIS_POOL.with(|p| std::mem::take(&mut *p.borrow_mut()));
+    vis.resize(
+        n_pix,
         Vis {
             verts: [0; 4],
-            weights: [0.0; 4]
-        };
-        n_pix
-    ];
+            weights: [0.0; 4],
+        },
+    );
+    vis.truncate(n_pix);
     let threads = opts.threads.clamp(1, 64).min(height as usize);
     let rows_per_band = (height as usize).div_ceil(threads);
     let vp = Viewport { width, height };
@@ -680,6 +691,7 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         }
     });
 
+    VIS_POOL.with(|p| *p.borrow_mut() = vis);
     Ok(RenderOutput {
         fb,
         primitives: prims,
