@@ -514,7 +514,10 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             .iter()
             .map(|&c| {
                 let n = used[normal_id(mesh.indices[c as usize]) as usize];
-                angle(n, face_normal[face_of_corner[c as usize] as usize].unwrap_or(n))
+                angle(
+                    n,
+                    face_normal[face_of_corner[c as usize] as usize].unwrap_or(n),
+                )
             })
             .fold(0.0, f64::max);
         let at = |s: usize| schemes[s][w];

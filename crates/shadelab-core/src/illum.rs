@@ -365,7 +365,11 @@ mod tests {
         let p = Vec3::new(5.8e22, 0.19, 5.5e-19);
         let (dir, att) = l.l_and_att(p);
         assert!(dir.is_finite() && att.is_finite());
-        let lighting = Lighting { ambient: Vec3::splat(0.1), lights: vec![l], ..Default::default() };
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.1),
+            lights: vec![l],
+            ..Default::default()
+        };
         let c = lighting.shade(&Material::PLASTIC, p, Vec3::X, Vec3::Z, 0.0);
         assert!(c.is_finite(), "{c}");
     }

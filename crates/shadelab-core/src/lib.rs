@@ -28,8 +28,8 @@ pub use illum::{
 };
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError, RenderOptions,
-    RenderOutput, Shading, render,
+    ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
+    RenderOptions, RenderOutput, Shading, render,
 };
 pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
 

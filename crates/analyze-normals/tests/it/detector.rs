@@ -85,7 +85,10 @@ fn analytic_split_vertices_do_not_hide_the_strip() {
             normals.push(g.normals[v as usize]);
         }
     }
-    let mesh = Mesh::new(positions, &faces).unwrap().with_normals(normals).unwrap();
+    let mesh = Mesh::new(positions, &faces)
+        .unwrap()
+        .with_normals(normals)
+        .unwrap();
     let r = analyze(
         &Input {
             name: "split corrugated-8".into(),
@@ -136,7 +139,11 @@ fn analytic_smooth_spheres_and_tori_flag_nothing() {
             min_facet_variation_rad: 1e-3,
             ..Config::DEFAULT
         };
-        assert_eq!(report_of(name, &low).flagged_vertices, 0, "{name}, low threshold");
+        assert_eq!(
+            report_of(name, &low).flagged_vertices,
+            0,
+            "{name}, low threshold"
+        );
     }
     // The default ratio is far below what smooth tessellations show (see HIDDEN_MAX_RATIO).
     assert!(least_ratio > 4.0 * HIDDEN_MAX_RATIO, "{least_ratio}");
@@ -146,7 +153,13 @@ fn analytic_smooth_spheres_and_tori_flag_nothing() {
 fn analytic_flat_and_faceted_shapes_flag_nothing() {
     // A plane has no facet variation; the cube's corner diagonals vary by 70.5° over a star whose
     // facets span 90° (ratio 0.78): Gouraud shades it wrongly, but not flat.
-    for name in ["plane-8x8", "cube", "cylinder-16", "cylinder-16-capped", "cone-16"] {
+    for name in [
+        "plane-8x8",
+        "cube",
+        "cylinder-16",
+        "cylinder-16-capped",
+        "cone-16",
+    ] {
         let r = report_of(name, &Config::DEFAULT);
         assert_eq!(r.flagged_vertices, 0, "{name}: {:?}", r.flagged.first());
     }

@@ -43,7 +43,11 @@ fn analytic_max_weights_exact_on_icospheres_and_report_matches_the_mesh_crate() 
             let direct_mean = direct.iter().sum::<f64>() / direct.len() as f64;
             let e = row.error.unwrap();
             assert_eq!(e.count, g.mesh.positions.len());
-            assert!((e.max - direct_max).abs() < SAME_NUMBER_TOL_RAD, "{name} {}", row.weighting);
+            assert!(
+                (e.max - direct_max).abs() < SAME_NUMBER_TOL_RAD,
+                "{name} {}",
+                row.weighting
+            );
             assert!((e.mean - direct_mean).abs() < SAME_NUMBER_TOL_RAD);
             eprintln!(
                 "{name} {:>7}: max {:.3e} rad, mean {:.3e} rad",
