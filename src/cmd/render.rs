@@ -130,7 +130,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut out = None;
     for _ in 0..a.repeat {
         let t = Instant::now();
-        let r = render(&scene).with_context(|| format!("rendering {}", a.scene.display()))?;
+        // One line that names the scene and the limit or fault (with the flag that raises it).
+        let r = render(&scene).map_err(|e| anyhow::anyhow!("{}: {e}", a.scene.display()))?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
         out = Some(r);
     }

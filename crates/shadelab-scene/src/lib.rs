@@ -281,7 +281,7 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene, SceneFileError> {
         shadelab_mesh::obj::input_limit(MAX_SCENE_BYTES),
         "a scene file",
     )
-    .map_err(|e| ctx.err(format!("cannot read the scene file: {e}")))?;
+    .map_err(|e| ctx.err(e))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
