@@ -294,3 +294,74 @@ fn lib_and_cli_triangle_cap_bounds_meshes_with_many_faces() {
     );
     assert!(!dir.join("out.png").exists());
 }
+
+fn regressions(kind: &str, ext: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("fuzz_regressions")
+        .join(kind);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
+        .collect();
+    files.sort();
+    files
+}
+
+/// What each regression input gives: Ok, or an error containing the text.
+fn expected_outcome(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "mesh_less_dag_1e12_paths.toml" | "eye_at_vertex.toml" | "grazing_huge_triangle.toml" => {
+            "ok"
+        }
+        "nested_array_10000.toml" => "recursion",
+        "huge_scale.toml" => "non-finite world matrix",
+        "crlf_valid.obj" | "face_of_100000_corners.obj" => "ok",
+        "normal_index_overflow.obj" => ":5: face corner",
+        "texture_index_overflow.obj" => ":5: face corner",
+        "relative_index_before_first.obj" => ":4: face corner",
+        "w_zero_vertex.obj" => ":1: vertex coordinate w",
+        "polylines_only.obj" => "no faces",
+        "nul_bytes.obj" => ":1: vertex coordinate z",
+        _ => return None,
+    })
+}
+
+/// Inputs under tests/fuzz_regressions/ (scenes and OBJ files that once hung, overflowed or
+/// panicked, see its README) give a result or an error, never a panic: every scene is loaded
+/// and, if it loads, rendered; every OBJ is loaded and, if it loads, validated. Each has its
+/// expected outcome.
+#[test]
+fn lib_fuzz_regression_inputs_give_a_result_or_an_error() {
+    let scenes = regressions("scene_parse", "toml");
+    let objs = regressions("obj_load", "obj");
+    assert!(
+        scenes.len() >= 5 && objs.len() >= 8,
+        "regression inputs missing"
+    );
+    for p in scenes.iter().chain(&objs) {
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        let outcome = if name.ends_with(".toml") {
+            shadelab_scene::load_scene(p)
+                .map_err(|e| e.to_string())
+                .and_then(|l| render(&l.scene).map(|_| ()).map_err(|e| e.to_string()))
+        } else {
+            shadelab_mesh::obj::load_obj(p)
+                .map_err(|e| e.to_string())
+                .and_then(|l| l.mesh.validate().map_err(|e| e.to_string()))
+        };
+        let want = expected_outcome(&name)
+            .unwrap_or_else(|| panic!("{name}: add its expected outcome to this test"));
+        match outcome {
+            Ok(()) => assert_eq!(
+                want, "ok",
+                "{name}: loaded, expected an error with {want:?}"
+            ),
+            Err(e) => assert!(
+                want != "ok" && e.contains(want),
+                "{name}: got the error {e:?}, expected {want:?}"
+            ),
+        }
+    }
+}
