@@ -267,7 +267,17 @@ fn raster_clipped(
     emit: &mut impl FnMut(Fragment),
     stats: &mut RasterStats,
 ) {
+    // A vertex at the eye (w = 0) lies on the near plane z = −w when z = 0 too, so clipping keeps
+    // it; it has no screen position. Such a triangle touches the eye and covers nothing drawable.
+    if t.iter().any(|v| !(v.clip.w > 0.0)) {
+        stats.culled = true;
+        return;
+    }
     let s = t.map(|v| vp.to_screen(v.clip));
+    if s.iter().any(|v| !v.is_finite()) {
+        stats.culled = true;
+        return;
+    }
     if !s.iter().all(|v| vp.in_guard_band(*v)) {
         // Only rounding can leave a clipped vertex at w ≤ 0 or outside the guard band; its
         // snapped position would overflow the integer edge functions. Nothing to draw.
@@ -290,9 +300,18 @@ fn raster_clipped(
                 wts[k] = t[k].lambda * inv_w[k];
             }
             Interpolation::Affine => {
-                // μ_j = λ_j w_j / w (the same point's weights in screen space).
+                // μ_j = λ_j w_j / w (the same point's weights in screen space) when every
+                // original vertex is in front of the eye. A vertex behind it (w ≤ 0) has no
+                // screen position: μ then explodes (±1e6 seen, tests/robust_raster.rs), so the
+                // vertices the near plane creates carry their true (object-space) weights λ and
+                // are interpolated screen-linearly from there, as GL clips noperspective varyings.
                 let ow = Vec3::new(orig[0].w, orig[1].w, orig[2].w);
-                wts[k] = t[k].lambda * ow / w;
+                let all_front = orig.iter().all(|c| c.w > 0.0);
+                wts[k] = if all_front {
+                    t[k].lambda * ow / w
+                } else {
+                    t[k].lambda
+                };
                 inv_w[k] = 1.0;
             }
         }
