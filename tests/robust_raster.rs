@@ -815,7 +815,10 @@ proptest! {
         let n = (w * h) as usize;
         prop_assert_eq!((fb.width, fb.height), (w, h));
         prop_assert_eq!(
-            [fb.color.len(), fb.depth.len(), fb.prim.len(), fb.coverage.len(), fb.scalar.len(), fb.eye_depth.len()],
+            [
+                fb.color.len(), fb.depth.len(), fb.prim.len(),
+                fb.coverage.len(), fb.scalar.len(), fb.eye_depth.len(),
+            ],
             [n; 6]
         );
         // Bounding box of the projected vertices (all are in front of the eye).
@@ -835,13 +838,17 @@ proptest! {
         for y in 0..h {
             for x in 0..w {
                 let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
-                let outside = cx < lo[0] - widen || cx > hi[0] + widen || cy < lo[1] - widen || cy > hi[1] + widen;
+                let outside = cx < lo[0] - widen || cx > hi[0] + widen
+                    || cy < lo[1] - widen || cy > hi[1] + widen;
                 let i = (y * w + x) as usize;
                 if fb.prim[i] != NO_PRIM {
                     prop_assert!((fb.prim[i] as usize) < out.primitives.len());
                 }
                 if outside {
-                    prop_assert_eq!(fb.color[i].to_array().map(f32::to_bits), scene.background.to_array().map(f32::to_bits));
+                    prop_assert_eq!(
+                        fb.color[i].to_array().map(f32::to_bits),
+                        scene.background.to_array().map(f32::to_bits)
+                    );
                     prop_assert_eq!(fb.depth[i], 1.0);
                     prop_assert_eq!(fb.prim[i], NO_PRIM);
                     prop_assert_eq!(fb.coverage[i], 0);
@@ -850,7 +857,8 @@ proptest! {
                 }
             }
         }
-        let one = render(&Scene { options: RenderOptions { threads: 1, ..options }, ..scene.clone() }).expect("renders");
+        let one_thread = Scene { options: RenderOptions { threads: 1, ..options }, ..scene.clone() };
+        let one = render(&one_thread).expect("renders");
         prop_assert!(bits(&one.fb) == bits(fb), "{} threads differ from one thread", threads);
     }
 }
@@ -950,14 +958,18 @@ proptest! {
         // so they (and Gouraud/Phong colours) change in the last bit with the face order.
         let a = a.unwrap();
         let normals = shadelab_core::render::fallback_normals(&a);
-        let a = a.with_scalars(scalars.clone()).expect("scalars").with_normals(normals.clone()).expect("normals");
+        let a = a.with_scalars(scalars.clone()).expect("scalars")
+            .with_normals(normals.clone()).expect("normals");
         let b = Mesh::new(pos, &permuted).expect("same faces").with_scalars(scalars).expect("scalars")
             .with_normals(normals).expect("normals");
         let cam = simple_camera(dir, dist, ortho);
         prop_assume!(cam.is_some());
         let cam = cam.unwrap();
         let interp = if affine_interp { Interpolation::Affine } else { Interpolation::Perspective };
-        let options = RenderOptions { interpolation: interp, ..RenderOptions::DEFAULT.with_shading(shading_of(shading)) };
+        let options = RenderOptions {
+            interpolation: interp,
+            ..RenderOptions::DEFAULT.with_shading(shading_of(shading))
+        };
         let ra = render(&scene_of(a.clone(), cam, W, H, options)).expect("renders");
         let rb = render(&scene_of(b, cam, W, H, options)).expect("renders");
         let rep = replicate(&a, &cam, W, H, interp);
@@ -971,10 +983,16 @@ proptest! {
                 ties += 1;
                 continue;
             }
-            let face_a = (ra.fb.prim[i] != NO_PRIM).then(|| ra.primitives[ra.fb.prim[i] as usize].face as usize);
-            let face_b = (rb.fb.prim[i] != NO_PRIM).then(|| perm[rb.primitives[rb.fb.prim[i] as usize].face as usize]);
+            let face_a = (ra.fb.prim[i] != NO_PRIM)
+                .then(|| ra.primitives[ra.fb.prim[i] as usize].face as usize);
+            let face_b = (rb.fb.prim[i] != NO_PRIM)
+                .then(|| perm[rb.primitives[rb.fb.prim[i] as usize].face as usize]);
             prop_assert_eq!(face_a, face_b, "visible face at pixel {}", i);
-            prop_assert_eq!(ra.fb.color[i].to_array().map(f32::to_bits), rb.fb.color[i].to_array().map(f32::to_bits), "colour at pixel {}", i);
+            prop_assert_eq!(
+                ra.fb.color[i].to_array().map(f32::to_bits),
+                rb.fb.color[i].to_array().map(f32::to_bits),
+                "colour at pixel {}", i
+            );
             prop_assert_eq!(ra.fb.depth[i].to_bits(), rb.fb.depth[i].to_bits());
             prop_assert_eq!(ra.fb.eye_depth[i].to_bits(), rb.fb.eye_depth[i].to_bits());
             prop_assert_eq!(ra.fb.scalar[i].to_bits(), rb.fb.scalar[i].to_bits());
@@ -1049,7 +1067,8 @@ proptest! {
             })
             .collect();
         let n = positions.len();
-        let faces: Vec<Vec<u32>> = faces.iter().map(|f| f.iter().map(|&i| (i % n) as u32).collect()).collect();
+        let faces: Vec<Vec<u32>> =
+            faces.iter().map(|f| f.iter().map(|&i| (i % n) as u32).collect()).collect();
         let mesh = Mesh::new(positions, &faces);
         prop_assume!(mesh.is_ok());
         let scalars: Vec<f32> = (0..n).map(|i| i as f32 / n as f32).collect();
@@ -1235,13 +1254,21 @@ proptest! {
             for x in 0..W {
                 let got = out.fb.coverage[(y * W + x) as usize];
                 let c = (x as f64 + 0.5, y as f64 + 0.5);
-                let probes = [(0.0, 0.0), (PROBE_PX, 0.0), (-PROBE_PX, 0.0), (0.0, PROBE_PX), (0.0, -PROBE_PX)];
-                let seen: Option<Vec<bool>> = probes.iter().map(|d| sees_patch(inv, plane, (c.0 + d.0, c.1 + d.1))).collect();
+                let probes =
+                    [(0.0, 0.0), (PROBE_PX, 0.0), (-PROBE_PX, 0.0), (0.0, PROBE_PX), (0.0, -PROBE_PX)];
+                let seen: Option<Vec<bool>> =
+                    probes.iter().map(|d| sees_patch(inv, plane, (c.0 + d.0, c.1 + d.1))).collect();
                 let Some(seen) = seen else { continue };
                 if seen.iter().all(|&s| s) {
-                    prop_assert!(!got.is_multiple_of(2), "coverage {} at ({}, {}), which sees the patch", got, x, y);
+                    prop_assert!(
+                        !got.is_multiple_of(2),
+                        "coverage {} at ({}, {}), which sees the patch", got, x, y
+                    );
                 } else if seen.iter().all(|&s| !s) {
-                    prop_assert!(got.is_multiple_of(2), "coverage {} at ({}, {}), which does not see the patch", got, x, y);
+                    prop_assert!(
+                        got.is_multiple_of(2),
+                        "coverage {} at ({}, {}), which does not see the patch", got, x, y
+                    );
                 }
             }
         }
