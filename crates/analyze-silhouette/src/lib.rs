@@ -4,7 +4,7 @@
 //!
 //! - The measured outline comes from the render's coverage, located to sub-pixel precision on
 //!   the contour edges that produced it ([`extract`]).
-//! - The reference is the analytic outline of the generator's surface ([`reference`]), or the
+//! - The reference is the analytic outline of the generator's surface ([`reference`](mod@reference)), or the
 //!   outline of a finer reference mesh extracted the same way as the input's.
 //! - Deviation is measured both ways (input → reference and reference → input), Hausdorff-style.
 //! - A sweep over N rebuilds the generator family ([`family`]) under the same camera, beside the

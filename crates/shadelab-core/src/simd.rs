@@ -6,7 +6,7 @@
 //! (FMA contraction may change the last bits, well inside [`crate::kernel::KERNEL_TOLERANCE`]).
 #![allow(unsafe_code)]
 
-/// Which code path [`dispatch`] takes on this CPU.
+/// Which code path the multiversioned kernels take on this CPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Level {
     /// AVX-512F/VL (16 lanes per register).
