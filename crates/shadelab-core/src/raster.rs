@@ -269,7 +269,7 @@ fn raster_clipped(
 ) {
     // A vertex at the eye (w = 0) lies on the near plane z = −w when z = 0 too, so clipping keeps
     // it; it has no screen position. Such a triangle touches the eye and covers nothing drawable.
-    if t.iter().any(|v| !(v.clip.w > 0.0)) {
+    if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
         stats.culled = true;
         return;
     }
