@@ -1,54 +1,17 @@
 //! `shadelab analyze highlights` end to end: a bare sphere, the designed sweep against the
 //! closed form, plots, and refusal of bad input.
 
-use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[macro_use]
+mod support;
+
+use std::path::Path;
 
 /// The bound on |measured − predicted| / predicted where the prediction exceeds 0.02.
 const LOSS_REL_TOL: f64 = 0.10;
 /// The bound on the loss of a highlight centred on a vertex.
 const VERTEX_LOSS_MAX: f64 = 0.01;
 
-fn shadelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("running shadelab")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_analyze_highlights");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json_of(args: &[&str], name: &str) -> Value {
-    let out = tmp(name);
-    let mut all = vec!["analyze", "highlights"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--json", out.to_str().unwrap()]);
-    let o = shadelab(&all);
-    assert!(
-        o.status.success(),
-        "{all:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
-}
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let mut all = vec!["analyze", "highlights"];
-    all.extend_from_slice(args);
-    let o = shadelab(&all);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{all:?} succeeded");
-    assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
-    for e in expect {
-        assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
-    }
-}
+analyze_cli_helpers!("highlights", "cli_analyze_highlights");
 
 #[test]
 fn cli_sphere_with_sweep_writes_json_and_plots() {

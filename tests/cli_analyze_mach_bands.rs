@@ -1,53 +1,16 @@
 //! `shadelab analyze mach-bands` end to end: the flat cylinder scene's jumps against the closed
 //! form, a bare generator mesh with plots, and refusal of bad input.
 
-use serde_json::Value;
+#[macro_use]
+mod support;
+
 use std::f64::consts::TAU;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 /// Float buffers: the bound on every C0 jump of a flat-shaded facet edge.
 const C0_TOL: f64 = 1e-4;
 
-fn shadelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("running shadelab")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_analyze_mach_bands");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json_of(args: &[&str], name: &str) -> Value {
-    let out = tmp(name);
-    let mut all = vec!["analyze", "mach-bands"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--json", out.to_str().unwrap()]);
-    let o = shadelab(&all);
-    assert!(
-        o.status.success(),
-        "{all:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
-}
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let mut all = vec!["analyze", "mach-bands"];
-    all.extend_from_slice(args);
-    let o = shadelab(&all);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{all:?} succeeded");
-    assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
-    for e in expect {
-        assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
-    }
-}
+analyze_cli_helpers!("mach-bands", "cli_analyze_mach_bands");
 
 /// fixtures/scenes/flat-cylinder.toml: 320×240, orthographic height 3 (80 px per unit, centre
 /// x = 160), light toward (0.5, 0, 1), k_d = 1, no ambient. Facet k of 16 spans longitudes

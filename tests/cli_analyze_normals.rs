@@ -1,9 +1,11 @@
 //! `shadelab analyze normals` end to end: the hidden-geometry detector on the corrugated strip
 //! and smooth generators, the per-weighting figures in the JSON, plots, and refusal of bad input.
 
+#[macro_use]
+mod support;
+
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 /// Max's weights at icosphere vertices (f32 positions ~6e-8 off the sphere): the bound.
 const MAX_SPHERE_TOL_RAD: f64 = 1e-6;
@@ -11,45 +13,7 @@ const MAX_SPHERE_TOL_RAD: f64 = 1e-6;
 /// f32 rounding of a unit normal's components, as stored in the JSON.
 const DIAGONAL_TOL: f64 = 1e-6;
 
-fn shadelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("running shadelab")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_analyze_normals");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json_of(args: &[&str], name: &str) -> Value {
-    let out = tmp(name);
-    let mut all = vec!["analyze", "normals"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--json", out.to_str().unwrap()]);
-    let o = shadelab(&all);
-    assert!(
-        o.status.success(),
-        "{all:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
-}
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let mut all = vec!["analyze", "normals"];
-    all.extend_from_slice(args);
-    let o = shadelab(&all);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{all:?} succeeded");
-    assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
-    for e in expect {
-        assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
-    }
-}
+analyze_cli_helpers!("normals", "cli_analyze_normals");
 
 #[test]
 fn cli_corrugated_strip_flags_every_interior_vertex() {

@@ -2,9 +2,8 @@
 //! 0 or 1 at 45°), triangulated invariance and the two diagonals' disagreement in the JSON, a
 //! followed point given on the command line, plots, and refusal of bad input.
 
-use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[macro_use]
+mod support;
 
 /// The tolerance on the scanline centre value.
 const CENTRE_TOL: f64 = 0.02;
@@ -12,45 +11,7 @@ const CENTRE_TOL: f64 = 0.02;
 /// The bound on the triangulated range over angles.
 const TRIANGLE_RANGE_TOL: f64 = 0.01;
 
-fn shadelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("running shadelab")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_analyze_rotation");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json_of(args: &[&str], name: &str) -> Value {
-    let out = tmp(name);
-    let mut all = vec!["analyze", "rotation"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--json", out.to_str().unwrap()]);
-    let o = shadelab(&all);
-    assert!(
-        o.status.success(),
-        "{all:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
-}
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let mut all = vec!["analyze", "rotation"];
-    all.extend_from_slice(args);
-    let o = shadelab(&all);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{all:?} succeeded");
-    assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
-    for e in expect {
-        assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
-    }
-}
+analyze_cli_helpers!("rotation", "cli_analyze_rotation");
 
 #[test]
 fn cli_saddle_quad_closed_form() {

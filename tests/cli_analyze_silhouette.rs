@@ -2,9 +2,11 @@
 //! r(1 − cos(π/N)), the sweep and the N needed for ε in the JSON, an OBJ against a reference
 //! mesh, a perspective view, plots, and refusal of bad input with a message naming the problem.
 
+#[macro_use]
+mod support;
+
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
 /// Projected radius (px) of the unit sphere in the default view: the bounding sphere's diameter
 /// fills 0.8 of the 512 px image height.
@@ -17,45 +19,7 @@ const ISSUE_TOL_PX: f64 = 0.5;
 /// projected edges, sampled every 0.25 px).
 const EXACT_TOL_PX: f64 = 2e-3;
 
-fn shadelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("running shadelab")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_analyze_silhouette");
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json_of(args: &[&str], name: &str) -> Value {
-    let out = tmp(name);
-    let mut all = vec!["analyze", "silhouette"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--json", out.to_str().unwrap()]);
-    let o = shadelab(&all);
-    assert!(
-        o.status.success(),
-        "{all:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
-}
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let mut all = vec!["analyze", "silhouette"];
-    all.extend_from_slice(args);
-    let o = shadelab(&all);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{all:?} succeeded");
-    assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
-    for e in expect {
-        assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
-    }
-}
+analyze_cli_helpers!("silhouette", "cli_analyze_silhouette");
 
 /// Write a generator's mesh as OBJ, optionally moved along x.
 fn obj(name: &str, generator: &str, dx: f32) -> PathBuf {

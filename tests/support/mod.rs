@@ -1,0 +1,57 @@
+//! Helpers shared by the `shadelab analyze NAME` end-to-end tests.
+
+/// Defines, in the calling test file, `shadelab(args)` (run the binary from the package root),
+/// `tmp(name)` (a path in this test's own temporary folder), `json_of(args, name)` (run
+/// `shadelab analyze NAME ARGS --json FILE`, assert success, parse the JSON) and
+/// `refused(args, expect)` (the command fails without panicking and stderr names every `expect`).
+macro_rules! analyze_cli_helpers {
+    ($name:literal, $dir:literal) => {
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn shadelab(args: &[&str]) -> std::process::Output {
+            std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
+                .args(args)
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .output()
+                .expect("running shadelab")
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn tmp(name: &str) -> std::path::PathBuf {
+            let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join($dir);
+            std::fs::create_dir_all(&d).unwrap();
+            d.join(name)
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn json_of(args: &[&str], name: &str) -> serde_json::Value {
+            let out = tmp(name);
+            let mut all = vec!["analyze", $name];
+            all.extend_from_slice(args);
+            all.extend_from_slice(&["--json", out.to_str().unwrap()]);
+            let o = shadelab(&all);
+            assert!(
+                o.status.success(),
+                "{all:?}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn refused(args: &[&str], expect: &[&str]) {
+            let mut all = vec!["analyze", $name];
+            all.extend_from_slice(args);
+            let o = shadelab(&all);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{all:?} succeeded");
+            assert!(!err.contains("panicked"), "{all:?} panicked: {err}");
+            for e in expect {
+                assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
+            }
+        }
+    };
+}
