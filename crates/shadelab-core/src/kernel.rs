@@ -2,8 +2,16 @@
 //! structure-of-arrays G-buffer (world position and interpolated normal per pixel) in lanes of
 //! [`LANES`] floats, branch-free inside the lane loop, with the CPU's widest vector unit chosen at
 //! run time (see [`crate::simd`]). Invariant: within [`KERNEL_TOLERANCE`] (max abs) of
-//! [`crate::Lighting::shade`] on every pixel; the result depends only on the inputs, not on the
-//! CPU feature chosen or the chunking (every lane is computed independently).
+//! [`crate::Lighting::shade`] on every pixel; each lane's result depends only on its own inputs,
+//! not on the chunking (per-chunk skips only skip work whose result is known per lane), and is
+//! the same on the AVX-512 and AVX2 paths (both fuse multiply-adds); the baseline path rounds
+//! multiply-adds twice and may differ from them in the last bits.
+//!
+//! Where the time goes (per 16-pixel chunk and light): L and the attenuation (a square root and
+//! two divisions), N·L and R·V, then x^n — by repeated squaring when n is a whole number ≤ 256
+//! (the common case), else 2^(n log2 x) with minimax polynomials — skipped for chunks with no
+//! lane lit or above the specular floor ([`SPEC_FLOOR_LOG2`]). See benches/README.md for the
+//! measured throughput.
 
 use crate::illum::{AttenuationClamp, LightKind, Lighting, Material, Specular};
 use glam::Vec3;
@@ -12,9 +20,10 @@ use glam::Vec3;
 pub const LANES: usize = 16;
 
 /// Largest difference (absolute, per channel) allowed between this kernel and the exact scalar
-/// model: the polynomial `pow` is accurate to ~1e-6 relative and the rest differs by f32 rounding
-/// (FMA contraction, reciprocal square roots), amplified at most by n·x^(n−1) ≤ 200 in the
-/// specular term; 1e-4 is the accuracy the analyzers need (1/255 ≈ 3.9e-3 is one 8-bit step).
+/// model: x^n is accurate to ~n ulp relative (≤ 1.5e-5 at n = 256) by squaring and ~1e-6 through
+/// the polynomials, contributions below 2^−24 are dropped, and the rest differs by f32 rounding
+/// (FMA contraction), amplified at most by n·x^(n−1) ≤ 200 in the specular term; 1e-4 is the
+/// accuracy the analyzers need (1/255 ≈ 3.9e-3 is one 8-bit step).
 pub const KERNEL_TOLERANCE: f32 = 1e-4;
 
 /// A G-buffer slice in structure-of-arrays form. All slices have the same length.
@@ -59,31 +68,59 @@ impl Viewer {
 /// [`crate::illum::unit_normal`]'s guard); the renderer passes the facet normal instead.
 const MIN_LEN2: f32 = 1e-30;
 
-/// 2^x for x ≤ 0, via round-to-nearest and a degree-7 polynomial on [−0.5, 0.5]: truncation
-/// error (½ ln 2)^8 / 8! ≈ 5e-9 relative. Results below 2^−125 are flushed to 0: they are far
-/// below any tolerance, and denormal results would make every later multiply take a slow
-/// microcode path (measured: the m = 1 kernel ran ~5× slower on highlight-free pixels).
+/// `a·b + c`, fused (one rounding) where the path has FMA, else a multiply then an add. Both
+/// vector paths (AVX-512, AVX2) fuse, so they give identical bits; the baseline path rounds twice
+/// and may differ from them in the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add`
+/// itself would call libm's `fmaf` per lane on a CPU without FMA, hence the switch.
 #[inline(always)]
-fn exp2_neg(x: f32) -> f32 {
+fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// `x·x + y·y + z·z` (or any three-term dot product) with fused steps where available.
+#[inline(always)]
+fn dot3<const FMA: bool>(a: [f32; 3], b: [f32; 3]) -> f32 {
+    fmadd::<FMA>(a[2], b[2], fmadd::<FMA>(a[1], b[1], a[0] * b[0]))
+}
+
+/// 1.5·2^23: adding it to |x| < 2^22 leaves x rounded to the nearest integer (ties to even) in
+/// the low mantissa bits, so rounding and the float → int step need no conversion instruction
+/// (Rust's saturating `as i32` does not vectorise: it compiled to a scalar loop over the lanes).
+const ROUND_SHIFT: f32 = 12_582_912.0;
+
+/// 2^x for x ≤ 0, via round-to-nearest and a degree-5 minimax polynomial for 2^f on
+/// [−0.5, 0.5] (relative error 7.5e-8 in exact arithmetic, 2.4e-7 evaluated in f32; fitted by
+/// iteratively reweighted least squares on 4000 Chebyshev nodes). Results below 2^−125 are
+/// flushed to 0: denormal results would make every later multiply take a slow microcode path
+/// (measured: the m = 1 kernel ran ~5× slower on highlight-free pixels).
+#[inline(always)]
+fn exp2_neg<const FMA: bool>(x: f32) -> f32 {
     let tiny = x < -125.0;
     let x = x.max(-125.0);
-    let i = x.round();
-    let f = (x - i) * std::f32::consts::LN_2;
-    // e^f, Horner.
-    let p = 1.0
-        + f * (1.0
-            + f * (0.5
-                + f * (1.0 / 6.0
-                    + f * (1.0 / 24.0
-                        + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
-    let scale = f32::from_bits(((i as i32 + 127) as u32) << 23);
+    let t = x + ROUND_SHIFT;
+    let i = t - ROUND_SHIFT;
+    let f = x - i;
+    let mut p = 0.001_327_647_1;
+    for c in [
+        0.009_675_542,
+        0.055_507_13,
+        0.240_221_2,
+        0.693_146_94,
+        1.000_000_1,
+    ] {
+        p = fmadd::<FMA>(p, f, c);
+    }
+    // The integer i ∈ [−125, 0] sits in the low bits of t; 2^i is built from it directly.
+    let k = (t.to_bits() as i32).wrapping_sub(ROUND_SHIFT.to_bits() as i32);
+    let scale = f32::from_bits(((k + 127) as u32) << 23);
     if tiny { 0.0 } else { p * scale }
 }
 
-/// log2(x) for x > 0 (normal floats): exponent from the bits, mantissa mapped into
-/// [√½, √2) and log via the atanh series to s^9 (|s| ≤ 0.172: truncation ≈ 3e-9).
+/// log2(x) for x > 0 (normal floats): exponent from the bits, mantissa m mapped into [√½, √2),
+/// s = (m − 1)/(m + 1) and log2 m = s·P(s²) with P a 4-term minimax polynomial (absolute error
+/// 3.4e-10 on |s| ≤ 0.172, fitted as for [`exp2_neg`]).
 #[inline(always)]
-fn log2_pos(x: f32) -> f32 {
+fn log2_pos<const FMA: bool>(x: f32) -> f32 {
     let bits = x.to_bits();
     let mut e = ((bits >> 23) & 0xff) as i32 - 127;
     let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
@@ -93,20 +130,93 @@ fn log2_pos(x: f32) -> f32 {
     e += big as i32;
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let series =
-        s * (2.0 + s2 * (2.0 / 3.0 + s2 * (2.0 / 5.0 + s2 * (2.0 / 7.0 + s2 * (2.0 / 9.0)))));
-    e as f32 + series * std::f32::consts::LOG2_E
+    let mut series = 0.431_748_3;
+    for c in [0.576_713_86, 0.961_798_85, 2.885_39] {
+        series = fmadd::<FMA>(series, s2, c);
+    }
+    fmadd::<FMA>(s, series, e as f32)
 }
 
-/// x^n for x > 0, and 0 for x ≤ 0 (the model's guarded power).
+/// x^n for x > 0, and 0 for x ≤ 0 (the model's guarded power), through 2^(n log2 x).
 #[inline(always)]
-fn pow_guarded(x: f32, n: f32) -> f32 {
+fn pow_guarded<const FMA: bool>(x: f32, n: f32) -> f32 {
     // x > 1 happens only through rounding of unit vectors: the exponent is clamped to ≤ 0 there.
     if x > 0.0 {
-        exp2_neg((n * log2_pos(x.max(f32::MIN_POSITIVE))).min(0.0))
+        exp2_neg::<FMA>((n * log2_pos::<FMA>(x.max(f32::MIN_POSITIVE))).min(0.0))
     } else {
         0.0
     }
+}
+
+/// Largest exponent raised by repeated squaring ([`pow_lanes`]); larger or fractional exponents
+/// go through [`pow_guarded`]. At 256, squaring costs at most 8 squarings and 8 products per lane
+/// against ~12 multiply-adds and a division, and its relative error stays below ~n ulp.
+const MAX_SQUARING_EXPONENT: f32 = 256.0;
+
+/// `n` as the exponent of [`pow_lanes`]'s repeated squaring, if it is a whole number in
+/// 1..=[`MAX_SQUARING_EXPONENT`].
+fn squaring_exponent(n: f32) -> Option<u32> {
+    ((1.0..=MAX_SQUARING_EXPONENT).contains(&n) && n.fract() == 0.0).then_some(n as u32)
+}
+
+/// Specular contributions x^n below this are dropped (set to exactly 0) by the kernel: 2^−24 is
+/// under half an ulp of any colour value ≥ 0.5 and 1/65 000 of an 8-bit step, far inside
+/// [`KERNEL_TOLERANCE`]. Because the cut is a property of each lane's own x (x < 2^(−24/n), see
+/// [`spec_cut`]), whole chunks below it may skip the power without the result depending on how
+/// pixels are grouped into chunks (and so on the thread count).
+const SPEC_FLOOR_LOG2: f64 = -24.0;
+
+/// The specular cosine below which the kernel's specular power is 0: x^n < 2^−24 means
+/// x < 2^(−24/n). For n = 0 (x^0 = 1 for x > 0) nothing is cut.
+fn spec_cut(n: f32) -> f32 {
+    if n > 0.0 {
+        2f64.powf(SPEC_FLOOR_LOG2 / f64::from(n)) as f32
+    } else {
+        0.0
+    }
+}
+
+/// `min(x, 1)^n` for every lane by repeated squaring (n a positive integer), or through
+/// [`pow_guarded`] for other n; lanes whose `keep` is false give 0. Lanes below the cut are
+/// replaced by 1 before squaring, so no intermediate is ever denormal (every intermediate is
+/// ≥ x^n ≥ 2^−24 for kept lanes).
+#[inline(always)]
+fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32; LANES] {
+    let mut out = [0.0f32; LANES];
+    match s.n_int {
+        Some(n) => {
+            let mut b = [1.0f32; LANES];
+            for i in 0..LANES {
+                b[i] = if keep[i] { x[i].min(1.0) } else { 1.0 };
+            }
+            let mut r = [1.0f32; LANES];
+            let mut e = n;
+            loop {
+                if e & 1 == 1 {
+                    for i in 0..LANES {
+                        r[i] *= b[i];
+                    }
+                }
+                e >>= 1;
+                if e == 0 {
+                    break;
+                }
+                for i in 0..LANES {
+                    b[i] *= b[i];
+                }
+            }
+            for i in 0..LANES {
+                out[i] = if keep[i] { r[i] } else { 0.0 };
+            }
+        }
+        None => {
+            for i in 0..LANES {
+                let p = pow_guarded::<FMA>(x[i], s.n);
+                out[i] = if keep[i] { p } else { 0.0 };
+            }
+        }
+    }
+    out
 }
 
 /// Per-light constants, hoisted out of the pixel loop.
@@ -132,10 +242,118 @@ pub fn shade(
     crate::simd::shade_kernel(lighting, m, viewer, g, fallback, out)
 }
 
-/// The kernel body: written as independent lane loops over fixed-size chunks so that the
-/// compiler vectorises them for whatever target features the caller was compiled with.
+/// One chunk of [`LANES`] pixels while it is being shaded: inputs, the unit N and V, and the
+/// running colour. Kept small enough that the vector paths hold it in registers.
+struct Chunk {
+    p: [[f32; LANES]; 3],
+    n: [[f32; LANES]; 3],
+    v: [[f32; LANES]; 3],
+    c: [[f32; LANES]; 3],
+}
+
+/// The material's constants as the light pass needs them.
+#[derive(Clone, Copy)]
+struct Surf {
+    kd: [f32; 3],
+    ks: [f32; 3],
+    n: f32,
+    /// `n` when it is a whole number in 1..=[`MAX_SQUARING_EXPONENT`].
+    n_int: Option<u32>,
+    /// Specular cosines below this give 0 (see [`spec_cut`]).
+    x_cut: f32,
+}
+
+/// Adds one light's diffuse and specular terms to every lane of `ch`. First a lane loop for L,
+/// the attenuation, N·L and the specular cosine; then, unless no lane is lit, one for the power
+/// and the accumulation, skipping the power when no lit lane is above the cut (see
+/// [`SPEC_FLOOR_LOG2`]). Both skips give the same bits as not skipping: an unlit lane with finite
+/// attenuation adds +0. Chunks are neighbouring pixels in a frame, so most chunks skip the power
+/// (highlights are small). `POINT` and `BLINN` pick the light kind and the specular model at
+/// compile time.
 #[inline(always)]
-pub(crate) fn shade_generic(
+fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool>(
+    k: &K,
+    s: Surf,
+    ch: &mut Chunk,
+) {
+    let fma = fmadd::<FMA>;
+    let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
+    let mut diffuse = [0.0f32; LANES];
+    let mut cosine = [0.0f32; LANES];
+    let mut att = [0.0f32; LANES];
+    let mut keep = [false; LANES];
+    let mut any_lit = false;
+    let mut any_spec = false;
+    for i in 0..LANES {
+        let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
+        let v = [ch.v[0][i], ch.v[1][i], ch.v[2][i]];
+        let (l, a) = if POINT {
+            let dv = [
+                k.pos.x - ch.p[0][i],
+                k.pos.y - ch.p[1][i],
+                k.pos.z - ch.p[2][i],
+            ];
+            let d2 = dot3::<FMA>(dv, dv);
+            let d = d2.sqrt();
+            let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
+            let a = (1.0 / fma(k.c[2], d2, fma(k.c[1], d, k.c[0]))).min(att_max);
+            // As in `Light::l_and_att`: an overflowing distance contributes nothing.
+            let a = if d2.is_finite() { a } else { 0.0 };
+            ([dv[0] * inv, dv[1] * inv, dv[2] * inv], a)
+        } else {
+            (k.pos.to_array(), 1.0)
+        };
+        let ndl = dot3::<FMA>(n, l);
+        let x = if BLINN {
+            let h = [l[0] + v[0], l[1] + v[1], l[2] + v[2]];
+            let h2 = dot3::<FMA>(h, h);
+            let c = dot3::<FMA>(n, h) * (1.0 / h2.max(MIN_LEN2).sqrt());
+            if h2 > MIN_LEN2 { c } else { 0.0 }
+        } else {
+            // R·V with R = 2 (N·L) N − L.
+            let two = 2.0 * ndl;
+            let rv = [
+                fma(two, n[0], -l[0]),
+                fma(two, n[1], -l[1]),
+                fma(two, n[2], -l[2]),
+            ];
+            dot3::<FMA>(rv, v)
+        };
+        let lit = ndl > 0.0;
+        diffuse[i] = if lit { ndl } else { 0.0 };
+        cosine[i] = x;
+        att[i] = a;
+        // x > 0 as well: x^n is 0 for x ≤ 0 (this also drops NaN).
+        keep[i] = lit & (x >= s.x_cut) & (x > 0.0);
+        // A non-finite attenuation must reach the colour (∞·0 = NaN) as in the scalar model.
+        any_lit |= lit | !a.is_finite();
+        any_spec |= keep[i];
+    }
+    if !any_lit {
+        return;
+    }
+    let spec = if any_spec {
+        pow_lanes::<FMA>(&cosine, &keep, s)
+    } else {
+        [0.0; LANES]
+    };
+    // Per channel c: += att·I_c·(kd_c·diffuse + ks_c·spec).
+    let kd_i = k.intensity * Vec3::from_array(s.kd);
+    let ks_i = k.intensity * Vec3::from_array(s.ks);
+    let (kd_i, ks_i) = (kd_i.to_array(), ks_i.to_array());
+    for i in 0..LANES {
+        let (ad, as_) = (att[i] * diffuse[i], att[i] * spec[i]);
+        for c in 0..3 {
+            ch.c[c][i] = fma(ad, kd_i[c], fma(as_, ks_i[c], ch.c[c][i]));
+        }
+    }
+}
+
+/// The kernel body: lane loops over fixed-size chunks that the compiler vectorises for whatever
+/// target features the caller was compiled with. `FMA` says whether the caller's target has
+/// fused multiply-add (see [`fmadd`]).
+#[inline(always)]
+pub(crate) fn shade_generic<const FMA: bool>(
     lighting: &Lighting,
     m: &Material,
     viewer: Viewer,
@@ -164,11 +382,18 @@ pub(crate) fn shade_generic(
             },
         })
         .collect();
-    let ambient = lighting.ambient * m.ka * m.od;
-    let kd = m.kd * m.od;
-    let ks = m.ks;
+    let ambient = (lighting.ambient * m.ka * m.od).to_array();
+    let surf = Surf {
+        kd: (m.kd * m.od).to_array(),
+        ks: m.ks.to_array(),
+        n: m.n,
+        n_int: squaring_exponent(m.n),
+        x_cut: spec_cut(m.n),
+    };
     let blinn = lighting.specular == Specular::BlinnPhong;
     let dc = lighting.depth_cue;
+    let fma = fmadd::<FMA>;
+    let fallback = fallback.to_array();
     let [out_r, out_g, out_b] = out.c;
     let mut start = 0;
     while start < n_pix {
@@ -184,113 +409,67 @@ pub(crate) fn shade_generic(
                 }
             }
         };
-        let px = load(g.p[0], 0.0);
-        let py = load(g.p[1], 0.0);
-        let pz = load(g.p[2], 0.0);
-        let mut nx = load(g.n[0], 0.0);
-        let mut ny = load(g.n[1], 0.0);
-        let mut nz = load(g.n[2], 1.0);
+        let mut ch = Chunk {
+            p: [load(g.p[0], 0.0), load(g.p[1], 0.0), load(g.p[2], 0.0)],
+            n: [load(g.n[0], 0.0), load(g.n[1], 0.0), load(g.n[2], 1.0)],
+            v: [[0.0; LANES]; 3],
+            c: ambient.map(|a| [a; LANES]),
+        };
         // Renormalise N; V toward the viewer.
-        let mut vx = [0.0f32; LANES];
-        let mut vy = [0.0f32; LANES];
-        let mut vz = [0.0f32; LANES];
         for i in 0..LANES {
-            let l2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
+            let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
+            let l2 = dot3::<FMA>(n, n);
             let ok = l2 > MIN_LEN2;
             let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
-            nx[i] = if ok { nx[i] * inv } else { fallback.x };
-            ny[i] = if ok { ny[i] * inv } else { fallback.y };
-            nz[i] = if ok { nz[i] * inv } else { fallback.z };
-            if viewer.at_infinity {
-                vx[i] = -viewer.forward.x;
-                vy[i] = -viewer.forward.y;
-                vz[i] = -viewer.forward.z;
+            let v = if viewer.at_infinity {
+                (-viewer.forward).to_array()
             } else {
-                let (dx, dy, dz) = (
-                    viewer.eye.x - px[i],
-                    viewer.eye.y - py[i],
-                    viewer.eye.z - pz[i],
-                );
-                let inv = 1.0 / (dx * dx + dy * dy + dz * dz).max(MIN_LEN2).sqrt();
-                vx[i] = dx * inv;
-                vy[i] = dy * inv;
-                vz[i] = dz * inv;
+                let d = [
+                    viewer.eye.x - ch.p[0][i],
+                    viewer.eye.y - ch.p[1][i],
+                    viewer.eye.z - ch.p[2][i],
+                ];
+                let inv = 1.0 / dot3::<FMA>(d, d).max(MIN_LEN2).sqrt();
+                [d[0] * inv, d[1] * inv, d[2] * inv]
+            };
+            for c in 0..3 {
+                ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
+                ch.v[c][i] = v[c];
             }
         }
-        let mut r = [ambient.x; LANES];
-        let mut gg = [ambient.y; LANES];
-        let mut b = [ambient.z; LANES];
         for k in &lights {
-            // L and f_att per lane; the light's kind is decided once per chunk, not per lane.
-            let mut lx = [0.0f32; LANES];
-            let mut ly = [0.0f32; LANES];
-            let mut lz = [0.0f32; LANES];
-            let mut att = [1.0f32; LANES];
-            if k.point {
-                let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
-                for i in 0..LANES {
-                    let (dx, dy, dz) = (k.pos.x - px[i], k.pos.y - py[i], k.pos.z - pz[i]);
-                    let d2 = dx * dx + dy * dy + dz * dz;
-                    let d = d2.sqrt();
-                    let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
-                    lx[i] = dx * inv;
-                    ly[i] = dy * inv;
-                    lz[i] = dz * inv;
-                    let a = (1.0 / (k.c[0] + k.c[1] * d + k.c[2] * d2)).min(att_max);
-                    // As in `Light::l_and_att`: an overflowing distance contributes nothing.
-                    att[i] = if d2.is_finite() { a } else { 0.0 };
-                }
-            } else {
-                lx = [k.pos.x; LANES];
-                ly = [k.pos.y; LANES];
-                lz = [k.pos.z; LANES];
-            }
-            let mut ndl = [0.0f32; LANES];
-            let mut x = [0.0f32; LANES];
-            for i in 0..LANES {
-                ndl[i] = nx[i] * lx[i] + ny[i] * ly[i] + nz[i] * lz[i];
-            }
-            if blinn {
-                for i in 0..LANES {
-                    let (hx, hy, hz) = (lx[i] + vx[i], ly[i] + vy[i], lz[i] + vz[i]);
-                    let h2 = hx * hx + hy * hy + hz * hz;
-                    let inv = 1.0 / h2.max(MIN_LEN2).sqrt();
-                    let c = (nx[i] * hx + ny[i] * hy + nz[i] * hz) * inv;
-                    x[i] = if h2 > MIN_LEN2 { c } else { 0.0 };
-                }
-            } else {
-                for i in 0..LANES {
-                    // R·V with R = 2 (N·L) N − L.
-                    let two = 2.0 * ndl[i];
-                    x[i] = (two * nx[i] - lx[i]) * vx[i]
-                        + (two * ny[i] - ly[i]) * vy[i]
-                        + (two * nz[i] - lz[i]) * vz[i];
-                }
-            }
-            for i in 0..LANES {
-                let spec = pow_guarded(x[i], m.n);
-                let lit = ndl[i] > 0.0;
-                let d = if lit { ndl[i] } else { 0.0 };
-                let spec = if lit { spec } else { 0.0 };
-                let a = att[i];
-                r[i] += a * k.intensity.x * (kd.x * d + ks.x * spec);
-                gg[i] += a * k.intensity.y * (kd.y * d + ks.y * spec);
-                b[i] += a * k.intensity.z * (kd.z * d + ks.z * spec);
+            // The light's kind and the specular model are decided once per chunk, not per lane.
+            match (k.point, blinn) {
+                (true, false) => light_pass::<FMA, true, false>(k, surf, &mut ch),
+                (true, true) => light_pass::<FMA, true, true>(k, surf, &mut ch),
+                (false, false) => light_pass::<FMA, false, false>(k, surf, &mut ch),
+                (false, true) => light_pass::<FMA, false, true>(k, surf, &mut ch),
             }
         }
         if let Some(dc) = dc {
+            let inv_range = 1.0 / (dc.z_back - dc.z_front);
+            let color = dc.color.to_array();
             for i in 0..LANES {
-                let z0 = (px[i] - viewer.eye.x) * viewer.forward.x
-                    + (py[i] - viewer.eye.y) * viewer.forward.y
-                    + (pz[i] - viewer.eye.z) * viewer.forward.z;
-                let t = ((z0 - dc.z_front) / (dc.z_back - dc.z_front)).clamp(0.0, 1.0);
-                let s0 = dc.s_front + t * (dc.s_back - dc.s_front);
-                r[i] = s0 * r[i] + (1.0 - s0) * dc.color.x;
-                gg[i] = s0 * gg[i] + (1.0 - s0) * dc.color.y;
-                b[i] = s0 * b[i] + (1.0 - s0) * dc.color.z;
+                let z0 = dot3::<FMA>(
+                    [
+                        ch.p[0][i] - viewer.eye.x,
+                        ch.p[1][i] - viewer.eye.y,
+                        ch.p[2][i] - viewer.eye.z,
+                    ],
+                    viewer.forward.to_array(),
+                );
+                let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
+                let s0 = fma(t, dc.s_back - dc.s_front, dc.s_front);
+                for c in 0..3 {
+                    ch.c[c][i] = fma(s0, ch.c[c][i] - color[c], color[c]);
+                }
             }
         }
-        for (dst, src) in [(&mut *out_r, &r), (&mut *out_g, &gg), (&mut *out_b, &b)] {
+        for (dst, src) in [
+            (&mut *out_r, &ch.c[0]),
+            (&mut *out_g, &ch.c[1]),
+            (&mut *out_b, &ch.c[2]),
+        ] {
             match dst[start..].get_mut(..LANES) {
                 Some(full) => full.copy_from_slice(src),
                 None => dst[start..start + len].copy_from_slice(&src[..len]),
@@ -304,19 +483,67 @@ pub(crate) fn shade_generic(
 mod tests {
     use super::*;
 
+    /// Relative error allowed of x^n by repeated squaring: each squaring doubles the relative
+    /// error carried and adds half an ulp, so n = 256 may carry ~256 half-ulps ≈ 1.5e-5.
+    const SQUARING_REL_TOL: f32 = 256.0 * f32::EPSILON;
+
+    #[test]
+    fn analytic_pow_lanes_matches_powf_above_the_cut() {
+        for n in [
+            1.0f32, 2.0, 3.0, 10.0, 32.0, 100.0, 255.0, 256.0, 0.5, 20.5, 300.0,
+        ] {
+            let surf = Surf {
+                kd: [0.0; 3],
+                ks: [0.0; 3],
+                n,
+                n_int: squaring_exponent(n),
+                x_cut: spec_cut(n),
+            };
+            for k in 0..200 {
+                let x: [f32; LANES] = std::array::from_fn(|i| (k * LANES + i) as f32 / 3199.0);
+                let keep = x.map(|v| v >= surf.x_cut && v > 0.0);
+                let got = pow_lanes::<true>(&x, &keep, surf);
+                for i in 0..LANES {
+                    let want = f64::from(x[i]).powf(f64::from(n)).min(1.0);
+                    if keep[i] {
+                        let rel = ((f64::from(got[i]) - want) / want).abs() as f32;
+                        assert!(
+                            rel <= SQUARING_REL_TOL,
+                            "{}^{n}: {} vs {want}",
+                            x[i],
+                            got[i]
+                        );
+                    } else {
+                        assert_eq!(got[i], 0.0);
+                        assert!(
+                            want < 2f64.powf(SPEC_FLOOR_LOG2) * (1.0 + 1e-6),
+                            "{}^{n} = {want} cut",
+                            x[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn pow_matches_powf() {
         let mut worst = 0.0f32;
         for i in 1..=2000 {
             let x = i as f32 / 2000.0;
             for n in [0.5f32, 1.0, 4.0, 10.0, 32.0, 100.0, 200.0] {
-                let d = (pow_guarded(x, n) - x.powf(n)).abs();
+                let want = x.powf(n);
+                let d = (pow_guarded::<false>(x, n) - want)
+                    .abs()
+                    .max((pow_guarded::<true>(x, n) - want).abs());
                 worst = worst.max(d);
             }
         }
         assert!(worst < 2e-6, "worst pow error {worst}");
-        assert_eq!(pow_guarded(0.0, 3.0), 0.0);
-        assert_eq!(pow_guarded(-0.5, 3.0), 0.0);
+        for (x, n) in [(0.0, 3.0), (-0.5, 3.0)] {
+            assert_eq!(pow_guarded::<false>(x, n), 0.0);
+            assert_eq!(pow_guarded::<true>(x, n), 0.0);
+        }
     }
 }
 
@@ -338,7 +565,7 @@ mod prop {
         fn prop_kernel_matches_scalar_model(
             pts in proptest::collection::vec((v3(2.0), v3(1.0)), 1..40),
             lights in proptest::collection::vec((v3(6.0), v3(1.5), any::<bool>(), 0.0f32..0.3, 0.0f32..0.1), 1..5),
-            n in 0.0f32..200.0,
+            n in prop_oneof![0.0f32..200.0, (0u32..=300).prop_map(|k| k as f32)],
             blinn in any::<bool>(),
             ortho in any::<bool>(),
             cue in any::<bool>(),

@@ -2,8 +2,10 @@
 //! three times (AVX-512, AVX2 + FMA, and the baseline) and the widest the CPU supports runs. Users
 //! need no `target-cpu=native`. This is the only module with `unsafe` code.
 //!
-//! Invariant: every path computes the same function; only the instruction selection differs
-//! (FMA contraction may change the last bits, well inside [`crate::kernel::KERNEL_TOLERANCE`]).
+//! Invariant: every path computes the same function; only the instruction selection differs. A
+//! kernel may take a separate body for the paths with FMA (AVX-512 and AVX2 then agree bit for
+//! bit) and for the baseline (which rounds multiply-adds twice: the last bits may differ, well
+//! inside [`crate::kernel::KERNEL_TOLERANCE`]).
 #![allow(unsafe_code)]
 
 /// Which code path the multiversioned kernels take on this CPU.
@@ -54,17 +56,24 @@ fn detect() -> Level {
 /// unless the optimiser happens to inline it into the feature-enabled frame).
 macro_rules! multiversion {
     ($(#[$m:meta])* $vis:vis fn $name:ident => $kernel:path, ($($arg:ident: $ty:ty),* $(,)?)) => {
+        multiversion! {
+            $(#[$m])* $vis fn $name => fma: $kernel, plain: $kernel, ($($arg: $ty),*)
+        }
+    };
+    // `fma` runs on the AVX-512 and AVX2 paths (both have FMA), `plain` on the baseline.
+    ($(#[$m:meta])* $vis:vis fn $name:ident => fma: $fma:path, plain: $plain:path,
+        ($($arg:ident: $ty:ty),* $(,)?)) => {
         $(#[$m])*
         $vis fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
                 unsafe fn avx512($($arg: $ty),*) {
-                    $kernel($($arg),*)
+                    $fma($($arg),*)
                 }
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn avx2($($arg: $ty),*) {
-                    $kernel($($arg),*)
+                    $fma($($arg),*)
                 }
                 match level() {
                     // SAFETY: `level()` returns Avx512 only after detecting avx512f, avx512vl,
@@ -75,14 +84,17 @@ macro_rules! multiversion {
                     Level::Baseline => {}
                 }
             }
-            $kernel($($arg),*)
+            $plain($($arg),*)
         }
     };
 }
 
 multiversion! {
     /// [`crate::kernel::shade`] compiled for the widest vector unit available.
-    pub(crate) fn shade_kernel => crate::kernel::shade_generic, (
+    pub(crate) fn shade_kernel =>
+        fma: crate::kernel::shade_generic::<true>,
+        plain: crate::kernel::shade_generic::<false>,
+        (
         lighting: &crate::Lighting,
         m: &crate::Material,
         viewer: crate::kernel::Viewer,
