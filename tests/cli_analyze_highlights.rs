@@ -91,6 +91,25 @@ fn cli_bad_input_is_refused_with_a_clear_message() {
     refused(&["uv-sphere-8x4", "--shininess", "inf"], &["--shininess"]);
     refused(&["uv-sphere-8x4", "--component", "glow"], &["--component"]);
     refused(&["uv-sphere-8x4", "--light-from", "1,nan,0"], &["finite"]);
+    refused(
+        &["uv-sphere-8x4", "--light-from", "0,0,0"],
+        &["zero vector"],
+    );
+    // Bare-mesh flags on a scene file: the flag and the file are named.
+    refused(
+        &[
+            "fixtures/scenes/phong-sphere.toml",
+            "--view-from",
+            "0,0,1",
+            "--light-from",
+            "0,1,1",
+        ],
+        &[
+            "--light-from and --view-from",
+            "bare mesh",
+            "phong-sphere.toml",
+        ],
+    );
     // The flat cylinder's material has k_s = 0: no highlight to miss.
     refused(&["fixtures/scenes/flat-cylinder.toml"], &["k_s"]);
     // A scene without lights.

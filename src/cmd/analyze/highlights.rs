@@ -3,13 +3,14 @@
 //! missed highlights), with the closed form 1 − cos^n(2δ) beside the measurement; `--sweep` adds
 //! designed spheres over tessellation N and shininess n where the closed form is exact.
 
-use super::mach_bands::{bare_view, parse_direction};
+use super::mach_bands::bare_view;
+use super::parse_direction;
 use analyze_highlights::{Component, Config, Input as HlInput, Placement, Report, Sweep, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
-use shadelab_scene::input::{Input, scene_for_mesh};
+
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -105,32 +106,19 @@ fn config(a: &Args) -> Result<Config> {
 /// Run `shadelab analyze highlights`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = config(&a)?;
-    let loaded = a.common.load()?;
-    let (name, mut scene) = match loaded {
-        Input::Mesh(m) => {
-            let view = a.common.view(bare_view(a.view_from, a.light_from));
-            let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-            (m.name, scene)
-        }
-        Input::Scene(s) => {
-            if a.light_from.is_some() || a.view_from.is_some() {
-                bail!(
-                    "--light-from and --view-from apply to a bare mesh; a scene file has its own \
-                     lights and camera"
-                );
-            }
-            let mut scene = s.scene;
-            scene.width = a.common.width.unwrap_or(scene.width);
-            scene.height = a.common.height.unwrap_or(scene.height);
-            (a.common.input.clone(), scene)
-        }
-    };
+    let (name, mut scene) = a.common.scene(
+        a.common.load()?,
+        || Ok(bare_view(a.view_from, a.light_from)),
+        &[
+            ("--light-from", a.light_from.is_some()),
+            ("--view-from", a.view_from.is_some()),
+        ],
+    )?;
     if let Some(n) = a.shininess {
         for m in &mut scene.materials {
             m.n = n;
         }
     }
-    scene.options.threads = a.common.threads;
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }

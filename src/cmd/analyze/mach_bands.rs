@@ -3,13 +3,14 @@
 //! sees there at `--ppd` pixels per degree. Plots: a scanline profile (actual against perceived,
 //! edges marked) and maps of the jumps and of the bands.
 
+use super::parse_direction;
 use analyze_mach_bands::{Axis, Config, Inhibition, Input as MbInput, Report, Signal, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_core::Shading;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
-use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
+use shadelab_scene::input::ViewSpec;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -45,27 +46,6 @@ pub struct Args {
     /// Direction from the mesh toward the eye for a bare mesh.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction)]
     pub view_from: Option<Vec3>,
-}
-
-/// Parse `X,Y,Z` into a finite, non-zero direction (for `--light-from` and `--view-from`).
-pub fn parse_direction(s: &str) -> Result<Vec3, String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [x, y, z] = parts.as_slice() else {
-        return Err(format!(
-            "expected three comma-separated numbers X,Y,Z, got {s:?}"
-        ));
-    };
-    let num = |t: &str| {
-        t.parse::<f32>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{t:?} is not a finite number (in {s:?})"))
-    };
-    let v = Vec3::new(num(x)?, num(y)?, num(z)?);
-    if v.length_squared() == 0.0 {
-        return Err(format!("the direction {s:?} is the zero vector"));
-    }
-    Ok(v)
 }
 
 /// The default view of a bare mesh, seen from `view_from` (up +y, or ∓z when looking along y)
@@ -141,31 +121,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
         })?),
         None => None,
     };
-    let loaded = a.common.load()?;
-    let (name, mut scene) = match loaded {
-        Input::Mesh(m) => {
-            let mut view = a.common.view(bare_view(a.view_from, a.light_from));
-            view.shading = Shading::Gouraud;
-            let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-            (m.name, scene)
-        }
-        Input::Scene(s) => {
-            if a.light_from.is_some() || a.view_from.is_some() {
-                bail!(
-                    "--light-from and --view-from apply to a bare mesh; a scene file has its own \
-                     lights and camera"
-                );
-            }
-            let mut scene = s.scene;
-            scene.width = a.common.width.unwrap_or(scene.width);
-            scene.height = a.common.height.unwrap_or(scene.height);
-            (a.common.input.clone(), scene)
-        }
-    };
+    let (name, mut scene) = a.common.scene(
+        a.common.load()?,
+        || {
+            Ok(ViewSpec {
+                shading: Shading::Gouraud,
+                ..bare_view(a.view_from, a.light_from)
+            })
+        },
+        &[
+            ("--light-from", a.light_from.is_some()),
+            ("--view-from", a.view_from.is_some()),
+        ],
+    )?;
     if let Some(s) = shading {
         scene.options.shading = s;
     }
-    scene.options.threads = a.common.threads;
     let input_path = Path::new(&a.common.input);
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[input_path], false)?;

@@ -11,8 +11,10 @@ pub mod shared_vertices;
 pub mod silhouette;
 
 use anyhow::{Context, Result, bail};
+use glam::Vec3;
+use shadelab_core::Scene;
 use shadelab_report::output::write_atomic;
-use shadelab_scene::input::{Input, ViewSpec};
+use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -96,6 +98,42 @@ impl Common {
         v
     }
 
+    /// The scene to analyze and its name, with `--threads` applied. A bare mesh is seen with
+    /// `bare` (the command's default view, given this command's overrides by [`Common::view`]);
+    /// a scene file keeps its camera and lights, takes `--width`/`--height`, and refuses the
+    /// bare-mesh-only flags of `mesh_only` (name, given) that were given.
+    pub fn scene(
+        &self,
+        input: Input,
+        bare: impl FnOnce() -> Result<ViewSpec>,
+        mesh_only: &[(&str, bool)],
+    ) -> Result<(String, Scene)> {
+        let (name, mut scene) = match input {
+            Input::Mesh(m) => {
+                let view = self.view(bare()?);
+                let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
+                (m.name, scene)
+            }
+            Input::Scene(s) => {
+                let given: Vec<&str> = mesh_only.iter().filter(|f| f.1).map(|f| f.0).collect();
+                if !given.is_empty() {
+                    bail!(
+                        "{} apply only to a bare mesh; the scene file {} has its own camera and \
+                         lights (drop the flag, or edit the scene)",
+                        given.join(" and "),
+                        self.input
+                    );
+                }
+                let mut scene = s.scene;
+                scene.width = self.width.unwrap_or(scene.width);
+                scene.height = self.height.unwrap_or(scene.height);
+                (self.input.clone(), scene)
+            }
+        };
+        scene.options.threads = self.threads;
+        Ok((name, scene))
+    }
+
     /// Write `report` as pretty JSON to `--json`, if given.
     pub fn write_json<T: serde::Serialize>(&self, report: &T) -> Result<()> {
         if let Some(p) = &self.json {
@@ -129,4 +167,30 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Which::Highlights(a) => highlights::run(a),
         Which::SharedVertices(a) => shared_vertices::run(a),
     }
+}
+
+/// Parse `X,Y,Z` into a finite vector (for the analyzers' point and camera flags).
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got {s:?}"
+        ));
+    };
+    let num = |t: &str| {
+        t.parse::<f32>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{t:?} is not a finite number (in {s:?})"))
+    };
+    Ok(Vec3::new(num(x)?, num(y)?, num(z)?))
+}
+
+/// Parse `X,Y,Z` into a finite, non-zero direction (for `--light-from` and `--view-from`).
+pub fn parse_direction(s: &str) -> Result<Vec3, String> {
+    let v = parse_vec3(s)?;
+    if v.length_squared() == 0.0 {
+        return Err(format!("the direction {s:?} is the zero vector"));
+    }
+    Ok(v)
 }

@@ -4,6 +4,7 @@
 //! histograms of spread and disagreement, the per-weighting error table (Markdown) and bar charts,
 //! and Gouraud / flat renders with the flagged vertices marked.
 
+use super::parse_vec3;
 use analyze_normals::{
     Config, Error as NormalsError, Input as NormalsInput, Report, VertexNormals,
 };
@@ -69,23 +70,6 @@ pub struct Args {
     /// Up hint for the renders of a bare mesh.
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
     pub up: Option<Vec3>,
-}
-
-/// Parse `X,Y,Z` into a finite vector.
-fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [x, y, z] = parts.as_slice() else {
-        return Err(format!(
-            "expected three comma-separated numbers X,Y,Z, got {s:?}"
-        ));
-    };
-    let num = |t: &str| {
-        t.parse::<f32>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{t:?} is not a finite number (in {s:?})"))
-    };
-    Ok(Vec3::new(num(x)?, num(y)?, num(z)?))
 }
 
 /// The renders' view of a bare mesh: from `--view-from` (default [`RENDER_VIEW_FROM`]) with

@@ -3,13 +3,14 @@
 //! depth ratio ρ beside (√ρ − 1)/(√ρ + 1). INPUT may also be `receding-quad-RHO` (or
 //! `receding-quad-RHO-ortho`): the closed form's fixture, a quad receding from depth 1 to RHO.
 
-use super::silhouette::{parse_vec3, view_with};
+use super::parse_vec3;
+use super::silhouette::view_with;
 use analyze_perspective::{Config, Input as PInput, QuadView, Report, receding_quad};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
-use shadelab_scene::input::{Input, scene_for_mesh};
+
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -62,24 +63,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
             let scene = receding_quad(rho, view, w, h).map_err(anyhow::Error::msg)?;
             (a.common.input.clone(), scene)
         }
-        None => match a.common.load()? {
-            Input::Mesh(m) => {
-                let view = a.common.view(view_with(a.view_from, a.up)?);
-                let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-                (m.name, scene)
-            }
-            Input::Scene(s) => {
-                if a.view_from.is_some() || a.up.is_some() {
-                    bail!(
-                        "--view-from and --up apply to a bare mesh; a scene file has its own camera"
-                    );
-                }
-                let mut scene = s.scene;
-                scene.width = a.common.width.unwrap_or(scene.width);
-                scene.height = a.common.height.unwrap_or(scene.height);
-                (a.common.input.clone(), scene)
-            }
-        },
+        None => a.common.scene(
+            a.common.load()?,
+            || view_with(a.view_from, a.up),
+            &[
+                ("--view-from", a.view_from.is_some()),
+                ("--up", a.up.is_some()),
+            ],
+        )?,
     };
     if a.common.threads == 0 {
         bail!("--threads must be at least 1");

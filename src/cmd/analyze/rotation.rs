@@ -1,13 +1,14 @@
 //! `shadelab analyze rotation INPUT`: values at fixed object points as the mesh turns about the
 //! view axis through K angles, drawn by the scanline walk and triangulated along both diagonals.
 
-use super::silhouette::{parse_vec3, view_with};
+use super::parse_vec3;
+use super::silhouette::view_with;
 use analyze_rotation::{Config, Input as RInput, Quantity, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
-use shadelab_scene::input::{Input, scene_for_mesh};
+
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -56,23 +57,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
         "gouraud" => Quantity::GouraudLuminance,
         other => bail!("--quantity must be auto, scalar or gouraud, got {other:?}"),
     };
-    let (name, mut scene) = match a.common.load()? {
-        Input::Mesh(m) => {
-            let view = a.common.view(view_with(a.view_from, a.up)?);
-            let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-            (m.name, scene)
-        }
-        Input::Scene(s) => {
-            if a.view_from.is_some() || a.up.is_some() {
-                bail!("--view-from and --up apply to a bare mesh; a scene file has its own camera");
-            }
-            let mut scene = s.scene;
-            scene.width = a.common.width.unwrap_or(scene.width);
-            scene.height = a.common.height.unwrap_or(scene.height);
-            (a.common.input.clone(), scene)
-        }
-    };
-    scene.options.threads = a.common.threads;
+    let (name, scene) = a.common.scene(
+        a.common.load()?,
+        || view_with(a.view_from, a.up),
+        &[
+            ("--view-from", a.view_from.is_some()),
+            ("--up", a.up.is_some()),
+        ],
+    )?;
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }

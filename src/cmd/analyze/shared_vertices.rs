@@ -9,7 +9,7 @@ use shadelab_mesh::obj::obj_to_string;
 use shadelab_mesh::repair::split_t_junctions;
 use shadelab_report::output::{guard_inputs, write_atomic};
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
-use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
+use shadelab_scene::input::ViewSpec;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -93,26 +93,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for out in a.common.json.iter().chain(&a.fix) {
         guard_inputs(out, &[input_path], a.force && Some(out) == a.fix.as_ref())?;
     }
-    let (name, mut scene) = match a.common.load()? {
-        Input::Mesh(m) => {
-            let view = a.common.view(ViewSpec {
+    let (name, mut scene) = a.common.scene(
+        a.common.load()?,
+        || {
+            Ok(ViewSpec {
                 shading: Shading::Gouraud,
                 ..ViewSpec::DEFAULT
-            });
-            let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-            (m.name, scene)
-        }
-        Input::Scene(s) => {
-            let mut scene = s.scene;
-            scene.width = a.common.width.unwrap_or(scene.width);
-            scene.height = a.common.height.unwrap_or(scene.height);
-            (a.common.input.clone(), scene)
-        }
-    };
+            })
+        },
+        &[],
+    )?;
     if let Some(s) = shading {
         scene.options.shading = s;
     }
-    scene.options.threads = a.common.threads;
     if a.fix.is_some() && scene.meshes.len() != 1 {
         bail!(
             "--fix writes one mesh, but {name} has {} meshes; run it on a mesh file",

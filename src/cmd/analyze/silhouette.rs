@@ -1,7 +1,8 @@
 //! `shadelab analyze silhouette INPUT`: the rendered outline against the analytic outline of the
 //! generator's surface or a finer `--reference` mesh, with a sweep over N and the N needed for a
-//! target deviation. Also holds the small argument parsers the analyzers share (`parse_vec3`).
+//! target deviation.
 
+use super::parse_vec3;
 use analyze_silhouette::{Config, Input as SilInput, ReferenceMesh, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
@@ -35,23 +36,6 @@ pub struct Args {
     /// Target deviation ε in pixels: N ≥ π / acos(1 − ε/r) is computed and verified by rendering.
     #[arg(long, value_name = "PX", default_value_t = 0.5)]
     pub target_eps: f64,
-}
-
-/// Parse `X,Y,Z` into a finite vector.
-pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [x, y, z] = parts.as_slice() else {
-        return Err(format!(
-            "expected three comma-separated numbers X,Y,Z, got {s:?}"
-        ));
-    };
-    let num = |t: &str| {
-        t.parse::<f32>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{t:?} is not a finite number (in {s:?})"))
-    };
-    Ok(Vec3::new(num(x)?, num(y)?, num(z)?))
 }
 
 /// The view of a bare mesh with `--view-from` and `--up` applied (the up default avoids being
