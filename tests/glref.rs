@@ -178,6 +178,51 @@ fn reference_gl_matches_core_on_unseen_scenes() {
     );
 }
 
+/// `glref --repeat K` (the timing mode of benches/llvmpipe.rs) reports K frame times and leaves
+/// bit for bit the image of a single frame, so the frames it times are the ones the comparison
+/// above checks. Nothing is asserted about the times themselves (speed belongs in benches).
+#[test]
+fn cli_glref_repeat_reports_frames_and_the_same_image() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let dir = exe.parent().expect("harness in a directory").to_path_buf();
+    let mut scene = scenes::random_scene(1);
+    scene.options.shading = Shading::Phong;
+    let out = render(&scene).expect("core render of seed 1");
+    let tris = harness::world_triangles(&scene, &out.instances);
+    let list = harness::draw_list(&scene, &tris);
+    let (w, h) = (scene.width, scene.height);
+    let single = match harness::run(&exe, &dir, "repeat_single", &list, w, h) {
+        Ok(g) => g,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let (list_path, out_path) = harness::write_list(&dir, "repeat_3", &list);
+    let t = match harness::time_frames(&exe, &list_path, &out_path, 3, Some(1)) {
+        Ok(t) => t,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    assert!(!t.renderer.is_empty() && !t.version.is_empty(), "{t:?}");
+    assert_eq!(t.total_ns, t.frame_ns.iter().sum::<u64>(), "{t:?}");
+    assert!(t.cpu_ns > 0, "no CPU time over the timed frames: {t:?}");
+    let mut sorted = t.frame_ns.clone();
+    sorted.sort_unstable();
+    assert_eq!(t.median_ns, sorted[1], "{t:?}");
+    let repeated = harness::read_image(&out_path, w, h);
+    let bits = |c: &[shadelab_core::glam::Vec3]| -> Vec<[u32; 3]> {
+        c.iter().map(|v| v.to_array().map(f32::to_bits)).collect()
+    };
+    assert!(
+        bits(&single.color) == bits(&repeated.color),
+        "colours differ after --repeat"
+    );
+    assert_eq!(
+        single.prim, repeated.prim,
+        "primitive ids differ after --repeat"
+    );
+}
+
 /// Point–segment distance: interior projection, endpoints, and a degenerate segment.
 #[test]
 fn analytic_segment_distance() {

@@ -1,7 +1,8 @@
 //! The bridge to tools/glref: flattens a scene into the harness's draw list (world-space
 //! triangles in the core's primitive order, camera matrices as the core computes them, lights and
 //! materials), compiles the C harness, runs it and reads its float buffer back with row 0 at the
-//! top. Invariant: triangle k of the draw list is the core's primitive k, so GL's
+//! top; in timing mode (`--repeat`, benches/llvmpipe.rs) it reads the frame times the harness
+//! measured itself. Invariant: triangle k of the draw list is the core's primitive k, so GL's
 //! `gl_PrimitiveID` and the core's primitive ids name the same triangle.
 
 use shadelab_core::glam::{Mat4, Vec3, Vec4};
@@ -185,7 +186,17 @@ pub struct Unavailable(pub String);
 const EXIT_NO_CONTEXT: i32 = 77;
 
 /// Compile tools/glref/glref.c into the test's scratch directory and return the binary's path.
+/// Compiles once per process: tests running in parallel share the binary (two threads each
+/// compiling and then running their copy hit "Text file busy" on exec).
 pub fn build() -> Result<PathBuf, Unavailable> {
+    static BUILT: std::sync::OnceLock<Result<PathBuf, String>> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| compile().map_err(|Unavailable(why)| why))
+        .clone()
+        .map_err(Unavailable)
+}
+
+fn compile() -> Result<PathBuf, Unavailable> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/glref/glref.c");
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glref");
     std::fs::create_dir_all(&dir)
@@ -222,6 +233,45 @@ pub struct GlImage {
     pub prim: Vec<Option<u32>>,
 }
 
+/// Write `list` to `dir/name.txt`; returns that path and the path of the image the harness
+/// writes for it (`dir/name.f32`).
+pub fn write_list(dir: &Path, name: &str, list: &str) -> (PathBuf, PathBuf) {
+    let list_path = dir.join(format!("{name}.txt"));
+    std::fs::write(&list_path, list).expect("writing the draw list into the scratch directory");
+    (list_path, dir.join(format!("{name}.f32")))
+}
+
+/// Run the harness with `extra` arguments after the two paths and `LP_NUM_THREADS` set to
+/// `lp_threads` (inherited when `None`); returns its stdout. Exit code 77 (no OSMesa context) is
+/// [`Unavailable`]; any other failure is a bug in the harness or the draw list and panics.
+fn invoke(
+    exe: &Path,
+    list_path: &Path,
+    out_path: &Path,
+    extra: &[String],
+    lp_threads: Option<usize>,
+) -> Result<String, Unavailable> {
+    let mut cmd = Command::new(exe);
+    cmd.arg(list_path)
+        .arg(out_path)
+        .args(extra)
+        .env("LIBGL_ALWAYS_SOFTWARE", "1");
+    if let Some(t) = lp_threads {
+        cmd.env("LP_NUM_THREADS", t.to_string());
+    }
+    let out = cmd.output().expect("running the compiled harness");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => Ok(String::from_utf8_lossy(&out.stdout).into_owned()),
+        Some(EXIT_NO_CONTEXT) => Err(Unavailable(stderr.trim_end().to_string())),
+        _ => panic!(
+            "glref harness failed on {}: {}",
+            list_path.display(),
+            stderr.trim_end()
+        ),
+    }
+}
+
 /// Run the harness on `list` (written to `dir/name.txt`), returning GL's image.
 pub fn run(
     exe: &Path,
@@ -231,26 +281,79 @@ pub fn run(
     w: u32,
     h: u32,
 ) -> Result<GlImage, Unavailable> {
-    let list_path = dir.join(format!("{name}.txt"));
-    let out_path = dir.join(format!("{name}.f32"));
-    std::fs::write(&list_path, list).expect("writing the draw list into the scratch directory");
-    let out = Command::new(exe)
-        .arg(&list_path)
-        .arg(&out_path)
-        .env("LIBGL_ALWAYS_SOFTWARE", "1")
-        .output()
-        .expect("running the compiled harness");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    match out.status.code() {
-        Some(0) => {}
-        Some(EXIT_NO_CONTEXT) => return Err(Unavailable(stderr.trim_end().to_string())),
-        _ => panic!(
-            "glref harness failed on {}: {}",
-            list_path.display(),
-            stderr.trim_end()
-        ),
+    let (list_path, out_path) = write_list(dir, name, list);
+    invoke(exe, &list_path, &out_path, &[], None)?;
+    Ok(read_image(&out_path, w, h))
+}
+
+/// What the harness measured itself in `--repeat` mode (tools/glref/README.md): wall time of each
+/// timed frame (clear + draw + glFinish), after one untimed warm-up frame.
+#[derive(Clone, Debug)]
+pub struct FrameTimes {
+    /// `GL_RENDERER`, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub renderer: String,
+    /// `GL_VERSION`, e.g. `4.5 (Core Profile) Mesa 22.3.6`.
+    pub version: String,
+    /// Wall time of each timed frame, ns, in order.
+    pub frame_ns: Vec<u64>,
+    /// Sum of `frame_ns`.
+    pub total_ns: u64,
+    /// Median of `frame_ns`.
+    pub median_ns: u64,
+    /// CPU time of the whole process (all threads) over the timed frames, ns.
+    pub cpu_ns: u64,
+}
+
+/// Run the harness on the draw list at `list_path` in timing mode: `repeat` timed frames with
+/// llvmpipe's `LP_NUM_THREADS` = `lp_threads` (its default when `None`). The last frame's image is
+/// left at `out_path`.
+pub fn time_frames(
+    exe: &Path,
+    list_path: &Path,
+    out_path: &Path,
+    repeat: u64,
+    lp_threads: Option<usize>,
+) -> Result<FrameTimes, Unavailable> {
+    let extra = ["--repeat".to_string(), repeat.to_string()];
+    let stdout = invoke(exe, list_path, out_path, &extra, lp_threads)?;
+    let mut t = FrameTimes {
+        renderer: String::new(),
+        version: String::new(),
+        frame_ns: Vec::new(),
+        total_ns: 0,
+        median_ns: 0,
+        cpu_ns: 0,
+    };
+    let ns = |v: &str| -> u64 {
+        v.parse()
+            .unwrap_or_else(|_| panic!("glref timing output: expected ns, found '{v}'"))
+    };
+    for line in stdout.lines() {
+        let Some((key, value)) = line.split_once(": ") else {
+            panic!("glref timing output: expected 'key: value', found '{line}'");
+        };
+        match key {
+            "renderer" => t.renderer = value.to_string(),
+            "version" => t.version = value.to_string(),
+            "frame_ns" => t.frame_ns.push(ns(value)),
+            "total_ns" => t.total_ns = ns(value),
+            "median_ns" => t.median_ns = ns(value),
+            "cpu_ns" => t.cpu_ns = ns(value),
+            _ => {}
+        }
     }
-    let bytes = std::fs::read(&out_path).expect("reading the harness output");
+    assert_eq!(
+        t.frame_ns.len() as u64,
+        repeat,
+        "glref --repeat {repeat} reported {} frame times:\n{stdout}",
+        t.frame_ns.len()
+    );
+    Ok(t)
+}
+
+/// Read the harness's `w × h` float image at `path` (rows bottom-up) with row 0 at the top.
+pub fn read_image(path: &Path, w: u32, h: u32) -> GlImage {
+    let bytes = std::fs::read(path).expect("reading the harness output");
     let (w, h) = (w as usize, h as usize);
     assert_eq!(bytes.len(), 16 * w * h, "harness output size for {w}×{h}");
     let f: Vec<f32> = bytes
@@ -268,5 +371,5 @@ pub fn run(
             prim[row * w + x] = (px.w > 0.0).then(|| px.w as u32 - 1);
         }
     }
-    Ok(GlImage { color, prim })
+    GlImage { color, prim }
 }

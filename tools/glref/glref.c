@@ -4,15 +4,21 @@
  * crates/shadelab-core does (illum.rs: Lighting::shade, light_term; render.rs: flat / Gouraud /
  * Phong). It exists so tests/glref.rs can check the core against an independent renderer.
  *
- * Usage: glref DRAWLIST OUT.f32
+ * Usage: glref DRAWLIST OUT.f32 [--repeat K]
  *   DRAWLIST  text file written by tests/glref.rs (format: tools/glref/README.md)
  *   OUT.f32   width*height*4 little-endian f32 (RGBA), rows bottom-up as GL stores them;
  *             RGB = the model, A = gl_PrimitiveID + 1 (0 where nothing covers the pixel centre).
+ *   --repeat K  timing mode (benches/llvmpipe.rs): after setup and one untimed warm-up frame,
+ *             draws the frame K more times (clear + draw + glFinish each) and prints each frame's
+ *             wall time and a summary to stdout as "key: value" lines (tools/glref/README.md).
+ *             OUT.f32 is the last frame, identical to the image without --repeat.
  * Exit codes: 0 ok, 2 bad input, 3 OpenGL error, 77 no usable OSMesa context (caller skips).
  *
  * Invariant: no clamping anywhere except where the model clamps (Gouraud vertex colours when the
  * draw list says so); the colour attachment is GL_RGBA32F and depth is GL_DEPTH_COMPONENT32F.
  */
+/* clock_gettime (CLOCK_MONOTONIC, CLOCK_PROCESS_CPUTIME_ID) under -std=c99. */
+#define _POSIX_C_SOURCE 200809L
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 #include <GL/gl.h>
@@ -21,6 +27,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define MAX_LIGHTS 8
 #define MAX_MATERIALS 32
@@ -249,8 +256,35 @@ static GLuint compile(GLenum kind, const char *src) {
 
 static GLint loc(GLuint prog, const char *name) { return glGetUniformLocation(prog, name); }
 
+static long long now_ns(clockid_t clock) {
+    struct timespec ts;
+    clock_gettime(clock, &ts);
+    return (long long)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+static int cmp_ll(const void *a, const void *b) {
+    long long x = *(const long long *)a, y = *(const long long *)b;
+    return (x > y) - (x < y);
+}
+
+/* One frame as the core renders one: clear colour and depth, transform, rasterize, depth-test and
+ * shade every triangle. */
+static void draw_frame(long ntri) {
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(3 * ntri));
+}
+
 int main(int argc, char **argv) {
-    if (argc != 3) die(2, "usage: glref DRAWLIST OUT.f32");
+    const char *usage = "usage: glref DRAWLIST OUT.f32 [--repeat K]";
+    long repeat = 0; /* 0: one frame, no timing */
+    if (argc == 5 && strcmp(argv[3], "--repeat") == 0) {
+        char *end;
+        repeat = strtol(argv[4], &end, 10);
+        if (*end != 0 || repeat < 1 || repeat > 1000000)
+            die(2, "--repeat: expected an integer in [1, 1000000], found '%s'", argv[4]);
+    } else if (argc != 3) {
+        die(2, "%s", usage);
+    }
     in_name = argv[1];
     in_file = fopen(in_name, "r");
     if (!in_file) die(2, "cannot open draw list %s", in_name);
@@ -427,8 +461,45 @@ int main(int argc, char **argv) {
     glClampColor(GL_CLAMP_READ_COLOR, GL_FALSE);
     glClearColor(0, 0, 0, 0);
     glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(3 * ntri));
+    draw_frame(ntri);
+
+    if (repeat > 0) {
+        /* The frame above is the warm-up: llvmpipe JIT-compiles its shader and setup variants at
+         * the first draw that needs them, and the colour and depth buffers are touched for the
+         * first time. glFinish waits for llvmpipe's rasterizer threads. The timed region of each
+         * frame is clear + draw + glFinish: no parsing, context, shader compilation, upload or
+         * readback. */
+        glFinish();
+        long long *t = malloc(sizeof(long long) * (size_t)repeat);
+        if (!t) die(2, "out of memory for %ld frame times", repeat);
+        long long cpu0 = now_ns(CLOCK_PROCESS_CPUTIME_ID);
+        for (long k = 0; k < repeat; k++) {
+            long long t0 = now_ns(CLOCK_MONOTONIC);
+            draw_frame(ntri);
+            glFinish();
+            t[k] = now_ns(CLOCK_MONOTONIC) - t0;
+        }
+        long long cpu = now_ns(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
+        const char *lp = getenv("LP_NUM_THREADS");
+        printf("renderer: %s\n", (const char *)glGetString(GL_RENDERER));
+        printf("version: %s\n", (const char *)glGetString(GL_VERSION));
+        printf("lp_num_threads: %s\n", lp ? lp : "unset");
+        long long total = 0;
+        for (long k = 0; k < repeat; k++) {
+            printf("frame_ns: %lld\n", t[k]);
+            total += t[k];
+        }
+        qsort(t, (size_t)repeat, sizeof *t, cmp_ll);
+        long long median = repeat % 2 ? t[repeat / 2] : (t[repeat / 2 - 1] + t[repeat / 2]) / 2;
+        printf("frames: %ld\n", repeat);
+        printf("total_ns: %lld\n", total);
+        printf("median_ns: %lld\n", median);
+        /* CPU time of the whole process (all threads) over the timed frames: cpu_ns / total_ns is
+         * how many cores llvmpipe kept busy, which shows whether LP_NUM_THREADS took effect. */
+        printf("cpu_ns: %lld\n", cpu);
+        if (fflush(stdout) != 0) die(2, "cannot write the timings to stdout");
+        free(t);
+    }
 
     float *out = malloc(sizeof(float) * 4 * (size_t)width * height);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
