@@ -97,24 +97,26 @@ static void nums(float *dst, int n) {
 
 /* ---- GLSL ---------------------------------------------------------------------------------- */
 
-/* The model, shared by the vertex stage (flat, Gouraud) and the fragment stage (Phong). */
+/* The model, shared by the vertex stage (flat, Gouraud) and the fragment stage (Phong).
+ * Everything that selects a code path (shading model, number and kinds of lights, Phong or
+ * Blinn-Phong, depth cue, projection, clamping, a single material) is a compile-time constant
+ * defined before this text (see `defines` in main), as a GL application would specialise its
+ * shaders: llvmpipe runs both sides of a branch under a mask, so a runtime switch would make it
+ * pay for paths the frame never takes. Only values (light positions, intensities, materials...)
+ * are uniforms. */
 static const char *glsl_model =
     "struct Material { vec3 ka; vec3 kd; vec3 ks; vec3 od; float n; };\n"
     "uniform Material u_mat[" "32" "];\n"
-    "uniform int u_nlights;\n"
-    "uniform int u_lkind[8];      // 0 point, 1 directional\n"
+    "// NLIGHTS, LKIND[k] (0 point, 1 directional), LCLAMP[k] (1: min(1, f_att)), BLINN,\n"
+    "// DEPTHCUE, ORTHO, SHADING (0 flat, 1 Gouraud, 2 Phong), CLAMP, NMAT: constants.\n"
     "uniform vec3 u_lvec[8];      // position or unit direction toward the light\n"
     "uniform vec3 u_lint[8];      // I_p\n"
     "uniform vec3 u_latt[8];      // c1, c2, c3\n"
-    "uniform int u_lclamp[8];     // 1: min(1, f_att)\n"
     "uniform vec3 u_ambient;\n"
-    "uniform int u_blinn;\n"
-    "uniform int u_dc;            // depth cue on?\n"
     "uniform vec4 u_dcp;          // z_front, z_back, s_front, s_back\n"
     "uniform vec3 u_dccol;\n"
     "uniform vec3 u_eye;\n"
     "uniform vec3 u_forward;\n"
-    "uniform int u_ortho;\n"
     "\n"
     "// illum.rs spec_pow: x^n for x > 0, else 0 (so 0^0 never lights a surface turned away).\n"
     "float spec_pow(float x, float n) { return x > 0.0 ? pow(x, n) : 0.0; }\n"
@@ -124,7 +126,7 @@ static const char *glsl_model =
     "  float n_dot_l = dot(n, l);\n"
     "  if (n_dot_l <= 0.0) return vec3(0.0);\n"
     "  float spec;\n"
-    "  if (u_blinn == 0) {\n"
+    "  if (BLINN == 0) {\n"
     "    vec3 r = 2.0 * dot(n, l) * n - l;           // Foley eq. 16.16\n"
     "    spec = spec_pow(dot(r, v), u_mat[m].n);\n"
     "  } else {\n"
@@ -140,22 +142,22 @@ static const char *glsl_model =
     "// illum.rs Lighting::shade: ambient + sum of f_att I_p [..], then depth cue at eye depth z0.\n"
     "vec3 shade(int m, vec3 p, vec3 n, vec3 v, float z0) {\n"
     "  vec3 i = u_ambient * u_mat[m].ka * u_mat[m].od;\n"
-    "  for (int k = 0; k < u_nlights; k++) {\n"
+    "  for (int k = 0; k < NLIGHTS; k++) {\n"
     "    vec3 l; float att;\n"
-    "    if (u_lkind[k] == 1) { l = u_lvec[k]; att = 1.0; }\n"
+    "    if (LKIND[k] == 1) { l = u_lvec[k]; att = 1.0; }\n"
     "    else {\n"
     "      vec3 to = u_lvec[k] - p;\n"
     "      float d = length(to);\n"
     "      if (d > 1.1754944e-30) {\n"
     "        l = to / d;\n"
     "        att = 1.0 / (u_latt[k].x + u_latt[k].y * d + u_latt[k].z * d * d);\n"
-    "        if (u_lclamp[k] == 1) att = min(att, 1.0);\n"
+    "        if (LCLAMP[k] == 1) att = min(att, 1.0);\n"
     "      } else { l = vec3(0.0); att = 0.0; }\n"
     "    }\n"
     "    if (att == 0.0) continue;\n"
     "    i += att * u_lint[k] * light_term(m, n, l, v);\n"
     "  }\n"
-    "  if (u_dc == 1) {\n"
+    "  if (DEPTHCUE == 1) {\n"
     "    float s0;\n"
     "    if (z0 <= u_dcp.x) s0 = u_dcp.z;\n"
     "    else if (z0 >= u_dcp.y) s0 = u_dcp.w;\n"
@@ -167,7 +169,7 @@ static const char *glsl_model =
     "\n"
     "// camera.rs to_viewer / eye_depth.\n"
     "vec3 to_viewer(vec3 p) {\n"
-    "  if (u_ortho == 1) return -u_forward;\n"
+    "  if (ORTHO == 1) return -u_forward;\n"
     "  vec3 d = u_eye - p;\n"
     "  float len = length(d);\n"
     "  float rcp = 1.0 / len;\n"
@@ -181,14 +183,13 @@ static const char *glsl_model =
     "  return (!isinf(len2) && len2 > 1e-30) ? n / sqrt(len2) : fallback;\n"
     "}\n";
 
-/* %s slots: interpolation qualifier (smooth / noperspective), then the model. */
+/* %s slots: the constants, the model, then the interpolation qualifier (smooth /
+ * noperspective) three times. */
 static const char *vs_fmt =
     "#version 330 core\n"
-    "%s"
+    "%s%s"
     "uniform mat4 u_view;\n"
     "uniform mat4 u_proj;\n"
-    "uniform int u_shading;  // 0 flat, 1 Gouraud, 2 Phong\n"
-    "uniform int u_clamp;\n"
     "layout(location = 0) in vec3 a_pos;       // world position\n"
     "layout(location = 1) in vec3 a_nrm;       // unit world normal (normal matrix, renormalised)\n"
     "layout(location = 2) in vec3 a_centroid;  // triangle centroid (same on all three vertices)\n"
@@ -201,26 +202,25 @@ static const char *vs_fmt =
     "%s out vec3 v_pos;\n"
     "%s out vec3 v_nrm;\n"
     "void main() {\n"
-    "  int m = int(a_mat);\n"
+    "  int m = NMAT == 1 ? 0 : int(a_mat);\n"
     "  v_mat = m;\n"
     "  v_facet = a_facet;\n"
     "  v_pos = a_pos;\n"
     "  v_nrm = a_nrm;\n"
     "  v_flat = vec3(0.0);\n"
     "  v_color = vec3(0.0);\n"
-    "  if (u_shading == 0)\n"
+    "  if (SHADING == 0)\n"
     "    v_flat = shade(m, a_centroid, a_facet, to_viewer(a_centroid), eye_depth(a_centroid));\n"
-    "  if (u_shading == 1) {\n"
+    "  if (SHADING == 1) {\n"
     "    vec3 c = shade(m, a_pos, a_nrm, to_viewer(a_pos), eye_depth(a_pos));\n"
-    "    v_color = u_clamp == 1 ? clamp(c, 0.0, 1.0) : c;\n"
+    "    v_color = CLAMP == 1 ? clamp(c, 0.0, 1.0) : c;\n"
     "  }\n"
     "  gl_Position = u_proj * (u_view * vec4(a_pos, 1.0));\n"
     "}\n";
 
 static const char *fs_fmt =
     "#version 330 core\n"
-    "%s"
-    "uniform int u_shading;\n"
+    "%s%s"
     "flat in int v_mat;\n"
     "flat in vec3 v_flat;\n"
     "flat in vec3 v_facet;\n"
@@ -230,11 +230,11 @@ static const char *fs_fmt =
     "layout(location = 0) out vec4 o_color;\n"
     "void main() {\n"
     "  vec3 c;\n"
-    "  if (u_shading == 0) c = v_flat;\n"
-    "  else if (u_shading == 1) c = v_color;\n"
+    "  if (SHADING == 0) c = v_flat;\n"
+    "  else if (SHADING == 1) c = v_color;\n"
     "  else {\n"
     "    vec3 n = unit_normal_or(v_nrm, v_facet);\n"
-    "    c = shade(v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
+    "    c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
     "  }\n"
     "  o_color = vec4(c, float(gl_PrimitiveID + 1));\n"
     "}\n";
@@ -387,10 +387,26 @@ int main(int argc, char **argv) {
 
     /* ---- program --------------------------------------------------------------------- */
     const char *q = affine ? "noperspective" : "smooth";
-    size_t cap = strlen(glsl_model) + strlen(vs_fmt) + strlen(fs_fmt) + 256;
+    /* The draw list's switches as GLSL constants (see glsl_model); unused slots of the light
+     * arrays are 0. */
+    char defines[1024];
+    int dn = snprintf(defines, sizeof defines,
+                      "#define SHADING %d\n#define CLAMP %d\n#define BLINN %d\n#define ORTHO %d\n"
+                      "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n",
+                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights);
+    const char *arrays[2] = {"LKIND", "LCLAMP"};
+    const int *values[2] = {lkind, lclamp};
+    for (int a = 0; a < 2; a++) {
+        dn += snprintf(defines + dn, sizeof defines - dn, "const int %s[8] = int[8](", arrays[a]);
+        for (int k = 0; k < MAX_LIGHTS; k++)
+            dn += snprintf(defines + dn, sizeof defines - dn, "%d%s", values[a][k],
+                           k + 1 < MAX_LIGHTS ? ", " : ");\n");
+    }
+    if (dn >= (int)sizeof defines) die(3, "shader constants do not fit in %zu bytes", sizeof defines);
+    size_t cap = strlen(defines) + strlen(glsl_model) + strlen(vs_fmt) + strlen(fs_fmt) + 256;
     char *vs = malloc(cap), *fs = malloc(cap);
-    snprintf(vs, cap, vs_fmt, glsl_model, q, q, q);
-    snprintf(fs, cap, fs_fmt, glsl_model, q, q, q);
+    snprintf(vs, cap, vs_fmt, defines, glsl_model, q, q, q);
+    snprintf(fs, cap, fs_fmt, defines, glsl_model, q, q, q);
     GLuint prog = glCreateProgram();
     glAttachShader(prog, compile(GL_VERTEX_SHADER, vs));
     glAttachShader(prog, compile(GL_FRAGMENT_SHADER, fs));
@@ -405,20 +421,12 @@ int main(int argc, char **argv) {
     glUseProgram(prog);
     glUniformMatrix4fv(loc(prog, "u_view"), 1, GL_FALSE, view);
     glUniformMatrix4fv(loc(prog, "u_proj"), 1, GL_FALSE, proj);
-    glUniform1i(loc(prog, "u_shading"), shading);
-    glUniform1i(loc(prog, "u_clamp"), clamp_colors);
-    glUniform1i(loc(prog, "u_blinn"), blinn);
-    glUniform1i(loc(prog, "u_ortho"), ortho);
     glUniform3fv(loc(prog, "u_eye"), 1, eye);
     glUniform3fv(loc(prog, "u_forward"), 1, forward);
     glUniform3fv(loc(prog, "u_ambient"), 1, ambient);
-    glUniform1i(loc(prog, "u_dc"), dc);
     glUniform4fv(loc(prog, "u_dcp"), 1, dcp);
     glUniform3fv(loc(prog, "u_dccol"), 1, dccol);
-    glUniform1i(loc(prog, "u_nlights"), nlights);
     if (nlights > 0) {
-        glUniform1iv(loc(prog, "u_lkind"), nlights, lkind);
-        glUniform1iv(loc(prog, "u_lclamp"), nlights, lclamp);
         glUniform3fv(loc(prog, "u_lvec"), nlights, lvec);
         glUniform3fv(loc(prog, "u_lint"), nlights, lint);
         glUniform3fv(loc(prog, "u_latt"), nlights, latt);
