@@ -1,0 +1,283 @@
+//! Issue 8 side by side, in one run: the same 1920×1080 frame (a 64×32 UV sphere covering ~80 % of
+//! the frame, per-pixel Phong with m point lights with attenuation and a linear depth cue; flat
+//! and Gouraud too) rendered by `shadelab_core::render` on 1 and 2 threads and by Mesa's llvmpipe
+//! (tools/glref, OSMesa) with `LP_NUM_THREADS` = 0, 1 and 2. Throughput in frame pixels per
+//! second. llvmpipe's time is what the harness measures itself (`glref --repeat K`: clear + draw +
+//! glFinish per frame, after a warm-up frame), so process start, parsing, shader compilation,
+//! upload and readback are excluded (tools/glref/README.md says exactly what is timed).
+//!
+//! Invariant: both renderers draw the same draw list of the same scene; the setup renders each
+//! case once with both and prints how far the images differ, so a figure is never the speed of a
+//! different picture. Without OSMesa or a C compiler the bench says why llvmpipe was skipped and
+//! still benches our renderer.
+
+#[path = "../tests/glref/harness.rs"]
+mod harness;
+
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
+use shadelab_core::glam::Vec3;
+use shadelab_core::{
+    Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, NO_PRIM,
+    Projection, RenderOutput, Scene, Shading, Specular, render,
+};
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+const WIDTH: u32 = 1920;
+const HEIGHT: u32 = 1080;
+
+/// REFERENCE.md §5 and tests/glref.rs: the two renderers agree within 1e-4 on pixels both cover.
+const VALUE_TOL: f32 = 1e-4;
+
+/// The cases of issue 8: (shading, lights m, our thread counts).
+const CASES: [(Shading, usize, &[usize]); 5] = [
+    (Shading::Flat, 1, &[1]),
+    (Shading::Gouraud, 1, &[1]),
+    (Shading::Phong, 1, &[1, 2]),
+    (Shading::Phong, 4, &[1, 2]),
+    (Shading::Phong, 8, &[1, 2]),
+];
+
+/// `LP_NUM_THREADS` values: 0 rasterizes on the calling thread (no worker at all), 1 is one
+/// rasterizer thread (issue 8's "one thread"), 2 is both cores.
+const LP_THREADS: [usize; 3] = [0, 1, 2];
+
+/// A UV sphere of radius 1 with `seg × rings` quads (triangles at the poles) and radial normals.
+/// Copied from crates/shadelab-core/benches/frame.rs so both benches draw the same scene.
+fn uv_sphere(seg: u32, rings: u32) -> Mesh {
+    let mut pos = Vec::new();
+    for j in 0..=rings {
+        let th = std::f32::consts::PI * j as f32 / rings as f32;
+        for i in 0..=seg {
+            let ph = std::f32::consts::TAU * i as f32 / seg as f32;
+            pos.push(Vec3::new(
+                th.sin() * ph.cos(),
+                th.cos(),
+                -th.sin() * ph.sin(),
+            ));
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..rings {
+        for i in 0..seg {
+            let a = j * (seg + 1) + i;
+            let (b, c, d) = (a + 1, a + seg + 2, a + seg + 1);
+            if j == 0 {
+                faces.push(vec![a, d, c]);
+            } else if j == rings - 1 {
+                faces.push(vec![a, d, b]);
+            } else {
+                faces.push(vec![a, d, c, b]);
+            }
+        }
+    }
+    let normals = pos.clone();
+    Mesh::new(pos, &faces)
+        .unwrap()
+        .with_normals(normals)
+        .unwrap()
+}
+
+/// Issue 8's scene, as crates/shadelab-core/benches/frame.rs builds it (copied from its `scene`
+/// with the 64×32 sphere at 1920×1080): the sphere fills ~80 % of a 16:9 frame under a 40°
+/// perspective camera, `lights` point lights with attenuation, linear depth cue.
+fn scene(lights: usize, shading: Shading, threads: usize) -> Scene {
+    let cam = Camera::new(
+        Vec3::new(0.0, 0.0, 2.04),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: 40f32.to_radians(),
+        },
+        0.5,
+        10.0,
+    )
+    .unwrap();
+    let lights = (0..lights)
+        .map(|i| {
+            let a = i as f32 * 0.9;
+            Light {
+                attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
+                ..Light::point(
+                    Vec3::new(3.0 * a.cos(), 2.0 + 0.3 * a, 3.0 + a.sin()),
+                    Vec3::splat(0.8),
+                )
+            }
+        })
+        .collect();
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.1),
+        lights,
+        specular: Specular::Phong,
+        depth_cue: Some(DepthCue::new(1.0, 3.1, 1.0, 0.0, Vec3::splat(0.3)).unwrap()),
+    };
+    let mut s = Scene::single(
+        uv_sphere(64, 32),
+        Material::PLASTIC,
+        cam,
+        lighting,
+        WIDTH,
+        HEIGHT,
+    );
+    s.options.shading = shading;
+    s.options.threads = threads;
+    s
+}
+
+fn case_name(shading: Shading, m: usize) -> String {
+    format!("{}_m{m}", format!("{shading:?}").to_lowercase())
+}
+
+/// How the two images of one case compare.
+struct Agreement {
+    /// Pixels both renderers cover.
+    both: usize,
+    /// Of those, pixels where both show the same triangle (the values compared).
+    same_tri: usize,
+    /// Largest |ours − llvmpipe| over the compared values.
+    max_abs: f32,
+    /// Pixels only one renderer covers.
+    coverage_diff: usize,
+}
+
+fn agreement(ours: &RenderOutput, gl: &harness::GlImage) -> Agreement {
+    let fb = &ours.fb;
+    let mut a = Agreement {
+        both: 0,
+        same_tri: 0,
+        max_abs: 0.0,
+        coverage_diff: 0,
+    };
+    for i in 0..fb.color.len() {
+        let core_prim = (fb.prim[i] != NO_PRIM).then_some(fb.prim[i]);
+        match (core_prim, gl.prim[i]) {
+            (Some(cp), Some(gp)) => {
+                a.both += 1;
+                if cp == gp {
+                    a.same_tri += 1;
+                    a.max_abs = a
+                        .max_abs
+                        .max((fb.color[i] - gl.color[i]).abs().max_element());
+                }
+            }
+            (None, None) => {}
+            _ => a.coverage_diff += 1,
+        }
+    }
+    a
+}
+
+/// The compiled harness, its scratch directory and the draw list of each case.
+struct Gl {
+    exe: PathBuf,
+    lists: Vec<(PathBuf, PathBuf)>,
+}
+
+/// Build the harness, write each case's draw list, check once that both images agree and that
+/// `LP_NUM_THREADS` takes effect; `Err` says why llvmpipe cannot be benched.
+fn set_up_llvmpipe() -> Result<Gl, String> {
+    let exe = harness::build().map_err(|harness::Unavailable(why)| why)?;
+    let dir = exe.parent().expect("harness in a directory").to_path_buf();
+    let mut lists = Vec::new();
+    for (shading, m, _) in CASES {
+        let s = scene(m, shading, 2);
+        let name = case_name(shading, m);
+        let ours = render(&s).expect("rendering the issue-8 scene");
+        let tris = harness::world_triangles(&s, &ours.instances);
+        assert!(
+            harness::same_order(&tris, &ours.primitives),
+            "{name}: the draw list's triangles are not the core's primitive table"
+        );
+        let list = harness::draw_list(&s, &tris);
+        let gl = harness::run(
+            &exe,
+            &dir,
+            &format!("issue8_{name}_check"),
+            &list,
+            WIDTH,
+            HEIGHT,
+        )
+        .map_err(|harness::Unavailable(why)| why)?;
+        let a = agreement(&ours, &gl);
+        let verdict = if a.max_abs <= VALUE_TOL {
+            "agree"
+        } else {
+            "DISAGREE"
+        };
+        eprintln!(
+            "llvmpipe check {name}: {verdict}: max |ours − llvmpipe| = {:.2e} (limit {VALUE_TOL:e}) \
+             on {} pixels showing the same triangle; {} covered by both, {} by one only",
+            a.max_abs, a.same_tri, a.both, a.coverage_diff
+        );
+        let paths = harness::write_list(&dir, &format!("issue8_{name}"), &list);
+        for t in LP_THREADS {
+            let ft = harness::time_frames(&exe, &paths.0, &paths.1, 3, Some(t))
+                .map_err(|harness::Unavailable(why)| why)?;
+            if t == LP_THREADS[0] && shading == CASES[0].0 {
+                eprintln!("llvmpipe: {}, {}", ft.renderer, ft.version);
+            }
+            eprintln!(
+                "llvmpipe check {name} LP_NUM_THREADS={t}: median of 3 frames {:.1} ms, \
+                 {:.2} cores busy (CPU / wall time)",
+                ft.median_ns as f64 / 1e6,
+                ft.cpu_ns as f64 / ft.total_ns.max(1) as f64
+            );
+        }
+        lists.push(paths);
+    }
+    Ok(Gl { exe, lists })
+}
+
+/// Time `iters` llvmpipe frames of the draw list at `paths` as the harness measured them.
+fn llvmpipe_frames(exe: &Path, paths: &(PathBuf, PathBuf), iters: u64, threads: usize) -> Duration {
+    match harness::time_frames(exe, &paths.0, &paths.1, iters, Some(threads)) {
+        Ok(t) => Duration::from_nanos(t.total_ns),
+        // The setup ran the same harness on the same list: losing the context now is a bug.
+        Err(harness::Unavailable(why)) => panic!("llvmpipe became unavailable mid-run: {why}"),
+    }
+}
+
+fn side_by_side(c: &mut Criterion) {
+    let gl = match set_up_llvmpipe() {
+        Ok(gl) => Some(gl),
+        Err(why) => {
+            eprintln!(
+                "llvmpipe: SKIPPED (run `bash tools/glref/install.sh` to enable it), benching \
+                 shadelab only: {}",
+                why.replace('\n', " ")
+            );
+            None
+        }
+    };
+    let mut g = c.benchmark_group("issue8/1080p");
+    g.sample_size(10);
+    g.sampling_mode(SamplingMode::Flat);
+    g.throughput(Throughput::Elements(WIDTH as u64 * HEIGHT as u64));
+    for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
+        let name = case_name(shading, m);
+        for &t in our_threads {
+            let s = scene(m, shading, t);
+            g.bench_function(BenchmarkId::new(&name, format!("shadelab_t{t}")), |b| {
+                b.iter(|| black_box(render(&s).unwrap()))
+            });
+        }
+        if let Some(gl) = &gl {
+            for t in LP_THREADS {
+                g.bench_function(BenchmarkId::new(&name, format!("llvmpipe_t{t}")), |b| {
+                    b.iter_custom(|iters| llvmpipe_frames(&gl.exe, &gl.lists[k], iters, t))
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = side_by_side
+}
+criterion_main!(benches);
