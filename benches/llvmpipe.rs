@@ -9,7 +9,10 @@
 //! Invariant: both renderers draw the same draw list of the same scene; the setup renders each
 //! case once with both and prints how far the images differ, so a figure is never the speed of a
 //! different picture. Without OSMesa or a C compiler the bench says why llvmpipe was skipped and
-//! still benches our renderer.
+//! still benches our renderer. `SHADELAB_PAIRED_FRAMES=N` first times N interleaved pairs of
+//! frames (ours, then llvmpipe) per configuration and prints the medians and the median per-pair
+//! ratio, which drifting load on a shared machine disturbs less than criterion's one-after-the-other
+//! runs.
 
 #[path = "../tests/glref/harness.rs"]
 mod harness;
@@ -24,7 +27,7 @@ use shadelab_core::{
 };
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 const WIDTH: u32 = 1920;
 const HEIGHT: u32 = 1080;
@@ -240,6 +243,52 @@ fn llvmpipe_frames(exe: &Path, paths: &(PathBuf, PathBuf), iters: u64, threads: 
     }
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Interleaved pairs (`SHADELAB_PAIRED_FRAMES=N`): N times one frame of ours, then one llvmpipe
+/// frame (its own `--repeat 1` time) with as many threads, and the median of the per-pair speed
+/// ratios. Criterion measures one configuration after the other, so on a shared machine the load
+/// drifts between them; a pair is measured within about a second.
+fn paired(gl: &Gl, pairs: usize) {
+    let pix = WIDTH as f64 * HEIGHT as f64;
+    for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
+        let name = case_name(shading, m);
+        for &t in our_threads {
+            let s = scene(m, shading, t);
+            black_box(render(&s).unwrap());
+            let (mut ours, mut theirs, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+            for _ in 0..pairs {
+                let t0 = Instant::now();
+                black_box(render(&s).unwrap());
+                let a = t0.elapsed().as_secs_f64();
+                let b = llvmpipe_frames(&gl.exe, &gl.lists[k], 1, t).as_secs_f64();
+                ours.push(a);
+                theirs.push(b);
+                ratio.push(b / a);
+            }
+            let (a, b) = (median(&mut ours), median(&mut theirs));
+            eprintln!(
+                "paired {name} t{t} ({pairs} pairs, LP_NUM_THREADS={t}): shadelab {:.1} ms = \
+                 {:.1} Mpix/s, llvmpipe {:.1} ms = {:.1} Mpix/s (medians); median per-pair \
+                 speed ratio shadelab / llvmpipe {:.2}",
+                a * 1e3,
+                pix / a / 1e6,
+                b * 1e3,
+                pix / b / 1e6,
+                median(&mut ratio)
+            );
+        }
+    }
+}
+
 fn side_by_side(c: &mut Criterion) {
     let gl = match set_up_llvmpipe() {
         Ok(gl) => Some(gl),
@@ -252,6 +301,13 @@ fn side_by_side(c: &mut Criterion) {
             None
         }
     };
+    let pairs = std::env::var("SHADELAB_PAIRED_FRAMES").map_or(0, |v| {
+        v.parse()
+            .unwrap_or_else(|_| panic!("SHADELAB_PAIRED_FRAMES: expected a count, found '{v}'"))
+    });
+    if let (Some(gl), true) = (&gl, pairs > 0) {
+        paired(gl, pairs);
+    }
     let mut g = c.benchmark_group("issue8/1080p");
     g.sample_size(10);
     g.sampling_mode(SamplingMode::Flat);
