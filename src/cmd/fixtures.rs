@@ -29,7 +29,7 @@ n = 32.0
 
 /// The scenes: (file name, text). Mesh paths are relative to the scene file.
 fn scenes() -> Vec<(&'static str, String)> {
-    vec![
+    let mut v = vec![
         (
             "phong-sphere.toml",
             format!(
@@ -192,14 +192,82 @@ children = ["s0", "s1", "s2", "s3", "s4"]
                     .collect::<String>()
             ),
         ),
-    ]
+    ];
+    for m in [1usize, 4, 8] {
+        v.push((ISSUE8_SCENES[m / 4], issue8_scene(m)));
+    }
+    v
+}
+
+/// The scenes of the performance comparison (issue 8), for `shadelab render --repeat K
+/// --threads N --stats-json`: the frame of `crates/shadelab-core/benches/frame.rs` and
+/// `benches/llvmpipe.rs` with m = 1, 4, 8 lights (indexed by m / 4).
+const ISSUE8_SCENES: [&str; 3] = [
+    "perf-phong-m1.toml",
+    "perf-phong-m4.toml",
+    "perf-phong-m8.toml",
+];
+
+/// Extra meshes written beside the generator examples: the performance scenes' sphere.
+const EXTRA_MESHES: &[&str] = &["uv-sphere-64x32"];
+
+/// The benchmark frame as a scene file: 1920×1080, a 64×32 UV sphere filling ~80 % of it under
+/// a 40° camera at z = 2.04, Phong with `m` point lights (attenuation 1, 0.05, 0.01; light i at
+/// (3 cos a, 2 + 0.3 a, 3 + sin a), a = 0.9 i, intensity 0.8) and a linear depth cue.
+fn issue8_scene(m: usize) -> String {
+    let lights: String = (0..m)
+        .map(|i| {
+            let a = i as f32 * 0.9;
+            format!(
+                "[[lights]]\ntype = \"point\"\nposition = [{:?}, {:?}, {:?}]\nintensity = 0.8\n\
+                 attenuation = [1.0, 0.05, 0.01]\n",
+                3.0 * a.cos(),
+                2.0 + 0.3 * a,
+                3.0 + a.sin()
+            )
+        })
+        .collect();
+    format!(
+        r#"# The performance frame of issue 8 with {m} light(s): time it with
+# `shadelab render THIS --repeat 20 --threads 1 --stats-json stats.json` (benches/README.md).
+[image]
+width = 1920
+height = 1080
+[camera]
+eye = [0.0, 0.0, 2.04]
+target = [0.0, 0.0, 0.0]
+fovy_deg = 40.0
+near = 0.5
+far = 10.0
+[shading]
+model = "phong"
+[ambient]
+intensity = 0.1
+{lights}[depth_cue]
+z_front = 1.0
+z_back = 3.1
+s_front = 1.0
+s_back = 0.0
+color = [0.3, 0.3, 0.3]
+[materials.plastic]
+ka = 1.0
+kd = 0.8
+ks = 0.5
+od = [1.0, 1.0, 1.0]
+n = 32.0
+[[nodes]]
+name = "sphere"
+mesh = "../meshes/uv-sphere-64x32.obj"
+material = "plastic"
+"#
+    )
 }
 
 /// Run `shadelab fixtures`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let meshes = a.out.join("meshes");
     let scenes_dir = a.out.join("scenes");
-    for name in EXAMPLE_NAMES {
+    for name in EXAMPLE_NAMES.iter().chain(EXTRA_MESHES) {
         let g = generate(name).with_context(|| format!("generating {name}"))?;
         let path = meshes.join(format!("{name}.obj"));
         let mut text = format!(
