@@ -1,9 +1,12 @@
-//! Helpers shared by the `shadelab analyze NAME` end-to-end tests.
+//! Helpers shared by the end-to-end tests of the CLI (`analyze_cli_helpers!` for `shadelab
+//! analyze NAME`, `cli_basics!` for the other subcommands).
 
 /// Defines, in the calling test file, `shadelab(args)` (run the binary from the package root),
 /// `tmp(name)` (a path in this test's own temporary folder), `json_of(args, name)` (run
 /// `shadelab analyze NAME ARGS --json FILE`, assert success, parse the JSON) and
 /// `refused(args, expect)` (the command fails without panicking and stderr names every `expect`).
+// Each test crate uses one of the two macros.
+#[allow(unused_macros)]
 macro_rules! analyze_cli_helpers {
     ($name:literal, $dir:literal) => {
         // Not every test file uses every helper.
@@ -52,6 +55,58 @@ macro_rules! analyze_cli_helpers {
             for e in expect {
                 assert!(err.contains(e), "{all:?}: expected {e:?} in: {err}");
             }
+        }
+    };
+}
+
+/// Defines, in the calling test file, `shadelab(args)` (run the binary), `temp_dir(name)` (a
+/// fresh-or-existing folder under this test's own temporary folder `$dir`), `fixture(rel)` (a
+/// path under `fixtures/`), `s(path)` (as `&str`) and `text(output)` (stdout then stderr).
+// Each test crate uses one of the two macros.
+#[allow(unused_macros)]
+macro_rules! cli_basics {
+    ($dir:literal) => {
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn shadelab(args: &[&str]) -> std::process::Output {
+            std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
+                .args(args)
+                .output()
+                .expect("running shadelab")
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn temp_dir(name: &str) -> std::path::PathBuf {
+            let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+                .join($dir)
+                .join(name);
+            std::fs::create_dir_all(&d).unwrap();
+            d
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn fixture(rel: &str) -> std::path::PathBuf {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("fixtures")
+                .join(rel)
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn s(p: &std::path::Path) -> &str {
+            p.to_str().unwrap()
+        }
+
+        // Not every test file uses every helper.
+        #[allow(dead_code)]
+        fn text(o: &std::process::Output) -> String {
+            format!(
+                "{}{}",
+                String::from_utf8_lossy(&o.stdout),
+                String::from_utf8_lossy(&o.stderr)
+            )
         }
     };
 }
