@@ -208,33 +208,6 @@ fn render_with(
     render(&s).map_err(|source| Error::Render { what, source })
 }
 
-/// Generalised winding number of the drawn triangles around `p` (1 inside a closed mesh).
-pub fn winding_number(scene: &Scene, p: DVec3) -> f64 {
-    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
-        return 0.0;
-    };
-    let mut omega = 0.0;
-    for inst in &instances {
-        let mesh = &scene.meshes[inst.mesh];
-        let m = inst.world_from_object.as_dmat4();
-        let sign = m.determinant().signum();
-        let world: Vec<DVec3> = mesh
-            .positions
-            .iter()
-            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
-            .collect();
-        for face in mesh.faces() {
-            for k in 1..face.len() - 1 {
-                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
-                let (la, lb, lc) = (a.length(), b.length(), c.length());
-                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-                omega += sign * 2.0 * a.dot(b.cross(c)).atan2(den);
-            }
-        }
-    }
-    omega / (4.0 * std::f64::consts::PI)
-}
-
 /// Give every mesh without scalars the eye depth of its vertices (under its first instance),
 /// normalised to [0, 1]. Returns a description of the attribute.
 fn ensure_attribute(scene: &mut Scene, warnings: &mut Vec<String>) -> String {
@@ -310,7 +283,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     } else {
         scene.camera.eye
     };
-    let winding = winding_number(&scene, cam_point.as_dvec3());
+    let winding = scene.winding_number(cam_point.as_dvec3());
     if winding > INSIDE_WINDING {
         warnings.push(format!(
             "the camera is inside the mesh (winding number {winding:.2}): only the inside is \

@@ -239,33 +239,6 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// Generalised winding number of the drawn triangles around `p` (1 inside a closed mesh).
-pub fn winding_number(scene: &Scene, p: glam::DVec3) -> f64 {
-    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
-        return 0.0;
-    };
-    let mut omega = 0.0;
-    for inst in &instances {
-        let mesh = &scene.meshes[inst.mesh];
-        let m = inst.world_from_object.as_dmat4();
-        let sign = m.determinant().signum();
-        let world: Vec<glam::DVec3> = mesh
-            .positions
-            .iter()
-            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
-            .collect();
-        for face in mesh.faces() {
-            for k in 1..face.len() - 1 {
-                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
-                let (la, lb, lc) = (a.length(), b.length(), c.length());
-                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-                omega += sign * 2.0 * a.dot(b.cross(c)).atan2(den);
-            }
-        }
-    }
-    omega / (4.0 * std::f64::consts::PI)
-}
-
 /// The face of `mesh` that `p` lies on (in its plane within tolerance, inside its polygon).
 fn face_of(mesh: &Mesh, p: Vec3) -> Option<usize> {
     (0..mesh.face_count()).find(|&f| {
@@ -354,7 +327,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     } else {
         scene.camera.eye
     };
-    let winding = winding_number(scene, cam_point.as_dvec3());
+    let winding = scene.winding_number(cam_point.as_dvec3());
     if winding > INSIDE_WINDING {
         warnings.push(format!(
             "the camera is inside the mesh (winding number {winding:.2}): points on faces \

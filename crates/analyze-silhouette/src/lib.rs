@@ -432,35 +432,6 @@ fn render_named(scene: &Scene, what: &str) -> Result<shadelab_core::RenderOutput
     })
 }
 
-/// Generalised winding number of the triangles of every drawn instance of `scene` around `p`
-/// (van Oosterom & Strackee's solid angle; 1 inside a closed outward mesh, 0 outside).
-pub fn winding_number(scene: &Scene, p: DVec3) -> f64 {
-    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
-        return 0.0;
-    };
-    let mut omega = 0.0;
-    for inst in &instances {
-        let mesh = &scene.meshes[inst.mesh];
-        let m = inst.world_from_object.as_dmat4();
-        let sign = m.determinant().signum();
-        let world: Vec<DVec3> = mesh
-            .positions
-            .iter()
-            .map(|&q| m.transform_point3(q.as_dvec3()) - p)
-            .collect();
-        for face in mesh.faces() {
-            for k in 1..face.len() - 1 {
-                let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
-                let (la, lb, lc) = (a.length(), b.length(), c.length());
-                let num = a.dot(b.cross(c));
-                let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-                omega += sign * 2.0 * num.atan2(den);
-            }
-        }
-    }
-    omega / (4.0 * PI)
-}
-
 fn projection_name(scene: &Scene) -> String {
     match scene.camera.projection {
         Projection::Orthographic { height } => format!("orthographic (view height {height})"),
@@ -487,7 +458,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     }
     let (w, h) = (scene.width, scene.height);
     let mut warnings = Vec::new();
-    let winding = winding_number(scene, camera_point(scene));
+    let winding = scene.winding_number(camera_point(scene));
     if winding > INSIDE_WINDING {
         return Err(Error::CameraInside {
             what: "mesh",
@@ -557,7 +528,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         (Some(r), _) => {
             let mut rs = scene.clone();
             rs.meshes[0] = r.mesh.clone();
-            let wr = winding_number(&rs, camera_point(&rs));
+            let wr = rs.winding_number(camera_point(&rs));
             if wr > INSIDE_WINDING {
                 return Err(Error::CameraInside {
                     what: "reference mesh",

@@ -375,4 +375,35 @@ impl Scene {
             options: RenderOptions::default(),
         }
     }
+
+    /// Generalised winding number of the triangles (fan triangulation) of every drawn instance
+    /// around `p`, from van Oosterom & Strackee's solid angle of each triangle, in f64: 1 inside
+    /// a closed outward-wound mesh, 0 outside, fractional near open boundaries. The analyzers use
+    /// it to tell whether the eye is inside the geometry. 0 when the graph cannot be expanded.
+    pub fn winding_number(&self, p: glam::DVec3) -> f64 {
+        let Ok(instances) = self.graph.instances(self.options.max_instances) else {
+            return 0.0;
+        };
+        let mut omega = 0.0;
+        for inst in &instances {
+            let mesh = &self.meshes[inst.mesh];
+            let m = inst.world_from_object.as_dmat4();
+            let sign = m.determinant().signum();
+            let world: Vec<glam::DVec3> = mesh
+                .positions
+                .iter()
+                .map(|&q| m.transform_point3(q.as_dvec3()) - p)
+                .collect();
+            for face in mesh.faces() {
+                for k in 1..face.len() - 1 {
+                    let [a, b, c] = [face[0], face[k], face[k + 1]].map(|v| world[v as usize]);
+                    let (la, lb, lc) = (a.length(), b.length(), c.length());
+                    let num = a.dot(b.cross(c));
+                    let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+                    omega += sign * 2.0 * num.atan2(den);
+                }
+            }
+        }
+        omega / (4.0 * std::f64::consts::PI)
+    }
 }

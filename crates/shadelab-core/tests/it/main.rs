@@ -12,3 +12,4 @@ mod depth_cue;
 mod illum;
 mod normals;
 mod reference;
+mod winding;
