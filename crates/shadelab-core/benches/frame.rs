@@ -1,15 +1,25 @@
 //! Full frames (vertex stage + rasterize + depth test + shade): 1920×1080, a 64×32 UV sphere
 //! covering ~80 % of the frame, Phong with m point lights (attenuation, linear depth cue) — the
 //! configuration issue 8 compares with llvmpipe — plus flat and Gouraud, 1 vs 2 threads, scaling
-//! with triangle count and with resolution. Throughput in frame pixels per second.
+//! with triangle count and with resolution. Throughput in frame pixels per second. Frames render
+//! with `render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use shadelab_core::{
     Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, PhongKernel,
-    Projection, Scene, Shading, Specular, render,
+    Projection, Scene, Shading, Specular, render, render_into,
 };
 use std::hint::black_box;
+
+/// Time `render_into` on reused buffers (as repeated frames render); the first frame allocates.
+fn bench_frame(b: &mut criterion::Bencher<'_>, s: &Scene) {
+    let mut out = render(s).unwrap();
+    b.iter(|| {
+        render_into(s, &mut out).unwrap();
+        black_box(&out);
+    })
+}
 
 /// A UV sphere of radius 1 with `seg × rings` quads (triangles at the poles) and radial normals.
 fn uv_sphere(seg: u32, rings: u32) -> Mesh {
@@ -102,24 +112,28 @@ fn frames(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1920 * 1080));
     for (name, shading) in [("flat", Shading::Flat), ("gouraud", Shading::Gouraud)] {
         let s = scene(1920, 1080, 64, 32, 1, shading);
-        g.bench_function(BenchmarkId::new(name, "m1_t1"), |b| {
-            b.iter(|| black_box(render(&s).unwrap()))
-        });
+        g.bench_function(BenchmarkId::new(name, "m1_t1"), |b| bench_frame(b, &s));
     }
     for m in [1usize, 4, 8] {
         for threads in [1usize, 2] {
             let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
             s.options.threads = threads;
             g.bench_function(BenchmarkId::new("phong", format!("m{m}_t{threads}")), |b| {
-                b.iter(|| black_box(render(&s).unwrap()))
+                bench_frame(b, &s)
             });
         }
         let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
         s.options.kernel = PhongKernel::Scalar;
         g.bench_function(BenchmarkId::new("phong_scalar", format!("m{m}_t1")), |b| {
-            b.iter(|| black_box(render(&s).unwrap()))
+            bench_frame(b, &s)
         });
     }
+    // The same frame into freshly allocated buffers (`render`): adds the allocation and the first
+    // touch of ~60 MB of pages.
+    let s = scene(1920, 1080, 64, 32, 1, Shading::Phong);
+    g.bench_function(BenchmarkId::new("phong_fresh", "m1_t1"), |b| {
+        b.iter(|| black_box(render(&s).unwrap()))
+    });
     g.finish();
 
     let mut g = c.benchmark_group("frame/triangles");
@@ -129,7 +143,7 @@ fn frames(c: &mut Criterion) {
         let s = scene(960, 540, seg, rings, 1, Shading::Phong);
         let tris = 2 * seg as u64 * (rings as u64 - 1);
         g.bench_function(BenchmarkId::new("phong", format!("{tris}")), |b| {
-            b.iter(|| black_box(render(&s).unwrap()))
+            bench_frame(b, &s)
         });
     }
     g.finish();
@@ -140,7 +154,7 @@ fn frames(c: &mut Criterion) {
         let s = scene(w, h, 64, 32, 1, Shading::Phong);
         g.throughput(Throughput::Elements(w as u64 * h as u64));
         g.bench_function(BenchmarkId::new("phong", format!("{w}x{h}")), |b| {
-            b.iter(|| black_box(render(&s).unwrap()))
+            bench_frame(b, &s)
         });
     }
     g.finish();

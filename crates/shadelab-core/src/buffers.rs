@@ -47,6 +47,40 @@ impl Framebuffer {
         })
     }
 
+    /// Buffers of the right size for the renderer to overwrite entirely, allocated zeroed (so the
+    /// pages are first touched when the renderer writes them, once), or `None` as for
+    /// [`Framebuffer::new`].
+    pub(crate) fn zeroed(width: u32, height: u32) -> Option<Self> {
+        let n = (width as usize).checked_mul(height as usize)?;
+        if n == 0 {
+            return None;
+        }
+        Some(Self {
+            width,
+            height,
+            color: vec![Vec3::ZERO; n],
+            depth: vec![0.0; n],
+            prim: vec![0; n],
+            coverage: vec![0; n],
+            scalar: vec![0.0; n],
+            eye_depth: vec![0.0; n],
+        })
+    }
+
+    /// Resize every buffer to `width × height` pixels for the renderer to overwrite entirely,
+    /// keeping the allocations (and their touched pages) of earlier frames.
+    pub(crate) fn resize_for_render(&mut self, width: u32, height: u32) {
+        let n = width as usize * height as usize;
+        self.width = width;
+        self.height = height;
+        self.color.resize(n, Vec3::ZERO);
+        self.depth.resize(n, 0.0);
+        self.prim.resize(n, 0);
+        self.coverage.resize(n, 0);
+        self.scalar.resize(n, 0.0);
+        self.eye_depth.resize(n, 0.0);
+    }
+
     /// Linear index of pixel (x, y).
     #[inline]
     pub fn index(&self, x: u32, y: u32) -> usize {

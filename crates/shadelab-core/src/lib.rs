@@ -29,7 +29,7 @@ pub use illum::{
 pub use mesh::{Mesh, MeshError};
 pub use render::{
     ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
-    RenderOptions, RenderOutput, Shading, render,
+    RenderOptions, RenderOutput, Shading, render, render_into,
 };
 pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
 

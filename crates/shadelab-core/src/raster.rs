@@ -185,19 +185,130 @@ pub struct RasterStats {
     pub fragments: u64,
 }
 
-/// Rasterize a triangle given in clip space, emitting fragments inside `rect` with the weights of
-/// the three vertices (perspective-correct or affine). Clips against near, far and guard planes.
-pub fn triangle(
+/// A triangle set up for rasterization, once per frame: its pixel box inside the viewport, its
+/// exact integer edge functions (with the fill rule's bias) and the planes of window depth, of the
+/// vertex weights (pre-divided by w for perspective) and of 1/w. Everything a pixel needs is a
+/// pure function of the setup and the pixel, so a band, a tile or the shading pass after the depth
+/// test can evaluate any pixel alone and get the same bits ([`TriSetup::span`],
+/// [`TriSetup::depth_at`], [`TriSetup::weights_at`]).
+///
+/// The planes' origin is the first pixel centre of the box clipped to the viewport (never to a
+/// band), which keeps the rounding of every evaluation independent of how the image is split.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriSetup {
+    /// First column of the box (inclusive).
+    pub x0: u32,
+    /// Last column of the box (inclusive).
+    pub x1: u32,
+    /// First row of the box (inclusive).
+    pub y0: u32,
+    /// Last row of the box (inclusive).
+    pub y1: u32,
+    /// Edge functions (bias included: covered iff all ≥ 0) at the centre of pixel (x0, y0).
+    row0: [i64; 3],
+    /// Change of each edge function per column.
+    step_x: [i64; 3],
+    /// Change of each edge function per row.
+    step_y: [i64; 3],
+    /// Window depth plane: z = (pz0 + pz1 dx) + pz2 dy, dx and dy from (x0, y0).
+    pz: [f64; 3],
+    /// Weight planes of the three original vertices (numerators).
+    pw: [[f64; 3]; 3],
+    /// Denominator plane (1/w for perspective, 1 for affine).
+    pd: [f64; 3],
+}
+
+/// Plane evaluation in the order every caller uses: `(c + a dx) + b dy`.
+#[inline(always)]
+fn eval(pl: &[f64; 3], dx: f64, dy: f64) -> f64 {
+    pl[0] + pl[1] * dx + pl[2] * dy
+}
+
+impl TriSetup {
+    /// The columns `[a, b]` (inclusive) whose centres the triangle covers on row `y`, or `None`.
+    /// Solved exactly from the integer edge functions, so it is the set a per-pixel test of every
+    /// centre in the box gives. `y` must lie in `[y0, y1]`.
+    #[inline]
+    pub fn span(&self, y: u32) -> Option<(u32, u32)> {
+        debug_assert!(self.y0 <= y && y <= self.y1);
+        let dy = (y - self.y0) as i64;
+        let (mut lo, mut hi) = (0i64, (self.x1 - self.x0) as i64);
+        for k in 0..3 {
+            let e = self.row0[k] + dy * self.step_y[k];
+            let sx = self.step_x[k];
+            // e + t sx ≥ 0 for the offsets t = x − x0 in the span.
+            if sx > 0 {
+                // t ≥ ⌈−e / sx⌉ = −⌊e / sx⌋.
+                lo = lo.max(-e.div_euclid(sx));
+            } else if sx < 0 {
+                // t ≤ ⌊e / −sx⌋.
+                hi = hi.min(e.div_euclid(-sx));
+            } else if e < 0 {
+                return None;
+            }
+        }
+        (lo <= hi).then(|| (self.x0 + lo as u32, self.x0 + hi as u32))
+    }
+
+    /// Window depth at the centre of pixel (x, y) (inside the box).
+    #[inline(always)]
+    pub fn depth_at(&self, x: u32, y: u32) -> f32 {
+        let (dx, dy) = ((x - self.x0) as f64, (y - self.y0) as f64);
+        eval(&self.pz, dx, dy) as f32
+    }
+
+    /// Weights of the original three vertices at the centre of pixel (x, y) (inside the box).
+    #[inline(always)]
+    pub fn weights_at(&self, x: u32, y: u32) -> [f32; 3] {
+        let (dx, dy) = ((x - self.x0) as f64, (y - self.y0) as f64);
+        let inv_den = 1.0 / eval(&self.pd, dx, dy);
+        [0, 1, 2].map(|c| (eval(&self.pw[c], dx, dy) * inv_den) as f32)
+    }
+
+    /// [`TriSetup::depth_at`] for the pixels `x, x + 1, …` of row `y`, into `out` (one loop the
+    /// compiler vectorises: the planes are evaluated per pixel, never accumulated).
+    #[inline(always)]
+    pub fn depth_row(&self, x: u32, y: u32, out: &mut [f32]) {
+        let dy = (y - self.y0) as f64;
+        let t0 = (x - self.x0) as i32;
+        for (t, z) in out.iter_mut().enumerate() {
+            let dx = (t0 + t as i32) as f64;
+            *z = eval(&self.pz, dx, dy) as f32;
+        }
+    }
+
+    /// [`TriSetup::weights_at`] for the pixels `x, x + 1, …` of row `y`, into `out` (one slice
+    /// per vertex, all of the same length).
+    #[inline(always)]
+    pub fn weights_row(&self, x: u32, y: u32, out: [&mut [f32]; 3]) {
+        let dy = (y - self.y0) as f64;
+        let t0 = (x - self.x0) as i32;
+        let [w0, w1, w2] = out;
+        let n = w0.len().min(w1.len()).min(w2.len());
+        let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+        for t in 0..n {
+            let dx = (t0 + t as i32) as f64;
+            let inv_den = 1.0 / eval(&self.pd, dx, dy);
+            w0[t] = (eval(&self.pw[0], dx, dy) * inv_den) as f32;
+            w1[t] = (eval(&self.pw[1], dx, dy) * inv_den) as f32;
+            w2[t] = (eval(&self.pw[2], dx, dy) * inv_den) as f32;
+        }
+    }
+}
+
+/// Set up a triangle given in clip space for rasterization in viewport `vp`: clip it against the
+/// near, far and guard planes, snap it, and pass the setup of each piece whose box meets the
+/// viewport to `out`, in fan order (pieces share only diagonals, which the fill rule covers once).
+/// Returns whether any piece was culled (zero area on screen after snapping, or nothing left
+/// after clipping).
+pub fn setup_triangle(
     clip: [Vec4; 3],
     vp: Viewport,
-    rect: Rect,
     interp: Interpolation,
-    mut emit: impl FnMut(Fragment),
-) -> RasterStats {
-    let mut stats = RasterStats::default();
+    mut out: impl FnMut(TriSetup),
+) -> bool {
     if clip.iter().any(|c| !c.is_finite()) {
-        stats.culled = true;
-        return stats;
+        return true;
     }
     // Which planes does the triangle cross? Near and far always matter; guard only when outside.
     let mut need = [false; 6];
@@ -210,8 +321,7 @@ pub fn triangle(
         *n = d.iter().any(|&x| x < 0.0);
     }
     if all_out {
-        stats.culled = true;
-        return stats;
+        return true;
     }
     let base = [
         CVert {
@@ -228,8 +338,7 @@ pub fn triangle(
         },
     ];
     if !need.iter().any(|&n| n) {
-        raster_clipped(&base, clip, vp, rect, interp, &mut emit, &mut stats);
-        return stats;
+        return setup_clipped(&base, clip, vp, interp, &mut out);
     }
     let mut poly: Vec<CVert> = base.to_vec();
     let mut tmp = Vec::with_capacity(9);
@@ -238,51 +347,74 @@ pub fn triangle(
             clip_plane(&poly, k, &mut tmp);
             std::mem::swap(&mut poly, &mut tmp);
             if poly.len() < 3 {
-                stats.culled = true;
-                return stats;
+                return true;
             }
         }
     }
     // Fan of the clipped convex polygon. Shared interior diagonals are covered once by the fill rule.
+    let mut culled = false;
     for i in 1..poly.len() - 1 {
-        raster_clipped(
-            &[poly[0], poly[i], poly[i + 1]],
-            clip,
-            vp,
-            rect,
-            interp,
-            &mut emit,
-            &mut stats,
-        );
+        culled |= setup_clipped(&[poly[0], poly[i], poly[i + 1]], clip, vp, interp, &mut out);
     }
-    stats
+    culled
 }
 
-fn raster_clipped(
-    t: &[CVert; 3],
-    orig: [Vec4; 3],
+/// Rasterize a triangle given in clip space, emitting fragments inside `rect` with the weights of
+/// the three vertices (perspective-correct or affine). Clips against near, far and guard planes.
+/// The fragments and their values are those of [`setup_triangle`]'s pieces evaluated pixel by
+/// pixel, so they do not depend on `rect` beyond which pixels are emitted.
+pub fn triangle(
+    clip: [Vec4; 3],
     vp: Viewport,
     rect: Rect,
     interp: Interpolation,
-    emit: &mut impl FnMut(Fragment),
-    stats: &mut RasterStats,
-) {
+    mut emit: impl FnMut(Fragment),
+) -> RasterStats {
+    let mut fragments = 0u64;
+    let culled = setup_triangle(clip, vp, interp, |s| {
+        if rect.x1 == 0 || rect.y1 == 0 {
+            return;
+        }
+        let (ya, yb) = (s.y0.max(rect.y0), s.y1.min(rect.y1 - 1));
+        for y in ya..=yb {
+            let Some((a, b)) = s.span(y) else { continue };
+            for x in a.max(rect.x0)..=b.min(rect.x1 - 1) {
+                let w = s.weights_at(x, y);
+                emit(Fragment {
+                    x,
+                    y,
+                    z: s.depth_at(x, y),
+                    corners: [0, 1, 2, 0],
+                    weights: [w[0], w[1], w[2], 0.0],
+                });
+                fragments += 1;
+            }
+        }
+    });
+    RasterStats { culled, fragments }
+}
+
+/// Set up one piece of a clipped triangle; returns whether it was culled.
+fn setup_clipped(
+    t: &[CVert; 3],
+    orig: [Vec4; 3],
+    vp: Viewport,
+    interp: Interpolation,
+    out: &mut impl FnMut(TriSetup),
+) -> bool {
     // A vertex at the eye (w = 0) lies on the near plane z = −w when z = 0 too, so clipping keeps
     // it; it has no screen position. Such a triangle touches the eye and covers nothing drawable.
     if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
-        stats.culled = true;
-        return;
+        return true;
     }
     let s = t.map(|v| vp.to_screen(v.clip));
     if s.iter().any(|v| !v.is_finite()) {
-        stats.culled = true;
-        return;
+        return true;
     }
     if !s.iter().all(|v| vp.in_guard_band(*v)) {
         // Only rounding can leave a clipped vertex at w ≤ 0 or outside the guard band; its
         // snapped position would overflow the integer edge functions. Nothing to draw.
-        stats.culled = true;
-        return;
+        return true;
     }
     let mut p = s.map(|v| IPoint {
         x: snap(v.x),
@@ -321,8 +453,7 @@ fn raster_clipped(
     let mut sf = s.map(|v| (v.x as f64, v.y as f64));
     let mut area = edge(p[0], p[1], p[2].x, p[2].y);
     if area == 0 {
-        stats.culled = true;
-        return;
+        return true;
     }
     if area < 0 {
         // Make edge functions positive inside by swapping two vertices.
@@ -338,12 +469,12 @@ fn raster_clipped(
     let ymin = p.iter().map(|q| q.y).min().unwrap_or(0);
     let ymax = p.iter().map(|q| q.y).max().unwrap_or(0);
     // Pixel x covers centre x*SUB + HALF; first centre ≥ xmin.
-    let px0 = ((xmin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.x0 as i64);
-    let px1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(rect.x1 as i64 - 1);
-    let py0 = ((ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.y0 as i64);
-    let py1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(rect.y1 as i64 - 1);
+    let px0 = ((xmin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(0);
+    let px1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(vp.width as i64 - 1);
+    let py0 = ((ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(0);
+    let py1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(vp.height as i64 - 1);
     if px0 > px1 || py0 > py1 {
-        return;
+        return false;
     }
     // Edge k is opposite vertex k: e0 = edge(p1, p2), proportional to λ0.
     let ends = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
@@ -352,7 +483,7 @@ fn raster_clipped(
     let step_y: [i64; 3] = ends.map(|(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
-    let mut row: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    let row0: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
     // Coverage uses the snapped vertices (exact, watertight); the weights use the unsnapped ones,
     // as GL's barycentrics are defined on the vertices' window coordinates (GL 4.6 §14.6.1) and
     // llvmpipe computes them. Weights of the snapped triangle are off by up to (1/512 px) / size,
@@ -384,12 +515,7 @@ fn raster_clipped(
         [0, 1, 2].map(|k| {
             let (a, b) = ends[k];
             let inv = 1.0 / area as f64;
-            let c = edge(
-                a,
-                b,
-                (px0 << SUBPIXEL_BITS) + HALF,
-                (py0 << SUBPIXEL_BITS) + HALF,
-            ) as f64;
+            let c = edge(a, b, cx0, cy0) as f64;
             [
                 c * inv,
                 -((b.y - a.y) as f64) * SUB * inv,
@@ -397,8 +523,8 @@ fn raster_clipped(
             ]
         })
     };
-    // Planes stay in f64: the loop is scalar, so f64 costs what f32 does, and it keeps the
-    // weights within ~1e-7 of exact under strong perspective (1/w varying tenfold).
+    // Planes stay in f64: it keeps the weights within ~1e-7 of exact under strong perspective
+    // (1/w varying tenfold).
     let plane = |v: [f32; 3]| -> [f64; 3] {
         let mut out = [0.0f64; 3];
         for k in 0..3 {
@@ -408,40 +534,54 @@ fn raster_clipped(
         }
         out
     };
-    let pz = plane(z);
-    let pw = [
-        plane([wts[0].x, wts[1].x, wts[2].x]),
-        plane([wts[0].y, wts[1].y, wts[2].y]),
-        plane([wts[0].z, wts[1].z, wts[2].z]),
-    ];
-    let pd = plane(inv_w);
-    let eval = |pl: &[f64; 3], dx: f64, dy: f64| pl[0] + pl[1] * dx + pl[2] * dy;
-    for py in py0..=py1 {
-        let mut e = row;
-        let dy = (py - py0) as f64;
-        for px in px0..=px1 {
-            if (e[0] | e[1] | e[2]) >= 0 {
-                let dx = (px - px0) as f64;
-                let zf = eval(&pz, dx, dy) as f32;
-                let inv_den = 1.0 / eval(&pd, dx, dy);
-                let w = [0, 1, 2].map(|c| (eval(&pw[c], dx, dy) * inv_den) as f32);
-                emit(Fragment {
-                    x: px as u32,
-                    y: py as u32,
-                    z: zf,
-                    corners: [0, 1, 2, 0],
-                    weights: [w[0], w[1], w[2], 0.0],
-                });
-                stats.fragments += 1;
-            }
-            for k in 0..3 {
-                e[k] += step_x[k];
-            }
-        }
-        for k in 0..3 {
-            row[k] += step_y[k];
+    out(TriSetup {
+        x0: px0 as u32,
+        x1: px1 as u32,
+        y0: py0 as u32,
+        y1: py1 as u32,
+        row0,
+        step_x,
+        step_y,
+        pz: plane(z),
+        pw: [
+            plane([wts[0].x, wts[1].x, wts[2].x]),
+            plane([wts[0].y, wts[1].y, wts[2].y]),
+            plane([wts[0].z, wts[1].z, wts[2].z]),
+        ],
+        pd: plane(inv_w),
+    });
+    false
+}
+
+/// The rows (inside the viewport, possibly none) that [`scanline_polygon`] can emit fragments on,
+/// or `None` if it cannot draw the polygon (the caller then triangulates it).
+pub fn scanline_rows(clip: &[Vec4], vp: Viewport) -> Option<std::ops::Range<u32>> {
+    if clip.len() < 3 || clip.len() > u16::MAX as usize {
+        return None;
+    }
+    for &c in clip {
+        if !c.is_finite() || (0..6).any(|k| plane_dist(c, k) < 0.0) {
+            return None;
         }
     }
+    let mut ys = (i64::MAX, i64::MIN);
+    for &c in clip {
+        let v = vp.to_screen(c);
+        if !vp.in_guard_band(v) {
+            // A vertex at w = 0 (the clip-space origin passes every plane test) or below f32's
+            // normal range: the caller's triangle path culls it.
+            return None;
+        }
+        let y = snap(v.y);
+        ys = (ys.0.min(y), ys.1.max(y));
+    }
+    let py0 = ((ys.0 - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(0);
+    let py1 = ((ys.1 - HALF) >> SUBPIXEL_BITS).min(vp.height as i64 - 1);
+    Some(if py0 > py1 {
+        0..0
+    } else {
+        py0 as u32..py1 as u32 + 1
+    })
 }
 
 /// Rasterize a polygon by the textbook scanline method: on each row through pixel centres,
@@ -459,20 +599,8 @@ pub fn scanline_polygon(
     mut emit: impl FnMut(Fragment),
 ) -> Option<RasterStats> {
     let mut stats = RasterStats::default();
-    if clip.len() < 3 || clip.len() > u16::MAX as usize {
-        return None;
-    }
-    for &c in clip {
-        if !c.is_finite() || (0..6).any(|k| plane_dist(c, k) < 0.0) {
-            return None;
-        }
-    }
+    scanline_rows(clip, vp)?;
     let s: Vec<Vec3> = clip.iter().map(|&c| vp.to_screen(c)).collect();
-    if !s.iter().all(|v| vp.in_guard_band(*v)) {
-        // A vertex at w = 0 (the clip-space origin passes every plane test) or below f32's
-        // normal range: the caller's triangle path culls it.
-        return None;
-    }
     let p: Vec<IPoint> = s
         .iter()
         .map(|v| IPoint {

@@ -1,10 +1,13 @@
-//! Rendering a [`Scene`]: transform every instance, build primitives, rasterize them in horizontal
-//! bands (one per thread) with a less-than depth test into a visibility buffer, then shade each
-//! visible pixel once (flat, Gouraud or Phong; REFERENCE.md §2).
+//! Rendering a [`Scene`]: transform every instance, build primitives, set every triangle up once
+//! per frame (clipping, snapping, the planes of depth and weights: [`raster::TriSetup`]) and bin
+//! it to tiles of 16 rows; then, tile by tile (threads take the next undrawn tile),
+//! depth-test the tile's primitives (less-than) into a visibility buffer that holds one piece
+//! index per pixel, and shade each visible pixel once (flat, Gouraud or Phong; REFERENCE.md §2),
+//! recomputing its weights from the piece's planes.
 //!
-//! Invariant: the output is bit-identical for any thread count: every pixel belongs to exactly
-//! one band and sees the primitives in the same order, and shading is a pure function of the
-//! pixel's visibility record.
+//! Invariant: the output is bit-identical for any thread count and tile size: every pixel sees
+//! the primitives in primitive order, a piece's planes do not depend on the tile, and shading is
+//! a pure function of the pixel's visibility record.
 
 use crate::buffers::Framebuffer;
 use crate::illum::unit_normal;
@@ -59,20 +62,27 @@ pub enum PhongKernel {
     Scalar,
 }
 
-/// A run of Phong pixels of one material, in structure-of-arrays form.
+/// Phong pixels of one material, in structure-of-arrays form, gathered in runs of consecutive
+/// pixels and shaded together (lane kernel or scalar model).
 struct PhongBatch {
     material: Option<crate::Material>,
-    index: Vec<usize>,
+    /// Pixels held (a prefix of every column).
+    len: usize,
+    /// Runs of consecutive tile pixels: (first pixel, length), in batch order.
+    runs: Vec<(usize, usize)>,
+    /// p x, y, z and n x, y, z, of fixed length (the capacity).
     cols: [Vec<f32>; 6],
+    /// r, g, b, of the same length.
     out: [Vec<f32>; 3],
 }
 
 impl PhongBatch {
     fn with_capacity(n: usize) -> Self {
-        let v = || Vec::<f32>::with_capacity(n);
+        let v = || vec![0.0f32; n];
         Self {
             material: None,
-            index: Vec::with_capacity(n),
+            len: 0,
+            runs: Vec::new(),
             cols: [v(), v(), v(), v(), v(), v()],
             out: [v(), v(), v()],
         }
@@ -82,11 +92,36 @@ impl PhongBatch {
         self.material.as_ref() == Some(m)
     }
 
+    /// Append pixels `j..j + n` and return their six columns (p x, y, z, n x, y, z) to fill.
+    fn extend(&mut self, j: usize, n: usize) -> [&mut [f32]; 6] {
+        let start = self.len;
+        self.len += n;
+        if self.len > self.cols[0].len() {
+            for c in self.cols.iter_mut().chain(&mut self.out) {
+                c.resize(self.len, 0.0);
+            }
+        }
+        match self.runs.last_mut() {
+            Some((j0, n0)) if *j0 + *n0 == j => *n0 += n,
+            _ => self.runs.push((j, n)),
+        }
+        let end = self.len;
+        let [a, b, c, d, e, f] = &mut self.cols;
+        [
+            &mut a[start..end],
+            &mut b[start..end],
+            &mut c[start..end],
+            &mut d[start..end],
+            &mut e[start..end],
+            &mut f[start..end],
+        ]
+    }
+
     fn push(&mut self, j: usize, p: Vec3, n: Vec3) {
-        self.index.push(j);
+        let cols = self.extend(j, 1);
         for k in 0..3 {
-            self.cols[k].push(p[k]);
-            self.cols[k + 3].push(n[k]);
+            cols[k][0] = p[k];
+            cols[k + 3][0] = n[k];
         }
     }
 
@@ -99,46 +134,48 @@ impl PhongBatch {
         col: &mut [Vec3],
     ) {
         let Some(m) = self.material else { return };
-        if self.index.is_empty() {
+        let n = self.len;
+        if n == 0 {
             return;
         }
+        let c = &self.cols;
         match kernel {
             PhongKernel::Lanes => {
-                let n = self.index.len();
-                for o in &mut self.out {
-                    o.clear();
-                    o.resize(n, 0.0);
-                }
                 let [r, g, b] = &mut self.out;
-                let c = &self.cols;
                 crate::kernel::shade(
                     light,
                     &m,
                     crate::kernel::Viewer::of(cam),
                     crate::kernel::GBuf {
-                        p: [&c[0], &c[1], &c[2]],
-                        n: [&c[3], &c[4], &c[5]],
+                        p: [&c[0][..n], &c[1][..n], &c[2][..n]],
+                        n: [&c[3][..n], &c[4][..n], &c[5][..n]],
                     },
                     Vec3::Z,
-                    crate::kernel::Out { c: [r, g, b] },
+                    crate::kernel::Out {
+                        c: [&mut r[..n], &mut g[..n], &mut b[..n]],
+                    },
                 );
-                for (k, &j) in self.index.iter().enumerate() {
-                    col[j] = Vec3::new(self.out[0][k], self.out[1][k], self.out[2][k]);
-                }
             }
             PhongKernel::Scalar => {
-                for (k, &j) in self.index.iter().enumerate() {
-                    let c = &self.cols;
+                for k in 0..n {
                     let p = Vec3::new(c[0][k], c[1][k], c[2][k]);
-                    let n = unit_normal(Vec3::new(c[3][k], c[4][k], c[5][k])).unwrap_or(Vec3::Z);
-                    col[j] = light.shade(&m, p, n, cam.to_viewer(p), cam.eye_depth(p));
+                    let nn = unit_normal(Vec3::new(c[3][k], c[4][k], c[5][k])).unwrap_or(Vec3::Z);
+                    let v = light.shade(&m, p, nn, cam.to_viewer(p), cam.eye_depth(p));
+                    (self.out[0][k], self.out[1][k], self.out[2][k]) = (v.x, v.y, v.z);
                 }
             }
         }
-        self.index.clear();
-        for c in &mut self.cols {
-            c.clear();
+        let mut o = 0;
+        let [r, g, b] = &self.out;
+        for &(j, len) in &self.runs {
+            let (r, g, b) = (&r[o..o + len], &g[o..o + len], &b[o..o + len]);
+            for (t, px) in col[j..j + len].iter_mut().enumerate() {
+                *px = Vec3::new(r[t], g[t], b[t]);
+            }
+            o += len;
         }
+        self.runs.clear();
+        self.len = 0;
     }
 }
 
@@ -310,7 +347,7 @@ pub struct RenderOutput {
 }
 
 /// Transformed vertex data of all instances, indexed by pool vertex.
-struct Pool {
+pub(crate) struct Pool {
     world: Vec<Vec3>,
     normal: Vec<Vec3>,
     clip: Vec<Vec4>,
@@ -319,16 +356,105 @@ struct Pool {
     has_scalar: Vec<bool>,
 }
 
-thread_local! {
-    /// The visibility buffer of the last render on this thread, kept for the next one.
-    static VIS_POOL: std::cell::RefCell<Vec<Vis>> = const { std::cell::RefCell::new(Vec::new()) };
+/// Rows per tile: the unit of binning, of work handed to a thread, and of the visibility and
+/// shading passes, which run back to back on a tile while its buffers are in cache (a 1920-wide
+/// tile of 16 rows is ~0.9 MB of output). Any value gives the same image.
+const TILE_ROWS: u32 = 16;
+
+/// Largest Phong batch shaded at once (pixels): keeps the batch's columns in L1/L2.
+const PHONG_BATCH: usize = 1024;
+
+/// A bin entry naming a scanline polygon (index into [`Frame::polys`]) rather than a triangle
+/// piece (index into [`Frame::pieces`]).
+const POLY_BIT: u32 = 1 << 31;
+
+/// Visibility-buffer value of a pixel whose visible fragment comes from a scanline polygon; its
+/// record is in the tile's [`Scratch::poly_vis`]. Triangle pieces store their index (< [`POLY_BIT`]).
+const POLY_MARK: u32 = u32::MAX - 1;
+
+/// One set-up piece of a triangle (the whole triangle, or one of its clipped fan pieces).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Piece {
+    setup: raster::TriSetup,
+    /// Primitive index.
+    prim: u32,
+    /// Pool vertices whose weights the setup interpolates.
+    verts: [u32; 3],
 }
 
-/// Per-pixel visibility record (the deferred G-buffer).
-#[derive(Clone, Copy)]
-struct Vis {
+/// A polygon drawn by the scanline walk.
+#[derive(Clone, Debug)]
+pub(crate) struct Poly {
+    prim: u32,
+    rows: std::ops::Range<u32>,
+    /// Pool vertices and clip positions of its corners.
+    verts: Vec<u32>,
+    clip: Vec<Vec4>,
+}
+
+/// Visibility record of a scanline-polygon pixel: up to four pool vertices and their weights.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PolyVis {
+    prim: u32,
     verts: [u32; 4],
     weights: [f32; 4],
+}
+
+/// Everything shared, read-only, by the tiles of one frame.
+pub(crate) struct Frame<'a> {
+    pool: &'a Pool,
+    prims: &'a [Primitive],
+    instances: &'a [Instance],
+    materials: &'a [crate::Material],
+    pieces: &'a [Piece],
+    polys: &'a [Poly],
+    /// Bin of tile t: `bin_items[bin_start[t]..bin_start[t + 1]]`, in primitive order.
+    bin_start: &'a [u32],
+    bin_items: &'a [u32],
+    light: &'a crate::Lighting,
+    cam: &'a crate::Camera,
+    forward: Vec3,
+    vp: Viewport,
+    interp: Interpolation,
+    shading: Shading,
+    kernel: PhongKernel,
+    background: Vec3,
+}
+
+/// The framebuffer rows of one tile, and its fragment count once drawn.
+pub(crate) struct Tile<'a> {
+    index: usize,
+    y0: u32,
+    color: &'a mut [Vec3],
+    depth: &'a mut [f32],
+    prim: &'a mut [u32],
+    coverage: &'a mut [u8],
+    scalar: &'a mut [f32],
+    eye_depth: &'a mut [f32],
+    fragments: u64,
+}
+
+/// Per-thread working memory, reused from tile to tile.
+pub(crate) struct Scratch {
+    z: Vec<f32>,
+    w: [Vec<f32>; 3],
+    poly_vis: Vec<PolyVis>,
+    batch: PhongBatch,
+}
+
+impl Scratch {
+    fn new(width: usize, tile_pixels: usize, polys: bool) -> Self {
+        Self {
+            z: vec![0.0; width],
+            w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
+            poly_vis: if polys {
+                vec![PolyVis::default(); tile_pixels]
+            } else {
+                Vec::new()
+            },
+            batch: PhongBatch::with_capacity(PHONG_BATCH.max(width)),
+        }
+    }
 }
 
 /// Area-weighted vertex normals (sum of Newell face normals), the fallback when a mesh has none.
@@ -345,23 +471,26 @@ pub fn fallback_normals(mesh: &crate::Mesh) -> Vec<Vec3> {
         .collect()
 }
 
-/// Render `scene` with its options.
+/// Render `scene` with its options into freshly allocated buffers.
 pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
+    let (width, height) = check_size(scene)?;
+    let mut out = RenderOutput {
+        fb: Framebuffer::zeroed(width, height).ok_or(RenderError::EmptyImage { width, height })?,
+        primitives: Vec::new(),
+        instances: Vec::new(),
+        stats: RenderStats::default(),
+    };
+    render_into(scene, &mut out)?;
+    Ok(out)
+}
+
+/// Render `scene` into `out`, reusing its buffers (resized if the image size changed): the result
+/// equals [`render`]'s, without allocating and first touching ~30 bytes a pixel each frame (a
+/// fresh 1080p framebuffer is ~60 MB). Repeated frames (`shadelab render --repeat`, benchmarks,
+/// sweeps) should use this. On error `out` is left unchanged.
+pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderError> {
     let opts = &scene.options;
-    let (width, height) = (scene.width, scene.height);
-    if width == 0 || height == 0 {
-        return Err(RenderError::EmptyImage { width, height });
-    }
-    let pixels = width as u64 * height as u64;
-    if pixels > opts.max_pixels || width > raster::MAX_DIMENSION || height > raster::MAX_DIMENSION {
-        return Err(RenderError::TooLarge {
-            width,
-            height,
-            pixels,
-            limit: opts.max_pixels,
-            max_dim: raster::MAX_DIMENSION,
-        });
-    }
+    let (width, height) = check_size(scene)?;
     scene
         .graph
         .validate(scene.meshes.len(), scene.materials.len())?;
@@ -437,7 +566,8 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
 
     // 2. Primitive assembly. Vertex lists are pool indices, stored flat.
     let mut stats = RenderStats::default();
-    let mut prims: Vec<Primitive> = Vec::new();
+    let mut prims = std::mem::take(&mut out.primitives);
+    prims.clear();
     let mut prim_verts: Vec<u32> = Vec::new();
     let mut prim_off: Vec<u32> = vec![0];
     for (ii, inst) in instances.iter().enumerate() {
@@ -452,23 +582,20 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
                 continue;
             }
             let mut push = |corners: &[u32], polygon: bool| -> bool {
-                let pw: Vec<Vec3> = corners
-                    .iter()
-                    .map(|&c| pool.world[(b + c) as usize])
-                    .collect();
                 let n_obj = if polygon {
                     obj_n
                 } else {
-                    let p: Vec<Vec3> = corners
-                        .iter()
-                        .map(|&c| mesh.positions[c as usize])
-                        .collect();
+                    let p = [0, 1, 2].map(|k| mesh.positions[corners[k] as usize]);
                     (p[1] - p[0]).cross(p[2] - p[0])
                 };
                 let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
                     return false;
                 };
-                let centroid = pw.iter().copied().sum::<Vec3>() / pw.len() as f32;
+                let centroid = corners
+                    .iter()
+                    .map(|&c| pool.world[(b + c) as usize])
+                    .sum::<Vec3>()
+                    / corners.len() as f32;
                 let flat = light.shade(
                     mat,
                     centroid,
@@ -507,195 +634,456 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         }
     }
 
-    // 3. Visibility: rasterize in bands with the depth test.
-    let mut fb = Framebuffer::new(width, height, scene.background)
-        .ok_or(RenderError::EmptyImage { width, height })?;
-    let n_pix = fb.color.len();
-    // The visibility buffer (36 bytes a pixel) is reused across renders on this thread: a fresh
-    // one costs a page fault per 4 KiB on first touch, which was ~70 % of a 1080p flat frame
-    // (benches/frame.rs, perf). Stale entries are never read: shading reads a pixel's record only
-    // where this render wrote its primitive id.
-    let mut vis = VIS_POOL.with(|p| std::mem::take(&mut *p.borrow_mut()));
-    vis.resize(
-        n_pix,
-        Vis {
-            verts: [0; 4],
-            weights: [0.0; 4],
-        },
-    );
-    vis.truncate(n_pix);
-    let threads = opts.threads.clamp(1, 64).min(height as usize);
-    let rows_per_band = (height as usize).div_ceil(threads);
+    // 3. Setup, once per frame: clip and set up every triangle (a polygon the scanline walk
+    // cannot draw becomes its fan), in primitive order.
     let vp = Viewport { width, height };
-    let w = width as usize;
-    let band_stats: Vec<RenderStats> = std::thread::scope(|s| {
-        let mut handles = Vec::new();
-        let mut depth = fb.depth.as_mut_slice();
-        let mut prim = fb.prim.as_mut_slice();
-        let mut cov = fb.coverage.as_mut_slice();
-        let mut vis_s = vis.as_mut_slice();
-        let mut y0 = 0usize;
-        while y0 < height as usize {
-            let rows = rows_per_band.min(height as usize - y0);
-            let (d, dr) = depth.split_at_mut(rows * w);
-            let (p, pr) = prim.split_at_mut(rows * w);
-            let (c, cr) = cov.split_at_mut(rows * w);
-            let (v, vr) = vis_s.split_at_mut(rows * w);
-            (depth, prim, cov, vis_s) = (dr, pr, cr, vr);
-            let rect = Rect {
-                x0: 0,
-                y0: y0 as u32,
-                x1: width,
-                y1: (y0 + rows) as u32,
-            };
-            let (prims, prim_verts, prim_off, pool) = (&prims, &prim_verts, &prim_off, &pool);
-            let interp = opts.interpolation;
-            handles.push(s.spawn(move || {
-                let mut st = RenderStats::default();
-                for (pi, pr) in prims.iter().enumerate() {
-                    let vl = &prim_verts[prim_off[pi] as usize..prim_off[pi + 1] as usize];
-                    let mut write = |fr: Fragment| {
-                        let i = (fr.y as usize - y0) * w + fr.x as usize;
-                        c[i] = c[i].saturating_add(1);
-                        // Less-than depth test on window depth; GL clips outside [0, 1].
-                        if fr.z < d[i] && (0.0..=1.0).contains(&fr.z) {
-                            d[i] = fr.z;
-                            p[i] = pi as u32;
-                            v[i] = Vis {
-                                verts: fr.corners.map(|k| vl[k as usize]),
-                                weights: fr.weights,
-                            };
-                        }
-                    };
-                    let r = if pr.polygon {
-                        let clip: Vec<Vec4> = vl.iter().map(|&k| pool.clip[k as usize]).collect();
-                        match raster::scanline_polygon(&clip, vp, rect, interp, &mut write) {
-                            Some(r) => r,
-                            None => {
-                                // Not drawable by the scanline walk (crosses a clip plane): fan.
-                                let mut acc = raster::RasterStats::default();
-                                for k in 1..vl.len() - 1 {
-                                    let tri = [vl[0], vl[k], vl[k + 1]];
-                                    let map = [0u16, k as u16, k as u16 + 1];
-                                    let r = raster::triangle(
-                                        tri.map(|q| pool.clip[q as usize]),
-                                        vp,
-                                        rect,
-                                        interp,
-                                        |mut fr| {
-                                            fr.corners = fr.corners.map(|q| map[q as usize]);
-                                            write(fr)
-                                        },
-                                    );
-                                    acc.fragments += r.fragments;
-                                }
-                                acc
-                            }
-                        }
-                    } else {
-                        let tri = [vl[0], vl[1], vl[2]].map(|q| pool.clip[q as usize]);
-                        raster::triangle(tri, vp, rect, interp, &mut write)
-                    };
-                    if y0 == 0 {
-                        st.culled += r.culled as u64;
-                    }
-                    st.fragments += r.fragments;
+    let interp = opts.interpolation;
+    let mut pieces: Vec<Piece> = Vec::with_capacity(prims.len());
+    let mut polys: Vec<Poly> = Vec::new();
+    // Bin entries in primitive order, with their rows; binned to tiles below.
+    let mut items: Vec<(u32, u32, u32)> = Vec::with_capacity(prims.len());
+    let mut too_many = false;
+    for (pi, pr) in prims.iter().enumerate() {
+        let vl = &prim_verts[prim_off[pi] as usize..prim_off[pi + 1] as usize];
+        let mut add = |tri: [u32; 3], s: raster::TriSetup| {
+            if pieces.len() >= POLY_BIT as usize {
+                too_many = true;
+                return;
+            }
+            items.push((pieces.len() as u32, s.y0, s.y1));
+            pieces.push(Piece {
+                setup: s,
+                prim: pi as u32,
+                verts: tri,
+            });
+        };
+        if pr.polygon {
+            let clip: Vec<Vec4> = vl.iter().map(|&k| pool.clip[k as usize]).collect();
+            if let Some(rows) = raster::scanline_rows(&clip, vp) {
+                if !rows.is_empty() && polys.len() < POLY_BIT as usize {
+                    items.push((POLY_BIT | polys.len() as u32, rows.start, rows.end - 1));
+                    polys.push(Poly {
+                        prim: pi as u32,
+                        rows,
+                        verts: vl.to_vec(),
+                        clip,
+                    });
                 }
-                st
-            }));
-            y0 += rows;
+            } else {
+                // Not drawable by the scanline walk (crosses a clip plane): its fan. Culled
+                // pieces of this fallback are not counted (the polygon as a whole is drawn).
+                for k in 1..vl.len() - 1 {
+                    let tri = [vl[0], vl[k], vl[k + 1]];
+                    raster::setup_triangle(tri.map(|q| pool.clip[q as usize]), vp, interp, |s| {
+                        add(tri, s)
+                    });
+                }
+            }
+        } else {
+            let tri = [vl[0], vl[1], vl[2]];
+            let culled =
+                raster::setup_triangle(tri.map(|q| pool.clip[q as usize]), vp, interp, |s| {
+                    add(tri, s)
+                });
+            stats.culled += culled as u64;
         }
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("render band panicked"))
-            .collect()
-    });
-    for b in band_stats {
-        stats.culled += b.culled;
-        stats.fragments += b.fragments;
+    }
+    if too_many {
+        return Err(RenderError::TooManyTriangles {
+            triangles,
+            limit: opts.max_triangles,
+        });
+    }
+    // Bin to tiles (counting pass, then fill), keeping primitive order within each bin.
+    let tiles = height.div_ceil(TILE_ROWS) as usize;
+    let mut bin_start = vec![0u32; tiles + 1];
+    for &(_, y0, y1) in &items {
+        for t in (y0 / TILE_ROWS)..=(y1 / TILE_ROWS) {
+            bin_start[t as usize + 1] += 1;
+        }
+    }
+    for t in 0..tiles {
+        bin_start[t + 1] += bin_start[t];
+    }
+    let mut fill = bin_start.clone();
+    let mut bin_items = vec![0u32; bin_start[tiles] as usize];
+    for &(item, y0, y1) in &items {
+        for t in (y0 / TILE_ROWS)..=(y1 / TILE_ROWS) {
+            bin_items[fill[t as usize] as usize] = item;
+            fill[t as usize] += 1;
+        }
     }
 
-    // 4. Shading of visible pixels.
-    let shading = opts.shading;
-    let rows_per_band = (height as usize).div_ceil(threads);
-    std::thread::scope(|s| {
-        let chunks = fb.color.chunks_mut(rows_per_band * w);
-        let sc = fb.scalar.chunks_mut(rows_per_band * w);
-        let ed = fb.eye_depth.chunks_mut(rows_per_band * w);
-        for (bi, ((col, sca), eye)) in chunks.zip(sc).zip(ed).enumerate() {
-            let start = bi * rows_per_band * w;
-            let (prims, pool, vis, prim_ids, instances) =
-                (&prims, &pool, &vis, &fb.prim, &instances);
-            let kernel = opts.kernel;
-            s.spawn(move || {
-                // Phong pixels are gathered into a structure-of-arrays batch per run of one
-                // material within a row, then shaded together (lane kernel or scalar model).
-                let mut batch = PhongBatch::with_capacity(w);
-                for j in 0..col.len() {
-                    if j % w == 0 {
-                        batch.flush(light, cam, kernel, col);
-                    }
-                    let i = start + j;
-                    let pid = prim_ids[i];
-                    if pid == crate::NO_PRIM {
-                        continue;
-                    }
-                    let pr = &prims[pid as usize];
-                    let inst = &instances[pr.instance as usize];
-                    let v = &vis[i];
-                    let mut pw = Vec3::ZERO;
-                    for k in 0..4 {
-                        pw += v.weights[k] * pool.world[v.verts[k] as usize];
-                    }
-                    eye[j] = cam.eye_depth(pw);
-                    if pool.has_scalar[pr.instance as usize] {
-                        let mut s = 0.0;
-                        for k in 0..4 {
-                            if v.weights[k] != 0.0 {
-                                s += v.weights[k] * pool.scalar[v.verts[k] as usize];
-                            }
-                        }
-                        sca[j] = s;
-                    }
-                    col[j] = match shading {
-                        Shading::Flat => pr.flat_color,
-                        Shading::Gouraud => {
-                            let mut c = Vec3::ZERO;
-                            for k in 0..4 {
-                                c += v.weights[k] * pool.color[v.verts[k] as usize];
-                            }
-                            c
-                        }
-                        Shading::Phong => {
-                            let mut n = Vec3::ZERO;
-                            for k in 0..4 {
-                                n += v.weights[k] * pool.normal[v.verts[k] as usize];
-                            }
-                            // Degenerate interpolated normals fall back to the facet normal here,
-                            // so the batch holds only normalisable ones.
-                            if unit_normal(n).is_none() {
-                                n = pr.facet_normal;
-                            }
-                            let material = &scene.materials[inst.material];
-                            if !batch.accepts(material) {
-                                batch.flush(light, cam, kernel, col);
-                                batch.material = Some(*material);
-                            }
-                            batch.push(j, pw, n);
-                            continue;
-                        }
-                    };
-                }
-                batch.flush(light, cam, kernel, col);
+    // 4. Tiles: visibility (depth test into a visibility buffer), then shading of each visible
+    // pixel once, tile by tile; threads take the next undrawn tile.
+    let fb = &mut out.fb;
+    fb.resize_for_render(width, height);
+    let w = width as usize;
+    let frame = Frame {
+        pool: &pool,
+        prims: &prims,
+        instances: &instances,
+        materials: &scene.materials,
+        pieces: &pieces,
+        polys: &polys,
+        bin_start: &bin_start,
+        bin_items: &bin_items,
+        light,
+        cam,
+        forward: cam.forward(),
+        vp,
+        interp,
+        shading: opts.shading,
+        kernel: opts.kernel,
+        background: scene.background,
+    };
+    let tile_px = TILE_ROWS as usize * w;
+    let mut queue: Vec<Tile<'_>> = Vec::with_capacity(tiles);
+    {
+        let mut color = fb.color.chunks_mut(tile_px);
+        let mut depth = fb.depth.chunks_mut(tile_px);
+        let mut prim = fb.prim.chunks_mut(tile_px);
+        let mut coverage = fb.coverage.chunks_mut(tile_px);
+        let mut scalar = fb.scalar.chunks_mut(tile_px);
+        let mut eye_depth = fb.eye_depth.chunks_mut(tile_px);
+        for index in 0..tiles {
+            let (Some(c), Some(d), Some(p), Some(v), Some(s), Some(e)) = (
+                color.next(),
+                depth.next(),
+                prim.next(),
+                coverage.next(),
+                scalar.next(),
+                eye_depth.next(),
+            ) else {
+                break;
+            };
+            queue.push(Tile {
+                index,
+                y0: index as u32 * TILE_ROWS,
+                color: c,
+                depth: d,
+                prim: p,
+                coverage: v,
+                scalar: s,
+                eye_depth: e,
+                fragments: 0,
             });
         }
-    });
+    }
+    let threads = opts.threads.clamp(1, 64).min(tiles);
+    let has_polys = !polys.is_empty();
+    let work = |queue: &std::sync::Mutex<std::vec::IntoIter<Tile<'_>>>| -> u64 {
+        let mut scratch = Scratch::new(w, tile_px, has_polys);
+        let mut fragments = 0;
+        loop {
+            let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+            let Some(mut tile) = next else { break };
+            crate::simd::draw_tile(&frame, &mut tile, &mut scratch);
+            fragments += tile.fragments;
+        }
+        fragments
+    };
+    let queue = std::sync::Mutex::new(queue.into_iter());
+    stats.fragments = if threads == 1 {
+        work(&queue)
+    } else {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads).map(|_| s.spawn(|| work(&queue))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("render tile panicked"))
+                .sum()
+        })
+    };
 
-    VIS_POOL.with(|p| *p.borrow_mut() = vis);
-    Ok(RenderOutput {
-        fb,
-        primitives: prims,
-        instances,
-        stats,
-    })
+    out.primitives = prims;
+    out.instances = instances;
+    out.stats = stats;
+    Ok(())
+}
+
+/// The image size, checked against the options' caps before anything is allocated.
+fn check_size(scene: &Scene) -> Result<(u32, u32), RenderError> {
+    let opts = &scene.options;
+    let (width, height) = (scene.width, scene.height);
+    if width == 0 || height == 0 {
+        return Err(RenderError::EmptyImage { width, height });
+    }
+    let pixels = width as u64 * height as u64;
+    if pixels > opts.max_pixels || width > raster::MAX_DIMENSION || height > raster::MAX_DIMENSION {
+        return Err(RenderError::TooLarge {
+            width,
+            height,
+            pixels,
+            limit: opts.max_pixels,
+            max_dim: raster::MAX_DIMENSION,
+        });
+    }
+    Ok((width, height))
+}
+
+/// Weighted sum of a triangle piece's three vertex attributes, as the four-weight records of
+/// scanline polygons are summed (the fourth weight is +0 on the first vertex): the same
+/// operations in the same order, so both paths give the same bits.
+#[inline(always)]
+fn lerp3(w: [f32; 3], a: [Vec3; 3]) -> Vec3 {
+    let mut v = Vec3::ZERO;
+    v += w[0] * a[0];
+    v += w[1] * a[1];
+    v += w[2] * a[2];
+    v += 0.0 * a[0];
+    v
+}
+
+/// Weighted sum of four vertex attributes, in order.
+#[inline(always)]
+fn lerp4(w: [f32; 4], a: [Vec3; 4]) -> Vec3 {
+    let mut v = Vec3::ZERO;
+    for k in 0..4 {
+        v += w[k] * a[k];
+    }
+    v
+}
+
+/// Weighted scalar attribute: zero weights are skipped (a NaN scalar on an unweighted corner
+/// must not leak in).
+#[inline(always)]
+fn scalar_of(w: &[f32], s: &[f32]) -> f32 {
+    let mut acc = 0.0;
+    for k in 0..w.len() {
+        if w[k] != 0.0 {
+            acc += w[k] * s[k];
+        }
+    }
+    acc
+}
+
+/// Draw one tile: clear it, depth-test every binned primitive into it (storing the visible piece
+/// per pixel), then shade its visible pixels. Called through [`crate::simd::draw_tile`] so the
+/// loops are compiled for the CPU's vector unit.
+#[inline(always)]
+pub(crate) fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
+    let w = f.vp.width as usize;
+    let rows = (tile.prim.len() / w) as u32;
+    let (ty0, ty1) = (tile.y0, tile.y0 + rows);
+    tile.depth.fill(1.0);
+    tile.prim.fill(crate::NO_PRIM);
+    tile.coverage.fill(0);
+    let bin = &f.bin_items[f.bin_start[tile.index] as usize..f.bin_start[tile.index + 1] as usize];
+    let mut fragments = 0u64;
+    for &item in bin {
+        if item & POLY_BIT != 0 {
+            fragments += poly_visibility(f, &f.polys[(item & !POLY_BIT) as usize], tile, scratch);
+            continue;
+        }
+        let s = &f.pieces[item as usize].setup;
+        for y in s.y0.max(ty0)..=s.y1.min(ty1 - 1) {
+            let Some((a, b)) = s.span(y) else { continue };
+            let n = (b - a + 1) as usize;
+            let z = &mut scratch.z[..n];
+            s.depth_row(a, y, z);
+            let i0 = (y - ty0) as usize * w + a as usize;
+            let d = &mut tile.depth[i0..i0 + n];
+            let p = &mut tile.prim[i0..i0 + n];
+            let c = &mut tile.coverage[i0..i0 + n];
+            for t in 0..n {
+                c[t] = c[t].saturating_add(1);
+                // Less-than depth test on window depth; GL clips outside [0, 1].
+                let pass = z[t] < d[t] && (0.0..=1.0).contains(&z[t]);
+                d[t] = if pass { z[t] } else { d[t] };
+                p[t] = if pass { item } else { p[t] };
+            }
+            fragments += n as u64;
+        }
+    }
+    tile.fragments = fragments;
+    shade_tile(f, tile, scratch);
+}
+
+/// Depth-test a scanline polygon's fragments on the tile's rows; returns the fragment count.
+fn poly_visibility(f: &Frame<'_>, poly: &Poly, tile: &mut Tile<'_>, scratch: &mut Scratch) -> u64 {
+    let w = f.vp.width as usize;
+    let rows = (tile.prim.len() / w) as u32;
+    let rect = Rect {
+        x0: 0,
+        y0: tile.y0.max(poly.rows.start),
+        x1: f.vp.width,
+        y1: (tile.y0 + rows).min(poly.rows.end),
+    };
+    let ty0 = tile.y0 as usize;
+    let (d, p, c, pv) = (
+        &mut *tile.depth,
+        &mut *tile.prim,
+        &mut *tile.coverage,
+        &mut scratch.poly_vis,
+    );
+    let r = raster::scanline_polygon(&poly.clip, f.vp, rect, f.interp, |fr: Fragment| {
+        let i = (fr.y as usize - ty0) * w + fr.x as usize;
+        c[i] = c[i].saturating_add(1);
+        // Less-than depth test on window depth; GL clips outside [0, 1].
+        if fr.z < d[i] && (0.0..=1.0).contains(&fr.z) {
+            d[i] = fr.z;
+            p[i] = POLY_MARK;
+            pv[i] = PolyVis {
+                prim: poly.prim,
+                verts: fr.corners.map(|k| poly.verts[k as usize]),
+                weights: fr.weights,
+            };
+        }
+    });
+    r.map_or(0, |r| r.fragments)
+}
+
+/// Shade the tile's pixels from its visibility buffer: runs of one piece along a row share the
+/// piece's vertex data; the weights are recomputed from its planes (the same function of the
+/// pixel the rasterizer evaluates), so only the piece index was stored per pixel.
+#[inline(always)]
+fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
+    let w = f.vp.width as usize;
+    let pool = f.pool;
+    let n_pix = tile.prim.len();
+    let mut j = 0;
+    while j < n_pix {
+        let id = tile.prim[j];
+        let row_end = (j / w + 1) * w;
+        let mut end = j + 1;
+        while end < row_end && tile.prim[end] == id {
+            end += 1;
+        }
+        if id == crate::NO_PRIM {
+            tile.color[j..end].fill(f.background);
+            tile.scalar[j..end].fill(f32::NAN);
+            tile.eye_depth[j..end].fill(f32::INFINITY);
+        } else if id == POLY_MARK {
+            for k in j..end {
+                let v = scratch.poly_vis[k];
+                tile.prim[k] = v.prim;
+                let pr = &f.prims[v.prim as usize];
+                let pw = lerp4(v.weights, v.verts.map(|q| pool.world[q as usize]));
+                tile.eye_depth[k] = (pw - f.cam.eye).dot(f.forward);
+                tile.scalar[k] = if pool.has_scalar[pr.instance as usize] {
+                    scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]))
+                } else {
+                    f32::NAN
+                };
+                match f.shading {
+                    Shading::Flat => tile.color[k] = pr.flat_color,
+                    Shading::Gouraud => {
+                        tile.color[k] = lerp4(v.weights, v.verts.map(|q| pool.color[q as usize]))
+                    }
+                    Shading::Phong => {
+                        let n = lerp4(v.weights, v.verts.map(|q| pool.normal[q as usize]));
+                        phong_push(f, &mut scratch.batch, tile.color, pr, k, pw, n);
+                    }
+                }
+            }
+        } else {
+            shade_run(f, tile, scratch, id, j, end);
+        }
+        j = end;
+    }
+    scratch
+        .batch
+        .flush(f.light, f.cam, f.kernel, &mut *tile.color);
+}
+
+/// Queue a Phong pixel (degenerate interpolated normals fall back to the facet normal here, so
+/// the batch holds only normalisable ones).
+#[inline(always)]
+fn phong_push(
+    f: &Frame<'_>,
+    batch: &mut PhongBatch,
+    color: &mut [Vec3],
+    pr: &Primitive,
+    k: usize,
+    pw: Vec3,
+    mut n: Vec3,
+) {
+    if unit_normal(n).is_none() {
+        n = pr.facet_normal;
+    }
+    let material = &f.materials[f.instances[pr.instance as usize].material];
+    if !batch.accepts(material) || batch.len >= PHONG_BATCH {
+        batch.flush(f.light, f.cam, f.kernel, color);
+        batch.material = Some(*material);
+    }
+    batch.push(k, pw, n);
+}
+
+/// Shade the pixels `j..end` of the tile, all covered by piece `id` on one row.
+#[inline(always)]
+fn shade_run(
+    f: &Frame<'_>,
+    tile: &mut Tile<'_>,
+    scratch: &mut Scratch,
+    id: u32,
+    j: usize,
+    end: usize,
+) {
+    let w = f.vp.width as usize;
+    let pool = f.pool;
+    let piece = &f.pieces[id as usize];
+    let pr = &f.prims[piece.prim as usize];
+    let n = end - j;
+    let x = (j % w) as u32;
+    let y = tile.y0 + (j / w) as u32;
+    tile.prim[j..end].fill(piece.prim);
+    let Scratch {
+        w: [w0, w1, w2],
+        batch,
+        ..
+    } = scratch;
+    let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+    piece
+        .setup
+        .weights_row(x, y, [&mut *w0, &mut *w1, &mut *w2]);
+    let vv = piece.verts.map(|q| q as usize);
+    let world = vv.map(|q| pool.world[q]);
+    let eye = &mut tile.eye_depth[j..end];
+    for t in 0..n {
+        let pw = lerp3([w0[t], w1[t], w2[t]], world);
+        eye[t] = (pw - f.cam.eye).dot(f.forward);
+    }
+    let sca = &mut tile.scalar[j..end];
+    if pool.has_scalar[pr.instance as usize] {
+        let s = vv.map(|q| pool.scalar[q]);
+        for t in 0..n {
+            sca[t] = scalar_of(&[w0[t], w1[t], w2[t], 0.0], &[s[0], s[1], s[2], s[0]]);
+        }
+    } else {
+        sca.fill(f32::NAN);
+    }
+    match f.shading {
+        Shading::Flat => tile.color[j..end].fill(pr.flat_color),
+        Shading::Gouraud => {
+            let c = vv.map(|q| pool.color[q]);
+            for (t, col) in tile.color[j..end].iter_mut().enumerate() {
+                *col = lerp3([w0[t], w1[t], w2[t]], c);
+            }
+        }
+        Shading::Phong => {
+            let nn = vv.map(|q| pool.normal[q]);
+            let material = &f.materials[f.instances[pr.instance as usize].material];
+            if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
+                batch.flush(f.light, f.cam, f.kernel, tile.color);
+                batch.material = Some(*material);
+            }
+            let facet = pr.facet_normal;
+            let [px, py, pz, nx, ny, nz] = batch.extend(j, n);
+            for t in 0..n {
+                let wt = [w0[t], w1[t], w2[t]];
+                let p = lerp3(wt, world);
+                let normal = lerp3(wt, nn);
+                // Degenerate interpolated normals fall back to the facet normal here, so the
+                // batch holds only normalisable ones.
+                let normal = if unit_normal(normal).is_some() {
+                    normal
+                } else {
+                    facet
+                };
+                (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
+                (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
+            }
+        }
+    }
 }

@@ -91,3 +91,12 @@ multiversion! {
         out: crate::kernel::Out<'_>,
     )
 }
+
+multiversion! {
+    /// [`crate::render`]'s per-tile visibility and shading compiled for the widest vector unit.
+    pub(crate) fn draw_tile => crate::render::draw_tile_generic, (
+        frame: &crate::render::Frame<'_>,
+        tile: &mut crate::render::Tile<'_>,
+        scratch: &mut crate::render::Scratch,
+    )
+}
