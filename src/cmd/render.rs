@@ -1,7 +1,7 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
 use anyhow::{Context, Result, bail};
-use shadelab_core::render;
+use shadelab_core::{render, render_into};
 use shadelab_report::images::{self, Encoding8};
 use shadelab_report::output::{guard_inputs, write_atomic};
 use std::path::PathBuf;
@@ -40,7 +40,7 @@ pub struct Args {
     /// Worker threads (output is identical for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Render K times and report the median frame time.
+    /// Render K times and report the median frame time (frames after the first reuse the buffers).
     #[arg(long, default_value_t = 1)]
     pub repeat: usize,
     /// Write timing and counts as JSON.
@@ -127,15 +127,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
 
     let mut times = Vec::with_capacity(a.repeat);
-    let mut out = None;
-    for _ in 0..a.repeat {
+    // One line that names the scene and the limit or fault (with the flag that raises it).
+    let fail = |e: shadelab_core::RenderError| anyhow::anyhow!("{}: {e}", a.scene.display());
+    let t = Instant::now();
+    let mut out = render(&scene).map_err(fail)?;
+    times.push(t.elapsed().as_secs_f64() * 1e3);
+    // Later frames reuse the buffers, as an interactive renderer would.
+    for _ in 1..a.repeat {
         let t = Instant::now();
-        // One line that names the scene and the limit or fault (with the flag that raises it).
-        let r = render(&scene).map_err(|e| anyhow::anyhow!("{}: {e}", a.scene.display()))?;
+        render_into(&scene, &mut out).map_err(fail)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
-        out = Some(r);
     }
-    let out = out.expect("repeat ≥ 1");
     let fb = &out.fb;
     if out.stats.zero_area_faces > 0 {
         eprintln!("skipped {} zero-area faces", out.stats.zero_area_faces);

@@ -418,7 +418,6 @@ pub(crate) struct Frame<'a> {
     interp: Interpolation,
     shading: Shading,
     kernel: PhongKernel,
-    background: Vec3,
 }
 
 /// The framebuffer rows of one tile, and its fragment count once drawn.
@@ -436,6 +435,8 @@ pub(crate) struct Tile<'a> {
 
 /// Per-thread working memory, reused from tile to tile.
 pub(crate) struct Scratch {
+    /// One row of the background colour.
+    background: Vec<Vec3>,
     z: Vec<f32>,
     w: [Vec<f32>; 3],
     poly_vis: Vec<PolyVis>,
@@ -443,8 +444,9 @@ pub(crate) struct Scratch {
 }
 
 impl Scratch {
-    fn new(width: usize, tile_pixels: usize, polys: bool) -> Self {
+    fn new(width: usize, tile_pixels: usize, polys: bool, background: Vec3) -> Self {
         Self {
+            background: vec![background; width],
             z: vec![0.0; width],
             w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
@@ -735,7 +737,6 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         interp,
         shading: opts.shading,
         kernel: opts.kernel,
-        background: scene.background,
     };
     let tile_px = TILE_ROWS as usize * w;
     let mut queue: Vec<Tile<'_>> = Vec::with_capacity(tiles);
@@ -773,7 +774,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     let threads = opts.threads.clamp(1, 64).min(tiles);
     let has_polys = !polys.is_empty();
     let work = |queue: &std::sync::Mutex<std::vec::IntoIter<Tile<'_>>>| -> u64 {
-        let mut scratch = Scratch::new(w, tile_px, has_polys);
+        let mut scratch = Scratch::new(w, tile_px, has_polys, scene.background);
         let mut fragments = 0;
         loop {
             let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
@@ -942,30 +943,29 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
     let w = f.vp.width as usize;
     let pool = f.pool;
     let n_pix = tile.prim.len();
+    // Uncovered values everywhere first (long vector stores and copies); covered runs then
+    // overwrite them in the cache.
+    for row in tile.color.chunks_mut(w) {
+        row.copy_from_slice(&scratch.background[..row.len()]);
+    }
+    tile.scalar.fill(f32::NAN);
+    tile.eye_depth.fill(f32::INFINITY);
     let mut j = 0;
     while j < n_pix {
         let id = tile.prim[j];
         let row_end = (j / w + 1) * w;
-        let mut end = j + 1;
-        while end < row_end && tile.prim[end] == id {
-            end += 1;
-        }
-        if id == crate::NO_PRIM {
-            tile.color[j..end].fill(f.background);
-            tile.scalar[j..end].fill(f32::NAN);
-            tile.eye_depth[j..end].fill(f32::INFINITY);
-        } else if id == POLY_MARK {
+        let end = j + run_len(&tile.prim[j..row_end], id);
+        if id == POLY_MARK {
             for k in j..end {
                 let v = scratch.poly_vis[k];
                 tile.prim[k] = v.prim;
                 let pr = &f.prims[v.prim as usize];
                 let pw = lerp4(v.weights, v.verts.map(|q| pool.world[q as usize]));
                 tile.eye_depth[k] = (pw - f.cam.eye).dot(f.forward);
-                tile.scalar[k] = if pool.has_scalar[pr.instance as usize] {
-                    scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]))
-                } else {
-                    f32::NAN
-                };
+                if pool.has_scalar[pr.instance as usize] {
+                    tile.scalar[k] =
+                        scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]));
+                }
                 match f.shading {
                     Shading::Flat => tile.color[k] = pr.flat_color,
                     Shading::Gouraud => {
@@ -977,7 +977,7 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
                     }
                 }
             }
-        } else {
+        } else if id != crate::NO_PRIM {
             shade_run(f, tile, scratch, id, j, end);
         }
         j = end;
@@ -985,6 +985,22 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
     scratch
         .batch
         .flush(f.light, f.cam, f.kernel, &mut *tile.color);
+}
+
+/// Length of the run of `id` that starts `p` (`p[0] == id`), scanning 16 entries at a time.
+#[inline(always)]
+fn run_len(p: &[u32], id: u32) -> usize {
+    let mut k = 1;
+    while k + 16 <= p.len() {
+        if p[k..k + 16].iter().fold(0, |acc, &q| acc | (q ^ id)) != 0 {
+            break;
+        }
+        k += 16;
+    }
+    while k < p.len() && p[k] == id {
+        k += 1;
+    }
+    k
 }
 
 /// Queue a Phong pixel (degenerate interpolated normals fall back to the facet normal here, so
@@ -1044,14 +1060,12 @@ fn shade_run(
         let pw = lerp3([w0[t], w1[t], w2[t]], world);
         eye[t] = (pw - f.cam.eye).dot(f.forward);
     }
-    let sca = &mut tile.scalar[j..end];
     if pool.has_scalar[pr.instance as usize] {
+        let sca = &mut tile.scalar[j..end];
         let s = vv.map(|q| pool.scalar[q]);
         for t in 0..n {
             sca[t] = scalar_of(&[w0[t], w1[t], w2[t], 0.0], &[s[0], s[1], s[2], s[0]]);
         }
-    } else {
-        sca.fill(f32::NAN);
     }
     match f.shading {
         Shading::Flat => tile.color[j..end].fill(pr.flat_color),
