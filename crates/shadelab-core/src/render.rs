@@ -1056,9 +1056,11 @@ fn shade_run(
     let vv = piece.verts.map(|q| q as usize);
     let world = vv.map(|q| pool.world[q]);
     let eye = &mut tile.eye_depth[j..end];
-    for t in 0..n {
-        let pw = lerp3([w0[t], w1[t], w2[t]], world);
-        eye[t] = (pw - f.cam.eye).dot(f.forward);
+    if f.shading != Shading::Phong {
+        for t in 0..n {
+            let pw = lerp3([w0[t], w1[t], w2[t]], world);
+            eye[t] = (pw - f.cam.eye).dot(f.forward);
+        }
     }
     if pool.has_scalar[pr.instance as usize] {
         let sca = &mut tile.scalar[j..end];
@@ -1087,6 +1089,7 @@ fn shade_run(
             for t in 0..n {
                 let wt = [w0[t], w1[t], w2[t]];
                 let p = lerp3(wt, world);
+                eye[t] = (p - f.cam.eye).dot(f.forward);
                 let normal = lerp3(wt, nn);
                 // Degenerate interpolated normals fall back to the facet normal here, so the
                 // batch holds only normalisable ones.
@@ -1097,6 +1100,89 @@ fn shade_run(
                 };
                 (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
                 (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Camera, Light, Lighting, Material, Mesh, Projection};
+
+    /// A pyramid on a square base (a quad: drawn whole in scanline mode), seen from above.
+    fn scene(
+        width: u32,
+        height: u32,
+        shading: Shading,
+        mode: PolygonMode,
+        threads: usize,
+    ) -> Scene {
+        let positions = vec![
+            Vec3::new(-1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(-1.0, 0.0, 1.0),
+            Vec3::new(0.0, 1.2, 0.0),
+        ];
+        let faces = vec![
+            vec![3, 2, 1, 0],
+            vec![0, 1, 4],
+            vec![1, 2, 4],
+            vec![2, 3, 4],
+            vec![3, 0, 4],
+        ];
+        let mesh = Mesh::new(positions, &faces).expect("valid mesh");
+        let cam = Camera::new(
+            Vec3::new(1.5, 2.5, 3.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            Projection::Perspective { fovy: 0.9 },
+            0.1,
+            20.0,
+        )
+        .expect("valid camera");
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.1),
+            lights: vec![Light::point(Vec3::new(2.0, 3.0, 2.0), Vec3::ONE)],
+            ..Default::default()
+        };
+        let mut s = Scene::single(mesh, Material::PLASTIC, cam, lighting, width, height);
+        s.background = Vec3::new(0.2, 0.3, 0.4);
+        s.options.shading = shading;
+        s.options.polygon_mode = mode;
+        s.options.threads = threads;
+        s
+    }
+
+    /// Every buffer and counter, NaN-safe (Debug prints NaN as NaN).
+    fn fingerprint(o: &RenderOutput) -> String {
+        format!("{o:?}")
+    }
+
+    /// `render_into` over the buffers of earlier frames of other sizes and modes gives exactly
+    /// what a fresh `render` gives.
+    #[test]
+    fn render_into_reused_buffers_equal_fresh_render() {
+        let a = scene(41, 29, Shading::Phong, PolygonMode::Triangulate, 2);
+        let b = scene(17, 53, Shading::Gouraud, PolygonMode::Scanline, 1);
+        let c = scene(41, 29, Shading::Flat, PolygonMode::Scanline, 3);
+        let mut out = render(&b).expect("renders");
+        for s in [&a, &b, &c, &a] {
+            render_into(s, &mut out).expect("renders");
+            assert_eq!(fingerprint(&out), fingerprint(&render(s).expect("renders")));
+        }
+        assert!(out.fb.covered_pixels() > 100);
+    }
+
+    /// The thread count does not change a bit of the output.
+    #[test]
+    fn render_is_the_same_for_any_thread_count() {
+        for mode in [PolygonMode::Triangulate, PolygonMode::Scanline] {
+            let one = render(&scene(64, 40, Shading::Phong, mode, 1)).expect("renders");
+            for threads in [2, 3, 5] {
+                let many = render(&scene(64, 40, Shading::Phong, mode, threads)).expect("renders");
+                assert_eq!(fingerprint(&one), fingerprint(&many));
             }
         }
     }
