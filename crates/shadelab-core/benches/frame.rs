@@ -140,11 +140,15 @@ fn frames(c: &mut Criterion) {
     g.sample_size(10);
     g.throughput(Throughput::Elements(960 * 540));
     for (seg, rings) in [(32u32, 16u32), (128, 64), (256, 128), (724, 362)] {
-        let s = scene(960, 540, seg, rings, 1, Shading::Phong);
         let tris = 2 * seg as u64 * (rings as u64 - 1);
-        g.bench_function(BenchmarkId::new("phong", format!("{tris}")), |b| {
-            bench_frame(b, &s)
-        });
+        for threads in [1usize, 2] {
+            let mut s = scene(960, 540, seg, rings, 1, Shading::Phong);
+            s.options.threads = threads;
+            let name = if threads == 1 { "phong" } else { "phong_t2" };
+            g.bench_function(BenchmarkId::new(name, format!("{tris}")), |b| {
+                bench_frame(b, &s)
+            });
+        }
     }
     g.finish();
 

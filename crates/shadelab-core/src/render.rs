@@ -392,6 +392,84 @@ pub(crate) struct Poly {
     clip: Vec<Vec4>,
 }
 
+/// Fewest primitives for which the setup is split across threads (below, a thread costs more
+/// than it saves).
+const SETUP_SPLIT: usize = 8192;
+
+/// What the setup reads: the primitive table, their vertex lists and the vertex pool.
+struct Geometry<'a> {
+    prims: &'a [Primitive],
+    prim_verts: &'a [u32],
+    prim_off: &'a [u32],
+    pool: &'a Pool,
+    vp: Viewport,
+    interp: Interpolation,
+}
+
+/// The set-up pieces and polygons of a range of primitives, with bin entries whose indices are
+/// local to this part (joined in order by the caller).
+struct SetupPart {
+    pieces: Vec<Piece>,
+    polys: Vec<Poly>,
+    items: Vec<(u32, u32, u32)>,
+    culled: u64,
+}
+
+impl Geometry<'_> {
+    /// Set up the primitives of `range`, in order.
+    fn setup(&self, range: std::ops::Range<usize>) -> SetupPart {
+        let (pool, vp, interp) = (self.pool, self.vp, self.interp);
+        let mut part = SetupPart {
+            pieces: Vec::with_capacity(range.len()),
+            polys: Vec::new(),
+            items: Vec::with_capacity(range.len()),
+            culled: 0,
+        };
+        for pi in range {
+            let pr = &self.prims[pi];
+            let vl = &self.prim_verts[self.prim_off[pi] as usize..self.prim_off[pi + 1] as usize];
+            let (pieces, items) = (&mut part.pieces, &mut part.items);
+            // Local indices saturate below POLY_BIT; the caller rejects such totals anyway.
+            let mut add = |tri: [u32; 3], s: raster::TriSetup| {
+                items.push(((pieces.len() as u32).min(POLY_BIT - 1), s.y0, s.y1));
+                pieces.push(Piece {
+                    setup: s,
+                    prim: pi as u32,
+                    verts: tri,
+                });
+            };
+            if pr.polygon {
+                let clip: Vec<Vec4> = vl.iter().map(|&k| pool.clip[k as usize]).collect();
+                if let Some(rows) = raster::scanline_rows(&clip, vp) {
+                    if !rows.is_empty() {
+                        let local = (part.polys.len() as u32).min(POLY_BIT - 1);
+                        items.push((POLY_BIT | local, rows.start, rows.end - 1));
+                        part.polys.push(Poly {
+                            prim: pi as u32,
+                            rows,
+                            verts: vl.to_vec(),
+                            clip,
+                        });
+                    }
+                } else {
+                    // Not drawable by the scanline walk (crosses a clip plane): its fan. Culled
+                    // pieces of this fallback are not counted (the polygon as a whole is drawn).
+                    for k in 1..vl.len() - 1 {
+                        let tri = [vl[0], vl[k], vl[k + 1]];
+                        let clip = tri.map(|q| pool.clip[q as usize]);
+                        raster::setup_triangle(clip, vp, interp, |s| add(tri, s));
+                    }
+                }
+            } else {
+                let tri = [vl[0], vl[1], vl[2]];
+                let clip = tri.map(|q| pool.clip[q as usize]);
+                part.culled += raster::setup_triangle(clip, vp, interp, |s| add(tri, s)) as u64;
+            }
+        }
+        part
+    }
+}
+
 /// Visibility record of a scanline-polygon pixel: up to four pool vertices and their weights.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct PolyVis {
@@ -637,64 +715,62 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     }
 
     // 3. Setup, once per frame: clip and set up every triangle (a polygon the scanline walk
-    // cannot draw becomes its fan), in primitive order.
+    // cannot draw becomes its fan), in primitive order; with several threads, contiguous ranges
+    // of primitives in parallel, joined in order.
     let vp = Viewport { width, height };
     let interp = opts.interpolation;
-    let mut pieces: Vec<Piece> = Vec::with_capacity(prims.len());
-    let mut polys: Vec<Poly> = Vec::new();
-    // Bin entries in primitive order, with their rows; binned to tiles below.
-    let mut items: Vec<(u32, u32, u32)> = Vec::with_capacity(prims.len());
-    let mut too_many = false;
-    for (pi, pr) in prims.iter().enumerate() {
-        let vl = &prim_verts[prim_off[pi] as usize..prim_off[pi + 1] as usize];
-        let mut add = |tri: [u32; 3], s: raster::TriSetup| {
-            if pieces.len() >= POLY_BIT as usize {
-                too_many = true;
-                return;
-            }
-            items.push((pieces.len() as u32, s.y0, s.y1));
-            pieces.push(Piece {
-                setup: s,
-                prim: pi as u32,
-                verts: tri,
-            });
-        };
-        if pr.polygon {
-            let clip: Vec<Vec4> = vl.iter().map(|&k| pool.clip[k as usize]).collect();
-            if let Some(rows) = raster::scanline_rows(&clip, vp) {
-                if !rows.is_empty() && polys.len() < POLY_BIT as usize {
-                    items.push((POLY_BIT | polys.len() as u32, rows.start, rows.end - 1));
-                    polys.push(Poly {
-                        prim: pi as u32,
-                        rows,
-                        verts: vl.to_vec(),
-                        clip,
-                    });
-                }
-            } else {
-                // Not drawable by the scanline walk (crosses a clip plane): its fan. Culled
-                // pieces of this fallback are not counted (the polygon as a whole is drawn).
-                for k in 1..vl.len() - 1 {
-                    let tri = [vl[0], vl[k], vl[k + 1]];
-                    raster::setup_triangle(tri.map(|q| pool.clip[q as usize]), vp, interp, |s| {
-                        add(tri, s)
-                    });
-                }
-            }
-        } else {
-            let tri = [vl[0], vl[1], vl[2]];
-            let culled =
-                raster::setup_triangle(tri.map(|q| pool.clip[q as usize]), vp, interp, |s| {
-                    add(tri, s)
-                });
-            stats.culled += culled as u64;
-        }
-    }
-    if too_many {
+    let threads = opts.threads.clamp(1, 64);
+    let geometry = Geometry {
+        prims: &prims,
+        prim_verts: &prim_verts,
+        prim_off: &prim_off,
+        pool: &pool,
+        vp,
+        interp,
+    };
+    let parts: Vec<SetupPart> = if threads > 1 && prims.len() >= SETUP_SPLIT {
+        let per = prims.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    let r = (t * per).min(prims.len())..((t + 1) * per).min(prims.len());
+                    let g = &geometry;
+                    s.spawn(move || g.setup(r))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("render setup panicked"))
+                .collect()
+        })
+    } else {
+        vec![geometry.setup(0..prims.len())]
+    };
+    let n_pieces: usize = parts.iter().map(|p| p.pieces.len()).sum();
+    let n_polys: usize = parts.iter().map(|p| p.polys.len()).sum();
+    if n_pieces >= POLY_BIT as usize || n_polys >= POLY_BIT as usize {
         return Err(RenderError::TooManyTriangles {
             triangles,
             limit: opts.max_triangles,
         });
+    }
+    let mut pieces: Vec<Piece> = Vec::with_capacity(n_pieces);
+    let mut polys: Vec<Poly> = Vec::with_capacity(n_polys);
+    // Bin entries in primitive order, with their rows; binned to tiles below.
+    let mut items: Vec<(u32, u32, u32)> = Vec::with_capacity(n_pieces + n_polys);
+    for part in parts {
+        let (piece_base, poly_base) = (pieces.len() as u32, polys.len() as u32);
+        items.extend(part.items.iter().map(|&(item, y0, y1)| {
+            let item = if item & POLY_BIT != 0 {
+                POLY_BIT | ((item & !POLY_BIT) + poly_base)
+            } else {
+                item + piece_base
+            };
+            (item, y0, y1)
+        }));
+        pieces.extend(part.pieces);
+        polys.extend(part.polys);
+        stats.culled += part.culled;
     }
     // Bin to tiles (counting pass, then fill), keeping primitive order within each bin.
     let tiles = height.div_ceil(TILE_ROWS) as usize;
@@ -771,7 +847,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
             });
         }
     }
-    let threads = opts.threads.clamp(1, 64).min(tiles);
+    let threads = threads.min(tiles);
     let has_polys = !polys.is_empty();
     let work = |queue: &std::sync::Mutex<std::vec::IntoIter<Tile<'_>>>| -> u64 {
         let mut scratch = Scratch::new(w, tile_px, has_polys, scene.background);
@@ -1175,9 +1251,48 @@ mod tests {
         assert!(out.fb.covered_pixels() > 100);
     }
 
-    /// The thread count does not change a bit of the output.
+    /// A wavy grid of `n × n` quads (2 n² triangles) filling the view.
+    fn grid_scene(n: u32, threads: usize) -> Scene {
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (u, v) = (
+                    i as f32 / n as f32 * 2.0 - 1.0,
+                    j as f32 / n as f32 * 2.0 - 1.0,
+                );
+                positions.push(Vec3::new(u, 0.1 * (7.0 * u).sin() * (5.0 * v).cos(), v));
+            }
+        }
+        let faces: Vec<Vec<u32>> = (0..n * n)
+            .map(|q| {
+                let a = q / n * (n + 1) + q % n;
+                vec![a, a + n + 1, a + n + 2, a + 1]
+            })
+            .collect();
+        let mut s = scene(48, 32, Shading::Phong, PolygonMode::Triangulate, threads);
+        s.meshes[0] = Mesh::new(positions, &faces).expect("valid mesh");
+        s
+    }
+
+    /// The thread count does not change a bit of the output, also where the setup is split
+    /// across threads (more than `SETUP_SPLIT` primitives).
     #[test]
     fn render_is_the_same_for_any_thread_count() {
+        let one = render(&grid_scene(70, 1)).expect("renders");
+        assert!(
+            one.primitives.len() > SETUP_SPLIT,
+            "{} primitives",
+            one.primitives.len()
+        );
+        assert!(
+            one.fb.covered_pixels() > 100,
+            "{} covered",
+            one.fb.covered_pixels()
+        );
+        for threads in [2, 3] {
+            let many = render(&grid_scene(70, threads)).expect("renders");
+            assert_eq!(fingerprint(&one), fingerprint(&many));
+        }
         for mode in [PolygonMode::Triangulate, PolygonMode::Scanline] {
             let one = render(&scene(64, 40, Shading::Phong, mode, 1)).expect("renders");
             for threads in [2, 3, 5] {
