@@ -180,7 +180,7 @@ impl PhongBatch {
 }
 
 /// Largest image (in pixels) rendered unless the options raise it: 2^25 pixels (8K UHD fits),
-/// about 2.2 GB of buffers at ~65 bytes per pixel.
+/// about 1 GB of buffers at ~29 bytes per pixel (plus a few tiles of scratch per thread).
 pub const DEFAULT_MAX_PIXELS: u64 = 1 << 25;
 
 /// Largest number of mesh instances a scene graph may expand to unless raised.
@@ -190,7 +190,8 @@ pub const DEFAULT_MAX_INSTANCES: usize = 1_000_000;
 pub const DEFAULT_MAX_VERTICES: u64 = 50_000_000;
 
 /// Largest number of triangles (fan triangulation, all instances together) unless raised: the
-/// primitive table costs about 64 bytes per triangle, so 50 M triangles take about 3.2 GB. A
+/// primitive table costs about 64 bytes per triangle and the frame's triangle setup about 240
+/// more per triangle that reaches the viewport, so 50 M triangles take up to about 15 GB. A
 /// mesh with few vertices and many faces is not bounded by [`DEFAULT_MAX_VERTICES`].
 pub const DEFAULT_MAX_TRIANGLES: u64 = 50_000_000;
 
