@@ -1,6 +1,7 @@
 //! Rendering a [`Scene`]: transform every instance, build primitives, set every triangle up once
 //! per frame (clipping, snapping, the planes of depth and weights: [`raster::TriSetup`]) and bin
-//! it to tiles of 16 rows; then, tile by tile (threads take the next undrawn tile),
+//! it to tiles of 16 rows (with several threads, large meshes are split into contiguous ranges for
+//! these stages and the parts joined in order); then, tile by tile (threads take the next undrawn tile),
 //! depth-test the tile's primitives (less-than) into a visibility buffer that holds one piece
 //! index per pixel, and shade each visible pixel once (flat, Gouraud or Phong; REFERENCE.md §2),
 //! recomputing its weights from the piece's planes.
@@ -393,9 +394,40 @@ pub(crate) struct Poly {
     clip: Vec<Vec4>,
 }
 
-/// Fewest primitives for which the setup is split across threads (below, a thread costs more
-/// than it saves).
-const SETUP_SPLIT: usize = 8192;
+/// The primitives of a range of faces, with the end of each one's vertex list in `verts`.
+struct Assembled {
+    prims: Vec<Primitive>,
+    verts: Vec<u32>,
+    ends: Vec<usize>,
+    stats: RenderStats,
+}
+
+/// `f` over `0..n` as contiguous ranges in parallel (one per thread) when `threads > 1` and `n` is
+/// at least [`SPLIT`], else as one range; the results in range order.
+fn in_parts<T: Send>(
+    threads: usize,
+    n: usize,
+    f: impl Fn(std::ops::Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    if threads <= 1 || n < SPLIT {
+        return vec![f(0..n)];
+    }
+    let per = n.div_ceil(threads);
+    let f = &f;
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| s.spawn(move || f((t * per).min(n)..((t + 1) * per).min(n))))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("render worker panicked"))
+            .collect()
+    })
+}
+
+/// Fewest vertices, faces or primitives for which a per-frame stage is split across threads
+/// (below, a thread costs more than it saves).
+const SPLIT: usize = 8192;
 
 /// What the setup reads: the primitive table, their vertex lists and the vertex pool.
 struct Geometry<'a> {
@@ -606,7 +638,8 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     let light = &scene.lighting;
     let clip_from_world = cam.clip_from_view(width as f32 / height as f32) * cam.view_from_world();
 
-    // 1. Vertex stage.
+    // 1. Vertex stage (a large mesh's vertices in parallel ranges, joined in order).
+    let threads = opts.threads.clamp(1, 64);
     let mut pool = Pool {
         world: Vec::with_capacity(vertices as usize),
         normal: Vec::with_capacity(vertices as usize),
@@ -627,91 +660,130 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
             &mesh.normals
         };
         pool.has_scalar.push(!mesh.scalars.is_empty());
-        for (v, &p) in mesh.positions.iter().enumerate() {
-            let pw = inst.world_from_object.transform_point3(p);
-            let nw = unit_normal(inst.normal_matrix * normals[v]).unwrap_or(Vec3::Z);
-            pool.world.push(pw);
-            pool.normal.push(nw);
-            pool.clip.push(clip_from_world * pw.extend(1.0));
-            pool.scalar
-                .push(mesh.scalars.get(v).copied().unwrap_or(f32::NAN));
-            if opts.shading == Shading::Gouraud {
-                let c = light.shade(mat, pw, nw, cam.to_viewer(pw), cam.eye_depth(pw));
-                pool.color.push(match opts.clamp_vertex_colors {
-                    ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
-                    ClampVertexColors::Unclamped => c,
-                });
+        let gouraud = opts.shading == Shading::Gouraud;
+        let vertex_range = |range: std::ops::Range<usize>| {
+            let mut part = Pool {
+                world: Vec::with_capacity(range.len()),
+                normal: Vec::with_capacity(range.len()),
+                clip: Vec::with_capacity(range.len()),
+                color: Vec::with_capacity(if gouraud { range.len() } else { 0 }),
+                scalar: Vec::with_capacity(range.len()),
+                has_scalar: Vec::new(),
+            };
+            for v in range {
+                let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
+                let nw = unit_normal(inst.normal_matrix * normals[v]).unwrap_or(Vec3::Z);
+                part.world.push(pw);
+                part.normal.push(nw);
+                part.clip.push(clip_from_world * pw.extend(1.0));
+                part.scalar
+                    .push(mesh.scalars.get(v).copied().unwrap_or(f32::NAN));
+                if gouraud {
+                    let c = light.shade(mat, pw, nw, cam.to_viewer(pw), cam.eye_depth(pw));
+                    part.color.push(match opts.clamp_vertex_colors {
+                        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
+                        ClampVertexColors::Unclamped => c,
+                    });
+                }
             }
+            part
+        };
+        for part in in_parts(threads, mesh.positions.len(), vertex_range) {
+            pool.world.extend(part.world);
+            pool.normal.extend(part.normal);
+            pool.clip.extend(part.clip);
+            pool.color.extend(part.color);
+            pool.scalar.extend(part.scalar);
         }
     }
 
-    // 2. Primitive assembly. Vertex lists are pool indices, stored flat.
+    // 2. Primitive assembly (a large mesh's faces in parallel ranges, joined in order). Vertex
+    // lists are pool indices, stored flat.
     let mut stats = RenderStats::default();
-    let mut prims = std::mem::take(&mut out.primitives);
-    prims.clear();
+    // A new table (not `out`'s): on error `out` must stay as it was.
+    let mut prims: Vec<Primitive> = Vec::new();
     let mut prim_verts: Vec<u32> = Vec::new();
     let mut prim_off: Vec<u32> = vec![0];
     for (ii, inst) in instances.iter().enumerate() {
         let mesh = &scene.meshes[inst.mesh];
         let mat = &scene.materials[inst.material];
         let b = base[ii];
-        for f in 0..mesh.face_count() {
-            let face = mesh.face(f);
-            let obj_n = mesh.face_normal_unnormalized(f);
-            if unit_normal(obj_n).is_none() {
-                stats.zero_area_faces += 1;
-                continue;
-            }
-            let mut push = |corners: &[u32], polygon: bool| -> bool {
-                let n_obj = if polygon {
-                    obj_n
-                } else {
-                    let p = [0, 1, 2].map(|k| mesh.positions[corners[k] as usize]);
-                    (p[1] - p[0]).cross(p[2] - p[0])
-                };
-                let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
-                    return false;
-                };
-                let centroid = corners
-                    .iter()
-                    .map(|&c| pool.world[(b + c) as usize])
-                    .sum::<Vec3>()
-                    / corners.len() as f32;
-                let flat = light.shade(
-                    mat,
-                    centroid,
-                    facet,
-                    cam.to_viewer(centroid),
-                    cam.eye_depth(centroid),
-                );
-                prims.push(Primitive {
-                    instance: ii as u32,
-                    face: f as u32,
-                    corners: [corners[0], corners[1], corners[2]],
-                    polygon,
-                    flat_color: flat,
-                    facet_normal: facet,
-                });
-                prim_verts.extend(corners.iter().map(|&c| b + c));
-                prim_off.push(prim_verts.len() as u32);
-                true
+        let pool = &pool;
+        let face_range = |range: std::ops::Range<usize>| {
+            let mut part = Assembled {
+                prims: Vec::with_capacity(range.len()),
+                verts: Vec::with_capacity(3 * range.len()),
+                ends: Vec::with_capacity(range.len()),
+                stats: RenderStats::default(),
             };
-            if face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline {
-                push(face, true);
-                stats.scanline_polygons += 1;
-            } else {
-                for k in 1..face.len() - 1 {
-                    let tri = [face[0], face[k], face[k + 1]];
-                    let p = tri.map(|c| mesh.positions[c as usize]);
-                    if unit_normal((p[1] - p[0]).cross(p[2] - p[0])).is_none() {
-                        stats.zero_area_faces += 1;
-                        continue;
-                    }
-                    if push(&tri, false) {
-                        stats.triangles += 1;
+            for f in range {
+                let face = mesh.face(f);
+                let obj_n = mesh.face_normal_unnormalized(f);
+                if unit_normal(obj_n).is_none() {
+                    part.stats.zero_area_faces += 1;
+                    continue;
+                }
+                let mut push = |corners: &[u32], polygon: bool| -> bool {
+                    let n_obj = if polygon {
+                        obj_n
+                    } else {
+                        let p = [0, 1, 2].map(|k| mesh.positions[corners[k] as usize]);
+                        (p[1] - p[0]).cross(p[2] - p[0])
+                    };
+                    let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
+                        return false;
+                    };
+                    let centroid = corners
+                        .iter()
+                        .map(|&c| pool.world[(b + c) as usize])
+                        .sum::<Vec3>()
+                        / corners.len() as f32;
+                    let flat = light.shade(
+                        mat,
+                        centroid,
+                        facet,
+                        cam.to_viewer(centroid),
+                        cam.eye_depth(centroid),
+                    );
+                    part.prims.push(Primitive {
+                        instance: ii as u32,
+                        face: f as u32,
+                        corners: [corners[0], corners[1], corners[2]],
+                        polygon,
+                        flat_color: flat,
+                        facet_normal: facet,
+                    });
+                    part.verts.extend(corners.iter().map(|&c| b + c));
+                    part.ends.push(part.verts.len());
+                    true
+                };
+                if face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline {
+                    push(face, true);
+                    part.stats.scanline_polygons += 1;
+                } else {
+                    for k in 1..face.len() - 1 {
+                        let tri = [face[0], face[k], face[k + 1]];
+                        let p = tri.map(|c| mesh.positions[c as usize]);
+                        if unit_normal((p[1] - p[0]).cross(p[2] - p[0])).is_none() {
+                            part.stats.zero_area_faces += 1;
+                            continue;
+                        }
+                        if push(&tri, false) {
+                            part.stats.triangles += 1;
+                        }
                     }
                 }
             }
+            part
+        };
+        for part in in_parts(threads, mesh.face_count(), face_range) {
+            let at = prim_verts.len();
+            prim_off.extend(part.ends.iter().map(|&e| (at + e) as u32));
+            prim_verts.extend(part.verts);
+            prims.extend(part.prims);
+            stats.zero_area_faces += part.stats.zero_area_faces;
+            stats.scanline_polygons += part.stats.scanline_polygons;
+            stats.triangles += part.stats.triangles;
         }
     }
 
@@ -720,7 +792,6 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     // of primitives in parallel, joined in order.
     let vp = Viewport { width, height };
     let interp = opts.interpolation;
-    let threads = opts.threads.clamp(1, 64);
     let geometry = Geometry {
         prims: &prims,
         prim_verts: &prim_verts,
@@ -729,24 +800,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         vp,
         interp,
     };
-    let parts: Vec<SetupPart> = if threads > 1 && prims.len() >= SETUP_SPLIT {
-        let per = prims.len().div_ceil(threads);
-        std::thread::scope(|s| {
-            let handles: Vec<_> = (0..threads)
-                .map(|t| {
-                    let r = (t * per).min(prims.len())..((t + 1) * per).min(prims.len());
-                    let g = &geometry;
-                    s.spawn(move || g.setup(r))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("render setup panicked"))
-                .collect()
-        })
-    } else {
-        vec![geometry.setup(0..prims.len())]
-    };
+    let parts = in_parts(threads, prims.len(), |r| geometry.setup(r));
     let n_pieces: usize = parts.iter().map(|p| p.pieces.len()).sum();
     let n_polys: usize = parts.iter().map(|p| p.polys.len()).sum();
     if n_pieces >= POLY_BIT as usize || n_polys >= POLY_BIT as usize {
@@ -1275,13 +1329,13 @@ mod tests {
         s
     }
 
-    /// The thread count does not change a bit of the output, also where the setup is split
-    /// across threads (more than `SETUP_SPLIT` primitives).
+    /// The thread count does not change a bit of the output, also where the vertex stage, the
+    /// assembly and the setup are split across threads (more than `SPLIT` vertices and faces).
     #[test]
     fn render_is_the_same_for_any_thread_count() {
-        let one = render(&grid_scene(70, 1)).expect("renders");
+        let one = render(&grid_scene(100, 1)).expect("renders");
         assert!(
-            one.primitives.len() > SETUP_SPLIT,
+            one.primitives.len() > SPLIT,
             "{} primitives",
             one.primitives.len()
         );
@@ -1291,7 +1345,7 @@ mod tests {
             one.fb.covered_pixels()
         );
         for threads in [2, 3] {
-            let many = render(&grid_scene(70, threads)).expect("renders");
+            let many = render(&grid_scene(100, threads)).expect("renders");
             assert_eq!(fingerprint(&one), fingerprint(&many));
         }
         for mode in [PolygonMode::Triangulate, PolygonMode::Scanline] {
