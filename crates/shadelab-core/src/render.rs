@@ -360,7 +360,8 @@ pub(crate) struct Pool {
 
 /// Rows per tile: the unit of binning, of work handed to a thread, and of the visibility and
 /// shading passes, which run back to back on a tile while its buffers are in cache (a 1920-wide
-/// tile of 16 rows is ~0.9 MB of output). Any value gives the same image.
+/// tile of 16 rows is ~0.9 MB of output). Any value gives the same image; 8, 16 and 32 rows
+/// measured alike within noise (Phong m = 1 at 1080p, 1 and 2 threads, `benches/frame.rs`).
 const TILE_ROWS: u32 = 16;
 
 /// Largest Phong batch shaded at once (pixels): keeps the batch's columns in L1/L2.
