@@ -192,9 +192,10 @@ pub const DEFAULT_MAX_VERTICES: u64 = 50_000_000;
 
 /// Largest number of triangles (fan triangulation, all instances together) unless raised: the
 /// primitive table costs about 64 bytes per triangle and the frame's triangle setup about 240
-/// more per triangle that reaches the viewport, so 50 M triangles take up to about 15 GB. A
-/// mesh with few vertices and many faces is not bounded by [`DEFAULT_MAX_VERTICES`].
-pub const DEFAULT_MAX_TRIANGLES: u64 = 50_000_000;
+/// more per triangle that reaches the viewport, so 20 M triangles take up to about 6 GB (a
+/// laptop's memory, not a workstation's; raise it where there is more). A mesh with few vertices
+/// and many faces is not bounded by [`DEFAULT_MAX_VERTICES`].
+pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
 
 /// Render options (named presets instead of rows of bools).
 #[derive(Clone, Copy, Debug, PartialEq)]
