@@ -10,7 +10,7 @@
 //! Where the time goes (per 16-pixel chunk and light): L and the attenuation (a square root and
 //! two divisions), N·L and R·V, then x^n — by repeated squaring when n is a whole number ≤ 256
 //! (the common case), else 2^(n log2 x) with minimax polynomials — skipped for chunks with no
-//! lane lit or above the specular floor ([`SPEC_FLOOR_LOG2`]). See benches/README.md for the
+//! lane lit or above the specular floor (2^−24: `SPEC_FLOOR_LOG2`). See benches/README.md for the
 //! measured throughput.
 
 use crate::illum::{AttenuationClamp, LightKind, Lighting, Material, Specular};
