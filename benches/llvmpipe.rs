@@ -20,14 +20,13 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::glam::Vec3;
-use shadelab_core::{
-    Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, NO_PRIM,
-    Projection, RenderOutput, Scene, Shading, Specular, render,
-};
+use shadelab_core::{NO_PRIM, RenderOutput, Scene, Shading, render};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+
+#[path = "../crates/shadelab-core/benches/common/perf_scene.rs"]
+mod perf_scene;
 
 const WIDTH: u32 = 1920;
 const HEIGHT: u32 = 1080;
@@ -48,84 +47,9 @@ const CASES: [(Shading, usize, &[usize]); 5] = [
 /// rasterizer thread (issue 8's "one thread"), 2 is both cores.
 const LP_THREADS: [usize; 3] = [0, 1, 2];
 
-/// A UV sphere of radius 1 with `seg × rings` quads (triangles at the poles) and radial normals.
-/// Copied from crates/shadelab-core/benches/frame.rs so both benches draw the same scene.
-fn uv_sphere(seg: u32, rings: u32) -> Mesh {
-    let mut pos = Vec::new();
-    for j in 0..=rings {
-        let th = std::f32::consts::PI * j as f32 / rings as f32;
-        for i in 0..=seg {
-            let ph = std::f32::consts::TAU * i as f32 / seg as f32;
-            pos.push(Vec3::new(
-                th.sin() * ph.cos(),
-                th.cos(),
-                -th.sin() * ph.sin(),
-            ));
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..rings {
-        for i in 0..seg {
-            let a = j * (seg + 1) + i;
-            let (b, c, d) = (a + 1, a + seg + 2, a + seg + 1);
-            if j == 0 {
-                faces.push(vec![a, d, c]);
-            } else if j == rings - 1 {
-                faces.push(vec![a, d, b]);
-            } else {
-                faces.push(vec![a, d, c, b]);
-            }
-        }
-    }
-    let normals = pos.clone();
-    Mesh::new(pos, &faces)
-        .unwrap()
-        .with_normals(normals)
-        .unwrap()
-}
-
-/// Issue 8's scene, as crates/shadelab-core/benches/frame.rs builds it (copied from its `scene`
-/// with the 64×32 sphere at 1920×1080): the sphere fills ~80 % of a 16:9 frame under a 40°
-/// perspective camera, `lights` point lights with attenuation, linear depth cue.
+/// Issue 8's scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
 fn scene(lights: usize, shading: Shading, threads: usize) -> Scene {
-    let cam = Camera::new(
-        Vec3::new(0.0, 0.0, 2.04),
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective {
-            fovy: 40f32.to_radians(),
-        },
-        0.5,
-        10.0,
-    )
-    .unwrap();
-    let lights = (0..lights)
-        .map(|i| {
-            let a = i as f32 * 0.9;
-            Light {
-                attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
-                ..Light::point(
-                    Vec3::new(3.0 * a.cos(), 2.0 + 0.3 * a, 3.0 + a.sin()),
-                    Vec3::splat(0.8),
-                )
-            }
-        })
-        .collect();
-    let lighting = Lighting {
-        ambient: Vec3::splat(0.1),
-        lights,
-        specular: Specular::Phong,
-        depth_cue: Some(DepthCue::new(1.0, 3.1, 1.0, 0.0, Vec3::splat(0.3)).unwrap()),
-    };
-    let mut s = Scene::single(
-        uv_sphere(64, 32),
-        Material::PLASTIC,
-        cam,
-        lighting,
-        WIDTH,
-        HEIGHT,
-    );
-    s.options.shading = shading;
+    let mut s = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
     s.options.threads = threads;
     s
 }

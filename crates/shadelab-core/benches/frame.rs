@@ -5,12 +5,11 @@
 //! with `render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use glam::Vec3;
-use shadelab_core::{
-    Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, PhongKernel,
-    Projection, Scene, Shading, Specular, render, render_into,
-};
+use shadelab_core::{PhongKernel, Scene, Shading, render, render_into};
 use std::hint::black_box;
+
+mod common;
+use common::perf_scene::scene;
 
 /// Time `render_into` on reused buffers (as repeated frames render); the first frame allocates.
 fn bench_frame(b: &mut criterion::Bencher<'_>, s: &Scene) {
@@ -19,91 +18,6 @@ fn bench_frame(b: &mut criterion::Bencher<'_>, s: &Scene) {
         render_into(s, &mut out).unwrap();
         black_box(&out);
     })
-}
-
-/// A UV sphere of radius 1 with `seg × rings` quads (triangles at the poles) and radial normals.
-fn uv_sphere(seg: u32, rings: u32) -> Mesh {
-    let mut pos = Vec::new();
-    for j in 0..=rings {
-        let th = std::f32::consts::PI * j as f32 / rings as f32;
-        for i in 0..=seg {
-            let ph = std::f32::consts::TAU * i as f32 / seg as f32;
-            pos.push(Vec3::new(
-                th.sin() * ph.cos(),
-                th.cos(),
-                -th.sin() * ph.sin(),
-            ));
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..rings {
-        for i in 0..seg {
-            let a = j * (seg + 1) + i;
-            let (b, c, d) = (a + 1, a + seg + 2, a + seg + 1);
-            if j == 0 {
-                faces.push(vec![a, d, c]);
-            } else if j == rings - 1 {
-                faces.push(vec![a, d, b]);
-            } else {
-                faces.push(vec![a, d, c, b]);
-            }
-        }
-    }
-    let normals = pos.clone();
-    Mesh::new(pos, &faces)
-        .unwrap()
-        .with_normals(normals)
-        .unwrap()
-}
-
-/// The benchmark scene: the sphere fills ~80 % of a 16:9 frame under a 40° perspective camera.
-pub fn scene(
-    width: u32,
-    height: u32,
-    seg: u32,
-    rings: u32,
-    lights: usize,
-    shading: Shading,
-) -> Scene {
-    let cam = Camera::new(
-        Vec3::new(0.0, 0.0, 2.04),
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective {
-            fovy: 40f32.to_radians(),
-        },
-        0.5,
-        10.0,
-    )
-    .unwrap();
-    let lights = (0..lights)
-        .map(|i| {
-            let a = i as f32 * 0.9;
-            Light {
-                attenuation: Attenuation::new([1.0, 0.05, 0.01], AttenuationClamp::None).unwrap(),
-                ..Light::point(
-                    Vec3::new(3.0 * a.cos(), 2.0 + 0.3 * a, 3.0 + a.sin()),
-                    Vec3::splat(0.8),
-                )
-            }
-        })
-        .collect();
-    let lighting = Lighting {
-        ambient: Vec3::splat(0.1),
-        lights,
-        specular: Specular::Phong,
-        depth_cue: Some(DepthCue::new(1.0, 3.1, 1.0, 0.0, Vec3::splat(0.3)).unwrap()),
-    };
-    let mut s = Scene::single(
-        uv_sphere(seg, rings),
-        Material::PLASTIC,
-        cam,
-        lighting,
-        width,
-        height,
-    );
-    s.options.shading = shading;
-    s
 }
 
 fn frames(c: &mut Criterion) {

@@ -20,6 +20,9 @@ use shadelab_core::{
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+mod common;
+use common::perf_scene;
+
 /// Whether `SHADELAB_BENCH_CLOCK=cpu` asks for thread CPU time.
 fn cpu_clock() -> bool {
     std::env::var("SHADELAB_BENCH_CLOCK").is_ok_and(|v| v == "cpu")
@@ -89,27 +92,12 @@ fn gbuffer() -> [Vec<f32>; 6] {
     cols
 }
 
-/// The camera of issue 8's frame (as in benches/frame.rs): eye at z = 2.04, fovy 40°, 16:9.
-fn frame_camera() -> Camera {
-    Camera::new(
-        Vec3::new(0.0, 0.0, 2.04),
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective {
-            fovy: 40f32.to_radians(),
-        },
-        0.5,
-        10.0,
-    )
-    .unwrap()
-}
-
 /// The G-buffer the renderer builds for the 1920×1080 frame of the unit sphere (ray-traced
 /// analytically: the same pixels and normals as the 64×32 tessellation up to its faceting),
 /// `N_PIXELS` covered pixels in scanline order starting at the middle row.
 fn gbuffer_frame() -> [Vec<f32>; 6] {
     let (w, h) = (1920u32, 1080u32);
-    let cam = frame_camera();
+    let cam = perf_scene::camera();
     let clip_from_world = cam.clip_from_world(w, h);
     let world_from_clip = clip_from_world.inverse();
     let mut cols: [Vec<f32>; 6] = Default::default();
@@ -151,7 +139,7 @@ fn bench(c: &mut Criterion) {
         100.0,
     )
     .unwrap();
-    let frame_cam = frame_camera();
+    let frame_cam = perf_scene::camera();
     let m = Material::PLASTIC;
     let cpu = cpu_clock();
     let mut group = c.benchmark_group("kernel/phong");

@@ -1,0 +1,3 @@
+//! Code shared by the core's benches.
+
+pub mod perf_scene;
