@@ -7,6 +7,9 @@
 //!
 //! Run with `--nocapture` to print the table (`cargo test --test bad_input -- --nocapture`).
 
+#[macro_use]
+mod support;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,35 +20,7 @@ const SENTINEL: &[u8] = b"an existing output that a failed run must not touch";
 const MESH_OBJ: &str = "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n\
 f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
 
-const SCENE: &str = r#"[image]
-width = 32
-height = 24
-
-[camera]
-eye = [0.0, 0.0, 4.0]
-target = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-fovy_deg = 40.0
-
-[[lights]]
-type = "point"
-position = [3.0, 4.0, 5.0]
-intensity = 1.0
-attenuation = [1.0, 0.0, 0.0]
-
-[materials.plastic]
-kd = 0.8
-n = 40.0
-
-[[nodes]]
-name = "root"
-children = ["ball"]
-
-[[nodes]]
-name = "ball"
-mesh = "mesh.obj"
-material = "plastic"
-"#;
+const SCENE: &str = small_scene!("mesh.obj");
 
 /// The scene with one substitution (which must apply).
 fn scene_with(from: &str, to: &str) -> String {

@@ -2,6 +2,9 @@
 //! aux buffers and stats JSON; bad input of every kind gets a clear error naming the file and the
 //! key or line, a non-zero exit, no panic, and leaves an existing output file untouched.
 
+#[macro_use]
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -117,35 +120,7 @@ fn cli_zero_area_faces_are_skipped_and_counted() {
 fn base_scene() -> String {
     let mesh = scenes().join("icosphere1.obj");
     format!(
-        r#"[image]
-width = 32
-height = 24
-
-[camera]
-eye = [0.0, 0.0, 4.0]
-target = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-fovy_deg = 40.0
-
-[[lights]]
-type = "point"
-position = [3.0, 4.0, 5.0]
-intensity = 1.0
-attenuation = [1.0, 0.0, 0.0]
-
-[materials.plastic]
-kd = 0.8
-n = 40.0
-
-[[nodes]]
-name = "root"
-children = ["ball"]
-
-[[nodes]]
-name = "ball"
-mesh = "{}"
-material = "plastic"
-"#,
+        small_scene!("{}"),
         mesh.display().to_string().replace('\\', "/")
     )
 }

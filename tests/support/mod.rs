@@ -110,3 +110,46 @@ macro_rules! cli_basics {
         }
     };
 }
+
+/// The small scene of the render and bad-input tests (32×24, one point light, one plastic
+/// material, a root node drawing `ball`) as a string literal, with `$mesh` spliced in as the
+/// ball's mesh path; `"{}"` gives a format string for a path known only at run time.
+// Not every test crate uses it.
+#[allow(unused_macros)]
+macro_rules! small_scene {
+    ($mesh:literal) => {
+        concat!(
+            r#"[image]
+width = 32
+height = 24
+
+[camera]
+eye = [0.0, 0.0, 4.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fovy_deg = 40.0
+
+[[lights]]
+type = "point"
+position = [3.0, 4.0, 5.0]
+intensity = 1.0
+attenuation = [1.0, 0.0, 0.0]
+
+[materials.plastic]
+kd = 0.8
+n = 40.0
+
+[[nodes]]
+name = "root"
+children = ["ball"]
+
+[[nodes]]
+name = "ball"
+mesh = ""#,
+            $mesh,
+            r#""
+material = "plastic"
+"#
+        )
+    };
+}
