@@ -6,7 +6,7 @@
 //!
 //! The checks, with their severity:
 //! - `t-junction` (warning): a vertex on the interior of another face's edge
-//!   ([`shadelab_mesh::repair::find_t_vertices`]); the shading jumps and the surface may crack.
+//!   ([`shadelab_mesh::repair::find_t_vertices_welded`]); the shading jumps and the surface may crack.
 //! - `zero-area-face` (warning): Newell normal below [`shadelab_mesh::normals::ZERO_AREA_REL`]
 //!   relative to the face's size; renderers skip it.
 //! - `degenerate-fan` (warning): a non-degenerate polygon whose fan from its first corner (how
@@ -37,7 +37,7 @@ use glam::{DVec3, Vec3};
 use serde::Serialize;
 use shadelab_core::Mesh;
 use shadelab_mesh::normals::{ZERO_AREA_REL, weld};
-use shadelab_mesh::repair::find_t_vertices;
+use shadelab_mesh::repair::find_t_vertices_welded;
 use shadelab_mesh::topology::{EdgeAdjacency, TopologyOptions};
 
 /// How serious a finding is. Ordered: `Note < Warning < Error`.
@@ -644,10 +644,7 @@ pub fn lint(mesh: &Mesh, cfg: &LintConfig) -> LintReport {
 
     // Welding: duplicates and split vertices; the face-preserving welded mesh for topology.
     let welded = weld(mesh, cfg.weld_rel_tol);
-    let mut first = vec![u32::MAX; welded.mesh.positions.len()];
-    for (old, &new) in welded.remap.iter().enumerate().rev() {
-        first[new as usize] = old as u32;
-    }
+    let first = welded.first_inputs();
     for v in 0..nv {
         let r = first[welded.remap[v] as usize] as usize;
         if r == v || !used[v] {
@@ -681,21 +678,11 @@ pub fn lint(mesh: &Mesh, cfg: &LintConfig) -> LintReport {
             x
         });
     }
-    let wm = Mesh {
-        positions: welded.mesh.positions,
-        normals: Vec::new(),
-        scalars: Vec::new(),
-        indices: mesh
-            .indices
-            .iter()
-            .map(|&i| welded.remap[i as usize])
-            .collect(),
-        offsets: mesh.offsets.clone(),
-    };
+    let wm = welded.faces_over(mesh);
     let adj = EdgeAdjacency::new(&wm);
 
     // T-junctions.
-    let tv = find_t_vertices(mesh, &topo);
+    let tv = find_t_vertices_welded(mesh, &welded, &wm, &adj, &topo);
     for t in &tv {
         c.add(Check::TJunction, || {
             let off = if t.offset > 0.0 {

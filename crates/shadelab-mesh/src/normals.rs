@@ -376,6 +376,34 @@ pub struct Welded {
     pub collapsed_faces: usize,
 }
 
+impl Welded {
+    /// Every face of `mesh` (the input of [`weld`]) over the welded vertices, face indices kept:
+    /// faces that collapse stay, with repeated corners, and only their degenerate edges vanish
+    /// from an adjacency built on it. The welded mesh's own faces drop collapsed ones.
+    pub fn faces_over(&self, mesh: &Mesh) -> Mesh {
+        Mesh {
+            positions: self.mesh.positions.clone(),
+            normals: Vec::new(),
+            scalars: Vec::new(),
+            indices: mesh
+                .indices
+                .iter()
+                .map(|&i| self.remap[i as usize])
+                .collect(),
+            offsets: mesh.offsets.clone(),
+        }
+    }
+
+    /// The first input vertex merged into each welded vertex.
+    pub fn first_inputs(&self) -> Vec<u32> {
+        let mut first = vec![u32::MAX; self.mesh.positions.len()];
+        for (old, &new) in self.remap.iter().enumerate().rev() {
+            first[new as usize] = old as u32;
+        }
+        first
+    }
+}
+
 /// Tolerance of [`weld`] when none is given: positions within 1e-6 of the bounding-box diagonal
 /// are the same point (about 8 f32 ULPs at unit scale: rounding noise, not modelling).
 pub const DEFAULT_WELD_REL_TOL: f32 = 1e-6;

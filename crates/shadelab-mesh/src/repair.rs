@@ -43,31 +43,29 @@ pub fn find_t_vertices(mesh: &Mesh, opts: &TopologyOptions) -> Vec<TVertex> {
         return Vec::new();
     }
     let welded = normals::weld(mesh, opts.weld_rel_tol);
-    // The input's faces over the welded vertices: face indices are kept (weld() drops faces that
-    // collapse; here they stay, with repeated corners, and only their degenerate edges vanish).
-    let wm = Mesh {
-        positions: welded.mesh.positions,
-        normals: Vec::new(),
-        scalars: Vec::new(),
-        indices: mesh
-            .indices
-            .iter()
-            .map(|&i| welded.remap[i as usize])
-            .collect(),
-        offsets: mesh.offsets.clone(),
-    };
+    let wm = welded.faces_over(mesh);
     let adj = EdgeAdjacency::new(&wm);
-    let found = t_junctions_with(&wm, &adj, opts.t_junction_rel_tol, opts.t_junction_search);
+    find_t_vertices_welded(mesh, &welded, &wm, &adj, opts)
+}
+
+/// [`find_t_vertices`] for a caller that has already welded `mesh` with `opts.weld_rel_tol`
+/// (`welded`), built its faces over the welded vertices (`wm = welded.faces_over(mesh)`) and
+/// their adjacency (`adj`): the lint, which needs them for its other checks too.
+pub fn find_t_vertices_welded(
+    mesh: &Mesh,
+    welded: &normals::Welded,
+    wm: &Mesh,
+    adj: &EdgeAdjacency,
+    opts: &TopologyOptions,
+) -> Vec<TVertex> {
+    let found = t_junctions_with(wm, adj, opts.t_junction_rel_tol, opts.t_junction_search);
     if found.is_empty() {
         return Vec::new();
     }
     // First input vertex of every welded class (the fallback choice for C).
-    let mut first = vec![u32::MAX; wm.positions.len()];
-    for (old, &new) in welded.remap.iter().enumerate().rev() {
-        first[new as usize] = old as u32;
-    }
-    let (starts, corners) = corners_by_vertex(&wm);
-    let face_of = face_of_corner(&wm);
+    let first = welded.first_inputs();
+    let (starts, corners) = corners_by_vertex(wm);
+    let face_of = face_of_corner(wm);
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     let mut out = Vec::with_capacity(found.len());
     for tj in &found {
