@@ -224,9 +224,11 @@ fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -
 struct K {
     point: bool,
     pos: Vec3,
-    intensity: Vec3,
     c: [f32; 3],
     clamp: bool,
+    /// The light's intensity times the material's diffuse (k_d·O_d) and specular (k_s) colours.
+    kd_i: [f32; 3],
+    ks_i: [f32; 3],
 }
 
 /// Shade `g` into `out` with the model of `lighting` and material `m`.
@@ -254,8 +256,6 @@ struct Chunk {
 /// The material's constants as the light pass needs them.
 #[derive(Clone, Copy)]
 struct Surf {
-    kd: [f32; 3],
-    ks: [f32; 3],
     n: f32,
     /// `n` when it is a whole number in 1..=[`MAX_SQUARING_EXPONENT`].
     n_int: Option<u32>,
@@ -338,13 +338,10 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool>(
         [0.0; LANES]
     };
     // Per channel c: += att·I_c·(kd_c·diffuse + ks_c·spec).
-    let kd_i = k.intensity * Vec3::from_array(s.kd);
-    let ks_i = k.intensity * Vec3::from_array(s.ks);
-    let (kd_i, ks_i) = (kd_i.to_array(), ks_i.to_array());
     for i in 0..LANES {
         let (ad, as_) = (att[i] * diffuse[i], att[i] * spec[i]);
         for c in 0..3 {
-            ch.c[c][i] = fma(ad, kd_i[c], fma(as_, ks_i[c], ch.c[c][i]));
+            ch.c[c][i] = fma(ad, k.kd_i[c], fma(as_, k.ks_i[c], ch.c[c][i]));
         }
     }
 }
@@ -362,30 +359,32 @@ pub(crate) fn shade_generic<const FMA: bool>(
     out: Out<'_>,
 ) {
     let n_pix = g.p[0].len();
+    let kd = m.kd * m.od;
     let lights: Vec<K> = lighting
         .lights
         .iter()
-        .map(|l| match l.kind {
-            LightKind::Point { position } => K {
-                point: true,
-                pos: position,
-                intensity: l.intensity,
-                c: l.attenuation.c,
-                clamp: l.attenuation.clamp == AttenuationClamp::AtMostOne,
-            },
-            LightKind::Directional { to_light } => K {
-                point: false,
-                pos: to_light,
-                intensity: l.intensity,
-                c: [1.0, 0.0, 0.0],
-                clamp: false,
-            },
+        .map(|l| {
+            let (point, pos, c, clamp) = match l.kind {
+                LightKind::Point { position } => (
+                    true,
+                    position,
+                    l.attenuation.c,
+                    l.attenuation.clamp == AttenuationClamp::AtMostOne,
+                ),
+                LightKind::Directional { to_light } => (false, to_light, [1.0, 0.0, 0.0], false),
+            };
+            K {
+                point,
+                pos,
+                c,
+                clamp,
+                kd_i: (l.intensity * kd).to_array(),
+                ks_i: (l.intensity * m.ks).to_array(),
+            }
         })
         .collect();
     let ambient = (lighting.ambient * m.ka * m.od).to_array();
     let surf = Surf {
-        kd: (m.kd * m.od).to_array(),
-        ks: m.ks.to_array(),
         n: m.n,
         n_int: squaring_exponent(m.n),
         x_cut: spec_cut(m.n),
@@ -493,8 +492,6 @@ mod tests {
             1.0f32, 2.0, 3.0, 10.0, 32.0, 100.0, 255.0, 256.0, 0.5, 20.5, 300.0,
         ] {
             let surf = Surf {
-                kd: [0.0; 3],
-                ks: [0.0; 3],
                 n,
                 n_int: squaring_exponent(n),
                 x_cut: spec_cut(n),
