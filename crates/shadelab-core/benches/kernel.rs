@@ -30,19 +30,26 @@ fn cpu_clock() -> bool {
 
 /// Time `iters` calls of `f` on the clock chosen by [`cpu_clock`].
 fn timed(iters: u64, cpu: bool, mut f: impl FnMut()) -> Duration {
-    if cpu {
-        let t0 = cpu_time::ThreadTime::now();
-        for _ in 0..iters {
-            f();
-        }
-        t0.elapsed()
-    } else {
-        let t0 = Instant::now();
-        for _ in 0..iters {
-            f();
-        }
-        t0.elapsed()
+    let (cpu_t0, wall_t0) = (cpu.then(cpu_time::ThreadTime::now), Instant::now());
+    for _ in 0..iters {
+        f();
     }
+    cpu_t0.map_or_else(|| wall_t0.elapsed(), |t| t.elapsed())
+}
+
+/// The lane kernel over the G-buffer `cols` (position x, y, z, normal x, y, z) into `out`.
+fn shade_lanes(l: &Lighting, m: &Material, cam: &Camera, cols: &[Vec<f32>; 6], out: Out<'_>) {
+    kernel::shade(
+        l,
+        m,
+        Viewer::of(cam),
+        GBuf {
+            p: [&cols[0], &cols[1], &cols[2]],
+            n: [&cols[3], &cols[4], &cols[5]],
+        },
+        Vec3::Z,
+        out,
+    );
 }
 
 /// Pixels in the G-buffer: 64 Ki pixels (2.3 MB of inputs and outputs), which stays in cache as
@@ -152,50 +159,22 @@ fn bench(c: &mut Criterion) {
     );
     for lights in [1usize, 4, 8] {
         let l = lighting(lights);
-        group.bench_with_input(BenchmarkId::new("lanes", lights), &lights, |bch, _| {
-            bch.iter_custom(|iters| {
-                timed(iters, cpu, || {
-                    kernel::shade(
-                        &l,
-                        &m,
-                        Viewer::of(&cam),
-                        GBuf {
-                            p: [&cols[0], &cols[1], &cols[2]],
-                            n: [&cols[3], &cols[4], &cols[5]],
-                        },
-                        Vec3::Z,
-                        Out {
-                            c: [&mut r, &mut g, &mut b],
-                        },
-                    );
-                    black_box(&r);
-                })
-            })
-        });
-        group.bench_with_input(
-            BenchmarkId::new("lanes-frame", lights),
-            &lights,
-            |bch, _| {
+        for (id, cam, cols) in [
+            ("lanes", &cam, &cols),
+            ("lanes-frame", &frame_cam, &frame_cols),
+        ] {
+            group.bench_with_input(BenchmarkId::new(id, lights), &lights, |bch, _| {
                 bch.iter_custom(|iters| {
                     timed(iters, cpu, || {
-                        kernel::shade(
-                            &l,
-                            &m,
-                            Viewer::of(&frame_cam),
-                            GBuf {
-                                p: [&frame_cols[0], &frame_cols[1], &frame_cols[2]],
-                                n: [&frame_cols[3], &frame_cols[4], &frame_cols[5]],
-                            },
-                            Vec3::Z,
-                            Out {
-                                c: [&mut r, &mut g, &mut b],
-                            },
-                        );
+                        let out = Out {
+                            c: [&mut r, &mut g, &mut b],
+                        };
+                        shade_lanes(&l, &m, cam, cols, out);
                         black_box(&r);
                     })
                 })
-            },
-        );
+            });
+        }
         group.bench_with_input(BenchmarkId::new("scalar", lights), &lights, |bch, _| {
             bch.iter_custom(|iters| {
                 timed(iters, cpu, || {
