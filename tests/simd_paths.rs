@@ -1,7 +1,7 @@
 //! The Phong kernel's code paths agree: the same scene rendered by the built binary with
-//! `SHADELAB_SIMD` forcing each path the CPU has. AVX-512 and AVX2 both fuse multiply-adds and
-//! must give identical bits; the baseline path rounds twice and must stay within the kernel's
-//! tolerance of them. Scenes cover both ways the kernel raises x^n: repeated squaring (whole n)
+//! `SHADELAB_SIMD` forcing each path the CPU has. Each must stay within the kernel's tolerance
+//! of the others: the baseline rounds multiply-adds twice, AVX2 fuses them, AVX-512 also takes
+//! its reciprocal square roots and reciprocals from refined estimates instead of dividing. Scenes cover both ways the kernel raises x^n: repeated squaring (whole n)
 //! and the exp/log polynomials (fractional n), with Phong and Blinn-Phong specular.
 
 use shadelab_core::kernel::KERNEL_TOLERANCE;
@@ -95,16 +95,9 @@ fn cli_simd_paths_agree() {
             assert!(d <= KERNEL_TOLERANCE, "{tag}: AVX2 vs baseline {d}");
             if avx512 {
                 let v512 = render(&s, "avx512", &format!("{tag}-avx512.exr"));
-                let bits = |im: &LoadedImage| -> Vec<[u32; 3]> {
-                    im.rgb
-                        .iter()
-                        .map(|c| c.to_array().map(f32::to_bits))
-                        .collect()
-                };
-                assert!(
-                    bits(&v512) == bits(&v2),
-                    "{tag}: AVX-512 and AVX2 differ in bits"
-                );
+                let d = max_abs_diff(&v512, &v2);
+                eprintln!("simd_paths {tag}: max |AVX-512 − AVX2| = {d:.3e}");
+                assert!(d <= KERNEL_TOLERANCE, "{tag}: AVX-512 vs AVX2 {d}");
             }
         } else {
             eprintln!("simd_paths: this CPU has no AVX2+FMA; only the baseline path was run");

@@ -3,12 +3,12 @@
 //! [`LANES`] floats, branch-free inside the lane loop, with the CPU's widest vector unit chosen at
 //! run time (see [`crate::simd`]). Invariant: within [`KERNEL_TOLERANCE`] (max abs) of
 //! [`crate::Lighting::shade`] on every pixel; each lane's result depends only on its own inputs,
-//! not on the chunking (per-chunk skips only skip work whose result is known per lane), and is
-//! the same on the AVX-512 and AVX2 paths (both fuse multiply-adds); the baseline path rounds
-//! multiply-adds twice and may differ from them in the last bits.
+//! not on the chunking (per-chunk skips only skip work whose result is known per lane). The
+//! paths differ in their last bits: the baseline rounds multiply-adds twice, AVX2 fuses them,
+//! AVX-512 also takes 1/√x and 1/x from refined estimates (`Recip`).
 //!
 //! Where the time goes (per 16-pixel chunk and light): L and the attenuation (a square root and
-//! two divisions), N·L and R·V, then x^n — by repeated squaring when n is a whole number ≤ 256
+//! two divisions, or on AVX-512 two refined estimates), N·L and R·V, then x^n — by repeated squaring when n is a whole number ≤ 256
 //! (the common case), else 2^(n log2 x) with minimax polynomials — skipped for chunks with no
 //! lane lit or above the specular floor (2^−24: `SPEC_FLOOR_LOG2`). See benches/README.md for the
 //! measured throughput.
@@ -66,11 +66,88 @@ impl Viewer {
 
 /// Fallback normal where the interpolated normal is too short to normalise (matches
 /// [`crate::illum::unit_normal`]'s guard); the renderer passes the facet normal instead.
-const MIN_LEN2: f32 = 1e-30;
+pub(crate) const MIN_LEN2: f32 = 1e-30;
+
+/// How a code path computes the chunk's unit vectors and attenuations, the square roots and
+/// divisions that bound the kernel on the divider: [`Exact`] divides,
+/// [`crate::simd::Avx512Recip`] refines AVX-512's 14-bit estimates of 1/√x and 1/x by a Newton
+/// step (1–2 ulp, as accurate as dividing).
+pub(crate) trait Recip: Copy {
+    /// N ← N/|N| where |N|² > [`MIN_LEN2`], else `fallback`; V ← `v_at_infinity` if given,
+    /// else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]).
+    fn unit_nv(
+        self,
+        ch: &mut Chunk,
+        eye: [f32; 3],
+        v_at_infinity: Option<[f32; 3]>,
+        fallback: [f32; 3],
+    );
+    /// The unit vector L toward the point light `k` and its attenuation factor f_att (at most 1
+    /// if `k.clamp`; 0 where the squared distance overflows, as in `Light::l_and_att`).
+    fn to_light(self, k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]);
+}
+
+/// Square roots and divisions (`FMA` as in [`fmadd`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Exact<const FMA: bool>;
+
+impl<const FMA: bool> Recip for Exact<FMA> {
+    #[inline(always)]
+    fn unit_nv(
+        self,
+        ch: &mut Chunk,
+        eye: [f32; 3],
+        v_at_infinity: Option<[f32; 3]>,
+        fallback: [f32; 3],
+    ) {
+        for i in 0..LANES {
+            let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
+            let l2 = dot3::<FMA>(n, n);
+            let ok = l2 > MIN_LEN2;
+            let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
+            let v = match v_at_infinity {
+                Some(v) => v,
+                None => {
+                    let d = [
+                        eye[0] - ch.p[0][i],
+                        eye[1] - ch.p[1][i],
+                        eye[2] - ch.p[2][i],
+                    ];
+                    let inv = 1.0 / dot3::<FMA>(d, d).max(MIN_LEN2).sqrt();
+                    [d[0] * inv, d[1] * inv, d[2] * inv]
+                }
+            };
+            for c in 0..3 {
+                ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
+                ch.v[c][i] = v[c];
+            }
+        }
+    }
+    #[inline(always)]
+    fn to_light(self, k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]) {
+        let fma = fmadd::<FMA>;
+        let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
+        let mut l = [[0.0f32; LANES]; 3];
+        let mut att = [0.0f32; LANES];
+        for i in 0..LANES {
+            let dv = [k.pos.x - p[0][i], k.pos.y - p[1][i], k.pos.z - p[2][i]];
+            let d2 = dot3::<FMA>(dv, dv);
+            let d = d2.sqrt();
+            let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
+            let a = (1.0 / fma(k.c[2], d2, fma(k.c[1], d, k.c[0]))).min(att_max);
+            // As in `Light::l_and_att`: an overflowing distance contributes nothing.
+            att[i] = if d2.is_finite() { a } else { 0.0 };
+            for c in 0..3 {
+                l[c][i] = dv[c] * inv;
+            }
+        }
+        (l, att)
+    }
+}
 
 /// `a·b + c`, fused (one rounding) where the path has FMA, else a multiply then an add. Both
-/// vector paths (AVX-512, AVX2) fuse, so they give identical bits; the baseline path rounds twice
-/// and may differ from them in the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add`
+/// vector paths (AVX-512, AVX2) fuse; the baseline path rounds twice and may differ from them in
+/// the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add`
 /// itself would call libm's `fmaf` per lane on a CPU without FMA, hence the switch.
 #[inline(always)]
 fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
@@ -221,11 +298,14 @@ fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -
 
 /// Per-light constants, hoisted out of the pixel loop.
 #[derive(Clone, Copy, Debug)]
-struct K {
+pub(crate) struct K {
     point: bool,
-    pos: Vec3,
-    c: [f32; 3],
-    clamp: bool,
+    /// Position of a point light, direction toward a directional one.
+    pub(crate) pos: Vec3,
+    /// Attenuation coefficients c1, c2, c3.
+    pub(crate) c: [f32; 3],
+    /// Whether f_att is clamped to at most 1.
+    pub(crate) clamp: bool,
     /// The light's intensity times the material's diffuse (k_d·O_d) and specular (k_s) colours.
     kd_i: [f32; 3],
     ks_i: [f32; 3],
@@ -246,11 +326,11 @@ pub fn shade(
 
 /// One chunk of [`LANES`] pixels while it is being shaded: inputs, the unit N and V, and the
 /// running colour. Kept small enough that the vector paths hold it in registers.
-struct Chunk {
-    p: [[f32; LANES]; 3],
-    n: [[f32; LANES]; 3],
-    v: [[f32; LANES]; 3],
-    c: [[f32; LANES]; 3],
+pub(crate) struct Chunk {
+    pub(crate) p: [[f32; LANES]; 3],
+    pub(crate) n: [[f32; LANES]; 3],
+    pub(crate) v: [[f32; LANES]; 3],
+    pub(crate) c: [[f32; LANES]; 3],
 }
 
 /// The material's constants as the light pass needs them.
@@ -271,37 +351,26 @@ struct Surf {
 /// (highlights are small). `POINT` and `BLINN` pick the light kind and the specular model at
 /// compile time.
 #[inline(always)]
-fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool>(
+fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
     k: &K,
     s: Surf,
     ch: &mut Chunk,
+    r: R,
 ) {
     let fma = fmadd::<FMA>;
-    let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
     let mut diffuse = [0.0f32; LANES];
     let mut cosine = [0.0f32; LANES];
     let mut att = [0.0f32; LANES];
     let mut keep = [false; LANES];
     let mut any_lit = false;
     let mut any_spec = false;
+    let to_light = POINT.then(|| r.to_light(k, &ch.p));
     for i in 0..LANES {
         let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
         let v = [ch.v[0][i], ch.v[1][i], ch.v[2][i]];
-        let (l, a) = if POINT {
-            let dv = [
-                k.pos.x - ch.p[0][i],
-                k.pos.y - ch.p[1][i],
-                k.pos.z - ch.p[2][i],
-            ];
-            let d2 = dot3::<FMA>(dv, dv);
-            let d = d2.sqrt();
-            let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
-            let a = (1.0 / fma(k.c[2], d2, fma(k.c[1], d, k.c[0]))).min(att_max);
-            // As in `Light::l_and_att`: an overflowing distance contributes nothing.
-            let a = if d2.is_finite() { a } else { 0.0 };
-            ([dv[0] * inv, dv[1] * inv, dv[2] * inv], a)
-        } else {
-            (k.pos.to_array(), 1.0)
+        let (l, a) = match &to_light {
+            Some((l, a)) => ([l[0][i], l[1][i], l[2][i]], a[i]),
+            None => (k.pos.to_array(), 1.0),
         };
         let ndl = dot3::<FMA>(n, l);
         let x = if BLINN {
@@ -348,9 +417,10 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool>(
 
 /// The kernel body: lane loops over fixed-size chunks that the compiler vectorises for whatever
 /// target features the caller was compiled with. `FMA` says whether the caller's target has
-/// fused multiply-add (see [`fmadd`]).
+/// fused multiply-add (see [`fmadd`]); `r` normalises N and V (see [`Recip`]).
 #[inline(always)]
-pub(crate) fn shade_generic<const FMA: bool>(
+pub(crate) fn shade_generic<const FMA: bool, R: Recip>(
+    r: R,
     lighting: &Lighting,
     m: &Material,
     viewer: Viewer,
@@ -393,6 +463,8 @@ pub(crate) fn shade_generic<const FMA: bool>(
     let dc = lighting.depth_cue;
     let fma = fmadd::<FMA>;
     let fallback = fallback.to_array();
+    let eye = viewer.eye.to_array();
+    let v_at_infinity = viewer.at_infinity.then(|| (-viewer.forward).to_array());
     let [out_r, out_g, out_b] = out.c;
     let mut start = 0;
     while start < n_pix {
@@ -415,34 +487,14 @@ pub(crate) fn shade_generic<const FMA: bool>(
             c: ambient.map(|a| [a; LANES]),
         };
         // Renormalise N; V toward the viewer.
-        for i in 0..LANES {
-            let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
-            let l2 = dot3::<FMA>(n, n);
-            let ok = l2 > MIN_LEN2;
-            let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
-            let v = if viewer.at_infinity {
-                (-viewer.forward).to_array()
-            } else {
-                let d = [
-                    viewer.eye.x - ch.p[0][i],
-                    viewer.eye.y - ch.p[1][i],
-                    viewer.eye.z - ch.p[2][i],
-                ];
-                let inv = 1.0 / dot3::<FMA>(d, d).max(MIN_LEN2).sqrt();
-                [d[0] * inv, d[1] * inv, d[2] * inv]
-            };
-            for c in 0..3 {
-                ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
-                ch.v[c][i] = v[c];
-            }
-        }
+        r.unit_nv(&mut ch, eye, v_at_infinity, fallback);
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
             match (k.point, blinn) {
-                (true, false) => light_pass::<FMA, true, false>(k, surf, &mut ch),
-                (true, true) => light_pass::<FMA, true, true>(k, surf, &mut ch),
-                (false, false) => light_pass::<FMA, false, false>(k, surf, &mut ch),
-                (false, true) => light_pass::<FMA, false, true>(k, surf, &mut ch),
+                (true, false) => light_pass::<FMA, true, false, R>(k, surf, &mut ch, r),
+                (true, true) => light_pass::<FMA, true, true, R>(k, surf, &mut ch, r),
+                (false, false) => light_pass::<FMA, false, false, R>(k, surf, &mut ch, r),
+                (false, true) => light_pass::<FMA, false, true, R>(k, surf, &mut ch, r),
             }
         }
         if let Some(dc) = dc {
@@ -469,9 +521,15 @@ pub(crate) fn shade_generic<const FMA: bool>(
             (&mut *out_g, &ch.c[1]),
             (&mut *out_b, &ch.c[2]),
         ] {
-            match dst[start..].get_mut(..LANES) {
-                Some(full) => full.copy_from_slice(src),
-                None => dst[start..start + len].copy_from_slice(&src[..len]),
+            // A whole chunk is stored as one 16-float value: with `copy_from_slice` in both arms
+            // the compiler merged them into a call to memcpy(len) per channel and chunk
+            // (measured: 7 % of the m = 1 kernel).
+            match dst
+                .get_mut(start..start + LANES)
+                .map(<&mut [f32; LANES]>::try_from)
+            {
+                Some(Ok(full)) => *full = *src,
+                _ => dst[start..start + len].copy_from_slice(&src[..len]),
             }
         }
         start += len;
