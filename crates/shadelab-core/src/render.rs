@@ -427,6 +427,17 @@ fn in_parts<T: Send>(
     })
 }
 
+/// Appends a stage's `part` to `dst`, moving it when `dst` is empty (one thread, or the first
+/// part): copying the one part of a large mesh into a new table cost a copy and the new table's
+/// page faults each frame (~15 % of a 0.5M-triangle frame).
+fn join<T>(dst: &mut Vec<T>, part: Vec<T>) {
+    if dst.is_empty() {
+        *dst = part;
+    } else {
+        dst.extend(part);
+    }
+}
+
 /// Fewest vertices, faces or primitives for which a per-frame stage is split across threads
 /// (below, a thread costs more than it saves).
 const SPLIT: usize = 8192;
@@ -643,11 +654,11 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     // 1. Vertex stage (a large mesh's vertices in parallel ranges, joined in order).
     let threads = opts.threads.clamp(1, 64);
     let mut pool = Pool {
-        world: Vec::with_capacity(vertices as usize),
-        normal: Vec::with_capacity(vertices as usize),
-        clip: Vec::with_capacity(vertices as usize),
-        color: Vec::with_capacity(vertices as usize),
-        scalar: Vec::with_capacity(vertices as usize),
+        world: Vec::new(),
+        normal: Vec::new(),
+        clip: Vec::new(),
+        color: Vec::new(),
+        scalar: Vec::new(),
         has_scalar: Vec::with_capacity(instances.len()),
     };
     let mut base = Vec::with_capacity(instances.len());
@@ -691,11 +702,11 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
             part
         };
         for part in in_parts(threads, mesh.positions.len(), vertex_range) {
-            pool.world.extend(part.world);
-            pool.normal.extend(part.normal);
-            pool.clip.extend(part.clip);
-            pool.color.extend(part.color);
-            pool.scalar.extend(part.scalar);
+            join(&mut pool.world, part.world);
+            join(&mut pool.normal, part.normal);
+            join(&mut pool.clip, part.clip);
+            join(&mut pool.color, part.color);
+            join(&mut pool.scalar, part.scalar);
         }
     }
 
@@ -781,8 +792,8 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         for part in in_parts(threads, mesh.face_count(), face_range) {
             let at = prim_verts.len();
             prim_off.extend(part.ends.iter().map(|&e| (at + e) as u32));
-            prim_verts.extend(part.verts);
-            prims.extend(part.prims);
+            join(&mut prim_verts, part.verts);
+            join(&mut prims, part.prims);
             stats.zero_area_faces += part.stats.zero_area_faces;
             stats.scanline_polygons += part.stats.scanline_polygons;
             stats.triangles += part.stats.triangles;
@@ -811,8 +822,8 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
             limit: opts.max_triangles,
         });
     }
-    let mut pieces: Vec<Piece> = Vec::with_capacity(n_pieces);
-    let mut polys: Vec<Poly> = Vec::with_capacity(n_polys);
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut polys: Vec<Poly> = Vec::new();
     // Bin entries in primitive order, with their rows; binned to tiles below.
     let mut items: Vec<(u32, u32, u32)> = Vec::with_capacity(n_pieces + n_polys);
     for part in parts {
@@ -825,8 +836,8 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
             };
             (item, y0, y1)
         }));
-        pieces.extend(part.pieces);
-        polys.extend(part.polys);
+        join(&mut pieces, part.pieces);
+        join(&mut polys, part.polys);
         stats.culled += part.culled;
     }
     // Bin to tiles (counting pass, then fill), keeping primitive order within each bin.
