@@ -3,8 +3,10 @@
 //! and Gouraud too) rendered by `shadelab_core::render` on 1 and 2 threads and by Mesa's llvmpipe
 //! (tools/glref, OSMesa) with `LP_NUM_THREADS` = 0, 1 and 2. Throughput in frame pixels per
 //! second. llvmpipe's time is what the harness measures itself (`glref --repeat K`: clear + draw +
-//! glFinish per frame, after a warm-up frame), so process start, parsing, shader compilation,
-//! upload and readback are excluded (tools/glref/README.md says exactly what is timed).
+//! glFinish per frame into the same framebuffer, after a warm-up frame), so process start,
+//! parsing, shader compilation, upload and readback are excluded (tools/glref/README.md says
+//! exactly what is timed). Ours likewise renders into the same buffers frame after frame
+//! (`render_into`); `shadelab_fresh_t1` also times a plain `render`, which allocates them.
 //!
 //! Invariant: both renderers draw the same draw list of the same scene; the setup renders each
 //! case once with both and prints how far the images differ, so a figure is never the speed of a
@@ -20,7 +22,7 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::{NO_PRIM, RenderOutput, Scene, Shading, render};
+use shadelab_core::{NO_PRIM, RenderOutput, Scene, Shading, render, render_into};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -187,11 +189,12 @@ fn paired(gl: &Gl, pairs: usize) {
         let name = case_name(shading, m);
         for &t in our_threads {
             let s = scene(m, shading, t);
-            black_box(render(&s).unwrap());
+            let mut out = render(&s).unwrap();
             let (mut ours, mut theirs, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..pairs {
                 let t0 = Instant::now();
-                black_box(render(&s).unwrap());
+                render_into(&s, &mut out).unwrap();
+                black_box(&out);
                 let a = t0.elapsed().as_secs_f64();
                 let b = llvmpipe_frames(&gl.exe, &gl.lists[k], 1, t).as_secs_f64();
                 ours.push(a);
@@ -241,8 +244,19 @@ fn side_by_side(c: &mut Criterion) {
         for &t in our_threads {
             let s = scene(m, shading, t);
             g.bench_function(BenchmarkId::new(&name, format!("shadelab_t{t}")), |b| {
-                b.iter(|| black_box(render(&s).unwrap()))
+                let mut out = render(&s).unwrap();
+                b.iter(|| {
+                    render_into(&s, &mut out).unwrap();
+                    black_box(&out);
+                })
             });
+            if t == 1 {
+                // Into fresh buffers: what one `render` call costs (the allocation's page faults
+                // included), which llvmpipe's timed frames do not pay.
+                g.bench_function(BenchmarkId::new(&name, "shadelab_fresh_t1"), |b| {
+                    b.iter(|| black_box(render(&s).unwrap()))
+                });
+            }
         }
         if let Some(gl) = &gl {
             for t in LP_THREADS {
