@@ -321,7 +321,24 @@ pub fn shade(
     fallback: Vec3,
     out: Out<'_>,
 ) {
-    crate::simd::shade_kernel(lighting, m, viewer, g, fallback, out)
+    crate::simd::shade_kernel(Job {
+        lighting,
+        m,
+        viewer,
+        g,
+        fallback,
+        out,
+    })
+}
+
+/// The arguments of [`shade`], passed as one value through the per-CPU dispatch.
+pub(crate) struct Job<'a> {
+    pub(crate) lighting: &'a Lighting,
+    pub(crate) m: &'a Material,
+    pub(crate) viewer: Viewer,
+    pub(crate) g: GBuf<'a>,
+    pub(crate) fallback: Vec3,
+    pub(crate) out: Out<'a>,
 }
 
 /// One chunk of [`LANES`] pixels while it is being shaded: inputs, the unit N and V, and the
@@ -419,15 +436,15 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
 /// target features the caller was compiled with. `FMA` says whether the caller's target has
 /// fused multiply-add (see [`fmadd`]); `r` normalises N and V (see [`Recip`]).
 #[inline(always)]
-pub(crate) fn shade_generic<const FMA: bool, R: Recip>(
-    r: R,
-    lighting: &Lighting,
-    m: &Material,
-    viewer: Viewer,
-    g: GBuf<'_>,
-    fallback: Vec3,
-    out: Out<'_>,
-) {
+pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
+    let Job {
+        lighting,
+        m,
+        viewer,
+        g,
+        fallback,
+        out,
+    } = job;
     let n_pix = g.p[0].len();
     let kd = m.kd * m.od;
     let lights: Vec<K> = lighting

@@ -10,7 +10,7 @@
 //! output, is the same whatever the thread count.
 #![allow(unsafe_code)]
 
-use crate::kernel::{Chunk, Exact, LANES, MIN_LEN2, Recip};
+use crate::kernel::{Chunk, Exact, Job, LANES, MIN_LEN2, Recip};
 
 /// Which code path the multiversioned kernels take on this CPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,51 +89,30 @@ macro_rules! multiversion {
 /// [`crate::kernel::shade`] compiled for the widest vector unit available. The AVX-512 copy
 /// takes N's and V's reciprocal lengths from the 14-bit estimates refined by a Newton step
 /// ([`Avx512Recip`]); the AVX2 and baseline copies divide ([`Exact`]).
-pub(crate) fn shade_kernel(
-    lighting: &crate::Lighting,
-    m: &crate::Material,
-    viewer: crate::kernel::Viewer,
-    g: crate::kernel::GBuf<'_>,
-    fallback: glam::Vec3,
-    out: crate::kernel::Out<'_>,
-) {
+pub(crate) fn shade_kernel(job: Job<'_>) {
     use crate::kernel::shade_generic;
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-        unsafe fn avx512(
-            lighting: &crate::Lighting,
-            m: &crate::Material,
-            viewer: crate::kernel::Viewer,
-            g: crate::kernel::GBuf<'_>,
-            fallback: glam::Vec3,
-            out: crate::kernel::Out<'_>,
-        ) {
+        unsafe fn avx512(job: Job<'_>) {
             // SAFETY: this function is called only after `level()` detected avx512f.
             let r = unsafe { Avx512Recip::new_unchecked() };
-            shade_generic::<true, _>(r, lighting, m, viewer, g, fallback, out)
+            shade_generic::<true, _>(r, job)
         }
         #[target_feature(enable = "avx2,fma")]
-        unsafe fn avx2(
-            lighting: &crate::Lighting,
-            m: &crate::Material,
-            viewer: crate::kernel::Viewer,
-            g: crate::kernel::GBuf<'_>,
-            fallback: glam::Vec3,
-            out: crate::kernel::Out<'_>,
-        ) {
-            shade_generic::<true, _>(Exact::<true>, lighting, m, viewer, g, fallback, out)
+        unsafe fn avx2(job: Job<'_>) {
+            shade_generic::<true, _>(Exact::<true>, job)
         }
         match level() {
             // SAFETY: `level()` returns Avx512 only after detecting avx512f, avx512vl, avx2 and
             // fma: exactly the features `avx512` enables.
-            Level::Avx512 => return unsafe { avx512(lighting, m, viewer, g, fallback, out) },
+            Level::Avx512 => return unsafe { avx512(job) },
             // SAFETY: `level()` returns Avx2 only after detecting avx2 and fma.
-            Level::Avx2 => return unsafe { avx2(lighting, m, viewer, g, fallback, out) },
+            Level::Avx2 => return unsafe { avx2(job) },
             Level::Baseline => {}
         }
     }
-    shade_generic::<false, _>(Exact::<false>, lighting, m, viewer, g, fallback, out)
+    shade_generic::<false, _>(Exact::<false>, job)
 }
 
 /// Reciprocal square roots from AVX-512's `vrsqrt14ps` (relative error < 2^−14) refined by one
