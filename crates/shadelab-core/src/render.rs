@@ -347,6 +347,24 @@ pub struct RenderOutput {
     pub instances: Vec<Instance>,
     /// Counters.
     pub stats: RenderStats,
+    /// The per-frame setup tables, kept (empty, with their capacity) by [`render_into`] for its
+    /// next call: a 0.5M-triangle frame's piece table is ~110 MB, and allocating it anew each
+    /// frame cost its page faults every frame (~20 % of that frame). [`render`] keeps none.
+    scratch: SetupTables,
+}
+
+/// [`RenderOutput`]'s reusable setup tables (always empty between frames).
+#[derive(Clone, Debug, Default)]
+struct SetupTables {
+    pieces: Vec<Piece>,
+    items: Vec<(u32, u32, u32)>,
+}
+
+impl PartialEq for SetupTables {
+    /// Scratch space: never part of what a render produced.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Transformed vertex data of all instances, indexed by pool vertex.
@@ -462,13 +480,28 @@ struct SetupPart {
 }
 
 impl Geometry<'_> {
-    /// Set up the primitives of `range`, in order.
+    /// Set up the primitives of `range`, in order, into new tables.
     fn setup(&self, range: std::ops::Range<usize>) -> SetupPart {
-        let (pool, vp, interp) = (self.pool, self.vp, self.interp);
-        let mut part = SetupPart {
+        let tables = SetupTables {
             pieces: Vec::with_capacity(range.len()),
-            polys: Vec::new(),
             items: Vec::with_capacity(range.len()),
+        };
+        self.setup_into(range, tables)
+    }
+
+    /// [`Geometry::setup`] into `tables` (emptied first; their memory is reused).
+    fn setup_into(&self, range: std::ops::Range<usize>, tables: SetupTables) -> SetupPart {
+        let (pool, vp, interp) = (self.pool, self.vp, self.interp);
+        let SetupTables {
+            mut pieces,
+            mut items,
+        } = tables;
+        pieces.clear();
+        items.clear();
+        let mut part = SetupPart {
+            pieces,
+            polys: Vec::new(),
+            items,
             culled: 0,
         };
         for pi in range {
@@ -605,8 +638,11 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         primitives: Vec::new(),
         instances: Vec::new(),
         stats: RenderStats::default(),
+        scratch: SetupTables::default(),
     };
     render_into(scene, &mut out)?;
+    // A one-off render keeps no setup tables (they help only the next `render_into`).
+    out.scratch = SetupTables::default();
     Ok(out)
 }
 
@@ -813,7 +849,20 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         vp,
         interp,
     };
-    let parts = in_parts(threads, prims.len(), |r| geometry.setup(r));
+    // The first part goes into the last frame's tables (the others join it there, within the
+    // capacity the last frame left); later parts into new ones.
+    let spare = std::sync::Mutex::new(Some(std::mem::take(&mut out.scratch)));
+    let parts = in_parts(threads, prims.len(), |r| {
+        let tables = if r.start == 0 {
+            spare.lock().unwrap_or_else(|e| e.into_inner()).take()
+        } else {
+            None
+        };
+        match tables {
+            Some(t) => geometry.setup_into(r, t),
+            None => geometry.setup(r),
+        }
+    });
     let n_pieces: usize = parts.iter().map(|p| p.pieces.len()).sum();
     let n_polys: usize = parts.iter().map(|p| p.polys.len()).sum();
     if n_pieces >= POLY_BIT as usize || n_polys >= POLY_BIT as usize {
@@ -825,17 +874,22 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     let mut pieces: Vec<Piece> = Vec::new();
     let mut polys: Vec<Poly> = Vec::new();
     // Bin entries in primitive order, with their rows; binned to tiles below.
-    let mut items: Vec<(u32, u32, u32)> = Vec::with_capacity(n_pieces + n_polys);
+    let mut items: Vec<(u32, u32, u32)> = Vec::new();
     for part in parts {
         let (piece_base, poly_base) = (pieces.len() as u32, polys.len() as u32);
-        items.extend(part.items.iter().map(|&(item, y0, y1)| {
-            let item = if item & POLY_BIT != 0 {
-                POLY_BIT | ((item & !POLY_BIT) + poly_base)
-            } else {
-                item + piece_base
-            };
-            (item, y0, y1)
-        }));
+        if piece_base == 0 && poly_base == 0 && items.is_empty() {
+            // Nothing before this part: its local indices are already global.
+            items = part.items;
+        } else {
+            items.extend(part.items.iter().map(|&(item, y0, y1)| {
+                let item = if item & POLY_BIT != 0 {
+                    POLY_BIT | ((item & !POLY_BIT) + poly_base)
+                } else {
+                    item + piece_base
+                };
+                (item, y0, y1)
+            }));
+        }
         join(&mut pieces, part.pieces);
         join(&mut polys, part.polys);
         stats.culled += part.culled;
@@ -944,6 +998,9 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     out.primitives = prims;
     out.instances = instances;
     out.stats = stats;
+    pieces.clear();
+    items.clear();
+    out.scratch = SetupTables { pieces, items };
     Ok(())
 }
 
