@@ -73,18 +73,23 @@ pub(crate) const MIN_LEN2: f32 = 1e-30;
 /// [`crate::simd::Avx512Recip`] refines AVX-512's 14-bit estimates of 1/√x and 1/x by a Newton
 /// step (1–2 ulp, as accurate as dividing).
 pub(crate) trait Recip: Copy {
-    /// N ← N/|N| where |N|² > [`MIN_LEN2`], else `fallback`; V ← `v_at_infinity` if given,
-    /// else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]).
-    fn unit_nv(
-        self,
-        ch: &mut Chunk,
-        eye: [f32; 3],
-        v_at_infinity: Option<[f32; 3]>,
-        fallback: [f32; 3],
-    );
+    /// N ← N/|N| where |N|² > [`MIN_LEN2`], else `view.fallback`; V ← `view.v_at_infinity` if
+    /// given, else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]).
+    fn unit_nv(self, ch: &mut Chunk, view: ChunkView);
     /// The unit vector L toward the point light `k` and its attenuation factor f_att (at most 1
     /// if `k.clamp`; 0 where the squared distance overflows, as in `Light::l_and_att`).
     fn to_light(self, k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]);
+}
+
+/// What [`Recip::unit_nv`] needs of the viewer and the renderer.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ChunkView {
+    /// Eye position.
+    pub(crate) eye: [f32; 3],
+    /// V everywhere when the viewer is at infinity.
+    pub(crate) v_at_infinity: Option<[f32; 3]>,
+    /// The normal where the interpolated one cannot be normalised.
+    pub(crate) fallback: [f32; 3],
 }
 
 /// Square roots and divisions (`FMA` as in [`fmadd`]).
@@ -93,19 +98,14 @@ pub(crate) struct Exact<const FMA: bool>;
 
 impl<const FMA: bool> Recip for Exact<FMA> {
     #[inline(always)]
-    fn unit_nv(
-        self,
-        ch: &mut Chunk,
-        eye: [f32; 3],
-        v_at_infinity: Option<[f32; 3]>,
-        fallback: [f32; 3],
-    ) {
+    fn unit_nv(self, ch: &mut Chunk, view: ChunkView) {
+        let (eye, fallback) = (view.eye, view.fallback);
         for i in 0..LANES {
             let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
             let l2 = dot3::<FMA>(n, n);
             let ok = l2 > MIN_LEN2;
             let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
-            let v = match v_at_infinity {
+            let v = match view.v_at_infinity {
                 Some(v) => v,
                 None => {
                     let d = [
@@ -479,9 +479,11 @@ pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
     let blinn = lighting.specular == Specular::BlinnPhong;
     let dc = lighting.depth_cue;
     let fma = fmadd::<FMA>;
-    let fallback = fallback.to_array();
-    let eye = viewer.eye.to_array();
-    let v_at_infinity = viewer.at_infinity.then(|| (-viewer.forward).to_array());
+    let view = ChunkView {
+        eye: viewer.eye.to_array(),
+        v_at_infinity: viewer.at_infinity.then(|| (-viewer.forward).to_array()),
+        fallback: fallback.to_array(),
+    };
     let [out_r, out_g, out_b] = out.c;
     let mut start = 0;
     while start < n_pix {
@@ -504,7 +506,7 @@ pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
             c: ambient.map(|a| [a; LANES]),
         };
         // Renormalise N; V toward the viewer.
-        r.unit_nv(&mut ch, eye, v_at_infinity, fallback);
+        r.unit_nv(&mut ch, view);
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
             match (k.point, blinn) {

@@ -10,7 +10,7 @@
 //! output, is the same whatever the thread count.
 #![allow(unsafe_code)]
 
-use crate::kernel::{Chunk, Exact, Job, LANES, MIN_LEN2, Recip};
+use crate::kernel::{Chunk, ChunkView, Exact, Job, LANES, MIN_LEN2, Recip};
 
 /// Which code path the multiversioned kernels take on this CPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -213,13 +213,8 @@ mod avx512 {
 #[cfg(target_arch = "x86_64")]
 impl Recip for Avx512Recip {
     #[inline(always)]
-    fn unit_nv(
-        self,
-        ch: &mut Chunk,
-        eye: [f32; 3],
-        v_at_infinity: Option<[f32; 3]>,
-        fallback: [f32; 3],
-    ) {
+    fn unit_nv(self, ch: &mut Chunk, view: ChunkView) {
+        let (eye, fallback) = (view.eye, view.fallback);
         use avx512::{len2, load, rsqrt, store};
         use std::arch::x86_64::*;
         // SAFETY: `self` exists only where AVX-512F was detected (see `new_unchecked`).
@@ -233,7 +228,7 @@ impl Recip for Avx512Recip {
                 let unit = _mm512_mul_ps(n[c], inv);
                 ch.n[c] = store(_mm512_mask_mov_ps(_mm512_set1_ps(fallback[c]), ok, unit));
             }
-            match v_at_infinity {
+            match view.v_at_infinity {
                 Some(v) => ch.v = v.map(|x| [x; LANES]),
                 None => {
                     let d: [__m512; 3] = std::array::from_fn(|c| {
