@@ -53,7 +53,13 @@ fn frames(c: &mut Criterion) {
     let mut g = c.benchmark_group("frame/triangles");
     g.sample_size(10);
     g.throughput(Throughput::Elements(960 * 540));
-    for (seg, rings) in [(32u32, 16u32), (128, 64), (256, 128), (724, 362)] {
+    for (seg, rings) in [
+        (32u32, 16u32),
+        (128, 64),
+        (256, 128),
+        (724, 362),
+        (1024, 512),
+    ] {
         let tris = 2 * seg as u64 * (rings as u64 - 1);
         for threads in [1usize, 2] {
             let mut s = scene(960, 540, seg, rings, 1, Shading::Phong);

@@ -350,17 +350,32 @@ pub struct RenderOutput {
     /// The per-frame setup tables, kept (empty, with their capacity) by [`render_into`] for its
     /// next call: a 0.5M-triangle frame's piece table is ~110 MB, and allocating it anew each
     /// frame cost its page faults every frame (~20 % of that frame). [`render`] keeps none.
-    scratch: SetupTables,
+    scratch: SetupScratch,
 }
 
-/// [`RenderOutput`]'s reusable setup tables (always empty between frames).
+/// A setup part's tables (empty between frames, keeping their capacity).
 #[derive(Clone, Debug, Default)]
 struct SetupTables {
     pieces: Vec<Piece>,
     items: Vec<(u32, u32, u32)>,
 }
 
-impl PartialEq for SetupTables {
+/// [`RenderOutput`]'s reusable setup tables: the last frame's joined tables (room for the whole
+/// frame) for its first setup part, the other parts' for the others.
+#[derive(Clone, Default)]
+struct SetupScratch {
+    first: SetupTables,
+    rest: Vec<SetupTables>,
+}
+
+impl std::fmt::Debug for SetupScratch {
+    /// Scratch space: its tables are empty, only their count and capacity vary.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SetupScratch")
+    }
+}
+
+impl PartialEq for SetupScratch {
     /// Scratch space: never part of what a render produced.
     fn eq(&self, _: &Self) -> bool {
         true
@@ -638,11 +653,11 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         primitives: Vec::new(),
         instances: Vec::new(),
         stats: RenderStats::default(),
-        scratch: SetupTables::default(),
+        scratch: SetupScratch::default(),
     };
     render_into(scene, &mut out)?;
     // A one-off render keeps no setup tables (they help only the next `render_into`).
-    out.scratch = SetupTables::default();
+    out.scratch = SetupScratch::default();
     Ok(out)
 }
 
@@ -849,14 +864,18 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         vp,
         interp,
     };
-    // The first part goes into the last frame's tables (the others join it there, within the
-    // capacity the last frame left); later parts into new ones.
-    let spare = std::sync::Mutex::new(Some(std::mem::take(&mut out.scratch)));
+    // The parts fill tables the last frame left (emptied first: only their capacity matters):
+    // the first part the joined ones, which the others then join within their capacity.
+    let SetupScratch { first, rest } = std::mem::take(&mut out.scratch);
+    let spare = std::sync::Mutex::new((Some(first), rest));
     let parts = in_parts(threads, prims.len(), |r| {
-        let tables = if r.start == 0 {
-            spare.lock().unwrap_or_else(|e| e.into_inner()).take()
-        } else {
-            None
+        let tables = {
+            let mut spare = spare.lock().unwrap_or_else(|e| e.into_inner());
+            if r.start == 0 {
+                spare.0.take()
+            } else {
+                spare.1.pop()
+            }
         };
         match tables {
             Some(t) => geometry.setup_into(r, t),
@@ -875,13 +894,16 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     let mut polys: Vec<Poly> = Vec::new();
     // Bin entries in primitive order, with their rows; binned to tiles below.
     let mut items: Vec<(u32, u32, u32)> = Vec::new();
-    for part in parts {
+    // The later parts' tables, emptied into the first part's and kept for the next frame.
+    let mut spent: Vec<SetupTables> = Vec::with_capacity(parts.len());
+    for mut part in parts {
         let (piece_base, poly_base) = (pieces.len() as u32, polys.len() as u32);
         if piece_base == 0 && poly_base == 0 && items.is_empty() {
             // Nothing before this part: its local indices are already global.
             items = part.items;
+            pieces = part.pieces;
         } else {
-            items.extend(part.items.iter().map(|&(item, y0, y1)| {
+            items.extend(part.items.drain(..).map(|(item, y0, y1)| {
                 let item = if item & POLY_BIT != 0 {
                     POLY_BIT | ((item & !POLY_BIT) + poly_base)
                 } else {
@@ -889,8 +911,12 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
                 };
                 (item, y0, y1)
             }));
+            pieces.append(&mut part.pieces);
+            spent.push(SetupTables {
+                pieces: part.pieces,
+                items: part.items,
+            });
         }
-        join(&mut pieces, part.pieces);
         join(&mut polys, part.polys);
         stats.culled += part.culled;
     }
@@ -1000,7 +1026,10 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     out.stats = stats;
     pieces.clear();
     items.clear();
-    out.scratch = SetupTables { pieces, items };
+    out.scratch = SetupScratch {
+        first: SetupTables { pieces, items },
+        rest: spent,
+    };
     Ok(())
 }
 
@@ -1374,6 +1403,13 @@ mod tests {
             assert_eq!(fingerprint(&out), fingerprint(&render(s).expect("renders")));
         }
         assert!(out.fb.covered_pixels() > 100);
+        // Meshes large enough for the per-frame stages to split across threads, with the
+        // thread count changing between frames (the kept setup tables are per part).
+        let grids = [2, 1, 3, 2].map(|t| grid_scene(80, t));
+        for s in &grids {
+            render_into(s, &mut out).expect("renders");
+            assert_eq!(fingerprint(&out), fingerprint(&render(s).expect("renders")));
+        }
     }
 
     /// A wavy grid of `n × n` quads (2 n² triangles) filling the view.
