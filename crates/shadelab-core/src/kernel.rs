@@ -8,10 +8,10 @@
 //! AVX-512 also takes 1/√x and 1/x from refined estimates (`Recip`).
 //!
 //! Where the time goes (per 16-pixel chunk and light): L and the attenuation (a square root and
-//! two divisions, or on AVX-512 two refined estimates), N·L and R·V, then x^n — by repeated squaring when n is a whole number ≤ 256
-//! (the common case), else 2^(n log2 x) with minimax polynomials — skipped for chunks with no
-//! lane lit or above the specular floor (2^−24: `SPEC_FLOOR_LOG2`). See benches/README.md for the
-//! measured throughput.
+//! two divisions, or on AVX-512 two refined estimates), N·L and R·V, then x^n — by repeated
+//! squaring when n is a whole number ≤ 256 (the common case), else 2^(n log2 x) with minimax
+//! polynomials — skipped for chunks with no lane lit or above the specular floor (2^−24:
+//! `SPEC_FLOOR_LOG2`). See benches/README.md for the measured throughput.
 
 use crate::illum::{AttenuationClamp, LightKind, Lighting, Material, Specular};
 use glam::Vec3;
@@ -147,8 +147,8 @@ impl<const FMA: bool> Recip for Exact<FMA> {
 
 /// `a·b + c`, fused (one rounding) where the path has FMA, else a multiply then an add. Both
 /// vector paths (AVX-512, AVX2) fuse; the baseline path rounds twice and may differ from them in
-/// the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add`
-/// itself would call libm's `fmaf` per lane on a CPU without FMA, hence the switch.
+/// the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add` itself would call libm's
+/// `fmaf` per lane on a CPU without FMA, hence the switch.
 #[inline(always)]
 fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
@@ -434,7 +434,8 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
 
 /// The kernel body: lane loops over fixed-size chunks that the compiler vectorises for whatever
 /// target features the caller was compiled with. `FMA` says whether the caller's target has
-/// fused multiply-add (see [`fmadd`]); `r` normalises N and V (see [`Recip`]).
+/// fused multiply-add (see [`fmadd`]); `r` computes the unit N, V, L and the attenuations (see
+/// [`Recip`]).
 #[inline(always)]
 pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
     let Job {

@@ -184,6 +184,25 @@ mod avx512 {
         }
     }
 
+    /// The vectors d = `point` − p of a chunk's positions `p`, with |d|² and the reciprocal
+    /// length 1/√max(|d|², `MIN_LEN2`): V (toward the eye) and L (toward a point light).
+    ///
+    /// # Safety
+    /// AVX-512F.
+    #[inline(always)]
+    pub(super) unsafe fn toward(
+        point: [f32; 3],
+        p: &[[f32; 16]; 3],
+    ) -> ([__m512; 3], __m512, __m512) {
+        unsafe {
+            let d: [__m512; 3] =
+                std::array::from_fn(|c| _mm512_sub_ps(_mm512_set1_ps(point[c]), load(p[c])));
+            let d2 = len2(d);
+            let inv = rsqrt(_mm512_max_ps(d2, _mm512_set1_ps(crate::kernel::MIN_LEN2)));
+            (d, d2, inv)
+        }
+    }
+
     /// Where the refined `vrcp14ps` estimate is accurate: the estimate and its Newton step stay
     /// normal (1/x does not overflow, no product is denormal). Other lanes divide.
     const RCP_SAFE: (f32, f32) = (1.0e-37, 1.0e37);
@@ -214,8 +233,7 @@ mod avx512 {
 impl Recip for Avx512Recip {
     #[inline(always)]
     fn unit_nv(self, ch: &mut Chunk, view: ChunkView) {
-        let (eye, fallback) = (view.eye, view.fallback);
-        use avx512::{len2, load, rsqrt, store};
+        use avx512::{len2, load, rsqrt, store, toward};
         use std::arch::x86_64::*;
         // SAFETY: `self` exists only where AVX-512F was detected (see `new_unchecked`).
         unsafe {
@@ -226,15 +244,16 @@ impl Recip for Avx512Recip {
             let inv = rsqrt(_mm512_max_ps(l2, min));
             for c in 0..3 {
                 let unit = _mm512_mul_ps(n[c], inv);
-                ch.n[c] = store(_mm512_mask_mov_ps(_mm512_set1_ps(fallback[c]), ok, unit));
+                ch.n[c] = store(_mm512_mask_mov_ps(
+                    _mm512_set1_ps(view.fallback[c]),
+                    ok,
+                    unit,
+                ));
             }
             match view.v_at_infinity {
                 Some(v) => ch.v = v.map(|x| [x; LANES]),
                 None => {
-                    let d: [__m512; 3] = std::array::from_fn(|c| {
-                        _mm512_sub_ps(_mm512_set1_ps(eye[c]), load(ch.p[c]))
-                    });
-                    let inv = rsqrt(_mm512_max_ps(len2(d), min));
+                    let (d, _, inv) = toward(view.eye, &ch.p);
                     for c in 0..3 {
                         ch.v[c] = store(_mm512_mul_ps(d[c], inv));
                     }
@@ -248,14 +267,11 @@ impl Recip for Avx512Recip {
         k: &crate::kernel::K,
         p: &[[f32; LANES]; 3],
     ) -> ([[f32; LANES]; 3], [f32; LANES]) {
-        use avx512::{len2, load, rcp, rsqrt, store};
+        use avx512::{rcp, store, toward};
         use std::arch::x86_64::*;
         // SAFETY: `self` exists only where AVX-512F was detected (see `new_unchecked`).
         unsafe {
-            let dv: [__m512; 3] =
-                std::array::from_fn(|c| _mm512_sub_ps(_mm512_set1_ps(k.pos[c]), load(p[c])));
-            let d2 = len2(dv);
-            let inv = rsqrt(_mm512_max_ps(d2, _mm512_set1_ps(MIN_LEN2)));
+            let (dv, d2, inv) = toward(k.pos.to_array(), p);
             // d = d2/√d2 (to 1–2 ulp); below MIN_LEN2 it comes out smaller than √d2, which
             // does not matter: a point within 1e−15 of a light is at the light.
             let d = _mm512_mul_ps(d2, inv);
