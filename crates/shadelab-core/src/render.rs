@@ -898,8 +898,9 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
     let mut spent: Vec<SetupTables> = Vec::with_capacity(parts.len());
     for mut part in parts {
         let (piece_base, poly_base) = (pieces.len() as u32, polys.len() as u32);
-        if piece_base == 0 && poly_base == 0 && items.is_empty() {
-            // Nothing before this part: its local indices are already global.
+        if items.is_empty() {
+            // No earlier part set anything up (every piece and polygon has one entry): this
+            // part's local indices are already global.
             items = part.items;
             pieces = part.pieces;
         } else {
