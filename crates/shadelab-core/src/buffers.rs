@@ -28,13 +28,17 @@ pub struct Framebuffer {
     pub eye_depth: Vec<f32>,
 }
 
+/// `width × height`, or `None` if it is zero or overflows.
+fn pixel_count(width: u32, height: u32) -> Option<usize> {
+    (width as usize)
+        .checked_mul(height as usize)
+        .filter(|&n| n > 0)
+}
+
 impl Framebuffer {
     /// Buffers cleared to `background`, or `None` if `width * height` is zero or overflows.
     pub fn new(width: u32, height: u32, background: Vec3) -> Option<Self> {
-        let n = (width as usize).checked_mul(height as usize)?;
-        if n == 0 {
-            return None;
-        }
+        let n = pixel_count(width, height)?;
         Some(Self {
             width,
             height,
@@ -51,10 +55,7 @@ impl Framebuffer {
     /// pages are first touched when the renderer writes them, once), or `None` as for
     /// [`Framebuffer::new`].
     pub(crate) fn zeroed(width: u32, height: u32) -> Option<Self> {
-        let n = (width as usize).checked_mul(height as usize)?;
-        if n == 0 {
-            return None;
-        }
+        let n = pixel_count(width, height)?;
         Some(Self {
             width,
             height,
