@@ -1,4 +1,4 @@
-//! Issue 8 side by side, in one run: the same 1920×1080 frame (a 64×32 UV sphere covering ~80 % of
+//! shadelab and Mesa llvmpipe side by side, in one run: the same 1920×1080 frame (a 64×32 UV sphere covering ~80 % of
 //! the frame, per-pixel Phong with m point lights with attenuation and a linear depth cue; flat
 //! and Gouraud too) rendered by `shadelab_core::render` on 1 and 2 threads and by Mesa's llvmpipe
 //! (tools/glref, OSMesa) with `LP_NUM_THREADS` = 0, 1 and 2. Throughput in frame pixels per
@@ -33,10 +33,10 @@ mod perf_scene;
 const WIDTH: u32 = 1920;
 const HEIGHT: u32 = 1080;
 
-/// REFERENCE.md §5 and tests/glref.rs: the two renderers agree within 1e-4 on pixels both cover.
+/// docs/model.md §5 and tests/glref.rs: the two renderers agree within 1e-4 on pixels both cover.
 const VALUE_TOL: f32 = 1e-4;
 
-/// The cases of issue 8: (shading, lights m, our thread counts).
+/// The compared cases: (shading, lights m, our thread counts).
 const CASES: [(Shading, usize, &[usize]); 5] = [
     (Shading::Flat, 1, &[1]),
     (Shading::Gouraud, 1, &[1]),
@@ -46,10 +46,10 @@ const CASES: [(Shading, usize, &[usize]); 5] = [
 ];
 
 /// `LP_NUM_THREADS` values: 0 rasterizes on the calling thread (no worker at all), 1 is one
-/// rasterizer thread (issue 8's "one thread"), 2 is both cores.
+/// rasterizer thread, 2 is both cores.
 const LP_THREADS: [usize; 3] = [0, 1, 2];
 
-/// Issue 8's scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
+/// The benchmark scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
 fn scene(lights: usize, shading: Shading, threads: usize) -> Scene {
     let mut s = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
     s.options.threads = threads;
@@ -124,7 +124,7 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
         let gl = harness::run(
             &exe,
             &dir,
-            &format!("issue8_{name}_check"),
+            &format!("llvmpipe_{name}_check"),
             &list,
             WIDTH,
             HEIGHT,
@@ -141,7 +141,7 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
              on {} pixels showing the same triangle; {} covered by both, {} by one only",
             a.max_abs, a.same_tri, a.both, a.coverage_diff
         );
-        let paths = harness::write_list(&dir, &format!("issue8_{name}"), &list);
+        let paths = harness::write_list(&dir, &format!("llvmpipe_{name}"), &list);
         for t in LP_THREADS {
             let ft = harness::time_frames(&exe, &paths.0, &paths.1, 3, Some(t))
                 .map_err(|harness::Unavailable(why)| why)?;
@@ -235,7 +235,7 @@ fn side_by_side(c: &mut Criterion) {
     if let (Some(gl), true) = (&gl, pairs > 0) {
         paired(gl, pairs);
     }
-    let mut g = c.benchmark_group("issue8/1080p");
+    let mut g = c.benchmark_group("llvmpipe/1080p");
     g.sample_size(10);
     g.sampling_mode(SamplingMode::Flat);
     g.throughput(Throughput::Elements(WIDTH as u64 * HEIGHT as u64));

@@ -1,4 +1,4 @@
-//! Every class of bad input (issue 9) through the built binary, as a table: what was tried, and
+//! Every class of bad input through the built binary, as a table: what was tried, and
 //! the first line of the error the user sees. Each rejected case must exit non-zero (not by a
 //! signal), print no "panicked", name the file and the key, line or flag in its first error line,
 //! and leave every file in its folder as it was (inputs and the pre-existing outputs, which hold a

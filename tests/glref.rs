@@ -1,4 +1,4 @@
-//! Acceptance check of shadelab's core against a conformant OpenGL rasterizer (issue 2): random
+//! Acceptance check of shadelab's core against a conformant OpenGL rasterizer: random
 //! scenes the core was not tuned on, rendered in every shading model (flat, Gouraud, Phong) and
 //! interpolation (perspective, affine), by `shadelab_core::render` and by Mesa's llvmpipe through
 //! OSMesa evaluating the same equations in GLSL (tools/glref). On pixels both cover, 99.9 % of the
@@ -19,13 +19,13 @@ use compare::Figures;
 use shadelab_core::{Interpolation, Shading, render};
 use std::io::Write as _;
 
-/// REFERENCE.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
+/// docs/model.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
 /// residue is f32 rounding in a different evaluation order (llvmpipe's plane equations, pow,
 /// normalize), amplified by the specular exponent.
 const VALUE_TOL: f32 = 1e-4;
-/// Share of values that must be within [`VALUE_TOL`] (issue 2).
+/// Share of values that must be within [`VALUE_TOL`].
 const FRACTION_WITHIN: f64 = 0.999;
-/// No value on a pixel both cover may differ by more than this (issue 2): larger differences
+/// No value on a pixel both cover may differ by more than this: larger differences
 /// would mean a different equation, not rounding.
 const MAX_TOL: f32 = 2e-3;
 /// A coverage mismatch is only allowed for a centre this close (px) to a projected edge: both
@@ -74,7 +74,7 @@ fn seeds() -> Vec<u64> {
     }
 }
 
-/// Core vs GL on unseen scenes, every shading model and interpolation (issue 2, "Done when").
+/// Core vs GL on unseen scenes, every shading model and interpolation.
 #[test]
 fn reference_gl_matches_core_on_unseen_scenes() {
     let exe = match harness::build() {

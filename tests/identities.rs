@@ -143,7 +143,7 @@ proptest! {
 
 /// The negative control of the identity above: affine (screen-linear) interpolation of an
 /// attribute that runs 0 → 1 along a ground square receding from depth ≈ 2 to ≈ 8 (ratio ρ ≈ 4)
-/// is off by up to (√ρ − 1)/(√ρ + 1) = 1/3 (REFERENCE.md §4), while perspective-correct
+/// is off by up to (√ρ − 1)/(√ρ + 1) = 1/3 (docs/model.md §4), while perspective-correct
 /// interpolation stays within the tolerance.
 #[test]
 fn analytic_affine_interpolation_distorts_perspective_does_not() {

@@ -1,4 +1,4 @@
-//! Robustness properties of the rasterizer under any camera (issue 9), on small images (32×24)
+//! Robustness properties of the rasterizer under any camera, on small images (32×24)
 //! so that each property runs 1 000 cases:
 //!
 //! - watertight coverage of closed meshes (octahedron, subdivided cube, UV sphere, icosphere,

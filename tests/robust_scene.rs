@@ -1,4 +1,4 @@
-//! Deep and wide scene graphs (issue 9), through the library (`shadelab_scene::load_scene` and
+//! Deep and wide scene graphs, through the library (`shadelab_scene::load_scene` and
 //! `shadelab_core::render`) and through `shadelab render` on generated TOML files in a temporary
 //! folder: a chain of 10 000 groups, a DAG of 6 levels of 10 children that expands to 1 000 000
 //! instances, a mesh-less DAG that expands to 10^12 paths, deep chains above many instances, and

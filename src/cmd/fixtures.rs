@@ -194,15 +194,15 @@ children = ["s0", "s1", "s2", "s3", "s4"]
         ),
     ];
     for m in [1usize, 4, 8] {
-        v.push((ISSUE8_SCENES[m / 4], issue8_scene(m)));
+        v.push((PERF_SCENES[m / 4], perf_scene(m)));
     }
     v
 }
 
-/// The scenes of the performance comparison (issue 8), for `shadelab render --repeat K
+/// The scenes of the performance comparison with llvmpipe, for `shadelab render --repeat K
 /// --threads N --stats-json`: the frame of `crates/shadelab-core/benches/frame.rs` and
 /// `benches/llvmpipe.rs` with m = 1, 4, 8 lights (indexed by m / 4).
-const ISSUE8_SCENES: [&str; 3] = [
+const PERF_SCENES: [&str; 3] = [
     "perf-phong-m1.toml",
     "perf-phong-m4.toml",
     "perf-phong-m8.toml",
@@ -214,7 +214,7 @@ const EXTRA_MESHES: &[&str] = &["uv-sphere-64x32"];
 /// The benchmark frame as a scene file: 1920×1080, a 64×32 UV sphere filling ~80 % of it under
 /// a 40° camera at z = 2.04, Phong with `m` point lights (attenuation 1, 0.05, 0.01; light i at
 /// (3 cos a, 2 + 0.3 a, 3 + sin a), a = 0.9 i, intensity 0.8) and a linear depth cue.
-fn issue8_scene(m: usize) -> String {
+fn perf_scene(m: usize) -> String {
     let lights: String = (0..m)
         .map(|i| {
             let a = i as f32 * 0.9;
@@ -228,7 +228,7 @@ fn issue8_scene(m: usize) -> String {
         })
         .collect();
     format!(
-        r#"# The performance frame of issue 8 with {m} light(s): time it with
+        r#"# The benchmark frame (as benches/README.md describes it) with {m} light(s): time it with
 # `shadelab render THIS --repeat 20 --threads 1 --stats-json stats.json` (benches/README.md).
 [image]
 width = 1920

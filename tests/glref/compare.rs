@@ -4,7 +4,7 @@
 //! A coverage mismatch is a pixel only one renderer covers, or one both cover with different
 //! triangles. "Edge" means an edge of the visible surface: a projected triangle edge (which of two
 //! triangles sharing an edge owns a centre on it is the one thing two conformant rasterizers may
-//! disagree on, REFERENCE.md §3) or, for two different visible triangles, the line where their
+//! disagree on, docs/model.md §3) or, for two different visible triangles, the line where their
 //! window depths are equal (a surface intersection, where f32 depth cannot order them). A pixel
 //! both cover with different triangles far from such an edge is a real depth disagreement and its
 //! values are compared like any other.

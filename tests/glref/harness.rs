@@ -31,7 +31,7 @@ pub struct WorldTri {
 }
 
 /// Fan-triangulate every face of every instance, skipping zero-area faces and triangles as
-/// REFERENCE.md §2 and the core do, transforming positions with `world_from_object` and normals
+/// docs/model.md §2 and the core do, transforming positions with `world_from_object` and normals
 /// with the inverse transpose (`Instance::normal_matrix`), renormalised.
 pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
     let mut out = Vec::new();

@@ -1,6 +1,6 @@
 /*
  * glref: renders a shadelab draw list with a conformant OpenGL rasterizer (Mesa's OSMesa, llvmpipe)
- * into a float colour buffer, evaluating shared/REFERENCE.md §1–2 in GLSL exactly as
+ * into a float colour buffer, evaluating shared/docs/model.md §1–2 in GLSL exactly as
  * crates/shadelab-core does (illum.rs: Lighting::shade, light_term; render.rs: flat / Gouraud /
  * Phong). It exists so tests/glref.rs can check the core against an independent renderer.
  *

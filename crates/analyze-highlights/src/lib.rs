@@ -1,6 +1,6 @@
 //! Missed specular highlights: the same scene shaded by Gouraud (model at the vertices, colours
 //! interpolated) and by Phong (normals interpolated, model per pixel), compared on the specular
-//! peak (REFERENCE.md §4), with the closed-form loss of [`predict`] beside the measurement and
+//! peak (docs/model.md §4), with the closed-form loss of [`predict`] beside the measurement and
 //! designed sweeps over tessellation and shininess ([`sweep`]).
 //!
 //! Measures (on luminance of the HDR image):

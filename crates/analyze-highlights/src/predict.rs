@@ -1,4 +1,4 @@
-//! The closed form of the highlight a Gouraud interpolant misses (REFERENCE.md §4).
+//! The closed form of the highlight a Gouraud interpolant misses (docs/model.md §4).
 //!
 //! Gouraud shading evaluates the model only at vertices, and a linear interpolant never exceeds
 //! its largest vertex value, so its peak is the specular term at the vertex normal nearest the

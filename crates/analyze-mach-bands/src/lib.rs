@@ -1,6 +1,6 @@
 //! Mach bands: how much the shading jumps across mesh edges, in value (C0, flat shading) and in
 //! slope (C1, Gouraud shading), and the bright and dark bands a viewer's lateral inhibition makes
-//! of them (REFERENCE.md §4).
+//! of them (docs/model.md §4).
 //!
 //! The scene is rendered once with primitive ids. Along every row and every column, each pair of
 //! adjacent pixels whose primitives belong to two faces sharing a mesh edge (vertices welded by

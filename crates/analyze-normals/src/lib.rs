@@ -1,4 +1,4 @@
-//! Unrepresentative vertex normals (REFERENCE.md §4, the lecture's "missed geometry"): how far the
+//! Unrepresentative vertex normals (docs/model.md §4, the lecture's "missed geometry"): how far the
 //! vertex normals sit from the facets around them, how much the four classic weightings
 //! (uniform, area, angle, Max; [`shadelab_mesh::normals::Weighting`]) disagree, each weighting's
 //! error against the analytic normal where the surface is known, and a detector of *hidden

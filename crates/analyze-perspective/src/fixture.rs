@@ -100,7 +100,7 @@ pub fn receding_quad(rho: f32, view: QuadView, width: u32, height: u32) -> Resul
 }
 
 /// (√ρ − 1)/(√ρ + 1): the largest affine-interpolation error of an attribute running 0→1 along an
-/// edge whose ends have depth ratio ρ (REFERENCE.md §4).
+/// edge whose ends have depth ratio ρ (docs/model.md §4).
 pub fn closed_form(rho: f64) -> f64 {
     let s = rho.sqrt();
     (s - 1.0) / (s + 1.0)

@@ -8,7 +8,7 @@
 //! without scalars gets each vertex's eye depth, normalised to [0, 1] over the mesh).
 //! Per triangle: its depth ratio ρ = max w / min w over its vertices and its largest attribute
 //! error, normalised by the attribute's range over the triangle, beside the closed form
-//! (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4), which bounds it and is reached on an edge running from
+//! (√ρ − 1)/(√ρ + 1) (docs/model.md §4), which bounds it and is reached on an edge running from
 //! the nearest to the farthest vertex with the attribute going 0→1 along it.
 //!
 //! Invariant: the four renders share geometry, so coverage and primitive ids are identical; a pixel

@@ -1,4 +1,4 @@
-//! Rotation dependence (REFERENCE.md §4): the value interpolated at a fixed point of an object
+//! Rotation dependence (docs/model.md §4): the value interpolated at a fixed point of an object
 //! as the object turns about the view axis, frame by frame (an animation of K angles), drawn as
 //! whole polygons by the textbook scanline walk and as triangles (both diagonals of each quad).
 //! For the saddle square with vertex values (0, 1, 0, 1) the scanline centre value is 0.5 at 0°

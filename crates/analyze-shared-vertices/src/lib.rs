@@ -1,6 +1,6 @@
 //! Shared vertices (T-junctions): a vertex C of some faces that lies on the edge AB of another
 //! face without being its vertex. Interpolation along AB on the large face ignores C, so the
-//! shading jumps there (REFERENCE.md §4):
+//! shading jumps there (docs/model.md §4):
 //!
 //! ```text
 //! jump(C) = I(C) − [(1 − t) I(A) + t I(B)],   t = |AC| / |AB|

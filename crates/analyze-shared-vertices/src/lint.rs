@@ -24,12 +24,12 @@
 //! - `flipped-normal` (error): a vertex normal pointing away from every incident face (by the
 //!   faces' winding: either the normal or the winding is reversed).
 //! - `unrepresentative-normal` (warning): a vertex normal farther than the threshold from every
-//!   incident face's normal (REFERENCE.md §4: averaged normals that hide the geometry, as on
+//!   incident face's normal (docs/model.md §4: averaged normals that hide the geometry, as on
 //!   a corrugated strip or a cube with shared corners).
 //! - `faceting` (warning): an edge between two faces sharing their vertices (so shaded
 //!   smoothly) that turns by θ, whose silhouette would deviate `r (1 − cos(θ/2))` pixels
 //!   from the smooth surface at a screen radius of `r` pixels (the regular N-gon's deviation
-//!   with θ = 2π/N, REFERENCE.md §4), above the tolerance (0.5 px by default).
+//!   with θ = 2π/N, docs/model.md §4), above the tolerance (0.5 px by default).
 //! - `unused-vertex` (note): a vertex no face uses.
 //! - `invalid-input` (error): a file that cannot be read as a mesh (made by the CLI).
 

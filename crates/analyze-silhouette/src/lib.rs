@@ -1,5 +1,5 @@
 //! Silhouette faceting: how far the rendered outline of a tessellated surface lies from the true
-//! outline under the same camera (REFERENCE.md §4: a regular N-gon of projected radius r px
+//! outline under the same camera (docs/model.md §4: a regular N-gon of projected radius r px
 //! deviates by at most r(1 − cos(π/N)); ε px needs N ≥ π / acos(1 − ε/r)).
 //!
 //! - The measured outline comes from the render's coverage, located to sub-pixel precision on

@@ -1,6 +1,6 @@
 //! Full frames (vertex stage + rasterize + depth test + shade): 1920×1080, a 64×32 UV sphere
 //! covering ~80 % of the frame, Phong with m point lights (attenuation, linear depth cue) — the
-//! configuration issue 8 compares with llvmpipe — plus flat and Gouraud, 1 vs 2 threads, scaling
+//! configuration compared with llvmpipe — plus flat and Gouraud, 1 vs 2 threads, scaling
 //! with triangle count and with resolution. Throughput in frame pixels per second. Frames render
 //! with `render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
 

@@ -1,9 +1,9 @@
 //! Per-pixel shading kernel alone: a G-buffer of position and normal → colour, for m = 1, 4, 8
-//! point lights with attenuation and a linear depth cue (issue 8's configuration), against the
+//! point lights with attenuation and a linear depth cue (the llvmpipe comparison's configuration), against the
 //! exact scalar model. Throughput in pixels per second. Two G-buffers of 64 Ki pixels:
 //! `lanes` holds random points of a hemisphere in random order (the worst case for the kernel's
 //! per-chunk skips: every chunk mixes lit, unlit and highlight pixels); `lanes-frame` holds the
-//! pixels of issue 8's 1080p sphere frame in scanline order from its middle rows (what the
+//! pixels of the 1080p benchmark sphere frame in scanline order from its middle rows (what the
 //! renderer hands the kernel: neighbouring pixels, highlights confined to a small area).
 //!
 //! `SHADELAB_BENCH_CLOCK=cpu` times with this thread's CPU time instead of the wall clock: on a

@@ -1,4 +1,4 @@
-//! The illumination model of the lecture (REFERENCE.md §1, Foley & van Dam §16.1–16.2):
+//! The illumination model of the lecture (docs/model.md §1, Foley & van Dam §16.1–16.2):
 //!
 //! ```text
 //! I = I_a k_a O_d + Σ_i f_att,i I_p,i [ k_d O_d max(0, N·L_i) + k_s max(0, R_i·V)^n ]

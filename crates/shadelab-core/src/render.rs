@@ -3,7 +3,7 @@
 //! it to tiles of 16 rows (with several threads, large meshes are split into contiguous ranges for
 //! these stages and the parts joined in order); then, tile by tile (threads take the next undrawn tile),
 //! depth-test the tile's primitives (less-than) into a visibility buffer that holds one piece
-//! index per pixel, and shade each visible pixel once (flat, Gouraud or Phong; REFERENCE.md §2),
+//! index per pixel, and shade each visible pixel once (flat, Gouraud or Phong; docs/model.md §2),
 //! recomputing its weights from the piece's planes.
 //!
 //! Invariant: the output is bit-identical for any thread count and tile size: every pixel sees

@@ -4,13 +4,13 @@
 //!
 //! With r the projected radius in pixels and N the segments around the axis (angular step
 //! Δθ = 2π/N):
-//! - silhouette deviation r(1 − cos(π/N)) ≤ ε px ⇔ N ≥ π / acos(1 − ε/r) (REFERENCE.md §4;
+//! - silhouette deviation r(1 − cos(π/N)) ≤ ε px ⇔ N ≥ π / acos(1 − ε/r) (docs/model.md §4;
 //!   measured by analyze-silhouette on the sphere seen along its axis);
 //! - Gouraud highlight loss 1 − cos^n(2δ) with δ = π/N (highlight midway between two equator
 //!   vertices, light at the viewer) ≤ ε ⇔ N ≥ 2π / acos((1 − ε)^(1/n)) (measured by
 //!   analyze-highlights on its designed scene);
 //! - Mach band of a Gouraud slope jump: the jump of dI/dx at a vertex is ≈ |I''| Δθ / r per
-//!   pixel (REFERENCE.md §4, I'' per radian; r converts to pixels at the view centre), and the
+//!   pixel (docs/model.md §4, I'' per radian; r converts to pixels at the view centre), and the
 //!   difference-of-Gaussians model of analyze-mach-bands, `(1 + s) G_c − s G_s`, turns a slope
 //!   kink Δs into a band of amplitude Δs |s σ_s − (1 + s) σ_c| / √(2π) (the kernel applied to
 //!   a ramp x·H(x) at its kink). For Lambertian shading |I''| = I, so the band relative to the
@@ -22,7 +22,7 @@
 //!   over the Phong render's (which holds the curvature and silhouette terms) at the pixels of
 //!   edge crossings within r/2 of the view centre;
 //! - affine interpolation error: an attribute changing by ΔI along an edge whose ends' depths
-//!   are in ratio ρ is off by at most ΔI (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4); the prediction
+//!   are in ratio ρ is off by at most ΔI (√ρ − 1)/(√ρ + 1) (docs/model.md §4); the prediction
 //!   is the largest of these over the front-facing edges of the mesh under the perspective
 //!   camera (Gouraud luminance of the vertex colours), and N is the smallest of a ladder of
 //!   tessellations where it is ≤ 1/255; measured as the largest |affine − perspective|
@@ -377,7 +377,7 @@ fn perspective_scene(n: u32, r: f64, fovy_deg: f64) -> Result<Scene> {
 }
 
 /// Largest ΔI (√ρ − 1)/(√ρ + 1) over every pair of vertices of every face turned toward the
-/// camera (edges and the diagonals a triangulation may draw; REFERENCE.md §4), with ΔI the
+/// camera (edges and the diagonals a triangulation may draw; docs/model.md §4), with ΔI the
 /// difference of the Gouraud vertex luminances (clamped as the renderer clamps).
 pub fn affine_bound(scene: &Scene) -> f64 {
     let mesh = &scene.meshes[0];

@@ -132,7 +132,7 @@ fn analytic_flat_cylinder_c0_jumps_equal_the_closed_form() {
 /// in an orthographic view the interpolant is affine in screen space, and the vertex values
 /// depend on longitude only, so both triangles of a quad carry the same chord. The jump at
 /// vertex j is the difference of two chords; where adjacent facets have nearly equal screen
-/// widths h it is the second difference (c_j+1 − 2c_j + c_j−1)/h ≈ I″ Δθ · (Δθ/h), REFERENCE.md's
+/// widths h it is the second difference (c_j+1 − 2c_j + c_j−1)/h ≈ I″ Δθ · (Δθ/h), docs/model.md's
 /// "≈ I″·Δθ" in per-pixel units, but foreshortening makes h differ between facets.
 fn gouraud_slope(scene: &shadelab_core::Scene, k: u32) -> f64 {
     let x = |j: u32| {

@@ -1,4 +1,4 @@
-//! Closed-form checks of the perspective analyzer (REFERENCE.md §4): an attribute running 0→1
+//! Closed-form checks of the perspective analyzer (docs/model.md §4): an attribute running 0→1
 //! along an edge with depth ratio ρ has a largest affine error of (√ρ − 1)/(√ρ + 1).
 
 mod bound;

@@ -1,4 +1,4 @@
-//! Closed-form checks of the rotation analyzer (REFERENCE.md §4): the saddle square with vertex
+//! Closed-form checks of the rotation analyzer (docs/model.md §4): the saddle square with vertex
 //! values (0, 1, 0, 1) has a scanline centre value of 0.5 at 0° and 0 or 1 at 45°; triangles are
 //! invariant, and the two diagonal splits give 0 and 1.
 

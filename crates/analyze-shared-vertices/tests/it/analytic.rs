@@ -1,5 +1,5 @@
 //! Closed-form checks: the T-vertices of a mesh built to contain them are exactly those found,
-//! and each jump equals I(C) − [(1 − t) I(A) + t I(B)] (REFERENCE.md §4).
+//! and each jump equals I(C) − [(1 − t) I(A) + t I(B)] (docs/model.md §4).
 
 use crate::common::{gouraud, grid_scene, model, normal_at, quadtree_grid};
 use analyze_shared_vertices::{Config, Input, JumpModel, MEASURE_BAND_PX, analyze};

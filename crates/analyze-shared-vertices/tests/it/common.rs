@@ -1,5 +1,5 @@
 //! Test meshes and scenes: a quadtree-refined grid whose T-vertices are known by construction,
-//! and an independent f64 evaluation of the illumination model (REFERENCE.md §1).
+//! and an independent f64 evaluation of the illumination model (docs/model.md §1).
 
 use glam::{DVec3, Vec3};
 use shadelab_core::{

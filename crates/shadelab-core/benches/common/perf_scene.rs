@@ -1,4 +1,4 @@
-//! The scene of issue 8's performance comparison, shared by the benches (`frame.rs`,
+//! The scene of the performance comparison with llvmpipe, shared by the benches (`frame.rs`,
 //! `kernel.rs` and the root package's `benches/llvmpipe.rs`, which includes this file by path)
 //! and written out, with the mesh generator's `uv-sphere-64x32` (the same 3968 triangles and
 //! 1,664,064 covered pixels at 1080p; the generator shares its pole and seam vertices), as

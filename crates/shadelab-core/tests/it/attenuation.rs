@@ -1,4 +1,4 @@
-//! Distance attenuation `f_att = 1 / (c1 + c2 d + c3 d²)` (REFERENCE.md §1): monotone in d, 1 for
+//! Distance attenuation `f_att = 1 / (c1 + c2 d + c3 d²)` (docs/model.md §1): monotone in d, 1 for
 //! (1, 0, 0), Foley's clamp never above 1, and `Attenuation::new` accepting exactly the
 //! coefficient sets whose denominator stays positive for every d > 0.
 

@@ -1,4 +1,4 @@
-//! Watertight coverage (REFERENCE.md §3): triangles sharing an edge cover each pixel centre once.
+//! Watertight coverage (docs/model.md §3): triangles sharing an edge cover each pixel centre once.
 //! Checked on `Framebuffer::coverage` (the count of primitives covering each centre before the
 //! depth test): coplanar pieces of a fan, a quad or a grid cover the inside of their union exactly
 //! once; a closed convex mesh covers the inside of its silhouette exactly twice (front and back).

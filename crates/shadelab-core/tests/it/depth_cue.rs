@@ -1,4 +1,4 @@
-//! Depth cueing `I' = s0 I + (1 − s0) I_dc` (REFERENCE.md §1, Foley & van Dam §16.1.3): the result
+//! Depth cueing `I' = s0 I + (1 − s0) I_dc` (docs/model.md §1, Foley & van Dam §16.1.3): the result
 //! lies between I and I_dc, and with s_f = 1, s_b = 0 it is exactly OpenGL's linear fog.
 
 use crate::common::vec3_in;

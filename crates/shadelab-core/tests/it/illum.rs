@@ -1,4 +1,4 @@
-//! Identities of the illumination model (REFERENCE.md §1): Lambert's cosine, the mirror vector,
+//! Identities of the illumination model (docs/model.md §1): Lambert's cosine, the mirror vector,
 //! linearity in each light, superposition of lights, and the back-facing zero.
 
 use crate::common::{close, unit_vec3, vec3_in};

@@ -1,4 +1,4 @@
-//! Normals go to world space with the inverse transpose of the model matrix (REFERENCE.md §2): it
+//! Normals go to world space with the inverse transpose of the model matrix (docs/model.md §2): it
 //! keeps them perpendicular to transformed tangents under non-uniform scale, where `M n` does not
 //! (the seed's `scale (4, 1, 1)`). Exercised through the scene graph, which computes the matrix.
 

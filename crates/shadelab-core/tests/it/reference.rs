@@ -30,7 +30,7 @@ const SUB: f64 = 256.0;
 const WEIGHT_TOL: f32 = 2e-6;
 /// Window depth: f32 interpolation of values in [0, 1].
 const DEPTH_TOL: f32 = 1e-6;
-/// Colour (HDR, values up to ~3): REFERENCE.md §5 says an independent renderer of the same
+/// Colour (HDR, values up to ~3): docs/model.md §5 says an independent renderer of the same
 /// equations agrees to ~1e-4 on pixels both cover; the Phong highlight (n = 32) amplifies f32
 /// weight errors of ~1e-7 about 100-fold.
 const COLOR_TOL: f32 = 1e-4;

@@ -34,7 +34,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          interpolant never exceeds its brightest vertex, so Gouraud's peak is the specular \
          term at the vertex normal nearest the mirror direction; Phong shading reaches k_s. \
          With the nearest vertex normal δ from the mirror normal, the relative loss is \
-         1 − cos^n(2δ) for the Phong (R·V)^n model (REFERENCE.md §4; exact when the light is \
+         1 − cos^n(2δ) for the Phong (R·V)^n model (docs/model.md §4; exact when the light is \
          at the viewer). The scenes put the highlight midway between two equator vertices of a \
          UV sphere (δ = π/N), specular term only, and sweep N and n.",
     );

@@ -70,7 +70,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          intensity or intensity slope'. Flat shading jumps in value (C0) at every edge; Gouraud \
          shading is continuous but its slope jumps (C1); lateral inhibition in the eye \
          exaggerates both into bright and dark bands. The scene is the closed form of \
-         REFERENCE.md §4: cylinder-{FACETS}, Lambertian (k_d = 1, no ambient), a directional \
+         docs/model.md §4: cylinder-{FACETS}, Lambertian (k_d = 1, no ambient), a directional \
          light at 30° from the view, orthographic view from the side. Facet k has \
          I_k = max(0, cos(θ_k − θ_L)), so each C0 jump is I_(k+1) − I_k; the Gouraud slope jump \
          at a vertex is the change of slope of the piecewise-linear interpolant between the \

@@ -150,7 +150,7 @@ fn intro(plan: &Plan, s: &Settings) -> Vec<Block> {
              vertices, unrepresentative vertex normals, missed highlights, and the Mach bands \
              that flat and Gouraud shading show), renders it with flat, Gouraud and Phong \
              shading side by side, and sets the measured numbers beside the closed forms of \
-             REFERENCE.md §4."
+             docs/model.md §4."
                 .into(),
         ),
         Block::Para(format!(

@@ -33,7 +33,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          Phong shading draw it flat while flat shading shows the folds. How the average is \
          weighted matters too: uniform (Gouraud 1971), by area, by angle (Thürmer & Wüthrich \
          1998) or by Max's 1999 weights, which are exact for vertices on a sphere \
-         (REFERENCE.md §4).",
+         (docs/model.md §4).",
     );
     let g = shadelab_mesh::generate::generate(STRIP)?;
     let mut v = view_for(STRIP, size);

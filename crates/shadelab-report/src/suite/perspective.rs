@@ -25,7 +25,7 @@ pub fn job() -> Job {
 }
 
 /// (√ρ − 1)/(√ρ + 1): the largest error of an attribute going 0 → 1 along an edge whose ends'
-/// depths are in ratio ρ (REFERENCE.md §4).
+/// depths are in ratio ρ (docs/model.md §4).
 fn bound(rho: f64) -> f64 {
     let s = rho.sqrt();
     (s - 1.0) / (s + 1.0)
@@ -39,7 +39,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          interpolation runs in screen space while the surface recedes in depth. Screen-linear \
          (affine, OpenGL `noperspective`) interpolation of an attribute that goes from 0 to 1 \
          along an edge whose ends' depths are in ratio ρ is wrong by at most \
-         (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4). The plane is seen at a grazing angle through a \
+         (√ρ − 1)/(√ρ + 1) (docs/model.md §4). The plane is seen at a grazing angle through a \
          70° perspective camera and lit by a point light close above its near edge; the analyzer renders it with Gouraud and Phong shading, \
          perspective-correct and affine, and relates each triangle's largest error \
          (normalised by the attribute's range over the triangle) to its depth ratio.",

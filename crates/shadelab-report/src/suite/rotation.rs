@@ -42,7 +42,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          fixed point that changes as the polygon turns on screen. For the square with vertex \
          values (0, 1, 0, 1) the scanline value at the centre is 0.5 at 0° and 0 or 1 at 45°; \
          triangles are invariant under rotation, but the two diagonal splits give 0 and 1 \
-         (REFERENCE.md §4). The analyzer turns the camera about its view axis in 15° steps \
+         (docs/model.md §4). The analyzer turns the camera about its view axis in 15° steps \
          and follows the centre.",
     );
     let g = shadelab_mesh::generate::generate(MESH)?;

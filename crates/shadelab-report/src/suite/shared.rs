@@ -31,7 +31,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         "The lecture's 'shared vertices' problem: a vertex C of the small faces lies on the \
          edge AB of the large face without being its vertex. The large face interpolates \
          along AB from A and B only, the small faces use C's own value, so Gouraud shading \
-         jumps there by I(C) − [(1 − t) I(A) + t I(B)], t = |AC|/|AB| (REFERENCE.md §4); once \
+         jumps there by I(C) − [(1 − t) I(A) + t I(B)], t = |AC|/|AB| (docs/model.md §4); once \
          positions are snapped, C also falls off the line AB and the rasterizer can leave \
          cracks. A point light just above C makes I(C) differ from its neighbours; Phong \
          shading interpolates normals and positions, which are the same on both sides.",

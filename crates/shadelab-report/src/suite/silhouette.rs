@@ -30,7 +30,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         "The lecture's first problem with interpolated shading: the silhouette stays \
          polygonal whatever the shading, because shading changes colours, not coverage. A \
          regular N-gon inscribed in a circle of projected radius r pixels lies at most \
-         r(1 − cos(π/N)) inside it, so ε pixels need N ≥ π / acos(1 − ε/r) (REFERENCE.md §4). \
+         r(1 − cos(π/N)) inside it, so ε pixels need N ≥ π / acos(1 − ε/r) (docs/model.md §4). \
          The sphere is seen along its axis, so its outline is the equator's N-gon; the \
          analyzer locates the rendered outline to sub-pixel precision and measures its \
          distance to the true circle both ways.",
