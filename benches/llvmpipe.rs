@@ -22,7 +22,7 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::{NO_PRIM, RenderOutput, Scene, Shading, render, render_into};
+use shadelab_core::{NO_PRIM, RenderOptions, RenderOutput, Scene, Shading, render, render_into};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -50,10 +50,9 @@ const CASES: [(Shading, usize, &[usize]); 5] = [
 const LP_THREADS: [usize; 3] = [0, 1, 2];
 
 /// The benchmark scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
-fn scene(lights: usize, shading: Shading, threads: usize) -> Scene {
-    let mut s = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
-    s.options.threads = threads;
-    s
+fn scene(lights: usize, shading: Shading, threads: usize) -> (Scene, RenderOptions) {
+    let (s, o) = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
+    (s, RenderOptions { threads, ..o })
 }
 
 fn case_name(shading: Shading, m: usize) -> String {
@@ -112,15 +111,15 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
     let dir = exe.parent().expect("harness in a directory").to_path_buf();
     let mut lists = Vec::new();
     for (shading, m, _) in CASES {
-        let s = scene(m, shading, 2);
+        let (s, o) = scene(m, shading, 2);
         let name = case_name(shading, m);
-        let ours = render(&s).expect("rendering the issue-8 scene");
+        let ours = render(&s, &o).expect("rendering the benchmark scene");
         let tris = harness::world_triangles(&s, &ours.instances);
         assert!(
             harness::same_order(&tris, &ours.primitives),
             "{name}: the draw list's triangles are not the core's primitive table"
         );
-        let list = harness::draw_list(&s, &tris);
+        let list = harness::draw_list(&s, &o, &tris);
         let gl = harness::run(
             &exe,
             &dir,
@@ -188,12 +187,12 @@ fn paired(gl: &Gl, pairs: usize) {
     for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
         let name = case_name(shading, m);
         for &t in our_threads {
-            let s = scene(m, shading, t);
-            let mut out = render(&s).unwrap();
+            let (s, o) = scene(m, shading, t);
+            let mut out = render(&s, &o).unwrap();
             let (mut ours, mut theirs, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..pairs {
                 let t0 = Instant::now();
-                render_into(&s, &mut out).unwrap();
+                render_into(&s, &o, &mut out).unwrap();
                 black_box(&out);
                 let a = t0.elapsed().as_secs_f64();
                 let b = llvmpipe_frames(&gl.exe, &gl.lists[k], 1, t).as_secs_f64();
@@ -242,11 +241,11 @@ fn side_by_side(c: &mut Criterion) {
     for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
         let name = case_name(shading, m);
         for &t in our_threads {
-            let s = scene(m, shading, t);
+            let (s, o) = scene(m, shading, t);
             g.bench_function(BenchmarkId::new(&name, format!("shadelab_t{t}")), |b| {
-                let mut out = render(&s).unwrap();
+                let mut out = render(&s, &o).unwrap();
                 b.iter(|| {
-                    render_into(&s, &mut out).unwrap();
+                    render_into(&s, &o, &mut out).unwrap();
                     black_box(&out);
                 })
             });
@@ -254,7 +253,7 @@ fn side_by_side(c: &mut Criterion) {
                 // Into fresh buffers: what one `render` call costs (the allocation's page faults
                 // included), which llvmpipe's timed frames do not pay.
                 g.bench_function(BenchmarkId::new(&name, "shadelab_fresh_t1"), |b| {
-                    b.iter(|| black_box(render(&s).unwrap()))
+                    b.iter(|| black_box(render(&s, &o).unwrap()))
                 });
             }
         }

@@ -10,7 +10,9 @@
 //! the normal's derivatives (in screen coordinates) blow up.
 
 use shadelab_core::glam::{DVec3, Vec3};
-use shadelab_core::{Camera, Light, Lighting, Material, Projection, Scene, Shading, render};
+use shadelab_core::{
+    Camera, Light, Lighting, Material, Projection, RenderOptions, Scene, Shading, render,
+};
 
 /// Image size: 256 px across a view 2.2 units high (the unit sphere's diameter is 2).
 const SIZE: u32 = 256;
@@ -48,9 +50,10 @@ fn sphere_error(subdivisions: u32, shading: Shading) -> (f64, f64) {
         20.0,
     )
     .unwrap();
-    let mut scene = Scene::single(mesh, Material::LAMBERT, cam, lighting, SIZE, SIZE);
-    scene.options.shading = shading;
-    let fb = render(&scene).expect("renders").fb;
+    let scene = Scene::single(mesh, Material::LAMBERT, cam, lighting, SIZE, SIZE);
+    let fb = render(&scene, &RenderOptions::DEFAULT.with_shading(shading))
+        .expect("renders")
+        .fb;
     let (mut max, mut sum2, mut count) = (0.0f64, 0.0f64, 0usize);
     for y in 0..SIZE {
         for x in 0..SIZE {

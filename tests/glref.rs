@@ -16,7 +16,7 @@ mod harness;
 mod scenes;
 
 use compare::Figures;
-use shadelab_core::{Interpolation, Shading, render};
+use shadelab_core::{Interpolation, RenderOptions, Shading, render};
 use std::io::Write as _;
 
 /// docs/model.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
@@ -85,19 +85,23 @@ fn reference_gl_matches_core_on_unseen_scenes() {
     let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
     let mut failures = Vec::new();
     for seed in seeds() {
-        let mut scene = scenes::random_scene(seed);
+        let scene = scenes::random_scene(seed);
         say(&format!("glref: seed {seed}: {}", scenes::describe(&scene)));
         for (mi, &(shading, interpolation)) in MODES.iter().enumerate() {
-            scene.options.shading = shading;
-            scene.options.interpolation = interpolation;
+            let opts = RenderOptions {
+                shading,
+                interpolation,
+                ..scenes::OPTIONS
+            };
             let label = format!("seed {seed} {shading:?}/{interpolation:?}");
-            let out = render(&scene).unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
+            let out = render(&scene, &opts)
+                .unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
             let tris = harness::world_triangles(&scene, &out.instances);
             assert!(
                 harness::same_order(&tris, &out.primitives),
                 "{label}: the draw list's triangles are not the core's primitive table"
             );
-            let list = harness::draw_list(&scene, &tris);
+            let list = harness::draw_list(&scene, &opts, &tris);
             let name = format!("s{seed}_{shading:?}_{interpolation:?}");
             let gl = match harness::run(&exe, &dir, &name, &list, scene.width, scene.height) {
                 Ok(g) => g,
@@ -188,11 +192,11 @@ fn cli_glref_repeat_reports_frames_and_the_same_image() {
         Err(harness::Unavailable(why)) => return skip_or_fail(&why),
     };
     let dir = exe.parent().expect("harness in a directory").to_path_buf();
-    let mut scene = scenes::random_scene(1);
-    scene.options.shading = Shading::Phong;
-    let out = render(&scene).expect("core render of seed 1");
+    let scene = scenes::random_scene(1);
+    let opts = scenes::OPTIONS.with_shading(Shading::Phong);
+    let out = render(&scene, &opts).expect("core render of seed 1");
     let tris = harness::world_triangles(&scene, &out.instances);
-    let list = harness::draw_list(&scene, &tris);
+    let list = harness::draw_list(&scene, &opts, &tris);
     let (w, h) = (scene.width, scene.height);
     let single = match harness::run(&exe, &dir, "repeat_single", &list, w, h) {
         Ok(g) => g,

@@ -27,9 +27,8 @@ fn root() -> PathBuf {
 fn render_scene(scene: &str, shading: Shading) -> Framebuffer {
     let path = root().join("scenes").join(scene);
     let loaded = shadelab_scene::load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
-    let mut scene = loaded.scene;
-    scene.options.shading = shading;
-    render(&scene).expect("renders").fb
+    let opts = loaded.options.with_shading(shading);
+    render(&loaded.scene, &opts).expect("renders").fb
 }
 
 /// Compare `fb` with `tests/golden/NAME.{png,exr}`; rewrite them under `UPDATE_GOLDEN=1`.

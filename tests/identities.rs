@@ -104,11 +104,11 @@ proptest! {
         prop_assume!(world_n.dot(dir).abs() > 0.25);
         let mut scene = Scene::single(mesh, Material::LAMBERT, cam, Lighting::default(), W, H);
         scene.graph.nodes[0].transform = transform;
-        scene.options = RenderOptions {
+        let opts = RenderOptions {
             polygon_mode: if scanline { PolygonMode::Scanline } else { PolygonMode::Triangulate },
             ..RenderOptions::DEFAULT.with_shading(Shading::Phong)
         };
-        let out = render(&scene).expect("renders");
+        let out = render(&scene, &opts).expect("renders");
         prop_assume!(out.fb.covered_pixels() >= 20);
 
         let clip_from_object = (cam.clip_from_view(W as f32 / H as f32) * cam.view_from_world()).as_dmat4()
@@ -176,7 +176,7 @@ fn analytic_affine_interpolation_distorts_perspective_does_not() {
         .into_iter()
         .enumerate()
     {
-        let mut scene = Scene::single(
+        let scene = Scene::single(
             mesh.clone(),
             Material::LAMBERT,
             cam,
@@ -184,9 +184,12 @@ fn analytic_affine_interpolation_distorts_perspective_does_not() {
             W,
             H,
         );
-        scene.options.interpolation = interp;
-        scene.options.polygon_mode = PolygonMode::Scanline;
-        let out = render(&scene).unwrap();
+        let opts = RenderOptions {
+            interpolation: interp,
+            polygon_mode: PolygonMode::Scanline,
+            ..RenderOptions::DEFAULT
+        };
+        let out = render(&scene, &opts).unwrap();
         let object_from_clip = (cam.clip_from_view(W as f32 / H as f32) * cam.view_from_world())
             .as_dmat4()
             .inverse();
@@ -272,11 +275,11 @@ proptest! {
         for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
             let mut scene = Scene::single(mesh.clone(), mat, cam, lighting.clone(), W, H);
             scene.graph.nodes[0].transform = Transform::Trs { translate: Vec3::ZERO, axis, angle, scale };
-            scene.options = RenderOptions {
+            let opts = RenderOptions {
                 clamp_vertex_colors: ClampVertexColors::Unclamped,
                 ..RenderOptions::DEFAULT.with_shading(shading)
             };
-            renders.push(render(&scene).expect("renders").fb);
+            renders.push(render(&scene, &opts).expect("renders").fb);
         }
         let [flat, gouraud, phong] = [&renders[0], &renders[1], &renders[2]];
         prop_assert_eq!(&flat.prim, &gouraud.prim);
@@ -328,11 +331,10 @@ proptest! {
             lights: vec![Light::point(Vec3::new(2.0, 3.0, 1.0), Vec3::ONE)],
             ..Lighting::default()
         };
-        let mut scene = Scene::single(mesh, Material::PLASTIC, cam, lighting, W, H);
-        scene.options = RenderOptions::DEFAULT.with_shading(shading);
-        let one = render(&scene).unwrap();
-        scene.options.threads = threads;
-        let many = render(&scene).unwrap();
+        let scene = Scene::single(mesh, Material::PLASTIC, cam, lighting, W, H);
+        let opts = RenderOptions::DEFAULT.with_shading(shading);
+        let one = render(&scene, &opts).unwrap();
+        let many = render(&scene, &RenderOptions { threads, ..opts }).unwrap();
         prop_assert!(bits(&one.fb) == bits(&many.fb), "{} threads differ from 1", threads);
         prop_assert_eq!(one.stats, many.stats);
     }

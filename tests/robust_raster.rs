@@ -470,7 +470,7 @@ fn inside_distance(hull: &[[f64; 2]], c: [f64; 2]) -> f64 {
     d
 }
 
-fn scene_of(mesh: Mesh, cam: Camera, w: u32, h: u32, options: RenderOptions) -> Scene {
+fn scene_of(mesh: Mesh, cam: Camera, w: u32, h: u32) -> Scene {
     let lighting = Lighting {
         ambient: Vec3::splat(0.1),
         lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
@@ -478,7 +478,6 @@ fn scene_of(mesh: Mesh, cam: Camera, w: u32, h: u32, options: RenderOptions) -> 
     };
     let mut s = Scene::single(mesh, Material::PLASTIC, cam, lighting, w, h);
     s.background = Vec3::new(0.25, 0.5, 0.75);
-    s.options = options;
     s
 }
 
@@ -508,7 +507,7 @@ fn check_closed(
         interpolation: interp,
         ..RenderOptions::DEFAULT.with_shading(Shading::Flat)
     };
-    let out = render(&scene_of(mesh.clone(), cam, W, H, options)).expect("renders");
+    let out = render(&scene_of(mesh.clone(), cam, W, H), &options).expect("renders");
     prop_assert_eq!(out.stats.zero_area_faces, 0);
     let rep = replicate(mesh, &cam, W, H, interp);
     prop_assert_eq!(
@@ -809,8 +808,8 @@ proptest! {
             threads,
             ..RenderOptions::DEFAULT.with_shading(shading_of(shading))
         };
-        let scene = scene_of(mesh.unwrap(), cam, w, h, options);
-        let out = render(&scene).expect("renders");
+        let scene = scene_of(mesh.unwrap(), cam, w, h);
+        let out = render(&scene, &options).expect("renders");
         let fb = &out.fb;
         let n = (w * h) as usize;
         prop_assert_eq!((fb.width, fb.height), (w, h));
@@ -857,8 +856,7 @@ proptest! {
                 }
             }
         }
-        let one_thread = Scene { options: RenderOptions { threads: 1, ..options }, ..scene.clone() };
-        let one = render(&one_thread).expect("renders");
+        let one = render(&scene, &RenderOptions { threads: 1, ..options }).expect("renders");
         prop_assert!(bits(&one.fb) == bits(fb), "{} threads differ from one thread", threads);
     }
 }
@@ -970,8 +968,8 @@ proptest! {
             interpolation: interp,
             ..RenderOptions::DEFAULT.with_shading(shading_of(shading))
         };
-        let ra = render(&scene_of(a.clone(), cam, W, H, options)).expect("renders");
-        let rb = render(&scene_of(b, cam, W, H, options)).expect("renders");
+        let ra = render(&scene_of(a.clone(), cam, W, H), &options).expect("renders");
+        let rb = render(&scene_of(b, cam, W, H), &options).expect("renders");
         let rep = replicate(&a, &cam, W, H, interp);
         prop_assert_eq!(rep.face.len(), ra.primitives.len());
         let mut ties = 0;
@@ -1078,8 +1076,8 @@ proptest! {
             polygon_mode: if scanline { PolygonMode::Scanline } else { PolygonMode::Triangulate },
             ..RenderOptions::DEFAULT.with_shading(shading_of(shading))
         };
-        let scene = scene_of(mesh, cam, W, H, options);
-        let out = render(&scene).expect("renders");
+        let scene = scene_of(mesh, cam, W, H);
+        let out = render(&scene, &options).expect("renders");
         let fb = &out.fb;
         for i in 0..(W * H) as usize {
             if fb.prim[i] == NO_PRIM {
@@ -1247,7 +1245,7 @@ proptest! {
         prop_assume!(case.is_some());
         let (mesh, cam, o, e1, e2) = case.unwrap();
         let options = RenderOptions::DEFAULT.with_shading(Shading::Flat);
-        let out = render(&scene_of(mesh, cam, W, H, options)).expect("renders");
+        let out = render(&scene_of(mesh, cam, W, H), &options).expect("renders");
         let inv = clip_from_world(&cam, W, H).as_dmat4().inverse();
         let plane = (o.as_dvec3(), e1.as_dvec3(), e2.as_dvec3());
         for y in 0..H {

@@ -7,7 +7,7 @@
 //! (the scene graph is walked iteratively; `[[nodes]]` is a flat TOML list, so toml's parser does
 //! not recurse on it).
 
-use shadelab_core::{RenderError, SceneError, render};
+use shadelab_core::{RenderError, RenderOptions, SceneError, render};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -131,7 +131,7 @@ fn lib_chain_of_10000_groups_loads_and_renders() {
     let path = write_scene(&dir, &chain_scene(10_000));
     let loaded = shadelab_scene::load_scene(&path).expect("the chain loads");
     assert_eq!(loaded.scene.graph.nodes.len(), 10_001);
-    let out = render(&loaded.scene).expect("the chain renders");
+    let out = render(&loaded.scene, &loaded.options).expect("the chain renders");
     assert_eq!(out.instances.len(), 1);
     let x = out.instances[0].world_from_object.w_axis.x;
     assert!(
@@ -163,13 +163,15 @@ fn lib_graph_of_a_million_instances_renders_and_a_lower_limit_rejects_it() {
         .map(|i| paths[i])
         .sum();
     assert_eq!(leaves, 1_000_000);
-    let out = render(&loaded.scene).expect("a million instances render");
+    let out = render(&loaded.scene, &loaded.options).expect("a million instances render");
     assert_eq!(out.instances.len(), 1_000_000);
     assert_eq!(out.stats.triangles, 1_000_000);
 
-    let mut scene = loaded.scene;
-    scene.options.max_instances = 999_999;
-    let err = render(&scene).expect_err("over the limit");
+    let opts = RenderOptions {
+        max_instances: 999_999,
+        ..loaded.options
+    };
+    let err = render(&loaded.scene, &opts).expect_err("over the limit");
     assert_eq!(
         err,
         RenderError::Scene(SceneError::TooManyInstances {
@@ -202,7 +204,7 @@ fn lib_and_cli_mesh_less_graph_of_10_to_the_12_paths_is_not_walked() {
     let dir = tmp("mesh_less");
     let path = write_scene(&dir, &wide_scene(12, false));
     let loaded = shadelab_scene::load_scene(&path).expect("loads");
-    let out = render(&loaded.scene).expect("renders the one mesh");
+    let out = render(&loaded.scene, &loaded.options).expect("renders the one mesh");
     assert_eq!(out.instances.len(), 1);
     let o = shadelab(&dir, &["render", "scene.toml", "-o", "out.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -265,9 +267,12 @@ fn lib_and_cli_triangle_cap_bounds_meshes_with_many_faces() {
     let path = write_scene(&dir, &s);
     let obj = format!("v -1 -1 0\nv 1 -1 0\nv 0 1 0\n{}", "f 1 2 3\n".repeat(1000));
     std::fs::write(dir.join("many.obj"), obj).unwrap();
-    let mut scene = shadelab_scene::load_scene(&path).expect("loads").scene;
-    scene.options.max_triangles = 999_999;
-    let err = render(&scene).expect_err("over the triangle cap");
+    let loaded = shadelab_scene::load_scene(&path).expect("loads");
+    let opts = RenderOptions {
+        max_triangles: 999_999,
+        ..loaded.options
+    };
+    let err = render(&loaded.scene, &opts).expect_err("over the triangle cap");
     assert_eq!(
         err,
         RenderError::TooManyTriangles {
@@ -345,7 +350,11 @@ fn lib_fuzz_regression_inputs_give_a_result_or_an_error() {
         let outcome = if name.ends_with(".toml") {
             shadelab_scene::load_scene(p)
                 .map_err(|e| e.to_string())
-                .and_then(|l| render(&l.scene).map(|_| ()).map_err(|e| e.to_string()))
+                .and_then(|l| {
+                    render(&l.scene, &l.options)
+                        .map(|_| ())
+                        .map_err(|e| e.to_string())
+                })
         } else {
             shadelab_mesh::obj::load_obj(p)
                 .map_err(|e| e.to_string())

@@ -5,7 +5,8 @@ use arbitrary::Arbitrary;
 use glam::Vec3;
 use libfuzzer_sys::fuzz_target;
 use shadelab_core::{
-    Camera, Interpolation, Light, Lighting, Material, Mesh, PolygonMode, Projection, Scene, Shading,
+    Camera, Interpolation, Light, Lighting, Material, Mesh, PolygonMode, Projection, RenderOptions, Scene,
+    Shading,
 };
 
 #[derive(Arbitrary, Debug)]
@@ -49,13 +50,14 @@ fuzz_target!(|inp: Input| {
         lights: vec![Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::ONE)],
         ..Default::default()
     };
-    let mut scene = Scene::single(mesh, Material::PLASTIC, camera, lighting, 24, 16);
-    scene.options.shading = [Shading::Flat, Shading::Gouraud, Shading::Phong][inp.shading as usize % 3];
-    scene.options.interpolation =
+    let scene = Scene::single(mesh, Material::PLASTIC, camera, lighting, 24, 16);
+    let mut opts = RenderOptions::DEFAULT;
+    opts.shading = [Shading::Flat, Shading::Gouraud, Shading::Phong][inp.shading as usize % 3];
+    opts.interpolation =
         if inp.affine { Interpolation::Affine } else { Interpolation::Perspective };
-    scene.options.polygon_mode =
+    opts.polygon_mode =
         if inp.scanline { PolygonMode::Scanline } else { PolygonMode::Triangulate };
-    if let Ok(out) = shadelab_core::render(&scene) {
+    if let Ok(out) = shadelab_core::render(&scene, &opts) {
         assert_eq!(out.fb.color.len(), 24 * 16);
         for (c, &p) in out.fb.color.iter().zip(&out.fb.prim) {
             if p != shadelab_core::NO_PRIM {

@@ -82,6 +82,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let loaded = shadelab_scene::load_scene(&a.scene)?;
     let mut scene = loaded.scene;
+    let mut opts = loaded.options;
     for (src, m) in loaded.mesh_sources.iter().zip(&scene.meshes) {
         eprintln!(
             "mesh {}: {} vertices, {} faces; {}",
@@ -92,14 +93,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     if let Some(s) = &a.shading {
-        scene.options.shading = shadelab_scene::parse_shading(s)
+        opts.shading = shadelab_scene::parse_shading(s)
             .with_context(|| format!("--shading: expected flat, gouraud or phong, got '{s}'"))?;
     }
     if let Some(s) = &a.interpolation {
-        scene.options.interpolation =
-            shadelab_scene::parse_interpolation(s).with_context(|| {
-                format!("--interpolation: expected perspective or affine, got '{s}'")
-            })?;
+        opts.interpolation = shadelab_scene::parse_interpolation(s).with_context(|| {
+            format!("--interpolation: expected perspective or affine, got '{s}'")
+        })?;
     }
     if let Some(w) = a.width {
         scene.width = w;
@@ -107,11 +107,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(h) = a.height {
         scene.height = h;
     }
-    scene.options.threads = a.threads;
-    scene.options.max_pixels = a.max_pixels;
-    scene.options.max_instances = a.max_instances;
-    scene.options.max_vertices = a.max_vertices;
-    scene.options.max_triangles = a.max_triangles;
+    opts.threads = a.threads;
+    opts.max_pixels = a.max_pixels;
+    opts.max_instances = a.max_instances;
+    opts.max_vertices = a.max_vertices;
+    opts.max_triangles = a.max_triangles;
     let mut inputs = vec![a.scene.as_path()];
     inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
     for out in [&a.output, &a.exr, &a.stats_json].into_iter().flatten() {
@@ -130,12 +130,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // One line that names the scene and the limit or fault (with the flag that raises it).
     let fail = |e: shadelab_core::RenderError| anyhow::anyhow!("{}: {e}", a.scene.display());
     let t = Instant::now();
-    let mut out = render(&scene).map_err(fail)?;
+    let mut out = render(&scene, &opts).map_err(fail)?;
     times.push(t.elapsed().as_secs_f64() * 1e3);
     // Later frames reuse the buffers, as an interactive renderer would.
     for _ in 1..a.repeat {
         let t = Instant::now();
-        render_into(&scene, &mut out).map_err(fail)?;
+        render_into(&scene, &opts, &mut out).map_err(fail)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let fb = &out.fb;

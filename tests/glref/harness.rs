@@ -8,7 +8,7 @@
 use shadelab_core::glam::{Mat4, Vec3, Vec4};
 use shadelab_core::illum::unit_normal;
 use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
-use shadelab_core::{ClampVertexColors, Instance, Interpolation, Shading};
+use shadelab_core::{ClampVertexColors, Instance, Interpolation, RenderOptions, Shading};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -92,10 +92,9 @@ fn m4(s: &mut String, m: Mat4) {
     }
 }
 
-/// The draw list (format: tools/glref/README.md) of `scene` drawn with its options.
-pub fn draw_list(scene: &Scene, tris: &[WorldTri]) -> String {
+/// The draw list (format: tools/glref/README.md) of `scene` drawn with `o`.
+pub fn draw_list(scene: &Scene, o: &RenderOptions, tris: &[WorldTri]) -> String {
     let cam = &scene.camera;
-    let o = &scene.options;
     let l = &scene.lighting;
     let mut s = String::from("glref 1\n");
     writeln!(s, "size {} {}", scene.width, scene.height).unwrap();

@@ -401,7 +401,7 @@ pub fn random_scene(seed: u64) -> Scene {
         }
     }
 
-    let mut scene = Scene {
+    Scene {
         width,
         height,
         background: Vec3::ZERO,
@@ -410,11 +410,15 @@ pub fn random_scene(seed: u64) -> Scene {
         materials,
         meshes,
         graph: SceneGraph { nodes },
-        options: RenderOptions::DEFAULT,
-    };
-    scene.options.threads = 2;
-    scene
+    }
 }
+
+/// The options the random scenes are rendered with (before the shading and interpolation of
+/// each compared mode): two threads, so the comparison also covers the tiled parallel path.
+pub const OPTIONS: RenderOptions = RenderOptions {
+    threads: 2,
+    ..RenderOptions::DEFAULT
+};
 
 /// One line about a scene: size, projection, lights, depth cue, instances and faces.
 pub fn describe(scene: &Scene) -> String {

@@ -32,7 +32,8 @@ use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::render::fallback_normals;
 use shadelab_core::{
-    ClampVertexColors, LightKind, NO_PRIM, RenderError, RenderOutput, Scene, Shading, render,
+    ClampVertexColors, LightKind, NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene,
+    Shading, render,
 };
 use std::collections::HashSet;
 use thiserror::Error;
@@ -42,6 +43,8 @@ use thiserror::Error;
 pub struct Input {
     /// The scene.
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
 }
 
 /// Which part of the model is compared.
@@ -225,7 +228,7 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// The scene as compared: specular only if asked, Gouraud colours unclamped.
+/// The scene as compared: specular only if asked (Gouraud colours are compared unclamped).
 fn prepared(scene: &Scene, component: Component) -> Scene {
     let mut s = scene.clone();
     if component == Component::Specular {
@@ -235,7 +238,6 @@ fn prepared(scene: &Scene, component: Component) -> Scene {
         }
         s.lighting.depth_cue = None;
     }
-    s.options.clamp_vertex_colors = ClampVertexColors::Unclamped;
     s
 }
 
@@ -280,17 +282,15 @@ struct Measured {
 }
 
 /// Render `scene` with Gouraud and with Phong shading and compare the highlights.
-fn compare(scene: &Scene, cfg: &Config) -> Result<Measured, Error> {
+fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured, Error> {
     check_scene(scene)?;
     let s = prepared(scene, cfg.component);
-    let phong = render(&Scene {
-        options: s.options.with_shading(Shading::Phong),
-        ..s.clone()
-    })?;
-    let gouraud = render(&Scene {
-        options: s.options.with_shading(Shading::Gouraud),
-        ..s.clone()
-    })?;
+    let opts = RenderOptions {
+        clamp_vertex_colors: ClampVertexColors::Unclamped,
+        ..*opts
+    };
+    let phong = render(&s, &opts.with_shading(Shading::Phong))?;
+    let gouraud = render(&s, &opts.with_shading(Shading::Gouraud))?;
     let mut warnings = Vec::new();
     let fb = &phong.fb;
     let (w, h) = (fb.width as usize, fb.height as usize);
@@ -382,7 +382,7 @@ fn compare(scene: &Scene, cfg: &Config) -> Result<Measured, Error> {
         .collect();
     triangles.sort_by(|a, b| b.missed.total_cmp(&a.missed).then(a.prim.cmp(&b.prim)));
 
-    let prediction = predict_for(&s, &phong, &in_p, &mut warnings);
+    let prediction = predict_for(&s, &opts, &phong, &in_p, &mut warnings);
     let comparison = Comparison {
         peak_loss: 1.0 - g_peak / p_peak,
         peak_shift_px: ((p_at[0] - g_at[0]).powi(2) + (p_at[1] - g_at[1]).powi(2)).sqrt(),
@@ -419,6 +419,7 @@ fn compare(scene: &Scene, cfg: &Config) -> Result<Measured, Error> {
 /// first light (warning if there are more: the closed form is for one highlight).
 fn predict_for(
     scene: &Scene,
+    opts: &RenderOptions,
     out: &RenderOutput,
     in_highlight: &[bool],
     warnings: &mut Vec<String>,
@@ -430,7 +431,7 @@ fn predict_for(
             scene.lighting.lights.len()
         ));
     }
-    if scene.options.polygon_mode == shadelab_core::PolygonMode::Scanline {
+    if opts.polygon_mode == shadelab_core::PolygonMode::Scanline {
         warnings.push(
             "scanline polygons: the candidate vertices are each polygon's first three".into(),
         );
@@ -504,10 +505,10 @@ const L_EQUALS_V_TOL: f32 = 1e-5;
 /// Compare Gouraud and Phong highlights on `input.scene` (and run the sweep if configured).
 pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     cfg.validate()?;
-    let m = compare(&input.scene, cfg)?;
+    let m = compare(&input.scene, &input.options, cfg)?;
     let mut warnings = m.warnings;
     let sweep = match &cfg.sweep {
-        Some(s) => sweep::run(s, input.scene.options.threads)?,
+        Some(s) => sweep::run(s, input.options.threads)?,
         None => Vec::new(),
     };
     let sweep_worst_relative_error = sweep::worst_relative_error(&sweep);
@@ -533,6 +534,10 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
 }
 
 /// Compare one scene without the sweep or records (used by the sweep).
-pub fn compare_scene(scene: &Scene, cfg: &Config) -> Result<Comparison, Error> {
-    compare(scene, cfg).map(|m| m.comparison)
+pub fn compare_scene(
+    scene: &Scene,
+    opts: &RenderOptions,
+    cfg: &Config,
+) -> Result<Comparison, Error> {
+    compare(scene, opts, cfg).map(|m| m.comparison)
 }

@@ -171,9 +171,9 @@ pub fn scene(
         od: Vec3::ONE,
         n: shininess,
     };
-    let mut s = Scene::single(g.mesh, material, camera, lighting, size, size);
-    s.options = RenderOptions::DEFAULT;
-    Ok(s)
+    Ok(Scene::single(
+        g.mesh, material, camera, lighting, size, size,
+    ))
 }
 
 /// Run every point of `sweep` (validated first).
@@ -187,9 +187,12 @@ pub fn run(sweep: &Sweep, threads: usize) -> Result<Vec<SweepPoint>, Error> {
     for &placement in &sweep.placements {
         for &segments in &sweep.segments {
             for &n in &sweep.shininess {
-                let mut s = scene(placement, segments, n, sweep.size)?;
-                s.options.threads = threads.max(1);
-                let c: Comparison = compare_scene(&s, &cfg)?;
+                let s = scene(placement, segments, n, sweep.size)?;
+                let opts = RenderOptions {
+                    threads: threads.max(1),
+                    ..RenderOptions::DEFAULT
+                };
+                let c: Comparison = compare_scene(&s, &opts, &cfg)?;
                 let design = match placement {
                     Placement::EdgeMidpoint => PI / segments as f64,
                     Placement::Vertex => 0.0,

@@ -42,7 +42,7 @@ use fit::Line;
 use glam::DVec2;
 use serde::Serialize;
 use shadelab_core::stats::summarize;
-use shadelab_core::{NO_PRIM, RenderError, RenderOutput, Scene, Shading, render};
+use shadelab_core::{NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene, Shading, render};
 use std::collections::HashMap;
 use thiserror::Error;
 use topology::{EdgeKey, MeshTopology, screen, world_position};
@@ -52,6 +52,8 @@ use topology::{EdgeKey, MeshTopology, screen, world_position};
 pub struct Input {
     /// The scene (camera, lights, meshes, shading model).
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
 }
 
 /// Which per-pixel value is analysed.
@@ -384,7 +386,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     if cfg.signal == Signal::Luminance && scene.lighting.lights.is_empty() {
         return Err(Error::NoLights);
     }
-    let out = render(scene)?;
+    let out = render(scene, &input.options)?;
     let RenderOutput {
         fb,
         primitives,
@@ -738,7 +740,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
         perceived_band_max: over_max.max(under_max),
         perceived_overshoot_max: over_max,
         perceived_undershoot_max: under_max,
-        shading: shading_name(scene.options.shading),
+        shading: shading_name(input.options.shading),
         width: fb.width,
         height: fb.height,
         config: *cfg,

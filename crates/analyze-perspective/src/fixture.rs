@@ -5,9 +5,7 @@
 //! attribute is linear in object space (it is a linear function of depth on the quad's plane).
 
 use glam::Vec3;
-use shadelab_core::{
-    Camera, Light, Lighting, Material, Mesh, Projection, RenderOptions, Scene, Shading,
-};
+use shadelab_core::{Camera, Light, Lighting, Material, Mesh, Projection, Scene};
 
 /// Vertical field of view of the fixture's perspective camera.
 pub const FOVY_DEG: f32 = 60.0;
@@ -94,9 +92,14 @@ pub fn receding_quad(rho: f32, view: QuadView, width: u32, height: u32) -> Resul
         lights: vec![Light::directional(Vec3::new(0.3, 0.4, 1.0), Vec3::ONE).ok_or("light")?],
         ..Default::default()
     };
-    let mut scene = Scene::single(mesh, Material::PLASTIC, camera, lighting, width, height);
-    scene.options = RenderOptions::DEFAULT.with_shading(Shading::Gouraud);
-    Ok(scene)
+    Ok(Scene::single(
+        mesh,
+        Material::PLASTIC,
+        camera,
+        lighting,
+        width,
+        height,
+    ))
 }
 
 /// (√ρ − 1)/(√ρ + 1): the largest affine-interpolation error of an attribute running 0→1 along an

@@ -23,7 +23,8 @@ use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::raster::{SUBPIXEL_BITS, Viewport};
 use shadelab_core::{
-    Interpolation, NO_PRIM, Projection, RenderError, RenderOutput, Scene, Shading, render,
+    Interpolation, NO_PRIM, Projection, RenderError, RenderOptions, RenderOutput, Scene, Shading,
+    render,
 };
 use thiserror::Error;
 
@@ -42,6 +43,8 @@ pub struct Input {
     pub name: String,
     /// The scene; its shading and interpolation options are overridden by the four renders.
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
 }
 
 /// How to measure.
@@ -198,23 +201,23 @@ pub struct Report {
 
 fn render_with(
     scene: &Scene,
+    opts: &RenderOptions,
     shading: Shading,
-    interp: Interpolation,
+    interpolation: Interpolation,
     what: &'static str,
 ) -> Result<RenderOutput, Error> {
-    let mut s = scene.clone();
-    s.options.shading = shading;
-    s.options.interpolation = interp;
-    render(&s).map_err(|source| Error::Render { what, source })
+    let opts = RenderOptions {
+        shading,
+        interpolation,
+        ..*opts
+    };
+    render(scene, &opts).map_err(|source| Error::Render { what, source })
 }
 
 /// Give every mesh without scalars the eye depth of its vertices (under its first instance),
 /// normalised to [0, 1]. Returns a description of the attribute.
-fn ensure_attribute(scene: &mut Scene, warnings: &mut Vec<String>) -> String {
-    let instances = scene
-        .graph
-        .instances(scene.options.max_instances)
-        .unwrap_or_default();
+fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<String>) -> String {
+    let instances = scene.graph.instances(max_instances).unwrap_or_default();
     let mut generated = 0;
     for (mi, mesh) in scene.meshes.iter_mut().enumerate() {
         if !mesh.scalars.is_empty() {
@@ -276,14 +279,15 @@ struct TriGeom {
 pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     let mut warnings = Vec::new();
     let mut scene = input.scene.clone();
-    let attribute = ensure_attribute(&mut scene, &mut warnings);
+    let opts = &input.options;
+    let attribute = ensure_attribute(&mut scene, opts.max_instances, &mut warnings);
     let (w, h) = (scene.width, scene.height);
     let cam_point = if scene.camera.is_orthographic() {
         scene.camera.eye + scene.camera.near * scene.camera.forward()
     } else {
         scene.camera.eye
     };
-    let winding = scene.winding_number(cam_point.as_dvec3());
+    let winding = scene.winding_number(cam_point.as_dvec3(), opts.max_instances);
     if winding > INSIDE_WINDING {
         warnings.push(format!(
             "the camera is inside the mesh (winding number {winding:.2}): only the inside is \
@@ -293,24 +297,28 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
 
     let gp = render_with(
         &scene,
+        opts,
         Shading::Gouraud,
         Interpolation::Perspective,
         "Gouraud, perspective-correct",
     )?;
     let ga = render_with(
         &scene,
+        opts,
         Shading::Gouraud,
         Interpolation::Affine,
         "Gouraud, affine",
     )?;
     let pp = render_with(
         &scene,
+        opts,
         Shading::Phong,
         Interpolation::Perspective,
         "Phong, perspective-correct",
     )?;
     let pa = render_with(
         &scene,
+        opts,
         Shading::Phong,
         Interpolation::Affine,
         "Phong, affine",

@@ -24,8 +24,8 @@ use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::raster::Viewport;
 use shadelab_core::{
-    ClampVertexColors, Interpolation, Mesh, NO_PRIM, PolygonMode, Projection, RenderError, Scene,
-    Shading, render,
+    ClampVertexColors, Interpolation, Mesh, NO_PRIM, PolygonMode, Projection, RenderError,
+    RenderOptions, Scene, Shading, render,
 };
 use shadelab_mesh::triangulate::{Diagonal, Triangulation, triangulate};
 use thiserror::Error;
@@ -86,6 +86,8 @@ pub struct Input {
     pub name: String,
     /// The scene; its first drawn instance carries the followed points.
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
     /// Object-space points to follow (on faces of that instance's mesh); `None`: face centroids.
     pub points: Option<Vec<Vec3>>,
 }
@@ -303,11 +305,11 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     if !(config.sweep_deg.is_finite() && config.sweep_deg > 0.0 && config.sweep_deg <= 360.0) {
         return Err(Error::BadSweep(config.sweep_deg));
     }
-    let scene = &input.scene;
+    let (scene, opts) = (&input.scene, &input.options);
     let mut warnings = Vec::new();
     let instances = scene
         .graph
-        .instances(scene.options.max_instances)
+        .instances(opts.max_instances)
         .map_err(|e| Error::Render {
             frame: 0,
             mode: "setup",
@@ -327,7 +329,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     } else {
         scene.camera.eye
     };
-    let winding = scene.winding_number(cam_point.as_dvec3());
+    let winding = scene.winding_number(cam_point.as_dvec3(), opts.max_instances);
     if winding > INSIDE_WINDING {
         warnings.push(format!(
             "the camera is inside the mesh (winding number {winding:.2}): points on faces \
@@ -363,7 +365,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                 scene.camera.to_viewer(pw),
                 scene.camera.eye_depth(pw),
             );
-            let c = match scene.options.clamp_vertex_colors {
+            let c = match opts.clamp_vertex_colors {
                 ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
                 ClampVertexColors::Unclamped => c,
             };
@@ -431,7 +433,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         .map(|k| config.sweep_deg * k as f64 / k_frames as f64)
         .collect();
     let cyclic = config.sweep_deg == 360.0;
-    let perspective = scene.options.interpolation == Interpolation::Perspective;
+    let perspective = opts.interpolation == Interpolation::Perspective;
     let (w, h) = (scene.width, scene.height);
     let vp = Viewport {
         width: w,
@@ -446,16 +448,16 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     for (mi, &mode) in Mode::ALL.iter().enumerate() {
         // The mesh as drawn in this mode, and the face each drawn face comes from.
         let mut s = scene.clone();
-        s.options.shading = Shading::Gouraud;
+        let mut s_opts = opts.with_shading(Shading::Gouraud);
         let source_face: Option<Vec<u32>> = match mode {
             Mode::Scanline => {
-                s.options.polygon_mode = PolygonMode::Scanline;
+                s_opts.polygon_mode = PolygonMode::Scanline;
                 None
             }
             Mode::Triangulated(d) => {
                 let t = triangulate(mesh, Triangulation::QuadDiagonal(d));
                 s.meshes[inst.mesh] = t.mesh;
-                s.options.polygon_mode = PolygonMode::Triangulate;
+                s_opts.polygon_mode = PolygonMode::Triangulate;
                 Some(t.source_face)
             }
         };
@@ -465,7 +467,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             // content counter-clockwise as the viewer sees it.
             cam.up = Quat::from_axis_angle(fwd, (deg as f32).to_radians()) * scene.camera.up;
             s.camera = cam;
-            let out = render(&s).map_err(|source| Error::Render {
+            let out = render(&s, &s_opts).map_err(|source| Error::Render {
                 frame: k,
                 mode: mode.name(),
                 source,

@@ -32,7 +32,8 @@ use shadelab_core::buffers::luminance;
 use shadelab_core::illum::unit_normal;
 use shadelab_core::render::fallback_normals;
 use shadelab_core::{
-    ClampVertexColors, Instance, Material, Mesh, RenderError, RenderOutput, Scene, Shading, render,
+    ClampVertexColors, Instance, Material, Mesh, RenderError, RenderOptions, RenderOutput, Scene,
+    Shading, render,
 };
 use shadelab_mesh::repair::{TVertex, find_t_vertices, split_t_junctions};
 use shadelab_mesh::topology::TopologyOptions;
@@ -43,6 +44,8 @@ use std::collections::BTreeMap;
 pub struct Input {
     /// The scene.
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
 }
 
 /// Analysis parameters.
@@ -258,6 +261,7 @@ struct InstanceView<'a> {
     mesh: &'a Mesh,
     normals: &'a [Vec3],
     material: &'a Material,
+    clamp: ClampVertexColors,
 }
 
 impl InstanceView<'_> {
@@ -281,7 +285,13 @@ impl InstanceView<'_> {
     }
 
     fn gouraud(&self, v: u32) -> Vec3 {
-        gouraud_color(self.scene, self.material, self.world(v), self.normal(v))
+        gouraud_color(
+            self.scene,
+            self.material,
+            self.clamp,
+            self.world(v),
+            self.normal(v),
+        )
     }
 
     fn screen(&self, p: Vec3) -> Option<DVec2> {
@@ -295,13 +305,19 @@ impl InstanceView<'_> {
 
 /// The Gouraud vertex colour the renderer computes at world point `p` with unit world normal
 /// `n`: the lighting model with the camera's view vector and eye depth, clamped to [0, 1] when
-/// the scene's options say so.
-pub fn gouraud_color(scene: &Scene, material: &Material, p: Vec3, n: Vec3) -> Vec3 {
+/// `clamp` says so.
+pub fn gouraud_color(
+    scene: &Scene,
+    material: &Material,
+    clamp: ClampVertexColors,
+    p: Vec3,
+    n: Vec3,
+) -> Vec3 {
     let cam = &scene.camera;
     let c = scene
         .lighting
         .shade(material, p, n, cam.to_viewer(p), cam.eye_depth(p));
-    match scene.options.clamp_vertex_colors {
+    match clamp {
         ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
         ClampVertexColors::Unclamped => c,
     }
@@ -326,14 +342,14 @@ pub fn shading_name(s: Shading) -> &'static str {
 
 /// Measure the T-junctions of every mesh instance of `input.scene`.
 pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
-    let scene = &input.scene;
+    let (scene, opts) = (&input.scene, &input.options);
     let topo = cfg.topology();
     scene
         .graph
         .validate(scene.meshes.len(), scene.materials.len())?;
-    let instances = scene.graph.instances(scene.options.max_instances)?;
+    let instances = scene.graph.instances(opts.max_instances)?;
     let mut warnings = Vec::new();
-    let jump_model = match scene.options.shading {
+    let jump_model = match opts.shading {
         Shading::Phong => JumpModel::Phong,
         Shading::Gouraud => JumpModel::Gouraud,
         Shading::Flat => {
@@ -380,6 +396,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
             mesh,
             normals: fallback[inst.mesh].as_deref().unwrap_or(&mesh.normals),
             material: &scene.materials[inst.material],
+            clamp: opts.clamp_vertex_colors,
         };
         // Group the T-vertices by edge (they are sorted by face, corner, t).
         let mut groups: BTreeMap<(u32, u32), Vec<&TVertex>> = BTreeMap::new();
@@ -457,9 +474,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
     let (mut crack_pixels, mut double_hit_pixels, mut unattributed_pixels) = (0, 0, 0);
     let mut coverage_diff = None;
     if cfg.render && t_vertices > 0 {
-        let orig = render(scene)?;
+        let orig = render(scene, opts)?;
         measure_profiles(scene, &orig, &instances, &mut edges);
-        let rep = render(&repaired_scene)?;
+        let rep = render(&repaired_scene, opts)?;
         let diff: Vec<i16> = orig
             .fb
             .coverage
@@ -529,7 +546,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
         unattributed_pixels,
         max_abs_jump,
         max_normal_jump_deg,
-        shading: shading_name(scene.options.shading),
+        shading: shading_name(opts.shading),
         jump_model,
         config: *cfg,
         vertices,

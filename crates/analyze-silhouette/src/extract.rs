@@ -96,8 +96,12 @@ pub fn to_viewer(camera: &Camera, p: DVec3) -> DVec3 {
 
 /// Screen segments of the contour edges of every drawn instance, merged where two coincide on
 /// screen, and the number of edges skipped for being behind the eye.
-pub fn contour_edges(scene: &Scene, proj: &Projector) -> (Vec<[DVec2; 2]>, usize) {
-    let Ok(instances) = scene.graph.instances(scene.options.max_instances) else {
+pub fn contour_edges(
+    scene: &Scene,
+    max_instances: usize,
+    proj: &Projector,
+) -> (Vec<[DVec2; 2]>, usize) {
+    let Ok(instances) = scene.graph.instances(max_instances) else {
         return (Vec::new(), 0);
     };
     let mut segs = Vec::new();
@@ -165,9 +169,9 @@ pub fn contour_edges(scene: &Scene, proj: &Projector) -> (Vec<[DVec2; 2]>, usize
 }
 
 /// Extract the outline of `fb`, rendered from `scene`.
-pub fn extract(scene: &Scene, fb: &Framebuffer) -> Outline {
+pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline {
     let proj = Projector::new(&scene.camera, fb.width, fb.height);
-    let (segs, behind) = contour_edges(scene, &proj);
+    let (segs, behind) = contour_edges(scene, max_instances, &proj);
     let (w, h) = (fb.width as usize, fb.height as usize);
     let lo = DVec2::splat(-2.0);
     let hi = DVec2::new(w as f64 + 2.0, h as f64 + 2.0);

@@ -23,7 +23,7 @@ use family::Family;
 use geom::{SegmentIndex, sample_segment};
 use glam::{DVec2, DVec3};
 use serde::Serialize;
-use shadelab_core::{Mesh, Projection, RenderError, Scene, render};
+use shadelab_core::{Mesh, Projection, RenderError, RenderOptions, Scene, render};
 use shadelab_mesh::generate::AnalyticSurface;
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -60,6 +60,8 @@ pub struct Input {
     pub name: String,
     /// The scene: one mesh (possibly drawn by several nodes), camera, image size.
     pub scene: Scene,
+    /// How the scene is rendered (shading, interpolation, threads, limits).
+    pub options: RenderOptions,
     /// The exact surface of the mesh (object space), if known.
     pub surface: Option<AnalyticSurface>,
     /// A reference mesh; when given it is the reference, even if `surface` is known.
@@ -425,8 +427,12 @@ fn compare(input: &Geometry, reference: &Geometry) -> Comparison {
     }
 }
 
-fn render_named(scene: &Scene, what: &str) -> Result<shadelab_core::RenderOutput, Error> {
-    render(scene).map_err(|source| Error::Render {
+fn render_named(
+    scene: &Scene,
+    opts: &RenderOptions,
+    what: &str,
+) -> Result<shadelab_core::RenderOutput, Error> {
+    render(scene, opts).map_err(|source| Error::Render {
         what: what.to_owned(),
         source,
     })
@@ -452,13 +458,13 @@ fn camera_point(scene: &Scene) -> DVec3 {
 
 /// Measure the silhouette of `input` (see the crate docs).
 pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
-    let scene = &input.scene;
+    let (scene, opts) = (&input.scene, &input.options);
     if scene.meshes.len() != 1 {
         return Err(Error::MultipleMeshes(scene.meshes.len()));
     }
     let (w, h) = (scene.width, scene.height);
     let mut warnings = Vec::new();
-    let winding = scene.winding_number(camera_point(scene));
+    let winding = scene.winding_number(camera_point(scene), opts.max_instances);
     if winding > INSIDE_WINDING {
         return Err(Error::CameraInside {
             what: "mesh",
@@ -467,7 +473,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     }
     let instances = scene
         .graph
-        .instances(scene.options.max_instances)
+        .instances(opts.max_instances)
         .map_err(|e| Error::Render {
             what: input.name.clone(),
             source: e.into(),
@@ -489,8 +495,8 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         ));
     }
 
-    let out = render_named(scene, &input.name)?;
-    let measured = extract::extract(scene, &out.fb);
+    let out = render_named(scene, opts, &input.name)?;
+    let measured = extract::extract(scene, opts.max_instances, &out.fb);
     if measured.covered_count == 0 {
         return Err(Error::NothingVisible {
             width: w,
@@ -528,15 +534,15 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         (Some(r), _) => {
             let mut rs = scene.clone();
             rs.meshes[0] = r.mesh.clone();
-            let wr = rs.winding_number(camera_point(&rs));
+            let wr = rs.winding_number(camera_point(&rs), opts.max_instances);
             if wr > INSIDE_WINDING {
                 return Err(Error::CameraInside {
                     what: "reference mesh",
                     winding: wr,
                 });
             }
-            let ro = render_named(&rs, &r.name)?;
-            let ref_outline = extract::extract(&rs, &ro.fb);
+            let ro = render_named(&rs, opts, &r.name)?;
+            let ref_outline = extract::extract(&rs, opts.max_instances, &ro.fb);
             if ref_outline.covered_count == 0 {
                 return Err(Error::ReferenceNotVisible(format!("mesh {}", r.name)));
             }
@@ -653,8 +659,8 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         let mesh = f.build(n)?;
         let mut s = scene.clone();
         s.meshes[0] = mesh;
-        let o = render(&s).map_err(|e| e.to_string())?;
-        let m = extract::extract(&s, &o.fb);
+        let o = render(&s, opts).map_err(|e| e.to_string())?;
+        let m = extract::extract(&s, opts.max_instances, &o.fb);
         // Compared where the input's outline is comparable (the reference's frame).
         let c = compare(&outline_geometry(&m, &frame), &ref_geom);
         Ok(SweepRow {

@@ -5,17 +5,17 @@
 //! with `render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use shadelab_core::{PhongKernel, Scene, Shading, render, render_into};
+use shadelab_core::{PhongKernel, RenderOptions, Scene, Shading, render, render_into};
 use std::hint::black_box;
 
 mod common;
 use common::perf_scene::scene;
 
 /// Time `render_into` on reused buffers (as repeated frames render); the first frame allocates.
-fn bench_frame(b: &mut criterion::Bencher<'_>, s: &Scene) {
-    let mut out = render(s).unwrap();
+fn bench_frame(b: &mut criterion::Bencher<'_>, (s, o): &(Scene, RenderOptions)) {
+    let mut out = render(s, o).unwrap();
     b.iter(|| {
-        render_into(s, &mut out).unwrap();
+        render_into(s, o, &mut out).unwrap();
         black_box(&out);
     })
 }
@@ -31,22 +31,22 @@ fn frames(c: &mut Criterion) {
     for m in [1usize, 4, 8] {
         for threads in [1usize, 2] {
             let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
-            s.options.threads = threads;
+            s.1.threads = threads;
             g.bench_function(BenchmarkId::new("phong", format!("m{m}_t{threads}")), |b| {
                 bench_frame(b, &s)
             });
         }
         let mut s = scene(1920, 1080, 64, 32, m, Shading::Phong);
-        s.options.kernel = PhongKernel::Scalar;
+        s.1.kernel = PhongKernel::Scalar;
         g.bench_function(BenchmarkId::new("phong_scalar", format!("m{m}_t1")), |b| {
             bench_frame(b, &s)
         });
     }
     // The same frame into freshly allocated buffers (`render`): adds the allocation and the first
     // touch of ~60 MB of pages.
-    let s = scene(1920, 1080, 64, 32, 1, Shading::Phong);
+    let (s, o) = scene(1920, 1080, 64, 32, 1, Shading::Phong);
     g.bench_function(BenchmarkId::new("phong_fresh", "m1_t1"), |b| {
-        b.iter(|| black_box(render(&s).unwrap()))
+        b.iter(|| black_box(render(&s, &o).unwrap()))
     });
     g.finish();
 
@@ -63,7 +63,7 @@ fn frames(c: &mut Criterion) {
         let tris = 2 * seg as u64 * (rings as u64 - 1);
         for threads in [1usize, 2] {
             let mut s = scene(960, 540, seg, rings, 1, Shading::Phong);
-            s.options.threads = threads;
+            s.1.threads = threads;
             let name = if threads == 1 { "phong" } else { "phong_t2" };
             g.bench_function(BenchmarkId::new(name, format!("{tris}")), |b| {
                 bench_frame(b, &s)

@@ -645,9 +645,9 @@ pub fn fallback_normals(mesh: &crate::Mesh) -> Vec<Vec3> {
         .collect()
 }
 
-/// Render `scene` with its options into freshly allocated buffers.
-pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
-    let (width, height) = check_size(scene)?;
+/// Render `scene` with `opts` into freshly allocated buffers.
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RenderOutput, RenderError> {
+    let (width, height) = check_size(scene, opts)?;
     let mut out = RenderOutput {
         fb: Framebuffer::zeroed(width, height).ok_or(RenderError::EmptyImage { width, height })?,
         primitives: Vec::new(),
@@ -655,7 +655,7 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
         stats: RenderStats::default(),
         scratch: SetupScratch::default(),
     };
-    render_into(scene, &mut out)?;
+    render_into(scene, opts, &mut out)?;
     // A one-off render keeps no setup tables (they help only the next `render_into`).
     out.scratch = SetupScratch::default();
     Ok(out)
@@ -665,9 +665,12 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
 /// equals [`render`]'s, without allocating and first touching ~30 bytes a pixel each frame (a
 /// fresh 1080p framebuffer is ~60 MB). Repeated frames (`shadelab render --repeat`, benchmarks,
 /// sweeps) should use this. On error `out` is left unchanged.
-pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderError> {
-    let opts = &scene.options;
-    let (width, height) = check_size(scene)?;
+pub fn render_into(
+    scene: &Scene,
+    opts: &RenderOptions,
+    out: &mut RenderOutput,
+) -> Result<(), RenderError> {
+    let (width, height) = check_size(scene, opts)?;
     scene
         .graph
         .validate(scene.meshes.len(), scene.materials.len())?;
@@ -1035,8 +1038,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
 }
 
 /// The image size, checked against the options' caps before anything is allocated.
-fn check_size(scene: &Scene) -> Result<(u32, u32), RenderError> {
-    let opts = &scene.options;
+fn check_size(scene: &Scene, opts: &RenderOptions) -> Result<(u32, u32), RenderError> {
     let (width, height) = (scene.width, scene.height);
     if width == 0 || height == 0 {
         return Err(RenderError::EmptyImage { width, height });
@@ -1348,7 +1350,7 @@ mod tests {
         shading: Shading,
         mode: PolygonMode,
         threads: usize,
-    ) -> Scene {
+    ) -> (Scene, RenderOptions) {
         let positions = vec![
             Vec3::new(-1.0, 0.0, -1.0),
             Vec3::new(1.0, 0.0, -1.0),
@@ -1380,10 +1382,13 @@ mod tests {
         };
         let mut s = Scene::single(mesh, Material::PLASTIC, cam, lighting, width, height);
         s.background = Vec3::new(0.2, 0.3, 0.4);
-        s.options.shading = shading;
-        s.options.polygon_mode = mode;
-        s.options.threads = threads;
-        s
+        let opts = RenderOptions {
+            shading,
+            polygon_mode: mode,
+            threads,
+            ..RenderOptions::DEFAULT
+        };
+        (s, opts)
     }
 
     /// Every buffer and counter, NaN-safe (Debug prints NaN as NaN).
@@ -1398,23 +1403,29 @@ mod tests {
         let a = scene(41, 29, Shading::Phong, PolygonMode::Triangulate, 2);
         let b = scene(17, 53, Shading::Gouraud, PolygonMode::Scanline, 1);
         let c = scene(41, 29, Shading::Flat, PolygonMode::Scanline, 3);
-        let mut out = render(&b).expect("renders");
-        for s in [&a, &b, &c, &a] {
-            render_into(s, &mut out).expect("renders");
-            assert_eq!(fingerprint(&out), fingerprint(&render(s).expect("renders")));
+        let mut out = render(&b.0, &b.1).expect("renders");
+        for (s, o) in [&a, &b, &c, &a] {
+            render_into(s, o, &mut out).expect("renders");
+            assert_eq!(
+                fingerprint(&out),
+                fingerprint(&render(s, o).expect("renders"))
+            );
         }
         assert!(out.fb.covered_pixels() > 100);
         // Meshes large enough for the per-frame stages to split across threads, with the
         // thread count changing between frames (the kept setup tables are per part).
         let grids = [2, 1, 3, 2].map(|t| grid_scene(80, t));
-        for s in &grids {
-            render_into(s, &mut out).expect("renders");
-            assert_eq!(fingerprint(&out), fingerprint(&render(s).expect("renders")));
+        for (s, o) in &grids {
+            render_into(s, o, &mut out).expect("renders");
+            assert_eq!(
+                fingerprint(&out),
+                fingerprint(&render(s, o).expect("renders"))
+            );
         }
     }
 
     /// A wavy grid of `n × n` quads (2 n² triangles) filling the view.
-    fn grid_scene(n: u32, threads: usize) -> Scene {
+    fn grid_scene(n: u32, threads: usize) -> (Scene, RenderOptions) {
         let mut positions = Vec::new();
         for j in 0..=n {
             for i in 0..=n {
@@ -1432,7 +1443,7 @@ mod tests {
             })
             .collect();
         let mut s = scene(48, 32, Shading::Phong, PolygonMode::Triangulate, threads);
-        s.meshes[0] = Mesh::new(positions, &faces).expect("valid mesh");
+        s.0.meshes[0] = Mesh::new(positions, &faces).expect("valid mesh");
         s
     }
 
@@ -1440,7 +1451,8 @@ mod tests {
     /// assembly and the setup are split across threads (more than `SPLIT` vertices and faces).
     #[test]
     fn render_is_the_same_for_any_thread_count() {
-        let one = render(&grid_scene(100, 1)).expect("renders");
+        let (s, o) = grid_scene(100, 1);
+        let one = render(&s, &o).expect("renders");
         assert!(
             one.primitives.len() > SPLIT,
             "{} primitives",
@@ -1452,13 +1464,16 @@ mod tests {
             one.fb.covered_pixels()
         );
         for threads in [2, 3] {
-            let many = render(&grid_scene(100, threads)).expect("renders");
+            let (s, o) = grid_scene(100, threads);
+            let many = render(&s, &o).expect("renders");
             assert_eq!(fingerprint(&one), fingerprint(&many));
         }
         for mode in [PolygonMode::Triangulate, PolygonMode::Scanline] {
-            let one = render(&scene(64, 40, Shading::Phong, mode, 1)).expect("renders");
+            let (s, o) = scene(64, 40, Shading::Phong, mode, 1);
+            let one = render(&s, &o).expect("renders");
             for threads in [2, 3, 5] {
-                let many = render(&scene(64, 40, Shading::Phong, mode, threads)).expect("renders");
+                let (s, o) = scene(64, 40, Shading::Phong, mode, threads);
+                let many = render(&s, &o).expect("renders");
                 assert_eq!(fingerprint(&one), fingerprint(&many));
             }
         }

@@ -2,7 +2,7 @@
 //! it with its camera, lights and materials. Invariant: [`SceneGraph::instances`] visits every path
 //! from a root to a mesh leaf exactly once, without recursion, and rejects cycles.
 
-use crate::{Camera, Lighting, Material, Mesh, RenderOptions};
+use crate::{Camera, Lighting, Material, Mesh};
 use glam::{Mat3, Mat4, Quat, Vec3};
 use thiserror::Error;
 
@@ -342,8 +342,6 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// The scene graph.
     pub graph: SceneGraph,
-    /// Shading model, interpolation and other render options.
-    pub options: RenderOptions,
 }
 
 impl Scene {
@@ -372,16 +370,16 @@ impl Scene {
                     mesh: Some((0, 0)),
                 }],
             },
-            options: RenderOptions::default(),
         }
     }
 
     /// Generalised winding number of the triangles (fan triangulation) of every drawn instance
     /// around `p`, from van Oosterom & Strackee's solid angle of each triangle, in f64: 1 inside
     /// a closed outward-wound mesh, 0 outside, fractional near open boundaries. The analyzers use
-    /// it to tell whether the eye is inside the geometry. 0 when the graph cannot be expanded.
-    pub fn winding_number(&self, p: glam::DVec3) -> f64 {
-        let Ok(instances) = self.graph.instances(self.options.max_instances) else {
+    /// it to tell whether the eye is inside the geometry. 0 when the graph cannot be expanded
+    /// within `max_instances` instances.
+    pub fn winding_number(&self, p: glam::DVec3, max_instances: usize) -> f64 {
+        let Ok(instances) = self.graph.instances(max_instances) else {
             return 0.0;
         };
         let mut omega = 0.0;

@@ -35,8 +35,8 @@ use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use serde::Serialize;
 use shadelab_core::{
-    Camera, Interpolation, Light, Lighting, Material, NO_PRIM, Projection, Scene, Shading,
-    Specular, render,
+    Camera, Interpolation, Light, Lighting, Material, NO_PRIM, Projection, RenderOptions, Scene,
+    Shading, Specular, render,
 };
 use std::f64::consts::PI;
 
@@ -222,6 +222,7 @@ fn silhouette(req: &Request, r: f64) -> Result<Criterion> {
             &analyze_silhouette::Input {
                 name: g.name.clone(),
                 scene,
+                options: RenderOptions::DEFAULT,
                 surface: g.surface,
                 reference: None,
             },
@@ -258,7 +259,7 @@ fn highlight(req: &Request, r: f64) -> Result<Criterion> {
             req.shininess as f32,
             size,
         )?;
-        let m = analyze_highlights::compare_scene(&s, &cfg)?;
+        let m = analyze_highlights::compare_scene(&s, &RenderOptions::DEFAULT, &cfg)?;
         let predicted =
             analyze_highlights::predicted_loss(Specular::Phong, PI / n as f64, req.shininess);
         checks.push(Check {
@@ -301,21 +302,21 @@ fn mach(req: &Request, r: f64) -> Result<Criterion> {
     let mut checks = Vec::new();
     for n in around(n_needed) {
         // Light at the viewer, Lambertian, seen from the equator: I = cos(angle from the view).
-        let mut scene = ortho_scene(n, r, Vec3::Z, Vec3::Y, Material::LAMBERT, Vec3::Z)?;
-        scene.options.shading = Shading::Gouraud;
+        let scene = ortho_scene(n, r, Vec3::Z, Vec3::Y, Material::LAMBERT, Vec3::Z)?;
         let g = analyze_mach_bands::analyze(
             &analyze_mach_bands::Input {
                 scene: scene.clone(),
+                options: RenderOptions::DEFAULT.with_shading(Shading::Gouraud),
             },
             &cfg,
         )?;
         // The smooth reference: Phong shading of the same mesh. Its perceived − actual holds
         // what the model does to the curvature and the silhouette; the excess of Gouraud's over
         // it is the band the slope jumps add.
-        scene.options.shading = Shading::Phong;
         let p = analyze_mach_bands::analyze(
             &analyze_mach_bands::Input {
                 scene: scene.clone(),
+                options: RenderOptions::DEFAULT.with_shading(Shading::Phong),
             },
             &cfg,
         )?;
@@ -440,9 +441,12 @@ fn affine(req: &Request, r: f64) -> Result<Criterion> {
     for n in around(n_needed) {
         let s = perspective_scene(n, r, req.fovy_deg)?;
         let predicted = affine_bound(&s);
-        let mut a = s.clone();
-        a.options.interpolation = Interpolation::Affine;
-        let (p, q) = (render(&s)?, render(&a)?);
+        let perspective = RenderOptions::DEFAULT.with_shading(Shading::Gouraud);
+        let affine = RenderOptions {
+            interpolation: Interpolation::Affine,
+            ..perspective
+        };
+        let (p, q) = (render(&s, &perspective)?, render(&s, &affine)?);
         let mut worst: f64 = 0.0;
         for i in 0..p.fb.prim.len() {
             if p.fb.prim[i] != NO_PRIM && p.fb.prim[i] == q.fb.prim[i] {

@@ -114,6 +114,11 @@ pub struct ViewSpec {
 }
 
 impl ViewSpec {
+    /// The render options of this view: its shading model over the defaults.
+    pub fn render_options(&self) -> RenderOptions {
+        RenderOptions::DEFAULT.with_shading(self.shading)
+    }
+
     /// 512×512, orthographic, looking down −z, light from upper left front, Phong plastic.
     pub const DEFAULT: Self = Self {
         width: 512,
@@ -181,7 +186,8 @@ pub fn frame_camera(c: Vec3, r: f32, view: &ViewSpec) -> Result<Camera, String> 
     .map_err(|e| e.to_string())
 }
 
-/// A scene showing `mesh` alone with the default lighting of `view`.
+/// A scene showing `mesh` alone with the default lighting of `view` (render it with
+/// [`ViewSpec::render_options`]).
 pub fn scene_for_mesh(mesh: Mesh, view: &ViewSpec) -> Result<Scene, String> {
     let (c, r) = bounding_sphere(&mesh);
     let camera = frame_camera(c, r, view)?;
@@ -193,17 +199,12 @@ pub fn scene_for_mesh(mesh: Mesh, view: &ViewSpec) -> Result<Scene, String> {
         specular: Specular::Phong,
         depth_cue: None,
     };
-    let mut s = Scene::single(
+    Ok(Scene::single(
         mesh,
         view.material,
         camera,
         lighting,
         view.width,
         view.height,
-    );
-    s.options = RenderOptions {
-        shading: view.shading,
-        ..RenderOptions::DEFAULT
-    };
-    Ok(s)
+    ))
 }

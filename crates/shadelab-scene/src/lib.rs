@@ -40,6 +40,9 @@ pub struct MeshSource {
 pub struct LoadedScene {
     /// The validated scene.
     pub scene: Scene,
+    /// The file's `[shading]` section (shading, interpolation, polygons, clamp) over the
+    /// default render options.
+    pub options: RenderOptions,
     /// One entry per mesh in `scene.meshes`.
     pub mesh_sources: Vec<MeshSource>,
 }
@@ -676,10 +679,10 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
         materials,
         meshes,
         graph,
-        options,
     };
     Ok(LoadedScene {
         scene,
+        options,
         mesh_sources,
     })
 }

@@ -106,7 +106,7 @@ fn config(a: &Args) -> Result<Config> {
 /// Run `shadelab analyze highlights`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = config(&a)?;
-    let (name, mut scene) = a.common.scene(
+    let (name, mut scene, options) = a.common.scene(
         a.common.load()?,
         || Ok(bare_view(a.view_from, a.light_from)),
         &[
@@ -122,7 +122,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }
-    let report = analyze(&HlInput { scene }, &cfg)?;
+    let report = analyze(&HlInput { scene, options }, &cfg)?;
     print_summary(&name, &report);
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {

@@ -121,7 +121,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         })?),
         None => None,
     };
-    let (name, mut scene) = a.common.scene(
+    let (name, scene, mut options) = a.common.scene(
         a.common.load()?,
         || {
             Ok(ViewSpec {
@@ -135,13 +135,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ],
     )?;
     if let Some(s) = shading {
-        scene.options.shading = s;
+        options.shading = s;
     }
     let input_path = Path::new(&a.common.input);
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[input_path], false)?;
     }
-    let report = analyze(&MbInput { scene }, &cfg)?;
+    let report = analyze(&MbInput { scene, options }, &cfg)?;
     print_summary(&name, &report);
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {

@@ -12,7 +12,7 @@ pub mod silhouette;
 
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use shadelab_core::Scene;
+use shadelab_core::{RenderOptions, Scene};
 use shadelab_report::output::write_atomic;
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::path::{Path, PathBuf};
@@ -98,7 +98,7 @@ impl Common {
         v
     }
 
-    /// The scene to analyze and its name, with `--threads` applied. A bare mesh is seen with
+    /// The scene to analyze, its render options (with `--threads` applied) and its name. A bare mesh is seen with
     /// `bare` (the command's default view, given this command's overrides by [`Common::view`]);
     /// a scene file keeps its camera and lights, takes `--width`/`--height`, and refuses the
     /// bare-mesh-only flags of `mesh_only` (name, given) that were given.
@@ -107,12 +107,12 @@ impl Common {
         input: Input,
         bare: impl FnOnce() -> Result<ViewSpec>,
         mesh_only: &[(&str, bool)],
-    ) -> Result<(String, Scene)> {
-        let (name, mut scene) = match input {
+    ) -> Result<(String, Scene, RenderOptions)> {
+        let (name, scene, mut opts) = match input {
             Input::Mesh(m) => {
                 let view = self.view(bare()?);
                 let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-                (m.name, scene)
+                (m.name, scene, view.render_options())
             }
             Input::Scene(s) => {
                 let given: Vec<&str> = mesh_only.iter().filter(|f| f.1).map(|f| f.0).collect();
@@ -127,11 +127,11 @@ impl Common {
                 let mut scene = s.scene;
                 scene.width = self.width.unwrap_or(scene.width);
                 scene.height = self.height.unwrap_or(scene.height);
-                (self.input.clone(), scene)
+                (self.input.clone(), scene, s.options)
             }
         };
-        scene.options.threads = self.threads;
-        Ok((name, scene))
+        opts.threads = self.threads;
+        Ok((name, scene, opts))
     }
 
     /// Write `report` as pretty JSON to `--json`, if given.

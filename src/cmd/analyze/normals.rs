@@ -10,7 +10,7 @@ use analyze_normals::{
 };
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use shadelab_core::{Mesh, Scene, Shading, render};
+use shadelab_core::{Mesh, RenderOptions, Scene, Shading, render};
 use shadelab_mesh::normals::{self, DEFAULT_WELD_REL_TOL, Weighting};
 use shadelab_mesh::triangulate::{Triangulation, triangulate};
 use shadelab_report::images::{Encoding8, to_u8, write_png_rgb8};
@@ -173,7 +173,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     mesh: mesh.clone(),
                     surface: None,
                 },
-                Some(s.scene),
+                Some((s.scene, s.options)),
             )
         }
     };
@@ -189,20 +189,25 @@ pub fn run(a: Args) -> Result<ExitCode> {
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
-        let (scene, mesh_index) = match scene {
-            Some(mut s) => {
+        let (scene, options, mesh_index) = match scene {
+            Some((mut s, options)) => {
                 s.meshes[a.mesh_index] = render_mesh(&input.mesh, &cfg);
                 s.width = a.common.width.unwrap_or(s.width);
                 s.height = a.common.height.unwrap_or(s.height);
-                (s, a.mesh_index)
+                (s, options, a.mesh_index)
             }
-            None => (
-                scene_for_mesh(render_mesh(&input.mesh, &cfg), &a.common.view(view))
-                    .map_err(anyhow::Error::msg)?,
-                0,
-            ),
+            None => {
+                let view = a.common.view(view);
+                let scene = scene_for_mesh(render_mesh(&input.mesh, &cfg), &view)
+                    .map_err(anyhow::Error::msg)?;
+                (scene, view.render_options(), 0)
+            }
         };
-        renders(dir, scene, mesh_index, &report, a.common.threads)?;
+        let options = RenderOptions {
+            threads: a.common.threads,
+            ..options
+        };
+        renders(dir, scene, &options, mesh_index, &report)?;
         eprintln!("wrote plots to {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -403,19 +408,17 @@ fn render_mesh(mesh: &Mesh, cfg: &Config) -> Mesh {
 /// Gouraud and flat renders with the flagged vertices marked (red discs where visible).
 fn renders(
     dir: &Path,
-    mut scene: Scene,
+    scene: Scene,
+    options: &RenderOptions,
     mesh_index: usize,
     r: &Report,
-    threads: usize,
 ) -> Result<()> {
-    scene.options.threads = threads;
     let mut visible = 0;
     for (shading, file) in [
         (Shading::Gouraud, "render_gouraud.png"),
         (Shading::Flat, "render_flat.png"),
     ] {
-        scene.options.shading = shading;
-        let out = render(&scene).context("rendering the mesh")?;
+        let out = render(&scene, &options.with_shading(shading)).context("rendering the mesh")?;
         let fb = &out.fb;
         let (w, h) = (fb.width as i64, fb.height as i64);
         let mut rgb: Vec<u8> = fb

@@ -8,6 +8,7 @@ use super::silhouette::view_with;
 use analyze_perspective::{Config, Input as PInput, QuadView, Report, receding_quad};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 
@@ -45,7 +46,7 @@ fn parse_fixture(s: &str) -> Option<Result<(f32, QuadView)>> {
 
 /// Run `shadelab analyze perspective`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let (name, mut scene) = match parse_fixture(&a.common.input) {
+    let (name, scene, mut options) = match parse_fixture(&a.common.input) {
         Some(fx) => {
             let (rho, view) = fx?;
             if a.view_from.is_some() || a.up.is_some() || a.common.fovy_deg.is_some() {
@@ -61,7 +62,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 bail!("--width and --height must be at least 1");
             }
             let scene = receding_quad(rho, view, w, h).map_err(anyhow::Error::msg)?;
-            (a.common.input.clone(), scene)
+            (a.common.input.clone(), scene, RenderOptions::DEFAULT)
         }
         None => a.common.scene(
             a.common.load()?,
@@ -75,12 +76,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.common.threads == 0 {
         bail!("--threads must be at least 1");
     }
-    scene.options.threads = a.common.threads;
+    options.threads = a.common.threads;
     if let Some(j) = &a.common.json {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }
-    let report = analyze_perspective::analyze(&PInput { name, scene }, &Config::DEFAULT)
-        .context("perspective analysis")?;
+    let input = PInput {
+        name,
+        scene,
+        options,
+    };
+    let report =
+        analyze_perspective::analyze(&input, &Config::DEFAULT).context("perspective analysis")?;
     print_summary(&report);
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {

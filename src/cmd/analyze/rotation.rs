@@ -57,7 +57,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         "gouraud" => Quantity::GouraudLuminance,
         other => bail!("--quantity must be auto, scalar or gouraud, got {other:?}"),
     };
-    let (name, scene) = a.common.scene(
+    let (name, scene, options) = a.common.scene(
         a.common.load()?,
         || view_with(a.view_from, a.up),
         &[
@@ -71,6 +71,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let input = RInput {
         name,
         scene,
+        options,
         points: (!a.points.is_empty()).then(|| a.points.clone()),
     };
     let config = Config {

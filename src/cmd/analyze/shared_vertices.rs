@@ -93,7 +93,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for out in a.common.json.iter().chain(&a.fix) {
         guard_inputs(out, &[input_path], a.force && Some(out) == a.fix.as_ref())?;
     }
-    let (name, mut scene) = a.common.scene(
+    let (name, scene, mut options) = a.common.scene(
         a.common.load()?,
         || {
             Ok(ViewSpec {
@@ -104,7 +104,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &[],
     )?;
     if let Some(s) = shading {
-        scene.options.shading = s;
+        options.shading = s;
     }
     if a.fix.is_some() && scene.meshes.len() != 1 {
         bail!(
@@ -113,7 +113,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     let fix_mesh = a.fix.as_ref().map(|_| scene.meshes[0].clone());
-    let report = analyze(&SvInput { scene }, &cfg)?;
+    let report = analyze(&SvInput { scene, options }, &cfg)?;
     print_summary(&name, &report);
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {

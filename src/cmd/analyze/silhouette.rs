@@ -74,11 +74,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         bail!("--sweep: every N must be at least 3, got {bad}");
     }
     let loaded = a.common.load()?;
-    let (name, scene, surface) = match loaded {
+    let (name, scene, surface, mut options) = match loaded {
         Input::Mesh(m) => {
             let view = a.common.view(view_with(a.view_from, a.up)?);
             let scene = scene_for_mesh(m.mesh, &view).map_err(anyhow::Error::msg)?;
-            (m.name, scene, m.surface)
+            (m.name, scene, m.surface, view.render_options())
         }
         Input::Scene(s) => {
             if a.view_from.is_some() || a.up.is_some() {
@@ -87,11 +87,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             let mut scene = s.scene;
             scene.width = a.common.width.unwrap_or(scene.width);
             scene.height = a.common.height.unwrap_or(scene.height);
-            (a.common.input.clone(), scene, None)
+            (a.common.input.clone(), scene, None, s.options)
         }
     };
-    let mut scene = scene;
-    scene.options.threads = a.common.threads;
+    options.threads = a.common.threads;
     let reference = match &a.reference {
         Some(p) => {
             let loaded = shadelab_mesh::obj::load_obj(p)
@@ -121,6 +120,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let input = SilInput {
         name,
         scene,
+        options,
         surface,
         reference,
     };

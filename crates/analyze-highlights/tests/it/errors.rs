@@ -3,6 +3,7 @@
 use analyze_highlights::sweep::Sweep;
 use analyze_highlights::{Config, Error, Input, analyze};
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Camera, Lighting, Material, Projection, Scene};
 use shadelab_mesh::generate::uv_sphere;
 
@@ -31,6 +32,7 @@ fn analytic_scene_without_lights_is_refused() {
     let e = analyze(
         &Input {
             scene: unlit(Material::PLASTIC),
+            options: RenderOptions::DEFAULT,
         },
         &Config::DEFAULT,
     )
@@ -43,7 +45,14 @@ fn analytic_scene_without_lights_is_refused() {
 fn analytic_material_without_specular_is_refused() {
     let mut s = unlit(Material::LAMBERT);
     s.lighting.lights = vec![shadelab_core::Light::directional(Vec3::Z, Vec3::ONE).unwrap()];
-    let e = analyze(&Input { scene: s }, &Config::DEFAULT).unwrap_err();
+    let e = analyze(
+        &Input {
+            scene: s,
+            options: RenderOptions::DEFAULT,
+        },
+        &Config::DEFAULT,
+    )
+    .unwrap_err();
     assert!(matches!(e, Error::NoSpecular), "{e}");
 }
 
@@ -51,6 +60,7 @@ fn analytic_material_without_specular_is_refused() {
 fn analytic_bad_sweeps_are_named() {
     let s = Input {
         scene: unlit(Material::PLASTIC),
+        options: RenderOptions::DEFAULT,
     };
     for (sweep, word) in [
         (

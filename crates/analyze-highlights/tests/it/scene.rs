@@ -25,7 +25,7 @@ fn sphere_scene(segments: u32, rings: u32, to_light: Vec3, n: f32) -> Scene {
         specular: Specular::Phong,
         depth_cue: None,
     };
-    let mut s = Scene::single(
+    Scene::single(
         g.mesh,
         Material {
             n,
@@ -35,9 +35,7 @@ fn sphere_scene(segments: u32, rings: u32, to_light: Vec3, n: f32) -> Scene {
         lighting,
         161,
         161,
-    );
-    s.options = RenderOptions::DEFAULT;
-    s
+    )
 }
 
 #[test]
@@ -47,6 +45,7 @@ fn analytic_coarse_sphere_loses_more_than_a_fine_one() {
     let coarse = analyze(
         &Input {
             scene: sphere_scene(8, 4, l, 50.0),
+            options: RenderOptions::DEFAULT,
         },
         &cfg,
     )
@@ -54,6 +53,7 @@ fn analytic_coarse_sphere_loses_more_than_a_fine_one() {
     let fine = analyze(
         &Input {
             scene: sphere_scene(64, 32, l, 50.0),
+            options: RenderOptions::DEFAULT,
         },
         &cfg,
     )

@@ -3,6 +3,7 @@
 
 use analyze_highlights::sweep::{MIN_PREDICTION, Placement, Sweep, run, scene};
 use analyze_highlights::{Config, compare_scene, predicted_loss};
+use shadelab_core::RenderOptions;
 use shadelab_core::Specular;
 use std::f64::consts::PI;
 
@@ -78,7 +79,7 @@ fn analytic_blinn_phong_uses_delta_and_phong_two_delta() {
     ] {
         let mut s = scene(Placement::EdgeMidpoint, segments, n, 201).expect("scene");
         s.lighting.specular = specular;
-        let c = compare_scene(&s, &cfg).expect("compared");
+        let c = compare_scene(&s, &RenderOptions::DEFAULT, &cfg).expect("compared");
         let p = c.prediction.expect("a prediction");
         assert!(
             p.exact,

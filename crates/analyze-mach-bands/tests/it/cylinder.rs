@@ -5,7 +5,7 @@
 //! geometry, see `gouraud_slope`).
 
 use super::{lighting, ortho_camera, scene};
-use analyze_mach_bands::{Axis, Config, Input, Report, analyze};
+use analyze_mach_bands::{Axis, Config, Report, analyze};
 use glam::Vec3;
 use shadelab_core::{Material, Shading};
 use shadelab_mesh::generate::cylinder;
@@ -58,8 +58,8 @@ fn run(shading: Shading) -> (Report, shadelab_core::Scene) {
         SIZE,
         shading,
     );
-    let r = analyze(&Input { scene: s.clone() }, &Config::DEFAULT).expect("analysis runs");
-    (r, s)
+    let r = analyze(&s, &Config::DEFAULT).expect("analysis runs");
+    (r, s.scene)
 }
 
 fn phi(j: u32) -> f64 {

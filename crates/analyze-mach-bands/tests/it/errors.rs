@@ -5,7 +5,7 @@ use analyze_mach_bands::{Config, Error, Input, Signal, analyze};
 use shadelab_core::{Lighting, Material, Shading};
 use shadelab_mesh::generate::cylinder;
 
-fn unlit() -> shadelab_core::Scene {
+fn unlit() -> Input {
     scene(
         cylinder(8, false).unwrap().mesh,
         Material::PLASTIC,
@@ -18,7 +18,7 @@ fn unlit() -> shadelab_core::Scene {
 
 #[test]
 fn analytic_scene_without_lights_is_refused_for_luminance() {
-    let e = analyze(&Input { scene: unlit() }, &Config::DEFAULT).unwrap_err();
+    let e = analyze(&unlit(), &Config::DEFAULT).unwrap_err();
     assert!(matches!(e, Error::NoLights), "{e}");
     assert!(e.to_string().contains("no lights"));
 }
@@ -29,13 +29,13 @@ fn analytic_scalar_signal_needs_scalars() {
         signal: Signal::Scalar,
         ..Config::DEFAULT
     };
-    let e = analyze(&Input { scene: unlit() }, &cfg).unwrap_err();
+    let e = analyze(&unlit(), &cfg).unwrap_err();
     assert!(matches!(e, Error::NoScalars), "{e}");
 }
 
 #[test]
 fn analytic_bad_parameters_are_named() {
-    let s = Input { scene: unlit() };
+    let s = unlit();
     for (cfg, word) in [
         (
             Config {

@@ -5,6 +5,7 @@ mod cylinder;
 mod errors;
 mod ramp;
 
+use analyze_mach_bands::Input;
 use glam::Vec3;
 use shadelab_core::{
     Camera, Light, Lighting, Material, Projection, RenderOptions, Scene, Shading, Specular,
@@ -33,7 +34,7 @@ pub fn lighting(to_light: Vec3, ambient: f32) -> Lighting {
     }
 }
 
-/// A scene of one mesh with `material`, shaded by `shading`.
+/// The analyzer's input for one mesh with `material`, shaded by `shading`.
 pub fn scene(
     mesh: shadelab_core::Mesh,
     material: Material,
@@ -41,8 +42,9 @@ pub fn scene(
     lighting: Lighting,
     size: u32,
     shading: Shading,
-) -> Scene {
-    let mut s = Scene::single(mesh, material, camera, lighting, size, size);
-    s.options = RenderOptions::DEFAULT.with_shading(shading);
-    s
+) -> Input {
+    Input {
+        scene: Scene::single(mesh, material, camera, lighting, size, size),
+        options: RenderOptions::DEFAULT.with_shading(shading),
+    }
 }

@@ -4,7 +4,7 @@
 //! constant and linear luminance exactly).
 
 use super::{lighting, ortho_camera, scene};
-use analyze_mach_bands::{Config, Inhibition, Input, Signal, analyze, perceive_1d};
+use analyze_mach_bands::{Config, Inhibition, Signal, analyze, perceive_1d};
 use glam::Vec3;
 use shadelab_core::{Material, Shading};
 use shadelab_mesh::generate::plane_grid;
@@ -118,7 +118,7 @@ fn analytic_plane_grid_scalar_ramp_bands_at_the_knee_edges() {
         signal: Signal::Scalar,
         ..Config::DEFAULT
     };
-    let r = analyze(&Input { scene: s }, &cfg).expect("analysis runs");
+    let r = analyze(&s, &cfg).expect("analysis runs");
     assert_eq!(r.counts.silhouette, 0);
     let vertical = |i: u32| {
         r.edges.iter().filter(move |e| {

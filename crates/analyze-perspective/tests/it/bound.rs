@@ -3,6 +3,7 @@
 
 use analyze_perspective::{Config, Error, Input, analyze};
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Camera, Light, Lighting, Material, Projection, Scene};
 use shadelab_mesh::generate::generate;
 
@@ -38,6 +39,7 @@ fn analytic_closed_form_bounds_every_triangle() {
             &Input {
                 name: name.into(),
                 scene: scene(name, eye, 90.0, 0.05),
+                options: RenderOptions::DEFAULT,
             },
             &Config::DEFAULT,
         )
@@ -69,6 +71,7 @@ fn camera_inside_the_mesh_gets_a_warning_not_a_panic() {
         &Input {
             name: "inside".into(),
             scene: s,
+            options: RenderOptions::DEFAULT,
         },
         &Config::DEFAULT,
     )
@@ -95,6 +98,7 @@ fn mesh_out_of_view_is_an_error() {
         &Input {
             name: "behind".into(),
             scene: s,
+            options: RenderOptions::DEFAULT,
         },
         &Config::DEFAULT,
     )

@@ -1,6 +1,7 @@
 //! The receding quad: the closed form exactly, and nothing at all orthographically.
 
 use analyze_perspective::{Config, Input, QuadView, analyze, closed_form, receding_quad};
+use shadelab_core::RenderOptions;
 
 /// The issue's tolerance on the maximum error.
 const ISSUE_TOL: f64 = 0.01;
@@ -15,6 +16,7 @@ fn run(rho: f32, view: QuadView) -> analyze_perspective::Report {
     let input = Input {
         name: format!("receding-quad-{rho}"),
         scene,
+        options: RenderOptions::DEFAULT,
     };
     analyze(&input, &Config::DEFAULT).unwrap()
 }

@@ -3,11 +3,13 @@
 use crate::scene;
 use analyze_rotation::{Config, Error, Input, Quantity, analyze};
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 
 fn input(name: &str) -> Input {
     Input {
         name: name.into(),
         scene: scene(name, false),
+        options: RenderOptions::DEFAULT,
         points: None,
     }
 }

@@ -3,6 +3,7 @@
 use crate::scene;
 use analyze_rotation::{Config, Input, Quantity, analyze};
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 
 /// The tolerance on the scanline centre value.
 const CENTRE_TOL: f64 = 0.02;
@@ -14,6 +15,7 @@ fn saddle(perspective: bool, angles: usize) -> analyze_rotation::Report {
     let input = Input {
         name: "saddle-quad".into(),
         scene: scene("saddle-quad", perspective),
+        options: RenderOptions::DEFAULT,
         points: None,
     };
     analyze(
@@ -86,6 +88,7 @@ fn analytic_rotation_turns_counter_clockwise() {
     let input = Input {
         name: "saddle-quad".into(),
         scene: scene("saddle-quad", false),
+        options: RenderOptions::DEFAULT,
         points: Some(vec![Vec3::new(0.9, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0)]),
     };
     let r = analyze(
@@ -112,6 +115,7 @@ fn analytic_triangles_are_invariant_on_any_mesh() {
     let input = Input {
         name: "torus-12x6".into(),
         scene: scene("torus-12x6", true),
+        options: RenderOptions::DEFAULT,
         points: None,
     };
     let r = analyze(

@@ -2,7 +2,7 @@
 //! and each jump equals I(C) − [(1 − t) I(A) + t I(B)] (docs/model.md §4).
 
 use crate::common::{gouraud, grid_scene, model, normal_at, quadtree_grid};
-use analyze_shared_vertices::{Config, Input, JumpModel, MEASURE_BAND_PX, analyze};
+use analyze_shared_vertices::{Config, JumpModel, MEASURE_BAND_PX, analyze};
 use glam::DVec3;
 use shadelab_core::Shading;
 
@@ -16,9 +16,7 @@ const ANGLE_TOL_DEG: f64 = 0.05;
 
 fn run(shading: Shading) -> (analyze_shared_vertices::Report, Vec<(f64, f64)>) {
     let (mesh, expected) = quadtree_grid();
-    let input = Input {
-        scene: grid_scene(mesh, shading),
-    };
+    let input = grid_scene(mesh, shading);
     (analyze(&input, &Config::default()).unwrap(), expected)
 }
 
@@ -148,13 +146,7 @@ fn analytic_off_midpoint_t_vertex_jump_matches_the_closed_form() {
         .with_normals(n)
         .unwrap();
     for shading in [Shading::Gouraud, Shading::Phong] {
-        let r = analyze(
-            &Input {
-                scene: grid_scene(mesh.clone(), shading),
-            },
-            &Config::default(),
-        )
-        .unwrap();
+        let r = analyze(&grid_scene(mesh.clone(), shading), &Config::default()).unwrap();
         assert_eq!(r.t_vertices, 1);
         let v = &r.vertices[0];
         assert_eq!((v.vertex, v.face, v.edge), (6, 0, [1, 2]));
@@ -188,9 +180,9 @@ fn analytic_off_midpoint_t_vertex_jump_matches_the_closed_form() {
 fn analytic_render_shows_the_closed_form_jump_along_every_t_edge() {
     for shading in [Shading::Gouraud, Shading::Phong] {
         let (mesh, _) = quadtree_grid();
-        let mut scene = grid_scene(mesh, shading);
-        (scene.width, scene.height) = (384, 384);
-        let r = analyze(&Input { scene }, &Config::default()).unwrap();
+        let mut input = grid_scene(mesh, shading);
+        (input.scene.width, input.scene.height) = (384, 384);
+        let r = analyze(&input, &Config::default()).unwrap();
         for e in &r.edges {
             let len = e.screen_length_px.unwrap();
             // The plane fitted on the T side spans ±MEASURE_BAND_PX around the kink at C,

@@ -1,7 +1,9 @@
 //! Test meshes and scenes: a quadtree-refined grid whose T-vertices are known by construction,
 //! and an independent f64 evaluation of the illumination model (docs/model.md §1).
 
+use analyze_shared_vertices::Input;
 use glam::{DVec3, Vec3};
+use shadelab_core::RenderOptions;
 use shadelab_core::{
     Camera, Light, Lighting, Material, Mesh, Projection, Scene, Shading, Specular,
 };
@@ -96,8 +98,9 @@ pub const TO_SUN: Vec3 = Vec3::new(0.3, -0.2, 1.0);
 /// Intensity of each light.
 pub const LIGHT_I: f32 = 0.6;
 
-/// The grid under a perspective camera, a point light and a directional light.
-pub fn grid_scene(mesh: Mesh, shading: Shading) -> Scene {
+/// The analyzer input of the grid under a perspective camera, a point light and a directional
+/// light, shaded by `shading`.
+pub fn grid_scene(mesh: Mesh, shading: Shading) -> Input {
     let camera = Camera::new(
         EYE,
         Vec3::new(2.0, 2.0, 0.0),
@@ -118,9 +121,10 @@ pub fn grid_scene(mesh: Mesh, shading: Shading) -> Scene {
         specular: Specular::Phong,
         depth_cue: None,
     };
-    let mut s = Scene::single(mesh, MATERIAL, camera, lighting, 128, 128);
-    s.options.shading = shading;
-    s
+    Input {
+        scene: Scene::single(mesh, MATERIAL, camera, lighting, 128, 128),
+        options: RenderOptions::DEFAULT.with_shading(shading),
+    }
 }
 
 /// The model in f64 at point `p` with unit normal `n`: ambient, then for both lights

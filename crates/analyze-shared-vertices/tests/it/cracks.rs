@@ -5,6 +5,7 @@
 use crate::common::{grid_scene, quadtree_grid};
 use analyze_shared_vertices::{Config, Input, analyze};
 use glam::{DVec2, Vec3};
+use shadelab_core::RenderOptions;
 use shadelab_core::{
     Camera, Light, Lighting, Material, Mesh, Projection, Scene, Shading, Specular, render,
 };
@@ -60,9 +61,7 @@ fn scene(mesh: Mesh) -> Scene {
         specular: Specular::Phong,
         depth_cue: None,
     };
-    let mut s = Scene::single(mesh, Material::PLASTIC, camera, lighting, SIZE, SIZE);
-    s.options.shading = Shading::Gouraud;
-    s
+    Scene::single(mesh, Material::PLASTIC, camera, lighting, SIZE, SIZE)
 }
 
 fn config() -> Config {
@@ -110,7 +109,14 @@ fn centres_inside(t: [DVec2; 3], w: u32, h: u32) -> (usize, usize) {
 #[test]
 fn analytic_gap_t_vertex_cracks_exactly_the_sliver_centres() {
     let s = scene(patch(DELTA));
-    let r = analyze(&Input { scene: s.clone() }, &config()).unwrap();
+    let r = analyze(
+        &Input {
+            scene: s.clone(),
+            options: RenderOptions::DEFAULT,
+        },
+        &config(),
+    )
+    .unwrap();
     assert_eq!(r.t_vertices, 1);
     let sliver = [
         screen(&s, 1.0, 0.0),
@@ -132,7 +138,14 @@ fn analytic_gap_t_vertex_cracks_exactly_the_sliver_centres() {
 #[test]
 fn analytic_overlapping_t_vertex_double_hits_exactly_the_sliver_centres() {
     let s = scene(patch(-DELTA));
-    let r = analyze(&Input { scene: s.clone() }, &config()).unwrap();
+    let r = analyze(
+        &Input {
+            scene: s.clone(),
+            options: RenderOptions::DEFAULT,
+        },
+        &config(),
+    )
+    .unwrap();
     assert_eq!(r.t_vertices, 1);
     let sliver = [
         screen(&s, 1.0, 0.0),
@@ -156,7 +169,14 @@ fn analytic_repaired_patch_has_no_t_junction_no_crack_and_full_coverage() {
         assert_eq!((fixed.inserted, fixed.remaining), (1, 0));
         assert!(find_t_vertices(&fixed.mesh, &topo()).is_empty());
         let s = scene(fixed.mesh.clone());
-        let r = analyze(&Input { scene: s.clone() }, &config()).unwrap();
+        let r = analyze(
+            &Input {
+                scene: s.clone(),
+                options: RenderOptions::DEFAULT,
+            },
+            &config(),
+        )
+        .unwrap();
         assert_eq!(
             (r.t_vertices, r.crack_pixels, r.double_hit_pixels),
             (0, 0, 0)
@@ -164,7 +184,7 @@ fn analytic_repaired_patch_has_no_t_junction_no_crack_and_full_coverage() {
         assert_eq!(r.max_abs_jump, 0.0);
         // Independently of the analyzer: every centre inside the square [0, 2]² is covered
         // exactly once.
-        let out = render(&s).unwrap();
+        let out = render(&s, &RenderOptions::DEFAULT).unwrap();
         let (lo, hi) = (screen(&s, 0.0, 2.0), screen(&s, 2.0, 0.0));
         let mut checked = 0;
         for y in 0..SIZE {
@@ -216,13 +236,7 @@ fn analytic_repaired_grid_interpolates_through_every_former_t_vertex() {
         }
     }
     for shading in [Shading::Gouraud, Shading::Phong] {
-        let r = analyze(
-            &Input {
-                scene: grid_scene(fixed.mesh.clone(), shading),
-            },
-            &Config::default(),
-        )
-        .unwrap();
+        let r = analyze(&grid_scene(fixed.mesh.clone(), shading), &Config::default()).unwrap();
         assert_eq!(
             (r.t_vertices, r.crack_pixels, r.double_hit_pixels),
             (0, 0, 0)

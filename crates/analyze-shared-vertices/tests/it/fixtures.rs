@@ -7,6 +7,7 @@ use analyze_shared_vertices::lint::{Check, LintConfig, lint};
 use analyze_shared_vertices::{Config, Input, analyze};
 use glam::Vec3;
 use proptest::prelude::*;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Camera, Light, Lighting, Material, Mesh, Projection, Scene};
 use shadelab_mesh::repair::{find_t_vertices, split_t_junctions};
 use shadelab_mesh::topology::TopologyOptions;
@@ -68,6 +69,7 @@ fn analytic_conforming_fixtures_and_generators_have_no_t_vertex() {
         let r = analyze(
             &Input {
                 scene: framed(mesh.clone()),
+                options: RenderOptions::DEFAULT,
             },
             &Config::default(),
         )

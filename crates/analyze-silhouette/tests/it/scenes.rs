@@ -2,6 +2,7 @@
 
 use analyze_silhouette::Input;
 use glam::Vec3;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Camera, Light, Lighting, Material, Projection, Scene};
 use shadelab_mesh::generate::generate;
 
@@ -42,6 +43,7 @@ pub fn input(name: &str, eye: Vec3, fovy_deg: Option<f32>, ortho_height: f32) ->
     Input {
         name: g.name.clone(),
         scene: Scene::single(g.mesh, Material::PLASTIC, camera, lighting, SIDE, SIDE),
+        options: RenderOptions::DEFAULT,
         surface: g.surface,
         reference: None,
     }

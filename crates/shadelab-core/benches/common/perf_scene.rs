@@ -9,7 +9,7 @@
 use shadelab_core::glam::Vec3;
 use shadelab_core::{
     Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Mesh, Projection,
-    Scene, Shading, Specular,
+    RenderOptions, Scene, Shading, Specular,
 };
 
 /// The camera: eye at z = 2.04 looking at the origin, 40° vertical field of view.
@@ -62,7 +62,7 @@ pub fn uv_sphere(seg: u32, rings: u32) -> Mesh {
         .unwrap()
 }
 
-/// The benchmark scene: the sphere fills ~80 % of a 16:9 frame under a 40° perspective camera.
+/// The benchmark scene and its render options: the sphere fills ~80 % of a 16:9 frame under a 40° perspective camera.
 pub fn scene(
     width: u32,
     height: u32,
@@ -70,7 +70,7 @@ pub fn scene(
     rings: u32,
     lights: usize,
     shading: Shading,
-) -> Scene {
+) -> (Scene, RenderOptions) {
     let cam = camera();
     let lights = (0..lights)
         .map(|i| {
@@ -90,7 +90,7 @@ pub fn scene(
         specular: Specular::Phong,
         depth_cue: Some(DepthCue::new(1.0, 3.1, 1.0, 0.0, Vec3::splat(0.3)).unwrap()),
     };
-    let mut s = Scene::single(
+    let s = Scene::single(
         uv_sphere(seg, rings),
         Material::PLASTIC,
         cam,
@@ -98,6 +98,5 @@ pub fn scene(
         width,
         height,
     );
-    s.options.shading = shading;
-    s
+    (s, RenderOptions::DEFAULT.with_shading(shading))
 }

@@ -41,8 +41,8 @@ fn render_coverage(mesh: Mesh, cam: Camera, transform: Transform) -> Rendered {
         H,
     );
     scene.graph.nodes[0].transform = transform;
-    scene.options = RenderOptions::DEFAULT.with_shading(Shading::Flat);
-    let out = shadelab_core::render(&scene).expect("renders");
+    let opts = RenderOptions::DEFAULT.with_shading(Shading::Flat);
+    let out = shadelab_core::render(&scene, &opts).expect("renders");
     // Screen positions as the renderer computes them (same f32 operations), exact and snapped.
     let m = transform.matrix();
     let clip_from_world = cam.clip_from_view(W as f32 / H as f32) * cam.view_from_world();

@@ -291,9 +291,9 @@ proptest! {
             depth_cue: None,
         };
         let mat = Material::PLASTIC;
-        let mut scene = Scene::single(mesh, mat, cam, lighting.clone(), W, H);
-        scene.options = RenderOptions { threads, ..RenderOptions::DEFAULT.with_shading(shading) };
-        let out = shadelab_core::render(&scene).expect("renders");
+        let scene = Scene::single(mesh, mat, cam, lighting.clone(), W, H);
+        let opts = RenderOptions { threads, ..RenderOptions::DEFAULT.with_shading(shading) };
+        let out = shadelab_core::render(&scene, &opts).expect("renders");
         prop_assume!(out.stats.zero_area_faces == 0);
         prop_assert_eq!(out.primitives.len(), tris.len());
 

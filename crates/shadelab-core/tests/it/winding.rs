@@ -55,7 +55,7 @@ fn analytic_winding_number_counts_enclosing_surfaces() {
         (DVec3::new(3.0, 0.0, 0.0), 0.0),
         (DVec3::new(0.0, 0.0, 5.0), 0.0),
     ] {
-        let w = s.winding_number(p);
+        let w = s.winding_number(p, shadelab_core::render::DEFAULT_MAX_INSTANCES);
         assert!((w - want).abs() < WINDING_TOL, "{p}: {w}, expected {want}");
     }
 
@@ -90,7 +90,7 @@ fn analytic_winding_number_counts_enclosing_surfaces() {
         (DVec3::new(1.3, 0.0, 0.0), 1.0),
         (DVec3::new(2.0, 0.0, 0.0), 0.0),
     ] {
-        let w = two.winding_number(p);
+        let w = two.winding_number(p, shadelab_core::render::DEFAULT_MAX_INSTANCES);
         assert!(
             (w - want).abs() < WINDING_TOL,
             "two instances at {p}: {w}, expected {want}"

@@ -11,6 +11,7 @@ use crate::page::Figure;
 use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::{Value, json};
+use shadelab_core::RenderOptions;
 use shadelab_core::{Framebuffer, RenderOutput, Scene, Shading, render};
 use shadelab_scene::input::MeshInput;
 use std::path::{Path, PathBuf};
@@ -164,11 +165,13 @@ impl Ctx<'_> {
         self.dir.join(rel)
     }
 
-    /// Render `scene` once with its own options (single-threaded; see the module invariant).
-    pub fn render(&self, scene: &Scene) -> Result<RenderOutput> {
-        let mut s = scene.clone();
-        s.options.threads = 1;
-        render(&s).context("rendering")
+    /// Render `scene` once with `opts` (single-threaded; see the module invariant).
+    pub fn render(&self, scene: &Scene, opts: &RenderOptions) -> Result<RenderOutput> {
+        let opts = RenderOptions {
+            threads: 1,
+            ..*opts
+        };
+        render(scene, &opts).context("rendering")
     }
 
     /// Write a render as PNG at `rel` (+ an EXR beside it when a value exceeds 1); returns the
@@ -190,9 +193,7 @@ impl Ctx<'_> {
         let mut figures = Vec::new();
         let mut pngs = Vec::new();
         for (shading, name) in SHADINGS {
-            let mut s = scene.clone();
-            s.options.shading = shading;
-            let out = self.render(&s)?;
+            let out = self.render(scene, &RenderOptions::DEFAULT.with_shading(shading))?;
             let rel = format!("{stem}-{name}.png");
             figures.push(self.write_render(&rel, &out.fb, &format!("{what}, {name}"))?);
             pngs.push(rel);
@@ -279,6 +280,11 @@ pub fn view_for(name: &str, size: u32) -> shadelab_scene::input::ViewSpec {
         v.to_eye = Vec3::new(0.35, 0.6, 0.72);
     }
     v
+}
+
+/// The render options of [`scene_of`]'s scene: its view's (Phong shading).
+pub fn options_of(m: &MeshSource, size: u32) -> RenderOptions {
+    view_for(&m.name, size).render_options()
 }
 
 /// The default scene of a mesh source at the report's size.

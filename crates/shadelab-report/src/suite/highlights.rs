@@ -10,6 +10,7 @@ use analyze_highlights::sweep::{self, Placement, Sweep};
 use analyze_highlights::{Config, Input, analyze};
 use anyhow::{Context, Result};
 use serde_json::json;
+use shadelab_core::RenderOptions;
 
 /// The job of this section.
 pub fn job() -> Job {
@@ -69,9 +70,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         }),
         ..Config::DEFAULT
     };
-    let mut input_scene = s.clone();
-    input_scene.options.threads = 1;
-    let r = analyze(&Input { scene: input_scene }, &cfg).context("highlights analysis")?;
+    let input = Input {
+        scene: s.clone(),
+        options: RenderOptions::DEFAULT,
+    };
+    let r = analyze(&input, &cfg).context("highlights analysis")?;
     let mut table = Table::new([
         "scene",
         "peak loss, measured",

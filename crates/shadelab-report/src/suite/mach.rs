@@ -10,6 +10,7 @@ use analyze_mach_bands::{Config, Input, Report, analyze};
 use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::json;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Material, Scene, Shading};
 use std::f32::consts::TAU;
 
@@ -29,7 +30,7 @@ fn to_light() -> Vec3 {
     Vec3::new(-0.5, 0.0, 0.866_025_4)
 }
 
-fn scene(size: u32, shading: Shading) -> Result<Scene> {
+fn scene(size: u32, shading: Shading) -> Result<(Scene, RenderOptions)> {
     let g = shadelab_mesh::generate::generate(&format!("cylinder-{FACETS}"))?;
     let mut v = view_for("plane", size);
     v.to_eye = Vec3::Z;
@@ -37,7 +38,7 @@ fn scene(size: u32, shading: Shading) -> Result<Scene> {
     v.material = Material::LAMBERT;
     v.ambient = 0.0;
     v.shading = shading;
-    scene_with(&g.mesh, &v)
+    Ok((scene_with(&g.mesh, &v)?, v.render_options()))
 }
 
 /// Unit direction of longitude φ (the generator's convention: from +x toward +z).
@@ -80,14 +81,14 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     let mut figs = Vec::new();
     let mut reports: Vec<Report> = Vec::new();
     for (shading, name) in super::common::SHADINGS {
-        let s = scene(size, shading)?;
-        let out = ctx.render(&s)?;
+        let (s, options) = scene(size, shading)?;
+        let out = ctx.render(&s, &options)?;
         figs.push(ctx.write_render(
             &format!("mach-bands/cylinder-{name}.png"),
             &out.fb,
             &format!("cylinder-{FACETS}, {name}"),
         )?);
-        let r = analyze(&Input { scene: s }, &Config::DEFAULT)
+        let r = analyze(&Input { scene: s, options }, &Config::DEFAULT)
             .with_context(|| format!("mach-bands on the {name} render"))?;
         reports.push(r);
     }
@@ -114,7 +115,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     sec.push(Block::Table(summary));
 
     // Per edge: measured against the closed forms.
-    let s = scene(size, Shading::Gouraud)?;
+    let (s, _) = scene(size, Shading::Gouraud)?;
     let screen_x = |j: u32| -> Option<f64> {
         let p = on_circle(TAU * (j % FACETS) as f32 / FACETS as f32);
         s.camera

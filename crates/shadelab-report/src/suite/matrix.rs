@@ -3,11 +3,12 @@
 //! An analyzer that does not apply (no analytic surface for the silhouette, no highlight) gives
 //! a note, not a failure. Invariant: writes no files.
 
-use super::common::{MeshSource, pruned, scene_of};
+use super::common::{MeshSource, options_of, pruned, scene_of};
 use super::{Ctx, Job, SectionOut};
 use crate::page::{Block, Section, Table, num};
 use anyhow::Result;
 use serde_json::{Map, Value, json};
+use shadelab_core::RenderOptions;
 use shadelab_core::Shading;
 
 /// Column headers of [`cells`].
@@ -27,6 +28,7 @@ pub const HEADER: [&str; 9] = [
 pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec<String>)> {
     let size = ctx.settings.size;
     let scene = scene_of(m, size)?;
+    let options = options_of(m, size);
     let mut notes = Vec::new();
     let mut json = Map::new();
     let mut cells = vec![m.name.clone()];
@@ -34,11 +36,14 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
 
     // Mach bands on the flat and Gouraud renders.
     let mach = |shading| {
-        let mut s = scene.clone();
-        s.options.shading = shading;
-        s.options.threads = 1;
         analyze_mach_bands::analyze(
-            &analyze_mach_bands::Input { scene: s },
+            &analyze_mach_bands::Input {
+                scene: scene.clone(),
+                options: RenderOptions {
+                    threads: 1,
+                    ..options.with_shading(shading)
+                },
+            },
             &analyze_mach_bands::Config::DEFAULT,
         )
     };
@@ -66,6 +71,7 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
     match analyze_highlights::analyze(
         &analyze_highlights::Input {
             scene: scene.clone(),
+            options,
         },
         &analyze_highlights::Config::DEFAULT,
     ) {
@@ -91,6 +97,7 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
         &analyze_silhouette::Input {
             name: m.name.clone(),
             scene: scene.clone(),
+            options,
             surface: m.input.surface,
             reference: None,
         },
@@ -120,6 +127,7 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
             &analyze_perspective::Input {
                 name: m.name.clone(),
                 scene: s,
+                options: v.render_options(),
             },
             &analyze_perspective::Config::DEFAULT,
         )
@@ -151,6 +159,7 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
         &analyze_rotation::Input {
             name: m.name.clone(),
             scene: scene.clone(),
+            options,
             points: None,
         },
         &analyze_rotation::Config {
@@ -227,11 +236,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
 /// two cells, JSON and notes.
 pub fn mesh_level(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec<String>)> {
     let scene = scene_of(m, ctx.settings.size)?;
+    let options = options_of(m, ctx.settings.size);
     let mut cells = Vec::new();
     let mut json = Map::new();
     let mut notes = Vec::new();
     match analyze_shared_vertices::analyze(
-        &analyze_shared_vertices::Input { scene },
+        &analyze_shared_vertices::Input { scene, options },
         &analyze_shared_vertices::Config::DEFAULT,
     ) {
         Ok(r) => {

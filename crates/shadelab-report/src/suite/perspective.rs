@@ -10,6 +10,7 @@ use analyze_perspective::{Config, Input, analyze};
 use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::json;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Interpolation, Shading};
 
 /// The generator shown.
@@ -65,10 +66,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &format!("{MESH}, perspective-correct"),
     )?;
     let mut figs = t.figures.clone();
-    let mut affine = scene.clone();
-    affine.options.shading = Shading::Gouraud;
-    affine.options.interpolation = Interpolation::Affine;
-    let out = ctx.render(&affine)?;
+    let affine = RenderOptions {
+        interpolation: Interpolation::Affine,
+        ..v.render_options().with_shading(Shading::Gouraud)
+    };
+    let out = ctx.render(&scene, &affine)?;
     figs.push(ctx.write_render(
         "perspective/plane-gouraud-affine.png",
         &out.fb,
@@ -79,6 +81,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &Input {
             name: MESH.into(),
             scene,
+            options: v.render_options(),
         },
         &Config::DEFAULT,
     )

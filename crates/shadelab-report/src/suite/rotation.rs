@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::json;
 use shadelab_core::PolygonMode;
+use shadelab_core::RenderOptions;
 
 /// The generator shown.
 const MESH: &str = "saddle-quad";
@@ -55,9 +56,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         let a = deg.to_radians();
         let mut vr = v;
         vr.up = Vec3::new(-a.sin(), a.cos(), 0.0);
-        let mut s = scene_with(&g.mesh, &vr)?;
-        s.options.polygon_mode = PolygonMode::Scanline;
-        let out = ctx.render(&s)?;
+        let s = scene_with(&g.mesh, &vr)?;
+        let scanline = RenderOptions {
+            polygon_mode: PolygonMode::Scanline,
+            ..vr.render_options()
+        };
+        let out = ctx.render(&s, &scanline)?;
         let rel = format!("rotation/scanline-scalar-{deg}deg.png");
         plots::heatmap_png(
             &ctx.path(&rel),
@@ -76,6 +80,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &Input {
             name: MESH.into(),
             scene,
+            options: v.render_options(),
             points: None,
         },
         &Config::DEFAULT,

@@ -45,11 +45,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     scene.lighting.lights = vec![Light::point(Vec3::new(1.0, 1.0, 0.6), Vec3::ONE)];
     let t = ctx.triplet("shared-vertices/patch", &scene, MESH)?;
     sec.push(Block::Figures(t.figures.clone()));
-    let mut gs = scene.clone();
-    gs.options.shading = Shading::Gouraud;
-    gs.options.threads = 1;
-    let r = analyze(&Input { scene: gs.clone() }, &Config::DEFAULT)
-        .context("shared-vertices analysis")?;
+    let gouraud_options = v.render_options().with_shading(Shading::Gouraud);
+    let input = Input {
+        scene: scene.clone(),
+        options: gouraud_options,
+    };
+    let r = analyze(&input, &Config::DEFAULT).context("shared-vertices analysis")?;
     // The jump as the image shows it: the two pixels either side of the T-edge on C's row.
     let gouraud = &t.outputs[1].fb;
     let mut table = Table::new([

@@ -60,6 +60,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &Input {
             name: MESH.into(),
             scene,
+            options: v.render_options(),
             surface: g.surface,
             reference: None,
         },
