@@ -155,17 +155,43 @@ pub fn escape_html(s: &str) -> String {
     out
 }
 
-/// Escape HTML and turn `code` spans into `<code>` elements.
+/// How the prose cites the project's statement of the model.
+pub const MODEL_CITATION: &str = "docs/model.md";
+
+/// The report's own copy of that document, written beside the page so that every citation
+/// resolves wherever the report folder is moved.
+pub const MODEL_FILE: &str = "model.md";
+
+/// Escape HTML, turn `code` spans into `<code>` elements and citations of the model into links
+/// to the report's copy of it.
 fn inline_html(s: &str) -> String {
     let mut out = String::new();
     for (i, part) in s.split('`').enumerate() {
         if i % 2 == 1 {
             let _ = write!(out, "<code>{}</code>", escape_html(part));
         } else {
-            out.push_str(&escape_html(part));
+            let link = format!("<a href=\"{MODEL_FILE}\">{MODEL_CITATION}</a>");
+            out.push_str(&escape_html(part).replace(MODEL_CITATION, &link));
         }
     }
     out
+}
+
+/// Markdown text with citations of the model linked to the report's copy of it.
+fn inline_md(s: &str) -> String {
+    let link = format!("[{MODEL_CITATION}]({MODEL_FILE})");
+    let parts: Vec<String> = s
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                part.to_owned()
+            } else {
+                part.replace(MODEL_CITATION, &link)
+            }
+        })
+        .collect();
+    parts.join("`")
 }
 
 /// Escape characters Markdown would read as table separators or markup in a cell.
@@ -300,7 +326,7 @@ fn block_html(out: &mut String, b: &Block) {
 fn block_md(out: &mut String, b: &Block) {
     match b {
         Block::Para(t) => {
-            let _ = writeln!(out, "{t}\n");
+            let _ = writeln!(out, "{}\n", inline_md(t));
         }
         Block::Heading(t) => {
             let _ = writeln!(out, "### {t}\n");
@@ -496,6 +522,28 @@ mod tests {
         let m = d.to_markdown();
         assert!(m.contains("![flat](img/a%20b.png)"));
         assert_eq!(d.files(), vec!["img/a b.png", "plots/x.svg"]);
+    }
+
+    /// A citation of the model in prose links to the copy the report writes beside the page,
+    /// in both formats; inside a code span it stays text.
+    #[test]
+    fn model_citations_link_to_the_report_copy() {
+        let mut s = Section::new("s", "S");
+        s.para("the closed form (docs/model.md §4), not `docs/model.md`");
+        let d = Document {
+            title: "T".into(),
+            sections: vec![s],
+            ..Default::default()
+        };
+        let h = d.to_html();
+        assert!(
+            h.contains("(<a href=\"model.md\">docs/model.md</a> §4)"),
+            "{h}"
+        );
+        assert!(h.contains("<code>docs/model.md</code>"), "{h}");
+        let m = d.to_markdown();
+        assert!(m.contains("([docs/model.md](model.md) §4)"), "{m}");
+        assert!(m.contains("`docs/model.md`"), "{m}");
     }
 
     #[test]

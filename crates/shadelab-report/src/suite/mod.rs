@@ -24,7 +24,7 @@ mod user;
 pub use common::{Ctx, MeshSource, Settings, SourceKind};
 
 use crate::output::write_atomic;
-use crate::page::{Block, Document, Section};
+use crate::page::{Block, Document, MODEL_FILE, Section};
 use crate::progress::Progress;
 use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
@@ -214,6 +214,12 @@ pub fn write_report(plan: &Plan, dir: &Path, progress: &Progress) -> Result<usiz
                 "report.md (this page in Markdown)".into(),
                 "report.md".into(),
             ),
+            (
+                "model.md (the model, its conventions and closed forms, which the page cites as \
+                 docs/model.md)"
+                    .into(),
+                MODEL_FILE.into(),
+            ),
         ],
     };
     let inputs: Vec<Value> = plan
@@ -234,6 +240,7 @@ pub fn write_report(plan: &Plan, dir: &Path, progress: &Progress) -> Result<usiz
     text.push('\n');
     pool.install(|| recompress_pngs(dir))?;
     write_atomic(&dir.join("metrics.json"), text.as_bytes())?;
+    write_atomic(&dir.join(MODEL_FILE), MODEL_TEXT.as_bytes())?;
     write_atomic(&dir.join("report.md"), doc.to_markdown().as_bytes())?;
     write_atomic(&dir.join("index.html"), doc.to_html().as_bytes())?;
     // Invariant check: the page links only to files that were written.
@@ -245,6 +252,9 @@ pub fn write_report(plan: &Plan, dir: &Path, progress: &Progress) -> Result<usiz
     progress.step("page written");
     Ok(doc.sections.len())
 }
+
+/// The project's statement of the model, copied into every report (the page cites it).
+const MODEL_TEXT: &str = include_str!("../../../../docs/model.md");
 
 /// Every file under `dir` with extension `ext`, sorted.
 fn files_with(dir: &Path, ext: &str) -> Result<Vec<PathBuf>> {
