@@ -4,8 +4,8 @@
 //! Exit status: 0 when no finding reaches `--deny` (default: error), 1 when one does (a file
 //! that cannot be read as a mesh is an error finding), 2 for usage errors and unreadable files.
 
-use analyze_shared_vertices::lint::{Check, Finding, LintConfig, LintReport, Severity, lint};
 use anyhow::{Result, bail};
+use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint};
 use shadelab_mesh::obj::{NormalsSource, ObjError, load_obj, obj_to_string};
 use shadelab_mesh::repair::split_t_junctions;
 use shadelab_report::output::{guard_inputs, write_atomic};

@@ -19,12 +19,9 @@
 //! mesh has the same vertices and silhouette, and two faces that share an edge cover each pixel
 //! centre on it exactly once, so wherever its coverage count differs from the original's near a
 //! T-edge, the original has a crack (fewer fragments) or a double hit (more).
-//! [`lint`] runs every mesh-level check at once, as a compiler's diagnostics.
 //!
 //! Invariant: every jump is computed with [`shadelab_core::Lighting::shade`] on the renderer's
 //! own world positions and normals, so a scene the renderer draws is the scene measured.
-
-pub mod lint;
 
 use glam::{DVec2, Vec3};
 use serde::Serialize;

@@ -3,7 +3,6 @@
 //! exactly the T-vertices their construction makes, and repair to none.
 
 use crate::common::quadtree_grid_with;
-use analyze_shared_vertices::lint::{Check, LintConfig, lint};
 use analyze_shared_vertices::{Config, Input, analyze};
 use glam::Vec3;
 use proptest::prelude::*;
@@ -67,7 +66,7 @@ fn analytic_conforming_fixtures_and_generators_have_no_t_vertex() {
     for (name, mesh) in conforming_meshes() {
         let r = analyze(
             &Input {
-                scene: framed(mesh.clone()),
+                scene: framed(mesh),
             },
             &Config::default(),
         )
@@ -76,12 +75,6 @@ fn analytic_conforming_fixtures_and_generators_have_no_t_vertex() {
             (r.t_vertices, r.crack_pixels, r.double_hit_pixels),
             (0, 0, 0),
             "{name}"
-        );
-        let l = lint(&mesh, &LintConfig::default());
-        assert!(
-            l.counts.iter().all(|c| c.check != Check::TJunction),
-            "{name}: {:?}",
-            l.counts
         );
     }
 }

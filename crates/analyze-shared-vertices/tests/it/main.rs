@@ -1,7 +1,6 @@
-//! Integration tests of analyze-shared-vertices: closed forms, cracks and repair, fixtures, lint.
+//! Integration tests of analyze-shared-vertices: closed forms, cracks and repair, fixtures.
 
 mod analytic;
 mod common;
 mod cracks;
 mod fixtures;
-mod lint;

@@ -1,8 +1,8 @@
 //! Lint checks on meshes built with known defects, each found exactly, and clean meshes clean.
 
-use analyze_shared_vertices::lint::{Check, LintConfig, LintReport, Severity, lint};
 use glam::Vec3;
 use shadelab_core::Mesh;
+use shadelab_lint::{Check, LintConfig, LintReport, Severity, lint};
 use shadelab_mesh::generate::generate;
 
 fn count(r: &LintReport, check: Check) -> usize {

@@ -4,10 +4,10 @@
 //!   triangles after fan triangulation; 83,334 refined cells, most with four T-vertices: the
 //!   search, the boundary grouping and the listing all work).
 
-use analyze_shared_vertices::lint::{LintConfig, lint};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use shadelab_core::Mesh;
+use shadelab_lint::{LintConfig, lint};
 use std::collections::HashMap;
 use std::hint::black_box;
 
