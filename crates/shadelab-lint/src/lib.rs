@@ -33,12 +33,14 @@
 //! - `unused-vertex` (note): a vertex no face uses.
 //! - `invalid-input` (error): a file that cannot be read as a mesh (made by the CLI).
 
-use glam::{DVec3, Vec3};
+mod checks;
+mod collect;
+
+use checks::Context;
+use collect::Collector;
 use serde::Serialize;
 use shadelab_core::Mesh;
-use shadelab_mesh::normals::{ZERO_AREA_REL, weld};
-use shadelab_mesh::repair::find_t_vertices_welded;
-use shadelab_mesh::topology::{EdgeAdjacency, TopologyOptions};
+use shadelab_mesh::topology::TopologyOptions;
 
 /// How serious a finding is. Ordered: `Note < Warning < Error`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -257,7 +259,7 @@ impl LintConfig {
     /// Default thresholds. Slivers: 1° (a triangle 57× longer than high). Normals: 40°, above
     /// a hexagonal prism's 30° between vertex and face normals (a coarse but honest
     /// tessellation), below a cube corner's 54.7° and a 45° corrugated strip's. Faceting: a
-    /// 256 px radius (a mesh filling a 512 px image) and the 0.5 px of the issue. 20 listed.
+    /// 256 px radius (a mesh filling a 512 px image) and half a pixel. 20 listed.
     pub const DEFAULT: Self = Self {
         weld_rel_tol: shadelab_mesh::normals::DEFAULT_WELD_REL_TOL,
         t_junction_rel_tol: shadelab_mesh::topology::DEFAULT_T_JUNCTION_REL_TOL,
@@ -379,585 +381,54 @@ fn faceting_summary(
     }
 }
 
-/// Findings per check: complete counts, a capped list.
-struct Collector {
-    max: usize,
-    counts: Vec<usize>,
-    lists: Vec<Vec<Finding>>,
-}
-
-impl Collector {
-    fn new(max: usize) -> Self {
-        Self {
-            max,
-            counts: vec![0; Check::ALL.len()],
-            lists: vec![Vec::new(); Check::ALL.len()],
-        }
-    }
-
-    fn slot(check: Check) -> usize {
-        Check::ALL
-            .iter()
-            .position(|&c| c == check)
-            .expect("every check is in ALL")
-    }
-
-    /// Count one finding; `make` builds it only while the list has room.
-    fn add(&mut self, check: Check, make: impl FnOnce() -> Finding) {
-        let k = Self::slot(check);
-        self.counts[k] += 1;
-        if self.lists[k].len() < self.max {
-            self.lists[k].push(make());
-        }
-    }
-
-    fn push(&mut self, f: Finding) {
-        let check = f.check;
-        self.add(check, || f);
-    }
-
-    /// Count `n` findings of `check` without listing them (they were listed by [`Self::list`]).
-    fn count_only(&mut self, check: Check, n: usize) {
-        self.counts[Self::slot(check)] += n;
-    }
-
-    /// List `f` without counting it.
-    fn list(&mut self, f: Finding) {
-        let k = Self::slot(f.check);
-        if self.lists[k].len() < self.max {
-            self.lists[k].push(f);
-        }
-    }
-
-    fn finish(self, r: &mut LintReport) {
-        for (k, &check) in Check::ALL.iter().enumerate() {
-            let count = self.counts[k];
-            if count == 0 {
-                continue;
-            }
-            let severity = check.severity();
-            match severity {
-                Severity::Error => r.errors += count,
-                Severity::Warning => r.warnings += count,
-                Severity::Note => r.notes += count,
-            }
-            r.counts.push(CheckCount {
-                check,
-                severity,
-                count,
-                listed: self.lists[k].len(),
-            });
-        }
-        r.findings = self.lists.into_iter().flatten().collect();
-    }
-}
-
-fn fmt_pos(p: Vec3) -> String {
-    format!("({}, {}, {})", p.x, p.y, p.z)
-}
-
-/// Zero-area test of the mesh crate ([`ZERO_AREA_REL`]) for a face with Newell normal `n`.
-fn zero_area(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
-    let mut l2 = 0.0f64;
-    let mut m2 = 0.0f64;
-    let mut prev = p[face[face.len() - 1] as usize];
-    for &i in face {
-        let q = p[i as usize];
-        l2 = l2.max((q - prev).length_squared());
-        m2 = m2.max(q.length_squared());
-        prev = q;
-    }
-    let l = l2.sqrt();
-    n.length() <= ZERO_AREA_REL * l * (l + m2.sqrt())
-}
+/// The checks that only add findings, each over the shared [`Context`]; the faceting check,
+/// which also measures the whole mesh, runs after them.
+const CHECKS: [fn(&Context, &mut Collector); 12] = [
+    checks::zero_area_faces,
+    checks::degenerate_fans,
+    checks::sliver_faces,
+    checks::zero_normals,
+    checks::flipped_normals,
+    checks::unrepresentative_normals,
+    checks::duplicate_vertices,
+    checks::split_vertices,
+    checks::t_junctions,
+    checks::non_manifold_edges,
+    checks::boundary_loops,
+    checks::unused_vertices,
+];
 
 /// Run every check on `mesh` (a validated mesh: finite positions, in-range indices, faces of at
 /// least three corners; [`shadelab_mesh::obj::load_obj`] guarantees it).
 pub fn lint(mesh: &Mesh, cfg: &LintConfig) -> LintReport {
+    let x = Context::new(mesh, cfg);
     let mut c = Collector::new(cfg.max_listed);
-    let nv = mesh.positions.len();
-    let nf = mesh.face_count();
-    let p: Vec<DVec3> = mesh.positions.iter().map(|q| q.as_dvec3()).collect();
-    let topo = cfg.topology();
-
-    // Faces: unit normals, zero-area faces, degenerate fans, slivers.
-    let sliver_rad = cfg.sliver_min_angle_deg.to_radians();
-    let mut unit = vec![DVec3::ZERO; nf];
-    let mut used = vec![false; nv];
-    for f in 0..nf {
-        let face = mesh.face(f);
-        for &v in face {
-            used[v as usize] = true;
-        }
-        let o = p[face[0] as usize];
-        let mut n = DVec3::ZERO;
-        for k in 1..face.len() - 1 {
-            n += (p[face[k] as usize] - o).cross(p[face[k + 1] as usize] - o);
-        }
-        if zero_area(&p, face, n) {
-            c.add(Check::ZeroAreaFace, || {
-                let mut x = Finding::new(
-                    Check::ZeroAreaFace,
-                    format!(
-                        "face {f} has zero area (corners {}); renderers skip it",
-                        join(face)
-                    ),
-                );
-                x.faces = vec![f as u32];
-                x.vertices = face.to_vec();
-                x.position = Some(mesh.positions[face[0] as usize].to_array());
-                x
-            });
-            continue;
-        }
-        unit[f] = n / n.length();
-        // The fan from the first corner, as renderers draw it.
-        let mut worst: Option<(f64, usize)> = None;
-        for k in 1..face.len() - 1 {
-            let tri = [face[0], face[k], face[k + 1]];
-            let [a, b, d] = tri.map(|i| p[i as usize]);
-            let tn = (b - a).cross(d - a);
-            if zero_area(&p, &tri, tn) {
-                c.add(Check::DegenerateFan, || {
-                    let mut x = Finding::new(
-                        Check::DegenerateFan,
-                        format!(
-                            "face {f}: its fan triangle ({}) from the first corner has zero \
-                             area, so vertex {} drops out of the interpolation when the face is \
-                             fan-triangulated; start the face at another corner or split it",
-                            join(&tri),
-                            face[k]
-                        ),
-                    );
-                    x.faces = vec![f as u32];
-                    x.vertices = vec![face[k], face[0], face[k + 1]];
-                    x.position = Some(mesh.positions[face[k] as usize].to_array());
-                    x
-                });
-                continue;
-            }
-            let ang = smallest_angle(a, b, d);
-            if worst.is_none_or(|(w, _)| ang < w) {
-                worst = Some((ang, k));
-            }
-        }
-        if let Some((ang, k)) = worst.filter(|&(a, _)| a < sliver_rad) {
-            c.add(Check::SliverFace, || {
-                let tri = [face[0], face[k], face[k + 1]];
-                let what = if face.len() == 3 {
-                    String::new()
-                } else {
-                    format!(" (fan triangle {})", join(&tri))
-                };
-                let mut x = Finding::new(
-                    Check::SliverFace,
-                    format!(
-                        "face {f} is a sliver{what}: smallest angle {:.3}° < {}°",
-                        ang.to_degrees(),
-                        cfg.sliver_min_angle_deg
-                    ),
-                );
-                x.faces = vec![f as u32];
-                x.vertices = tri.to_vec();
-                x.position = Some(mesh.positions[face[0] as usize].to_array());
-                x.value = Some(ang.to_degrees());
-                x
-            });
-        }
+    for check in CHECKS {
+        check(&x, &mut c);
     }
-
-    // Vertex normals against their incident faces.
-    let has_normals = !mesh.normals.is_empty();
-    if has_normals {
-        let mut best = vec![(f64::NEG_INFINITY, u32::MAX); nv];
-        let nrm: Vec<Option<DVec3>> = mesh
-            .normals
-            .iter()
-            .map(|n| n.as_dvec3().try_normalize().filter(|_| n.length() > 1e-12))
-            .collect();
-        for f in 0..nf {
-            if unit[f] == DVec3::ZERO {
-                continue;
-            }
-            for &v in mesh.face(f) {
-                if let Some(n) = nrm[v as usize] {
-                    let d = n.dot(unit[f]);
-                    if d > best[v as usize].0 {
-                        best[v as usize] = (d, f as u32);
-                    }
-                }
-            }
-        }
-        let cos_thr = cfg.normal_disagreement_deg.to_radians().cos();
-        for v in 0..nv {
-            if !used[v] {
-                continue;
-            }
-            let Some(_) = nrm[v] else {
-                c.add(Check::ZeroNormal, || {
-                    let mut x = Finding::new(
-                        Check::ZeroNormal,
-                        format!(
-                            "vertex {v} at {} has a zero-length normal; shadelab substitutes +z, \
-                             other renderers draw black",
-                            fmt_pos(mesh.positions[v])
-                        ),
-                    );
-                    x.vertices = vec![v as u32];
-                    x.position = Some(mesh.positions[v].to_array());
-                    x
-                });
-                continue;
-            };
-            let (d, f) = best[v];
-            if f == u32::MAX || d >= cos_thr {
-                continue;
-            }
-            let deg = d.clamp(-1.0, 1.0).acos().to_degrees();
-            let check = if d < 0.0 {
-                Check::FlippedNormal
-            } else {
-                Check::UnrepresentativeNormal
-            };
-            c.add(check, || {
-                let msg = if d < 0.0 {
-                    format!(
-                        "vertex {v}'s normal points away from every incident face ({deg:.1}° \
-                         from the nearest, face {f}): a reversed normal or faces wound clockwise"
-                    )
-                } else {
-                    format!(
-                        "vertex {v}'s normal is {deg:.1}° from every incident face (nearest: \
-                         face {f}; threshold {}°): the shading hides the geometry",
-                        cfg.normal_disagreement_deg
-                    )
-                };
-                let mut x = Finding::new(check, msg);
-                x.vertices = vec![v as u32];
-                x.faces = vec![f];
-                x.position = Some(mesh.positions[v].to_array());
-                x.value = Some(deg);
-                x
-            });
-        }
-    }
-
-    // Welding: duplicates and split vertices; the face-preserving welded mesh for topology.
-    let welded = weld(mesh, cfg.weld_rel_tol);
-    let first = welded.first_inputs();
-    for v in 0..nv {
-        let r = first[welded.remap[v] as usize] as usize;
-        if r == v || !used[v] {
-            continue;
-        }
-        let same_normal = !has_normals || mesh.normals[v] == mesh.normals[r];
-        let same_scalar = mesh.scalars.is_empty() || mesh.scalars[v] == mesh.scalars[r];
-        let check = if same_normal && same_scalar {
-            Check::DuplicateVertex
-        } else {
-            Check::SplitVertex
-        };
-        c.add(check, || {
-            let msg = if check == Check::DuplicateVertex {
-                format!(
-                    "vertex {v} duplicates vertex {r} at {} with the same attributes; faces \
-                     using one or the other do not share their edges (weld them)",
-                    fmt_pos(mesh.positions[v])
-                )
-            } else {
-                format!(
-                    "vertex {v} shares its position {} with vertex {r} but not its {} (a hard \
-                     edge)",
-                    fmt_pos(mesh.positions[v]),
-                    if same_normal { "scalar" } else { "normal" }
-                )
-            };
-            let mut x = Finding::new(check, msg);
-            x.vertices = vec![v as u32, r as u32];
-            x.position = Some(mesh.positions[v].to_array());
-            x
-        });
-    }
-    let wm = welded.faces_over(mesh);
-    let adj = EdgeAdjacency::new(&wm);
-
-    // T-junctions.
-    let tv = find_t_vertices_welded(mesh, &welded, &wm, &adj, &topo);
-    for t in &tv {
-        c.add(Check::TJunction, || {
-            let off = if t.offset > 0.0 {
-                format!(", {:.2e} off its line", t.offset)
-            } else {
-                String::new()
-            };
-            let mut x = Finding::new(
-                Check::TJunction,
-                format!(
-                    "vertex {} lies on edge {}–{} of face {} (t = {:.3}{off})",
-                    t.vertex, t.edge.0, t.edge.1, t.face, t.t
-                ),
-            );
-            x.vertices = vec![t.vertex, t.edge.0, t.edge.1];
-            x.faces = vec![t.face];
-            x.position = Some(t.position.to_array());
-            x.value = Some(t.t);
-            x
-        });
-    }
-    // Welded edges along T-edges (the long edge and its pieces) are open by construction.
-    let mut t_pieces: Vec<[u32; 2]> = Vec::new();
-    {
-        let w = |i: u32| welded.remap[i as usize];
-        let mut k = 0;
-        while k < tv.len() {
-            let mut chain = vec![w(tv[k].edge.0)];
-            let (face, corner) = (tv[k].face, tv[k].corner);
-            let end = w(tv[k].edge.1);
-            while k < tv.len() && tv[k].face == face && tv[k].corner == corner {
-                chain.push(w(tv[k].vertex));
-                k += 1;
-            }
-            chain.push(end);
-            t_pieces.push([chain[0].min(end), chain[0].max(end)]);
-            for pair in chain.windows(2) {
-                t_pieces.push([pair[0].min(pair[1]), pair[0].max(pair[1])]);
-            }
-        }
-        t_pieces.sort_unstable();
-        t_pieces.dedup();
-    }
-
-    // Non-manifold edges and boundary loops.
-    let mut boundary_edges = 0;
-    let mut parent: Vec<u32> = Vec::new();
-    let mut open: Vec<usize> = Vec::new();
-    for (e, &[a, b]) in adj.edges.iter().enumerate() {
-        if a == b {
-            continue;
-        }
-        let faces = adj.faces_of(e);
-        if faces.len() > 2 {
-            c.add(Check::NonManifoldEdge, || {
-                let (ia, ib) = (first[a as usize], first[b as usize]);
-                let listed: Vec<String> = faces.iter().take(8).map(|f| f.to_string()).collect();
-                let more = if faces.len() > 8 { ", …" } else { "" };
-                let mut x = Finding::new(
-                    Check::NonManifoldEdge,
-                    format!(
-                        "edge {ia}–{ib} is shared by {} faces ({}{more}); a manifold edge has at \
-                         most two",
-                        faces.len(),
-                        listed.join(", ")
-                    ),
-                );
-                x.vertices = vec![ia, ib];
-                x.faces = faces.to_vec();
-                x.position = Some(mesh.positions[ia as usize].to_array());
-                x
-            });
-        } else if faces.len() == 1 {
-            boundary_edges += 1;
-            if t_pieces.binary_search(&[a, b]).is_err() {
-                open.push(e);
-            }
-        }
-    }
-    if !open.is_empty() {
-        parent.extend(0..wm.positions.len() as u32);
-        let find = |parent: &mut Vec<u32>, mut i: u32| {
-            while parent[i as usize] != i {
-                parent[i as usize] = parent[parent[i as usize] as usize];
-                i = parent[i as usize];
-            }
-            i
-        };
-        for &e in &open {
-            let [a, b] = adj.edges[e];
-            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-            parent[ra.max(rb) as usize] = ra.min(rb);
-        }
-        // Group the open edges by component (root), in order of first appearance.
-        let mut by_root: Vec<(u32, usize)> = open
-            .iter()
-            .map(|&e| (find(&mut parent, adj.edges[e][0]), e))
-            .collect();
-        by_root.sort_unstable();
-        let mut k = 0;
-        while k < by_root.len() {
-            let root = by_root[k].0;
-            let mut j = k;
-            while j < by_root.len() && by_root[j].0 == root {
-                j += 1;
-            }
-            let group = &by_root[k..j];
-            c.add(Check::BoundaryLoop, || {
-                let [a, b] = adj.edges[group[0].1];
-                let (ia, ib) = (first[a as usize], first[b as usize]);
-                let mut x = Finding::new(
-                    Check::BoundaryLoop,
-                    format!(
-                        "open boundary of {} edge{} through edge {ia}–{ib} (face {}); the mesh \
-                         is not closed there",
-                        group.len(),
-                        if group.len() == 1 { "" } else { "s" },
-                        adj.faces_of(group[0].1)[0]
-                    ),
-                );
-                x.vertices = vec![ia, ib];
-                x.faces = vec![adj.faces_of(group[0].1)[0]];
-                x.position = Some(mesh.positions[ia as usize].to_array());
-                x.value = Some(group.len() as f64);
-                x
-            });
-            k = j;
-        }
-    }
-
-    // Faceting: edges whose two faces share both vertices (smoothly shaded).
-    let raw = EdgeAdjacency::new(mesh);
-    let cos_ok = {
-        let r = cfg.screen_radius_px;
-        if cfg.faceting_tolerance_px >= r {
-            -1.0
-        } else {
-            // r (1 − cos(θ/2)) ≤ tol ⇔ cos(θ/2) ≥ 1 − tol/r ⇔ cos θ ≥ 2 (1 − tol/r)² − 1.
-            let h = 1.0 - cfg.faceting_tolerance_px / r;
-            2.0 * h * h - 1.0
-        }
-    };
-    let mut max_turn = 0.0f64;
-    let mut max_edge = None;
-    let mut smooth_edges = 0;
-    let mut over: Vec<(f64, usize)> = Vec::new();
-    for (e, &[a, b]) in raw.edges.iter().enumerate() {
-        let faces = raw.faces_of(e);
-        if faces.len() != 2 || a == b || faces[0] == faces[1] {
-            continue;
-        }
-        let (u1, u2) = (unit[faces[0] as usize], unit[faces[1] as usize]);
-        if u1 == DVec3::ZERO || u2 == DVec3::ZERO {
-            continue;
-        }
-        smooth_edges += 1;
-        let cos = u1.dot(u2).clamp(-1.0, 1.0);
-        if cos < cos_ok {
-            over.push((cos, e));
-        }
-        let turn = cos.acos();
-        if max_edge.is_none() || turn > max_turn {
-            max_turn = turn;
-            max_edge = Some([a, b]);
-        }
-    }
-    if !over.is_empty() {
-        let n_over = over.len();
-        let keep = cfg.max_listed.min(n_over);
-        if keep > 0 && keep < n_over {
-            over.select_nth_unstable_by(keep - 1, |x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        }
-        over.truncate(keep);
-        over.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        c.count_only(Check::Faceting, n_over);
-        let r = cfg.screen_radius_px;
-        let ok_deg = faceting_summary(cfg, 0.0, None, 0, 0).max_turn_ok_deg;
-        for &(cos, e) in &over {
-            let [a, b] = raw.edges[e];
-            let faces = raw.faces_of(e);
-            let turn = cos.acos();
-            let dev = r * (1.0 - (0.5 * turn).cos());
-            let mut x = Finding::new(
-                Check::Faceting,
-                format!(
-                    "faces {} and {} turn by {:.2}° across smooth edge {a}–{b}: at a screen \
-                     radius of {r} px the silhouette deviates {dev:.2} px from a smooth outline \
-                     (> {} px; turns up to {:.2}° keep within it)",
-                    faces[0],
-                    faces[1],
-                    turn.to_degrees(),
-                    cfg.faceting_tolerance_px,
-                    ok_deg
-                ),
-            );
-            x.vertices = vec![a, b];
-            x.faces = faces.to_vec();
-            x.position = Some(mesh.positions[a as usize].to_array());
-            x.value = Some(dev);
-            c.list(x);
-        }
-    }
-
-    for (v, &u) in used.iter().enumerate() {
-        if !u {
-            c.add(Check::UnusedVertex, || {
-                let mut x = Finding::new(
-                    Check::UnusedVertex,
-                    format!(
-                        "vertex {v} at {} is used by no face",
-                        fmt_pos(mesh.positions[v])
-                    ),
-                );
-                x.vertices = vec![v as u32];
-                x.position = Some(mesh.positions[v].to_array());
-                x
-            });
-        }
-    }
-
+    let faceting = checks::faceting(&x, &mut c);
     let mut r = LintReport {
-        vertices: nv,
-        faces: nf,
+        vertices: mesh.positions.len(),
+        faces: mesh.face_count(),
         triangles: mesh.triangle_count(),
-        has_normals,
+        has_normals: x.has_normals(),
         errors: 0,
         warnings: 0,
         notes: 0,
         counts: Vec::new(),
         findings: Vec::new(),
-        edges: adj.edges.iter().filter(|e| e[0] != e[1]).count(),
-        boundary_edges,
-        faceting: faceting_summary(cfg, max_turn, max_edge, 0, smooth_edges),
+        edges: x.adj.edges.iter().filter(|e| e[0] != e[1]).count(),
+        boundary_edges: x.boundary_edges().count(),
+        faceting,
         config: *cfg,
     };
-    r.faceting.edges_over = c.counts[Collector::slot(Check::Faceting)];
     c.finish(&mut r);
     r
-}
-
-/// Smallest interior angle (radians) of triangle (a, b, c): the one opposite the shortest edge.
-fn smallest_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let (ab, bc, ca) = (
-        (b - a).length_squared(),
-        (c - b).length_squared(),
-        (a - c).length_squared(),
-    );
-    // Corner opposite the shortest edge.
-    let (o, x, y) = if bc <= ab && bc <= ca {
-        (a, b, c)
-    } else if ca <= ab {
-        (b, c, a)
-    } else {
-        (c, a, b)
-    };
-    let (e1, e2) = (x - o, y - o);
-    e1.cross(e2).length().atan2(e1.dot(e2))
-}
-
-fn join(v: &[u32]) -> String {
-    v.iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn smallest_angle_of_a_right_isoceles_triangle_is_45_degrees() {
-        let a = smallest_angle(DVec3::ZERO, DVec3::X, DVec3::Y);
-        assert!((a.to_degrees() - 45.0).abs() < 1e-12);
-    }
 
     #[test]
     fn severities_are_ordered() {

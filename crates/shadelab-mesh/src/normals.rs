@@ -84,7 +84,7 @@ pub(crate) fn positions_f64(mesh: &Mesh) -> Vec<DVec3> {
 
 /// Newell normal of a face in f64 (relative to its first vertex), unnormalised.
 #[inline]
-pub(crate) fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
+pub fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
     let o = p[face[0] as usize];
     let mut n = DVec3::ZERO;
     for k in 1..face.len() - 1 {
@@ -95,7 +95,7 @@ pub(crate) fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
 
 /// Whether a face with Newell normal `n` is zero-area under [`ZERO_AREA_REL`].
 #[inline]
-pub(crate) fn zero_area_with(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
+pub fn zero_area_with(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
     let mut l2 = 0.0f64;
     let mut m2 = 0.0f64;
     let mut prev = p[face[face.len() - 1] as usize];
