@@ -1,9 +1,9 @@
 //! `shadelab advise`: the tessellation a sphere needs at a projected size, shininess and
 //! viewing distance, predicted by closed forms and verified by rendering at N/2, N and 2N
-//! (see `shadelab_report::advise` for the formulas).
+//! (see `shadelab_advise` for the formulas).
 
 use anyhow::{Context, Result, bail};
-use shadelab_report::advise::{Request, advise};
+use shadelab_advise::{Request, advise};
 use shadelab_report::output::write_atomic;
 use std::path::PathBuf;
 use std::process::ExitCode;

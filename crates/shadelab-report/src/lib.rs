@@ -3,7 +3,6 @@
 //! `shadelab report` engine. Invariant: no function here leaves a half-written file at its
 //! destination, and a report folder is replaced only by a complete one.
 
-pub mod advise;
 pub mod compare;
 pub mod hash;
 pub mod images;

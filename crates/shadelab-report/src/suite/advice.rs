@@ -3,10 +3,10 @@
 
 use super::common::pruned;
 use super::{Ctx, Job, SectionOut};
-use crate::advise::{Request, advise};
 use crate::page::{Block, Section, Table, num};
 use anyhow::Result;
 use serde_json::json;
+use shadelab_advise::{Request, advise};
 
 /// The job of this section.
 pub fn job() -> Job {

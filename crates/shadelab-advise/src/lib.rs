@@ -492,3 +492,47 @@ pub fn advise(req: &Request, threads: usize) -> Result<Advice> {
         criteria,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request() -> Request {
+        Request {
+            size_px: 256.0,
+            shininess: 32.0,
+            ppd: 60.0,
+            eps_silhouette_px: 0.5,
+            eps_highlight: 0.05,
+            fovy_deg: 40.0,
+        }
+    }
+
+    #[test]
+    fn validate_names_the_bad_flag() {
+        assert!(request().validate().is_ok());
+        let bad = Request {
+            size_px: 8.0,
+            ..request()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("--size"));
+        let bad = Request {
+            eps_silhouette_px: 200.0,
+            ..request()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("--eps-px"));
+    }
+
+    #[test]
+    fn checks_are_at_half_the_n_and_double_it() {
+        assert_eq!(around(45), vec![22, 45, 90]);
+        assert_eq!(around(3), vec![3, 6]);
+    }
+
+    #[test]
+    fn affine_bound_falls_as_the_tessellation_refines() {
+        let coarse = affine_bound(&perspective_scene(8, 64.0, 40.0).unwrap());
+        let fine = affine_bound(&perspective_scene(64, 64.0, 40.0).unwrap());
+        assert!(fine < coarse, "{fine} vs {coarse}");
+    }
+}
