@@ -59,7 +59,7 @@ fn exit_quietly_on_broken_pipe() {
 fn main() -> ExitCode {
     exit_quietly_on_broken_pipe();
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = cmd::simd_from_env().and_then(|_| match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Advise(a) => cmd::advise::run(a),
         Command::Compare(a) => cmd::compare::run(a),
@@ -69,7 +69,7 @@ fn main() -> ExitCode {
         Command::MeshInfo(a) => cmd::mesh_info::run(a),
         Command::Normals(a) => cmd::normals::run(a),
         Command::Lint(a) => cmd::lint::run(a),
-    };
+    });
     match result {
         Ok(code) => code,
         Err(e) => {

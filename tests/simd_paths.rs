@@ -1,106 +1,149 @@
-//! The Phong kernel's code paths agree: the same scene rendered by the built binary with
-//! `SHADELAB_SIMD` forcing each path the CPU has. Each must stay within the kernel's tolerance
-//! of the others: the baseline rounds multiply-adds twice, AVX2 fuses them, AVX-512 also takes
-//! its reciprocal square roots and reciprocals from refined estimates instead of dividing. Scenes cover both ways the kernel raises x^n: repeated squaring (whole n)
-//! and the exp/log polynomials (fractional n), with Phong and Blinn-Phong specular.
+//! Every code path gives the same bits: each fixture scene (`fixtures/scenes/*.toml`) rendered
+//! in this one process under flat, Gouraud and Phong shading on every SIMD path this CPU offers
+//! (`RenderOptions::simd`), and every buffer — colour, window depth, primitive ids, coverage,
+//! scalar, eye depth — compared bit for bit with the baseline path. The Phong sphere is also
+//! rendered with fractional and large exponents and Blinn-Phong specular, so both ways the kernel
+//! raises x^n (repeated squaring, and the exp2/log2 polynomials) are covered.
 
-use shadelab_core::kernel::KERNEL_TOLERANCE;
-use shadelab_report::images::{LoadedImage, read_image};
+use shadelab_core::{Framebuffer, RenderOutput, Scene, Shading, SimdPath, Specular, render};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("simd_paths");
-    std::fs::create_dir_all(&d).expect("create temp folder");
-    d.join(name)
+fn fixture_scenes() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("fixtures/scenes")
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    assert!(!v.is_empty(), "no fixture scenes in {}", dir.display());
+    v
 }
 
-/// `fixtures/scenes/phong-sphere.toml` with another exponent and specular model, written next
-/// to the fixture's meshes so its relative mesh path still resolves.
-fn scene(n: f32, specular: &str) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join("scenes");
-    let text = std::fs::read_to_string(root.join("phong-sphere.toml")).expect("fixture scene");
-    assert!(
-        text.contains("n = 32.0"),
-        "the fixture's exponent line changed"
-    );
-    let text = text.replace("n = 32.0", &format!("n = {n:?}")).replace(
-        "model = \"phong\"",
-        &format!("model = \"phong\"\nspecular = \"{specular}\""),
-    );
-    let path = tmp(&format!("scene-{n}-{specular}.toml"));
-    // The mesh path in the fixture is relative to fixtures/scenes; point it there.
-    let mesh = root.join("../meshes/uv-sphere-32x16.obj");
-    let text = text.replace("\"../meshes/uv-sphere-32x16.obj\"", &format!("{:?}", mesh));
-    std::fs::write(&path, text).expect("write scene");
-    path
+/// The first index where two buffers' bits differ, with both values.
+fn first_difference<T: Copy + std::fmt::Debug>(
+    a: &[T],
+    b: &[T],
+    bits: impl Fn(T) -> u64,
+) -> Option<(usize, T, T)> {
+    assert_eq!(a.len(), b.len());
+    (0..a.len())
+        .find(|&i| bits(a[i]) != bits(b[i]))
+        .map(|i| (i, a[i], b[i]))
 }
 
-fn render(scene: &Path, simd: &str, name: &str) -> LoadedImage {
-    let out = tmp(name);
-    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "--force",
-            "--exr",
-            out.to_str().unwrap(),
-        ])
-        .env("SHADELAB_SIMD", simd)
-        .output()
-        .expect("run shadelab");
-    assert!(
-        o.status.success(),
-        "SHADELAB_SIMD={simd} render failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    read_image(&out).expect("read EXR")
+fn assert_same_bits(want: &RenderOutput, got: &RenderOutput, what: &str) {
+    let (a, b): (&Framebuffer, &Framebuffer) = (&want.fb, &got.fb);
+    assert_eq!((a.width, a.height), (b.width, b.height), "{what}: size");
+    let f32_bits = |x: f32| u64::from(x.to_bits());
+    let checks = [
+        (
+            "colour",
+            first_difference(&a.color, &b.color, |c| {
+                c.to_array()
+                    .iter()
+                    .fold(0u64, |h, x| h.rotate_left(21) ^ u64::from(x.to_bits()))
+            })
+            .map(|(i, x, y)| format!("pixel {i}: {x} vs {y}")),
+        ),
+        (
+            "depth",
+            first_difference(&a.depth, &b.depth, f32_bits)
+                .map(|(i, x, y)| format!("pixel {i}: {x:e} vs {y:e}")),
+        ),
+        (
+            "primitive ids",
+            first_difference(&a.prim, &b.prim, u64::from)
+                .map(|(i, x, y)| format!("pixel {i}: {x} vs {y}")),
+        ),
+        (
+            "coverage",
+            first_difference(&a.coverage, &b.coverage, u64::from)
+                .map(|(i, x, y)| format!("pixel {i}: {x} vs {y}")),
+        ),
+        (
+            "scalar",
+            first_difference(&a.scalar, &b.scalar, f32_bits)
+                .map(|(i, x, y)| format!("pixel {i}: {x:e} vs {y:e}")),
+        ),
+        (
+            "eye depth",
+            first_difference(&a.eye_depth, &b.eye_depth, f32_bits)
+                .map(|(i, x, y)| format!("pixel {i}: {x:e} vs {y:e}")),
+        ),
+    ];
+    for (name, diff) in checks {
+        assert!(diff.is_none(), "{what}: {name} differs, {}", diff.unwrap());
+    }
+    assert_eq!(want.primitives, got.primitives, "{what}: primitive table");
+    assert_eq!(want.stats, got.stats, "{what}: counters");
 }
 
-fn max_abs_diff(a: &LoadedImage, b: &LoadedImage) -> f32 {
-    assert_eq!(a.alpha, b.alpha, "coverage differs between paths");
-    a.rgb
-        .iter()
-        .zip(&b.rgb)
-        .map(|(x, y)| (*x - *y).abs().max_element())
-        .fold(0.0, f32::max)
+/// The scene variants rendered: the scene itself and, for the Phong sphere, other exponents
+/// and the other specular model.
+fn variants(path: &Path, scene: Scene) -> Vec<(String, Scene)> {
+    let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+    let mut v = vec![(name.clone(), scene.clone())];
+    if name == "phong-sphere" {
+        for n in [20.5f32, 300.0] {
+            for specular in [Specular::Phong, Specular::BlinnPhong] {
+                let mut s = scene.clone();
+                s.materials.iter_mut().for_each(|m| m.n = n);
+                s.lighting.specular = specular;
+                v.push((format!("{name} n={n} {specular:?}"), s));
+            }
+        }
+    }
+    v
 }
 
 #[test]
-fn cli_simd_paths_agree() {
-    #[cfg(target_arch = "x86_64")]
-    let (avx2, avx512) = (
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"),
-        std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl"),
-    );
-    #[cfg(not(target_arch = "x86_64"))]
-    let (avx2, avx512) = (false, false);
-    for (n, specular) in [
-        (32.0, "phong"),
-        (20.5, "phong"),
-        (64.0, "blinn-phong"),
-        (7.3, "blinn-phong"),
-    ] {
-        let s = scene(n, specular);
-        let tag = format!("{n}-{specular}");
-        let base = render(&s, "baseline", &format!("{tag}-baseline.exr"));
-        assert!(base.alpha.iter().any(|&a| a > 0.0), "{tag}: nothing drawn");
-        if avx2 {
-            let v2 = render(&s, "avx2", &format!("{tag}-avx2.exr"));
-            let d = max_abs_diff(&v2, &base);
-            eprintln!("simd_paths {tag}: max |AVX2 − baseline| = {d:.3e}");
-            assert!(d <= KERNEL_TOLERANCE, "{tag}: AVX2 vs baseline {d}");
-            if avx512 {
-                let v512 = render(&s, "avx512", &format!("{tag}-avx512.exr"));
-                let d = max_abs_diff(&v512, &v2);
-                eprintln!("simd_paths {tag}: max |AVX-512 − AVX2| = {d:.3e}");
-                assert!(d <= KERNEL_TOLERANCE, "{tag}: AVX-512 vs AVX2 {d}");
+fn every_simd_path_renders_the_same_bits() {
+    let paths = SimdPath::available();
+    eprintln!("paths on this CPU: {paths:?}");
+    assert_eq!(paths.last(), Some(&SimdPath::Baseline));
+    if paths.len() == 1 {
+        eprintln!("only the baseline path exists on this CPU: nothing to compare it with");
+    }
+    let mut compared = 0;
+    for path in fixture_scenes() {
+        let loaded =
+            shadelab_scene::load_scene(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for (name, scene) in variants(&path, loaded.scene) {
+            for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+                let mut s = scene.clone();
+                s.options.shading = shading;
+                s.options.simd = SimdPath::Baseline;
+                let want = render(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
+                for &p in &paths[..paths.len() - 1] {
+                    s.options.simd = p;
+                    let got = render(&s).unwrap_or_else(|e| panic!("{name} {p}: {e}"));
+                    assert_same_bits(
+                        &want,
+                        &got,
+                        &format!("{name}, {shading:?}, {p} vs baseline"),
+                    );
+                    compared += 1;
+                }
             }
-        } else {
-            eprintln!("simd_paths: this CPU has no AVX2+FMA; only the baseline path was run");
         }
     }
+    eprintln!("{compared} renders compared bit for bit with the baseline path");
+}
+
+#[test]
+fn a_path_the_cpu_lacks_is_an_error() {
+    let paths = SimdPath::available();
+    let Some(missing) = [SimdPath::Avx512, SimdPath::Avx2]
+        .into_iter()
+        .find(|p| !paths.contains(p))
+    else {
+        eprintln!("this CPU has every path");
+        return;
+    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes/phong-sphere.toml");
+    let mut scene = shadelab_scene::load_scene(&path).expect("fixture").scene;
+    scene.options.simd = missing;
+    let e = render(&scene).expect_err("a path the CPU lacks");
+    assert!(e.to_string().contains(missing.name()), "{e}");
 }

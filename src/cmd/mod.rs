@@ -9,3 +9,32 @@ pub mod mesh_info;
 pub mod normals;
 pub mod render;
 pub mod report;
+
+/// The code path `SHADELAB_SIMD=baseline|avx2|avx512` asks for (the widest the CPU has when
+/// unset), made the process default so every render (the analyzers' too) takes it. Every path
+/// gives the same bits; the variable exists to check that and to compare speeds.
+pub fn simd_from_env() -> anyhow::Result<shadelab_core::SimdPath> {
+    use shadelab_core::SimdPath;
+    let path = match std::env::var("SHADELAB_SIMD") {
+        Err(std::env::VarError::NotPresent) => SimdPath::Widest,
+        Ok(v) => match v.as_str() {
+            "baseline" => SimdPath::Baseline,
+            "avx2" => SimdPath::Avx2,
+            "avx512" => SimdPath::Avx512,
+            _ => anyhow::bail!(
+                "environment variable SHADELAB_SIMD: expected baseline, avx2 or avx512, got '{v}'"
+            ),
+        },
+        Err(std::env::VarError::NotUnicode(v)) => anyhow::bail!(
+            "environment variable SHADELAB_SIMD: expected baseline, avx2 or avx512, got {v:?}"
+        ),
+    };
+    if shadelab_core::simd::set_default_path(path).is_none() {
+        let available: Vec<&str> = SimdPath::available().iter().map(|p| p.name()).collect();
+        anyhow::bail!(
+            "environment variable SHADELAB_SIMD={path}: this CPU lacks that path (available: {})",
+            available.join(", ")
+        );
+    }
+    Ok(path)
+}

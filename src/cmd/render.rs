@@ -107,6 +107,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(h) = a.height {
         scene.height = h;
     }
+    scene.options.simd = super::simd_from_env()?;
     scene.options.threads = a.threads;
     scene.options.max_pixels = a.max_pixels;
     scene.options.max_instances = a.max_instances;

@@ -152,7 +152,8 @@ impl Camera {
         match self.projection {
             Projection::Perspective { fovy } => {
                 // gluPerspective.
-                let f = 1.0 / (0.5 * fovy).tan();
+                // libm's tanf: the same bits on every CPU (the C library's may differ).
+                let f = 1.0 / libm::tanf(0.5 * fovy);
                 let (n, fa) = (self.near, self.far);
                 Mat4::from_cols(
                     Vec4::new(f / aspect, 0.0, 0.0, 0.0),

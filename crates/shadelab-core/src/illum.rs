@@ -281,7 +281,9 @@ pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
 /// Guarded power: `x^n` for x > 0, and 0 for x ≤ 0 (so `0^0` never lights a surface turned away).
 #[inline]
 fn spec_pow(x: f32, n: f32) -> f32 {
-    if x > 0.0 { x.powf(n) } else { 0.0 }
+    // libm's powf, not the C library's (which picks an FMA or a plain variant per CPU at run
+    // time): the same bits on every CPU.
+    if x > 0.0 { libm::powf(x, n) } else { 0.0 }
 }
 
 /// The bracketed per-light term `k_d O_d max(0, N·L) + k_s spec`, without f_att I_p.

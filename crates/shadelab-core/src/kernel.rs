@@ -1,19 +1,20 @@
 //! The per-pixel shading kernel: the illumination model of [`crate::illum`] evaluated over a
 //! structure-of-arrays G-buffer (world position and interpolated normal per pixel) in lanes of
 //! [`LANES`] floats, branch-free inside the lane loop, with the CPU's widest vector unit chosen at
-//! run time (see [`crate::simd`]). Invariant: within [`KERNEL_TOLERANCE`] (max abs) of
+//! run time (see [`crate::simd`]). Invariants: within [`KERNEL_TOLERANCE`] (max abs) of
 //! [`crate::Lighting::shade`] on every pixel; each lane's result depends only on its own inputs,
-//! not on the chunking (per-chunk skips only skip work whose result is known per lane). The
-//! paths differ in their last bits: the baseline rounds multiply-adds twice, AVX2 fuses them,
-//! AVX-512 also takes 1/√x and 1/x from refined estimates (`Recip`).
+//! not on the chunking (per-chunk skips only skip work whose result is known per lane); and
+//! every code path gives the same bits: multiply-adds round twice (never fused), square roots
+//! and divisions are exact, and the powers use only the kernel's own polynomials.
 //!
 //! Where the time goes (per 16-pixel chunk and light): L and the attenuation (a square root and
-//! two divisions, or on AVX-512 two refined estimates), N·L and R·V, then x^n — by repeated
+//! two divisions), N·L and R·V, then x^n — by repeated
 //! squaring when n is a whole number ≤ 256 (the common case), else 2^(n log2 x) with minimax
 //! polynomials — skipped for chunks with no lane lit or above the specular floor (2^−24:
 //! `SPEC_FLOOR_LOG2`). See benches/README.md for the measured throughput.
 
 use crate::illum::{AttenuationClamp, LightKind, Lighting, Material, Specular};
+use crate::simd::{Isa, SimdPath};
 use glam::Vec3;
 
 /// Lanes per chunk: 16 f32 = one AVX-512 register, two AVX2 registers.
@@ -22,7 +23,7 @@ pub const LANES: usize = 16;
 /// Largest difference (absolute, per channel) allowed between this kernel and the exact scalar
 /// model: x^n is accurate to ~n ulp relative (≤ 1.5e-5 at n = 256) by squaring and ~1e-6 through
 /// the polynomials, contributions below 2^−24 are dropped, and the rest differs by f32 rounding
-/// (FMA contraction), amplified at most by n·x^(n−1) ≤ 200 in the specular term; 1e-4 is the
+/// (the order of operations), amplified at most by n·x^(n−1) ≤ 200 in the specular term; 1e-4 is the
 /// accuracy the analyzers need (1/255 ≈ 3.9e-3 is one 8-bit step).
 pub const KERNEL_TOLERANCE: f32 = 1e-4;
 
@@ -68,96 +69,81 @@ impl Viewer {
 /// [`crate::illum::unit_normal`]'s guard); the renderer passes the facet normal instead.
 pub(crate) const MIN_LEN2: f32 = 1e-30;
 
-/// How a code path computes the chunk's unit vectors and attenuations, the square roots and
-/// divisions that bound the kernel on the divider: [`Exact`] divides,
-/// [`crate::simd::Avx512Recip`] refines AVX-512's 14-bit estimates of 1/√x and 1/x by a Newton
-/// step (1–2 ulp, as accurate as dividing).
-pub(crate) trait Recip: Copy {
-    /// N ← N/|N| where |N|² > [`MIN_LEN2`], else `view.fallback`; V ← `view.v_at_infinity` if
-    /// given, else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]).
-    fn unit_nv(self, ch: &mut Chunk, view: ChunkView);
-    /// The unit vector L toward the point light `k` and its attenuation factor f_att (at most 1
-    /// if `k.clamp`; 0 where the squared distance overflows, as in `Light::l_and_att`).
-    fn to_light(self, k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]);
-}
-
-/// What [`Recip::unit_nv`] needs of the viewer and the renderer.
+/// What [`unit_nv`] needs of the viewer and the renderer.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct ChunkView {
+struct ChunkView {
     /// Eye position.
-    pub(crate) eye: [f32; 3],
+    eye: [f32; 3],
     /// V everywhere when the viewer is at infinity.
-    pub(crate) v_at_infinity: Option<[f32; 3]>,
+    v_at_infinity: Option<[f32; 3]>,
     /// The normal where the interpolated one cannot be normalised.
-    pub(crate) fallback: [f32; 3],
+    fallback: [f32; 3],
 }
 
-/// Square roots and divisions (`FMA` as in [`fmadd`]).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Exact<const FMA: bool>;
-
-impl<const FMA: bool> Recip for Exact<FMA> {
-    #[inline(always)]
-    fn unit_nv(self, ch: &mut Chunk, view: ChunkView) {
-        let (eye, fallback) = (view.eye, view.fallback);
-        for i in 0..LANES {
-            let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
-            let l2 = dot3::<FMA>(n, n);
-            let ok = l2 > MIN_LEN2;
-            let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
-            let v = match view.v_at_infinity {
-                Some(v) => v,
-                None => {
-                    let d = [
-                        eye[0] - ch.p[0][i],
-                        eye[1] - ch.p[1][i],
-                        eye[2] - ch.p[2][i],
-                    ];
-                    let inv = 1.0 / dot3::<FMA>(d, d).max(MIN_LEN2).sqrt();
-                    [d[0] * inv, d[1] * inv, d[2] * inv]
-                }
-            };
-            for c in 0..3 {
-                ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
-                ch.v[c][i] = v[c];
+/// N ← N/|N| where |N|² > [`MIN_LEN2`], else `view.fallback`; V ← `view.v_at_infinity` if
+/// given, else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]). Exact square
+/// roots and divisions, as [`crate::illum::unit_normal`] computes them.
+#[inline(always)]
+fn unit_nv(ch: &mut Chunk, view: ChunkView) {
+    let (eye, fallback) = (view.eye, view.fallback);
+    for i in 0..LANES {
+        let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
+        let l2 = dot3(n, n);
+        let ok = l2 > MIN_LEN2;
+        let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
+        let v = match view.v_at_infinity {
+            Some(v) => v,
+            None => {
+                let d = [
+                    eye[0] - ch.p[0][i],
+                    eye[1] - ch.p[1][i],
+                    eye[2] - ch.p[2][i],
+                ];
+                let inv = 1.0 / dot3(d, d).max(MIN_LEN2).sqrt();
+                [d[0] * inv, d[1] * inv, d[2] * inv]
             }
+        };
+        for c in 0..3 {
+            ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
+            ch.v[c][i] = v[c];
         }
     }
-    #[inline(always)]
-    fn to_light(self, k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]) {
-        let fma = fmadd::<FMA>;
-        let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
-        let mut l = [[0.0f32; LANES]; 3];
-        let mut att = [0.0f32; LANES];
-        for i in 0..LANES {
-            let dv = [k.pos.x - p[0][i], k.pos.y - p[1][i], k.pos.z - p[2][i]];
-            let d2 = dot3::<FMA>(dv, dv);
-            let d = d2.sqrt();
-            let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
-            let a = (1.0 / fma(k.c[2], d2, fma(k.c[1], d, k.c[0]))).min(att_max);
-            // As in `Light::l_and_att`: an overflowing distance contributes nothing.
-            att[i] = if d2.is_finite() { a } else { 0.0 };
-            for c in 0..3 {
-                l[c][i] = dv[c] * inv;
-            }
+}
+
+/// The unit vector L toward the point light `k` and its attenuation factor f_att (at most 1 if
+/// `k.clamp`; 0 where the squared distance overflows, as in `Light::l_and_att`).
+#[inline(always)]
+fn to_light(k: &K, p: &[[f32; LANES]; 3]) -> ([[f32; LANES]; 3], [f32; LANES]) {
+    let att_max = if k.clamp { 1.0 } else { f32::INFINITY };
+    let mut l = [[0.0f32; LANES]; 3];
+    let mut att = [0.0f32; LANES];
+    for i in 0..LANES {
+        let dv = [k.pos.x - p[0][i], k.pos.y - p[1][i], k.pos.z - p[2][i]];
+        let d2 = dot3(dv, dv);
+        let d = d2.sqrt();
+        let inv = 1.0 / d.max(f32::MIN_POSITIVE * 1e8);
+        let a = (1.0 / (k.c[2] * d2 + (k.c[1] * d + k.c[0]))).min(att_max);
+        // As in `Light::l_and_att`: an overflowing distance contributes nothing.
+        att[i] = if d2.is_finite() { a } else { 0.0 };
+        for c in 0..3 {
+            l[c][i] = dv[c] * inv;
         }
-        (l, att)
     }
+    (l, att)
 }
 
-/// `a·b + c`, fused (one rounding) where the path has FMA, else a multiply then an add. Both
-/// vector paths (AVX-512, AVX2) fuse; the baseline path rounds twice and may differ from them in
-/// the last bits (well inside [`KERNEL_TOLERANCE`]). `f32::mul_add` itself would call libm's
-/// `fmaf` per lane on a CPU without FMA, hence the switch.
+/// `a·b + c` with two roundings (a multiply, then an add) on every path: no path fuses them
+/// (see [`crate::simd`]). Not `f32::mul_add`, which rounds once.
 #[inline(always)]
-fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
+fn madd(a: f32, b: f32, c: f32) -> f32 {
+    a * b + c
 }
 
-/// `x·x + y·y + z·z` (or any three-term dot product) with fused steps where available.
+/// `a₀b₀ + a₁b₁ + a₂b₂`, each product rounded, then summed left to right (no fused steps on any
+/// path: see [`crate::simd`]).
 #[inline(always)]
-fn dot3<const FMA: bool>(a: [f32; 3], b: [f32; 3]) -> f32 {
-    fmadd::<FMA>(a[2], b[2], fmadd::<FMA>(a[1], b[1], a[0] * b[0]))
+fn dot3(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[2] * b[2] + (a[1] * b[1] + a[0] * b[0])
 }
 
 /// 1.5·2^23: adding it to |x| < 2^22 leaves x rounded to the nearest integer (ties to even) in
@@ -171,7 +157,7 @@ const ROUND_SHIFT: f32 = 12_582_912.0;
 /// flushed to 0: denormal results would make every later multiply take a slow microcode path
 /// (measured: the m = 1 kernel ran ~5× slower on highlight-free pixels).
 #[inline(always)]
-fn exp2_neg<const FMA: bool>(x: f32) -> f32 {
+fn exp2_neg(x: f32) -> f32 {
     let tiny = x < -125.0;
     let x = x.max(-125.0);
     let t = x + ROUND_SHIFT;
@@ -185,7 +171,7 @@ fn exp2_neg<const FMA: bool>(x: f32) -> f32 {
         0.693_146_94,
         1.000_000_1,
     ] {
-        p = fmadd::<FMA>(p, f, c);
+        p = madd(p, f, c);
     }
     // The integer i ∈ [−125, 0] sits in the low bits of t; 2^i is built from it directly.
     let k = (t.to_bits() as i32).wrapping_sub(ROUND_SHIFT.to_bits() as i32);
@@ -197,7 +183,7 @@ fn exp2_neg<const FMA: bool>(x: f32) -> f32 {
 /// s = (m − 1)/(m + 1) and log2 m = s·P(s²) with P a 4-term minimax polynomial (absolute error
 /// 3.4e-10 on |s| ≤ 0.172, fitted as for [`exp2_neg`]).
 #[inline(always)]
-fn log2_pos<const FMA: bool>(x: f32) -> f32 {
+fn log2_pos(x: f32) -> f32 {
     let bits = x.to_bits();
     let mut e = ((bits >> 23) & 0xff) as i32 - 127;
     let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
@@ -209,17 +195,17 @@ fn log2_pos<const FMA: bool>(x: f32) -> f32 {
     let s2 = s * s;
     let mut series = 0.431_748_3;
     for c in [0.576_713_86, 0.961_798_85, 2.885_39] {
-        series = fmadd::<FMA>(series, s2, c);
+        series = madd(series, s2, c);
     }
-    fmadd::<FMA>(s, series, e as f32)
+    madd(s, series, e as f32)
 }
 
 /// x^n for x > 0, and 0 for x ≤ 0 (the model's guarded power), through 2^(n log2 x).
 #[inline(always)]
-fn pow_guarded<const FMA: bool>(x: f32, n: f32) -> f32 {
+fn pow_guarded(x: f32, n: f32) -> f32 {
     // x > 1 happens only through rounding of unit vectors: the exponent is clamped to ≤ 0 there.
     if x > 0.0 {
-        exp2_neg::<FMA>((n * log2_pos::<FMA>(x.max(f32::MIN_POSITIVE))).min(0.0))
+        exp2_neg((n * log2_pos(x.max(f32::MIN_POSITIVE))).min(0.0))
     } else {
         0.0
     }
@@ -247,7 +233,8 @@ const SPEC_FLOOR_LOG2: f64 = -24.0;
 /// x < 2^(−24/n). For n = 0 (x^0 = 1 for x > 0) nothing is cut.
 fn spec_cut(n: f32) -> f32 {
     if n > 0.0 {
-        2f64.powf(SPEC_FLOOR_LOG2 / f64::from(n)) as f32
+        // libm's pow, not the C library's: the same bits on every CPU (the cut reaches the image).
+        libm::pow(2.0, SPEC_FLOOR_LOG2 / f64::from(n)) as f32
     } else {
         0.0
     }
@@ -258,7 +245,7 @@ fn spec_cut(n: f32) -> f32 {
 /// replaced by 1 before squaring, so no intermediate is ever denormal (every intermediate is
 /// ≥ x^n ≥ 2^−24 for kept lanes).
 #[inline(always)]
-fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32; LANES] {
+fn pow_lanes(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32; LANES] {
     let mut out = [0.0f32; LANES];
     match s.n_int {
         Some(n) => {
@@ -288,7 +275,7 @@ fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -
         }
         None => {
             for i in 0..LANES {
-                let p = pow_guarded::<FMA>(x[i], s.n);
+                let p = pow_guarded(x[i], s.n);
                 out[i] = if keep[i] { p } else { 0.0 };
             }
         }
@@ -298,14 +285,14 @@ fn pow_lanes<const FMA: bool>(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -
 
 /// Per-light constants, hoisted out of the pixel loop.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct K {
+struct K {
     point: bool,
     /// Position of a point light, direction toward a directional one.
-    pub(crate) pos: Vec3,
+    pos: Vec3,
     /// Attenuation coefficients c1, c2, c3.
-    pub(crate) c: [f32; 3],
+    c: [f32; 3],
     /// Whether f_att is clamped to at most 1.
-    pub(crate) clamp: bool,
+    clamp: bool,
     /// The light's intensity times the material's diffuse (k_d·O_d) and specular (k_s) colours.
     kd_i: [f32; 3],
     ks_i: [f32; 3],
@@ -313,6 +300,7 @@ pub(crate) struct K {
 
 /// Shade `g` into `out` with the model of `lighting` and material `m`.
 /// `fallback` gives the normal used where the interpolated one is degenerate.
+/// Runs on the process's default code path ([`crate::SimdPath::Widest`]); see [`shade_on`].
 pub fn shade(
     lighting: &Lighting,
     m: &Material,
@@ -321,33 +309,65 @@ pub fn shade(
     fallback: Vec3,
     out: Out<'_>,
 ) {
-    crate::simd::shade_kernel(Job {
-        lighting,
-        m,
-        viewer,
-        g,
-        fallback,
-        out,
-    })
+    let isa = Isa::new(SimdPath::Widest).unwrap_or_else(|| unreachable!("Widest always resolves"));
+    shade_isa(isa, lighting, m, viewer, g, fallback, out)
+}
+
+/// [`shade`] on the code path `path`; `None` (nothing shaded) where this CPU lacks it. Every
+/// path gives the same bits.
+pub fn shade_on(
+    path: SimdPath,
+    lighting: &Lighting,
+    m: &Material,
+    viewer: Viewer,
+    g: GBuf<'_>,
+    fallback: Vec3,
+    out: Out<'_>,
+) -> Option<()> {
+    shade_isa(Isa::new(path)?, lighting, m, viewer, g, fallback, out);
+    Some(())
+}
+
+/// [`shade`] on a detected code path.
+pub(crate) fn shade_isa(
+    isa: Isa,
+    lighting: &Lighting,
+    m: &Material,
+    viewer: Viewer,
+    g: GBuf<'_>,
+    fallback: Vec3,
+    out: Out<'_>,
+) {
+    crate::simd::shade_kernel(
+        isa,
+        Job {
+            lighting,
+            m,
+            viewer,
+            g,
+            fallback,
+            out,
+        },
+    )
 }
 
 /// The arguments of [`shade`], passed as one value through the per-CPU dispatch.
 pub(crate) struct Job<'a> {
-    pub(crate) lighting: &'a Lighting,
-    pub(crate) m: &'a Material,
-    pub(crate) viewer: Viewer,
-    pub(crate) g: GBuf<'a>,
-    pub(crate) fallback: Vec3,
-    pub(crate) out: Out<'a>,
+    lighting: &'a Lighting,
+    m: &'a Material,
+    viewer: Viewer,
+    g: GBuf<'a>,
+    fallback: Vec3,
+    out: Out<'a>,
 }
 
 /// One chunk of [`LANES`] pixels while it is being shaded: inputs, the unit N and V, and the
 /// running colour. Kept small enough that the vector paths hold it in registers.
-pub(crate) struct Chunk {
-    pub(crate) p: [[f32; LANES]; 3],
-    pub(crate) n: [[f32; LANES]; 3],
-    pub(crate) v: [[f32; LANES]; 3],
-    pub(crate) c: [[f32; LANES]; 3],
+struct Chunk {
+    p: [[f32; LANES]; 3],
+    n: [[f32; LANES]; 3],
+    v: [[f32; LANES]; 3],
+    c: [[f32; LANES]; 3],
 }
 
 /// The material's constants as the light pass needs them.
@@ -368,20 +388,14 @@ struct Surf {
 /// (highlights are small). `POINT` and `BLINN` pick the light kind and the specular model at
 /// compile time.
 #[inline(always)]
-fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
-    k: &K,
-    s: Surf,
-    ch: &mut Chunk,
-    r: R,
-) {
-    let fma = fmadd::<FMA>;
+fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chunk) {
     let mut diffuse = [0.0f32; LANES];
     let mut cosine = [0.0f32; LANES];
     let mut att = [0.0f32; LANES];
     let mut keep = [false; LANES];
     let mut any_lit = false;
     let mut any_spec = false;
-    let to_light = POINT.then(|| r.to_light(k, &ch.p));
+    let to_light = POINT.then(|| to_light(k, &ch.p));
     for i in 0..LANES {
         let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
         let v = [ch.v[0][i], ch.v[1][i], ch.v[2][i]];
@@ -389,21 +403,21 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
             Some((l, a)) => ([l[0][i], l[1][i], l[2][i]], a[i]),
             None => (k.pos.to_array(), 1.0),
         };
-        let ndl = dot3::<FMA>(n, l);
+        let ndl = dot3(n, l);
         let x = if BLINN {
             let h = [l[0] + v[0], l[1] + v[1], l[2] + v[2]];
-            let h2 = dot3::<FMA>(h, h);
-            let c = dot3::<FMA>(n, h) * (1.0 / h2.max(MIN_LEN2).sqrt());
+            let h2 = dot3(h, h);
+            let c = dot3(n, h) * (1.0 / h2.max(MIN_LEN2).sqrt());
             if h2 > MIN_LEN2 { c } else { 0.0 }
         } else {
             // R·V with R = 2 (N·L) N − L.
             let two = 2.0 * ndl;
             let rv = [
-                fma(two, n[0], -l[0]),
-                fma(two, n[1], -l[1]),
-                fma(two, n[2], -l[2]),
+                madd(two, n[0], -l[0]),
+                madd(two, n[1], -l[1]),
+                madd(two, n[2], -l[2]),
             ];
-            dot3::<FMA>(rv, v)
+            dot3(rv, v)
         };
         let lit = ndl > 0.0;
         diffuse[i] = if lit { ndl } else { 0.0 };
@@ -419,7 +433,7 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
         return;
     }
     let spec = if any_spec {
-        pow_lanes::<FMA>(&cosine, &keep, s)
+        pow_lanes(&cosine, &keep, s)
     } else {
         [0.0; LANES]
     };
@@ -427,17 +441,15 @@ fn light_pass<const FMA: bool, const POINT: bool, const BLINN: bool, R: Recip>(
     for i in 0..LANES {
         let (ad, as_) = (att[i] * diffuse[i], att[i] * spec[i]);
         for c in 0..3 {
-            ch.c[c][i] = fma(ad, k.kd_i[c], fma(as_, k.ks_i[c], ch.c[c][i]));
+            ch.c[c][i] = madd(ad, k.kd_i[c], madd(as_, k.ks_i[c], ch.c[c][i]));
         }
     }
 }
 
 /// The kernel body: lane loops over fixed-size chunks that the compiler vectorises for whatever
-/// target features the caller was compiled with. `FMA` says whether the caller's target has
-/// fused multiply-add (see [`fmadd`]); `r` computes the unit N, V, L and the attenuations (see
-/// [`Recip`]).
+/// target features the caller was compiled with ([`crate::simd`]); every copy rounds alike.
 #[inline(always)]
-pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
+pub(crate) fn shade_generic(job: Job<'_>) {
     let Job {
         lighting,
         m,
@@ -479,7 +491,6 @@ pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
     };
     let blinn = lighting.specular == Specular::BlinnPhong;
     let dc = lighting.depth_cue;
-    let fma = fmadd::<FMA>;
     let view = ChunkView {
         eye: viewer.eye.to_array(),
         v_at_infinity: viewer.at_infinity.then(|| (-viewer.forward).to_array()),
@@ -507,21 +518,21 @@ pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
             c: ambient.map(|a| [a; LANES]),
         };
         // Renormalise N; V toward the viewer.
-        r.unit_nv(&mut ch, view);
+        unit_nv(&mut ch, view);
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
             match (k.point, blinn) {
-                (true, false) => light_pass::<FMA, true, false, R>(k, surf, &mut ch, r),
-                (true, true) => light_pass::<FMA, true, true, R>(k, surf, &mut ch, r),
-                (false, false) => light_pass::<FMA, false, false, R>(k, surf, &mut ch, r),
-                (false, true) => light_pass::<FMA, false, true, R>(k, surf, &mut ch, r),
+                (true, false) => light_pass::<true, false>(k, surf, &mut ch),
+                (true, true) => light_pass::<true, true>(k, surf, &mut ch),
+                (false, false) => light_pass::<false, false>(k, surf, &mut ch),
+                (false, true) => light_pass::<false, true>(k, surf, &mut ch),
             }
         }
         if let Some(dc) = dc {
             let inv_range = 1.0 / (dc.z_back - dc.z_front);
             let color = dc.color.to_array();
             for i in 0..LANES {
-                let z0 = dot3::<FMA>(
+                let z0 = dot3(
                     [
                         ch.p[0][i] - viewer.eye.x,
                         ch.p[1][i] - viewer.eye.y,
@@ -530,9 +541,9 @@ pub(crate) fn shade_generic<const FMA: bool, R: Recip>(r: R, job: Job<'_>) {
                     viewer.forward.to_array(),
                 );
                 let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
-                let s0 = fma(t, dc.s_back - dc.s_front, dc.s_front);
+                let s0 = madd(t, dc.s_back - dc.s_front, dc.s_front);
                 for c in 0..3 {
-                    ch.c[c][i] = fma(s0, ch.c[c][i] - color[c], color[c]);
+                    ch.c[c][i] = madd(s0, ch.c[c][i] - color[c], color[c]);
                 }
             }
         }
@@ -577,7 +588,7 @@ mod tests {
             for k in 0..200 {
                 let x: [f32; LANES] = std::array::from_fn(|i| (k * LANES + i) as f32 / 3199.0);
                 let keep = x.map(|v| v >= surf.x_cut && v > 0.0);
-                let got = pow_lanes::<true>(&x, &keep, surf);
+                let got = pow_lanes(&x, &keep, surf);
                 for i in 0..LANES {
                     let want = f64::from(x[i]).powf(f64::from(n)).min(1.0);
                     if keep[i] {
@@ -608,16 +619,13 @@ mod tests {
             let x = i as f32 / 2000.0;
             for n in [0.5f32, 1.0, 4.0, 10.0, 32.0, 100.0, 200.0] {
                 let want = x.powf(n);
-                let d = (pow_guarded::<false>(x, n) - want)
-                    .abs()
-                    .max((pow_guarded::<true>(x, n) - want).abs());
+                let d = (pow_guarded(x, n) - want).abs();
                 worst = worst.max(d);
             }
         }
         assert!(worst < 2e-6, "worst pow error {worst}");
         for (x, n) in [(0.0, 3.0), (-0.5, 3.0)] {
-            assert_eq!(pow_guarded::<false>(x, n), 0.0);
-            assert_eq!(pow_guarded::<true>(x, n), 0.0);
+            assert_eq!(pow_guarded(x, n), 0.0);
         }
     }
 }

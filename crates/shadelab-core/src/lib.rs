@@ -32,5 +32,6 @@ pub use render::{
     RenderOptions, RenderOutput, Shading, render, render_into,
 };
 pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
+pub use simd::SimdPath;
 
 pub use glam;

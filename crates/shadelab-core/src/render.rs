@@ -14,6 +14,7 @@ use crate::buffers::Framebuffer;
 use crate::illum::unit_normal;
 use crate::raster::{self, Fragment, Rect, Viewport};
 use crate::scene::{Instance, Scene, SceneError};
+use crate::simd::{Isa, SimdPath};
 use glam::{Vec3, Vec4};
 use thiserror::Error;
 
@@ -132,6 +133,7 @@ impl PhongBatch {
         light: &crate::Lighting,
         cam: &crate::Camera,
         kernel: PhongKernel,
+        isa: Isa,
         col: &mut [Vec3],
     ) {
         let Some(m) = self.material else { return };
@@ -143,7 +145,8 @@ impl PhongBatch {
         match kernel {
             PhongKernel::Lanes => {
                 let [r, g, b] = &mut self.out;
-                crate::kernel::shade(
+                crate::kernel::shade_isa(
+                    isa,
                     light,
                     &m,
                     crate::kernel::Viewer::of(cam),
@@ -220,6 +223,9 @@ pub struct RenderOptions {
     pub max_triangles: u64,
     /// Per-pixel evaluation for Phong shading.
     pub kernel: PhongKernel,
+    /// Which compiled copy of the tile loops and the kernel runs; every path gives the same
+    /// bits. Asking for one this CPU lacks is [`RenderError::SimdUnavailable`].
+    pub simd: SimdPath,
 }
 
 impl RenderOptions {
@@ -235,6 +241,7 @@ impl RenderOptions {
         max_vertices: DEFAULT_MAX_VERTICES,
         max_triangles: DEFAULT_MAX_TRIANGLES,
         kernel: PhongKernel::Lanes,
+        simd: SimdPath::Widest,
     };
 
     /// The same options with another shading model.
@@ -279,6 +286,14 @@ pub enum RenderError {
         limit: u64,
         /// per-side cap
         max_dim: u32,
+    },
+    /// The options ask for a code path this CPU lacks.
+    #[error("SIMD path `{requested}` is not available on this CPU (available: {available})")]
+    SimdUnavailable {
+        /// the path asked for
+        requested: SimdPath,
+        /// the paths this CPU has, comma-separated
+        available: String,
     },
     /// Too many vertices after instancing.
     #[error(
@@ -585,6 +600,7 @@ pub(crate) struct Frame<'a> {
     bin_items: &'a [u32],
     light: &'a crate::Lighting,
     cam: &'a crate::Camera,
+    isa: Isa,
     forward: Vec3,
     vp: Viewport,
     interp: Interpolation,
@@ -668,6 +684,14 @@ pub fn render(scene: &Scene) -> Result<RenderOutput, RenderError> {
 pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderError> {
     let opts = &scene.options;
     let (width, height) = check_size(scene)?;
+    let isa = Isa::new(opts.simd).ok_or_else(|| RenderError::SimdUnavailable {
+        requested: opts.simd,
+        available: SimdPath::available()
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })?;
     scene
         .graph
         .validate(scene.meshes.len(), scene.materials.len())?;
@@ -957,6 +981,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         bin_items: &bin_items,
         light,
         cam,
+        isa,
         forward: cam.forward(),
         vp,
         interp,
@@ -1004,7 +1029,7 @@ pub fn render_into(scene: &Scene, out: &mut RenderOutput) -> Result<(), RenderEr
         loop {
             let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
             let Some(mut tile) = next else { break };
-            crate::simd::draw_tile(&frame, &mut tile, &mut scratch);
+            crate::simd::draw_tile(isa, &frame, &mut tile, &mut scratch);
             fragments += tile.fragments;
         }
         fragments
@@ -1215,7 +1240,7 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
     }
     scratch
         .batch
-        .flush(f.light, f.cam, f.kernel, &mut *tile.color);
+        .flush(f.light, f.cam, f.kernel, f.isa, &mut *tile.color);
 }
 
 /// Length of the run of `id` that starts `p` (`p[0] == id`), scanning 16 entries at a time.
@@ -1251,7 +1276,7 @@ fn phong_push(
     }
     let material = &f.materials[f.instances[pr.instance as usize].material];
     if !batch.accepts(material) || batch.len >= PHONG_BATCH {
-        batch.flush(f.light, f.cam, f.kernel, color);
+        batch.flush(f.light, f.cam, f.kernel, f.isa, color);
         batch.material = Some(*material);
     }
     batch.push(k, pw, n);
@@ -1312,7 +1337,7 @@ fn shade_run(
             let nn = vv.map(|q| pool.normal[q]);
             let material = &f.materials[f.instances[pr.instance as usize].material];
             if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
-                batch.flush(f.light, f.cam, f.kernel, tile.color);
+                batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color);
                 batch.material = Some(*material);
             }
             let facet = pr.facet_normal;

@@ -45,7 +45,13 @@ impl Transform {
                 scale,
             } => {
                 let r = match axis.try_normalize() {
-                    Some(a) => Quat::from_axis_angle(a, angle),
+                    // Quat::from_axis_angle, with libm's sine and cosine instead of the C
+                    // library's (which differ between CPUs in the last bit).
+                    Some(a) => {
+                        let (s, c) = libm::sincosf(0.5 * angle);
+                        let v = a * s;
+                        Quat::from_xyzw(v.x, v.y, v.z, c)
+                    }
                     None => Quat::IDENTITY,
                 };
                 Mat4::from_scale_rotation_translation(scale, r, translate)
@@ -400,7 +406,7 @@ impl Scene {
                     let (la, lb, lc) = (a.length(), b.length(), c.length());
                     let num = a.dot(b.cross(c));
                     let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-                    omega += sign * 2.0 * num.atan2(den);
+                    omega += sign * 2.0 * libm::atan2(num, den);
                 }
             }
         }
