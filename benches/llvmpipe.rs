@@ -1,4 +1,4 @@
-//! Issue 8 side by side, in one run: the same 1920×1080 frame (a 64×32 UV sphere covering ~80 % of
+//! shadelab and Mesa llvmpipe side by side, in one run: the same 1920×1080 frame (a 64×32 UV sphere covering ~80 % of
 //! the frame, per-pixel Phong with m point lights with attenuation and a linear depth cue; flat
 //! and Gouraud too) rendered by `shadelab_core::render` on 1 and 2 threads and by Mesa's llvmpipe
 //! (tools/glref, OSMesa) with `LP_NUM_THREADS` = 0, 1 and 2. Throughput in frame pixels per
@@ -22,7 +22,7 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::{NO_PRIM, RenderOutput, Scene, Shading, render, render_into};
+use shadelab_core::{NO_PRIM, RenderOptions, RenderOutput, Scene, Shading, render, render_into};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -33,10 +33,10 @@ mod perf_scene;
 const WIDTH: u32 = 1920;
 const HEIGHT: u32 = 1080;
 
-/// REFERENCE.md §5 and tests/glref.rs: the two renderers agree within 1e-4 on pixels both cover.
+/// docs/model.md §5 and tests/glref.rs: the two renderers agree within 1e-4 on pixels both cover.
 const VALUE_TOL: f32 = 1e-4;
 
-/// The cases of issue 8: (shading, lights m, our thread counts).
+/// The compared cases: (shading, lights m, our thread counts).
 const CASES: [(Shading, usize, &[usize]); 5] = [
     (Shading::Flat, 1, &[1]),
     (Shading::Gouraud, 1, &[1]),
@@ -46,14 +46,13 @@ const CASES: [(Shading, usize, &[usize]); 5] = [
 ];
 
 /// `LP_NUM_THREADS` values: 0 rasterizes on the calling thread (no worker at all), 1 is one
-/// rasterizer thread (issue 8's "one thread"), 2 is both cores.
+/// rasterizer thread, 2 is both cores.
 const LP_THREADS: [usize; 3] = [0, 1, 2];
 
-/// Issue 8's scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
-fn scene(lights: usize, shading: Shading, threads: usize) -> Scene {
-    let mut s = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
-    s.options.threads = threads;
-    s
+/// The benchmark scene at 1920×1080 with the 64×32 sphere, as the core's benches build it.
+fn scene(lights: usize, shading: Shading, threads: usize) -> (Scene, RenderOptions) {
+    let (s, o) = perf_scene::scene(WIDTH, HEIGHT, 64, 32, lights, shading);
+    (s, RenderOptions { threads, ..o })
 }
 
 fn case_name(shading: Shading, m: usize) -> String {
@@ -112,19 +111,19 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
     let dir = exe.parent().expect("harness in a directory").to_path_buf();
     let mut lists = Vec::new();
     for (shading, m, _) in CASES {
-        let s = scene(m, shading, 2);
+        let (s, o) = scene(m, shading, 2);
         let name = case_name(shading, m);
-        let ours = render(&s).expect("rendering the issue-8 scene");
+        let ours = render(&s, &o).expect("rendering the benchmark scene");
         let tris = harness::world_triangles(&s, &ours.instances);
         assert!(
             harness::same_order(&tris, &ours.primitives),
             "{name}: the draw list's triangles are not the core's primitive table"
         );
-        let list = harness::draw_list(&s, &tris);
+        let list = harness::draw_list(&s, &o, &tris);
         let gl = harness::run(
             &exe,
             &dir,
-            &format!("issue8_{name}_check"),
+            &format!("llvmpipe_{name}_check"),
             &list,
             WIDTH,
             HEIGHT,
@@ -141,7 +140,7 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
              on {} pixels showing the same triangle; {} covered by both, {} by one only",
             a.max_abs, a.same_tri, a.both, a.coverage_diff
         );
-        let paths = harness::write_list(&dir, &format!("issue8_{name}"), &list);
+        let paths = harness::write_list(&dir, &format!("llvmpipe_{name}"), &list);
         for t in LP_THREADS {
             let ft = harness::time_frames(&exe, &paths.0, &paths.1, 3, Some(t))
                 .map_err(|harness::Unavailable(why)| why)?;
@@ -188,12 +187,12 @@ fn paired(gl: &Gl, pairs: usize) {
     for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
         let name = case_name(shading, m);
         for &t in our_threads {
-            let s = scene(m, shading, t);
-            let mut out = render(&s).unwrap();
+            let (s, o) = scene(m, shading, t);
+            let mut out = render(&s, &o).unwrap();
             let (mut ours, mut theirs, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..pairs {
                 let t0 = Instant::now();
-                render_into(&s, &mut out).unwrap();
+                render_into(&s, &o, &mut out).unwrap();
                 black_box(&out);
                 let a = t0.elapsed().as_secs_f64();
                 let b = llvmpipe_frames(&gl.exe, &gl.lists[k], 1, t).as_secs_f64();
@@ -235,18 +234,18 @@ fn side_by_side(c: &mut Criterion) {
     if let (Some(gl), true) = (&gl, pairs > 0) {
         paired(gl, pairs);
     }
-    let mut g = c.benchmark_group("issue8/1080p");
+    let mut g = c.benchmark_group("llvmpipe/1080p");
     g.sample_size(10);
     g.sampling_mode(SamplingMode::Flat);
     g.throughput(Throughput::Elements(WIDTH as u64 * HEIGHT as u64));
     for (k, (shading, m, our_threads)) in CASES.into_iter().enumerate() {
         let name = case_name(shading, m);
         for &t in our_threads {
-            let s = scene(m, shading, t);
+            let (s, o) = scene(m, shading, t);
             g.bench_function(BenchmarkId::new(&name, format!("shadelab_t{t}")), |b| {
-                let mut out = render(&s).unwrap();
+                let mut out = render(&s, &o).unwrap();
                 b.iter(|| {
-                    render_into(&s, &mut out).unwrap();
+                    render_into(&s, &o, &mut out).unwrap();
                     black_box(&out);
                 })
             });
@@ -254,7 +253,7 @@ fn side_by_side(c: &mut Criterion) {
                 // Into fresh buffers: what one `render` call costs (the allocation's page faults
                 // included), which llvmpipe's timed frames do not pay.
                 g.bench_function(BenchmarkId::new(&name, "shadelab_fresh_t1"), |b| {
-                    b.iter(|| black_box(render(&s).unwrap()))
+                    b.iter(|| black_box(render(&s, &o).unwrap()))
                 });
             }
         }

@@ -1,4 +1,4 @@
-//! Acceptance check of shadelab's core against a conformant OpenGL rasterizer (issue 2): random
+//! Acceptance check of shadelab's core against a conformant OpenGL rasterizer: random
 //! scenes the core was not tuned on, rendered in every shading model (flat, Gouraud, Phong) and
 //! interpolation (perspective, affine), by `shadelab_core::render` and by Mesa's llvmpipe through
 //! OSMesa evaluating the same equations in GLSL (tools/glref). On pixels both cover, 99.9 % of the
@@ -16,16 +16,16 @@ mod harness;
 mod scenes;
 
 use compare::Figures;
-use shadelab_core::{Interpolation, Shading, render};
+use shadelab_core::{Interpolation, RenderOptions, Shading, render};
 use std::io::Write as _;
 
-/// REFERENCE.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
+/// docs/model.md §5: an independent f32 renderer of the same equations agrees to ~1e-4; the
 /// residue is f32 rounding in a different evaluation order (llvmpipe's plane equations, pow,
 /// normalize), amplified by the specular exponent.
 const VALUE_TOL: f32 = 1e-4;
-/// Share of values that must be within [`VALUE_TOL`] (issue 2).
+/// Share of values that must be within [`VALUE_TOL`].
 const FRACTION_WITHIN: f64 = 0.999;
-/// No value on a pixel both cover may differ by more than this (issue 2): larger differences
+/// No value on a pixel both cover may differ by more than this: larger differences
 /// would mean a different equation, not rounding.
 const MAX_TOL: f32 = 2e-3;
 /// A coverage mismatch is only allowed for a centre this close (px) to a projected edge: both
@@ -74,7 +74,7 @@ fn seeds() -> Vec<u64> {
     }
 }
 
-/// Core vs GL on unseen scenes, every shading model and interpolation (issue 2, "Done when").
+/// Core vs GL on unseen scenes, every shading model and interpolation.
 #[test]
 fn reference_gl_matches_core_on_unseen_scenes() {
     let exe = match harness::build() {
@@ -85,19 +85,23 @@ fn reference_gl_matches_core_on_unseen_scenes() {
     let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
     let mut failures = Vec::new();
     for seed in seeds() {
-        let mut scene = scenes::random_scene(seed);
+        let scene = scenes::random_scene(seed);
         say(&format!("glref: seed {seed}: {}", scenes::describe(&scene)));
         for (mi, &(shading, interpolation)) in MODES.iter().enumerate() {
-            scene.options.shading = shading;
-            scene.options.interpolation = interpolation;
+            let opts = RenderOptions {
+                shading,
+                interpolation,
+                ..scenes::OPTIONS
+            };
             let label = format!("seed {seed} {shading:?}/{interpolation:?}");
-            let out = render(&scene).unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
+            let out = render(&scene, &opts)
+                .unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
             let tris = harness::world_triangles(&scene, &out.instances);
             assert!(
                 harness::same_order(&tris, &out.primitives),
                 "{label}: the draw list's triangles are not the core's primitive table"
             );
-            let list = harness::draw_list(&scene, &tris);
+            let list = harness::draw_list(&scene, &opts, &tris);
             let name = format!("s{seed}_{shading:?}_{interpolation:?}");
             let gl = match harness::run(&exe, &dir, &name, &list, scene.width, scene.height) {
                 Ok(g) => g,
@@ -188,11 +192,11 @@ fn cli_glref_repeat_reports_frames_and_the_same_image() {
         Err(harness::Unavailable(why)) => return skip_or_fail(&why),
     };
     let dir = exe.parent().expect("harness in a directory").to_path_buf();
-    let mut scene = scenes::random_scene(1);
-    scene.options.shading = Shading::Phong;
-    let out = render(&scene).expect("core render of seed 1");
+    let scene = scenes::random_scene(1);
+    let opts = scenes::OPTIONS.with_shading(Shading::Phong);
+    let out = render(&scene, &opts).expect("core render of seed 1");
     let tris = harness::world_triangles(&scene, &out.instances);
-    let list = harness::draw_list(&scene, &tris);
+    let list = harness::draw_list(&scene, &opts, &tris);
     let (w, h) = (scene.width, scene.height);
     let single = match harness::run(&exe, &dir, "repeat_single", &list, w, h) {
         Ok(g) => g,

@@ -5,7 +5,9 @@
 //! rendered with fractional and large exponents and Blinn-Phong specular, so both ways the kernel
 //! raises x^n (repeated squaring, and the exp2/log2 polynomials) are covered.
 
-use shadelab_core::{Framebuffer, RenderOutput, Scene, Shading, SimdPath, Specular, render};
+use shadelab_core::{
+    Framebuffer, RenderOptions, RenderOutput, Scene, Shading, SimdPath, Specular, render,
+};
 use std::path::{Path, PathBuf};
 
 fn fixture_scenes() -> Vec<PathBuf> {
@@ -111,13 +113,15 @@ fn every_simd_path_renders_the_same_bits() {
             shadelab_scene::load_scene(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         for (name, scene) in variants(&path, loaded.scene) {
             for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
-                let mut s = scene.clone();
-                s.options.shading = shading;
-                s.options.simd = SimdPath::Baseline;
-                let want = render(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
+                let mut opts = RenderOptions {
+                    shading,
+                    simd: SimdPath::Baseline,
+                    ..loaded.options
+                };
+                let want = render(&scene, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
                 for &p in &paths[..paths.len() - 1] {
-                    s.options.simd = p;
-                    let got = render(&s).unwrap_or_else(|e| panic!("{name} {p}: {e}"));
+                    opts.simd = p;
+                    let got = render(&scene, &opts).unwrap_or_else(|e| panic!("{name} {p}: {e}"));
                     assert_same_bits(
                         &want,
                         &got,
@@ -142,8 +146,11 @@ fn a_path_the_cpu_lacks_is_an_error() {
         return;
     };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes/phong-sphere.toml");
-    let mut scene = shadelab_scene::load_scene(&path).expect("fixture").scene;
-    scene.options.simd = missing;
-    let e = render(&scene).expect_err("a path the CPU lacks");
+    let loaded = shadelab_scene::load_scene(&path).expect("fixture");
+    let opts = RenderOptions {
+        simd: missing,
+        ..loaded.options
+    };
+    let e = render(&loaded.scene, &opts).expect_err("a path the CPU lacks");
     assert!(e.to_string().contains(missing.name()), "{e}");
 }

@@ -4,13 +4,13 @@
 //!
 //! With r the projected radius in pixels and N the segments around the axis (angular step
 //! Δθ = 2π/N):
-//! - silhouette deviation r(1 − cos(π/N)) ≤ ε px ⇔ N ≥ π / acos(1 − ε/r) (REFERENCE.md §4;
+//! - silhouette deviation r(1 − cos(π/N)) ≤ ε px ⇔ N ≥ π / acos(1 − ε/r) (docs/model.md §4;
 //!   measured by analyze-silhouette on the sphere seen along its axis);
 //! - Gouraud highlight loss 1 − cos^n(2δ) with δ = π/N (highlight midway between two equator
 //!   vertices, light at the viewer) ≤ ε ⇔ N ≥ 2π / acos((1 − ε)^(1/n)) (measured by
 //!   analyze-highlights on its designed scene);
 //! - Mach band of a Gouraud slope jump: the jump of dI/dx at a vertex is ≈ |I''| Δθ / r per
-//!   pixel (REFERENCE.md §4, I'' per radian; r converts to pixels at the view centre), and the
+//!   pixel (docs/model.md §4, I'' per radian; r converts to pixels at the view centre), and the
 //!   difference-of-Gaussians model of analyze-mach-bands, `(1 + s) G_c − s G_s`, turns a slope
 //!   kink Δs into a band of amplitude Δs |s σ_s − (1 + s) σ_c| / √(2π) (the kernel applied to
 //!   a ramp x·H(x) at its kink). For Lambertian shading |I''| = I, so the band relative to the
@@ -22,7 +22,7 @@
 //!   over the Phong render's (which holds the curvature and silhouette terms) at the pixels of
 //!   edge crossings within r/2 of the view centre;
 //! - affine interpolation error: an attribute changing by ΔI along an edge whose ends' depths
-//!   are in ratio ρ is off by at most ΔI (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4); the prediction
+//!   are in ratio ρ is off by at most ΔI (√ρ − 1)/(√ρ + 1) (docs/model.md §4); the prediction
 //!   is the largest of these over the front-facing edges of the mesh under the perspective
 //!   camera (Gouraud luminance of the vertex colours), and N is the smallest of a ladder of
 //!   tessellations where it is ≤ 1/255; measured as the largest |affine − perspective|
@@ -35,8 +35,8 @@ use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use serde::Serialize;
 use shadelab_core::{
-    Camera, Interpolation, Light, Lighting, Material, NO_PRIM, Projection, Scene, Shading,
-    Specular, render,
+    Camera, Interpolation, Light, Lighting, Material, NO_PRIM, Projection, RenderOptions, Scene,
+    Shading, Specular, render,
 };
 use std::f64::consts::PI;
 
@@ -222,6 +222,7 @@ fn silhouette(req: &Request, r: f64) -> Result<Criterion> {
             &analyze_silhouette::Input {
                 name: g.name.clone(),
                 scene,
+                options: RenderOptions::DEFAULT,
                 surface: g.surface,
                 reference: None,
             },
@@ -258,7 +259,7 @@ fn highlight(req: &Request, r: f64) -> Result<Criterion> {
             req.shininess as f32,
             size,
         )?;
-        let m = analyze_highlights::compare_scene(&s, &cfg)?;
+        let m = analyze_highlights::compare_scene(&s, &RenderOptions::DEFAULT, &cfg)?;
         let predicted =
             analyze_highlights::predicted_loss(Specular::Phong, PI / n as f64, req.shininess);
         checks.push(Check {
@@ -301,21 +302,21 @@ fn mach(req: &Request, r: f64) -> Result<Criterion> {
     let mut checks = Vec::new();
     for n in around(n_needed) {
         // Light at the viewer, Lambertian, seen from the equator: I = cos(angle from the view).
-        let mut scene = ortho_scene(n, r, Vec3::Z, Vec3::Y, Material::LAMBERT, Vec3::Z)?;
-        scene.options.shading = Shading::Gouraud;
+        let scene = ortho_scene(n, r, Vec3::Z, Vec3::Y, Material::LAMBERT, Vec3::Z)?;
         let g = analyze_mach_bands::analyze(
             &analyze_mach_bands::Input {
                 scene: scene.clone(),
+                options: RenderOptions::DEFAULT.with_shading(Shading::Gouraud),
             },
             &cfg,
         )?;
         // The smooth reference: Phong shading of the same mesh. Its perceived − actual holds
         // what the model does to the curvature and the silhouette; the excess of Gouraud's over
         // it is the band the slope jumps add.
-        scene.options.shading = Shading::Phong;
         let p = analyze_mach_bands::analyze(
             &analyze_mach_bands::Input {
                 scene: scene.clone(),
+                options: RenderOptions::DEFAULT.with_shading(Shading::Phong),
             },
             &cfg,
         )?;
@@ -377,7 +378,7 @@ fn perspective_scene(n: u32, r: f64, fovy_deg: f64) -> Result<Scene> {
 }
 
 /// Largest ΔI (√ρ − 1)/(√ρ + 1) over every pair of vertices of every face turned toward the
-/// camera (edges and the diagonals a triangulation may draw; REFERENCE.md §4), with ΔI the
+/// camera (edges and the diagonals a triangulation may draw; docs/model.md §4), with ΔI the
 /// difference of the Gouraud vertex luminances (clamped as the renderer clamps).
 pub fn affine_bound(scene: &Scene) -> f64 {
     let mesh = &scene.meshes[0];
@@ -440,9 +441,12 @@ fn affine(req: &Request, r: f64) -> Result<Criterion> {
     for n in around(n_needed) {
         let s = perspective_scene(n, r, req.fovy_deg)?;
         let predicted = affine_bound(&s);
-        let mut a = s.clone();
-        a.options.interpolation = Interpolation::Affine;
-        let (p, q) = (render(&s)?, render(&a)?);
+        let perspective = RenderOptions::DEFAULT.with_shading(Shading::Gouraud);
+        let affine = RenderOptions {
+            interpolation: Interpolation::Affine,
+            ..perspective
+        };
+        let (p, q) = (render(&s, &perspective)?, render(&s, &affine)?);
         let mut worst: f64 = 0.0;
         for i in 0..p.fb.prim.len() {
             if p.fb.prim[i] != NO_PRIM && p.fb.prim[i] == q.fb.prim[i] {

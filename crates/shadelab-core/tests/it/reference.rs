@@ -30,7 +30,7 @@ const SUB: f64 = 256.0;
 const WEIGHT_TOL: f32 = 2e-6;
 /// Window depth: f32 interpolation of values in [0, 1].
 const DEPTH_TOL: f32 = 1e-6;
-/// Colour (HDR, values up to ~3): REFERENCE.md §5 says an independent renderer of the same
+/// Colour (HDR, values up to ~3): docs/model.md §5 says an independent renderer of the same
 /// equations agrees to ~1e-4 on pixels both cover; the Phong highlight (n = 32) amplifies f32
 /// weight errors of ~1e-7 about 100-fold.
 const COLOR_TOL: f32 = 1e-4;
@@ -291,9 +291,9 @@ proptest! {
             depth_cue: None,
         };
         let mat = Material::PLASTIC;
-        let mut scene = Scene::single(mesh, mat, cam, lighting.clone(), W, H);
-        scene.options = RenderOptions { threads, ..RenderOptions::DEFAULT.with_shading(shading) };
-        let out = shadelab_core::render(&scene).expect("renders");
+        let scene = Scene::single(mesh, mat, cam, lighting.clone(), W, H);
+        let opts = RenderOptions { threads, ..RenderOptions::DEFAULT.with_shading(shading) };
+        let out = shadelab_core::render(&scene, &opts).expect("renders");
         prop_assume!(out.stats.zero_area_faces == 0);
         prop_assert_eq!(out.primitives.len(), tris.len());
 

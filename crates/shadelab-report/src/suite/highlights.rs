@@ -10,6 +10,7 @@ use analyze_highlights::sweep::{self, Placement, Sweep};
 use analyze_highlights::{Config, Input, analyze};
 use anyhow::{Context, Result};
 use serde_json::json;
+use shadelab_core::RenderOptions;
 
 /// The job of this section.
 pub fn job() -> Job {
@@ -34,7 +35,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          interpolant never exceeds its brightest vertex, so Gouraud's peak is the specular \
          term at the vertex normal nearest the mirror direction; Phong shading reaches k_s. \
          With the nearest vertex normal δ from the mirror normal, the relative loss is \
-         1 − cos^n(2δ) for the Phong (R·V)^n model (REFERENCE.md §4; exact when the light is \
+         1 − cos^n(2δ) for the Phong (R·V)^n model (docs/model.md §4; exact when the light is \
          at the viewer). The scenes put the highlight midway between two equator vertices of a \
          UV sphere (δ = π/N), specular term only, and sweep N and n.",
     );
@@ -69,9 +70,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         }),
         ..Config::DEFAULT
     };
-    let mut input_scene = s.clone();
-    input_scene.options.threads = 1;
-    let r = analyze(&Input { scene: input_scene }, &cfg).context("highlights analysis")?;
+    let input = Input {
+        scene: s.clone(),
+        options: RenderOptions::DEFAULT,
+    };
+    let r = analyze(&input, &cfg).context("highlights analysis")?;
     let mut table = Table::new([
         "scene",
         "peak loss, measured",

@@ -10,6 +10,7 @@ use analyze_perspective::{Config, Input, analyze};
 use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::json;
+use shadelab_core::RenderOptions;
 use shadelab_core::{Interpolation, Shading};
 
 /// The generator shown.
@@ -25,7 +26,7 @@ pub fn job() -> Job {
 }
 
 /// (√ρ − 1)/(√ρ + 1): the largest error of an attribute going 0 → 1 along an edge whose ends'
-/// depths are in ratio ρ (REFERENCE.md §4).
+/// depths are in ratio ρ (docs/model.md §4).
 fn bound(rho: f64) -> f64 {
     let s = rho.sqrt();
     (s - 1.0) / (s + 1.0)
@@ -39,7 +40,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          interpolation runs in screen space while the surface recedes in depth. Screen-linear \
          (affine, OpenGL `noperspective`) interpolation of an attribute that goes from 0 to 1 \
          along an edge whose ends' depths are in ratio ρ is wrong by at most \
-         (√ρ − 1)/(√ρ + 1) (REFERENCE.md §4). The plane is seen at a grazing angle through a \
+         (√ρ − 1)/(√ρ + 1) (docs/model.md §4). The plane is seen at a grazing angle through a \
          70° perspective camera and lit by a point light close above its near edge; the analyzer renders it with Gouraud and Phong shading, \
          perspective-correct and affine, and relates each triangle's largest error \
          (normalised by the attribute's range over the triangle) to its depth ratio.",
@@ -65,10 +66,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &format!("{MESH}, perspective-correct"),
     )?;
     let mut figs = t.figures.clone();
-    let mut affine = scene.clone();
-    affine.options.shading = Shading::Gouraud;
-    affine.options.interpolation = Interpolation::Affine;
-    let out = ctx.render(&affine)?;
+    let affine = RenderOptions {
+        interpolation: Interpolation::Affine,
+        ..v.render_options().with_shading(Shading::Gouraud)
+    };
+    let out = ctx.render(&scene, &affine)?;
     figs.push(ctx.write_render(
         "perspective/plane-gouraud-affine.png",
         &out.fb,
@@ -79,6 +81,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &Input {
             name: MESH.into(),
             scene,
+            options: v.render_options(),
         },
         &Config::DEFAULT,
     )

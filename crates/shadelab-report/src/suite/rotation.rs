@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use glam::Vec3;
 use serde_json::json;
 use shadelab_core::PolygonMode;
+use shadelab_core::RenderOptions;
 
 /// The generator shown.
 const MESH: &str = "saddle-quad";
@@ -42,7 +43,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          fixed point that changes as the polygon turns on screen. For the square with vertex \
          values (0, 1, 0, 1) the scanline value at the centre is 0.5 at 0° and 0 or 1 at 45°; \
          triangles are invariant under rotation, but the two diagonal splits give 0 and 1 \
-         (REFERENCE.md §4). The analyzer turns the camera about its view axis in 15° steps \
+         (docs/model.md §4). The analyzer turns the camera about its view axis in 15° steps \
          and follows the centre.",
     );
     let g = shadelab_mesh::generate::generate(MESH)?;
@@ -55,9 +56,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         let a = deg.to_radians();
         let mut vr = v;
         vr.up = Vec3::new(-a.sin(), a.cos(), 0.0);
-        let mut s = scene_with(&g.mesh, &vr)?;
-        s.options.polygon_mode = PolygonMode::Scanline;
-        let out = ctx.render(&s)?;
+        let s = scene_with(&g.mesh, &vr)?;
+        let scanline = RenderOptions {
+            polygon_mode: PolygonMode::Scanline,
+            ..vr.render_options()
+        };
+        let out = ctx.render(&s, &scanline)?;
         let rel = format!("rotation/scanline-scalar-{deg}deg.png");
         plots::heatmap_png(
             &ctx.path(&rel),
@@ -76,6 +80,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         &Input {
             name: MESH.into(),
             scene,
+            options: v.render_options(),
             points: None,
         },
         &Config::DEFAULT,

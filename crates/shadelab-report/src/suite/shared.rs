@@ -31,7 +31,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         "The lecture's 'shared vertices' problem: a vertex C of the small faces lies on the \
          edge AB of the large face without being its vertex. The large face interpolates \
          along AB from A and B only, the small faces use C's own value, so Gouraud shading \
-         jumps there by I(C) − [(1 − t) I(A) + t I(B)], t = |AC|/|AB| (REFERENCE.md §4); once \
+         jumps there by I(C) − [(1 − t) I(A) + t I(B)], t = |AC|/|AB| (docs/model.md §4); once \
          positions are snapped, C also falls off the line AB and the rasterizer can leave \
          cracks. A point light just above C makes I(C) differ from its neighbours; Phong \
          shading interpolates normals and positions, which are the same on both sides.",
@@ -45,11 +45,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     scene.lighting.lights = vec![Light::point(Vec3::new(1.0, 1.0, 0.6), Vec3::ONE)];
     let t = ctx.triplet("shared-vertices/patch", &scene, MESH)?;
     sec.push(Block::Figures(t.figures.clone()));
-    let mut gs = scene.clone();
-    gs.options.shading = Shading::Gouraud;
-    gs.options.threads = 1;
-    let r = analyze(&Input { scene: gs.clone() }, &Config::DEFAULT)
-        .context("shared-vertices analysis")?;
+    let gouraud_options = v.render_options().with_shading(Shading::Gouraud);
+    let input = Input {
+        scene: scene.clone(),
+        options: gouraud_options,
+    };
+    let r = analyze(&input, &Config::DEFAULT).context("shared-vertices analysis")?;
     // The jump as the image shows it: the two pixels either side of the T-edge on C's row.
     let gouraud = &t.outputs[1].fb;
     let mut table = Table::new([
