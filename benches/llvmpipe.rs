@@ -22,7 +22,7 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::{NO_PRIM, RenderOptions, RenderOutput, Scene, Shading, render, render_into};
+use shadelab_core::{NO_PRIM, RenderOptions, RenderOutput, Renderer, Scene, Shading, render};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -188,11 +188,12 @@ fn paired(gl: &Gl, pairs: usize) {
         let name = case_name(shading, m);
         for &t in our_threads {
             let (s, o) = scene(m, shading, t);
-            let mut out = render(&s, &o).unwrap();
+            let mut r = Renderer::new();
+            let mut out = r.render(&s, &o).unwrap();
             let (mut ours, mut theirs, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..pairs {
                 let t0 = Instant::now();
-                render_into(&s, &o, &mut out).unwrap();
+                r.render_into(&s, &o, &mut out).unwrap();
                 black_box(&out);
                 let a = t0.elapsed().as_secs_f64();
                 let b = llvmpipe_frames(&gl.exe, &gl.lists[k], 1, t).as_secs_f64();
@@ -243,9 +244,10 @@ fn side_by_side(c: &mut Criterion) {
         for &t in our_threads {
             let (s, o) = scene(m, shading, t);
             g.bench_function(BenchmarkId::new(&name, format!("shadelab_t{t}")), |b| {
-                let mut out = render(&s, &o).unwrap();
+                let mut r = Renderer::new();
+                let mut out = r.render(&s, &o).unwrap();
                 b.iter(|| {
-                    render_into(&s, &o, &mut out).unwrap();
+                    r.render_into(&s, &o, &mut out).unwrap();
                     black_box(&out);
                 })
             });

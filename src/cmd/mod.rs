@@ -29,7 +29,7 @@ pub fn simd_from_env() -> anyhow::Result<shadelab_core::SimdPath> {
             "environment variable SHADELAB_SIMD: expected baseline, avx2 or avx512, got {v:?}"
         ),
     };
-    if shadelab_core::simd::set_default_path(path).is_none() {
+    if shadelab_core::arch::set_default_path(path).is_none() {
         let available: Vec<&str> = SimdPath::available().iter().map(|p| p.name()).collect();
         anyhow::bail!(
             "environment variable SHADELAB_SIMD={path}: this CPU lacks that path (available: {})",

@@ -1,7 +1,7 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
 use anyhow::{Context, Result, bail};
-use shadelab_core::{render, render_into};
+use shadelab_core::Renderer;
 use shadelab_report::images::{self, Encoding8};
 use shadelab_report::output::{guard_inputs, write_atomic};
 use std::path::PathBuf;
@@ -131,12 +131,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // One line that names the scene and the limit or fault (with the flag that raises it).
     let fail = |e: shadelab_core::RenderError| anyhow::anyhow!("{}: {e}", a.scene.display());
     let t = Instant::now();
-    let mut out = render(&scene, &opts).map_err(fail)?;
+    let mut renderer = Renderer::new();
+    let mut out = renderer.render(&scene, &opts).map_err(fail)?;
     times.push(t.elapsed().as_secs_f64() * 1e3);
     // Later frames reuse the buffers, as an interactive renderer would.
     for _ in 1..a.repeat {
         let t = Instant::now();
-        render_into(&scene, &opts, &mut out).map_err(fail)?;
+        renderer
+            .render_into(&scene, &opts, &mut out)
+            .map_err(fail)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let fb = &out.fb;

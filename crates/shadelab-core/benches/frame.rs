@@ -2,20 +2,22 @@
 //! covering ~80 % of the frame, Phong with m point lights (attenuation, linear depth cue) — the
 //! configuration compared with llvmpipe — plus flat and Gouraud, 1 vs 2 threads, scaling
 //! with triangle count and with resolution. Throughput in frame pixels per second. Frames render
-//! with `render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
+//! with `Renderer::render_into` into reused buffers, except `phong_fresh`, which allocates them (`render`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use shadelab_core::{PhongKernel, RenderOptions, Scene, Shading, render, render_into};
+use shadelab_core::{PhongKernel, RenderOptions, Renderer, Scene, Shading, render};
 use std::hint::black_box;
 
 mod common;
 use common::perf_scene::scene;
 
-/// Time `render_into` on reused buffers (as repeated frames render); the first frame allocates.
+/// Time `Renderer::render_into` on reused buffers and setup tables (as repeated frames render);
+/// the first frame allocates.
 fn bench_frame(b: &mut criterion::Bencher<'_>, (s, o): &(Scene, RenderOptions)) {
-    let mut out = render(s, o).unwrap();
+    let mut r = Renderer::new();
+    let mut out = r.render(s, o).unwrap();
     b.iter(|| {
-        render_into(s, o, &mut out).unwrap();
+        r.render_into(s, o, &mut out).unwrap();
         black_box(&out);
     })
 }

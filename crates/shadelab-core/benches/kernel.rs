@@ -12,7 +12,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
-use shadelab_core::kernel::{self, GBuf, Out, Viewer};
+use shadelab_core::shade::{self as kernel, GBuf, Out, Viewer};
 use shadelab_core::{
     Attenuation, AttenuationClamp, Camera, DepthCue, Light, Lighting, Material, Projection,
     Specular,

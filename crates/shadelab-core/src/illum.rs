@@ -347,8 +347,7 @@ impl Lighting {
 #[inline]
 pub fn unit_normal(n: Vec3) -> Option<Vec3> {
     let len2 = n.length_squared();
-    // Below 1e-30 the square is near f32's normal range and the division loses bits.
-    if len2.is_finite() && len2 > 1e-30 {
+    if len2.is_finite() && len2 > crate::tolerance::MIN_LEN2 {
         Some(n / len2.sqrt())
     } else {
         None

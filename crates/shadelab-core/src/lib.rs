@@ -10,17 +10,19 @@
 //!   edge functions are exact integers, so the top-left fill rule covers every pixel centre of a
 //!   shared edge exactly once.
 
+pub mod arch;
 pub mod buffers;
 pub mod camera;
 pub mod illum;
-pub mod kernel;
 pub mod mesh;
 pub mod raster;
 pub mod render;
 pub mod scene;
-pub mod simd;
+pub mod shade;
 pub mod stats;
+pub mod tolerance;
 
+pub use arch::SimdPath;
 pub use buffers::{Framebuffer, NO_PRIM};
 pub use camera::{Camera, CameraError, Projection};
 pub use illum::{
@@ -29,9 +31,8 @@ pub use illum::{
 pub use mesh::{Mesh, MeshError};
 pub use render::{
     ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
-    RenderOptions, RenderOutput, Shading, render, render_into,
+    RenderOptions, RenderOutput, Renderer, Shading, render, render_into,
 };
 pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
-pub use simd::SimdPath;
 
 pub use glam;

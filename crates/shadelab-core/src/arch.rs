@@ -1,6 +1,7 @@
-//! Run-time choice of the CPU's vector unit for the hot loops: the same generic code is compiled
-//! three times (AVX-512, AVX2 and the baseline) and one copy runs. Users need no
-//! `target-cpu=native`. This is the only module with `unsafe` code.
+//! The CPU's vector units: detection, and the run-time choice among copies of the hot loops
+//! compiled three times (AVX-512, AVX2 and the baseline) by [`dispatch`]. Users need no
+//! `target-cpu=native`. This is the only module with `unsafe` code, and it depends on nothing
+//! else in the crate.
 //!
 //! Invariant: every copy computes the same IEEE operations in the same order, so every path
 //! gives the same bits. The copies differ only in register width: no copy fuses multiply-adds
@@ -12,7 +13,7 @@
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
-/// Which compiled copy of the hot loops a render asks for ([`crate::RenderOptions::simd`]).
+/// Which compiled copy of the hot loops a render asks for (`RenderOptions::simd`).
 /// Every path gives the same bits; they differ only in speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SimdPath {
@@ -56,7 +57,7 @@ impl std::fmt::Display for SimdPath {
 
 /// What [`SimdPath::Widest`] means in this process: 0 = the widest detected, else the
 /// [`Level`] code of a lower cap. Set by the program (the CLI maps `SHADELAB_SIMD` onto it), so
-/// renders that start from [`crate::RenderOptions::DEFAULT`] deep inside a library follow it.
+/// renders that start from `RenderOptions::DEFAULT` deep inside a library follow it.
 static DEFAULT_CAP: AtomicU8 = AtomicU8::new(0);
 
 /// Make [`SimdPath::Widest`] mean `path` (if this CPU has it) for every later render in this
@@ -133,52 +134,43 @@ fn has_avx2() -> bool {
     false
 }
 
-/// Generates, for a kernel marked `#[inline(always)]`, a dispatcher taking an [`Isa`] first that
-/// calls a copy of the kernel compiled for that vector unit (a closure would not do: it is
+/// A hot loop compiled once per vector unit by [`dispatch`]: `run` must be `#[inline(always)]`
+/// so that each feature-enabled copy of the caller inlines it (a closure would not do: it is
 /// compiled for the baseline unless the optimiser happens to inline it into the feature-enabled
-/// frame). No copy enables `fma`: the copies must round alike.
-macro_rules! multiversion {
-    ($(#[$m:meta])* $vis:vis fn $name:ident => $kernel:path, ($($arg:ident: $ty:ty),* $(,)?)) => {
-        $(#[$m])*
-        $vis fn $name(isa: Isa, $($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f,avx512vl,avx2")]
-                unsafe fn avx512($($arg: $ty),*) {
-                    $kernel($($arg),*)
-                }
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2($($arg: $ty),*) {
-                    $kernel($($arg),*)
-                }
-                match isa.0 {
-                    // SAFETY: an `Isa(Avx512)` exists only after detecting avx512f, avx512vl
-                    // and avx2: exactly the features `avx512` enables.
-                    Level::Avx512 => return unsafe { avx512($($arg),*) },
-                    // SAFETY: an `Isa(Avx2)` exists only after detecting avx2.
-                    Level::Avx2 => return unsafe { avx2($($arg),*) },
-                    Level::Baseline => {}
-                }
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            let _ = isa;
-            $kernel($($arg),*)
+/// frame).
+pub(crate) trait Multiversioned {
+    /// What the loop returns.
+    type Output;
+    /// The loop body.
+    fn run(self) -> Self::Output;
+}
+
+/// `k.run()` compiled for the vector unit `isa`. No copy enables `fma`: the copies must round
+/// alike.
+#[inline]
+pub(crate) fn dispatch<K: Multiversioned>(isa: Isa, k: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f,avx512vl,avx2")]
+        unsafe fn avx512<K: Multiversioned>(k: K) -> K::Output {
+            k.run()
         }
-    };
-}
-
-multiversion! {
-    /// [`crate::kernel::shade_generic`] compiled for the vector unit `isa`.
-    pub(crate) fn shade_kernel => crate::kernel::shade_generic, (job: crate::kernel::Job<'_>)
-}
-
-multiversion! {
-    /// [`crate::render`]'s per-tile visibility and shading compiled for the vector unit `isa`.
-    pub(crate) fn draw_tile => crate::render::draw_tile_generic, (
-        frame: &crate::render::Frame<'_>,
-        tile: &mut crate::render::Tile<'_>,
-        scratch: &mut crate::render::Scratch,
-    )
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2<K: Multiversioned>(k: K) -> K::Output {
+            k.run()
+        }
+        match isa.0 {
+            // SAFETY: an `Isa(Avx512)` exists only after detecting avx512f, avx512vl and avx2:
+            // exactly the features `avx512` enables.
+            Level::Avx512 => return unsafe { avx512(k) },
+            // SAFETY: an `Isa(Avx2)` exists only after detecting avx2.
+            Level::Avx2 => return unsafe { avx2(k) },
+            Level::Baseline => {}
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = isa;
+    k.run()
 }
 
 #[cfg(test)]

@@ -1,0 +1,188 @@
+//! What a render is asked to do: shading, interpolation, polygon mode, clamping, threads,
+//! limits, the Phong evaluation and the code path; and why a render could not be made.
+
+use crate::arch::SimdPath;
+use crate::scene::SceneError;
+use thiserror::Error;
+
+pub use crate::raster::Interpolation;
+
+/// What is interpolated across a primitive (the *shading* model; see [`crate::Specular`] for
+/// the reflection model).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// One evaluation per primitive at its centroid with its facet normal.
+    Flat,
+    /// Evaluation per vertex with the vertex normal; colours interpolated.
+    #[default]
+    Gouraud,
+    /// Position and normal interpolated, normal renormalised, evaluation per pixel.
+    Phong,
+}
+
+/// How faces with more than three vertices are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PolygonMode {
+    /// Fan triangulation from the face's first vertex.
+    #[default]
+    Triangulate,
+    /// The textbook scanline walk over the whole polygon (orientation dependent).
+    Scanline,
+}
+
+/// Whether Gouraud vertex colours are clamped to [0, 1] before interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ClampVertexColors {
+    /// Clamp each vertex colour to [0, 1] first (as OpenGL's fixed function does). The default.
+    #[default]
+    Clamp,
+    /// Interpolate HDR vertex colours.
+    Unclamped,
+}
+
+/// Which evaluation of the model Phong shading uses per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PhongKernel {
+    /// The lane kernel ([`crate::shade`]), within [`crate::tolerance::KERNEL_TOLERANCE`] of the
+    /// scalar model. The default.
+    #[default]
+    Lanes,
+    /// The scalar model ([`crate::Lighting::shade`]) pixel by pixel: the exact reference.
+    Scalar,
+}
+
+/// Largest image (in pixels) rendered unless the options raise it: 2^25 pixels (8K UHD fits),
+/// about 1 GB of buffers at ~29 bytes per pixel (plus a few tiles of scratch per thread).
+pub const DEFAULT_MAX_PIXELS: u64 = 1 << 25;
+
+/// Largest number of mesh instances a scene graph may expand to unless raised.
+pub const DEFAULT_MAX_INSTANCES: usize = 1_000_000;
+
+/// Largest number of transformed vertices (all instances together) unless raised.
+pub const DEFAULT_MAX_VERTICES: u64 = 50_000_000;
+
+/// Largest number of triangles (fan triangulation, all instances together) unless raised: the
+/// primitive table costs about 64 bytes per triangle and the frame's triangle setup about 240
+/// more per triangle that reaches the viewport, so 20 M triangles take up to about 6 GB (a
+/// laptop's memory, not a workstation's; raise it where there is more). A mesh with few vertices
+/// and many faces is not bounded by [`DEFAULT_MAX_VERTICES`].
+pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+
+/// Render options (named presets instead of rows of bools).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Shading model.
+    pub shading: Shading,
+    /// Interpolation across the screen.
+    pub interpolation: Interpolation,
+    /// How polygons are drawn.
+    pub polygon_mode: PolygonMode,
+    /// Gouraud vertex colour clamping.
+    pub clamp_vertex_colors: ClampVertexColors,
+    /// Worker threads (1 or more); the output does not depend on it.
+    pub threads: usize,
+    /// Cap on width × height.
+    pub max_pixels: u64,
+    /// Cap on instances.
+    pub max_instances: usize,
+    /// Cap on transformed vertices.
+    pub max_vertices: u64,
+    /// Cap on triangles after fan triangulation, all instances together.
+    pub max_triangles: u64,
+    /// Per-pixel evaluation for Phong shading.
+    pub kernel: PhongKernel,
+    /// Which compiled copy of the tile loops and the kernel runs; every path gives the same
+    /// bits. Asking for one this CPU lacks is [`RenderError::SimdUnavailable`].
+    pub simd: SimdPath,
+}
+
+impl RenderOptions {
+    /// Gouraud, perspective-correct, triangulated, clamped vertex colours, one thread.
+    pub const DEFAULT: Self = Self {
+        shading: Shading::Gouraud,
+        interpolation: Interpolation::Perspective,
+        polygon_mode: PolygonMode::Triangulate,
+        clamp_vertex_colors: ClampVertexColors::Clamp,
+        threads: 1,
+        max_pixels: DEFAULT_MAX_PIXELS,
+        max_instances: DEFAULT_MAX_INSTANCES,
+        max_vertices: DEFAULT_MAX_VERTICES,
+        max_triangles: DEFAULT_MAX_TRIANGLES,
+        kernel: PhongKernel::Lanes,
+        simd: SimdPath::Widest,
+    };
+
+    /// The same options with another shading model.
+    pub fn with_shading(self, shading: Shading) -> Self {
+        Self { shading, ..self }
+    }
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why a render could not be made.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum RenderError {
+    /// The scene graph is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The image is empty.
+    #[error("image size {width}×{height} is empty; width and height must be at least 1")]
+    EmptyImage {
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
+    /// The image is larger than allowed.
+    #[error(
+        "image {width}×{height} = {pixels} pixels exceeds the limit of {limit} pixels \
+         (and at most {max_dim} per side); lower --width/--height or raise the limit with --max-pixels"
+    )]
+    TooLarge {
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+        /// width × height
+        pixels: u64,
+        /// the cap
+        limit: u64,
+        /// per-side cap
+        max_dim: u32,
+    },
+    /// The options ask for a code path this CPU lacks.
+    #[error("SIMD path `{requested}` is not available on this CPU (available: {available})")]
+    SimdUnavailable {
+        /// the path asked for
+        requested: SimdPath,
+        /// the paths this CPU has, comma-separated
+        available: String,
+    },
+    /// Too many vertices after instancing.
+    #[error(
+        "scene expands to {vertices} transformed vertices, over the limit of {limit}; reduce \
+         instancing, or raise the limit (RenderOptions::max_vertices, `shadelab render --max-vertices`)"
+    )]
+    TooManyVertices {
+        /// how many
+        vertices: u64,
+        /// the cap
+        limit: u64,
+    },
+    /// Too many triangles after instancing.
+    #[error(
+        "scene expands to {triangles} triangles, over the limit of {limit}; reduce instancing or \
+         the meshes, or raise the limit (RenderOptions::max_triangles, `shadelab render --max-triangles`)"
+    )]
+    TooManyTriangles {
+        /// how many (saturating)
+        triangles: u64,
+        /// the cap
+        limit: u64,
+    },
+}

@@ -1,0 +1,582 @@
+//! Per tile, while its buffers are in cache: clear it, depth-test its binned pieces span by
+//! span into a visibility buffer (one piece index a pixel), then shade each visible pixel once,
+//! run by run along a row (flat / Gouraud colour, or Phong batches for the lane kernel;
+//! docs/model.md §2). The loops are compiled per vector unit ([`crate::arch::dispatch`]).
+
+use super::setup::{POLY_BIT, Piece, Poly, TILE_ROWS};
+use super::vertex::Pool;
+use super::{Interpolation, PhongKernel, Primitive, Shading};
+use crate::arch::Isa;
+use crate::buffers::Framebuffer;
+use crate::illum::unit_normal;
+use crate::raster::{self, Fragment, Rect, Viewport};
+use crate::scene::Instance;
+use glam::Vec3;
+
+/// Largest Phong batch shaded at once (pixels): keeps the batch's columns in L1/L2.
+const PHONG_BATCH: usize = 1024;
+
+/// Visibility-buffer value of a pixel whose visible fragment comes from a scanline polygon; its
+/// record is in the tile's [`Scratch::poly_vis`]. Triangle pieces store their index (< [`POLY_BIT`]).
+const POLY_MARK: u32 = u32::MAX - 1;
+
+/// Phong pixels of one material, in structure-of-arrays form, gathered in runs of consecutive
+/// pixels and shaded together (lane kernel or scalar model).
+struct PhongBatch {
+    material: Option<crate::Material>,
+    /// Pixels held (a prefix of every column).
+    len: usize,
+    /// Runs of consecutive tile pixels: (first pixel, length), in batch order.
+    runs: Vec<(usize, usize)>,
+    /// p x, y, z and n x, y, z, of fixed length (the capacity).
+    cols: [Vec<f32>; 6],
+    /// r, g, b, of the same length.
+    out: [Vec<f32>; 3],
+}
+
+impl PhongBatch {
+    fn with_capacity(n: usize) -> Self {
+        let v = || vec![0.0f32; n];
+        Self {
+            material: None,
+            len: 0,
+            runs: Vec::new(),
+            cols: [v(), v(), v(), v(), v(), v()],
+            out: [v(), v(), v()],
+        }
+    }
+
+    fn accepts(&self, m: &crate::Material) -> bool {
+        self.material.as_ref() == Some(m)
+    }
+
+    /// Append pixels `j..j + n` and return their six columns (p x, y, z, n x, y, z) to fill.
+    fn extend(&mut self, j: usize, n: usize) -> [&mut [f32]; 6] {
+        let start = self.len;
+        self.len += n;
+        if self.len > self.cols[0].len() {
+            for c in self.cols.iter_mut().chain(&mut self.out) {
+                c.resize(self.len, 0.0);
+            }
+        }
+        match self.runs.last_mut() {
+            Some((j0, n0)) if *j0 + *n0 == j => *n0 += n,
+            _ => self.runs.push((j, n)),
+        }
+        let end = self.len;
+        let [a, b, c, d, e, f] = &mut self.cols;
+        [
+            &mut a[start..end],
+            &mut b[start..end],
+            &mut c[start..end],
+            &mut d[start..end],
+            &mut e[start..end],
+            &mut f[start..end],
+        ]
+    }
+
+    fn push(&mut self, j: usize, p: Vec3, n: Vec3) {
+        let cols = self.extend(j, 1);
+        for k in 0..3 {
+            cols[k][0] = p[k];
+            cols[k + 3][0] = n[k];
+        }
+    }
+
+    /// Shade the batch into `col` and empty it.
+    fn flush(
+        &mut self,
+        light: &crate::Lighting,
+        cam: &crate::Camera,
+        kernel: PhongKernel,
+        isa: Isa,
+        col: &mut [Vec3],
+    ) {
+        let Some(m) = self.material else { return };
+        let n = self.len;
+        if n == 0 {
+            return;
+        }
+        let c = &self.cols;
+        match kernel {
+            PhongKernel::Lanes => {
+                let [r, g, b] = &mut self.out;
+                crate::shade::shade_isa(
+                    isa,
+                    light,
+                    &m,
+                    crate::shade::Viewer::of(cam),
+                    crate::shade::GBuf {
+                        p: [&c[0][..n], &c[1][..n], &c[2][..n]],
+                        n: [&c[3][..n], &c[4][..n], &c[5][..n]],
+                    },
+                    Vec3::Z,
+                    crate::shade::Out {
+                        c: [&mut r[..n], &mut g[..n], &mut b[..n]],
+                    },
+                );
+            }
+            PhongKernel::Scalar => {
+                for k in 0..n {
+                    let p = Vec3::new(c[0][k], c[1][k], c[2][k]);
+                    let nn = unit_normal(Vec3::new(c[3][k], c[4][k], c[5][k])).unwrap_or(Vec3::Z);
+                    let v = light.shade(&m, p, nn, cam.to_viewer(p), cam.eye_depth(p));
+                    (self.out[0][k], self.out[1][k], self.out[2][k]) = (v.x, v.y, v.z);
+                }
+            }
+        }
+        let mut o = 0;
+        let [r, g, b] = &self.out;
+        for &(j, len) in &self.runs {
+            let (r, g, b) = (&r[o..o + len], &g[o..o + len], &b[o..o + len]);
+            for (t, px) in col[j..j + len].iter_mut().enumerate() {
+                *px = Vec3::new(r[t], g[t], b[t]);
+            }
+            o += len;
+        }
+        self.runs.clear();
+        self.len = 0;
+    }
+}
+
+/// Visibility record of a scanline-polygon pixel: up to four pool vertices and their weights.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PolyVis {
+    prim: u32,
+    verts: [u32; 4],
+    weights: [f32; 4],
+}
+
+/// Everything shared, read-only, by the tiles of one frame.
+pub(super) struct Frame<'a> {
+    pub(super) pool: &'a Pool,
+    pub(super) prims: &'a [Primitive],
+    pub(super) instances: &'a [Instance],
+    pub(super) materials: &'a [crate::Material],
+    pub(super) pieces: &'a [Piece],
+    pub(super) polys: &'a [Poly],
+    /// Bin of tile t: `bin_items[bin_start[t]..bin_start[t + 1]]`, in primitive order.
+    pub(super) bin_start: &'a [u32],
+    pub(super) bin_items: &'a [u32],
+    pub(super) light: &'a crate::Lighting,
+    pub(super) cam: &'a crate::Camera,
+    pub(super) isa: Isa,
+    pub(super) forward: Vec3,
+    pub(super) vp: Viewport,
+    pub(super) interp: Interpolation,
+    pub(super) shading: Shading,
+    pub(super) kernel: PhongKernel,
+}
+
+/// The framebuffer rows of one tile, and its fragment count once drawn.
+pub(super) struct Tile<'a> {
+    pub(super) index: usize,
+    pub(super) y0: u32,
+    pub(super) color: &'a mut [Vec3],
+    pub(super) depth: &'a mut [f32],
+    pub(super) prim: &'a mut [u32],
+    pub(super) coverage: &'a mut [u8],
+    pub(super) scalar: &'a mut [f32],
+    pub(super) eye_depth: &'a mut [f32],
+    pub(super) fragments: u64,
+}
+
+/// Per-thread working memory, reused from tile to tile.
+pub(super) struct Scratch {
+    /// One row of the background colour.
+    background: Vec<Vec3>,
+    z: Vec<f32>,
+    w: [Vec<f32>; 3],
+    poly_vis: Vec<PolyVis>,
+    batch: PhongBatch,
+}
+
+impl Scratch {
+    fn new(width: usize, tile_pixels: usize, polys: bool, background: Vec3) -> Self {
+        Self {
+            background: vec![background; width],
+            z: vec![0.0; width],
+            w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
+            poly_vis: if polys {
+                vec![PolyVis::default(); tile_pixels]
+            } else {
+                Vec::new()
+            },
+            batch: PhongBatch::with_capacity(PHONG_BATCH.max(width)),
+        }
+    }
+}
+
+/// One tile's drawing, as one value through the per-CPU dispatch.
+struct TileJob<'a, 'f, 't> {
+    frame: &'a Frame<'f>,
+    tile: &'a mut Tile<'t>,
+    scratch: &'a mut Scratch,
+}
+
+impl crate::arch::Multiversioned for TileJob<'_, '_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        draw_tile_generic(self.frame, self.tile, self.scratch)
+    }
+}
+
+/// Draw every tile of `fb` (already sized for the frame) with `threads` threads taking the next
+/// undrawn tile from a shared queue; returns the fragment count.
+pub(super) fn draw_tiles(
+    frame: &Frame<'_>,
+    fb: &mut Framebuffer,
+    threads: usize,
+    background: Vec3,
+) -> u64 {
+    let w = frame.vp.width as usize;
+    let tiles = frame.bin_start.len() - 1;
+    let tile_px = TILE_ROWS as usize * w;
+    let mut queue: Vec<Tile<'_>> = Vec::with_capacity(tiles);
+    {
+        let mut color = fb.color.chunks_mut(tile_px);
+        let mut depth = fb.depth.chunks_mut(tile_px);
+        let mut prim = fb.prim.chunks_mut(tile_px);
+        let mut coverage = fb.coverage.chunks_mut(tile_px);
+        let mut scalar = fb.scalar.chunks_mut(tile_px);
+        let mut eye_depth = fb.eye_depth.chunks_mut(tile_px);
+        for index in 0..tiles {
+            let (Some(c), Some(d), Some(p), Some(v), Some(s), Some(e)) = (
+                color.next(),
+                depth.next(),
+                prim.next(),
+                coverage.next(),
+                scalar.next(),
+                eye_depth.next(),
+            ) else {
+                break;
+            };
+            queue.push(Tile {
+                index,
+                y0: index as u32 * TILE_ROWS,
+                color: c,
+                depth: d,
+                prim: p,
+                coverage: v,
+                scalar: s,
+                eye_depth: e,
+                fragments: 0,
+            });
+        }
+    }
+    let threads = threads.min(tiles);
+    let has_polys = !frame.polys.is_empty();
+    let work = |queue: &std::sync::Mutex<std::vec::IntoIter<Tile<'_>>>| -> u64 {
+        let mut scratch = Scratch::new(w, tile_px, has_polys, background);
+        let mut fragments = 0;
+        loop {
+            let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+            let Some(mut tile) = next else { break };
+            crate::arch::dispatch(
+                frame.isa,
+                TileJob {
+                    frame,
+                    tile: &mut tile,
+                    scratch: &mut scratch,
+                },
+            );
+            fragments += tile.fragments;
+        }
+        fragments
+    };
+    let queue = std::sync::Mutex::new(queue.into_iter());
+    if threads == 1 {
+        work(&queue)
+    } else {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads).map(|_| s.spawn(|| work(&queue))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("render tile panicked"))
+                .sum()
+        })
+    }
+}
+
+/// Weighted sum of a triangle piece's three vertex attributes, as the four-weight records of
+/// scanline polygons are summed (the fourth weight is +0 on the first vertex): the same
+/// operations in the same order, so both paths give the same bits.
+#[inline(always)]
+fn lerp3(w: [f32; 3], a: [Vec3; 3]) -> Vec3 {
+    let mut v = Vec3::ZERO;
+    v += w[0] * a[0];
+    v += w[1] * a[1];
+    v += w[2] * a[2];
+    v += 0.0 * a[0];
+    v
+}
+
+/// Weighted sum of four vertex attributes, in order.
+#[inline(always)]
+fn lerp4(w: [f32; 4], a: [Vec3; 4]) -> Vec3 {
+    let mut v = Vec3::ZERO;
+    for k in 0..4 {
+        v += w[k] * a[k];
+    }
+    v
+}
+
+/// Weighted scalar attribute: zero weights are skipped (a NaN scalar on an unweighted corner
+/// must not leak in).
+#[inline(always)]
+fn scalar_of(w: &[f32], s: &[f32]) -> f32 {
+    let mut acc = 0.0;
+    for k in 0..w.len() {
+        if w[k] != 0.0 {
+            acc += w[k] * s[k];
+        }
+    }
+    acc
+}
+
+/// Draw one tile: clear it, depth-test every binned primitive into it (storing the visible piece
+/// per pixel), then shade its visible pixels. Called through [`crate::arch::dispatch`] so the
+/// loops are compiled for the CPU's vector unit.
+#[inline(always)]
+fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
+    let w = f.vp.width as usize;
+    let rows = (tile.prim.len() / w) as u32;
+    let (ty0, ty1) = (tile.y0, tile.y0 + rows);
+    tile.depth.fill(1.0);
+    tile.prim.fill(crate::NO_PRIM);
+    tile.coverage.fill(0);
+    let bin = &f.bin_items[f.bin_start[tile.index] as usize..f.bin_start[tile.index + 1] as usize];
+    let mut fragments = 0u64;
+    for &item in bin {
+        if item & POLY_BIT != 0 {
+            fragments += poly_visibility(f, &f.polys[(item & !POLY_BIT) as usize], tile, scratch);
+            continue;
+        }
+        let s = &f.pieces[item as usize].setup;
+        for y in s.y0.max(ty0)..=s.y1.min(ty1 - 1) {
+            let Some((a, b)) = s.span(y) else { continue };
+            let n = (b - a + 1) as usize;
+            let z = &mut scratch.z[..n];
+            s.depth_row(a, y, z);
+            let i0 = (y - ty0) as usize * w + a as usize;
+            let d = &mut tile.depth[i0..i0 + n];
+            let p = &mut tile.prim[i0..i0 + n];
+            let c = &mut tile.coverage[i0..i0 + n];
+            for t in 0..n {
+                c[t] = c[t].saturating_add(1);
+                // Less-than depth test on window depth; GL clips outside [0, 1].
+                let pass = z[t] < d[t] && (0.0..=1.0).contains(&z[t]);
+                d[t] = if pass { z[t] } else { d[t] };
+                p[t] = if pass { item } else { p[t] };
+            }
+            fragments += n as u64;
+        }
+    }
+    tile.fragments = fragments;
+    shade_tile(f, tile, scratch);
+}
+
+/// Depth-test a scanline polygon's fragments on the tile's rows; returns the fragment count.
+fn poly_visibility(f: &Frame<'_>, poly: &Poly, tile: &mut Tile<'_>, scratch: &mut Scratch) -> u64 {
+    let w = f.vp.width as usize;
+    let rows = (tile.prim.len() / w) as u32;
+    let rect = Rect {
+        x0: 0,
+        y0: tile.y0.max(poly.rows.start),
+        x1: f.vp.width,
+        y1: (tile.y0 + rows).min(poly.rows.end),
+    };
+    let ty0 = tile.y0 as usize;
+    let (d, p, c, pv) = (
+        &mut *tile.depth,
+        &mut *tile.prim,
+        &mut *tile.coverage,
+        &mut scratch.poly_vis,
+    );
+    let r = raster::scanline_polygon(&poly.clip, f.vp, rect, f.interp, |fr: Fragment| {
+        let i = (fr.y as usize - ty0) * w + fr.x as usize;
+        c[i] = c[i].saturating_add(1);
+        // Less-than depth test on window depth; GL clips outside [0, 1].
+        if fr.z < d[i] && (0.0..=1.0).contains(&fr.z) {
+            d[i] = fr.z;
+            p[i] = POLY_MARK;
+            pv[i] = PolyVis {
+                prim: poly.prim,
+                verts: fr.corners.map(|k| poly.verts[k as usize]),
+                weights: fr.weights,
+            };
+        }
+    });
+    r.map_or(0, |r| r.fragments)
+}
+
+/// Shade the tile's pixels from its visibility buffer: runs of one piece along a row share the
+/// piece's vertex data; the weights are recomputed from its planes (the same function of the
+/// pixel the rasterizer evaluates), so only the piece index was stored per pixel.
+#[inline(always)]
+fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
+    let w = f.vp.width as usize;
+    let pool = f.pool;
+    let n_pix = tile.prim.len();
+    // Uncovered values everywhere first (long vector stores and copies); covered runs then
+    // overwrite them in the cache.
+    for row in tile.color.chunks_mut(w) {
+        row.copy_from_slice(&scratch.background[..row.len()]);
+    }
+    tile.scalar.fill(f32::NAN);
+    tile.eye_depth.fill(f32::INFINITY);
+    let mut j = 0;
+    while j < n_pix {
+        let id = tile.prim[j];
+        let row_end = (j / w + 1) * w;
+        let end = j + run_len(&tile.prim[j..row_end], id);
+        if id == POLY_MARK {
+            for k in j..end {
+                let v = scratch.poly_vis[k];
+                tile.prim[k] = v.prim;
+                let pr = &f.prims[v.prim as usize];
+                let pw = lerp4(v.weights, v.verts.map(|q| pool.world[q as usize]));
+                tile.eye_depth[k] = (pw - f.cam.eye).dot(f.forward);
+                if pool.has_scalar[pr.instance as usize] {
+                    tile.scalar[k] =
+                        scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]));
+                }
+                match f.shading {
+                    Shading::Flat => tile.color[k] = pr.flat_color,
+                    Shading::Gouraud => {
+                        tile.color[k] = lerp4(v.weights, v.verts.map(|q| pool.color[q as usize]))
+                    }
+                    Shading::Phong => {
+                        let n = lerp4(v.weights, v.verts.map(|q| pool.normal[q as usize]));
+                        phong_push(f, &mut scratch.batch, tile.color, pr, k, pw, n);
+                    }
+                }
+            }
+        } else if id != crate::NO_PRIM {
+            shade_run(f, tile, scratch, id, j, end);
+        }
+        j = end;
+    }
+    scratch
+        .batch
+        .flush(f.light, f.cam, f.kernel, f.isa, &mut *tile.color);
+}
+
+/// Length of the run of `id` that starts `p` (`p[0] == id`), scanning 16 entries at a time.
+#[inline(always)]
+fn run_len(p: &[u32], id: u32) -> usize {
+    let mut k = 1;
+    while k + 16 <= p.len() {
+        if p[k..k + 16].iter().fold(0, |acc, &q| acc | (q ^ id)) != 0 {
+            break;
+        }
+        k += 16;
+    }
+    while k < p.len() && p[k] == id {
+        k += 1;
+    }
+    k
+}
+
+/// Queue a Phong pixel (degenerate interpolated normals fall back to the facet normal here, so
+/// the batch holds only normalisable ones).
+#[inline(always)]
+fn phong_push(
+    f: &Frame<'_>,
+    batch: &mut PhongBatch,
+    color: &mut [Vec3],
+    pr: &Primitive,
+    k: usize,
+    pw: Vec3,
+    mut n: Vec3,
+) {
+    if unit_normal(n).is_none() {
+        n = pr.facet_normal;
+    }
+    let material = &f.materials[f.instances[pr.instance as usize].material];
+    if !batch.accepts(material) || batch.len >= PHONG_BATCH {
+        batch.flush(f.light, f.cam, f.kernel, f.isa, color);
+        batch.material = Some(*material);
+    }
+    batch.push(k, pw, n);
+}
+
+/// Shade the pixels `j..end` of the tile, all covered by piece `id` on one row.
+#[inline(always)]
+fn shade_run(
+    f: &Frame<'_>,
+    tile: &mut Tile<'_>,
+    scratch: &mut Scratch,
+    id: u32,
+    j: usize,
+    end: usize,
+) {
+    let w = f.vp.width as usize;
+    let pool = f.pool;
+    let piece = &f.pieces[id as usize];
+    let pr = &f.prims[piece.prim as usize];
+    let n = end - j;
+    let x = (j % w) as u32;
+    let y = tile.y0 + (j / w) as u32;
+    tile.prim[j..end].fill(piece.prim);
+    let Scratch {
+        w: [w0, w1, w2],
+        batch,
+        ..
+    } = scratch;
+    let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+    piece
+        .setup
+        .weights_row(x, y, [&mut *w0, &mut *w1, &mut *w2]);
+    let vv = piece.verts.map(|q| q as usize);
+    let world = vv.map(|q| pool.world[q]);
+    let eye = &mut tile.eye_depth[j..end];
+    if f.shading != Shading::Phong {
+        for t in 0..n {
+            let pw = lerp3([w0[t], w1[t], w2[t]], world);
+            eye[t] = (pw - f.cam.eye).dot(f.forward);
+        }
+    }
+    if pool.has_scalar[pr.instance as usize] {
+        let sca = &mut tile.scalar[j..end];
+        let s = vv.map(|q| pool.scalar[q]);
+        for t in 0..n {
+            sca[t] = scalar_of(&[w0[t], w1[t], w2[t], 0.0], &[s[0], s[1], s[2], s[0]]);
+        }
+    }
+    match f.shading {
+        Shading::Flat => tile.color[j..end].fill(pr.flat_color),
+        Shading::Gouraud => {
+            let c = vv.map(|q| pool.color[q]);
+            for (t, col) in tile.color[j..end].iter_mut().enumerate() {
+                *col = lerp3([w0[t], w1[t], w2[t]], c);
+            }
+        }
+        Shading::Phong => {
+            let nn = vv.map(|q| pool.normal[q]);
+            let material = &f.materials[f.instances[pr.instance as usize].material];
+            if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
+                batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color);
+                batch.material = Some(*material);
+            }
+            let facet = pr.facet_normal;
+            let [px, py, pz, nx, ny, nz] = batch.extend(j, n);
+            for t in 0..n {
+                let wt = [w0[t], w1[t], w2[t]];
+                let p = lerp3(wt, world);
+                eye[t] = (p - f.cam.eye).dot(f.forward);
+                let normal = lerp3(wt, nn);
+                // Degenerate interpolated normals fall back to the facet normal here, so the
+                // batch holds only normalisable ones.
+                let normal = if unit_normal(normal).is_some() {
+                    normal
+                } else {
+                    facet
+                };
+                (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
+                (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
+            }
+        }
+    }
+}

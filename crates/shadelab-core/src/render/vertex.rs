@@ -1,0 +1,118 @@
+//! Vertex stage: every instance's vertices to world space (positions, unit normals), to clip
+//! space, and, for Gouraud shading, the model evaluated per vertex (docs/model.md §2).
+
+use super::{ClampVertexColors, RenderOptions, Shading, in_parts, join};
+use crate::illum::unit_normal;
+use crate::scene::{Instance, Scene};
+use crate::{Camera, Lighting, Material};
+use glam::{Mat4, Vec3, Vec4};
+
+/// Transformed vertex data of all instances, indexed by pool vertex.
+pub(super) struct Pool {
+    pub(super) world: Vec<Vec3>,
+    pub(super) normal: Vec<Vec3>,
+    pub(super) clip: Vec<Vec4>,
+    pub(super) color: Vec<Vec3>,
+    pub(super) scalar: Vec<f32>,
+    pub(super) has_scalar: Vec<bool>,
+}
+
+/// A Gouraud vertex colour: the model at world position `p` with unit normal `n` (the viewer
+/// and the eye depth from `cam`), clamped to [0, 1] unless `clamp` says otherwise
+/// (docs/model.md §2). The renderer interpolates these across each triangle.
+pub fn gouraud_vertex_color(
+    lighting: &Lighting,
+    m: &Material,
+    cam: &Camera,
+    p: Vec3,
+    n: Vec3,
+    clamp: ClampVertexColors,
+) -> Vec3 {
+    let c = lighting.shade(m, p, n, cam.to_viewer(p), cam.eye_depth(p));
+    match clamp {
+        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
+        ClampVertexColors::Unclamped => c,
+    }
+}
+
+/// Area-weighted vertex normals (sum of Newell face normals), the fallback when a mesh has none.
+pub fn fallback_normals(mesh: &crate::Mesh) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; mesh.positions.len()];
+    for f in 0..mesh.face_count() {
+        let n = mesh.face_normal_unnormalized(f);
+        for &v in mesh.face(f) {
+            acc[v as usize] += n;
+        }
+    }
+    acc.into_iter()
+        .map(|n| unit_normal(n).unwrap_or(Vec3::Z))
+        .collect()
+}
+
+/// The vertex stage over `instances` (a large mesh's vertices in parallel ranges, joined in
+/// order): the pool and each instance's first pool vertex.
+pub(super) fn vertex_stage(
+    scene: &Scene,
+    opts: &RenderOptions,
+    instances: &[Instance],
+    clip_from_world: Mat4,
+    threads: usize,
+) -> (Pool, Vec<u32>) {
+    let cam = &scene.camera;
+    let light = &scene.lighting;
+    let mut pool = Pool {
+        world: Vec::new(),
+        normal: Vec::new(),
+        clip: Vec::new(),
+        color: Vec::new(),
+        scalar: Vec::new(),
+        has_scalar: Vec::with_capacity(instances.len()),
+    };
+    let mut base = Vec::with_capacity(instances.len());
+    let mut fallback_cache: Vec<Option<Vec<Vec3>>> = vec![None; scene.meshes.len()];
+    for inst in instances {
+        base.push(pool.world.len() as u32);
+        let mesh = &scene.meshes[inst.mesh];
+        let mat = &scene.materials[inst.material];
+        let normals: &[Vec3] = if mesh.normals.is_empty() {
+            fallback_cache[inst.mesh].get_or_insert_with(|| fallback_normals(mesh))
+        } else {
+            &mesh.normals
+        };
+        pool.has_scalar.push(!mesh.scalars.is_empty());
+        let gouraud = opts.shading == Shading::Gouraud;
+        let vertex_range = |range: std::ops::Range<usize>| {
+            let mut part = Pool {
+                world: Vec::with_capacity(range.len()),
+                normal: Vec::with_capacity(range.len()),
+                clip: Vec::with_capacity(range.len()),
+                color: Vec::with_capacity(if gouraud { range.len() } else { 0 }),
+                scalar: Vec::with_capacity(range.len()),
+                has_scalar: Vec::new(),
+            };
+            for v in range {
+                let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
+                let nw = unit_normal(inst.normal_matrix * normals[v]).unwrap_or(Vec3::Z);
+                part.world.push(pw);
+                part.normal.push(nw);
+                part.clip.push(clip_from_world * pw.extend(1.0));
+                part.scalar
+                    .push(mesh.scalars.get(v).copied().unwrap_or(f32::NAN));
+                if gouraud {
+                    let clamp = opts.clamp_vertex_colors;
+                    part.color
+                        .push(gouraud_vertex_color(light, mat, cam, pw, nw, clamp));
+                }
+            }
+            part
+        };
+        for part in in_parts(threads, mesh.positions.len(), vertex_range) {
+            join(&mut pool.world, part.world);
+            join(&mut pool.normal, part.normal);
+            join(&mut pool.clip, part.clip);
+            join(&mut pool.color, part.color);
+            join(&mut pool.scalar, part.scalar);
+        }
+    }
+    (pool, base)
+}
