@@ -1,5 +1,5 @@
 //! The CPU's vector units: detection, and the run-time choice among copies of the hot loops
-//! compiled three times (AVX-512, AVX2 and the baseline) by [`dispatch`]. Users need no
+//! compiled three times (AVX-512, AVX2 and the baseline) by `dispatch`. Users need no
 //! `target-cpu=native`. This is the only module with `unsafe` code, and it depends on nothing
 //! else in the crate.
 //!

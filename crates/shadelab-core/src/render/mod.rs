@@ -1,5 +1,5 @@
 //! Rendering a [`Scene`] in stages, each a module that depends only on the ones before it:
-//! [`options`] → [`vertex`] → [`assemble`] → [`setup`] → [`tile`], driven by [`Renderer`].
+//! [`options`] → [`vertex`] → `assemble` → `setup` → `tile`, driven by [`Renderer`].
 //!
 //! Transform every instance, build primitives, set every triangle up once
 //! per frame (clipping, snapping, the planes of depth and weights: [`raster::TriSetup`]) and bin
