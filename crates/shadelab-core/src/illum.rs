@@ -281,7 +281,9 @@ pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
 /// Guarded power: `x^n` for x > 0, and 0 for x ≤ 0 (so `0^0` never lights a surface turned away).
 #[inline]
 fn spec_pow(x: f32, n: f32) -> f32 {
-    if x > 0.0 { x.powf(n) } else { 0.0 }
+    // libm's powf, not the C library's (which picks an FMA or a plain variant per CPU at run
+    // time): the same bits on every CPU.
+    if x > 0.0 { libm::powf(x, n) } else { 0.0 }
 }
 
 /// The bracketed per-light term `k_d O_d max(0, N·L) + k_s spec`, without f_att I_p.
@@ -345,8 +347,7 @@ impl Lighting {
 #[inline]
 pub fn unit_normal(n: Vec3) -> Option<Vec3> {
     let len2 = n.length_squared();
-    // Below 1e-30 the square is near f32's normal range and the division loses bits.
-    if len2.is_finite() && len2 > 1e-30 {
+    if len2.is_finite() && len2 > crate::tolerance::MIN_LEN2 {
         Some(n / len2.sqrt())
     } else {
         None
