@@ -198,6 +198,17 @@ impl Camera {
         (p - self.eye).dot(self.forward())
     }
 
+    /// The point whose inside-ness decides whether the camera is inside the geometry
+    /// ([`crate::Scene::camera_inside`]): the eye for a perspective camera, the centre of the
+    /// near plane for an orthographic one (where its view volume starts).
+    pub fn inside_test_point(&self) -> Vec3 {
+        if self.is_orthographic() {
+            self.eye + self.near * self.forward()
+        } else {
+            self.eye
+        }
+    }
+
     /// `clip_from_world` for an image of `width × height` pixels.
     pub fn clip_from_world(&self, width: u32, height: u32) -> Mat4 {
         self.clip_from_view(width as f32 / height as f32) * self.view_from_world()

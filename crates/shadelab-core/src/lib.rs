@@ -20,6 +20,7 @@ pub mod render;
 pub mod scene;
 pub mod simd;
 pub mod stats;
+pub mod vertex;
 
 pub use buffers::{Framebuffer, NO_PRIM};
 pub use camera::{Camera, CameraError, Projection};
@@ -31,6 +32,8 @@ pub use render::{
     ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
     RenderOptions, RenderOutput, Shading, render, render_into,
 };
-pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
+pub use scene::{
+    CameraInside, INSIDE_WINDING, Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform,
+};
 
 pub use glam;

@@ -2,7 +2,7 @@
 //! scalar attribute) and faces that keep quads and n-gons. Invariant: a mesh built by
 //! [`Mesh::new`] has finite positions, in-range indices and faces of at least three vertices.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use thiserror::Error;
 
 /// Why a mesh is invalid.
@@ -205,6 +205,17 @@ impl Mesh {
         n
     }
 
+    /// Whether face `f` has zero area by [`zero_area`] (positions taken to f64).
+    pub fn is_zero_area(&self, f: usize) -> bool {
+        let face = self.face(f);
+        let p: Vec<DVec3> = face
+            .iter()
+            .map(|&i| self.positions[i as usize].as_dvec3())
+            .collect();
+        let local: Vec<u32> = (0..face.len() as u32).collect();
+        zero_area(&p, &local, newell(&p, &local))
+    }
+
     /// Axis-aligned bounds (min, max), or `None` for a mesh with no vertices.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let first = *self.positions.first()?;
@@ -214,4 +225,49 @@ impl Mesh {
                 .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
         )
     }
+}
+
+/// A face counts as zero-area when its Newell normal `|n|` (twice its area) is at most this times
+/// `L (L + M)`, with `L` its longest edge and `M` the largest coordinate magnitude among its
+/// vertices: rounding a collinear triple to f32 leaves a cross product of about
+/// `f32::EPSILON · M · L`, so anything below a few ULPs of that is a sliver with no direction.
+pub const ZERO_AREA_REL: f64 = 8.0 * f32::EPSILON as f64;
+
+/// Newell normal in f64 of the face `face` (indices into `p`), relative to its first vertex,
+/// unnormalised (twice the area for a planar face).
+#[inline]
+pub fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
+    let o = p[face[0] as usize];
+    let mut n = DVec3::ZERO;
+    for k in 1..face.len() - 1 {
+        n += (p[face[k] as usize] - o).cross(p[face[k + 1] as usize] - o);
+    }
+    n
+}
+
+/// The zero-area rule of the mesh tools (normals, topology, lint): face `face` (indices into `p`)
+/// with Newell normal `n` ([`newell`]) has zero area when `|n| ≤ ZERO_AREA_REL · L (L + M)`
+/// ([`ZERO_AREA_REL`]). Such a face has no reliable direction and is left out of vertex normals.
+///
+/// The renderer's skip is a different test on purpose: it drops a face (counted in
+/// `RenderStats::zero_area_faces`), or a fan triangle of it, when its f32 normal
+/// ([`Mesh::face_normal_unnormalized`], or the triangle's cross product) cannot be normalised
+/// (`illum::unit_normal`: |n|² ≤ 1e-30 or not finite), because it needs a facet normal to shade;
+/// it does not judge slivers. A sliver zero-area here but not there is still drawn: it covers at
+/// most a few centres along its length, and dropping it could open a crack between its
+/// neighbours on screen. Every face the renderer skips on a mesh of ordinary scale (edges and
+/// coordinates ≳ 1e-4) is zero-area here too.
+#[inline]
+pub fn zero_area(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
+    let mut l2 = 0.0f64;
+    let mut m2 = 0.0f64;
+    let mut prev = p[face[face.len() - 1] as usize];
+    for &i in face {
+        let q = p[i as usize];
+        l2 = l2.max((q - prev).length_squared());
+        m2 = m2.max(q.length_squared());
+        prev = q;
+    }
+    let l = l2.sqrt();
+    n.length() <= ZERO_AREA_REL * l * (l + m2.sqrt())
 }

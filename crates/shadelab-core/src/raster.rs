@@ -6,11 +6,13 @@
 //! centre on that edge exactly once, because edge functions are exact `i64` values (`E_ba = −E_ab`)
 //! and the tie rule is antisymmetric in the edge direction.
 
-use glam::{Vec3, Vec4};
+use glam::{DVec2, Vec3, Vec4};
 
 /// Sub-pixel precision of snapped screen positions (8 bits, like conformant GL rasterizers).
 pub const SUBPIXEL_BITS: u32 = 8;
-const SUB: f64 = (1u32 << SUBPIXEL_BITS) as f64;
+/// Sub-pixel steps per pixel, `2^SUBPIXEL_BITS` (256).
+pub const SUBPIXELS_PER_PX: f64 = (1u32 << SUBPIXEL_BITS) as f64;
+const SUB: f64 = SUBPIXELS_PER_PX;
 const HALF: i64 = 1 << (SUBPIXEL_BITS - 1);
 
 /// Guard band in NDC units: vertices beyond ±GUARD are clipped against the guard planes, which
@@ -157,9 +159,21 @@ struct IPoint {
     y: i64,
 }
 
+/// The snapping rule (docs/model.md §3): a screen coordinate `v` in pixels goes to the nearest
+/// multiple of 1/256 px ([`SUBPIXEL_BITS`]), returned as a whole number of sub-pixels. The
+/// product is formed in f64, where it is exact for every f32, so only the rounding (half away
+/// from zero) moves the point: by at most 1/512 px per axis. Coverage, edge functions and the
+/// scanline walk all use snapped positions; the triangle weights use the unsnapped ones (see
+/// [`TriSetup`]).
 #[inline]
-fn snap(v: f32) -> i64 {
+pub fn snap_to_subpixel(v: f32) -> i64 {
     (v as f64 * SUB).round() as i64
+}
+
+/// [`snap_to_subpixel`] in pixels (exact: a multiple of 1/256).
+#[inline]
+pub fn snapped_px(v: f32) -> f64 {
+    snap_to_subpixel(v) as f64 / SUB
 }
 
 /// Edge function of edge a→b at p, exact in i64 (coordinates below 2^27 in magnitude).
@@ -263,6 +277,46 @@ impl TriSetup {
         let (dx, dy) = ((x - self.x0) as f64, (y - self.y0) as f64);
         let inv_den = 1.0 / eval(&self.pd, dx, dy);
         [0, 1, 2].map(|c| (eval(&self.pw[c], dx, dy) * inv_den) as f32)
+    }
+
+    /// Offsets of screen point (x, y) (pixels, y down) from the planes' origin, the centre of
+    /// pixel (x0, y0). Exact at pixel centres, so every `*_at_point` there has the bits of the
+    /// per-pixel evaluation.
+    #[inline]
+    fn offsets(&self, x: f64, y: f64) -> (f64, f64) {
+        (x - (self.x0 as f64 + 0.5), y - (self.y0 as f64 + 0.5))
+    }
+
+    /// Weights of the original three vertices at screen point (x, y) (pixels, y down; any point,
+    /// not only a pixel centre): the planes of [`TriSetup::weights_at`] evaluated there.
+    #[inline]
+    pub fn weights_at_point(&self, x: f64, y: f64) -> [f32; 3] {
+        let (dx, dy) = self.offsets(x, y);
+        let inv_den = 1.0 / eval(&self.pd, dx, dy);
+        [0, 1, 2].map(|c| (eval(&self.pw[c], dx, dy) * inv_den) as f32)
+    }
+
+    /// Window depth at screen point (x, y), as [`TriSetup::weights_at_point`].
+    #[inline]
+    pub fn depth_at_point(&self, x: f64, y: f64) -> f32 {
+        let (dx, dy) = self.offsets(x, y);
+        eval(&self.pz, dx, dy) as f32
+    }
+
+    /// Signed distance (px) from screen point (x, y) to the nearest edge of the snapped triangle:
+    /// positive inside, negative outside. The fill rule's bias (one sub-pixel² unit on the edges
+    /// the triangle does not own) is included, so a point on a shared edge is a hair inside the
+    /// triangle that owns it and a hair outside the other.
+    pub fn inside_px(&self, x: f64, y: f64) -> f64 {
+        let (dx, dy) = self.offsets(x, y);
+        (0..3)
+            .map(|k| {
+                let (sx, sy) = (self.step_x[k] as f64, self.step_y[k] as f64);
+                let e = self.row0[k] as f64 + sx * dx + sy * dy;
+                // e changes by (sx, sy) per pixel, so e / |(sx, sy)| is a distance in pixels.
+                e / sx.hypot(sy)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// [`TriSetup::depth_at`] for the pixels `x, x + 1, …` of row `y`, into `out` (one loop the
@@ -394,6 +448,75 @@ pub fn triangle(
     RasterStats { culled, fragments }
 }
 
+/// The weights of the three vertices that the renderer gives pixel (x, y) for the triangle
+/// `clip`, or `None` if the triangle does not cover that pixel's centre: the piece of
+/// [`setup_triangle`] whose exact span on row y holds x, evaluated there (the bits of
+/// [`triangle`]'s fragment and of the render). For tools and analyzers that need the weights
+/// behind a rendered pixel.
+pub fn weights_at_pixel(
+    clip: [Vec4; 3],
+    vp: Viewport,
+    interp: Interpolation,
+    x: u32,
+    y: u32,
+) -> Option<[f32; 3]> {
+    let mut found = None;
+    setup_triangle(clip, vp, interp, |s| {
+        if found.is_none() && (s.y0..=s.y1).contains(&y) {
+            if let Some((a, b)) = s.span(y) {
+                if (a..=b).contains(&x) {
+                    found = Some(s.weights_at(x, y));
+                }
+            }
+        }
+    });
+    found
+}
+
+/// The renderer's interpolation at an exact screen point instead of a pixel centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointSample {
+    /// Vertices weighted (indices into the primitive's vertex list; unused slots have weight 0).
+    pub corners: [u16; 4],
+    /// Their weights (summing to 1).
+    pub weights: [f32; 4],
+    /// Window depth at the point.
+    pub depth: f32,
+    /// How far inside the point is, in pixels (negative outside): for a triangle the distance to
+    /// the nearest edge of its snapped piece ([`TriSetup::inside_px`]), for the scanline walk the
+    /// distance along the row to the nearer end of its span.
+    pub inside_px: f64,
+}
+
+/// The weights [`triangle`] gives at screen point `q` (pixels, y down) instead of a pixel
+/// centre: the planes of the piece of [`setup_triangle`] that contains `q` most deeply (so
+/// unsnapped weights, as at pixel centres), with how deep. `None` if no piece is set up (culled,
+/// clipped away, or its box misses the viewport); a point outside the triangle gets the nearest
+/// piece and a negative `inside_px`, and the caller decides what counts as on it.
+pub fn triangle_at(
+    clip: [Vec4; 3],
+    vp: Viewport,
+    interp: Interpolation,
+    q: DVec2,
+) -> Option<PointSample> {
+    let mut best: Option<(f64, TriSetup)> = None;
+    setup_triangle(clip, vp, interp, |s| {
+        let d = s.inside_px(q.x, q.y);
+        if best.is_none_or(|(b, _)| d > b) {
+            best = Some((d, s));
+        }
+    });
+    best.map(|(d, s)| {
+        let w = s.weights_at_point(q.x, q.y);
+        PointSample {
+            corners: [0, 1, 2, 0],
+            weights: [w[0], w[1], w[2], 0.0],
+            depth: s.depth_at_point(q.x, q.y),
+            inside_px: d,
+        }
+    })
+}
+
 /// Set up one piece of a clipped triangle; returns whether it was culled.
 fn setup_clipped(
     t: &[CVert; 3],
@@ -417,8 +540,8 @@ fn setup_clipped(
         return true;
     }
     let mut p = s.map(|v| IPoint {
-        x: snap(v.x),
-        y: snap(v.y),
+        x: snap_to_subpixel(v.x),
+        y: snap_to_subpixel(v.y),
     });
     // Per-vertex interpolation data: weights over the original vertices as seen from this
     // sub-triangle's vertex, pre-divided by w for perspective, or the screen-linear μ for affine.
@@ -572,7 +695,7 @@ pub fn scanline_rows(clip: &[Vec4], vp: Viewport) -> Option<std::ops::Range<u32>
             // normal range: the caller's triangle path culls it.
             return None;
         }
-        let y = snap(v.y);
+        let y = snap_to_subpixel(v.y);
         ys = (ys.0.min(y), ys.1.max(y));
     }
     let py0 = ((ys.0 - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(0);
@@ -582,6 +705,105 @@ pub fn scanline_rows(clip: &[Vec4], vp: Viewport) -> Option<std::ops::Range<u32>
     } else {
         py0 as u32..py1 as u32 + 1
     })
+}
+
+/// A polygon projected for the scanline walk: window positions (for depth), snapped positions
+/// (for the walk) and the perspective factors 1/w (all 1 for affine interpolation).
+struct ScanPoly {
+    s: Vec<Vec3>,
+    p: Vec<IPoint>,
+    inv_w: Vec<f32>,
+}
+
+impl ScanPoly {
+    /// `clip` must have passed [`scanline_rows`].
+    fn new(clip: &[Vec4], vp: Viewport, interp: Interpolation) -> Self {
+        let s: Vec<Vec3> = clip.iter().map(|&c| vp.to_screen(c)).collect();
+        let p = s
+            .iter()
+            .map(|v| IPoint {
+                x: snap_to_subpixel(v.x),
+                y: snap_to_subpixel(v.y),
+            })
+            .collect();
+        let inv_w = match interp {
+            Interpolation::Perspective => clip.iter().map(|c| 1.0 / c.w).collect(),
+            Interpolation::Affine => vec![1.0; clip.len()],
+        };
+        Self { s, p, inv_w }
+    }
+
+    /// The edges crossing the row at `cy` (sub-pixels, y down), sorted by x, into `xs`. Each edge
+    /// is taken in its canonical direction (top to bottom) so that a shared edge gives the same
+    /// crossing, and rows are half-open: an edge crosses the rows with y_top ≤ cy < y_bottom
+    /// (horizontal edges never). Integer `cy` (a row of pixel centres) is exact in f64.
+    fn crossings(&self, cy: f64, xs: &mut Vec<Cross>) {
+        let (p, n) = (&self.p, self.p.len());
+        xs.clear();
+        for i in 0..n {
+            let (mut a, mut b) = (i, (i + 1) % n);
+            if p[a].y > p[b].y || (p[a].y == p[b].y && p[a].x > p[b].x) {
+                std::mem::swap(&mut a, &mut b);
+            }
+            if !((p[a].y as f64) <= cy && cy < p[b].y as f64) {
+                continue;
+            }
+            let t = (cy - p[a].y as f64) / (p[b].y - p[a].y) as f64;
+            let x = p[a].x as f64 + t * (p[b].x - p[a].x) as f64;
+            xs.push(Cross {
+                x,
+                a,
+                b,
+                t: t as f32,
+            });
+        }
+        xs.sort_by(|l, r| l.x.total_cmp(&r.x));
+    }
+
+    /// Parameter along the span from crossing `l` to crossing `r` at `cx` (sub-pixels).
+    #[inline]
+    fn span_u(l: &Cross, r: &Cross, cx: f64) -> f32 {
+        if r.x > l.x {
+            ((cx - l.x) / (r.x - l.x)) as f32
+        } else {
+            0.0
+        }
+    }
+
+    /// Weights and depth at parameter `u` of the span from `l` to `r`: along the two crossed
+    /// edges, then along the span, perspective-corrected by 1/w in perspective mode.
+    #[inline]
+    fn at(&self, l: &Cross, r: &Cross, u: f32) -> ([u16; 4], [f32; 4], f32) {
+        let iw = &self.inv_w;
+        let (la, lb, ra, rb) = (iw[l.a], iw[l.b], iw[r.a], iw[r.b]);
+        let s = &self.s;
+        let zl = s[l.a].z + l.t * (s[l.b].z - s[l.a].z);
+        let zr = s[r.a].z + r.t * (s[r.b].z - s[r.a].z);
+        let mut w = [
+            (1.0 - u) * (1.0 - l.t) * la,
+            (1.0 - u) * l.t * lb,
+            u * (1.0 - r.t) * ra,
+            u * r.t * rb,
+        ];
+        let den: f32 = w.iter().sum();
+        for x in &mut w {
+            *x /= den;
+        }
+        (
+            [l.a as u16, l.b as u16, r.a as u16, r.b as u16],
+            w,
+            zl + u * (zr - zl),
+        )
+    }
+}
+
+/// One crossing of a row with a polygon edge: x on the row (sub-pixels), the edge's endpoints in
+/// canonical order, and the parameter along it.
+struct Cross {
+    x: f64,
+    a: usize,
+    b: usize,
+    t: f32,
 }
 
 /// Rasterize a polygon by the textbook scanline method: on each row through pixel centres,
@@ -600,54 +822,16 @@ pub fn scanline_polygon(
 ) -> Option<RasterStats> {
     let mut stats = RasterStats::default();
     scanline_rows(clip, vp)?;
-    let s: Vec<Vec3> = clip.iter().map(|&c| vp.to_screen(c)).collect();
-    let p: Vec<IPoint> = s
-        .iter()
-        .map(|v| IPoint {
-            x: snap(v.x),
-            y: snap(v.y),
-        })
-        .collect();
-    let inv_w: Vec<f32> = match interp {
-        Interpolation::Perspective => clip.iter().map(|c| 1.0 / c.w).collect(),
-        Interpolation::Affine => vec![1.0; clip.len()],
-    };
+    let poly = ScanPoly::new(clip, vp, interp);
+    let p = &poly.p;
     let ymin = p.iter().map(|q| q.y).min()?;
     let ymax = p.iter().map(|q| q.y).max()?;
     let py0 = ((ymin - HALF + (1 << SUBPIXEL_BITS) - 1) >> SUBPIXEL_BITS).max(rect.y0 as i64);
     let py1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(rect.y1 as i64 - 1);
-    let n = clip.len();
-    // One crossing: x on the row, and the edge's endpoints with the parameter along it.
-    struct Cross {
-        x: f64,
-        a: usize,
-        b: usize,
-        t: f32,
-    }
-    let mut xs: Vec<Cross> = Vec::with_capacity(n);
+    let mut xs: Vec<Cross> = Vec::with_capacity(p.len());
     for py in py0..=py1 {
         let cy = (py << SUBPIXEL_BITS) + HALF;
-        xs.clear();
-        for i in 0..n {
-            let (mut a, mut b) = (i, (i + 1) % n);
-            // Canonical direction (top to bottom) so a shared edge gives the same crossing.
-            if p[a].y > p[b].y || (p[a].y == p[b].y && p[a].x > p[b].x) {
-                std::mem::swap(&mut a, &mut b);
-            }
-            // Half-open in y: rows with ya ≤ cy < yb (horizontal edges never cross).
-            if !(p[a].y <= cy && cy < p[b].y) {
-                continue;
-            }
-            let t = (cy - p[a].y) as f64 / (p[b].y - p[a].y) as f64;
-            let x = p[a].x as f64 + t * (p[b].x - p[a].x) as f64;
-            xs.push(Cross {
-                x,
-                a,
-                b,
-                t: t as f32,
-            });
-        }
-        xs.sort_by(|l, r| l.x.total_cmp(&r.x));
+        poly.crossings(cy as f64, &mut xs);
         for pair in xs.chunks_exact(2) {
             let (l, r) = (&pair[0], &pair[1]);
             // Pixel centres with xl ≤ cx < xr.
@@ -658,38 +842,142 @@ pub fn scanline_polygon(
             if first > last {
                 continue;
             }
-            // Edge endpoint values, pre-divided by w for perspective.
-            let (la, lb, ra, rb) = (inv_w[l.a], inv_w[l.b], inv_w[r.a], inv_w[r.b]);
-            let zl = s[l.a].z + l.t * (s[l.b].z - s[l.a].z);
-            let zr = s[r.a].z + r.t * (s[r.b].z - s[r.a].z);
             for px in first..=last {
                 let cx = ((px << SUBPIXEL_BITS) + HALF) as f64;
-                let u = if r.x > l.x {
-                    ((cx - l.x) / (r.x - l.x)) as f32
-                } else {
-                    0.0
-                };
-                // Weights along the edges, then along the span.
-                let mut w = [
-                    (1.0 - u) * (1.0 - l.t) * la,
-                    (1.0 - u) * l.t * lb,
-                    u * (1.0 - r.t) * ra,
-                    u * r.t * rb,
-                ];
-                let den: f32 = w.iter().sum();
-                for x in &mut w {
-                    *x /= den;
-                }
+                let (corners, weights, z) = poly.at(l, r, ScanPoly::span_u(l, r, cx));
                 emit(Fragment {
                     x: px as u32,
                     y: py as u32,
-                    z: zl + u * (zr - zl),
-                    corners: [l.a as u16, l.b as u16, r.a as u16, r.b as u16],
-                    weights: w,
+                    z,
+                    corners,
+                    weights,
                 });
                 stats.fragments += 1;
             }
         }
     }
     Some(stats)
+}
+
+/// The scanline walk of [`scanline_polygon`] at screen point `q` (pixels, y down) instead of a
+/// pixel centre: the same snapped vertices, canonical edges and half-open rows, on the row
+/// through `q`, in the span that holds `q.x` (or the nearest span, with a negative `inside_px`;
+/// the span parameter is then clamped to its end). At a pixel centre it gives the fragment's
+/// bits. `None` if the walk cannot draw the polygon (see [`scanline_rows`]: the renderer draws
+/// its fan instead) or no edge crosses that row.
+pub fn scanline_polygon_at(
+    clip: &[Vec4],
+    vp: Viewport,
+    interp: Interpolation,
+    q: DVec2,
+) -> Option<PointSample> {
+    scanline_rows(clip, vp)?;
+    let poly = ScanPoly::new(clip, vp, interp);
+    let mut xs = Vec::with_capacity(poly.p.len());
+    poly.crossings(q.y * SUB, &mut xs);
+    let qx = q.x * SUB;
+    let (d, pair) = xs
+        .chunks_exact(2)
+        .map(|pair| ((qx - pair[0].x).min(pair[1].x - qx) / SUB, pair))
+        .max_by(|a, b| a.0.total_cmp(&b.0))?;
+    let (l, r) = (&pair[0], &pair[1]);
+    let (corners, weights, depth) = poly.at(l, r, ScanPoly::span_u(l, r, qx).clamp(0.0, 1.0));
+    Some(PointSample {
+        corners,
+        weights,
+        depth,
+        inside_px: d,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const VP: Viewport = Viewport {
+        width: 64,
+        height: 48,
+    };
+    const ALL: Rect = Rect {
+        x0: 0,
+        y0: 0,
+        x1: 64,
+        y1: 48,
+    };
+
+    /// A quad under perspective (w from 1 to 3) and a triangle that the near plane cuts.
+    fn quad() -> [Vec4; 4] {
+        [
+            Vec4::new(-0.9, -0.8, 0.1, 1.0),
+            Vec4::new(2.1, -1.9, 0.5, 3.0),
+            Vec4::new(1.8, 2.4, 0.9, 2.8),
+            Vec4::new(-0.7, 0.6, 0.2, 1.1),
+        ]
+    }
+
+    #[test]
+    fn point_evaluation_at_pixel_centres_is_the_fragment() {
+        let q = quad();
+        let near_cut = [q[0], Vec4::new(0.3, 0.2, -2.0, -0.5), q[2]];
+        for interp in [Interpolation::Perspective, Interpolation::Affine] {
+            for tri in [[q[0], q[1], q[2]], near_cut] {
+                let mut n = 0;
+                triangle(tri, VP, ALL, interp, |fr| {
+                    let c = DVec2::new(fr.x as f64 + 0.5, fr.y as f64 + 0.5);
+                    let s = triangle_at(tri, VP, interp, c).unwrap();
+                    assert!(s.inside_px >= 0.0, "{fr:?} {s:?}");
+                    assert_eq!(s.weights, fr.weights, "{fr:?}");
+                    assert_eq!(s.depth, fr.z);
+                    let w = weights_at_pixel(tri, VP, interp, fr.x, fr.y).unwrap();
+                    assert_eq!(w, [fr.weights[0], fr.weights[1], fr.weights[2]]);
+                    n += 1;
+                });
+                assert!(n > 20, "{n} fragments");
+            }
+            let mut n = 0;
+            scanline_polygon(&q, VP, ALL, interp, |fr| {
+                let c = DVec2::new(fr.x as f64 + 0.5, fr.y as f64 + 0.5);
+                let s = scanline_polygon_at(&q, VP, interp, c).unwrap();
+                assert!(s.inside_px >= 0.0, "{fr:?} {s:?}");
+                assert_eq!(
+                    (s.corners, s.weights, s.depth),
+                    (fr.corners, fr.weights, fr.z)
+                );
+                n += 1;
+            })
+            .unwrap();
+            assert!(n > 20, "{n} fragments");
+        }
+    }
+
+    #[test]
+    fn uncovered_centres_have_no_weights_and_points_outside_are_negative() {
+        let q = quad();
+        let tri = [q[0], q[1], q[2]];
+        let mut covered = vec![false; 64 * 48];
+        triangle(tri, VP, ALL, Interpolation::Perspective, |fr| {
+            covered[(fr.y * 64 + fr.x) as usize] = true;
+        });
+        for y in 0..48 {
+            for x in 0..64 {
+                let w = weights_at_pixel(tri, VP, Interpolation::Perspective, x, y);
+                assert_eq!(w.is_some(), covered[(y * 64 + x) as usize], "({x}, {y})");
+            }
+        }
+        let far = DVec2::new(1.0, 47.0);
+        assert!(
+            triangle_at(tri, VP, Interpolation::Perspective, far)
+                .unwrap()
+                .inside_px
+                < -1.0
+        );
+    }
+
+    #[test]
+    fn snapping_rounds_to_the_nearest_subpixel() {
+        assert_eq!(snap_to_subpixel(1.0), 256);
+        assert_eq!(snap_to_subpixel(0.5 / 256.0), 1);
+        assert_eq!(snap_to_subpixel(-0.4 / 256.0), 0);
+        assert_eq!(snapped_px(10.3), (10.3f32 as f64 * 256.0).round() / 256.0);
+    }
 }

@@ -14,6 +14,7 @@ use crate::buffers::Framebuffer;
 use crate::illum::unit_normal;
 use crate::raster::{self, Fragment, Rect, Viewport};
 use crate::scene::{Instance, Scene, SceneError};
+use crate::vertex;
 use glam::{Vec3, Vec4};
 use thiserror::Error;
 
@@ -738,19 +739,17 @@ pub fn render_into(
                 has_scalar: Vec::new(),
             };
             for v in range {
-                let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
-                let nw = unit_normal(inst.normal_matrix * normals[v]).unwrap_or(Vec3::Z);
+                let pw = vertex::world_position(inst, mesh.positions[v]);
+                let nw = vertex::world_normal(inst, normals[v]);
                 part.world.push(pw);
                 part.normal.push(nw);
                 part.clip.push(clip_from_world * pw.extend(1.0));
                 part.scalar
                     .push(mesh.scalars.get(v).copied().unwrap_or(f32::NAN));
                 if gouraud {
-                    let c = light.shade(mat, pw, nw, cam.to_viewer(pw), cam.eye_depth(pw));
-                    part.color.push(match opts.clamp_vertex_colors {
-                        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
-                        ClampVertexColors::Unclamped => c,
-                    });
+                    let clamp = opts.clamp_vertex_colors;
+                    part.color
+                        .push(vertex::gouraud_color(light, cam, mat, clamp, pw, nw));
                 }
             }
             part

@@ -373,6 +373,16 @@ impl Scene {
         }
     }
 
+    /// The camera's point for "inside the geometry" ([`Camera::inside_test_point`]) when the
+    /// winding number of the drawn meshes around it exceeds [`INSIDE_WINDING`]; `None` outside
+    /// (or when the graph cannot be expanded within `max_instances` instances). See
+    /// [`CameraInside`] for what an analyzer does then.
+    pub fn camera_inside(&self, max_instances: usize) -> Option<CameraInside> {
+        let winding =
+            self.winding_number(self.camera.inside_test_point().as_dvec3(), max_instances);
+        (winding > INSIDE_WINDING).then_some(CameraInside { winding })
+    }
+
     /// Generalised winding number of the triangles (fan triangulation) of every drawn instance
     /// around `p`, from van Oosterom & Strackee's solid angle of each triangle, in f64: 1 inside
     /// a closed outward-wound mesh, 0 outside, fractional near open boundaries. The analyzers use
@@ -403,5 +413,42 @@ impl Scene {
             }
         }
         omega / (4.0 * std::f64::consts::PI)
+    }
+}
+
+/// A generalised winding number above this around a point means the point is inside the
+/// geometry: 1 inside a closed outward-wound mesh, 0 outside, and 0.5 halfway for an open one.
+pub const INSIDE_WINDING: f64 = 0.5;
+
+/// The camera is inside the drawn geometry ([`Scene::camera_inside`]).
+///
+/// Policy, the same in every analyzer: from inside, the renderer still draws what the camera
+/// sees (the inside faces; triangles crossing the eye plane are clipped), so an analyzer whose
+/// measure is defined on whatever is rendered warns with [`CameraInside::warning`] and goes on
+/// with partial results. An analyzer whose measure is undefined from inside (the silhouette:
+/// there is no outline around the camera) refuses with an error naming this same condition
+/// ([`CameraInside`]'s `Display`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraInside {
+    /// The generalised winding number around the camera's point (> [`INSIDE_WINDING`]).
+    pub winding: f64,
+}
+
+impl std::fmt::Display for CameraInside {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the camera is inside the mesh (winding number {:.2})",
+            self.winding
+        )
+    }
+}
+
+impl CameraInside {
+    /// The warning of an analyzer that goes on from inside.
+    pub fn warning(&self) -> String {
+        format!(
+            "{self}: only the inside faces are seen and triangles crossing the eye plane are              clipped, so the results cover what is visible from there"
+        )
     }
 }

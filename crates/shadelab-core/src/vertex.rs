@@ -1,0 +1,156 @@
+//! The vertex stage (docs/model.md §2): what the renderer computes at every mesh vertex of an
+//! instance before assembling primitives — world position, unit world normal and, under Gouraud
+//! shading, the vertex colour — and the lighting model as the scene's camera sees a point. The
+//! renderer and every analyzer that predicts a rendered value call these, so there is one
+//! definition of each rule.
+//!
+//! Invariant: [`VertexStage`] gives, vertex for vertex, the bits the renderer's vertex stage gives
+//! (the same operations in the same order).
+
+use crate::illum::unit_normal;
+use crate::{Camera, ClampVertexColors, Instance, Lighting, Material, Mesh, Scene};
+use glam::Vec3;
+use std::borrow::Cow;
+
+/// The normal a vertex gets when its transformed normal is too short to normalise (|n|² ≤ 1e-30,
+/// [`unit_normal`]), and the fallback of [`crate::render::fallback_normals`].
+pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
+
+/// The vertex normals the renderer uses for `mesh`: its own, or, when it has none, the
+/// area-weighted averages of its faces' normals ([`crate::render::fallback_normals`]).
+pub fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
+    if mesh.normals.is_empty() {
+        Cow::Owned(crate::render::fallback_normals(mesh))
+    } else {
+        Cow::Borrowed(&mesh.normals)
+    }
+}
+
+/// World position of object-space point `p` drawn as `inst`.
+#[inline]
+pub fn world_position(inst: &Instance, p: Vec3) -> Vec3 {
+    inst.world_from_object.transform_point3(p)
+}
+
+/// Unit world normal of object-space normal `n` drawn as `inst`: the normal matrix (the inverse
+/// transpose of the upper 3×3 of `world_from_object`), renormalised, [`FALLBACK_NORMAL`] when
+/// the result is too short to normalise.
+#[inline]
+pub fn world_normal(inst: &Instance, n: Vec3) -> Vec3 {
+    unit_normal(inst.normal_matrix * n).unwrap_or(FALLBACK_NORMAL)
+}
+
+/// The lighting model (docs/model.md §1) at world point `p` with unit normal `n`, seen by
+/// `camera`: its V (`Camera::to_viewer`) and eye depth for the depth cue. Flat, Gouraud and the
+/// scalar Phong path all evaluate the model this way.
+#[inline]
+pub fn shade_seen(
+    lighting: &Lighting,
+    camera: &Camera,
+    material: &Material,
+    p: Vec3,
+    n: Vec3,
+) -> Vec3 {
+    lighting.shade(material, p, n, camera.to_viewer(p), camera.eye_depth(p))
+}
+
+/// Gouraud's vertex colour (docs/model.md §2): [`shade_seen`] at the vertex's world position and
+/// unit world normal, clamped to [0, 1] per channel unless `clamp` is
+/// [`ClampVertexColors::Unclamped`].
+#[inline]
+pub fn gouraud_color(
+    lighting: &Lighting,
+    camera: &Camera,
+    material: &Material,
+    clamp: ClampVertexColors,
+    p: Vec3,
+    n: Vec3,
+) -> Vec3 {
+    let c = shade_seen(lighting, camera, material, p, n);
+    match clamp {
+        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
+        ClampVertexColors::Unclamped => c,
+    }
+}
+
+/// The vertex stage of one instance of a scene, vertex by vertex.
+#[derive(Clone, Debug)]
+pub struct VertexStage<'a> {
+    /// The scene (camera and lighting).
+    pub scene: &'a Scene,
+    /// The instance drawn.
+    pub inst: &'a Instance,
+    /// Its mesh.
+    pub mesh: &'a Mesh,
+    /// Its material.
+    pub material: &'a Material,
+    /// The vertex normals used ([`vertex_normals`]).
+    pub normals: Cow<'a, [Vec3]>,
+    /// Gouraud's vertex-colour clamp.
+    pub clamp: ClampVertexColors,
+}
+
+impl<'a> VertexStage<'a> {
+    /// The vertex stage of `inst` in `scene`, with the mesh's normals or their fallback.
+    pub fn new(scene: &'a Scene, inst: &'a Instance, clamp: ClampVertexColors) -> Self {
+        let mesh = &scene.meshes[inst.mesh];
+        Self::with_normals(scene, inst, clamp, vertex_normals(mesh))
+    }
+
+    /// As [`VertexStage::new`] with the vertex normals given (computed once per mesh by the
+    /// caller with [`vertex_normals`] when several instances share a mesh).
+    pub fn with_normals(
+        scene: &'a Scene,
+        inst: &'a Instance,
+        clamp: ClampVertexColors,
+        normals: Cow<'a, [Vec3]>,
+    ) -> Self {
+        Self {
+            scene,
+            inst,
+            mesh: &scene.meshes[inst.mesh],
+            material: &scene.materials[inst.material],
+            normals,
+            clamp,
+        }
+    }
+
+    /// World position of vertex `v`.
+    #[inline]
+    pub fn world(&self, v: u32) -> Vec3 {
+        world_position(self.inst, self.mesh.positions[v as usize])
+    }
+
+    /// Unit world normal of vertex `v`.
+    #[inline]
+    pub fn normal(&self, v: u32) -> Vec3 {
+        world_normal(self.inst, self.normals[v as usize])
+    }
+
+    /// Gouraud colour of vertex `v`.
+    #[inline]
+    pub fn gouraud(&self, v: u32) -> Vec3 {
+        let s = self.scene;
+        gouraud_color(
+            &s.lighting,
+            &s.camera,
+            self.material,
+            self.clamp,
+            self.world(v),
+            self.normal(v),
+        )
+    }
+
+    /// The model at world point `p` with unit normal `n` in this instance's material, seen by the
+    /// scene's camera ([`shade_seen`]).
+    #[inline]
+    pub fn shade(&self, p: Vec3, n: Vec3) -> Vec3 {
+        shade_seen(
+            &self.scene.lighting,
+            &self.scene.camera,
+            self.material,
+            p,
+            n,
+        )
+    }
+}
