@@ -57,14 +57,10 @@ impl Weighting {
     }
 }
 
-/// Normal given to a vertex that no face with non-zero area touches (the core renderer's fallback).
-pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
+/// Normal given to a vertex that no face with non-zero area touches: the renderer's fallback.
+pub use shadelab_core::vertex::FALLBACK_NORMAL;
 
-/// A face counts as zero-area when its Newell normal `|n|` (twice its area) is at most this times
-/// `L (L + M)`, with `L` its longest edge and `M` the largest coordinate magnitude among its
-/// vertices: rounding a collinear triple to f32 leaves a cross product of about
-/// `f32::EPSILON · M · L`, so anything below a few ULPs of that is a sliver with no direction.
-pub const ZERO_AREA_REL: f64 = 8.0 * f32::EPSILON as f64;
+pub use shadelab_core::mesh::{ZERO_AREA_REL, newell, zero_area};
 
 /// Vertex normals and what was left out.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,49 +78,16 @@ pub(crate) fn positions_f64(mesh: &Mesh) -> Vec<DVec3> {
     mesh.positions.iter().map(|p| p.as_dvec3()).collect()
 }
 
-/// Newell normal of a face in f64 (relative to its first vertex), unnormalised.
-#[inline]
-pub(crate) fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
-    let o = p[face[0] as usize];
-    let mut n = DVec3::ZERO;
-    for k in 1..face.len() - 1 {
-        n += (p[face[k] as usize] - o).cross(p[face[k + 1] as usize] - o);
-    }
-    n
-}
-
-/// Whether a face with Newell normal `n` is zero-area under [`ZERO_AREA_REL`].
-#[inline]
-pub(crate) fn zero_area_with(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
-    let mut l2 = 0.0f64;
-    let mut m2 = 0.0f64;
-    let mut prev = p[face[face.len() - 1] as usize];
-    for &i in face {
-        let q = p[i as usize];
-        l2 = l2.max((q - prev).length_squared());
-        m2 = m2.max(q.length_squared());
-        prev = q;
-    }
-    let l = l2.sqrt();
-    n.length() <= ZERO_AREA_REL * l * (l + m2.sqrt())
-}
-
-/// Whether face `f` of `mesh` has zero area (see [`ZERO_AREA_REL`]).
+/// Whether face `f` of `mesh` has zero area ([`zero_area`], the core's rule).
 pub fn is_zero_area(mesh: &Mesh, f: usize) -> bool {
-    let face = mesh.face(f);
-    let p: Vec<DVec3> = face
-        .iter()
-        .map(|&i| mesh.positions[i as usize].as_dvec3())
-        .collect();
-    let local: Vec<u32> = (0..face.len() as u32).collect();
-    zero_area_with(&p, &local, newell(&p, &local))
+    mesh.is_zero_area(f)
 }
 
 /// Number of zero-area faces of `mesh`.
 pub fn count_zero_area_faces(mesh: &Mesh) -> usize {
     let p = positions_f64(mesh);
     mesh.faces()
-        .filter(|face| zero_area_with(&p, face, newell(&p, face)))
+        .filter(|face| zero_area(&p, face, newell(&p, face)))
         .count()
 }
 
@@ -133,7 +96,7 @@ pub fn count_zero_area_faces(mesh: &Mesh) -> usize {
 #[inline]
 fn scatter_face(p: &[DVec3], face: &[u32], w: Weighting, acc: &mut [DVec3]) -> bool {
     let n = newell(p, face);
-    if zero_area_with(p, face, n) {
+    if zero_area(p, face, n) {
         return false;
     }
     let len = n.length();
@@ -220,7 +183,7 @@ pub fn with_crease(mesh: &Mesh, w: Weighting, crease_rad: f64) -> (Mesh, Normals
     let mut zero_area_faces = 0;
     for face in mesh.faces() {
         let n = newell(&p, face);
-        if zero_area_with(&p, face, n) {
+        if zero_area(&p, face, n) {
             zero_area_faces += 1;
             unit.push(None);
         } else {
