@@ -18,10 +18,11 @@ pub mod fixture;
 
 pub use fixture::{QuadView, closed_form, receding_quad};
 
-use glam::{DVec2, DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec4};
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
-use shadelab_core::raster::{SUBPIXEL_BITS, Viewport};
+use shadelab_core::raster::{self, Viewport};
+use shadelab_core::vertex::{self, vertex_normals};
 use shadelab_core::{
     Interpolation, NO_PRIM, Projection, RenderError, RenderOptions, RenderOutput, Scene, Shading,
     render,
@@ -32,9 +33,6 @@ use thiserror::Error;
 /// violation: f32 interpolation in the renderer (~1e-6) and vertex snapping to 1/256 px, which
 /// moves the affine weights by up to ~1/256 px over the triangle's extent.
 pub const BOUND_TOL: f64 = 2e-3;
-
-/// A generalised winding number of the mesh around the eye above this means the eye is inside.
-pub const INSIDE_WINDING: f64 = 0.5;
 
 /// What is measured.
 #[derive(Clone, Debug)]
@@ -261,17 +259,10 @@ fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<
     }
 }
 
-/// Snap a screen coordinate to the rasterizer's 1/256 px grid.
-#[inline]
-fn snap(v: f32) -> f64 {
-    let s = (1u32 << SUBPIXEL_BITS) as f64;
-    (v as f64 * s).round() / s
-}
-
-/// Per-primitive data for the normal map: snapped screen corners, 1/w, world normals.
+/// Per-primitive data for the normal map: clip-space corners and unit world normals, as the
+/// renderer's vertex stage gives them.
 struct TriGeom {
-    p: [DVec2; 3],
-    inv_w: [f64; 3],
+    clip: [Vec4; 3],
     n: [DVec3; 3],
 }
 
@@ -282,17 +273,8 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     let opts = &input.options;
     let attribute = ensure_attribute(&mut scene, opts.max_instances, &mut warnings);
     let (w, h) = (scene.width, scene.height);
-    let cam_point = if scene.camera.is_orthographic() {
-        scene.camera.eye + scene.camera.near * scene.camera.forward()
-    } else {
-        scene.camera.eye
-    };
-    let winding = scene.winding_number(cam_point.as_dvec3(), opts.max_instances);
-    if winding > INSIDE_WINDING {
-        warnings.push(format!(
-            "the camera is inside the mesh (winding number {winding:.2}): only the inside is \
-             seen, and triangles crossing the eye plane are left out"
-        ));
+    if let Some(inside) = scene.camera_inside(opts.max_instances) {
+        warnings.push(inside.warning());
     }
 
     let gp = render_with(
@@ -337,15 +319,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         width: w,
         height: h,
     };
-    let fallback: Vec<Option<Vec<Vec3>>> = scene
-        .meshes
-        .iter()
-        .map(|m| {
-            m.normals
-                .is_empty()
-                .then(|| shadelab_core::render::fallback_normals(m))
-        })
-        .collect();
+    let normals: Vec<_> = scene.meshes.iter().map(vertex_normals).collect();
     let mut behind_eye = 0usize;
     let mut polygons = 0usize;
     let prim_info: Vec<(f64, f64, Option<TriGeom>)> = gp
@@ -361,12 +335,9 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             };
             let world: Vec<Vec3> = verts
                 .iter()
-                .map(|&v| {
-                    inst.world_from_object
-                        .transform_point3(mesh.positions[v as usize])
-                })
+                .map(|&v| vertex::world_position(inst, mesh.positions[v as usize]))
                 .collect();
-            let clip: Vec<glam::Vec4> = world
+            let clip: Vec<Vec4> = world
                 .iter()
                 .map(|p| clip_from_world * p.extend(1.0))
                 .collect();
@@ -387,23 +358,18 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                 .collect();
             let range = sc.iter().copied().fold(f64::NEG_INFINITY, f64::max)
                 - sc.iter().copied().fold(f64::INFINITY, f64::min);
-            let geom = if wmin <= 0.0 {
+            if wmin <= 0.0 {
                 behind_eye += 1;
-                None
-            } else if pr.polygon {
+            }
+            let geom = if pr.polygon {
                 polygons += 1;
                 None
             } else {
-                let normals: &[Vec3] = fallback[inst.mesh].as_deref().unwrap_or(&mesh.normals);
-                let s = [0, 1, 2].map(|k| vp.to_screen(clip[k]));
+                let normals = &normals[inst.mesh];
                 Some(TriGeom {
-                    p: s.map(|q| DVec2::new(snap(q.x), snap(q.y))),
-                    inv_w: [0, 1, 2].map(|k| 1.0 / ws[k]),
-                    n: [0, 1, 2].map(|k| {
-                        (inst.normal_matrix * normals[verts[k] as usize])
-                            .as_dvec3()
-                            .normalize_or_zero()
-                    }),
+                    clip: [clip[0], clip[1], clip[2]],
+                    n: [0, 1, 2]
+                        .map(|k| vertex::world_normal(inst, normals[verts[k] as usize]).as_dvec3()),
                 })
             };
             (rho, range, geom)
@@ -452,19 +418,16 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             e.1 = e.1.max(da as f64);
         }
         if let Some(g) = geom {
-            let c = DVec2::new((i % wu) as f64 + 0.5, (i / wu) as f64 + 0.5);
-            let area = (g.p[1] - g.p[0]).perp_dot(g.p[2] - g.p[0]);
-            if area != 0.0 {
-                let b = [
-                    (g.p[2] - g.p[1]).perp_dot(c - g.p[1]) / area,
-                    (g.p[0] - g.p[2]).perp_dot(c - g.p[2]) / area,
-                    (g.p[1] - g.p[0]).perp_dot(c - g.p[0]) / area,
-                ];
-                let lam_den: f64 = (0..3).map(|k| b[k] * g.inv_w[k]).sum();
+            // The weights the renderer gives this pixel under each interpolation.
+            let (x, y) = ((i % wu) as u32, (i / wu) as u32);
+            let at = |interp| raster::weights_at_pixel(g.clip, vp, interp, x, y);
+            if let (Some(wa), Some(wp)) =
+                (at(Interpolation::Affine), at(Interpolation::Perspective))
+            {
                 let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
                 for k in 0..3 {
-                    na += b[k] * g.n[k];
-                    np += b[k] * g.inv_w[k] / lam_den * g.n[k];
+                    na += wa[k] as f64 * g.n[k];
+                    np += wp[k] as f64 * g.n[k];
                 }
                 if let (Some(na), Some(np)) = (na.try_normalize(), np.try_normalize()) {
                     maps.normal_deg[i] = na.dot(np).clamp(-1.0, 1.0).acos().to_degrees() as f32;

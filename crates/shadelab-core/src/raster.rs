@@ -304,15 +304,18 @@ impl TriSetup {
     }
 
     /// Signed distance (px) from screen point (x, y) to the nearest edge of the snapped triangle:
-    /// positive inside, negative outside. The fill rule's bias (one sub-pixel² unit on the edges
-    /// the triangle does not own) is included, so a point on a shared edge is a hair inside the
-    /// triangle that owns it and a hair outside the other.
+    /// positive inside, negative outside, 0 on an edge (the fill rule's tie-breaking bias is
+    /// taken out: at a point, rather than a pixel centre, which side owns an edge is the
+    /// caller's choice).
     pub fn inside_px(&self, x: f64, y: f64) -> f64 {
         let (dx, dy) = self.offsets(x, y);
         (0..3)
             .map(|k| {
                 let (sx, sy) = (self.step_x[k] as f64, self.step_y[k] as f64);
-                let e = self.row0[k] as f64 + sx * dx + sy * dy;
+                // owns_edge in terms of the steps (step_x = −Δy · SUB, step_y = Δx · SUB).
+                let owned = self.step_x[k] > 0 || (self.step_x[k] == 0 && self.step_y[k] > 0);
+                let bias = if owned { 0.0 } else { -1.0 };
+                let e = (self.row0[k] as f64 - bias) + sx * dx + sy * dy;
                 // e changes by (sx, sy) per pixel, so e / |(sx, sy)| is a distance in pixels.
                 e / sx.hypot(sy)
             })
@@ -462,12 +465,11 @@ pub fn weights_at_pixel(
 ) -> Option<[f32; 3]> {
     let mut found = None;
     setup_triangle(clip, vp, interp, |s| {
-        if found.is_none() && (s.y0..=s.y1).contains(&y) {
-            if let Some((a, b)) = s.span(y) {
-                if (a..=b).contains(&x) {
-                    found = Some(s.weights_at(x, y));
-                }
-            }
+        if found.is_none()
+            && (s.y0..=s.y1).contains(&y)
+            && s.span(y).is_some_and(|(a, b)| (a..=b).contains(&x))
+        {
+            found = Some(s.weights_at(x, y));
         }
     });
     found
@@ -482,9 +484,9 @@ pub struct PointSample {
     pub weights: [f32; 4],
     /// Window depth at the point.
     pub depth: f32,
-    /// How far inside the point is, in pixels (negative outside): for a triangle the distance to
-    /// the nearest edge of its snapped piece ([`TriSetup::inside_px`]), for the scanline walk the
-    /// distance along the row to the nearer end of its span.
+    /// How far inside the point is, in pixels (negative outside, 0 on the boundary): for a
+    /// triangle the distance to the nearest edge of its snapped piece ([`TriSetup::inside_px`]),
+    /// for the scanline walk the distance along the row to the nearer end of its span.
     pub inside_px: f64,
 }
 
