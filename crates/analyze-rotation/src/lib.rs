@@ -8,24 +8,23 @@
 //!   vertex colours, which depend on the light, normal and eye, stay the same in every frame:
 //!   only the orientation on screen changes. Seen by the viewer the object turns
 //!   counter-clockwise by the frame's angle.
-//! - The value at a point is evaluated analytically at the point's exact screen position with the
-//!   renderer's own interpolation (same snapped vertices, same scanline rule; [`eval`]), so it does
-//!   not jump with the pixel grid. The pixel containing the point is also read from the render
+//! - The value at a point is evaluated at the point's exact screen position with the renderer's
+//!   own interpolation, the core's [`raster::scanline_polygon_at`] and [`raster::triangle_at`]
+//!   (same snapped vertices, same scanline rule, same weights; [`value_at`]), so it does not
+//!   jump with the pixel grid. The pixel containing the point is also read from the render
 //!   (`fb.scalar` or the luminance of `fb.color`) as a check; those figures are reported apart.
 //!
 //! Invariant: a point's value depends only on the mode and the angle; the renders and the
 //! analytic evaluation share the camera of each frame.
 
-pub mod eval;
-
-use eval::{Projected, over_triangles, project, scanline_weights};
-use glam::{DVec2, Quat, Vec3};
+use glam::{DVec2, Quat, Vec3, Vec4};
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
-use shadelab_core::raster::Viewport;
+use shadelab_core::raster::{self, PointSample, Viewport};
+use shadelab_core::vertex::{self, VertexStage};
 use shadelab_core::{
-    ClampVertexColors, Interpolation, Mesh, NO_PRIM, PolygonMode, Projection, RenderError,
-    RenderOptions, Scene, Shading, render,
+    Interpolation, Mesh, NO_PRIM, PolygonMode, Projection, RenderError, RenderOptions, Scene,
+    Shading, render,
 };
 use shadelab_mesh::triangulate::{Diagonal, Triangulation, triangulate};
 use thiserror::Error;
@@ -37,8 +36,10 @@ pub const MAX_DEFAULT_POINTS: usize = 64;
 /// face's size.
 pub const ON_FACE_REL_TOL: f32 = 1e-4;
 
-/// A generalised winding number of the mesh around the eye above this means the eye is inside.
-pub const INSIDE_WINDING: f64 = 0.5;
+/// Points within this distance (px) outside a span or triangle still count as inside it: the
+/// followed point may lie exactly on an edge (a quad's centre lies on both diagonals), where
+/// rounding puts it a hair to either side.
+pub const INSIDE_TOL_PX: f64 = 1e-6;
 
 /// The value followed at each point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -273,11 +274,46 @@ fn face_of(mesh: &Mesh, p: Vec3) -> Option<usize> {
 }
 
 /// Triangles of a face's local vertex list for a mode (the renderer's splits).
-fn split(len: usize, mode: Mode) -> Vec<[usize; 3]> {
+pub fn split(len: usize, mode: Mode) -> Vec<[usize; 3]> {
     match (mode, len) {
         (Mode::Triangulated(Diagonal::V1V3), 4) => vec![[0, 1, 3], [1, 2, 3]],
         _ => (1..len - 1).map(|k| [0, k, k + 1]).collect(),
     }
+}
+
+/// The value the renderer's interpolation gives at screen point `q` (pixels) on a face drawn in
+/// `mode`: `clip` are its corners in clip space, `vals` their values. A polygon in scanline mode
+/// is walked by [`raster::scanline_polygon_at`], unless the walk cannot draw it
+/// ([`raster::scanline_rows`]), where the renderer draws its fan and so does this; triangles go
+/// through [`raster::triangle_at`], the one of the split holding `q` most deeply. `None` if `q`
+/// is farther than [`INSIDE_TOL_PX`] outside the face on screen (or nothing of it is drawn).
+pub fn value_at(
+    clip: &[Vec4],
+    vals: &[f64],
+    mode: Mode,
+    vp: Viewport,
+    interp: Interpolation,
+    q: DVec2,
+) -> Option<f64> {
+    let weighted = |s: &PointSample, corner: &dyn Fn(usize) -> usize| -> f64 {
+        (0..4)
+            .map(|j| s.weights[j] as f64 * vals[corner(s.corners[j] as usize)])
+            .sum()
+    };
+    if mode == Mode::Scanline && clip.len() > 3 && raster::scanline_rows(clip, vp).is_some() {
+        let s = raster::scanline_polygon_at(clip, vp, interp, q)?;
+        return (s.inside_px >= -INSIDE_TOL_PX).then(|| weighted(&s, &|c| c));
+    }
+    let mode = match mode {
+        Mode::Scanline => Mode::Triangulated(Diagonal::V0V2),
+        m => m,
+    };
+    split(clip.len(), mode)
+        .into_iter()
+        .filter_map(|t| raster::triangle_at(t.map(|k| clip[k]), vp, interp, q).map(|s| (s, t)))
+        .max_by(|a, b| a.0.inside_px.total_cmp(&b.0.inside_px))
+        .filter(|(s, _)| s.inside_px >= -INSIDE_TOL_PX)
+        .map(|(s, t)| weighted(&s, &|c| t[c]))
 }
 
 fn track(values: Vec<f64>, pixel: Vec<f64>, cyclic: bool) -> Track {
@@ -324,17 +360,8 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         ));
     }
     let mesh = &scene.meshes[inst.mesh];
-    let cam_point = if scene.camera.is_orthographic() {
-        scene.camera.eye + scene.camera.near * scene.camera.forward()
-    } else {
-        scene.camera.eye
-    };
-    let winding = scene.winding_number(cam_point.as_dvec3(), opts.max_instances);
-    if winding > INSIDE_WINDING {
-        warnings.push(format!(
-            "the camera is inside the mesh (winding number {winding:.2}): points on faces \
-             behind the eye are not seen"
-        ));
+    if let Some(inside) = scene.camera_inside(opts.max_instances) {
+        warnings.push(inside.warning());
     }
 
     // What is followed, per vertex.
@@ -344,32 +371,15 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         Quantity::GouraudLuminance => false,
         Quantity::Auto => !mesh.scalars.is_empty(),
     };
-    let normals = if mesh.normals.is_empty() {
-        shadelab_core::render::fallback_normals(mesh)
-    } else {
-        mesh.normals.clone()
-    };
-    let mat = &scene.materials[inst.material];
+    // The renderer's Gouraud vertex colours; the camera roll changes neither V nor z0.
+    let stage = VertexStage::new(scene, &inst, opts.clamp_vertex_colors);
     let vert_vals: Vec<f64> = (0..mesh.positions.len())
         .map(|v| {
             if use_scalar {
-                return mesh.scalars[v] as f64;
+                mesh.scalars[v] as f64
+            } else {
+                luminance(stage.gouraud(v as u32)) as f64
             }
-            // As the renderer's Gouraud vertex stage; the camera roll changes neither V nor z0.
-            let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
-            let nw = (inst.normal_matrix * normals[v]).normalize_or(Vec3::Z);
-            let c = scene.lighting.shade(
-                mat,
-                pw,
-                nw,
-                scene.camera.to_viewer(pw),
-                scene.camera.eye_depth(pw),
-            );
-            let c = match opts.clamp_vertex_colors {
-                ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
-                ClampVertexColors::Unclamped => c,
-            };
-            luminance(c) as f64
         })
         .collect();
 
@@ -434,6 +444,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         .collect();
     let cyclic = config.sweep_deg == 360.0;
     let perspective = opts.interpolation == Interpolation::Perspective;
+    let interp = opts.interpolation;
     let (w, h) = (scene.width, scene.height);
     let vp = Viewport {
         width: w,
@@ -475,34 +486,19 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             let clip_from_world = cam.clip_from_world(w, h);
             for (pi, &(p, f)) in points.iter().enumerate() {
                 let face = mesh.face(f);
-                let pw = inst.world_from_object.transform_point3(p);
+                let pw = vertex::world_position(&inst, p);
                 let c = clip_from_world * pw.extend(1.0);
                 if c.w.is_nan() || c.w <= 0.0 {
                     continue;
                 }
                 let qs = vp.to_screen(c);
                 let q = DVec2::new(qs.x as f64, qs.y as f64);
-                let clip: Vec<_> = face
+                let clip: Vec<Vec4> = face
                     .iter()
-                    .map(|&v| {
-                        clip_from_world
-                            * inst
-                                .world_from_object
-                                .transform_point3(mesh.positions[v as usize])
-                                .extend(1.0)
-                    })
+                    .map(|&v| clip_from_world * stage.world(v).extend(1.0))
                     .collect();
-                let Some(poly): Option<Projected> = project(&clip, vp, perspective) else {
-                    continue;
-                };
                 let local: Vec<f64> = face.iter().map(|&v| vert_vals[v as usize]).collect();
-                let v = if mode == Mode::Scanline && face.len() > 3 {
-                    scanline_weights(&poly, q)
-                        .map(|ws| ws.iter().map(|&(i, x)| x * local[i]).sum::<f64>())
-                } else {
-                    over_triangles(&poly, &split(face.len(), mode), &local, q)
-                };
-                match v {
+                match value_at(&clip, &local, mode, vp, interp, q) {
                     Some(v) => values[mi][pi][k] = v,
                     None => outside += 1,
                 }
@@ -597,8 +593,8 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         },
         evaluation: format!(
             "analytic: the renderer's {} interpolation (scanline walk over the polygon, or \
-             barycentric over its triangles; vertices snapped to 1/256 px) evaluated at the \
-             point's exact screen position; `pixel` values are read from the pixel containing it",
+             its triangles' weights; vertices snapped to 1/256 px) evaluated at the point's exact \
+             screen position; `pixel` values are read from the pixel containing it",
             if perspective {
                 "perspective-correct"
             } else {

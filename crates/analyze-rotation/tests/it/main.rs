@@ -3,6 +3,7 @@
 //! invariant, and the two diagonal splits give 0 and 1.
 
 mod bad_input;
+mod oracle;
 mod saddle;
 
 use glam::Vec3;
