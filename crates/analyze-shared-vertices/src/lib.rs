@@ -7,9 +7,10 @@
 //! ```
 //!
 //! with `I` the Gouraud vertex colour (the lighting model at the vertex with its normal and the
-//! camera's view vector, clamped as the renderer clamps; [`gouraud_color`]). Under Phong shading
-//! the normals are interpolated instead: the jump is the angle between C's normal and the
-//! renormalised interpolated normal, and the difference of the model evaluated with each.
+//! camera's view vector, clamped as the renderer clamps; [`shadelab_core::vertex::gouraud_color`]).
+//! Under Phong shading the normals are interpolated instead: the jump is the angle between C's
+//! normal and the renormalised interpolated normal, and the difference of the model evaluated
+//! with each.
 //! The rasterizer also sees C off the line AB once positions are rounded and snapped, which
 //! leaves uncovered pixel centres (cracks) or centres drawn twice along the T-edges.
 //!
@@ -21,8 +22,9 @@
 //! T-edge, the original has a crack (fewer fragments) or a double hit (more).
 //! [`lint`] runs every mesh-level check at once, as a compiler's diagnostics.
 //!
-//! Invariant: every jump is computed with [`shadelab_core::Lighting::shade`] on the renderer's
-//! own world positions and normals, so a scene the renderer draws is the scene measured.
+//! Invariant: every jump is computed from the renderer's own vertex stage
+//! ([`shadelab_core::vertex::VertexStage`]: world positions, normals, vertex colours, the model
+//! seen by the camera), so a scene the renderer draws is the scene measured.
 
 pub mod lint;
 
@@ -30,13 +32,11 @@ use glam::{DVec2, Vec3};
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::illum::unit_normal;
-use shadelab_core::render::fallback_normals;
-use shadelab_core::{
-    ClampVertexColors, Instance, Material, Mesh, RenderError, RenderOptions, RenderOutput, Scene,
-    Shading, render,
-};
+use shadelab_core::vertex::{VertexStage, vertex_normals};
+use shadelab_core::{Instance, RenderError, RenderOptions, RenderOutput, Scene, Shading, render};
 use shadelab_mesh::repair::{TVertex, find_t_vertices, split_t_junctions};
 use shadelab_mesh::topology::TopologyOptions;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 /// What is measured: a scene (camera, lights, meshes, shading model), rendered as its options say.
@@ -254,73 +254,12 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// The renderer's view of one instance: world positions, unit world normals, vertex colours.
-struct InstanceView<'a> {
-    scene: &'a Scene,
-    inst: &'a Instance,
-    mesh: &'a Mesh,
-    normals: &'a [Vec3],
-    material: &'a Material,
-    clamp: ClampVertexColors,
-}
-
-impl InstanceView<'_> {
-    fn world(&self, v: u32) -> Vec3 {
-        self.inst
-            .world_from_object
-            .transform_point3(self.mesh.positions[v as usize])
-    }
-
-    /// The renderer's unit world normal (vertex stage of `shadelab_core::render`).
-    fn normal(&self, v: u32) -> Vec3 {
-        unit_normal(self.inst.normal_matrix * self.normals[v as usize]).unwrap_or(Vec3::Z)
-    }
-
-    /// The model at world point `p` with unit normal `n`, viewed by the scene's camera.
-    fn shade(&self, p: Vec3, n: Vec3) -> Vec3 {
-        let cam = &self.scene.camera;
-        self.scene
-            .lighting
-            .shade(self.material, p, n, cam.to_viewer(p), cam.eye_depth(p))
-    }
-
-    fn gouraud(&self, v: u32) -> Vec3 {
-        gouraud_color(
-            self.scene,
-            self.material,
-            self.clamp,
-            self.world(v),
-            self.normal(v),
-        )
-    }
-
-    fn screen(&self, p: Vec3) -> Option<DVec2> {
-        let s = self
-            .scene
-            .camera
-            .screen_from_world(p, self.scene.width, self.scene.height)?;
-        Some(DVec2::new(s.x as f64, s.y as f64))
-    }
-}
-
-/// The Gouraud vertex colour the renderer computes at world point `p` with unit world normal
-/// `n`: the lighting model with the camera's view vector and eye depth, clamped to [0, 1] when
-/// `clamp` says so.
-pub fn gouraud_color(
-    scene: &Scene,
-    material: &Material,
-    clamp: ClampVertexColors,
-    p: Vec3,
-    n: Vec3,
-) -> Vec3 {
-    let cam = &scene.camera;
-    let c = scene
-        .lighting
-        .shade(material, p, n, cam.to_viewer(p), cam.eye_depth(p));
-    match clamp {
-        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
-        ClampVertexColors::Unclamped => c,
-    }
+/// Screen position (pixels, centres at +0.5) of world point `p`, or `None` behind the eye.
+fn screen(scene: &Scene, p: Vec3) -> Option<DVec2> {
+    let s = scene
+        .camera
+        .screen_from_world(p, scene.width, scene.height)?;
+    Some(DVec2::new(s.x as f64, s.y as f64))
 }
 
 fn d3(v: Vec3) -> [f64; 3] {
@@ -375,11 +314,18 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
             e.len()
         })
         .sum();
-    let fallback: Vec<Option<Vec<Vec3>>> = scene
+    // The renderer's vertex normals of each mesh with T-vertices (a fallback is computed once).
+    let normals: Vec<Cow<[Vec3]>> = scene
         .meshes
         .iter()
         .zip(&found)
-        .map(|(m, tv)| (m.normals.is_empty() && !tv.is_empty()).then(|| fallback_normals(m)))
+        .map(|(m, tv)| {
+            if tv.is_empty() {
+                Cow::Borrowed(&[][..])
+            } else {
+                vertex_normals(m)
+            }
+        })
         .collect();
 
     let mut vertices = Vec::new();
@@ -389,15 +335,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
         if tv.is_empty() {
             continue;
         }
-        let mesh = &scene.meshes[inst.mesh];
-        let view = InstanceView {
-            scene,
-            inst,
-            mesh,
-            normals: fallback[inst.mesh].as_deref().unwrap_or(&mesh.normals),
-            material: &scene.materials[inst.material],
-            clamp: opts.clamp_vertex_colors,
-        };
+        let normals = Cow::Borrowed(&*normals[inst.mesh]);
+        let view = VertexStage::with_normals(scene, inst, opts.clamp_vertex_colors, normals);
         // Group the T-vertices by edge (they are sorted by face, corner, t).
         let mut groups: BTreeMap<(u32, u32), Vec<&TVertex>> = BTreeMap::new();
         for t in tv {
@@ -410,7 +349,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
                 vertices.push(record(&view, ii, inst.mesh, t));
             }
             let (pa, pb) = (view.world(a), view.world(b));
-            let screen_length_px = match (view.screen(pa), view.screen(pb)) {
+            let screen_length_px = match (screen(scene, pa), screen(scene, pb)) {
                 (Some(x), Some(y)) => Some(x.distance(y)),
                 _ => None,
             };
@@ -558,7 +497,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
     })
 }
 
-fn record(view: &InstanceView, instance: usize, mesh: usize, t: &TVertex) -> TVertexRecord {
+fn record(view: &VertexStage, instance: usize, mesh: usize, t: &TVertex) -> TVertexRecord {
     let (a, b, c) = (t.edge.0, t.edge.1, t.vertex);
     let tf = t.t as f32;
     let (ia, ib, ic) = (view.gouraud(a), view.gouraud(b), view.gouraud(c));
@@ -587,7 +526,7 @@ fn record(view: &InstanceView, instance: usize, mesh: usize, t: &TVertex) -> TVe
         position: t.position.to_array(),
         world_position: pc.to_array(),
         offset: t.offset,
-        screen: view.screen(pc).map(|s| s.to_array()),
+        screen: screen(view.scene, pc).map(|s| s.to_array()),
         jump: 0.0,
         jump_rgb: [0.0; 3],
         gouraud_jump: lum64(g),
@@ -605,7 +544,7 @@ fn record(view: &InstanceView, instance: usize, mesh: usize, t: &TVertex) -> TVe
 /// points A, C1, …, Ck, B) minus the large face's side (A to B), at `samples` + 1 uniform
 /// parameters and at every T-vertex.
 fn profile(
-    view: &InstanceView,
+    view: &VertexStage,
     model: JumpModel,
     a: u32,
     b: u32,

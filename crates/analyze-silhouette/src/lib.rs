@@ -21,9 +21,9 @@ pub mod reference;
 use extract::Outline;
 use family::Family;
 use geom::{SegmentIndex, sample_segment};
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use serde::Serialize;
-use shadelab_core::{Mesh, Projection, RenderError, RenderOptions, Scene, render};
+use shadelab_core::{CameraInside, Mesh, Projection, RenderError, RenderOptions, Scene, render};
 use shadelab_mesh::generate::AnalyticSurface;
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -40,9 +40,6 @@ pub const POOR_OVERLAP_IOU: f64 = 0.5;
 /// Largest N rendered for the sweep or the target check (a uv-sphere-4096x2048 has 8 million
 /// faces); larger ones are reported, not rendered.
 pub const MAX_RENDERED_N: u32 = 4096;
-
-/// A generalised winding number of the mesh around the eye above this means the eye is inside.
-pub const INSIDE_WINDING: f64 = 0.5;
 
 /// A finer mesh of the same object to compare with.
 #[derive(Clone, Debug)]
@@ -101,6 +98,9 @@ impl Default for Config {
     }
 }
 
+/// The eye inside the analytic surface's solid: that test is exact, so its "winding number" is 1.
+const SURFACE_INSIDE: CameraInside = CameraInside { winding: 1.0 };
+
 /// Why the silhouette cannot be measured.
 #[derive(Debug, Error)]
 pub enum Error {
@@ -113,16 +113,17 @@ pub enum Error {
     /// The scene holds several meshes.
     #[error("the scene holds {0} meshes; silhouette analysis compares one mesh with its reference")]
     MultipleMeshes(usize),
-    /// The eye is inside the mesh or the surface.
+    /// The camera is inside the mesh or the surface: there is no outline around it, so this
+    /// analyzer refuses where others warn (the policy of [`shadelab_core::CameraInside`]).
     #[error(
-        "the camera is inside the {what} (winding number {winding:.2}); the silhouette is only \
-         defined from outside: move the eye out"
+        "{}; the silhouette is only defined from outside: move the eye out",
+        .inside.condition(.what)
     )]
     CameraInside {
-        /// "mesh" or "analytic surface"
+        /// "mesh", "reference mesh" or "analytic surface"
         what: &'static str,
-        /// generalised winding number of the mesh around the eye (1 for the surface test)
-        winding: f64,
+        /// The condition (winding number 1 for the analytic surface's own test).
+        inside: CameraInside,
     },
     /// Nothing covers a pixel.
     #[error("the input covers no pixel of the {width}×{height} image: nothing to outline")]
@@ -445,17 +446,6 @@ fn projection_name(scene: &Scene) -> String {
     }
 }
 
-/// The point whose inside-ness decides "camera inside": the eye for a perspective camera, the
-/// centre of the near plane for an orthographic one (where its view volume starts).
-fn camera_point(scene: &Scene) -> DVec3 {
-    let c = &scene.camera;
-    if c.is_orthographic() {
-        (c.eye + c.near * c.forward()).as_dvec3()
-    } else {
-        c.eye.as_dvec3()
-    }
-}
-
 /// Measure the silhouette of `input` (see the crate docs).
 pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     let (scene, opts) = (&input.scene, &input.options);
@@ -464,11 +454,10 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     }
     let (w, h) = (scene.width, scene.height);
     let mut warnings = Vec::new();
-    let winding = scene.winding_number(camera_point(scene), opts.max_instances);
-    if winding > INSIDE_WINDING {
+    if let Some(inside) = scene.camera_inside(opts.max_instances) {
         return Err(Error::CameraInside {
             what: "mesh",
-            winding,
+            inside,
         });
     }
     let instances = scene
@@ -534,11 +523,10 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         (Some(r), _) => {
             let mut rs = scene.clone();
             rs.meshes[0] = r.mesh.clone();
-            let wr = rs.winding_number(camera_point(&rs), opts.max_instances);
-            if wr > INSIDE_WINDING {
+            if let Some(inside) = rs.camera_inside(opts.max_instances) {
                 return Err(Error::CameraInside {
                     what: "reference mesh",
-                    winding: wr,
+                    inside,
                 });
             }
             let ro = render_named(&rs, opts, &r.name)?;
@@ -580,14 +568,14 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             {
                 return Err(Error::CameraInside {
                     what: "analytic surface",
-                    winding: 1.0,
+                    inside: SURFACE_INSIDE,
                 });
             }
             let ao = reference::analytic_outline(s, &instances, &scene.camera, w, h).map_err(
                 |e| match e {
                     reference::OutlineError::EyeInside => Error::CameraInside {
                         what: "analytic surface",
-                        winding: 1.0,
+                        inside: SURFACE_INSIDE,
                     },
                     reference::OutlineError::Unsupported(_) => {
                         Error::NoReference(input.name.clone())

@@ -436,15 +436,19 @@ pub struct CameraInside {
 
 impl std::fmt::Display for CameraInside {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "the camera is inside the mesh (winding number {:.2})",
-            self.winding
-        )
+        f.write_str(&self.condition("mesh"))
     }
 }
 
 impl CameraInside {
+    /// The condition, naming what the camera is inside ("mesh", "reference mesh", …).
+    pub fn condition(&self, what: &str) -> String {
+        format!(
+            "the camera is inside the {what} (winding number {:.2})",
+            self.winding
+        )
+    }
+
     /// The warning of an analyzer that goes on from inside.
     pub fn warning(&self) -> String {
         format!(
