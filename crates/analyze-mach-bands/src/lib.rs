@@ -34,18 +34,30 @@
 
 pub mod fit;
 pub mod perception;
-pub mod topology;
 
 pub use perception::{Inhibition, fill_from_nearest, perceive_1d, perceive_2d};
 
 use fit::Line;
-use glam::DVec2;
+use glam::{DVec2, Vec3};
 use serde::Serialize;
 use shadelab_core::stats::summarize;
-use shadelab_core::{NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene, Shading, render};
+use shadelab_core::vertex::world_position;
+use shadelab_core::{
+    Camera, NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene, Shading, render,
+};
+use shadelab_mesh::normals::DEFAULT_WELD_REL_TOL;
+use shadelab_mesh::topology::{EdgeKey, FaceEdges};
 use std::collections::HashMap;
 use thiserror::Error;
-use topology::{EdgeKey, MeshTopology, screen, world_position};
+
+/// Screen position (pixels, centres at +0.5) of a world point, or `None` if it is behind the eye.
+/// Unsnapped: the interpolants of two faces agree on the line through the vertices' window
+/// coordinates, which is where the renderer's weights are defined; coverage uses positions
+/// snapped to 1/256 px, so the two differ by at most 1/512 px.
+fn screen(camera: &Camera, p_world: Vec3, width: u32, height: u32) -> Option<DVec2> {
+    let s = camera.screen_from_world(p_world, width, height)?;
+    Some(DVec2::new(s.x as f64, s.y as f64))
+}
 
 /// What is measured: a scene, rendered as its options say.
 #[derive(Clone, Debug)]
@@ -433,10 +445,11 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
     let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;
 
-    let mut topo: Vec<Option<MeshTopology>> = vec![None; scene.meshes.len()];
+    let mut topo: Vec<Option<FaceEdges>> = vec![None; scene.meshes.len()];
     for inst in instances.iter() {
         if topo[inst.mesh].is_none() {
-            topo[inst.mesh] = Some(MeshTopology::build(&scene.meshes[inst.mesh]));
+            let mesh = &scene.meshes[inst.mesh];
+            topo[inst.mesh] = Some(FaceEdges::new(mesh, DEFAULT_WELD_REL_TOL));
         }
     }
     let topo_of = |inst: u32| {
@@ -449,12 +462,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     let mut vertex_screen = |inst: u32, v: u32| -> Option<DVec2> {
         *screen_cache.entry((inst, v)).or_insert_with(|| {
             let i = &instances[inst as usize];
-            screen(
-                &scene.camera,
-                world_position(&scene.meshes[i.mesh], i, v),
-                fb.width,
-                fb.height,
-            )
+            let p = scene.meshes[i.mesh].positions[v as usize];
+            screen(&scene.camera, world_position(i, p), fb.width, fb.height)
         })
     };
 
@@ -553,8 +562,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             // A face turned away from the viewer is seen edge-on or through a gap: silhouette.
             let i_ref = &instances[inst as usize];
             let mesh = &scene.meshes[i_ref.mesh];
-            let mid_world =
-                0.5 * (world_position(mesh, i_ref, edge.0) + world_position(mesh, i_ref, edge.1));
+            let at = |v: u32| world_position(i_ref, mesh.positions[v as usize]);
+            let mid_world = 0.5 * (at(edge.0) + at(edge.1));
             let to_eye = scene.camera.to_viewer(mid_world);
             if qa.facet_normal.dot(to_eye) <= 0.0 || qb.facet_normal.dot(to_eye) <= 0.0 {
                 counts.silhouette += 1;

@@ -87,6 +87,70 @@ impl EdgeAdjacency {
     }
 }
 
+/// An undirected edge between welded vertices: ascending canonical vertex ids ([`FaceEdges`]).
+pub type EdgeKey = (u32, u32);
+
+/// The edges of every face after welding by position, so that a crease with split normals (a
+/// cylinder's rim) still joins its faces: which mesh edge two faces share.
+///
+/// Invariant: an edge is the ascending pair of canonical ids, a vertex's canonical id being the
+/// first input vertex (in index order) welded with it; edges whose ends weld together are
+/// dropped, and each face's list is sorted without repeats.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FaceEdges {
+    /// Canonical (welded) id of every input vertex.
+    pub canon: Vec<u32>,
+    /// Boundary edges of every face.
+    pub face_edges: Vec<Vec<EdgeKey>>,
+}
+
+impl FaceEdges {
+    /// Weld `mesh`'s vertices by position ([`normals::weld`] at `weld_rel_tol` of the bounding-box
+    /// diagonal; [`DEFAULT_WELD_REL_TOL`] is the usual choice) and list each face's edges.
+    pub fn new(mesh: &Mesh, weld_rel_tol: f32) -> Self {
+        let remap = normals::weld(mesh, weld_rel_tol).remap;
+        // Kept vertices are numbered in index order, so the first vertex mapped to a new id is
+        // the one the others merged into.
+        let mut first = vec![u32::MAX; remap.len()];
+        let canon: Vec<u32> = remap
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                let f = &mut first[r as usize];
+                if *f == u32::MAX {
+                    *f = i as u32;
+                }
+                *f
+            })
+            .collect();
+        let face_edges = mesh
+            .faces()
+            .map(|f| {
+                let mut e: Vec<EdgeKey> = (0..f.len())
+                    .filter_map(|k| {
+                        let a = canon[f[k] as usize];
+                        let b = canon[f[(k + 1) % f.len()] as usize];
+                        (a != b).then_some((a.min(b), a.max(b)))
+                    })
+                    .collect();
+                e.sort_unstable();
+                e.dedup();
+                e
+            })
+            .collect();
+        Self { canon, face_edges }
+    }
+
+    /// Edges that faces `f` and `g` both have.
+    pub fn shared_edges(&self, f: usize, g: usize) -> impl Iterator<Item = EdgeKey> + '_ {
+        let eg = &self.face_edges[g];
+        self.face_edges[f]
+            .iter()
+            .copied()
+            .filter(move |e| eg.binary_search(e).is_ok())
+    }
+}
+
 /// Tolerances of [`topology`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TopologyOptions {

@@ -223,3 +223,24 @@ fn analytic_weld_finds_pairs_across_grid_cells() {
             .all(|(i, &r)| r as usize == i)
     );
 }
+
+#[test]
+fn face_edges_join_faces_across_split_vertices() {
+    // Two unit squares sharing the edge x = 1, stored with duplicated vertices on it.
+    let p = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(2.0, 0.0, 0.0),
+        Vec3::new(2.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+    ];
+    let m = Mesh::new(p, &[vec![0, 1, 2, 3], vec![4, 5, 6, 7]]).unwrap();
+    let fe =
+        shadelab_mesh::topology::FaceEdges::new(&m, shadelab_mesh::normals::DEFAULT_WELD_REL_TOL);
+    assert_eq!(fe.canon, vec![0, 1, 2, 3, 1, 5, 6, 2]);
+    assert_eq!(fe.shared_edges(0, 1).collect::<Vec<_>>(), vec![(1, 2)]);
+    assert_eq!(fe.face_edges[1], vec![(1, 2), (1, 5), (2, 6), (5, 6)]);
+}
