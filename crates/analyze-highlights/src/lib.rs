@@ -30,11 +30,12 @@ pub use sweep::{Placement, Sweep, SweepPoint};
 use glam::Vec3;
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
-use shadelab_core::render::fallback_normals;
+use shadelab_core::vertex::{self, vertex_normals};
 use shadelab_core::{
     ClampVertexColors, LightKind, NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene,
     Shading, render,
 };
+use std::borrow::Cow;
 use std::collections::HashSet;
 use thiserror::Error;
 
@@ -438,7 +439,7 @@ fn predict_for(
     }
     let cam = &scene.camera;
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
-    let mut normals_cache: Vec<Option<Vec<Vec3>>> = vec![None; scene.meshes.len()];
+    let mut normals_cache: Vec<Option<Cow<[Vec3]>>> = vec![None; scene.meshes.len()];
     let mut best: Option<(f64, u32, u32)> = None;
     for (i, &inside) in in_highlight.iter().enumerate() {
         let p = out.fb.prim[i];
@@ -452,17 +453,10 @@ fn predict_for(
             }
             let inst = &out.instances[q.instance as usize];
             let mesh = &scene.meshes[inst.mesh];
-            let normals: &[Vec3] = if mesh.normals.is_empty() {
-                normals_cache[inst.mesh].get_or_insert_with(|| fallback_normals(mesh))
-            } else {
-                &mesh.normals
-            };
-            let pw = inst
-                .world_from_object
-                .transform_point3(mesh.positions[v as usize]);
-            let Some(n) = (inst.normal_matrix * normals[v as usize]).try_normalize() else {
-                continue;
-            };
+            let normals = normals_cache[inst.mesh].get_or_insert_with(|| vertex_normals(mesh));
+            // The renderer's vertex stage: world position and unit world normal.
+            let pw = vertex::world_position(inst, mesh.positions[v as usize]);
+            let n = vertex::world_normal(inst, normals[v as usize]);
             let (l, _) = light.l_and_att(pw);
             let Some(hv) = (l + cam.to_viewer(pw)).try_normalize() else {
                 continue;
@@ -507,6 +501,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     cfg.validate()?;
     let m = compare(&input.scene, &input.options, cfg)?;
     let mut warnings = m.warnings;
+    if let Some(inside) = input.scene.camera_inside(input.options.max_instances) {
+        warnings.push(inside.warning());
+    }
     let sweep = match &cfg.sweep {
         Some(s) => sweep::run(s, input.options.threads)?,
         None => Vec::new(),

@@ -40,6 +40,7 @@ pub use perception::{Inhibition, fill_from_nearest, perceive_1d, perceive_2d};
 use fit::Line;
 use glam::{DVec2, Vec3};
 use serde::Serialize;
+use shadelab_core::raster;
 use shadelab_core::stats::summarize;
 use shadelab_core::vertex::world_position;
 use shadelab_core::{
@@ -540,7 +541,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 let pos = a_al + (across - a_ac) / d_ac * (b_al - a_al);
                 // The rasterizer's edge (snapped to 1/256 px) separates the two centres; the
                 // unsnapped one may sit up to 1/512 px beyond either.
-                const SNAP_SLACK: f64 = 1.0 / 256.0;
+                const SNAP_SLACK: f64 = 1.0 / raster::SUBPIXELS_PER_PX;
                 if pos < ta - SNAP_SLACK || pos > tb + SNAP_SLACK {
                     continue;
                 }
@@ -727,6 +728,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     });
 
     let mut warnings = Vec::new();
+    if let Some(inside) = scene.camera_inside(input.options.max_instances) {
+        warnings.push(inside.warning());
+    }
     if crossings.is_empty() {
         warnings.push(
             "no mesh edge was crossed between two visible faces: nothing to measure (is the \

@@ -227,11 +227,7 @@ fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<
         let depth: Vec<f32> = mesh
             .positions
             .iter()
-            .map(|&p| {
-                scene
-                    .camera
-                    .eye_depth(inst.world_from_object.transform_point3(p))
-            })
+            .map(|&p| scene.camera.eye_depth(vertex::world_position(inst, p)))
             .collect();
         let lo = depth.iter().copied().fold(f32::INFINITY, f32::min);
         let hi = depth.iter().copied().fold(f32::NEG_INFINITY, f32::max);

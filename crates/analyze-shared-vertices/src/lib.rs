@@ -32,7 +32,7 @@ use glam::{DVec2, Vec3};
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::illum::unit_normal;
-use shadelab_core::vertex::{VertexStage, vertex_normals};
+use shadelab_core::vertex::{self, VertexStage, vertex_normals};
 use shadelab_core::{Instance, RenderError, RenderOptions, RenderOutput, Scene, Shading, render};
 use shadelab_mesh::repair::{TVertex, find_t_vertices, split_t_junctions};
 use shadelab_mesh::topology::TopologyOptions;
@@ -288,6 +288,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, RenderError> {
         .validate(scene.meshes.len(), scene.materials.len())?;
     let instances = scene.graph.instances(opts.max_instances)?;
     let mut warnings = Vec::new();
+    if let Some(inside) = scene.camera_inside(opts.max_instances) {
+        warnings.push(inside.warning());
+    }
     let jump_model = match opts.shading {
         Shading::Phong => JumpModel::Phong,
         Shading::Gouraud => JumpModel::Gouraud,
@@ -610,9 +613,7 @@ fn measure_profiles(
         let inst = &instances[e.instance];
         let mesh = &scene.meshes[inst.mesh];
         let scr = |i: u32| {
-            let p = inst
-                .world_from_object
-                .transform_point3(mesh.positions[i as usize]);
+            let p = vertex::world_position(inst, mesh.positions[i as usize]);
             scene
                 .camera
                 .screen_from_world(p, scene.width, scene.height)
@@ -725,9 +726,7 @@ fn screen_triangles(
             let inst = &instances[v.instance];
             let mesh = &scene.meshes[inst.mesh];
             let s = |i: u32| {
-                let p = inst
-                    .world_from_object
-                    .transform_point3(mesh.positions[i as usize]);
+                let p = vertex::world_position(inst, mesh.positions[i as usize]);
                 scene
                     .camera
                     .screen_from_world(p, scene.width, scene.height)
