@@ -52,7 +52,7 @@ use shadelab_core::{
 const W: u32 = 32;
 const H: u32 = 24;
 
-/// Cases per property (the issue asks for at least 1 000); `ROBUST_RASTER_CASES=N` runs more
+/// Cases per property (at least 1 000, the acceptance bound); `ROBUST_RASTER_CASES=N` runs more
 /// (never fewer) for a longer local search.
 const CASES: u32 = 1000;
 
@@ -68,8 +68,8 @@ fn cases() -> u32 {
 /// centre farther than this from the exact silhouette is decided inside or outside.
 const HULL_MARGIN_PX: f64 = 1.0 / 64.0;
 
-/// Sub-pixel units per pixel (8 bits, as the rasterizer snaps).
-const SUB: f64 = 256.0;
+/// Sub-pixel units per pixel (the rasterizer's).
+const SUB: f64 = raster::SUBPIXELS_PER_PX;
 
 /// Sum of the weights of a fragment is 1 up to f32 rounding of the perspective division (planes
 /// are evaluated in f64, the weights rounded to f32 and divided by an interpolated 1/w).
@@ -338,10 +338,6 @@ fn clip_from_world(cam: &Camera, w: u32, h: u32) -> Mat4 {
     cam.clip_from_view(w as f32 / h as f32) * cam.view_from_world()
 }
 
-fn snap(v: f32) -> i64 {
-    (v as f64 * SUB).round() as i64
-}
-
 /// Fan triangles of every face, in the renderer's order, with the renderer's clip coordinates
 /// (identity instance transform), rasterized over the whole image.
 fn replicate(mesh: &Mesh, cam: &Camera, w: u32, h: u32, interp: Interpolation) -> Replica {
@@ -416,7 +412,7 @@ fn orientation(c: [Vec4; 3], vp: Viewport) -> (Orient, bool) {
         return (Orient::Unknown, true);
     }
     let s = c.map(|c| vp.to_screen(c));
-    let q = s.map(|v| (snap(v.x), snap(v.y)));
+    let q = s.map(|v| (raster::snap_to_subpixel(v.x), raster::snap_to_subpixel(v.y)));
     let snapped = (q[1].0 - q[0].0) * (q[2].1 - q[0].1) - (q[1].1 - q[0].1) * (q[2].0 - q[0].0);
     let exact = (s[1].x as f64 - s[0].x as f64) * (s[2].y as f64 - s[0].y as f64)
         - (s[1].y as f64 - s[0].y as f64) * (s[2].x as f64 - s[0].x as f64);
