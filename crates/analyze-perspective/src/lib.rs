@@ -425,8 +425,11 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                     na += wa[k] as f64 * g.n[k];
                     np += wp[k] as f64 * g.n[k];
                 }
-                if let (Some(na), Some(np)) = (na.try_normalize(), np.try_normalize()) {
-                    maps.normal_deg[i] = na.dot(np).clamp(-1.0, 1.0).acos().to_degrees() as f32;
+                // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
+                // where acos turns f64 rounding of the dot product into ~1e-6°.
+                if na != DVec3::ZERO && np != DVec3::ZERO {
+                    let angle = na.cross(np).length().atan2(na.dot(np));
+                    maps.normal_deg[i] = angle.to_degrees() as f32;
                 }
             }
         }
