@@ -60,6 +60,9 @@ impl Weighting {
 /// Normal given to a vertex that no face with non-zero area touches: the renderer's fallback.
 pub use shadelab_core::vertex::FALLBACK_NORMAL;
 
+/// The core's [`zero_area`] under the name shadelab-lint imports; new code should use
+/// `zero_area` (here or in `shadelab_core::mesh`).
+pub use shadelab_core::mesh::zero_area as zero_area_with;
 pub use shadelab_core::mesh::{ZERO_AREA_REL, newell, zero_area};
 
 /// Vertex normals and what was left out.
