@@ -340,8 +340,9 @@ impl Lighting {
     }
 }
 
-/// Normalise a normal, guarding vectors too short to normalise reliably (ECOSYSTEM.md: lengths
-/// ~1e-22 lose precision in `normalize_or_zero`). Returns `None` for such vectors.
+/// Normalise a normal, guarding vectors too short to normalise reliably (|n|² ≤ 1e-30: near
+/// f32's normal range, where glam's `normalize_or_zero` already loses precision at lengths
+/// ~1e-22). Returns `None` for such vectors.
 #[inline]
 pub fn unit_normal(n: Vec3) -> Option<Vec3> {
     let len2 = n.length_squared();

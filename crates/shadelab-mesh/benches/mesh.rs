@@ -135,7 +135,7 @@ fn bench_cpu(c: &mut Criterion<ThreadCpu>) {
 
 criterion_group! {
     name = wall;
-    // No plots: criterion's plotters would need a registered font (ECOSYSTEM.md).
+    // No plots: criterion's plotters would need a font registered with the process.
     config = Criterion::default().without_plots();
     targets = bench_wall
 }
