@@ -274,7 +274,7 @@ fn face_of(mesh: &Mesh, p: Vec3) -> Option<usize> {
 }
 
 /// Triangles of a face's local vertex list for a mode (the renderer's splits).
-pub fn split(len: usize, mode: Mode) -> Vec<[usize; 3]> {
+fn split(len: usize, mode: Mode) -> Vec<[usize; 3]> {
     match (mode, len) {
         (Mode::Triangulated(Diagonal::V1V3), 4) => vec![[0, 1, 3], [1, 2, 3]],
         _ => (1..len - 1).map(|k| [0, k, k + 1]).collect(),
