@@ -1,5 +1,5 @@
 //! Every citation in the repository resolves: code, tests, tools and the committed report cite
-//! the project's own statement of the model (`docs/model.md §N`, with N one of its sections), not
+//! the project's own statement of the model (docs/model.md, by one of its section numbers), not
 //! documents the repository does not hold, and comments give reasons rather than issue or session
 //! numbers (a reader of the code has no access to the tracker).
 
@@ -100,7 +100,9 @@ fn golden_citations_name_documents_the_repository_holds() {
             while let Some(k) = rest.find("docs/model.md §") {
                 let after = &rest[k + "docs/model.md §".len()..];
                 let n: String = after.chars().take_while(char::is_ascii_digit).collect();
-                if !sections.contains(&n) {
+                // `§N` with a literal N is how the document itself says how to cite it.
+                let placeholder = n.is_empty() && after.starts_with('N');
+                if !placeholder && !sections.contains(&n) {
                     bad.push(format!(
                         "{path}:{}: docs/model.md §{n} is no section",
                         i + 1

@@ -6,9 +6,9 @@ mod support;
 
 use std::path::Path;
 
-/// The bound on |measured − predicted| / predicted where the prediction exceeds 0.02.
+/// The required bound on |measured − predicted| / predicted where the prediction exceeds 0.02.
 const LOSS_REL_TOL: f64 = 0.10;
-/// The bound on the loss of a highlight centred on a vertex.
+/// The required bound on the loss of a highlight centred on a vertex.
 const VERTEX_LOSS_MAX: f64 = 0.01;
 
 analyze_cli_helpers!("highlights", "cli_analyze_highlights");

@@ -7,7 +7,7 @@ mod support;
 use std::f64::consts::TAU;
 use std::path::Path;
 
-/// Float buffers: the bound on every C0 jump of a flat-shaded facet edge.
+/// Float buffers: the required bound on every C0 jump of a flat-shaded facet edge.
 const C0_TOL: f64 = 1e-4;
 
 analyze_cli_helpers!("mach-bands", "cli_analyze_mach_bands");

@@ -7,7 +7,7 @@ mod support;
 use serde_json::Value;
 use std::path::Path;
 
-/// Max's weights at icosphere vertices (f32 positions ~6e-8 off the sphere): the bound.
+/// Max's weights at icosphere vertices (f32 positions ~6e-8 off the sphere): the required bound.
 const MAX_SPHERE_TOL_RAD: f64 = 1e-6;
 
 /// f32 rounding of a unit normal's components, as stored in the JSON.

@@ -4,8 +4,8 @@
 #[macro_use]
 mod support;
 
-/// The issue's tolerance on the maximum error.
-const ISSUE_TOL: f64 = 0.01;
+/// The required accuracy on the maximum error.
+const REQUIRED_TOL: f64 = 0.01;
 
 analyze_cli_helpers!("perspective", "cli_analyze_perspective");
 
@@ -24,7 +24,7 @@ fn cli_receding_quad_matches_the_closed_form() {
         );
         let cf = (rho.sqrt() - 1.0) / (rho.sqrt() + 1.0);
         let max = v["max_error"].as_f64().unwrap();
-        assert!((max - cf).abs() <= ISSUE_TOL, "ρ = {rho}: {max} vs {cf}");
+        assert!((max - cf).abs() <= REQUIRED_TOL, "ρ = {rho}: {max} vs {cf}");
         assert!((v["max_rho"].as_f64().unwrap() - rho).abs() < 1e-4 * rho);
         assert!(v["mean_error"].as_f64().unwrap() <= max);
         let ortho = json_of(

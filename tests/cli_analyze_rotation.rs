@@ -5,10 +5,10 @@
 #[macro_use]
 mod support;
 
-/// The tolerance on the scanline centre value.
+/// The required accuracy on the scanline centre value.
 const CENTRE_TOL: f64 = 0.02;
 
-/// The bound on the triangulated range over angles.
+/// The required bound on the triangulated range over angles.
 const TRIANGLE_RANGE_TOL: f64 = 0.01;
 
 analyze_cli_helpers!("rotation", "cli_analyze_rotation");

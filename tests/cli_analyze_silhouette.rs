@@ -12,8 +12,8 @@ use std::path::PathBuf;
 /// fills 0.8 of the 512 px image height.
 const R_PX: f64 = 0.8 * 256.0;
 
-/// The issue's tolerance on the deviation against the closed form.
-const ISSUE_TOL_PX: f64 = 0.5;
+/// The required accuracy on the deviation against the closed form.
+const REQUIRED_TOL_PX: f64 = 0.5;
 
 /// What the measurement achieves orthographically (sub-pixel outline points on the unsnapped
 /// projected edges, sampled every 0.25 px).
@@ -59,7 +59,10 @@ fn cli_pole_view_sweep_and_target_match_the_closed_form() {
     for s in sweep {
         let n = s["n"].as_u64().unwrap();
         let d = (s["max_deviation_px"].as_f64().unwrap() - closed_form(R_PX, n)).abs();
-        assert!(d <= ISSUE_TOL_PX, "N = {n}: off by {d} (the issue's bound)");
+        assert!(
+            d <= REQUIRED_TOL_PX,
+            "N = {n}: off by {d} (the required bound)"
+        );
         assert!(d <= EXACT_TOL_PX, "N = {n}: off by {d}");
     }
     assert_eq!(v["target"]["n_needed"].as_u64(), Some(45));

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// Agreement of our LDR-FLIP mean with the reference (the bound). Both run NVIDIA's
+/// Agreement of our LDR-FLIP mean with the reference (the required bound). Both run NVIDIA's
 /// LDR-FLIP on the same 8-bit inputs; measured difference 1.7e-6 (nv-flip's FLIP 1.2 code vs
 /// flip-evaluator 1.7, float summation order).
 const LDR_FLIP_TOL: f64 = 1e-3;

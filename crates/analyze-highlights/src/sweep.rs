@@ -26,7 +26,7 @@ use shadelab_core::{
 use shadelab_mesh::generate::uv_sphere;
 use std::f64::consts::PI;
 
-/// Predictions below this are too small for a relative comparison (the threshold).
+/// Predictions below this are too small for a relative comparison (the smallest prediction the sweep's accuracy is stated for).
 pub const MIN_PREDICTION: f64 = 0.02;
 
 /// Where the highlight centre is placed relative to the mesh.

@@ -21,6 +21,7 @@ pub mod scene;
 pub mod shade;
 pub mod stats;
 pub mod tolerance;
+pub mod vertex;
 
 pub use arch::SimdPath;
 pub use buffers::{Framebuffer, NO_PRIM};
@@ -33,6 +34,8 @@ pub use render::{
     ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
     RenderOptions, RenderOutput, Renderer, Shading, render, render_into,
 };
-pub use scene::{Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform};
+pub use scene::{
+    CameraInside, INSIDE_WINDING, Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform,
+};
 
 pub use glam;

@@ -60,7 +60,7 @@ fn bench_lint(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    // No plots: criterion's plotters would need a registered font (ECOSYSTEM.md).
+    // No plots: criterion's plotters would need a registered font.
     config = Criterion::default().without_plots();
     targets = bench_lint
 }

@@ -7,7 +7,8 @@ use crate::collect::Collector;
 use crate::{Check, FacetingSummary, Finding, LintConfig, faceting_summary};
 use glam::{DVec3, Vec3};
 use shadelab_core::Mesh;
-use shadelab_mesh::normals::{Welded, newell, weld, zero_area_with};
+use shadelab_core::mesh::{newell, zero_area};
+use shadelab_mesh::normals::{Welded, weld};
 use shadelab_mesh::repair::{TVertex, find_t_vertices_welded};
 use shadelab_mesh::topology::EdgeAdjacency;
 
@@ -50,7 +51,7 @@ impl<'a> Context<'a> {
                     used[v as usize] = true;
                 }
                 let n = newell(&p, face);
-                if zero_area_with(&p, face, n) {
+                if zero_area(&p, face, n) {
                     DVec3::ZERO
                 } else {
                     n / n.length()
@@ -140,7 +141,7 @@ fn fan<'a>(x: &'a Context, f: usize) -> impl Iterator<Item = (usize, [u32; 3], b
     };
     (1..end).map(move |k| {
         let tri = [face[0], face[k], face[k + 1]];
-        (k, tri, zero_area_with(&x.p, &tri, newell(&x.p, &tri)))
+        (k, tri, zero_area(&x.p, &tri, newell(&x.p, &tri)))
     })
 }
 

@@ -70,7 +70,7 @@ pub fn write_color_png(path: &Path, fb: &Framebuffer, enc: Encoding8) -> Result<
 }
 
 /// Float RGBA scanline EXR of linear HDR values (alpha = coverage). Scanline, not tiled: common
-/// readers (tinyexr) crash on tiled files (ECOSYSTEM.md).
+/// readers (tinyexr) crash on tiled files.
 pub fn write_rgba_exr(path: &Path, width: u32, height: u32, rgba: &[[f32; 4]]) -> Result<()> {
     use exr::prelude::*;
     let (w, h) = (width as usize, height as usize);

@@ -1,4 +1,4 @@
-//! The sweep of the issue: N from 8 to 128, n from 10 to 200, highlight midway between two
+//! The sweep the closed form is checked on: N from 8 to 128, n from 10 to 200, highlight midway between two
 //! vertices (δ = π/N) and on a vertex (δ = 0).
 
 use analyze_highlights::sweep::{MIN_PREDICTION, Placement, Sweep, run, scene};
@@ -7,9 +7,9 @@ use shadelab_core::RenderOptions;
 use shadelab_core::Specular;
 use std::f64::consts::PI;
 
-/// The issue's bound on |measured − predicted| / predicted where the prediction exceeds 0.02.
+/// The required bound on |measured − predicted| / predicted where the prediction exceeds 0.02.
 const LOSS_REL_TOL: f64 = 0.10;
-/// The issue's bound on the loss of a highlight centred on a vertex.
+/// The required bound on the loss of a highlight centred on a vertex.
 const VERTEX_LOSS_MAX: f64 = 0.01;
 /// δ is measured from f32 vertex normals: agreement with π/N to 1e-3° (2e-5 rad, ~100 f32 ULPs
 /// of an angle near zero through acos) is rounding, not geometry.

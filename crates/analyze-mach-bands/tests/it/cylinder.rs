@@ -25,13 +25,13 @@ const KD: f32 = 0.8;
 
 /// Float buffers: the flat colour is the model evaluated in f32 with a facet normal from an f32
 /// cross product (relative error ~1e-6), and a fit to constant pixels is exact; 1e-4 is the
-/// issue's bound and leaves two orders of margin.
+/// required bound and leaves two orders of margin.
 const C0_FLAT_TOL: f64 = 1e-4;
 /// Gouraud is continuous across edges: what remains is f32 rounding of the weights times the
 /// slope jump (≤ 0.02 / px here) and the 1/512 px between the snapped coverage edge and the
-/// exact crossing, ≪ 1e-3 (the bound).
+/// exact crossing, ≪ 1e-3 (the required bound).
 const C0_GOURAUD_TOL: f64 = 1e-3;
-/// The bound on the Gouraud slope jump, relative to the closed form.
+/// The required bound on the Gouraud slope jump, relative to the closed form.
 const C1_REL_TOL: f64 = 0.05;
 /// Absolute floor for edges whose closed-form slope jump is near zero (both sides in shadow):
 /// f32 rounding of colours ~1e-7 over fits spanning a few pixels.

@@ -10,7 +10,7 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 /// Angles computed from f32 positions through f64 atan2: a few f32 ULPs of a unit-sized normal.
 const ANGLE_TOL_RAD: f64 = 1e-6;
 
-/// The smooth generators of the "Done when", 16 to 64 segments.
+/// The smooth generators the detector is required to pass, 16 to 64 segments.
 const SMOOTH: &[&str] = &[
     "uv-sphere-16x8",
     "uv-sphere-32x16",

@@ -9,7 +9,7 @@ use shadelab_mesh::normals::{Weighting, vertex_normals};
 use shadelab_mesh::triangulate::{Triangulation, triangulate};
 
 /// Max's weights on an icosphere (f32 positions ~6e-8 off the sphere; the mesh crate's bound,
-/// the "within 1e-6 rad").
+/// the required "within 1e-6 rad").
 const MAX_SPHERE_TOL_RAD: f64 = 1e-6;
 
 /// The report and a direct call into the mesh crate compute the same f32 normals; the angle to

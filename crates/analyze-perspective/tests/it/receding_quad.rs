@@ -3,8 +3,8 @@
 use analyze_perspective::{Config, Input, QuadView, analyze, closed_form, receding_quad};
 use shadelab_core::RenderOptions;
 
-/// The issue's tolerance on the maximum error.
-const ISSUE_TOL: f64 = 0.01;
+/// The required accuracy on the maximum error.
+const REQUIRED_TOL: f64 = 0.01;
 
 /// What the measurement achieves: the error curve e(s) is smooth with its peak inside the quad,
 /// which spans ~205 pixel rows, so sampling at pixel centres misses the peak by < 1e-4; f32
@@ -27,7 +27,7 @@ fn analytic_receding_quad_error_is_the_closed_form() {
         let r = run(rho, QuadView::Perspective);
         let cf = closed_form(rho as f64);
         assert!(
-            (r.max_error - cf).abs() <= ISSUE_TOL,
+            (r.max_error - cf).abs() <= REQUIRED_TOL,
             "ρ = {rho}: {} vs {cf}",
             r.max_error
         );

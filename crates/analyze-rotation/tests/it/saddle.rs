@@ -5,10 +5,10 @@ use analyze_rotation::{Config, Input, Quantity, analyze};
 use glam::Vec3;
 use shadelab_core::RenderOptions;
 
-/// The tolerance on the scanline centre value.
+/// The required accuracy on the scanline centre value.
 const CENTRE_TOL: f64 = 0.02;
 
-/// The bound on a triangulated point's range over angles.
+/// The required bound on a triangulated point's range over angles.
 const TRIANGLE_RANGE_TOL: f64 = 0.01;
 
 fn saddle(perspective: bool, angles: usize) -> analyze_rotation::Report {

@@ -8,7 +8,7 @@ use shadelab_core::Shading;
 
 /// Jumps are evaluated by the renderer's f32 model; the reference is f64. Intensities are below
 /// 1 and the specular power is 16, so f32 rounding (~1e-7 relative) amplified 16× stays near
-/// 2e-6: 1e-4 is the bound with a wide margin.
+/// 2e-6: 1e-4 is the required bound with a wide margin.
 const JUMP_TOL: f64 = 1e-4;
 /// Normal-jump angles from f32 normals: acos near 1 loses precision (√(2 · 6e-8) ≈ 3.5e-4 rad
 /// ≈ 0.02°) for near-parallel normals.

@@ -6,8 +6,8 @@ use analyze_silhouette::{Config, ReferenceMesh, analyze, closed_form, n_needed};
 use glam::Vec3;
 use shadelab_mesh::generate::generate;
 
-/// The issue's tolerance: within 0.5 px of R(1 − cos(π/N)).
-const ISSUE_TOL_PX: f64 = 0.5;
+/// The required accuracy: within 0.5 px of R(1 − cos(π/N)).
+const REQUIRED_TOL_PX: f64 = 0.5;
 
 /// What the method actually achieves orthographically: outline points are exact crossings of
 /// the unsnapped projected edges (the rasterizer's 1/256 px snapping moves coverage, not them),
@@ -34,7 +34,7 @@ fn analytic_uv_sphere_pole_view_deviation_is_the_sagitta_for_n_8_to_128() {
         let expected = closed_form(R_PX, row.n);
         let err = (row.max_deviation_px - expected).abs();
         assert!(
-            err <= ISSUE_TOL_PX,
+            err <= REQUIRED_TOL_PX,
             "N = {}: {} vs {expected}",
             row.n,
             row.max_deviation_px
@@ -115,7 +115,7 @@ fn analytic_perspective_pole_view_is_near_the_closed_form() {
     for row in &r.sweep {
         let cf = closed_form(r.radius_px, row.n);
         assert!(row.max_deviation_px >= cf - EXACT_TOL_PX, "{row:?}");
-        assert!(row.max_deviation_px - cf <= ISSUE_TOL_PX, "{row:?}");
+        assert!(row.max_deviation_px - cf <= REQUIRED_TOL_PX, "{row:?}");
     }
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }

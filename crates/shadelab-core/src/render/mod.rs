@@ -19,8 +19,8 @@ mod setup;
 mod tile;
 pub mod vertex;
 
+pub use crate::vertex::fallback_normals;
 pub use options::*;
-pub use vertex::{fallback_normals, gouraud_vertex_color};
 
 use crate::arch::{Isa, SimdPath};
 use crate::buffers::Framebuffer;

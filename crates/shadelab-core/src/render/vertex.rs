@@ -1,10 +1,11 @@
 //! Vertex stage: every instance's vertices to world space (positions, unit normals), to clip
-//! space, and, for Gouraud shading, the model evaluated per vertex (docs/model.md §2).
+//! space, and, for Gouraud shading, the model evaluated per vertex (docs/model.md §2), into one
+//! pool for the frame. The per-vertex rules themselves are [`crate::vertex`]'s, which the
+//! analyzers call too.
 
-use super::{ClampVertexColors, RenderOptions, Shading, in_parts, join};
-use crate::illum::unit_normal;
+use super::{RenderOptions, Shading, in_parts, join};
 use crate::scene::{Instance, Scene};
-use crate::{Camera, Lighting, Material};
+use crate::vertex::{fallback_normals, gouraud_color, world_normal, world_position};
 use glam::{Mat4, Vec3, Vec4};
 
 /// Transformed vertex data of all instances, indexed by pool vertex.
@@ -15,38 +16,6 @@ pub(super) struct Pool {
     pub(super) color: Vec<Vec3>,
     pub(super) scalar: Vec<f32>,
     pub(super) has_scalar: Vec<bool>,
-}
-
-/// A Gouraud vertex colour: the model at world position `p` with unit normal `n` (the viewer
-/// and the eye depth from `cam`), clamped to [0, 1] unless `clamp` says otherwise
-/// (docs/model.md §2). The renderer interpolates these across each triangle.
-pub fn gouraud_vertex_color(
-    lighting: &Lighting,
-    m: &Material,
-    cam: &Camera,
-    p: Vec3,
-    n: Vec3,
-    clamp: ClampVertexColors,
-) -> Vec3 {
-    let c = lighting.shade(m, p, n, cam.to_viewer(p), cam.eye_depth(p));
-    match clamp {
-        ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
-        ClampVertexColors::Unclamped => c,
-    }
-}
-
-/// Area-weighted vertex normals (sum of Newell face normals), the fallback when a mesh has none.
-pub fn fallback_normals(mesh: &crate::Mesh) -> Vec<Vec3> {
-    let mut acc = vec![Vec3::ZERO; mesh.positions.len()];
-    for f in 0..mesh.face_count() {
-        let n = mesh.face_normal_unnormalized(f);
-        for &v in mesh.face(f) {
-            acc[v as usize] += n;
-        }
-    }
-    acc.into_iter()
-        .map(|n| unit_normal(n).unwrap_or(Vec3::Z))
-        .collect()
 }
 
 /// The vertex stage over `instances` (a large mesh's vertices in parallel ranges, joined in
@@ -91,8 +60,8 @@ pub(super) fn vertex_stage(
                 has_scalar: Vec::new(),
             };
             for v in range {
-                let pw = inst.world_from_object.transform_point3(mesh.positions[v]);
-                let nw = unit_normal(inst.normal_matrix * normals[v]).unwrap_or(Vec3::Z);
+                let pw = world_position(inst, mesh.positions[v]);
+                let nw = world_normal(inst, normals[v]);
                 part.world.push(pw);
                 part.normal.push(nw);
                 part.clip.push(clip_from_world * pw.extend(1.0));
@@ -101,7 +70,7 @@ pub(super) fn vertex_stage(
                 if gouraud {
                     let clamp = opts.clamp_vertex_colors;
                     part.color
-                        .push(gouraud_vertex_color(light, mat, cam, pw, nw, clamp));
+                        .push(gouraud_color(light, cam, mat, clamp, pw, nw));
                 }
             }
             part

@@ -11,9 +11,9 @@ use shadelab_mesh::triangulate::{Triangulation, triangulate};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-/// The bound for agreement with libigl (f64) on the bunny: per-vertex angle.
+/// The required bound for agreement with libigl (f64) on the bunny: per-vertex angle.
 const LIBIGL_TOL_RAD: f64 = 1e-5;
-/// The bound for Max weights on an icosphere: exact up to f32 rounding of the vertices.
+/// The required bound for Max weights on an icosphere: exact up to f32 rounding of the vertices.
 const MAX_SPHERE_TOL_RAD: f64 = 1e-6;
 /// f32 unit vectors compared componentwise: a few ULPs of 1.
 const UNIT_TOL: f32 = 1e-6;
