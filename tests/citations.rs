@@ -67,6 +67,9 @@ fn text_files() -> Vec<(String, String)> {
         .collect()
 }
 
+/// How a section of the model is cited (split so that this file does not cite one itself).
+const CITATION: &str = concat!("docs/model.md ", "§");
+
 /// The numbers of docs/model.md's top-level sections (`## N. Title`).
 fn model_sections() -> Vec<String> {
     let text = std::fs::read_to_string(root().join("docs/model.md")).expect("docs/model.md exists");
@@ -97,14 +100,14 @@ fn golden_citations_name_documents_the_repository_holds() {
                 }
             }
             let mut rest = line;
-            while let Some(k) = rest.find("docs/model.md §") {
-                let after = &rest[k + "docs/model.md §".len()..];
+            while let Some(k) = rest.find(CITATION) {
+                let after = &rest[k + CITATION.len()..];
                 let n: String = after.chars().take_while(char::is_ascii_digit).collect();
                 // `§N` with a literal N is how the document itself says how to cite it.
                 let placeholder = n.is_empty() && after.starts_with('N');
                 if !placeholder && !sections.contains(&n) {
                     bad.push(format!(
-                        "{path}:{}: docs/model.md §{n} is no section",
+                        "{path}:{}: {CITATION}{n} is no section of docs/model.md",
                         i + 1
                     ));
                 }
