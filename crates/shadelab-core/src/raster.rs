@@ -512,34 +512,10 @@ pub fn triangle_at(
     })
 }
 
-/// Set up one piece of a clipped triangle; returns whether it was culled.
-fn setup_clipped(
-    t: &[CVert; 3],
-    orig: [Vec4; 3],
-    vp: Viewport,
-    interp: Interpolation,
-    out: &mut impl FnMut(TriSetup),
-) -> bool {
-    // A vertex at the eye (w = 0) lies on the near plane z = −w when z = 0 too, so clipping keeps
-    // it; it has no screen position. Such a triangle touches the eye and covers nothing drawable.
-    if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
-        return true;
-    }
-    let s = t.map(|v| vp.to_screen(v.clip));
-    if s.iter().any(|v| !v.is_finite()) {
-        return true;
-    }
-    if !s.iter().all(|v| vp.in_guard_band(*v)) {
-        // Only rounding can leave a clipped vertex at w ≤ 0 or outside the guard band; its
-        // snapped position would overflow the integer edge functions. Nothing to draw.
-        return true;
-    }
-    let mut p = s.map(|v| IPoint {
-        x: snap_to_subpixel(v.x),
-        y: snap_to_subpixel(v.y),
-    });
-    // Per-vertex interpolation data: weights over the original vertices as seen from this
-    // sub-triangle's vertex, pre-divided by w for perspective, or the screen-linear μ for affine.
+/// Per-vertex interpolation data of a clipped sub-triangle `t` of the triangle `orig`: its
+/// weights over the original vertices, pre-divided by w for perspective-correct interpolation
+/// (with 1/w), or the screen-linear weights μ for affine interpolation (with 1/w taken as 1).
+fn vertex_weights(t: &[CVert; 3], orig: [Vec4; 3], interp: Interpolation) -> ([Vec3; 3], [f32; 3]) {
     let mut wts = [Vec3::ZERO; 3];
     let mut inv_w = [0.0f32; 3];
     for k in 0..3 {
@@ -566,6 +542,91 @@ fn setup_clipped(
             }
         }
     }
+    (wts, inv_w)
+}
+
+/// The planes of the screen barycentrics b_k = C_k + A_k dx + B_k dy of a set-up triangle, with
+/// (dx, dy) the offset from the pixel centre `first` (the box's first pixel): `p` are its snapped
+/// vertices (edge functions positive inside, doubled `area` in sub-pixel units), `sf` the same
+/// vertices unsnapped.
+fn barycentric_planes(
+    p: &[IPoint; 3],
+    sf: &[(f64, f64); 3],
+    area: i64,
+    first: (i64, i64),
+) -> [[f64; 3]; 3] {
+    let (px0, py0) = first;
+    let ends = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
+    let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
+    let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
+    // Coverage uses the snapped vertices (exact, watertight); the weights use the unsnapped ones,
+    // as GL's barycentrics are defined on the vertices' window coordinates (GL 4.6 §14.6.1) and
+    // llvmpipe computes them. Weights of the snapped triangle are off by up to (1/512 px) / size,
+    // 7e-4 in Gouraud colour on 5 px triangles against llvmpipe (tests/glref.rs). A triangle that
+    // snapping changed by half its area or more (sub-pixel slivers) keeps the snapped weights,
+    // which stay in [0, 1] where the unsnapped ones would extrapolate far outside.
+    let fedge = |a: (f64, f64), b: (f64, f64), x: f64, y: f64| {
+        (b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0)
+    };
+    let sub_area = area as f64 / (SUB * SUB);
+    let interp_area = fedge(sf[0], sf[1], sf[2].0, sf[2].1);
+    let unsnapped = interp_area > 0.5 * sub_area && interp_area < 2.0 * sub_area;
+    // Screen barycentrics b_k are affine in the pixel centre: b_k = C_k + A_k dx + B_k dy with
+    // (dx, dy) the offset from the first pixel centre of the box. So are everything they weight
+    // (z, the weights pre-divided by w, and 1/w): set up each plane once in f64, then evaluate it
+    // per pixel with two multiply-adds, without drift (no incremental accumulation).
+    let (ox, oy) = (px0 as f64 + 0.5, py0 as f64 + 0.5);
+    if unsnapped {
+        let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
+        fends.map(|(a, b)| {
+            let inv = 1.0 / interp_area;
+            [
+                fedge(a, b, ox, oy) * inv,
+                -(b.1 - a.1) * inv,
+                (b.0 - a.0) * inv,
+            ]
+        })
+    } else {
+        [0, 1, 2].map(|k| {
+            let (a, b) = ends[k];
+            let inv = 1.0 / area as f64;
+            let c = edge(a, b, cx0, cy0) as f64;
+            [
+                c * inv,
+                -((b.y - a.y) as f64) * SUB * inv,
+                (b.x - a.x) as f64 * SUB * inv,
+            ]
+        })
+    }
+}
+
+/// Set up one piece of a clipped triangle; returns whether it was culled.
+fn setup_clipped(
+    t: &[CVert; 3],
+    orig: [Vec4; 3],
+    vp: Viewport,
+    interp: Interpolation,
+    out: &mut impl FnMut(TriSetup),
+) -> bool {
+    // A vertex at the eye (w = 0) lies on the near plane z = −w when z = 0 too, so clipping keeps
+    // it; it has no screen position. Such a triangle touches the eye and covers nothing drawable.
+    if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
+        return true;
+    }
+    let s = t.map(|v| vp.to_screen(v.clip));
+    if s.iter().any(|v| !v.is_finite()) {
+        return true;
+    }
+    if !s.iter().all(|v| vp.in_guard_band(*v)) {
+        // Only rounding can leave a clipped vertex at w ≤ 0 or outside the guard band; its
+        // snapped position would overflow the integer edge functions. Nothing to draw.
+        return true;
+    }
+    let mut p = s.map(|v| IPoint {
+        x: snap_to_subpixel(v.x),
+        y: snap_to_subpixel(v.y),
+    });
+    let (mut wts, mut inv_w) = vertex_weights(t, orig, interp);
     let mut z = s.map(|v| v.z);
     // Unsnapped screen positions for the weights (see `interp_area` below).
     let mut sf = s.map(|v| (v.x as f64, v.y as f64));
@@ -602,45 +663,7 @@ fn setup_clipped(
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
     let row0: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
-    // Coverage uses the snapped vertices (exact, watertight); the weights use the unsnapped ones,
-    // as GL's barycentrics are defined on the vertices' window coordinates (GL 4.6 §14.6.1) and
-    // llvmpipe computes them. Weights of the snapped triangle are off by up to (1/512 px) / size,
-    // 7e-4 in Gouraud colour on 5 px triangles against llvmpipe (tests/glref.rs). A triangle that
-    // snapping changed by half its area or more (sub-pixel slivers) keeps the snapped weights,
-    // which stay in [0, 1] where the unsnapped ones would extrapolate far outside.
-    let fedge = |a: (f64, f64), b: (f64, f64), x: f64, y: f64| {
-        (b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0)
-    };
-    let sub_area = area as f64 / (SUB * SUB);
-    let interp_area = fedge(sf[0], sf[1], sf[2].0, sf[2].1);
-    let unsnapped = interp_area > 0.5 * sub_area && interp_area < 2.0 * sub_area;
-    // Screen barycentrics b_k are affine in the pixel centre: b_k = C_k + A_k dx + B_k dy with
-    // (dx, dy) the offset from the first pixel centre of the box. So are everything they weight
-    // (z, the weights pre-divided by w, and 1/w): set up each plane once in f64, then evaluate it
-    // per pixel with two multiply-adds, without drift (no incremental accumulation).
-    let (ox, oy) = (px0 as f64 + 0.5, py0 as f64 + 0.5);
-    let bary_planes: [[f64; 3]; 3] = if unsnapped {
-        let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
-        fends.map(|(a, b)| {
-            let inv = 1.0 / interp_area;
-            [
-                fedge(a, b, ox, oy) * inv,
-                -(b.1 - a.1) * inv,
-                (b.0 - a.0) * inv,
-            ]
-        })
-    } else {
-        [0, 1, 2].map(|k| {
-            let (a, b) = ends[k];
-            let inv = 1.0 / area as f64;
-            let c = edge(a, b, cx0, cy0) as f64;
-            [
-                c * inv,
-                -((b.y - a.y) as f64) * SUB * inv,
-                (b.x - a.x) as f64 * SUB * inv,
-            ]
-        })
-    };
+    let bary_planes = barycentric_planes(&p, &sf, area, (px0, py0));
     // Planes stay in f64: it keeps the weights within ~1e-7 of exact under strong perspective
     // (1/w varying tenfold).
     let plane = |v: [f32; 3]| -> [f64; 3] {
