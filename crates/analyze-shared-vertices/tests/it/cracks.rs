@@ -64,6 +64,15 @@ fn scene(mesh: Mesh) -> Scene {
     Scene::single(mesh, Material::PLASTIC, camera, lighting, SIZE, SIZE)
 }
 
+/// The analysis of `s` with the default render options and [`config`].
+fn analyze_default(s: &Scene) -> analyze_shared_vertices::Report {
+    let input = Input {
+        scene: s.clone(),
+        options: RenderOptions::DEFAULT,
+    };
+    analyze(&input, &config()).unwrap()
+}
+
 fn config() -> Config {
     Config {
         t_junction_rel_tol: REL_TOL,
@@ -109,14 +118,7 @@ fn centres_inside(t: [DVec2; 3], w: u32, h: u32) -> (usize, usize) {
 #[test]
 fn analytic_gap_t_vertex_cracks_exactly_the_sliver_centres() {
     let s = scene(patch(DELTA));
-    let r = analyze(
-        &Input {
-            scene: s.clone(),
-            options: RenderOptions::DEFAULT,
-        },
-        &config(),
-    )
-    .unwrap();
+    let r = analyze_default(&s);
     assert_eq!(r.t_vertices, 1);
     let sliver = [
         screen(&s, 1.0, 0.0),
@@ -138,14 +140,7 @@ fn analytic_gap_t_vertex_cracks_exactly_the_sliver_centres() {
 #[test]
 fn analytic_overlapping_t_vertex_double_hits_exactly_the_sliver_centres() {
     let s = scene(patch(-DELTA));
-    let r = analyze(
-        &Input {
-            scene: s.clone(),
-            options: RenderOptions::DEFAULT,
-        },
-        &config(),
-    )
-    .unwrap();
+    let r = analyze_default(&s);
     assert_eq!(r.t_vertices, 1);
     let sliver = [
         screen(&s, 1.0, 0.0),
@@ -169,14 +164,7 @@ fn analytic_repaired_patch_has_no_t_junction_no_crack_and_full_coverage() {
         assert_eq!((fixed.inserted, fixed.remaining), (1, 0));
         assert!(find_t_vertices(&fixed.mesh, &topo()).is_empty());
         let s = scene(fixed.mesh.clone());
-        let r = analyze(
-            &Input {
-                scene: s.clone(),
-                options: RenderOptions::DEFAULT,
-            },
-            &config(),
-        )
-        .unwrap();
+        let r = analyze_default(&s);
         assert_eq!(
             (r.t_vertices, r.crack_pixels, r.double_hit_pixels),
             (0, 0, 0)

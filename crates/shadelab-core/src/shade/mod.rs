@@ -153,8 +153,8 @@ pub fn shade(
     fallback: Vec3,
     out: Out<'_>,
 ) {
-    let isa = Isa::new(SimdPath::Widest).unwrap_or_else(|| unreachable!("Widest always resolves"));
-    shade_isa(isa, lighting, m, viewer, g, fallback, out)
+    shade_on(SimdPath::Widest, lighting, m, viewer, g, fallback, out)
+        .unwrap_or_else(|| unreachable!("Widest always resolves"))
 }
 
 /// [`shade`] on the code path `path`; `None` (nothing shaded) where this CPU lacks it. Every
