@@ -267,7 +267,12 @@ impl TriSetup {
     /// Weights of the original three vertices at the centre of pixel (x, y) (inside the box).
     #[inline(always)]
     pub fn weights_at(&self, x: u32, y: u32) -> [f32; 3] {
-        let (dx, dy) = ((x - self.x0) as f64, (y - self.y0) as f64);
+        self.weights_at_offset((x - self.x0) as f64, (y - self.y0) as f64)
+    }
+
+    /// The weight planes evaluated at offset (dx, dy) from the planes' origin.
+    #[inline(always)]
+    fn weights_at_offset(&self, dx: f64, dy: f64) -> [f32; 3] {
         let inv_den = 1.0 / eval(&self.pd, dx, dy);
         [0, 1, 2].map(|c| (eval(&self.pw[c], dx, dy) * inv_den) as f32)
     }
@@ -285,8 +290,7 @@ impl TriSetup {
     #[inline]
     pub fn weights_at_point(&self, x: f64, y: f64) -> [f32; 3] {
         let (dx, dy) = self.offsets(x, y);
-        let inv_den = 1.0 / eval(&self.pd, dx, dy);
-        [0, 1, 2].map(|c| (eval(&self.pw[c], dx, dy) * inv_den) as f32)
+        self.weights_at_offset(dx, dy)
     }
 
     /// Window depth at screen point (x, y), as [`TriSetup::weights_at_point`].
