@@ -74,79 +74,97 @@ fn seeds() -> Vec<u64> {
     }
 }
 
-/// Core vs GL on unseen scenes, every shading model and interpolation.
-#[test]
-fn reference_gl_matches_core_on_unseen_scenes() {
-    let exe = match harness::build() {
-        Ok(e) => e,
-        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
-    };
-    let dir = exe.parent().expect("harness in a directory").to_path_buf();
-    let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
-    let mut failures = Vec::new();
-    for seed in seeds() {
-        let scene = scenes::random_scene(seed);
-        say(&format!("glref: seed {seed}: {}", scenes::describe(&scene)));
-        for (mi, &(shading, interpolation)) in MODES.iter().enumerate() {
-            let opts = RenderOptions {
-                shading,
-                interpolation,
-                ..scenes::OPTIONS
-            };
-            let label = format!("seed {seed} {shading:?}/{interpolation:?}");
-            let out = render(&scene, &opts)
-                .unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
-            let tris = harness::world_triangles(&scene, &out.instances);
-            assert!(
-                harness::same_order(&tris, &out.primitives),
-                "{label}: the draw list's triangles are not the core's primitive table"
-            );
-            let list = harness::draw_list(&scene, &opts, &tris);
-            let name = format!("s{seed}_{shading:?}_{interpolation:?}");
-            let gl = match harness::run(&exe, &dir, &name, &list, scene.width, scene.height) {
-                Ok(g) => g,
-                Err(harness::Unavailable(why)) => return skip_or_fail(&why),
-            };
-            let cam = &scene.camera;
-            let clip_from_world = cam.clip_from_view(scene.width as f32 / scene.height as f32)
-                * cam.view_from_world();
-            let screen =
-                compare::screen_triangles(&tris, clip_from_world, scene.width, scene.height);
-            let f = compare::compare(&label, &out, &gl, &screen, VALUE_TOL, EDGE_TOL_PX);
-            if f.both == 0 {
-                failures.push(format!("{label}: no pixel covered by both renderers"));
-            }
-            if f.fraction_within() < FRACTION_WITHIN {
-                failures.push(format!(
-                    "{label}: {:.5} of values within {VALUE_TOL:e} (need {FRACTION_WITHIN})",
-                    f.fraction_within()
-                ));
-            }
-            if f.max_abs > MAX_TOL {
-                failures.push(format!(
-                    "{label}: max |core − GL| = {:.3e} at {} (limit {MAX_TOL:e})",
-                    f.max_abs, f.max_at
-                ));
-            }
-            if f.mismatch_max_dist >= EDGE_TOL_PX {
-                failures.push(format!(
-                    "{label}: coverage differs ({} core-only, {} GL-only) at a centre {:.3e} px \
-                     from the nearest edge (limit {EDGE_TOL_PX:e})",
-                    f.core_only, f.gl_only, f.mismatch_max_dist
-                ));
-            }
-            if f.tri_far > 0 {
-                failures.push(format!(
-                    "{label}: {} pixels show different triangles away from any edge (depth test)",
-                    f.tri_far
-                ));
-            }
-            per_mode[mi].add(&f);
+/// Render `scene` in every mode of [`MODES`] by the core and by GL and compare them, adding the
+/// figures to `per_mode` and what fails to `failures`.
+fn check_scene(
+    exe: &std::path::Path,
+    name: &str,
+    scene: &shadelab_core::Scene,
+    exclude_mesa_unreliable: bool,
+    per_mode: &mut [Figures],
+    failures: &mut Vec<String>,
+) -> Result<(), harness::Unavailable> {
+    let dir = exe.parent().expect("harness in a directory");
+    for (mi, &(shading, interpolation)) in MODES.iter().enumerate() {
+        let opts = RenderOptions {
+            shading,
+            interpolation,
+            ..scenes::OPTIONS
+        };
+        let label = format!("{name} {shading:?}/{interpolation:?}");
+        let out =
+            render(scene, &opts).unwrap_or_else(|e| panic!("{label}: core render failed: {e}"));
+        let tris = harness::world_triangles_with(scene, &out.instances, opts.flat);
+        assert!(
+            harness::same_order(&tris, &out.primitives),
+            "{label}: the draw list's triangles are not the core's primitive table"
+        );
+        let list = harness::draw_list(scene, &opts, &tris);
+        let file = format!("{}_{shading:?}_{interpolation:?}", name.replace(' ', "_"));
+        let gl = harness::run(exe, dir, &file, &list, scene.width, scene.height)?;
+        let cam = &scene.camera;
+        let clip_from_world =
+            cam.clip_from_view(scene.width as f32 / scene.height as f32) * cam.view_from_world();
+        let screen = compare::screen_triangles(&tris, clip_from_world, scene.width, scene.height);
+        let excluded: Vec<bool> = tris
+            .iter()
+            .map(|t| {
+                exclude_mesa_unreliable
+                    && interpolation == Interpolation::Affine
+                    && compare::mesa_noperspective_unreliable(
+                        t.p.map(|p| clip_from_world * p.extend(1.0)),
+                    )
+            })
+            .collect();
+        let f = compare::compare(
+            &label,
+            &out,
+            &gl,
+            &screen,
+            &excluded,
+            VALUE_TOL,
+            EDGE_TOL_PX,
+        );
+        if f.both == 0 {
+            failures.push(format!("{label}: no pixel covered by both renderers"));
         }
+        if f.fraction_within() < FRACTION_WITHIN {
+            failures.push(format!(
+                "{label}: {:.5} of values within {VALUE_TOL:e} (need {FRACTION_WITHIN})",
+                f.fraction_within()
+            ));
+        }
+        if f.max_abs > MAX_TOL {
+            failures.push(format!(
+                "{label}: max |core − GL| = {:.3e} at {} (limit {MAX_TOL:e})",
+                f.max_abs, f.max_at
+            ));
+        }
+        if f.mismatch_max_dist >= EDGE_TOL_PX {
+            failures.push(format!(
+                "{label}: coverage differs ({} core-only, {} GL-only) at a centre {:.3e} px \
+                 from the nearest edge (limit {EDGE_TOL_PX:e})",
+                f.core_only, f.gl_only, f.mismatch_max_dist
+            ));
+        }
+        if f.tri_far > 0 {
+            failures.push(format!(
+                "{label}: {} pixels show different triangles away from any edge (depth test)",
+                f.tri_far
+            ));
+        }
+        per_mode[mi].add(&f);
     }
-    say("glref: core vs OpenGL (llvmpipe), all scenes added up per mode:");
+    Ok(())
+}
+
+/// Print the figures of every mode and fail with the list of failures, if any.
+fn summarise(what: &str, per_mode: &[Figures], failures: &[String]) {
     say(&format!(
-        "  {:<20} {:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>9} {:>9} {:>8} {:>11}",
+        "glref: core vs OpenGL (llvmpipe), {what}, added up per mode:"
+    ));
+    say(&format!(
+        "  {:<20} {:>6} {:>8} {:>12} {:>9} {:>10} {:>9} {:>9} {:>9} {:>8} {:>11} {:>8}",
         "mode",
         "images",
         "pixels",
@@ -157,11 +175,12 @@ fn reference_gl_matches_core_on_unseen_scenes() {
         "tri@edge",
         "tri@isect",
         "tri far",
-        "max dist px"
+        "max dist px",
+        "excluded"
     ));
     for (f, (s, i)) in per_mode.iter().zip(MODES) {
         say(&format!(
-            "  {:<20} {:>6} {:>8} {:>12.6} {:>9} {:>10.3e} {:>9} {:>9} {:>9} {:>8} {:>11.2e}",
+            "  {:<20} {:>6} {:>8} {:>12.6} {:>9} {:>10.3e} {:>9} {:>9} {:>9} {:>8} {:>11.2e} {:>8}",
             format!("{s:?}/{i:?}"),
             f.images,
             f.both,
@@ -172,7 +191,8 @@ fn reference_gl_matches_core_on_unseen_scenes() {
             f.tri_at_edge,
             f.tri_at_intersection,
             f.tri_far,
-            f.mismatch_max_dist
+            f.mismatch_max_dist,
+            f.excluded
         ));
     }
     assert!(
@@ -180,6 +200,128 @@ fn reference_gl_matches_core_on_unseen_scenes() {
         "core and GL disagree:\n{}",
         failures.join("\n")
     );
+}
+
+/// Core vs GL on unseen scenes, every shading model and interpolation.
+#[test]
+fn reference_gl_matches_core_on_unseen_scenes() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
+    let mut failures = Vec::new();
+    for seed in seeds() {
+        let scene = scenes::random_scene(seed);
+        say(&format!("glref: seed {seed}: {}", scenes::describe(&scene)));
+        let name = format!("seed {seed}");
+        if let Err(harness::Unavailable(why)) =
+            check_scene(&exe, &name, &scene, false, &mut per_mode, &mut failures)
+        {
+            return skip_or_fail(&why);
+        }
+    }
+    summarise("all scenes", &per_mode, &failures);
+}
+
+/// Fewest pixels of near-clipped triangles each near-cut scene must compare, so that the test
+/// cannot pass on the unclipped triangles alone.
+const MIN_CUT_PIXELS: usize = 200;
+
+/// Fewest compared pixels, over the near-cut scenes, of triangles with a vertex behind the eye:
+/// the case where only GL's screen parameter gives GL's affine values (the earlier rule, weights
+/// in space for the new vertices, is off by up to 5e-2 there).
+const MIN_BEHIND_PIXELS: usize = 200;
+
+/// Core vs GL where the near plane cuts triangles, including ones with vertices behind the eye:
+/// perspective-correct and affine (GL's `noperspective`, whose clip parameter is taken on the
+/// screen, docs/model.md §2) interpolation both agree within the same tolerances.
+///
+/// Under affine interpolation, triangles for which Mesa's clipper divides by a vanishing screen
+/// difference are counted, not compared ([`compare::mesa_noperspective_unreliable`]): its
+/// screen parameter (draw_pipe_clip.c, `interp`) picks the axis by the endpoints' clip
+/// coordinates but divides by their screen difference on it, which is 0 for an edge an earlier
+/// cut left on a side plane; llvmpipe then gives NaN (Gouraud) or a constant (Phong) on the
+/// triangle. The core takes the better-conditioned axis (`screen_parameter` in
+/// crates/shadelab-core/src/raster.rs).
+#[test]
+fn reference_gl_matches_core_where_the_near_plane_cuts() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let mut per_mode: Vec<Figures> = vec![Figures::default(); MODES.len()];
+    let mut failures = Vec::new();
+    let mut behind_total = 0;
+    for (name, scene) in scenes::near_cut_scenes() {
+        let out = render(&scene, &scenes::OPTIONS).expect("near-cut scene renders");
+        let cam = &scene.camera;
+        let clip_from_world =
+            cam.clip_from_view(scene.width as f32 / scene.height as f32) * cam.view_from_world();
+        let tris = harness::world_triangles(&scene, &out.instances);
+        let cut: Vec<bool> = tris
+            .iter()
+            .map(|t| {
+                t.p.iter().any(|&p| {
+                    let c = clip_from_world * p.extend(1.0);
+                    c.z < -c.w
+                })
+            })
+            .collect();
+        // Pixels of cut triangles that the comparison keeps (where Mesa's clipper is reliable).
+        let reliable: Vec<bool> = tris
+            .iter()
+            .map(|t| {
+                !compare::mesa_noperspective_unreliable(
+                    t.p.map(|p| clip_from_world * p.extend(1.0)),
+                )
+            })
+            .collect();
+        let kept = out
+            .fb
+            .prim
+            .iter()
+            .filter(|&&p| p != shadelab_core::NO_PRIM && cut[p as usize] && reliable[p as usize])
+            .count();
+        // ... and of those with a vertex behind the eye (w ≤ 0), where affine interpolation
+        // needs the screen parameter of GL's rule rather than any weights of the same point.
+        let behind: Vec<bool> = tris
+            .iter()
+            .map(|t| {
+                t.p.iter()
+                    .any(|&p| (clip_from_world * p.extend(1.0)).w <= 0.0)
+            })
+            .collect();
+        let kept_behind = out
+            .fb
+            .prim
+            .iter()
+            .filter(|&&p| p != shadelab_core::NO_PRIM && behind[p as usize] && reliable[p as usize])
+            .count();
+        say(&format!(
+            "glref: {name}: {} of {} triangles cross the near plane, {} with a vertex behind the \
+             eye; {kept} and {kept_behind} of their pixels compared",
+            cut.iter().filter(|&&c| c).count(),
+            tris.len(),
+            behind.iter().filter(|&&c| c).count(),
+        ));
+        assert!(
+            kept >= MIN_CUT_PIXELS,
+            "{name}: only {kept} compared pixels of triangles the near plane cuts (need {MIN_CUT_PIXELS})"
+        );
+        behind_total += kept_behind;
+        if let Err(harness::Unavailable(why)) =
+            check_scene(&exe, name, &scene, true, &mut per_mode, &mut failures)
+        {
+            return skip_or_fail(&why);
+        }
+    }
+    assert!(
+        behind_total >= MIN_BEHIND_PIXELS,
+        "only {behind_total} compared pixels of triangles with a vertex behind the eye \
+         (need {MIN_BEHIND_PIXELS})"
+    );
+    summarise("scenes cut by the near plane", &per_mode, &failures);
 }
 
 /// `glref --repeat K` (the timing mode of benches/llvmpipe.rs) reports K frame times and leaves

@@ -13,7 +13,7 @@
 //! +0.5) from the unsnapped projection of the world triangles, computed in f64.
 
 use crate::harness::{GlImage, WorldTri};
-use shadelab_core::glam::{DMat4, DVec2, DVec3, Mat4};
+use shadelab_core::glam::{DVec2, DVec3, DVec4, Mat4, Vec4};
 use shadelab_core::{NO_PRIM, RenderOutput};
 
 /// Figures of one comparison (one image, or several added up).
@@ -44,6 +44,8 @@ pub struct Figures {
     pub tri_far: usize,
     /// Largest distance (px) from a mismatch's centre to the nearest edge.
     pub mismatch_max_dist: f64,
+    /// Pixels not compared because a renderer drew an excluded triangle there.
+    pub excluded: usize,
 }
 
 impl Figures {
@@ -72,13 +74,17 @@ impl Figures {
         self.tri_at_intersection += o.tri_at_intersection;
         self.tri_far += o.tri_far;
         self.mismatch_max_dist = self.mismatch_max_dist.max(o.mismatch_max_dist);
+        self.excluded += o.excluded;
     }
 }
 
-/// A triangle on screen: pixel x, y (y down) and window depth z of each vertex.
-pub type ScreenTri = [DVec3; 3];
+/// The visible part of a triangle on screen: pixel x, y (y down) and window depth z of each
+/// vertex of the triangle clipped to the near plane (the triangle itself when it lies in front;
+/// empty when wholly behind).
+pub type ScreenTri = Vec<DVec3>;
 
-/// Screen positions (core convention) and window depths of every triangle, unsnapped, in f64.
+/// Screen positions (core convention) and window depths of every triangle, clipped to the near
+/// plane z ≥ −w and unsnapped, in f64.
 pub fn screen_triangles(
     tris: &[WorldTri],
     clip_from_world: Mat4,
@@ -87,12 +93,33 @@ pub fn screen_triangles(
 ) -> Vec<ScreenTri> {
     let m = clip_from_world.as_dmat4();
     tris.iter()
-        .map(|t| t.p.map(|p| to_screen(m, p.as_dvec3(), w, h)))
+        .map(|t| {
+            let c = t.p.map(|p| m * p.as_dvec3().extend(1.0));
+            clip_near(&c)
+                .into_iter()
+                .map(|c| to_screen(c, w, h))
+                .collect()
+        })
         .collect()
 }
 
-fn to_screen(m: DMat4, p: DVec3, w: u32, h: u32) -> DVec3 {
-    let c = m * p.extend(1.0);
+/// Sutherland–Hodgman clip of a clip-space polygon against the near plane z + w ≥ 0.
+fn clip_near(poly: &[DVec4]) -> Vec<DVec4> {
+    let d = |c: DVec4| c.z + c.w;
+    let mut out = Vec::new();
+    for k in 0..poly.len() {
+        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+        if d(a) >= 0.0 {
+            out.push(a);
+        }
+        if (d(a) >= 0.0) != (d(b) >= 0.0) {
+            out.push(a.lerp(b, d(a) / (d(a) - d(b))));
+        }
+    }
+    out
+}
+
+fn to_screen(c: DVec4, w: u32, h: u32) -> DVec3 {
     let ndc = c.truncate() / c.w;
     DVec3::new(
         (ndc.x + 1.0) * 0.5 * w as f64,
@@ -117,14 +144,17 @@ pub fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 pub fn nearest_edge(p: DVec2, screen: &[ScreenTri]) -> f64 {
     screen
         .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .flat_map(|t| (0..t.len()).map(|k| (t[k], t[(k + 1) % t.len()])))
         .map(|(a, b)| segment_distance(p, a.truncate(), b.truncate()))
         .fold(f64::INFINITY, f64::min)
 }
 
 /// Window depth is affine in screen x, y over a triangle: `z = g · (x, y) + c`. None if the
 /// triangle is degenerate on screen.
-fn depth_plane(t: &ScreenTri) -> Option<(DVec2, f64)> {
+fn depth_plane(t: &[DVec3]) -> Option<(DVec2, f64)> {
+    if t.len() < 3 {
+        return None;
+    }
     let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
     let det = e1.x * e2.y - e1.y * e2.x;
     if det == 0.0 {
@@ -138,7 +168,7 @@ fn depth_plane(t: &ScreenTri) -> Option<(DVec2, f64)> {
 }
 
 /// Distance from `p` to the line where the depth planes of `a` and `b` are equal (∞ if parallel).
-pub fn depth_tie_distance(p: DVec2, a: &ScreenTri, b: &ScreenTri) -> f64 {
+pub fn depth_tie_distance(p: DVec2, a: &[DVec3], b: &[DVec3]) -> f64 {
     match (depth_plane(a), depth_plane(b)) {
         (Some((ga, ca)), Some((gb, cb))) => {
             let g = ga - gb;
@@ -153,12 +183,72 @@ pub fn depth_tie_distance(p: DVec2, a: &ScreenTri, b: &ScreenTri) -> f64 {
     }
 }
 
+/// A screen difference (NDC units, 1e-2 px on a 200 px image) below which Mesa's screen
+/// parameter for a clipped edge is unreliable: its divisor is then rounding left over from
+/// an edge that an earlier cut put on a side plane, not the edge's extent.
+const MESA_DIVISOR_FLOOR: f32 = 1e-4;
+
+/// Whether Mesa's clipper (draw_pipe_clip.c, replayed here in its plane order and f32 steps)
+/// computes the `noperspective` parameter of some new vertex of the triangle `clip` from a
+/// vanishing divisor: it picks the screen axis by the endpoints' *clip* coordinates (x unless
+/// they are equal) but divides by their *screen* difference on it, which is zero, or rounding,
+/// for an edge lying on a side plane after an earlier cut while the other axis is well
+/// conditioned. Its noperspective attributes on that triangle are then NaN or extrapolated.
+pub fn mesa_noperspective_unreliable(clip: [Vec4; 3]) -> bool {
+    let planes = [
+        Vec4::new(-1.0, 0.0, 0.0, 1.0),
+        Vec4::new(1.0, 0.0, 0.0, 1.0),
+        Vec4::new(0.0, -1.0, 0.0, 1.0),
+        Vec4::new(0.0, 1.0, 0.0, 1.0),
+        Vec4::new(0.0, 0.0, 1.0, 1.0),
+        Vec4::new(0.0, 0.0, -1.0, 1.0),
+    ];
+    let mut poly = clip.to_vec();
+    for plane in planes {
+        if poly.iter().all(|v| plane.dot(*v) >= 0.0) {
+            continue;
+        }
+        let mut next = Vec::new();
+        for k in 0..poly.len() {
+            let (prev, v) = (poly[(k + poly.len() - 1) % poly.len()], poly[k]);
+            let (dp_prev, dp) = (plane.dot(prev), plane.dot(v));
+            if dp_prev >= 0.0 {
+                next.push(prev);
+            }
+            if dp * dp_prev <= 0.0 && dp - dp_prev != 0.0 {
+                let (out, inside, t) = if dp < 0.0 {
+                    (v, prev, dp / (dp - dp_prev))
+                } else {
+                    (prev, v, dp_prev / (dp_prev - dp))
+                };
+                let div = |k: usize| inside[k] / inside.w - out[k] / out.w;
+                if let Some(k) = (0..2).find(|&k| inside[k] != out[k])
+                    && div(k).abs() < MESA_DIVISOR_FLOOR
+                    && div(1 - k).abs() >= MESA_DIVISOR_FLOOR
+                {
+                    return true;
+                }
+                next.push(out + t * (inside - out));
+            }
+        }
+        // Mesa's loop starts at the last vertex; the order does not change the polygon.
+        poly = next;
+        if poly.len() < 3 {
+            return false;
+        }
+    }
+    false
+}
+
 /// Compare one image pair: values within `value_tol`, mismatches within `edge_tol` px of an edge.
+/// Pixels where either renderer drew a triangle with `excluded[prim]` set are counted, not
+/// compared.
 pub fn compare(
     label: &str,
     core: &RenderOutput,
     gl: &GlImage,
     screen: &[ScreenTri],
+    excluded: &[bool],
     value_tol: f32,
     edge_tol: f64,
 ) -> Figures {
@@ -171,13 +261,18 @@ pub fn compare(
     for i in 0..fb.color.len() {
         let core_prim = (fb.prim[i] != NO_PRIM).then_some(fb.prim[i]);
         let (x, y) = (i % w, i / w);
+        let skip = |p: Option<u32>| p.is_some_and(|p| excluded[p as usize]);
+        if skip(core_prim) || skip(gl.prim[i]) {
+            f.excluded += 1;
+            continue;
+        }
         let centre = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
         match (core_prim, gl.prim[i]) {
             (Some(cp), Some(gp)) => {
                 f.both += 1;
                 if cp != gp {
                     let (a, b) = (&screen[cp as usize], &screen[gp as usize]);
-                    let d_edge = nearest_edge(centre, &[*a, *b]);
+                    let d_edge = nearest_edge(centre, &[a.clone(), b.clone()]);
                     let d_tie = depth_tie_distance(centre, a, b);
                     if d_edge.min(d_tie) < edge_tol {
                         if d_edge <= d_tie {

@@ -8,7 +8,7 @@
 use shadelab_core::glam::{Mat4, Vec3, Vec4};
 use shadelab_core::illum::unit_normal;
 use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
-use shadelab_core::{ClampVertexColors, Instance, Interpolation, RenderOptions, Shading};
+use shadelab_core::{ClampVertexColors, FlatMode, Instance, Interpolation, RenderOptions, Shading};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -30,18 +30,44 @@ pub struct WorldTri {
     pub origin: (u32, u32, [u32; 3]),
 }
 
+/// [`world_triangles_with`] under the default flat rule (once per source polygon).
+pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
+    world_triangles_with(scene, instances, FlatMode::Polygon)
+}
+
 /// Fan-triangulate every face of every instance, skipping zero-area faces and triangles as
 /// docs/model.md §2 and the core do, transforming positions with `world_from_object` and normals
-/// with the inverse transpose (`Instance::normal_matrix`), renormalised.
-pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
+/// with the inverse transpose (`Instance::normal_matrix`), renormalised. Flat shading's point and
+/// normal follow `flat`: per polygon, the polygon's area centroid (computed here in f64,
+/// independently of the core) and its Newell normal; per triangle, the triangle's own.
+pub fn world_triangles_with(
+    scene: &Scene,
+    instances: &[Instance],
+    flat: FlatMode,
+) -> Vec<WorldTri> {
     let mut out = Vec::new();
     for (ii, inst) in instances.iter().enumerate() {
         let mesh = &scene.meshes[inst.mesh];
         for f in 0..mesh.face_count() {
-            if unit_normal(mesh.face_normal_unnormalized(f)).is_none() {
+            let newell = mesh.face_normal_unnormalized(f);
+            if unit_normal(newell).is_none() {
                 continue;
             }
             let face = mesh.face(f);
+            let polygon_flat = (face.len() > 3 && flat == FlatMode::Polygon).then(|| {
+                let facet = unit_normal(inst.normal_matrix * newell);
+                let world: Vec<Vec3> = face
+                    .iter()
+                    .map(|&c| {
+                        inst.world_from_object
+                            .transform_point3(mesh.positions[c as usize])
+                    })
+                    .collect();
+                facet.map(|n| (n, polygon_area_centroid(&world, n)))
+            });
+            if polygon_flat == Some(None) {
+                continue;
+            }
             for k in 1..face.len() - 1 {
                 let corners = [face[0], face[k], face[k + 1]];
                 let po = corners.map(|c| mesh.positions[c as usize]);
@@ -57,18 +83,38 @@ pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
                 let n = corners.map(|c| {
                     unit_normal(inst.normal_matrix * mesh.normals[c as usize]).unwrap_or(Vec3::Z)
                 });
+                let (facet, centroid) = polygon_flat
+                    .flatten()
+                    .unwrap_or((facet, (p[0] + p[1] + p[2]) / 3.0));
                 out.push(WorldTri {
                     material: inst.material,
                     p,
                     n,
                     facet,
-                    centroid: (p[0] + p[1] + p[2]) / 3.0,
+                    centroid,
                     origin: (ii as u32, f as u32, corners),
                 });
             }
         }
     }
     out
+}
+
+/// The area centroid of a planar polygon in f64: the sum of its boundary's contributions
+/// (x_k + x_{k+1}) (x_k × x_{k+1})·n / 3, over twice its area, about the first vertex (Green's
+/// theorem in the polygon's plane).
+fn polygon_area_centroid(p: &[Vec3], n: Vec3) -> Vec3 {
+    let o = p[0].as_dvec3();
+    let n = n.as_dvec3();
+    let (mut sum, mut area2) = (shadelab_core::glam::DVec3::ZERO, 0.0f64);
+    for k in 0..p.len() {
+        let a = p[k].as_dvec3() - o;
+        let b = p[(k + 1) % p.len()].as_dvec3() - o;
+        let w = a.cross(b).dot(n);
+        sum += (a + b) * w;
+        area2 += w;
+    }
+    (o + sum / (3.0 * area2)).as_vec3()
 }
 
 /// Whether our triangle list is the core's primitive table, in order.

@@ -448,3 +448,136 @@ pub fn describe(scene: &Scene) -> String {
         scene.meshes.len(),
     )
 }
+
+/// Plane y = 0 over x ∈ [x0, x1], z ∈ [z0, z1] in `nx` × `nz` unit-normal quads.
+fn floor_grid(x: (f32, f32), z: (f32, f32), nx: u32, nz: u32) -> Mesh {
+    let mut pos = Vec::new();
+    for j in 0..=nz {
+        for i in 0..=nx {
+            pos.push(vec3(
+                x.0 + (x.1 - x.0) * i as f32 / nx as f32,
+                0.0,
+                z.0 + (z.1 - z.0) * j as f32 / nz as f32,
+            ));
+        }
+    }
+    let at = |i: u32, j: u32| j * (nx + 1) + i;
+    let mut faces = Vec::new();
+    for j in 0..nz {
+        for i in 0..nx {
+            faces.push(vec![at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j)]);
+        }
+    }
+    let normals = vec![Vec3::Y; pos.len()];
+    Mesh::new(pos, &faces)
+        .and_then(|m| m.with_normals(normals))
+        .expect("floor grid is valid")
+}
+
+/// The lights of the near-plane scenes: a point light with distance attenuation and a
+/// directional one.
+fn near_cut_lighting(point: Vec3) -> Lighting {
+    let point = Light {
+        kind: LightKind::Point { position: point },
+        intensity: vec3(1.0, 0.9, 0.8),
+        attenuation: Attenuation::new([1.0, 0.1, 0.02], AttenuationClamp::None)
+            .expect("valid attenuation"),
+    };
+    let sky = Light::directional(vec3(-0.3, 1.0, 0.4).normalize(), vec3(0.3, 0.35, 0.4))
+        .expect("unit direction");
+    Lighting {
+        ambient: vec3(0.15, 0.15, 0.2),
+        lights: vec![point, sky],
+        specular: Specular::Phong,
+        depth_cue: None,
+    }
+}
+
+/// One-mesh scene seen by `camera` (the mesh at the root, material `m`).
+fn single_mesh_scene(camera: Camera, lighting: Lighting, mesh: Mesh, m: Material) -> Scene {
+    Scene {
+        width: 200,
+        height: 150,
+        background: Vec3::ZERO,
+        camera,
+        lighting,
+        materials: vec![m],
+        meshes: vec![mesh],
+        graph: SceneGraph {
+            nodes: vec![Node {
+                name: "mesh".into(),
+                transform: Transform::Trs {
+                    translate: Vec3::ZERO,
+                    axis: Vec3::Y,
+                    angle: 0.0,
+                    scale: Vec3::ONE,
+                },
+                children: vec![],
+                mesh: Some((0, 0)),
+            }],
+        },
+    }
+}
+
+/// Scenes the near plane cuts, unlike [`random_scene`]'s: a floor grid running from behind the
+/// eye (vertices with w < 0) to the distance, and a sphere whose near cap the near plane slices
+/// off (vertices between the eye and the plane). Clipped triangles are where affine interpolation
+/// needs GL's `noperspective` clipping rule (docs/model.md §2).
+pub fn near_cut_scenes() -> Vec<(&'static str, Scene)> {
+    let material = Material {
+        ka: vec3(0.4, 0.4, 0.4),
+        kd: vec3(0.7, 0.6, 0.5),
+        ks: vec3(0.5, 0.5, 0.5),
+        od: vec3(0.9, 0.8, 0.6),
+        n: 20.0,
+    };
+    // Looking 40° down from 0.35 above the floor: the near plane meets the floor inside the
+    // view, at the bottom of the image.
+    let floor_cam = Camera::new(
+        vec3(0.3, 0.35, 0.0),
+        vec3(0.0, 0.0, -0.42),
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: 50f32.to_radians(),
+        },
+        0.5,
+        40.0,
+    )
+    .expect("valid camera");
+    let floor = single_mesh_scene(
+        floor_cam,
+        near_cut_lighting(vec3(1.0, 1.5, -3.0)),
+        floor_grid((-6.0, 6.0), (-12.0, 4.0), 12, 16),
+        material,
+    );
+    // 3.0 from the centre of a sphere of radius 1.5, the near plane 1.35 from the centre: it cuts
+    // a cap of radius 0.65, whose rim lies inside the view; the hole shows the inside.
+    let sphere_cam = Camera::new(
+        vec3(0.6, 0.45, 2.905),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: 60f32.to_radians(),
+        },
+        1.65,
+        40.0,
+    )
+    .expect("valid camera");
+    let mut sphere = uv_sphere(24, 12);
+    for p in &mut sphere.positions {
+        *p *= 1.5;
+    }
+    let sphere = single_mesh_scene(
+        sphere_cam,
+        near_cut_lighting(vec3(0.5, 0.8, 1.2)),
+        sphere,
+        Material {
+            n: 50.0,
+            ..material
+        },
+    );
+    vec![
+        ("floor crossing the near plane", floor),
+        ("sphere cut by the near plane", sphere),
+    ]
+}

@@ -31,7 +31,7 @@ pub use illum::{
 };
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    ClampVertexColors, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
+    ClampVertexColors, FlatMode, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
     RenderOptions, RenderOutput, Renderer, Shading, render, render_into,
 };
 pub use scene::{

@@ -94,11 +94,49 @@ impl Viewport {
 }
 
 /// A polygon vertex during clipping: clip position, perspective weights λ over the original
-/// triangle's vertices, and the screen-linear weights μ of the same point.
+/// triangle's vertices, and the weights μ that affine (`noperspective`) interpolation gives it.
 #[derive(Clone, Copy, Debug)]
 struct CVert {
     clip: Vec4,
     lambda: Vec3,
+    mu: Vec3,
+}
+
+impl CVert {
+    /// Original vertex `k` of a triangle: weight 1 on itself under either interpolation.
+    fn original(clip: Vec4, k: usize) -> Self {
+        let e = Vec3::AXES[k];
+        CVert {
+            clip,
+            lambda: e,
+            mu: e,
+        }
+    }
+}
+
+/// The parameter along the clipped edge from `out` (the endpoint outside the plane) to `inside`
+/// at which the new vertex `dst` lies *on the screen*: GL's rule for `noperspective` attributes
+/// (docs/model.md §2), which Mesa computes from the endpoints' window coordinates, dividing by
+/// w even where it is negative (a point behind the eye projects through the eye onto the other
+/// side of the same screen line). Written without the divisions,
+///
+///   t = (d_k/d_w − o_k/o_w) / (i_k/i_w − o_k/o_w) = (d_k o_w − o_k d_w) i_w / ((i_k o_w − o_k i_w) d_w),
+///
+/// it is finite for o_w = 0 too (t = 1, the limit). The value is the same on either screen axis;
+/// the one along which the endpoints lie further apart is the better conditioned (Mesa takes x
+/// unless the endpoints' x are equal). Endpoints at one screen point fall back to `t3`, the
+/// parameter in space: the new vertex then has no screen extent to interpolate over.
+fn screen_parameter(out: Vec4, inside: Vec4, dst: Vec4, t3: f32) -> f32 {
+    let (o, i, d) = (out.as_dvec4(), inside.as_dvec4(), dst.as_dvec4());
+    let sep = |k: usize| i[k] * o.w - o[k] * i.w;
+    let k = if sep(0).abs() >= sep(1).abs() { 0 } else { 1 };
+    let den = sep(k) * d.w;
+    let t = (d[k] * o.w - o[k] * d.w) * i.w / den;
+    if den != 0.0 && t.is_finite() {
+        t as f32
+    } else {
+        t3
+    }
 }
 
 /// Signed distance of `c` to clip plane `k` (≥ 0 inside).
@@ -137,9 +175,19 @@ fn clip_plane(input: &[CVert], k: usize, out: &mut Vec<CVert>) {
                 (b, a, db, da)
             };
             let t = dp / (dp - dq);
+            let clip = p.clip.lerp(q.clip, t);
+            // μ is interpolated from the outside endpoint to the inside one by the screen
+            // parameter, as GL clips noperspective attributes.
+            let (o, i, t_out) = if dp >= 0.0 {
+                (q, p, 1.0 - t)
+            } else {
+                (p, q, t)
+            };
+            let t_screen = screen_parameter(o.clip, i.clip, clip, t_out);
             out.push(CVert {
-                clip: p.clip.lerp(q.clip, t),
+                clip,
                 lambda: p.lambda.lerp(q.lambda, t),
+                mu: o.mu.lerp(i.mu, t_screen),
             });
         }
     }
@@ -377,22 +425,9 @@ pub fn setup_triangle(
     if all_out {
         return true;
     }
-    let base = [
-        CVert {
-            clip: clip[0],
-            lambda: Vec3::X,
-        },
-        CVert {
-            clip: clip[1],
-            lambda: Vec3::Y,
-        },
-        CVert {
-            clip: clip[2],
-            lambda: Vec3::Z,
-        },
-    ];
+    let base = [0, 1, 2].map(|k| CVert::original(clip[k], k));
     if !need.iter().any(|&n| n) {
-        return setup_clipped(&base, clip, vp, interp, &mut out);
+        return setup_clipped(&base, vp, interp, &mut out);
     }
     let mut poly: Vec<CVert> = base.to_vec();
     let mut tmp = Vec::with_capacity(9);
@@ -408,7 +443,7 @@ pub fn setup_triangle(
     // Fan of the clipped convex polygon. Shared interior diagonals are covered once by the fill rule.
     let mut culled = false;
     for i in 1..poly.len() - 1 {
-        culled |= setup_clipped(&[poly[0], poly[i], poly[i + 1]], clip, vp, interp, &mut out);
+        culled |= setup_clipped(&[poly[0], poly[i], poly[i + 1]], vp, interp, &mut out);
     }
     culled
 }
@@ -516,10 +551,10 @@ pub fn triangle_at(
     })
 }
 
-/// Per-vertex interpolation data of a clipped sub-triangle `t` of the triangle `orig`: its
-/// weights over the original vertices, pre-divided by w for perspective-correct interpolation
-/// (with 1/w), or the screen-linear weights μ for affine interpolation (with 1/w taken as 1).
-fn vertex_weights(t: &[CVert; 3], orig: [Vec4; 3], interp: Interpolation) -> ([Vec3; 3], [f32; 3]) {
+/// Per-vertex interpolation data of a clipped sub-triangle `t`: its weights over the original
+/// triangle's vertices, λ pre-divided by w for perspective-correct interpolation (with 1/w), or
+/// the clipper's μ for affine interpolation (with 1/w taken as 1).
+fn vertex_weights(t: &[CVert; 3], interp: Interpolation) -> ([Vec3; 3], [f32; 3]) {
     let mut wts = [Vec3::ZERO; 3];
     let mut inv_w = [0.0f32; 3];
     for k in 0..3 {
@@ -530,18 +565,8 @@ fn vertex_weights(t: &[CVert; 3], orig: [Vec4; 3], interp: Interpolation) -> ([V
                 wts[k] = t[k].lambda * inv_w[k];
             }
             Interpolation::Affine => {
-                // μ_j = λ_j w_j / w (the same point's weights in screen space) when every
-                // original vertex is in front of the eye. A vertex behind it (w ≤ 0) has no
-                // screen position: μ then explodes (±1e6 seen, tests/robust_raster.rs), so the
-                // vertices the near plane creates carry their true (object-space) weights λ and
-                // are interpolated screen-linearly from there, as GL clips noperspective varyings.
-                let ow = Vec3::new(orig[0].w, orig[1].w, orig[2].w);
-                let all_front = orig.iter().all(|c| c.w > 0.0);
-                wts[k] = if all_front {
-                    t[k].lambda * ow / w
-                } else {
-                    t[k].lambda
-                };
+                // The weights the clipper carried by GL's screen parameter (`screen_parameter`).
+                wts[k] = t[k].mu;
                 inv_w[k] = 1.0;
             }
         }
@@ -607,7 +632,6 @@ fn barycentric_planes(
 /// Set up one piece of a clipped triangle; returns whether it was culled.
 fn setup_clipped(
     t: &[CVert; 3],
-    orig: [Vec4; 3],
     vp: Viewport,
     interp: Interpolation,
     out: &mut impl FnMut(TriSetup),
@@ -630,7 +654,7 @@ fn setup_clipped(
         x: snap_to_subpixel(v.x),
         y: snap_to_subpixel(v.y),
     });
-    let (mut wts, mut inv_w) = vertex_weights(t, orig, interp);
+    let (mut wts, mut inv_w) = vertex_weights(t, interp);
     let mut z = s.map(|v| v.z);
     // Unsnapped screen positions for the weights (see `interp_area` below).
     let mut sf = s.map(|v| (v.x as f64, v.y as f64));
@@ -993,6 +1017,51 @@ mod tests {
                 .inside_px
                 < -1.0
         );
+    }
+
+    /// A clip-space point of eye-space position `e` under a perspective projection with focal
+    /// length 1, near 1 and far 10.
+    fn clip_of(e: Vec3) -> Vec4 {
+        let (n, f) = (1.0f32, 10.0f32);
+        Vec4::new(
+            e.x,
+            e.y,
+            -(f + n) / (f - n) * e.z - 2.0 * f * n / (f - n),
+            -e.z,
+        )
+    }
+
+    /// GL's screen parameter of a new vertex on the near plane, for an edge from a point behind
+    /// the eye (w < 0) to one in front: the division-free form equals the parameter of the
+    /// divided screen coordinates on either axis, lies outside [0, 1] (the screen segment
+    /// passes through infinity), and is 1 in the limit of the outside endpoint at the eye plane.
+    #[test]
+    fn analytic_screen_parameter_is_the_parameter_on_the_screen() {
+        let inside = clip_of(Vec3::new(0.3, -0.2, -3.0));
+        let d = |c: Vec4| c.z + c.w;
+        for (e, tol) in [
+            (Vec3::new(-0.8, 0.4, 0.5), 1e-6),
+            (Vec3::new(-0.8, 0.4, 0.0), 0.0),
+        ] {
+            let out = clip_of(e);
+            assert!(d(out) < 0.0 && d(inside) > 0.0);
+            let t3 = d(out) / (d(out) - d(inside));
+            let dst = out.lerp(inside, t3);
+            let got = screen_parameter(out, inside, dst, t3) as f64;
+            if out.w == 0.0 {
+                assert_eq!(got, 1.0);
+                continue;
+            }
+            for k in 0..2 {
+                let s = |c: Vec4| c[k] as f64 / c.w as f64;
+                let expect = (s(dst) - s(out)) / (s(inside) - s(out));
+                assert!(
+                    (got - expect).abs() <= tol * expect.abs(),
+                    "axis {k}: {got} vs {expect}"
+                );
+                assert!(!(0.0..=1.0).contains(&expect), "{expect}");
+            }
+        }
     }
 
     #[test]

@@ -8,9 +8,9 @@ pub mod input;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use shadelab_core::{
-    Attenuation, AttenuationClamp, Camera, ClampVertexColors, DepthCue, Interpolation, Light,
-    LightKind, Lighting, Material, Mesh, Node, PolygonMode, Projection, RenderOptions, Scene,
-    SceneGraph, Shading, Specular, Transform,
+    Attenuation, AttenuationClamp, Camera, ClampVertexColors, DepthCue, FlatMode, Interpolation,
+    Light, LightKind, Lighting, Material, Mesh, Node, PolygonMode, Projection, RenderOptions,
+    Scene, SceneGraph, Shading, Specular, Transform,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -116,6 +116,8 @@ struct FileShading {
     specular: Option<String>,
     #[serde(default)]
     polygons: Option<String>,
+    #[serde(default)]
+    flat: Option<String>,
     #[serde(default)]
     clamp_vertex_colors: Option<bool>,
 }
@@ -403,6 +405,15 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
         Some(o) => {
             return Err(ctx.err(format!(
                 "key `shading.polygons`: expected \"triangulate\" or \"scanline\", got \"{o}\""
+            )));
+        }
+    };
+    options.flat = match sh.flat.as_deref() {
+        None | Some("polygon") => FlatMode::Polygon,
+        Some("triangle") => FlatMode::Triangle,
+        Some(o) => {
+            return Err(ctx.err(format!(
+                "key `shading.flat`: expected \"polygon\" or \"triangle\", got \"{o}\""
             )));
         }
     };

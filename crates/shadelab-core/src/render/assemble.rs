@@ -1,9 +1,10 @@
 //! Primitive assembly: each face of each instance becomes triangles of its fan, or one polygon
-//! for the scanline walk, with its flat colour (the model at the centroid with the facet
-//! normal, docs/model.md §2) and its vertex list in the pool.
+//! for the scanline walk, with its flat colour (the model evaluated once per source polygon at
+//! its area centroid with its Newell normal, or per triangle when asked; docs/model.md §2) and
+//! its vertex list in the pool.
 
 use super::vertex::Pool;
-use super::{PolygonMode, Primitive, RenderOptions, RenderStats, in_parts, join};
+use super::{FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, in_parts, join};
 use crate::illum::unit_normal;
 use crate::scene::{Instance, Scene};
 use glam::Vec3;
@@ -62,28 +63,38 @@ pub(super) fn assemble(
                     part.stats.zero_area_faces += 1;
                     continue;
                 }
+                let world = |c: u32| pool.world[(b + c) as usize];
+                let evaluate = |facet: Vec3, at: Vec3| {
+                    light.shade(mat, at, facet, cam.to_viewer(at), cam.eye_depth(at))
+                };
+                let scanline = face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline;
+                // One evaluation for the whole source polygon (docs/model.md §2): a scanline
+                // polygon always, a triangulated one unless per-triangle flat shading is asked.
+                // A triangle's own evaluation is the same thing, so it takes the per-triangle
+                // path.
+                let polygon_flat = if face.len() > 3 && (scanline || opts.flat == FlatMode::Polygon)
+                {
+                    let Some(facet) = unit_normal(inst.normal_matrix * obj_n) else {
+                        continue;
+                    };
+                    Some((facet, evaluate(facet, area_centroid(face, facet, world))))
+                } else {
+                    None
+                };
                 let mut push = |corners: &[u32], polygon: bool| -> bool {
-                    let n_obj = if polygon {
-                        obj_n
-                    } else {
-                        let p = [0, 1, 2].map(|k| mesh.positions[corners[k] as usize]);
-                        (p[1] - p[0]).cross(p[2] - p[0])
+                    let (facet, flat) = match polygon_flat {
+                        Some(pf) => pf,
+                        None => {
+                            let p = [0, 1, 2].map(|k| mesh.positions[corners[k] as usize]);
+                            let n_obj = (p[1] - p[0]).cross(p[2] - p[0]);
+                            let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
+                                return false;
+                            };
+                            let centroid = corners.iter().map(|&c| world(c)).sum::<Vec3>()
+                                / corners.len() as f32;
+                            (facet, evaluate(facet, centroid))
+                        }
                     };
-                    let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
-                        return false;
-                    };
-                    let centroid = corners
-                        .iter()
-                        .map(|&c| pool.world[(b + c) as usize])
-                        .sum::<Vec3>()
-                        / corners.len() as f32;
-                    let flat = light.shade(
-                        mat,
-                        centroid,
-                        facet,
-                        cam.to_viewer(centroid),
-                        cam.eye_depth(centroid),
-                    );
                     part.prims.push(Primitive {
                         instance: ii as u32,
                         face: f as u32,
@@ -96,7 +107,7 @@ pub(super) fn assemble(
                     part.ends.push(part.verts.len());
                     true
                 };
-                if face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline {
+                if scanline {
                     push(face, true);
                     part.stats.scanline_polygons += 1;
                 } else {
@@ -130,5 +141,27 @@ pub(super) fn assemble(
         verts: prim_verts,
         off: prim_off,
         stats,
+    }
+}
+
+/// The area centroid of polygon `face` (world positions by `world`): the centroids of its fan's
+/// triangles weighted by their signed areas along the polygon's unit normal `n`, taken about the
+/// first vertex for precision far from the origin. Signed areas make it right for concave
+/// polygons, whose fan has triangles of both orientations. For a degenerate fan (total area not
+/// positive) the average of the vertices.
+fn area_centroid(face: &[u32], n: Vec3, world: impl Fn(u32) -> Vec3) -> Vec3 {
+    let o = world(face[0]);
+    let mut sum = Vec3::ZERO;
+    let mut area = 0.0f32;
+    for k in 1..face.len() - 1 {
+        let (a, b) = (world(face[k]) - o, world(face[k + 1]) - o);
+        let w = a.cross(b).dot(n);
+        sum += w * (a + b);
+        area += w;
+    }
+    if area > 0.0 && (sum / (3.0 * area)).is_finite() {
+        o + sum / (3.0 * area)
+    } else {
+        face.iter().map(|&c| world(c)).sum::<Vec3>() / face.len() as f32
     }
 }

@@ -30,6 +30,19 @@ pub enum PolygonMode {
     Scanline,
 }
 
+/// Where flat shading evaluates the model (docs/model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FlatMode {
+    /// Once per source polygon, at its area centroid with its Newell normal: one colour for the
+    /// polygon, as the lecture and modelling tools define it. The default.
+    #[default]
+    Polygon,
+    /// Once per triangle of the fan, at the triangle's centroid with its own normal: a planar
+    /// quad lit by a near light shows its diagonal. Scanline polygons have no triangles and
+    /// keep one colour.
+    Triangle,
+}
+
 /// Whether Gouraud vertex colours are clamped to [0, 1] before interpolation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ClampVertexColors {
@@ -77,6 +90,8 @@ pub struct RenderOptions {
     pub interpolation: Interpolation,
     /// How polygons are drawn.
     pub polygon_mode: PolygonMode,
+    /// Where flat shading evaluates the model.
+    pub flat: FlatMode,
     /// Gouraud vertex colour clamping.
     pub clamp_vertex_colors: ClampVertexColors,
     /// Worker threads (1 or more); the output does not depend on it.
@@ -102,6 +117,7 @@ impl RenderOptions {
         shading: Shading::Gouraud,
         interpolation: Interpolation::Perspective,
         polygon_mode: PolygonMode::Triangulate,
+        flat: FlatMode::Polygon,
         clamp_vertex_colors: ClampVertexColors::Clamp,
         threads: 1,
         max_pixels: DEFAULT_MAX_PIXELS,

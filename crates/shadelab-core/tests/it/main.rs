@@ -9,6 +9,7 @@ mod attenuation;
 mod common;
 mod coverage;
 mod depth_cue;
+mod flat;
 mod illum;
 mod normals;
 mod reference;

@@ -21,8 +21,8 @@ pub fn job() -> Job {
 fn run(ctx: &Ctx) -> Result<SectionOut> {
     let mut sec = Section::new("shading", "Flat, Gouraud and Phong shading of the fixtures");
     sec.para(
-        "The lecture's three ways to shade a triangle: per triangle (flat: one colour from the \
-         facet normal), per vertex (Gouraud: the model at each vertex with averaged vertex \
+        "The lecture's three ways to shade a polygon: per polygon (flat: one colour, the model \
+         at the polygon's area centroid with its facet normal), per vertex (Gouraud: the model at each vertex with averaged vertex \
          normals, colours interpolated along edges and scanlines) and per pixel (Phong: \
          normals interpolated and renormalised, the model evaluated at every pixel). Flat \
          shading shows every facet and Mach bands at each edge; Gouraud is smooth but \
