@@ -1,6 +1,6 @@
 //! A report folder written aside and swapped in whole: files go into a temporary sibling of the
-//! destination, and only a completed report replaces the old one (rename old away, rename new in,
-//! delete old). Invariant: at every instant the destination holds either the previous complete
+//! destination, and only a completed report replaces the old one (one atomic exchange where the
+//! OS allows, else rename old away, rename new in; then delete old). Invariant: at every instant the destination holds either the previous complete
 //! report or the new complete one; an interrupted run leaves only a `.NAME.partial-PID` sibling,
 //! which the next run removes.
 
@@ -130,14 +130,23 @@ impl Staging {
         &self.dest
     }
 
-    /// Swap the completed report in: rename the old one away, rename the new one in, delete the
-    /// old one. If renaming the new one in fails, the old one is put back.
+    /// Swap the completed report in. Where the OS allows (Linux `renameat2(RENAME_EXCHANGE)`), the
+    /// old and the new folder trade places in one atomic step and the old one, now at the
+    /// temporary name, is deleted; otherwise the old one is renamed away, the new one renamed in
+    /// (the old one put back if that fails) and the old one deleted.
     pub fn commit(mut self) -> Result<()> {
         let name = name_of(&self.dest)?;
         // Re-check: the destination may have changed while the report was being written.
         check_replaceable(&self.dest)?;
-        let old = sibling(&self.dest, &name, "old", std::process::id());
         let had_old = self.dest.exists();
+        if had_old && exchange(&self.tmp, &self.dest) {
+            self.committed = true;
+            sync_parent(&self.dest);
+            // The old report now sits at the temporary name.
+            return std::fs::remove_dir_all(&self.tmp)
+                .with_context(|| format!("deleting the old report {}", self.tmp.display()));
+        }
+        let old = sibling(&self.dest, &name, "old", std::process::id());
         if had_old {
             if old.exists() {
                 std::fs::remove_dir_all(&old)
@@ -159,11 +168,39 @@ impl Staging {
             });
         }
         self.committed = true;
+        sync_parent(&self.dest);
         if had_old {
             std::fs::remove_dir_all(&old)
                 .with_context(|| format!("deleting the old report {}", old.display()))?;
         }
         Ok(())
+    }
+}
+
+/// Exchange two existing paths atomically; `false` where the OS or file system cannot (the
+/// caller then falls back to two renames).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> bool {
+    use rustix::fs::{CWD, RenameFlags, renameat_with};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).is_ok()
+}
+
+/// Exchange two existing paths atomically; `false` where the OS or file system cannot (the
+/// caller then falls back to two renames).
+#[cfg(not(target_os = "linux"))]
+fn exchange(_a: &Path, _b: &Path) -> bool {
+    false
+}
+
+/// Sync the folder holding `path` so a rename in it survives a crash (best effort: not every file
+/// system can sync a folder, and the rename has already happened).
+fn sync_parent(path: &Path) {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if let Ok(d) = std::fs::File::open(parent) {
+        let _ = d.sync_all();
     }
 }
 
@@ -207,6 +244,20 @@ mod tests {
         );
         let names: Vec<_> = std::fs::read_dir(&root).unwrap().flatten().collect();
         assert_eq!(names.len(), 1, "only the report remains");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn two_folders_trade_places_in_one_exchange() {
+        let root = scratch("exchange");
+        let (a, b) = (root.join("a"), root.join("b"));
+        std::fs::create_dir(&a).unwrap();
+        std::fs::create_dir(&b).unwrap();
+        std::fs::write(a.join("f"), "from a").unwrap();
+        assert!(exchange(&a, &b), "renameat2(RENAME_EXCHANGE) on the temporary folder");
+        assert_eq!(std::fs::read_to_string(b.join("f")).unwrap(), "from a");
+        assert!(!a.join("f").exists());
         std::fs::remove_dir_all(&root).unwrap();
     }
 
