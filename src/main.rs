@@ -1,6 +1,7 @@
 //! The `shadelab` command line: parses arguments, validates them into a plan, runs one
 //! subcommand. Every user error is printed as a chain naming the file, key or flag, and the
-//! process exits non-zero; nothing here panics on bad input.
+//! process exits with status 2 (1 is a command's finding, 0 success; see the README's table);
+//! nothing here panics on bad input.
 
 mod cmd;
 
@@ -12,6 +13,12 @@ use std::process::ExitCode;
 #[derive(Parser, Debug)]
 #[command(name = "shadelab", version, about, long_about = None)]
 struct Cli {
+    /// No notes and no progress bar on standard error (results and errors still print).
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    /// Colour in diagnostics: auto (on a terminal, unless NO_COLOR is set), always or never.
+    #[arg(long, global = true, value_enum, default_value_t = cmd::choice::ColorChoice::Auto)]
+    color: cmd::choice::ColorChoice,
     #[command(subcommand)]
     command: Command,
 }
@@ -38,27 +45,10 @@ enum Command {
     Lint(cmd::lint::Args),
 }
 
-/// Exit quietly when stdout is closed early (`shadelab … | head`): `println!` panics on a broken
-/// pipe, and a reader that stopped listening is not an error of ours.
-fn exit_quietly_on_broken_pipe() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let msg = info
-            .payload()
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| info.payload().downcast_ref::<&str>().copied())
-            .unwrap_or("");
-        if msg.contains("Broken pipe") {
-            std::process::exit(141);
-        }
-        default(info);
-    }));
-}
-
 fn main() -> ExitCode {
-    exit_quietly_on_broken_pipe();
     let cli = Cli::parse();
+    cmd::io::set_quiet(cli.quiet);
+    cmd::set_color(cli.color);
     let result = cmd::simd_from_env().and_then(|_| match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Advise(a) => cmd::advise::run(a),
@@ -72,12 +62,14 @@ fn main() -> ExitCode {
     });
     match result {
         Ok(code) => code,
+        // The reader of standard output went away (`shadelab … | head`): not an error of ours.
+        Err(e) if cmd::io::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(2)
+            ExitCode::from(cmd::io::ERROR)
         }
     }
 }

@@ -289,11 +289,18 @@ fn cases() -> Vec<Case> {
                 .map(String::from)
                 .to_vec(),
             env: vec![],
-            expect: Reject(&[
-                "/dev/zero",
-                "larger than the limit",
-                "SHADELAB_MAX_INPUT_BYTES",
-            ]),
+            expect: Reject(&["/dev/zero", "is a device, not a file"]),
+        },
+        Case {
+            class: "unreadable / dir-as-file",
+            tried: "mesh is /dev/urandom (refused before reading)".into(),
+            files: vec![(
+                "scene.toml",
+                text(&scene_with("mesh.obj", "/dev/urandom")),
+            )],
+            args: render_args(&[]),
+            env: vec![],
+            expect: Reject(&["/dev/urandom", "is a device, not a file"]),
         },
         Case {
             class: "unreadable / dir-as-file",

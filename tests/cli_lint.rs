@@ -41,7 +41,7 @@ fn cli_lint_t_junction_patch_prints_a_located_warning_and_passes_deny_error() {
 
 #[test]
 fn cli_lint_json_counts_every_finding() {
-    let o = shadelab(&["lint", s(&fixture("meshes/t-junction-patch.obj")), "--json"]);
+    let o = shadelab(&["lint", s(&fixture("meshes/t-junction-patch.obj")), "--json", "-"]);
     assert_eq!(o.status.code(), Some(0));
     let v = json(&o);
     assert_eq!(v["warnings"], 1);
@@ -55,7 +55,7 @@ fn cli_lint_json_counts_every_finding() {
 
 #[test]
 fn cli_lint_bunny_has_no_t_junction_and_no_error() {
-    let o = shadelab(&["lint", s(&fixture("meshes/bunny.obj")), "--json"]);
+    let o = shadelab(&["lint", s(&fixture("meshes/bunny.obj")), "--json", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let v = json(&o);
     assert_eq!(v["errors"], 0);
@@ -79,7 +79,7 @@ fn cli_lint_fix_writes_a_mesh_without_t_junctions_and_guards_the_input() {
         "{}",
         text(&o)
     );
-    let v = json(&shadelab(&["lint", s(&out), "--json"]));
+    let v = json(&shadelab(&["lint", s(&out), "--json", "-"]));
     assert_eq!(v["warnings"], 0, "{v}");
     // Never over the input without --force.
     let copy = dir.join("copy.obj");
@@ -142,7 +142,7 @@ fn cli_lint_broken_input_is_an_error_finding_with_file_and_line() {
             );
         }
         assert!(!out.contains("panicked"), "{name}: {out}");
-        let v = json(&shadelab(&["lint", s(&p), "--json"]));
+        let v = json(&shadelab(&["lint", s(&p), "--json", "-"]));
         assert_eq!(v["errors"], 1);
         assert_eq!(v["findings"][0]["check"], "invalid-input");
     }

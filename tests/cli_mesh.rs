@@ -8,7 +8,7 @@ use std::path::Path;
 cli_basics!("cli_mesh");
 
 fn info(path: &Path) -> serde_json::Value {
-    let o = shadelab(&["mesh-info", s(path), "--json"]);
+    let o = shadelab(&["mesh-info", s(path), "--json", "-"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }

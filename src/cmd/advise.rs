@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result, bail};
 use shadelab_advise::{Request, advise};
-use shadelab_report::output::write_atomic;
+use super::io::{JsonOut, finding_status};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,7 +33,8 @@ pub struct Args {
     /// Vertical field of view of the perspective camera of the affine check, degrees.
     #[arg(long, default_value_t = 40.0)]
     pub fovy_deg: f64,
-    /// Write the advice as JSON to this file ('-' for stdout).
+    /// Write the advice as JSON to this file (`-` for standard output; the text then goes to
+    /// standard error).
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Worker threads (results are identical for any count).
@@ -75,30 +76,25 @@ pub fn run(a: Args) -> Result<ExitCode> {
         eps_highlight: a.eps_highlight,
         fovy_deg: a.fovy_deg,
     };
-    let adv = advise(&req, a.threads)?;
-    let to_stdout = a.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
-    if let Some(p) = &a.json {
-        let mut text = serde_json::to_string_pretty(&adv).context("serialising the advice")?;
-        text.push('\n');
-        if to_stdout {
-            print!("{text}");
-        } else {
-            write_atomic(p, text.as_bytes())?;
-            eprintln!("wrote {}", p.display());
-        }
+    if let Some(j) = &a.json {
+        super::io::plan_outputs(&[("--json", j)])?;
     }
-    if !to_stdout {
-        println!(
+    let adv = advise(&req, a.threads)?;
+    let mut json = JsonOut::new(a.json.as_deref(), 1);
+    json.emit(&adv)?;
+    json.finish()?;
+    {
+        outln!(
             "sphere of {} px diameter (r = {} px), n = {}, {} px/deg: use N = {} ({})",
             a.size, adv.radius_px, a.shininess, a.ppd, adv.n_recommended, adv.mesh
         );
         for c in &adv.criteria {
-            println!(
+            outln!(
                 "  {:<10} needs N >= {:<4} ({}; threshold {:.4})",
                 c.name, c.n_needed, c.formula, c.threshold
             );
             for k in &c.checks {
-                println!(
+                outln!(
                     "      N = {:<4} predicted {:<10.5} measured {:<10.5} {}",
                     k.n,
                     k.predicted,
@@ -108,7 +104,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             }
         }
         if let Some(n) = yours {
-            println!(
+            outln!(
                 "{}: N = {n} is {} the advised N = {}",
                 a.surface,
                 if n >= adv.n_recommended {
@@ -120,5 +116,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
     }
-    Ok(ExitCode::SUCCESS)
+    // A criterion whose render at its own N is not within the threshold is a failed
+    // verification: the command's finding (status 1).
+    let failed: Vec<&str> = adv
+        .criteria
+        .iter()
+        .filter(|c| c.checks.iter().any(|k| k.n == c.n_needed && !k.within))
+        .map(|c| c.name)
+        .collect();
+    if !failed.is_empty() {
+        eprintln!(
+            "verification failed: the render at the advised N exceeds the threshold for {}",
+            failed.join(", ")
+        );
+    }
+    Ok(finding_status(!failed.is_empty()))
 }

@@ -4,7 +4,8 @@
 use anyhow::{Context, Result};
 use shadelab_report::compare::{self, CompareConfig};
 use shadelab_report::images::read_image;
-use shadelab_report::output::{guard_inputs, write_atomic};
+use super::io::JsonOut;
+use shadelab_report::output::{Deferred, guard_inputs};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -15,10 +16,11 @@ pub struct Args {
     pub a: PathBuf,
     /// The test image (PNG or EXR), the same size as A.
     pub b: PathBuf,
-    /// Write the comparison as JSON to this file ('-' for stdout).
+    /// Write the comparison as JSON to this file (`-` for standard output; the text then goes to
+    /// standard error).
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Write the FLIP error map (HDR-FLIP for EXR inputs) as a heat map PNG in FLIP's magma
+    /// Write the FLIP error map (`-`: standard output) (HDR-FLIP for EXR inputs) as a heat map PNG in FLIP's magma
     /// colours (black = 0, yellow = 1).
     #[arg(long)]
     pub diff: Option<PathBuf>,
@@ -40,32 +42,32 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     let inputs = [a.a.as_path(), a.b.as_path()];
-    for out in [&a.json, &a.diff].into_iter().flatten() {
-        if out.as_os_str() != "-" {
-            guard_inputs(out, &inputs, a.force)?;
-        }
+    let mut outputs: Vec<(&str, &std::path::Path)> = Vec::new();
+    if let Some(j) = &a.json {
+        outputs.push(("--json", j));
+    }
+    if let Some(d) = &a.diff {
+        outputs.push(("--diff", d));
+    }
+    super::io::plan_outputs(&outputs)?;
+    for (_, out) in &outputs {
+        guard_inputs(out, &inputs, a.force)?;
     }
     let img_a = read_image(&a.a).with_context(|| format!("reading A: {}", a.a.display()))?;
     let img_b = read_image(&a.b).with_context(|| format!("reading B: {}", a.b.display()))?;
     let (c, maps) = compare::compare(&img_a, &img_b, &CompareConfig { ppd: a.ppd })
         .with_context(|| format!("comparing {} with {}", a.a.display(), a.b.display()))?;
+    let held = Deferred::begin();
     if let Some(p) = &a.diff {
         compare::write_flip_png(p, c.width, c.height, maps.flip())?;
-        eprintln!("wrote {}", p.display());
+        note!("wrote {}", p.display());
     }
-    let json_to_stdout = a.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
-    if let Some(p) = &a.json {
-        let mut text = serde_json::to_string_pretty(&c).context("serialising the comparison")?;
-        text.push('\n');
-        if json_to_stdout {
-            print!("{text}");
-        } else {
-            write_atomic(p, text.as_bytes())?;
-            eprintln!("wrote {}", p.display());
-        }
-    }
-    if !json_to_stdout {
-        println!(
+    let mut json = JsonOut::new(a.json.as_deref(), 1);
+    json.emit(&c)?;
+    json.finish()?;
+    held.commit()?;
+    {
+        outln!(
             "{}×{}{}: coverage mismatch {} px ({:.4}%), |A−B| max {:.6} mean {:.6} p99.9 {:.6}",
             c.width,
             c.height,
@@ -76,12 +78,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             c.abs_diff.mean,
             c.abs_diff.p999
         );
-        println!(
+        outln!(
             "LDR-FLIP mean {:.6} median {:.6} max {:.6} (ppd {:.2})",
             c.flip_ldr.mean, c.flip_ldr.median, c.flip_ldr.max, c.ppd
         );
         if let Some(h) = &c.flip_hdr {
-            println!(
+            outln!(
                 "HDR-FLIP mean {:.6} median {:.6} max {:.6} ({} exposures from {:.3} to {:.3} stops)",
                 h.stats.mean,
                 h.stats.median,

@@ -275,7 +275,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         text.push_str(&obj_to_string(&g.mesh));
         write_atomic(&path, text.as_bytes())?;
-        eprintln!(
+        note!(
             "{}: {} vertices, {} faces",
             path.display(),
             g.mesh.positions.len(),
@@ -285,7 +285,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for (file, text) in scenes() {
         let path = scenes_dir.join(file);
         write_atomic(&path, text.as_bytes())?;
-        eprintln!("{}", path.display());
+        note!("{}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

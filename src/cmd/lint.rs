@@ -4,39 +4,52 @@
 //! Exit status: 0 when no finding reaches `--deny` (default: error), 1 when one does (a file
 //! that cannot be read as a mesh is an error finding), 2 for usage errors and unreadable files.
 
+use super::batch::{self, Shard};
+use super::choice::SeverityArg;
+use super::io::{ERROR, FINDING, JsonOut, SUCCESS};
 use anyhow::{Result, bail};
 use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint};
 use shadelab_mesh::obj::{NormalsSource, ObjError, load_obj, obj_to_string};
 use shadelab_mesh::repair::split_t_junctions;
-use shadelab_report::output::{guard_inputs, write_atomic};
+use shadelab_report::output::{Deferred, guard_inputs, write_atomic};
 use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `shadelab lint`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The mesh (OBJ).
-    pub mesh: PathBuf,
-    /// Print the findings as JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
-    /// Write the mesh with its T-junctions repaired (edges split, faces retriangulated) as OBJ;
-    /// the exit status then judges the repaired mesh.
+    /// Meshes (OBJ) and folders (every `*.obj` below, recursively); `-` reads standard input.
+    #[arg(required = true, value_name = "MESH.obj|DIR")]
+    pub meshes: Vec<PathBuf>,
+    /// Write the findings as JSON to this file (`-`: standard output, and the text diagnostics
+    /// are not printed): one object for one mesh, one object per line (JSON lines) for several.
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+    /// Write the mesh with its T-junctions repaired (edges split, faces retriangulated) as OBJ
+    /// (`-`: standard output); the exit status then judges the repaired mesh. One mesh only.
     #[arg(long, value_name = "OUT.obj")]
     pub fix: Option<PathBuf>,
     /// Allow --fix to overwrite the input file.
     #[arg(long)]
     pub force: bool,
+    /// Take the I-th of N shares (1-based) of the sorted file list (see the README's batch use).
+    #[arg(long, value_name = "I/N", value_parser = batch::parse_shard)]
+    pub shard: Option<Shard>,
+    /// Worker threads over the files (default: every core; the output is the same for any count).
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// Screen radius (pixels) the mesh is drawn at, for the faceting check.
     #[arg(long, value_name = "R", default_value_t = LintConfig::DEFAULT.screen_radius_px)]
     pub screen_radius_px: f64,
     /// Silhouette deviation (pixels) the faceting check tolerates.
     #[arg(long, value_name = "PX", default_value_t = LintConfig::DEFAULT.faceting_tolerance_px)]
     pub faceting_tol_px: f64,
-    /// Exit with status 1 when a finding reaches this level: error, warning or note.
-    #[arg(long, value_name = "LEVEL", default_value = "error")]
-    pub deny: String,
+    /// Exit with status 1 when a finding reaches this level.
+    #[arg(long, value_name = "LEVEL", value_enum, default_value_t = SeverityArg::Error)]
+    pub deny: SeverityArg,
     /// Findings listed per check (the counts are always complete).
     #[arg(long, value_name = "N", default_value_t = LintConfig::DEFAULT.max_listed)]
     pub max_listed: usize,
@@ -56,9 +69,7 @@ pub struct Args {
 
 /// Check the flags into a plan before any work, naming the bad flag.
 fn plan(a: &Args) -> Result<(LintConfig, Severity)> {
-    let Some(deny) = Severity::parse(&a.deny) else {
-        bail!("--deny must be error, warning or note, got {:?}", a.deny);
-    };
+    let deny: Severity = a.deny.into();
     for (flag, v) in [
         ("--weld-tol", a.weld_tol),
         ("--t-junction-tol", a.t_junction_tol),
@@ -101,32 +112,106 @@ fn plan(a: &Args) -> Result<(LintConfig, Severity)> {
     ))
 }
 
+/// One mesh's outcome: its text diagnostics, its JSON object and its exit status.
+struct Linted {
+    text: String,
+    json: serde_json::Value,
+    status: u8,
+    report: LintReport,
+}
+
 /// Run `shadelab lint`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let (cfg, deny) = plan(&a)?;
-    let file = a.mesh.display().to_string();
-    if let Some(out) = &a.fix {
-        guard_inputs(out, &[&a.mesh], a.force)?;
+    let threads = batch::threads(a.threads)?;
+    let files = batch::collect_files(&a.meshes, a.shard)?;
+    if a.fix.is_some() && (files.len() != 1 || a.meshes.len() != 1) {
+        bail!("--fix repairs one mesh; give exactly one mesh file (got {})", files.len());
     }
-    // An unreadable file is an I/O error (status 2), reported in the same form.
-    if let Err(e) = std::fs::metadata(&a.mesh).and_then(|m| {
-        if m.is_dir() {
-            Err(std::io::Error::other("it is a folder, not a file"))
-        } else {
-            Ok(())
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(j) = &a.json {
+        outputs.push(("--json", j));
+    }
+    if let Some(f) = &a.fix {
+        outputs.push(("--fix", f));
+    }
+    super::io::plan_outputs(&outputs)?;
+    let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    for (_, out) in &outputs {
+        guard_inputs(out, &inputs, a.force && Some(*out) == a.fix.as_deref())?;
+    }
+    let mut json = JsonOut::new(a.json.as_deref(), files.len());
+    let color = super::use_color(!json.to_stdout() && std::io::stdout().is_terminal());
+    let held = Deferred::begin();
+    // --fix writes on this thread (so its rename is held with the JSON's); a batch runs in parallel.
+    let results = if a.fix.is_some() {
+        vec![lint_file(&a, &cfg, deny, &files[0], color)?]
+    } else {
+        batch::run(&files, threads, "lint", |f| lint_file(&a, &cfg, deny, f, color))?
+            .into_iter()
+            .collect::<Result<Vec<_>>>()?
+    };
+    let mut worst = SUCCESS;
+    let (mut errors, mut warnings, mut notes, mut flagged) = (0, 0, 0, 0);
+    for r in &results {
+        if !json.to_stdout() {
+            out!("{}", r.text);
         }
-    }) {
-        let f = Finding::new(Check::InvalidInput, format!("cannot read {file}: {e}"));
-        emit(
-            &a,
-            &file,
-            &LintReport::from_findings(vec![f], &cfg),
-            None,
-            None,
-        );
-        return Ok(ExitCode::from(2));
+        json.emit(&r.json)?;
+        worst = worst.max(r.status);
+        errors += r.report.errors;
+        warnings += r.report.warnings;
+        notes += r.report.notes;
+        flagged += usize::from(r.status != SUCCESS);
     }
-    let loaded = match load_obj(&a.mesh) {
+    let json_to_stdout = json.to_stdout();
+    json.finish()?;
+    held.commit()?;
+    if results.len() > 1 {
+        let line = format!(
+            "summary: {} meshes: {}, {}, {}; {} at or above --deny {} or unreadable",
+            results.len(),
+            plural(errors, "error"),
+            plural(warnings, "warning"),
+            plural(notes, "note"),
+            if flagged == 1 { "1 mesh".to_string() } else { format!("{flagged} meshes") },
+            deny.name()
+        );
+        if json_to_stdout {
+            note!("{line}");
+        } else {
+            outln!("{line}");
+        }
+    }
+    Ok(ExitCode::from(worst))
+}
+
+/// Lint one file into its text, JSON and status (2: unreadable; 1: a finding at or above
+/// `deny`, a file that is not a valid mesh included; 0 otherwise).
+fn lint_file(a: &Args, cfg: &LintConfig, deny: Severity, path: &Path, color: bool) -> Result<Linted> {
+    let file = path.display().to_string();
+    let mut text = String::new();
+    // An unreadable file is an I/O error (status 2), reported in the same form.
+    if path.as_os_str() != "-"
+        && let Err(e) = std::fs::metadata(path).and_then(|m| {
+            if m.is_dir() {
+                Err(std::io::Error::other("it is a folder, not a file"))
+            } else {
+                Ok(())
+            }
+        })
+    {
+        let f = Finding::new(Check::InvalidInput, format!("cannot read {file}: {e}"));
+        let report = LintReport::from_findings(vec![f], cfg);
+        emit(&mut text, &file, &report, None, None, color);
+        return Ok(Linted {
+            json: json_of(&file, &report, None),
+            text,
+            status: ERROR,
+            report,
+        });
+    }
+    let loaded = match load_obj(path) {
         Ok(l) => l,
         Err(e) => {
             // The location line names the file; the message says what is wrong.
@@ -139,28 +224,33 @@ pub fn run(a: Args) -> Result<ExitCode> {
             };
             let mut f = Finding::new(Check::InvalidInput, message);
             f.value = line.map(|l| l as f64);
-            let report = LintReport::from_findings(vec![f], &cfg);
+            let report = LintReport::from_findings(vec![f], cfg);
             let lines = line.map(|l| Lines {
                 invalid_line: Some(l),
                 ..Lines::default()
             });
-            emit(&a, &file, &report, lines.as_ref(), None);
-            return Ok(ExitCode::from(1));
+            emit(&mut text, &file, &report, lines.as_ref(), None, color);
+            return Ok(Linted {
+                json: json_of(&file, &report, None),
+                text,
+                status: FINDING,
+                report,
+            });
         }
     };
     let mesh = &loaded.mesh;
-    let report = lint(mesh, &cfg);
+    let report = lint(mesh, cfg);
     let lines = if report.findings.is_empty() {
         None
     } else {
-        Lines::scan(&a.mesh, mesh)
+        Lines::scan(path, mesh)
     };
     let mut status_report = None;
     let mut fix_line = None;
     if let Some(out) = &a.fix {
         let r = split_t_junctions(mesh, &cfg.topology());
         write_atomic(out, obj_to_string(&r.mesh).as_bytes())?;
-        let after = lint(&r.mesh, &cfg);
+        let after = lint(&r.mesh, cfg);
         fix_line = Some(format!(
             "fixed: split {} edges at {} T-vertices, retriangulated {} faces -> {}; after the \
              fix: {}",
@@ -172,18 +262,32 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ));
         status_report = Some(after);
     }
-    if loaded.normals == NormalsSource::ComputedAreaWeighted && !a.json {
-        println!(
+    if loaded.normals == NormalsSource::ComputedAreaWeighted {
+        let _ = writeln!(
+            text,
             "note: {file} has no normals (vn); the normal checks judge area-weighted averages"
         );
     }
-    emit(&a, &file, &report, lines.as_ref(), fix_line.as_deref());
+    emit(&mut text, &file, &report, lines.as_ref(), fix_line.as_deref(), color);
     let judged = status_report.as_ref().unwrap_or(&report);
-    Ok(if judged.reaches(deny) {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
+    Ok(Linted {
+        json: json_of(&file, &report, fix_line.as_deref()),
+        text,
+        status: if judged.reaches(deny) { FINDING } else { SUCCESS },
+        report,
     })
+}
+
+/// The JSON object of one file: the report's fields, `file`, and `fix` when --fix ran.
+fn json_of(file: &str, r: &LintReport, fix: Option<&str>) -> serde_json::Value {
+    let mut v = serde_json::to_value(r).unwrap_or_default();
+    if let Some(obj) = v.as_object_mut() {
+        obj.insert("file".into(), file.into());
+        if let Some(f) = fix {
+            obj.insert("fix".into(), f.into());
+        }
+    }
+    v
 }
 
 /// Where things are in the file: line numbers of `f` and `v` records.
@@ -238,50 +342,66 @@ fn counts_phrase(r: &LintReport) -> String {
     )
 }
 
-fn emit(a: &Args, file: &str, r: &LintReport, lines: Option<&Lines>, fix: Option<&str>) {
-    if a.json {
-        let mut v = serde_json::to_value(r).unwrap_or_default();
-        if let Some(obj) = v.as_object_mut() {
-            obj.insert("file".into(), file.into());
-            if let Some(f) = fix {
-                obj.insert("fix".into(), f.into());
-            }
+/// ANSI SGR codes of a severity's label (bold red, bold yellow, bold cyan).
+fn severity_sgr(line: &str) -> Option<&'static str> {
+    [("error", "1;31"), ("warning", "1;33"), ("note", "1;36")]
+        .into_iter()
+        .find(|(name, _)| line.starts_with(name))
+        .map(|(_, sgr)| sgr)
+}
+
+/// A diagnostic's headline with its `severity[check]` label coloured when `color`.
+fn paint(line: &str, color: bool) -> String {
+    match (color, severity_sgr(line), line.find(':')) {
+        (true, Some(sgr), Some(colon)) => {
+            format!("\x1b[{sgr}m{}\x1b[0m{}", &line[..colon], &line[colon..])
         }
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into())
-        );
-        return;
+        _ => line.to_string(),
+    }
+}
+
+/// Append one file's diagnostics and summary line to `out`.
+fn emit(
+    out: &mut String,
+    file: &str,
+    r: &LintReport,
+    lines: Option<&Lines>,
+    fix: Option<&str>,
+    color: bool,
+) {
+    macro_rules! w {
+        ($($t:tt)*) => {{ let _ = writeln!(out, $($t)*); }};
     }
     let mut shown_per_check: HashMap<Check, usize> = HashMap::new();
     for f in &r.findings {
         *shown_per_check.entry(f.check).or_default() += 1;
-        println!("{}", f.headline());
-        println!("  --> {}", location(file, f, lines));
+        w!("{}", paint(&f.headline(), color));
+        w!("  --> {}", location(file, f, lines));
         if let Some(p) = f.position {
             // The vertex the finding is about (the T-vertex, the flagged vertex), with its
             // `v` record where the file has one at that position.
             let v_line = lines.and_then(|l| l.vertices.get(&key(p)));
             match (f.vertices.first(), v_line) {
                 (Some(v), Some(line)) if f.faces.len() <= 1 => {
-                    println!(
+                    w!(
                         "   = at ({}, {}, {}): vertex {v}, `v` record on line {line}",
                         p[0], p[1], p[2]
                     )
                 }
-                _ => println!("   = at ({}, {}, {})", p[0], p[1], p[2]),
+                _ => w!("   = at ({}, {}, {})", p[0], p[1], p[2]),
             }
         }
     }
     for c in &r.counts {
         if c.count > c.listed {
-            println!(
+            let more = format!(
                 "{}[{}]: … and {} more (listing {}; raise --max-listed)",
                 c.severity.name(),
                 c.check.code(),
                 c.count - c.listed,
                 c.listed
             );
+            w!("{}", paint(&more, color));
         }
     }
     let by_check: Vec<String> = r
@@ -296,7 +416,7 @@ fn emit(a: &Args, file: &str, r: &LintReport, lines: Option<&Lines>, fix: Option
     };
     if r.faces > 0 {
         let fc = &r.faceting;
-        println!(
+        w!(
             "faceting: largest smooth turn {:.2}° -> {:.3} px at a {} px radius (tolerance {} px: \
              turns up to {:.2}°)",
             fc.max_turn_deg,
@@ -307,15 +427,15 @@ fn emit(a: &Args, file: &str, r: &LintReport, lines: Option<&Lines>, fix: Option
         );
     }
     if let Some(f) = fix {
-        println!("{f}");
+        w!("{f}");
     }
     if r.counts.iter().any(|c| c.check == Check::InvalidInput) {
-        println!(
+        w!(
             "summary: {file}: {} ({detail}); the mesh was not checked",
             counts_phrase(r)
         );
     } else {
-        println!(
+        w!(
             "summary: {file}: {} ({detail}); {} vertices, {} faces, {} triangles",
             counts_phrase(r),
             r.vertices,

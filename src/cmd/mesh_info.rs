@@ -1,7 +1,12 @@
-//! `shadelab mesh-info MESH.obj [--json]`: counts (vertices, faces, triangles, zero-area faces,
-//! boundary and non-manifold edges after welding, duplicate vertices, T-junctions) and bounds.
+//! `shadelab mesh-info MESH.obj|DIR… [--json PATH]`: counts (vertices, faces, triangles,
+//! zero-area faces, boundary and non-manifold edges after welding, duplicate vertices,
+//! T-junctions) and bounds, for one mesh or a library of them in parallel.
 
-use anyhow::Result;
+use super::batch::{self, Shard};
+use super::io::{ERROR, JsonOut, SUCCESS};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::Path;
 use serde_json::json;
 use shadelab_mesh::obj::{NormalsSource, load_obj};
 use shadelab_mesh::topology::{TopologyOptions, topology};
@@ -14,11 +19,19 @@ const MAX_LISTED_T_JUNCTIONS: usize = 1000;
 /// Arguments of `shadelab mesh-info`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The mesh (OBJ).
-    pub mesh: PathBuf,
-    /// Print JSON instead of text.
+    /// Meshes (OBJ) and folders (every `*.obj` below, recursively); `-` reads standard input.
+    #[arg(required = true, value_name = "MESH.obj|DIR")]
+    pub meshes: Vec<PathBuf>,
+    /// Write the counts as JSON to this file (`-`: standard output, and the text is not printed):
+    /// one object for one mesh, one object per line (JSON lines) for several.
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+    /// Take the I-th of N shares (1-based) of the sorted file list (see the README's batch use).
+    #[arg(long, value_name = "I/N", value_parser = batch::parse_shard)]
+    pub shard: Option<Shard>,
+    /// Worker threads over the files (default: every core; the output is the same for any count).
     #[arg(long)]
-    pub json: bool,
+    pub threads: Option<usize>,
     /// Weld tolerance relative to the bounding-box diagonal (positions closer are one vertex).
     #[arg(long, default_value_t = shadelab_mesh::normals::DEFAULT_WELD_REL_TOL)]
     pub weld_tol: f32,
@@ -37,7 +50,50 @@ pub fn run(a: Args) -> Result<ExitCode> {
             anyhow::bail!("{flag}: expected a relative tolerance in [0, 1), got {v}");
         }
     }
-    let loaded = load_obj(&a.mesh)?;
+    let threads = batch::threads(a.threads)?;
+    let files = batch::collect_files(&a.meshes, a.shard)?;
+    if let Some(j) = &a.json {
+        super::io::plan_outputs(&[("--json", j)])?;
+        let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+        shadelab_report::output::guard_inputs(j, &inputs, false)?;
+    }
+    let mut json = JsonOut::new(a.json.as_deref(), files.len());
+    let results = batch::run(&files, threads, "mesh-info", |f| info(&a, f))?;
+    let mut status = SUCCESS;
+    let mut unreadable = 0;
+    for (f, r) in files.iter().zip(results) {
+        match r {
+            Ok((text, v)) => {
+                if !json.to_stdout() {
+                    out!("{text}");
+                }
+                json.emit(&v)?;
+            }
+            // One file that cannot be read is an error of the run; the others are still reported.
+            Err(e) if files.len() > 1 => {
+                eprintln!("error: {}: {e:#}", f.display());
+                json.emit(&json!({ "file": f.display().to_string(), "error": format!("{e:#}") }))?;
+                status = ERROR;
+                unreadable += 1;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    json.finish()?;
+    if files.len() > 1 {
+        note!(
+            "summary: {} meshes, {} read, {} unreadable",
+            files.len(),
+            files.len() - unreadable,
+            unreadable
+        );
+    }
+    Ok(ExitCode::from(status))
+}
+
+/// One mesh's text block and JSON object.
+fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
+    let loaded = load_obj(path)?;
     let m = &loaded.mesh;
     let opts = TopologyOptions {
         weld_rel_tol: a.weld_tol,
@@ -45,73 +101,73 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ..TopologyOptions::default()
     };
     let r = topology(m, &opts);
-    let (lo, hi) = m.bounds().expect("a loaded mesh has vertices");
+    let (lo, hi) = m
+        .bounds()
+        .with_context(|| format!("{}: the mesh has no vertices", path.display()))?;
     let normals = match loaded.normals {
         NormalsSource::FromFile => "from the file",
         NormalsSource::ComputedAreaWeighted => "computed (area-weighted)",
     };
     let listed = &r.t_junctions[..r.t_junctions.len().min(MAX_LISTED_T_JUNCTIONS)];
-    if a.json {
-        let tj: Vec<_> = listed
-            .iter()
-            .map(|t| {
-                json!({
-                    "vertex": t.vertex,
-                    "edge": [t.edge.0, t.edge.1],
-                    "t": t.t,
-                    "position": t.position.to_array(),
-                })
+    let tj: Vec<_> = listed
+        .iter()
+        .map(|t| {
+            json!({
+                "vertex": t.vertex,
+                "edge": [t.edge.0, t.edge.1],
+                "t": t.t,
+                "position": t.position.to_array(),
             })
-            .collect();
-        let v = json!({
-            "file": a.mesh.display().to_string(),
-            "vertices": r.vertices,
-            "faces": r.faces,
-            "triangles": r.triangles,
-            "zero_area_faces": r.zero_area_faces,
-            "edges": r.edges,
-            "boundary_edges": r.boundary_edges,
-            "non_manifold_edges": r.non_manifold_edges,
-            "duplicate_vertices": r.duplicate_vertices,
-            "collapsed_faces": r.collapsed_faces,
-            "t_junctions": r.t_junctions.len(),
-            "t_junction_list": tj,
-            "t_junction_list_truncated": listed.len() < r.t_junctions.len(),
-            "t_junction_indices": "0-based vertex indices of the loaded mesh (tobj numbers vertices by first use in the faces, not by v record)",
-            "bounds": { "min": lo.to_array(), "max": hi.to_array() },
-            "normals": normals,
-            "weld_rel_tol": a.weld_tol,
-            "t_junction_rel_tol": a.t_junction_tol,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
-    } else {
-        println!("{}", a.mesh.display());
-        println!("  vertices            {}", r.vertices);
-        println!("  faces               {}", r.faces);
-        println!("  triangles           {}", r.triangles);
-        println!("  zero-area faces     {}", r.zero_area_faces);
-        println!("  edges (welded)      {}", r.edges);
-        println!("  boundary edges      {}", r.boundary_edges);
-        println!("  non-manifold edges  {}", r.non_manifold_edges);
-        println!("  duplicate vertices  {}", r.duplicate_vertices);
-        println!("  collapsed faces     {}", r.collapsed_faces);
-        println!("  T-junctions         {}", r.t_junctions.len());
-        println!("  bounds              {lo} .. {hi}");
-        println!("  normals             {normals}");
-        if !listed.is_empty() {
-            println!(
-                "  (vertex indices: 0-based, in load order: tobj numbers vertices by first use)"
-            );
-        }
-        for t in listed {
-            println!(
-                "    T-vertex {} on edge ({}, {}) at t = {} {}",
-                t.vertex, t.edge.0, t.edge.1, t.t, t.position
-            );
-        }
-        if listed.len() < r.t_junctions.len() {
-            println!("    ... {} more", r.t_junctions.len() - listed.len());
-        }
+        })
+        .collect();
+    let v = json!({
+        "file": path.display().to_string(),
+        "vertices": r.vertices,
+        "faces": r.faces,
+        "triangles": r.triangles,
+        "zero_area_faces": r.zero_area_faces,
+        "edges": r.edges,
+        "boundary_edges": r.boundary_edges,
+        "non_manifold_edges": r.non_manifold_edges,
+        "duplicate_vertices": r.duplicate_vertices,
+        "collapsed_faces": r.collapsed_faces,
+        "t_junctions": r.t_junctions.len(),
+        "t_junction_list": tj,
+        "t_junction_list_truncated": listed.len() < r.t_junctions.len(),
+        "t_junction_indices": "0-based vertex indices of the loaded mesh (tobj numbers vertices by first use in the faces, not by v record)",
+        "bounds": { "min": lo.to_array(), "max": hi.to_array() },
+        "normals": normals,
+        "weld_rel_tol": a.weld_tol,
+        "t_junction_rel_tol": a.t_junction_tol,
+    });
+    let mut text = String::new();
+    macro_rules! w {
+        ($($t:tt)*) => {{ let _ = writeln!(text, $($t)*); }};
     }
-    Ok(ExitCode::SUCCESS)
+    w!("{}", path.display());
+    w!("  vertices            {}", r.vertices);
+    w!("  faces               {}", r.faces);
+    w!("  triangles           {}", r.triangles);
+    w!("  zero-area faces     {}", r.zero_area_faces);
+    w!("  edges (welded)      {}", r.edges);
+    w!("  boundary edges      {}", r.boundary_edges);
+    w!("  non-manifold edges  {}", r.non_manifold_edges);
+    w!("  duplicate vertices  {}", r.duplicate_vertices);
+    w!("  collapsed faces     {}", r.collapsed_faces);
+    w!("  T-junctions         {}", r.t_junctions.len());
+    w!("  bounds              {lo} .. {hi}");
+    w!("  normals             {normals}");
+    if !listed.is_empty() {
+        w!("  (vertex indices: 0-based, in load order: tobj numbers vertices by first use)");
+    }
+    for t in listed {
+        w!(
+            "    T-vertex {} on edge ({}, {}) at t = {} {}",
+            t.vertex, t.edge.0, t.edge.1, t.t, t.position
+        );
+    }
+    if listed.len() < r.t_junctions.len() {
+        w!("    ... {} more", r.t_junctions.len() - listed.len());
+    }
+    Ok((text, v))
 }

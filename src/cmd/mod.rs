@@ -1,7 +1,11 @@
 //! One module per subcommand: `Args` (clap) and `run(Args) -> anyhow::Result<ExitCode>`.
 
+#[macro_use]
+pub mod io;
 pub mod advise;
 pub mod analyze;
+pub mod batch;
+pub mod choice;
 pub mod compare;
 pub mod fixtures;
 pub mod lint;
@@ -37,4 +41,23 @@ pub fn simd_from_env() -> anyhow::Result<shadelab_core::SimdPath> {
         );
     }
     Ok(path)
+}
+
+static COLOR: std::sync::OnceLock<choice::ColorChoice> = std::sync::OnceLock::new();
+
+/// Record `--color` for the diagnostics.
+pub fn set_color(c: choice::ColorChoice) {
+    let _ = COLOR.set(c);
+}
+
+/// Whether diagnostics written to `stream_is_terminal` are coloured: `--color always|never`, or
+/// for `auto` a terminal without a non-empty `NO_COLOR` (no-color.org).
+pub fn use_color(stream_is_terminal: bool) -> bool {
+    match COLOR.get().copied().unwrap_or_default() {
+        choice::ColorChoice::Always => true,
+        choice::ColorChoice::Never => false,
+        choice::ColorChoice::Auto => {
+            stream_is_terminal && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
+        }
+    }
 }

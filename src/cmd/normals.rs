@@ -2,6 +2,7 @@
 //! vertex normals (uniform, area, angle or Max weights; optional crease splitting) and write it.
 
 use anyhow::{Result, bail};
+use super::choice::WeightingArg;
 use shadelab_mesh::normals::{Weighting, vertex_normals, with_crease};
 use shadelab_mesh::obj::{load_obj, obj_to_string};
 use shadelab_report::output::{guard_inputs, write_atomic};
@@ -13,13 +14,13 @@ use std::process::ExitCode;
 pub struct Args {
     /// The mesh (OBJ).
     pub mesh: PathBuf,
-    /// Weighting of face normals: uniform | area | angle | max.
-    #[arg(long)]
-    pub weighting: String,
+    /// Weighting of face normals.
+    #[arg(long, value_enum)]
+    pub weighting: WeightingArg,
     /// Split vertices where faces meet at more than this angle (degrees, 0..=180).
     #[arg(long)]
     pub crease_deg: Option<f64>,
-    /// Output OBJ.
+    /// Output OBJ (`-` for standard output).
     #[arg(short = 'o', long)]
     pub output: PathBuf,
     /// Allow the output to overwrite the input.
@@ -29,17 +30,13 @@ pub struct Args {
 
 /// Run `shadelab normals`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let Some(w) = Weighting::parse(&a.weighting) else {
-        bail!(
-            "--weighting: expected uniform, area, angle or max, got {:?}",
-            a.weighting
-        );
-    };
+    let w: Weighting = a.weighting.into();
     if let Some(c) = a.crease_deg
         && !(c.is_finite() && (0.0..=180.0).contains(&c))
     {
         bail!("--crease-deg: expected an angle in degrees within 0..=180, got {c}");
     }
+    super::io::plan_outputs(&[("-o", &a.output)])?;
     guard_inputs(&a.output, &[&a.mesh], a.force)?;
     let loaded = load_obj(&a.mesh)?;
     let input_vertices = loaded.mesh.positions.len();
@@ -53,7 +50,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     };
     write_atomic(&a.output, obj_to_string(&mesh).as_bytes())?;
-    eprintln!(
+    note!(
         "{}: {} vertices ({} in the input), {} faces, {} weighting; {} zero-area face(s) excluded, {} vertex(es) with the fallback normal",
         a.output.display(),
         mesh.positions.len(),

@@ -1,10 +1,12 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use shadelab_core::Renderer;
 use shadelab_report::images::{self, Encoding8};
-use shadelab_report::output::{guard_inputs, write_atomic};
-use std::path::PathBuf;
+use super::choice::{InterpolationArg, ShadingArg};
+use super::io::JsonOut;
+use shadelab_report::output::{Deferred, guard_inputs};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -13,24 +15,24 @@ use std::time::Instant;
 pub struct Args {
     /// The scene file (TOML).
     pub scene: PathBuf,
-    /// 8-bit PNG output (clamped; linear values unless --srgb).
+    /// 8-bit PNG output (clamped; linear values unless --srgb); `-` for standard output.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
     /// Encode the PNG with the sRGB transfer function.
     #[arg(long)]
     pub srgb: bool,
-    /// Float RGBA scanline EXR output (alpha = coverage).
+    /// Float RGBA scanline EXR output (alpha = coverage); `-` for standard output.
     #[arg(long)]
     pub exr: Option<PathBuf>,
     /// Folder for depth and primitive-id buffers.
     #[arg(long)]
     pub aux: Option<PathBuf>,
-    /// Override the shading model: flat | gouraud | phong.
-    #[arg(long)]
-    pub shading: Option<String>,
-    /// Override the interpolation: perspective | affine.
-    #[arg(long)]
-    pub interpolation: Option<String>,
+    /// Override the shading model.
+    #[arg(long, value_enum)]
+    pub shading: Option<ShadingArg>,
+    /// Override the interpolation.
+    #[arg(long, value_enum)]
+    pub interpolation: Option<InterpolationArg>,
     /// Override the image width.
     #[arg(long)]
     pub width: Option<u32>,
@@ -43,8 +45,8 @@ pub struct Args {
     /// Render K times and report the median frame time (frames after the first reuse the buffers).
     #[arg(long, default_value_t = 1)]
     pub repeat: usize,
-    /// Write timing and counts as JSON.
-    #[arg(long)]
+    /// Write timing and counts as JSON to this file (`-` for standard output).
+    #[arg(long, alias = "json", value_name = "PATH")]
     pub stats_json: Option<PathBuf>,
     /// Largest image in pixels.
     #[arg(long, default_value_t = shadelab_core::render::DEFAULT_MAX_PIXELS)]
@@ -84,7 +86,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut scene = loaded.scene;
     let mut opts = loaded.options;
     for (src, m) in loaded.mesh_sources.iter().zip(&scene.meshes) {
-        eprintln!(
+        note!(
             "mesh {}: {} vertices, {} faces; {}",
             src.path.display(),
             m.positions.len(),
@@ -92,14 +94,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             src.normals_note
         );
     }
-    if let Some(s) = &a.shading {
-        opts.shading = shadelab_scene::parse_shading(s)
-            .with_context(|| format!("--shading: expected flat, gouraud or phong, got '{s}'"))?;
+    if let Some(s) = a.shading {
+        opts.shading = s.into();
     }
-    if let Some(s) = &a.interpolation {
-        opts.interpolation = shadelab_scene::parse_interpolation(s).with_context(|| {
-            format!("--interpolation: expected perspective or affine, got '{s}'")
-        })?;
+    if let Some(i) = a.interpolation {
+        opts.interpolation = i.into();
     }
     if let Some(w) = a.width {
         scene.width = w;
@@ -115,16 +114,26 @@ pub fn run(a: Args) -> Result<ExitCode> {
     opts.max_triangles = a.max_triangles;
     let mut inputs = vec![a.scene.as_path()];
     inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
-    for out in [&a.output, &a.exr, &a.stats_json].into_iter().flatten() {
-        guard_inputs(out, &inputs, a.force)?;
-        // Checked before any output is written, so that a run failing on its second output does
-        // not leave the first one replaced.
-        if out.is_dir() {
-            bail!("{} is a folder; give a file name", out.display());
-        }
-    }
     if let Some(d) = a.aux.as_ref().filter(|d| d.exists() && !d.is_dir()) {
         bail!("--aux {}: exists and is not a folder", d.display());
+    }
+    // Every output resolved before any work: none over an input, no two on one file (the aux
+    // folder's files included), no folder or block device.
+    let aux_files: Vec<PathBuf> = a
+        .aux
+        .iter()
+        .flat_map(|d| images::AUX_FILES.map(|f| d.join(f)))
+        .collect();
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    for (flag, p) in [("-o", &a.output), ("--exr", &a.exr), ("--stats-json", &a.stats_json)] {
+        if let Some(p) = p {
+            outputs.push((flag, p.as_path()));
+        }
+    }
+    outputs.extend(aux_files.iter().map(|p| ("--aux", p.as_path())));
+    super::io::plan_outputs(&outputs)?;
+    for (_, out) in &outputs {
+        guard_inputs(out, &inputs, a.force)?;
     }
 
     let mut times = Vec::with_capacity(a.repeat);
@@ -143,8 +152,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let fb = &out.fb;
+    // The files are renamed into place only once all of them are written.
+    let held = Deferred::begin();
     if out.stats.zero_area_faces > 0 {
-        eprintln!("skipped {} zero-area faces", out.stats.zero_area_faces);
+        note!("skipped {} zero-area faces", out.stats.zero_area_faces);
     }
     if let Some(p) = &a.output {
         let enc = if a.srgb {
@@ -182,9 +193,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "culled": out.stats.culled,
             "fragments": out.stats.fragments,
         });
-        write_atomic(p, serde_json::to_string_pretty(&stats)?.as_bytes())?;
+        let mut json = JsonOut::new(Some(p), 1);
+        json.emit(&stats)?;
+        json.finish()?;
     }
-    eprintln!(
+    held.commit()?;
+    note!(
         "rendered {}×{} ({} covered pixels, {} triangles) in {:.2} ms (median of {})",
         fb.width, fb.height, covered, out.stats.triangles, median, a.repeat
     );

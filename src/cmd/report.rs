@@ -100,7 +100,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     progress.finish();
     let sections = sections?;
     staged.commit()?;
-    eprintln!(
+    note!(
         "wrote {} ({} sections): open {}",
         a.out.display(),
         sections,

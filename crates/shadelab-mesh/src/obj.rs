@@ -91,12 +91,13 @@ pub fn input_limit(default: u64) -> u64 {
         .unwrap_or(default)
 }
 
-/// Read at most `limit` bytes of `path`, naming what `what` is in the errors: a folder, a file
-/// over the limit (by its size, or by reading past the limit for special files such as
-/// `/dev/zero` whose size is unknown) and I/O errors are refused with a message that says how to
-/// raise the limit.
+/// Read at most `limit` bytes of `path`, naming what `what` is in the errors. `-` (and
+/// `/dev/stdin`), FIFOs and regular files are read as streams with the limit enforced while
+/// reading; folders, block devices and character devices such as `/dev/zero` are refused before
+/// a byte is read; a file over the limit is refused with a message that says how to raise it.
 pub fn read_with_limit(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
-    use std::io::Read as _;
+    use std::io::{IsTerminal as _, Read as _};
+    use std::os::unix::fs::FileTypeExt as _;
     let too_big = |size: Option<u64>| {
         let size = size.map_or("larger than the limit".to_string(), |n| {
             format!("{n} bytes, over the limit")
@@ -106,24 +107,54 @@ pub fn read_with_limit(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, S
              raise it"
         )
     };
-    let f = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let refuse_type = |t: std::fs::FileType| -> Result<(), String> {
+        if t.is_dir() {
+            Err(format!("is a folder; expected {what}"))
+        } else if t.is_char_device() || t.is_block_device() {
+            Err(format!(
+                "is a device, not a file; expected {what} (a regular file, a pipe or '-' for \
+                 standard input)"
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let read_stream = |r: &mut dyn std::io::Read, hint: u64| -> Result<Vec<u8>, String> {
+        let mut bytes = Vec::new();
+        bytes
+            .try_reserve(hint.min(limit) as usize)
+            .map_err(|e| format!("cannot allocate {hint} bytes to read it: {e}"))?;
+        r.take(limit.saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(|e| format!("cannot read the file: {e}"))?;
+        if bytes.len() as u64 > limit {
+            return Err(too_big(None));
+        }
+        Ok(bytes)
+    };
+    if path.as_os_str() == "-" {
+        // Standard input redirected from a device (`< /dev/zero`) is refused like the device;
+        // a terminal is read until end of input.
+        if !std::io::stdin().is_terminal()
+            && let Ok(m) = std::fs::metadata("/dev/stdin")
+        {
+            refuse_type(m.file_type())?;
+        }
+        return read_stream(&mut std::io::stdin().lock(), 0);
+    }
+    // Inspected before opening, so that a device is never opened; checked again on the opened
+    // file in case the path changed in between.
+    let before = std::fs::metadata(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    refuse_type(before.file_type())?;
+    let mut f = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
     let meta = f
         .metadata()
         .map_err(|e| format!("cannot read the file: {e}"))?;
-    if meta.is_dir() {
-        return Err(format!("is a folder; expected {what}"));
-    }
-    if meta.len() > limit {
+    refuse_type(meta.file_type())?;
+    if meta.is_file() && meta.len() > limit {
         return Err(too_big(Some(meta.len())));
     }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    f.take(limit.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read the file: {e}"))?;
-    if bytes.len() as u64 > limit {
-        return Err(too_big(None));
-    }
-    Ok(bytes)
+    read_stream(&mut f, meta.len())
 }
 
 fn read_limited(path: &Path) -> Result<Vec<u8>, String> {

@@ -99,6 +99,9 @@ pub fn write_color_exr(path: &Path, fb: &Framebuffer) -> Result<()> {
     write_rgba_exr(path, fb.width, fb.height, &rgba)
 }
 
+/// The files [`write_aux`] writes into its folder.
+pub const AUX_FILES: [&str; 3] = ["depth_eye_prim.exr", "prim_id.png", "depth.png"];
+
 /// Depth (EXR, window depth in R, eye depth in G) and primitive id (PNG, a colour per id, and
 /// EXR with the id as a float) into `dir`.
 pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
@@ -117,9 +120,9 @@ pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
             ]
         })
         .collect();
-    write_rgba_exr(&dir.join("depth_eye_prim.exr"), fb.width, fb.height, &rgba)?;
+    write_rgba_exr(&dir.join(AUX_FILES[0]), fb.width, fb.height, &rgba)?;
     let rgb: Vec<u8> = fb.prim.iter().flat_map(|&p| id_color(p)).collect();
-    write_png_rgb8(&dir.join("prim_id.png"), fb.width, fb.height, &rgb)?;
+    write_png_rgb8(&dir.join(AUX_FILES[1]), fb.width, fb.height, &rgb)?;
     let dmax = fb
         .depth
         .iter()
@@ -140,7 +143,7 @@ pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
             [v, v, v]
         })
         .collect();
-    write_png_rgb8(&dir.join("depth.png"), fb.width, fb.height, &grey)
+    write_png_rgb8(&dir.join(AUX_FILES[2]), fb.width, fb.height, &grey)
 }
 
 /// A stable pseudo-random colour for a primitive id (black for none).

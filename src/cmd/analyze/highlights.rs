@@ -5,6 +5,7 @@
 
 use super::mach_bands::bare_view;
 use super::parse_direction;
+use crate::cmd::choice::{ComponentArg, PlacementArg};
 use analyze_highlights::{Component, Config, Input as HlInput, Placement, Report, Sweep, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
@@ -19,9 +20,9 @@ use std::process::ExitCode;
 pub struct Args {
     #[command(flatten)]
     pub common: super::Common,
-    /// What is compared: specular (the specular term alone, as the closed form assumes) or total.
-    #[arg(long, default_value = "specular")]
-    pub component: String,
+    /// What is compared (the closed form assumes the specular term alone).
+    #[arg(long, value_enum, default_value_t = ComponentArg::Specular)]
+    pub component: ComponentArg,
     /// Override every material's specular exponent n.
     #[arg(long, value_name = "N")]
     pub shininess: Option<f32>,
@@ -43,9 +44,9 @@ pub struct Args {
     #[arg(long, value_name = "n,n,...", value_delimiter = ',',
           default_values_t = [10.0f32, 20.0, 50.0, 100.0, 200.0])]
     pub sweep_shininess: Vec<f32>,
-    /// Highlight placement of the sweep: edge-midpoint, vertex or both.
-    #[arg(long, default_value = "both")]
-    pub placement: String,
+    /// Highlight placement of the sweep.
+    #[arg(long, value_enum, default_value_t = PlacementArg::Both)]
+    pub placement: PlacementArg,
     /// Image size of the sweep renders (odd, so the highlight centre is a pixel centre).
     #[arg(long, value_name = "PX", default_value_t = 201)]
     pub sweep_size: u32,
@@ -53,10 +54,9 @@ pub struct Args {
 
 /// Check the flags into a [`Config`] before any work, naming the bad flag.
 fn config(a: &Args) -> Result<Config> {
-    let component = match a.component.as_str() {
-        "specular" => Component::Specular,
-        "total" => Component::Total,
-        s => bail!("--component must be specular or total, got {s:?}"),
+    let component = match a.component {
+        ComponentArg::Specular => Component::Specular,
+        ComponentArg::Total => Component::Total,
     };
     if let Some(n) = a.shininess
         && !(n.is_finite() && n > 0.0)
@@ -81,11 +81,10 @@ fn config(a: &Args) -> Result<Config> {
                 a.sweep_size
             );
         }
-        let placements = match a.placement.as_str() {
-            "edge-midpoint" => vec![Placement::EdgeMidpoint],
-            "vertex" => vec![Placement::Vertex],
-            "both" => vec![Placement::EdgeMidpoint, Placement::Vertex],
-            s => bail!("--placement must be edge-midpoint, vertex or both, got {s:?}"),
+        let placements = match a.placement {
+            PlacementArg::EdgeMidpoint => vec![Placement::EdgeMidpoint],
+            PlacementArg::Vertex => vec![Placement::Vertex],
+            PlacementArg::Both => vec![Placement::EdgeMidpoint, Placement::Vertex],
         };
         Some(Sweep {
             segments: a.sweep_segments.clone(),
@@ -123,7 +122,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }
     let report = analyze(&HlInput { scene, options }, &cfg)?;
-    print_summary(&name, &report);
+    print_summary(&name, &report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
@@ -131,13 +130,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(name: &str, r: &Report) {
+fn print_summary(name: &str, r: &Report) -> Result<()> {
     let c = &r.comparison;
-    println!(
+    outln!(
         "highlights {name}: Gouraud against Phong, {:?} component, {}×{} px",
         r.component, r.maps.width, r.maps.height
     );
-    println!(
+    outln!(
         "  peak: Phong {:.6} at ({:.1}, {:.1}), Gouraud {:.6} at ({:.1}, {:.1})",
         c.phong_peak,
         c.phong_peak_px[0],
@@ -146,7 +145,7 @@ fn print_summary(name: &str, r: &Report) {
         c.gouraud_peak_px[0],
         c.gouraud_peak_px[1]
     );
-    println!(
+    outln!(
         "  peak_loss {:.6}, peak_shift_px {:.3}, area_lost_fraction {:.4} ({} of Phong's {} \
          half-peak px missing under Gouraud, which has {} such px)",
         r.peak_loss,
@@ -157,7 +156,7 @@ fn print_summary(name: &str, r: &Report) {
         c.area_gouraud_px
     );
     if let Some(p) = &c.prediction {
-        println!(
+        outln!(
             "  closed form {} at δ = {:.4}°, n = {}: {:.6} ({})",
             p.formula,
             p.delta_deg,
@@ -172,14 +171,14 @@ fn print_summary(name: &str, r: &Report) {
         );
     }
     let lost = r.triangles.iter().filter(|t| t.highlight_lost).count();
-    println!(
+    outln!(
         "  {} triangles reach 10% of the Phong peak; {lost} lose their half-peak highlight",
         r.triangles.len()
     );
     if !r.sweep.is_empty() {
-        println!("  sweep: placement       N     n   δ°       predicted   measured    rel. error");
+        outln!("  sweep: placement       N     n   δ°       predicted   measured    rel. error");
         for p in &r.sweep {
-            println!(
+            outln!(
                 "         {:<13} {:4} {:5} {:8.4} {:11.6} {:11.6} {}",
                 match p.placement {
                     Placement::EdgeMidpoint => "edge-midpoint",
@@ -195,16 +194,17 @@ fn print_summary(name: &str, r: &Report) {
             );
         }
         match r.sweep_worst_relative_error {
-            Some(e) => println!(
+            Some(e) => outln!(
                 "  worst relative error where the prediction exceeds {}: {e:.3e}",
                 analyze_highlights::sweep::MIN_PREDICTION
             ),
-            None => println!("  no sweep point predicts a loss above 0.02"),
+            None => outln!("  no sweep point predicts a loss above 0.02"),
         }
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<()> {
@@ -299,7 +299,7 @@ fn plots(dir: &Path, r: &Report) -> Result<()> {
         }
     }
     for p in written {
-        eprintln!("wrote {}", p.display());
+        note!("wrote {}", p.display());
     }
     Ok(())
 }

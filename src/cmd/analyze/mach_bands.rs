@@ -4,6 +4,7 @@
 //! edges marked) and maps of the jumps and of the bands.
 
 use super::parse_direction;
+use crate::cmd::choice::{ShadingArg, SignalArg};
 use analyze_mach_bands::{Axis, Config, Inhibition, Input as MbInput, Report, Signal, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
@@ -19,12 +20,12 @@ use std::process::ExitCode;
 pub struct Args {
     #[command(flatten)]
     pub common: super::Common,
-    /// Shading model: flat | gouraud | phong (default: the scene file's; gouraud for a bare mesh).
-    #[arg(long)]
-    pub shading: Option<String>,
-    /// The value analysed: luminance (of the HDR colour) or scalar (the mesh's scalar attribute).
-    #[arg(long, default_value = "luminance")]
-    pub signal: String,
+    /// Shading model (default: the scene file's; gouraud for a bare mesh).
+    #[arg(long, value_enum)]
+    pub shading: Option<ShadingArg>,
+    /// The value analysed.
+    #[arg(long, value_enum, default_value_t = SignalArg::Luminance)]
+    pub signal: SignalArg,
     /// Pixels k fitted on each side of an edge (at least 2).
     #[arg(long, value_name = "K", default_value_t = Config::DEFAULT.fit_pixels)]
     pub fit_pixels: usize,
@@ -66,10 +67,9 @@ pub fn bare_view(view_from: Option<Vec3>, light_from: Option<Vec3>) -> ViewSpec 
 
 /// Check the flags into a [`Config`] before any work, naming the bad flag.
 fn config(a: &Args) -> Result<Config> {
-    let signal = match a.signal.as_str() {
-        "luminance" => Signal::Luminance,
-        "scalar" => Signal::Scalar,
-        s => bail!("--signal must be luminance or scalar, got {s:?}"),
+    let signal = match a.signal {
+        SignalArg::Luminance => Signal::Luminance,
+        SignalArg::Scalar => Signal::Scalar,
     };
     if a.fit_pixels < 2 {
         bail!(
@@ -115,12 +115,7 @@ fn config(a: &Args) -> Result<Config> {
 /// Run `shadelab analyze mach-bands`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = config(&a)?;
-    let shading = match &a.shading {
-        Some(s) => Some(shadelab_scene::parse_shading(s).ok_or_else(|| {
-            anyhow::anyhow!("--shading must be flat, gouraud or phong, got {s:?}")
-        })?),
-        None => None,
-    };
+    let shading: Option<Shading> = a.shading.map(Into::into);
     let (name, scene, mut options) = a.common.scene(
         a.common.load()?,
         || {
@@ -142,7 +137,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         guard_inputs(j, &[input_path], false)?;
     }
     let report = analyze(&MbInput { scene, options }, &cfg)?;
-    print_summary(&name, &report);
+    print_summary(&name, &report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
@@ -150,22 +145,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(name: &str, r: &Report) {
-    println!(
+fn print_summary(name: &str, r: &Report) -> Result<()> {
+    outln!(
         "mach-bands {name}: {} shading, {}×{} px, {:?} signal",
         r.shading, r.width, r.height, r.config.signal
     );
-    println!(
+    outln!(
         "  {} mesh edges, {} crossings (k = {} px per side)",
         r.edges.len(),
         r.counts.crossings,
         r.config.fit_pixels
     );
-    println!(
+    outln!(
         "  C0 jump: max {:.6}, mean {:.6}; C1 jump: max {:.6}/px, mean {:.6}/px",
         r.c0_jump_max, r.c0_jump_mean, r.c1_jump_max, r.c1_jump_mean
     );
-    println!(
+    outln!(
         "  perceived bands at {} ppd (σ {:.2} / {:.2} px): max {:.6} (bright {:.6}, dark {:.6})",
         r.config.ppd,
         r.sigmas_px[0],
@@ -175,14 +170,15 @@ fn print_summary(name: &str, r: &Report) {
         r.perceived_undershoot_max
     );
     let c = &r.counts;
-    println!(
+    outln!(
         "  primitive changes {}: silhouette {}, internal diagonals {}, occlusion {}, \
          grazing {}, too few pixels {}, off edge {}",
         c.prim_changes, c.silhouette, c.same_face, c.occlusion, c.grazing, c.short_fit, c.off_edge
     );
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<()> {
@@ -239,7 +235,7 @@ fn plots(dir: &Path, r: &Report) -> Result<()> {
     heatmap_png(&path, w, h, &r.maps.band, Some((-m, m)))?;
     written.push(path);
     for p in written {
-        eprintln!("wrote {}", p.display());
+        note!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -13,7 +13,6 @@ pub mod silhouette;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_core::{RenderOptions, Scene};
-use shadelab_report::output::write_atomic;
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -49,8 +48,9 @@ pub enum Which {
 pub struct Common {
     /// A scene file (.toml), a mesh (.obj) or a generator name (e.g. uv-sphere-32x16).
     pub input: String,
-    /// Write the report as JSON to this file.
-    #[arg(long)]
+    /// Write the report as JSON to this file (`-` for standard output; the text summary then
+    /// goes to standard error).
+    #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
     /// Write plots (PNG and SVG) into this folder.
     #[arg(long)]
@@ -72,6 +72,9 @@ pub struct Common {
 impl Common {
     /// Load the input and check the shared flags.
     pub fn load(&self) -> Result<Input> {
+        if let Some(j) = &self.json {
+            super::io::plan_outputs(&[("--json", j)])?;
+        }
         if self.threads == 0 {
             bail!("--threads must be at least 1");
         }
@@ -134,14 +137,11 @@ impl Common {
         Ok((name, scene, opts))
     }
 
-    /// Write `report` as pretty JSON to `--json`, if given.
+    /// Write `report` as pretty JSON to `--json`, if given (`-`: standard output).
     pub fn write_json<T: serde::Serialize>(&self, report: &T) -> Result<()> {
-        if let Some(p) = &self.json {
-            let text = serde_json::to_string_pretty(report).context("serialising the report")?;
-            write_atomic(p, text.as_bytes())?;
-            eprintln!("wrote {}", p.display());
-        }
-        Ok(())
+        let mut json = super::io::JsonOut::new(self.json.as_deref(), 1);
+        json.emit(report)?;
+        json.finish()
     }
 
     /// The plots folder, if `--plots` was given (created).

@@ -5,6 +5,7 @@
 //! and Gouraud / flat renders with the flagged vertices marked.
 
 use super::parse_vec3;
+use crate::cmd::choice::VertexNormalsArg;
 use analyze_normals::{
     Config, Error as NormalsError, Input as NormalsInput, Report, VertexNormals,
 };
@@ -39,10 +40,9 @@ const BINS: usize = 40;
 pub struct Args {
     #[command(flatten)]
     pub common: super::Common,
-    /// Vertex normals under test: given (the mesh's own) | uniform | area | angle | max
-    /// (recomputed on the welded mesh).
-    #[arg(long, value_name = "W", default_value = "given")]
-    pub vertex_normals: String,
+    /// Vertex normals under test (recomputed ones on the welded mesh).
+    #[arg(long, value_name = "W", value_enum, default_value_t = VertexNormalsArg::Given)]
+    pub vertex_normals: VertexNormalsArg,
     /// Least facet variation (degrees, in (0, 180]) of a vertex flagged as hiding geometry.
     #[arg(long, value_name = "DEG", default_value_t = analyze_normals::HIDDEN_MIN_FACET_VARIATION_RAD.to_degrees())]
     pub facet_threshold_deg: f64,
@@ -107,14 +107,12 @@ fn flag_of(field: &str) -> &'static str {
 
 /// Parse and check the flags into a configuration, before any work.
 fn config_of(a: &Args) -> Result<Config> {
-    let vertex_normals = match a.vertex_normals.as_str() {
-        "given" => VertexNormals::Given,
-        s => match Weighting::parse(s) {
-            Some(w) => VertexNormals::Recomputed(w),
-            None => {
-                bail!("--vertex-normals: expected given, uniform, area, angle or max, got {s:?}")
-            }
-        },
+    let vertex_normals = match a.vertex_normals {
+        VertexNormalsArg::Given => VertexNormals::Given,
+        VertexNormalsArg::Uniform => VertexNormals::Recomputed(Weighting::Uniform),
+        VertexNormalsArg::Area => VertexNormals::Recomputed(Weighting::Area),
+        VertexNormalsArg::Angle => VertexNormals::Recomputed(Weighting::Angle),
+        VertexNormalsArg::Max => VertexNormals::Recomputed(Weighting::Max),
     };
     let t = a.facet_threshold_deg;
     if !(t.is_finite() && t > 0.0 && t <= 180.0) {
@@ -208,7 +206,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ..options
         };
         renders(dir, scene, &options, mesh_index, &report)?;
-        eprintln!("wrote plots to {}", dir.display());
+        note!("wrote plots to {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -470,7 +468,7 @@ fn renders(
         write_png_rgb8(&dir.join(file), fb.width, fb.height, &rgb)?;
     }
     if r.flagged_vertices > 0 {
-        eprintln!(
+        note!(
             "marked {visible} visible flagged vertex(es) in render_gouraud.png and render_flat.png"
         );
     }

@@ -87,26 +87,26 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let report =
         analyze_perspective::analyze(&input, &Config::DEFAULT).context("perspective analysis")?;
-    print_summary(&report);
+    print_summary(&report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         let n = plots(dir, &report)?;
-        eprintln!("wrote {n} plot files to {}", dir.display());
+        note!("wrote {n} plot files to {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(r: &Report) {
-    println!(
+fn print_summary(r: &Report) -> Result<()> {
+    outln!(
         "perspective distortion of {} ({}×{}, {})",
         r.input, r.width, r.height, r.projection
     );
-    println!("  attribute: {}", r.attribute);
-    println!(
+    outln!("  attribute: {}", r.attribute);
+    outln!(
         "  attribute |affine − perspective|: max {:.5}, mean {:.5} over {} pixels",
         r.max_error, r.mean_error, r.attribute_map.pixels
     );
-    println!(
+    outln!(
         "  depth ratio: max ρ = {:.4}, closed form (√ρ − 1)/(√ρ + 1) = {:.5}; worst normalised \
          triangle error {:.5}; {} of {} triangles above the closed form",
         r.max_rho,
@@ -115,7 +115,7 @@ fn print_summary(r: &Report) {
         r.bound_violations,
         r.triangles_total
     );
-    println!(
+    outln!(
         "  Gouraud intensity: max {:.5}, mean {:.6}; Phong lighting: max {:.5}, mean {:.6}; Phong \
          normal: max {:.4}°, mean {:.5}°",
         r.gouraud_intensity.max,
@@ -126,17 +126,18 @@ fn print_summary(r: &Report) {
         r.phong_normal_deg.mean
     );
     if !r.by_rho.is_empty() {
-        println!("  ρ bin            triangles   max error/range   closed form at top");
+        outln!("  ρ bin            triangles   max error/range   closed form at top");
         for b in &r.by_rho {
-            println!(
+            outln!(
                 "  {:7.3}–{:<7.3}  {:9}   {:15.5}   {:18.5}",
                 b.rho_lo, b.rho_hi, b.triangles, b.max_normalized_error, b.closed_form_hi
             );
         }
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<usize> {
@@ -154,7 +155,7 @@ fn plots(dir: &Path, r: &Report) -> Result<usize> {
             map,
             None,
         )?;
-        eprintln!("  {stem}.png: colour scale {lo:.3e} (dark) to {hi:.3e} (yellow)");
+        note!("  {stem}.png: colour scale {lo:.3e} (dark) to {hi:.3e} (yellow)");
         n += 1;
     }
     let scatter: Vec<(f64, f64)> = r

@@ -2,6 +2,7 @@
 //! view axis through K angles, drawn by the scanline walk and triangulated along both diagonals.
 
 use super::parse_vec3;
+use crate::cmd::choice::QuantityArg;
 use super::silhouette::view_with;
 use analyze_rotation::{Config, Input as RInput, Quantity, Report};
 use anyhow::{Context, Result, bail};
@@ -29,9 +30,9 @@ pub struct Args {
     /// An object-space point to follow (repeatable); default: face centroids.
     #[arg(long = "point", value_name = "X,Y,Z", value_parser = parse_vec3)]
     pub points: Vec<Vec3>,
-    /// What to follow: auto (scalars if the mesh has them), scalar, gouraud.
-    #[arg(long, default_value = "auto")]
-    pub quantity: String,
+    /// What to follow.
+    #[arg(long, value_enum, default_value_t = QuantityArg::Auto)]
+    pub quantity: QuantityArg,
     /// Direction from the mesh toward the eye for a bare mesh (the rotation axis).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
     pub view_from: Option<Vec3>,
@@ -51,11 +52,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if !(a.sweep_deg.is_finite() && a.sweep_deg > 0.0 && a.sweep_deg <= 360.0) {
         bail!("--sweep-deg must be in (0, 360], got {}", a.sweep_deg);
     }
-    let quantity = match a.quantity.as_str() {
-        "auto" => Quantity::Auto,
-        "scalar" => Quantity::Scalar,
-        "gouraud" => Quantity::GouraudLuminance,
-        other => bail!("--quantity must be auto, scalar or gouraud, got {other:?}"),
+    let quantity = match a.quantity {
+        QuantityArg::Auto => Quantity::Auto,
+        QuantityArg::Scalar => Quantity::Scalar,
+        QuantityArg::Gouraud => Quantity::GouraudLuminance,
     };
     let (name, scene, options) = a.common.scene(
         a.common.load()?,
@@ -80,17 +80,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
         quantity,
     };
     let report = analyze_rotation::analyze(&input, &config).context("rotation analysis")?;
-    print_summary(&report);
+    print_summary(&report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         let n = plots(dir, &report)?;
-        eprintln!("wrote {n} plot files to {}", dir.display());
+        note!("wrote {n} plot files to {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(r: &Report) {
-    println!(
+fn print_summary(r: &Report) -> Result<()> {
+    outln!(
         "rotation dependence of {} ({}×{}, {}), {} frames over {:.0}°",
         r.input,
         r.width,
@@ -99,27 +99,27 @@ fn print_summary(r: &Report) {
         r.angles_deg.len(),
         r.angles_deg.len() as f64 * r.angles_deg.get(1).copied().unwrap_or(0.0)
     );
-    println!(
+    outln!(
         "  following {} at {} points; {}",
         r.quantity,
         r.points.len(),
         r.evaluation
     );
-    println!("  mode                 max range   max std   max flicker   (pixel: range, flicker)");
+    outln!("  mode                 max range   max std   max flicker   (pixel: range, flicker)");
     for m in &r.modes {
-        println!(
+        outln!(
             "  {:18}  {:10.5}  {:8.5}  {:12.5}   ({:.5}, {:.5})",
             m.mode, m.max_range, m.max_std, m.max_flicker, m.pixel_max_range, m.pixel_max_flicker
         );
     }
-    println!(
+    outln!(
         "  split disagreement (V0V2 vs V1V3): {:.5}",
         r.split_disagreement
     );
     for (i, p) in r.points.iter().take(4).enumerate() {
         let s = &p.tracks[0].values;
         let vals: Vec<String> = s.iter().take(8).map(|v| format!("{v:.3}")).collect();
-        println!(
+        outln!(
             "  point {i} ({:.3}, {:.3}, {:.3}) face {}: scanline values {}{}",
             p.object[0],
             p.object[1],
@@ -130,8 +130,9 @@ fn print_summary(r: &Report) {
         );
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<usize> {

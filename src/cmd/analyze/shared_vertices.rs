@@ -2,6 +2,7 @@
 //! shading jump at each under the scene's lighting, the cracks and double hits they leave in the
 //! render, jump profiles along every T-edge (`--plots`), and the repaired mesh (`--fix OUT.obj`).
 
+use crate::cmd::choice::ShadingArg;
 use analyze_shared_vertices::{Config, Input as SvInput, JumpModel, Report, analyze};
 use anyhow::{Result, bail};
 use shadelab_core::Shading;
@@ -23,10 +24,10 @@ const MAX_PLOTTED_EDGES: usize = 24;
 pub struct Args {
     #[command(flatten)]
     pub common: super::Common,
-    /// Shading model: flat, gouraud or phong (default: gouraud for a bare mesh, the scene's own
+    /// Shading model (default: gouraud for a bare mesh, the scene's own
     /// for a scene file).
-    #[arg(long)]
-    pub shading: Option<String>,
+    #[arg(long, value_enum)]
+    pub shading: Option<ShadingArg>,
     /// Weld tolerance relative to the bounding-box diagonal.
     #[arg(long, default_value_t = Config::DEFAULT.weld_rel_tol)]
     pub weld_tol: f32,
@@ -66,13 +67,7 @@ fn config(a: &Args) -> Result<(Config, Option<Shading>)> {
             a.profile_samples
         );
     }
-    let shading = match a.shading.as_deref() {
-        None => None,
-        Some("flat") => Some(Shading::Flat),
-        Some("gouraud") => Some(Shading::Gouraud),
-        Some("phong") => Some(Shading::Phong),
-        Some(s) => bail!("--shading must be flat, gouraud or phong, got {s:?}"),
-    };
+    let shading: Option<Shading> = a.shading.map(Into::into);
     Ok((
         Config {
             weld_rel_tol: a.weld_tol,
@@ -114,7 +109,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let fix_mesh = a.fix.as_ref().map(|_| scene.meshes[0].clone());
     let report = analyze(&SvInput { scene, options }, &cfg)?;
-    print_summary(&name, &report);
+    print_summary(&name, &report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
@@ -122,7 +117,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let (Some(out), Some(mesh)) = (&a.fix, fix_mesh) {
         let r = split_t_junctions(&mesh, &cfg.topology());
         write_atomic(out, obj_to_string(&r.mesh).as_bytes())?;
-        println!(
+        outln!(
             "fixed: split {} edges at {} T-vertices, retriangulated {} faces ({} forced slivers, \
              {} T-junctions left) -> {}",
             r.split_edges,
@@ -133,34 +128,34 @@ pub fn run(a: Args) -> Result<ExitCode> {
             out.display()
         );
         if !r.mesh.scalars.is_empty() {
-            println!("  note: OBJ has no scalar records; the mesh's scalars are not written");
+            outln!("  note: OBJ has no scalar records; the mesh's scalars are not written");
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(name: &str, r: &Report) {
+fn print_summary(name: &str, r: &Report) -> Result<()> {
     let model = match r.jump_model {
         JumpModel::Gouraud => "Gouraud colour",
         JumpModel::Phong => "Phong (normal interpolation)",
     };
-    println!(
+    outln!(
         "shared-vertices {name}: {} shading, jump = {model} I(C) − [(1 − t) I(A) + t I(B)]",
         r.shading
     );
-    println!("  t_vertices         {}", r.t_vertices);
-    println!("  t_edges            {}", r.t_edges);
-    println!("  max |jump|         {:.6}", r.max_abs_jump);
-    println!("  max normal jump    {:.4}°", r.max_normal_jump_deg);
-    println!("  crack_pixels       {}", r.crack_pixels);
-    println!("  double_hit_pixels  {}", r.double_hit_pixels);
+    outln!("  t_vertices         {}", r.t_vertices);
+    outln!("  t_edges            {}", r.t_edges);
+    outln!("  max |jump|         {:.6}", r.max_abs_jump);
+    outln!("  max normal jump    {:.4}°", r.max_normal_jump_deg);
+    outln!("  crack_pixels       {}", r.crack_pixels);
+    outln!("  double_hit_pixels  {}", r.double_hit_pixels);
     if r.unattributed_pixels > 0 {
-        println!("  unattributed px    {}", r.unattributed_pixels);
+        outln!("  unattributed px    {}", r.unattributed_pixels);
     }
     if !r.vertices.is_empty() {
-        println!("  vertex  face  edge         t        jump        normal°   cracks  doubles");
+        outln!("  vertex  face  edge         t        jump        normal°   cracks  doubles");
         for v in r.vertices.iter().take(MAX_PRINTED) {
-            println!(
+            outln!(
                 "  {:<6}  {:<4}  {:<11}  {:<7.4}  {:>+10.6}  {:>8.4}  {:>6}  {:>7}",
                 v.vertex,
                 v.face,
@@ -173,7 +168,7 @@ fn print_summary(name: &str, r: &Report) {
             );
         }
         if r.vertex_records > MAX_PRINTED {
-            println!(
+            outln!(
                 "  … {} more ({} in the JSON)",
                 r.vertex_records - MAX_PRINTED,
                 r.vertices.len()
@@ -181,8 +176,9 @@ fn print_summary(name: &str, r: &Report) {
         }
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<()> {
@@ -234,7 +230,7 @@ fn plots(dir: &Path, r: &Report) -> Result<()> {
         written.push(path);
     }
     for p in &written {
-        eprintln!("wrote {}", p.display());
+        note!("wrote {}", p.display());
     }
     Ok(())
 }

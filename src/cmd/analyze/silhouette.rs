@@ -125,21 +125,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
         reference,
     };
     let report = analyze_silhouette::analyze(&input, &config)?;
-    print_summary(&report);
+    print_summary(&report)?;
     a.common.write_json(&report)?;
     if let Some(dir) = a.common.plots_dir()? {
         let written = plots(dir, &report)?;
-        eprintln!("wrote {} plot files to {}", written, dir.display());
+        note!("wrote {} plot files to {}", written, dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(r: &Report) {
-    println!(
+fn print_summary(r: &Report) -> Result<()> {
+    outln!(
         "silhouette of {} against {} ({}×{}, {})",
         r.input, r.reference, r.width, r.height, r.projection
     );
-    println!(
+    outln!(
         "  max deviation {:.4} px, mean {:.4} px (input→reference max {:.4} mean {:.4}; \
          reference→input max {:.4} mean {:.4})",
         r.max_deviation_px,
@@ -150,37 +150,37 @@ fn print_summary(r: &Report) {
         r.reference_to_input.mean_px
     );
     match (r.n, r.closed_form_px) {
-        (Some(n), Some(cf)) => println!(
+        (Some(n), Some(cf)) => outln!(
             "  outline radius r = {:.2} px; N = {n}: r(1 − cos(π/N)) = {cf:.4} px",
             r.radius_px
         ),
-        _ => println!("  outline radius r = {:.2} px", r.radius_px),
+        _ => outln!("  outline radius r = {:.2} px", r.radius_px),
     }
     if let Some(iou) = r.coverage_iou {
-        println!("  coverage overlap with the reference (IoU) {iou:.4}");
+        outln!("  coverage overlap with the reference (IoU) {iou:.4}");
     }
     let t = &r.turning;
     if t.count > 0 {
-        print!(
+        out!(
             "  turning angles at {} outline vertices: mean {:.3}°, min {:.3}°, max {:.3}°",
             t.count, t.mean_deg, t.min_deg, t.max_deg
         );
         match t.regular_polygon_deg {
-            Some(d) => println!(" (regular N-gon: {d:.3}°)"),
-            None => println!(),
+            Some(d) => outln!(" (regular N-gon: {d:.3}°)"),
+            None => outln!(),
         }
     }
     if !r.sweep.is_empty() {
-        println!("  sweep:     N   max dev px   r(1−cos(π/N))   mean dev px");
+        outln!("  sweep:     N   max dev px   r(1−cos(π/N))   mean dev px");
         for s in &r.sweep {
-            println!(
+            outln!(
                 "         {:5}   {:10.4}   {:13.4}   {:11.4}",
                 s.n, s.max_deviation_px, s.closed_form_px, s.mean_deviation_px
             );
         }
     }
     if let Some(t) = &r.target {
-        print!(
+        out!(
             "  target ε = {} px: N ≥ π/acos(1 − ε/r) = {}; rendered {}: {:.4} px ({})",
             t.eps_px,
             t.n_needed,
@@ -193,13 +193,14 @@ fn print_summary(r: &Report) {
             }
         );
         match &t.at_n_minus_1 {
-            Some(b) => println!("; {}: {:.4} px", b.mesh, b.max_deviation_px),
-            None => println!(),
+            Some(b) => outln!("; {}: {:.4} px", b.mesh, b.max_deviation_px),
+            None => outln!(),
         }
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
+    Ok(())
 }
 
 fn plots(dir: &Path, r: &Report) -> Result<usize> {

@@ -1,0 +1,155 @@
+//! The enumerated flags as clap `ValueEnum`s, so that `--help` lists every choice and a wrong
+//! value is refused by clap with the list; each maps onto the library's own type.
+
+use clap::ValueEnum;
+
+/// `--shading`: the shading model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    /// One colour per face (its facet normal).
+    Flat,
+    /// Colours at the vertices, interpolated.
+    Gouraud,
+    /// Normals interpolated, the model evaluated per pixel.
+    Phong,
+}
+
+impl From<ShadingArg> for shadelab_core::Shading {
+    fn from(s: ShadingArg) -> Self {
+        match s {
+            ShadingArg::Flat => Self::Flat,
+            ShadingArg::Gouraud => Self::Gouraud,
+            ShadingArg::Phong => Self::Phong,
+        }
+    }
+}
+
+/// `--interpolation`: how attributes are interpolated across a triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InterpolationArg {
+    /// Perspective-correct (divided by w).
+    Perspective,
+    /// Affine in screen space (the classic Gouraud/Phong hardware).
+    Affine,
+}
+
+impl From<InterpolationArg> for shadelab_core::Interpolation {
+    fn from(s: InterpolationArg) -> Self {
+        match s {
+            InterpolationArg::Perspective => Self::Perspective,
+            InterpolationArg::Affine => Self::Affine,
+        }
+    }
+}
+
+/// `--weighting`: how face normals are weighted into a vertex normal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum WeightingArg {
+    /// Weight 1 per incident face.
+    Uniform,
+    /// Weight = face area.
+    Area,
+    /// Weight = the corner's interior angle.
+    Angle,
+    /// Max's weights, exact for vertices on a sphere.
+    Max,
+}
+
+impl From<WeightingArg> for shadelab_mesh::normals::Weighting {
+    fn from(w: WeightingArg) -> Self {
+        match w {
+            WeightingArg::Uniform => Self::Uniform,
+            WeightingArg::Area => Self::Area,
+            WeightingArg::Angle => Self::Angle,
+            WeightingArg::Max => Self::Max,
+        }
+    }
+}
+
+/// `--deny`: the lowest severity that makes the exit status 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SeverityArg {
+    /// Errors only.
+    Error,
+    /// Warnings and errors.
+    Warning,
+    /// Every finding.
+    Note,
+}
+
+impl From<SeverityArg> for shadelab_lint::Severity {
+    fn from(s: SeverityArg) -> Self {
+        match s {
+            SeverityArg::Error => Self::Error,
+            SeverityArg::Warning => Self::Warning,
+            SeverityArg::Note => Self::Note,
+        }
+    }
+}
+
+/// `--color`: colour in diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, ValueEnum)]
+pub enum ColorChoice {
+    /// On a terminal, unless `NO_COLOR` is set to a non-empty value.
+    #[default]
+    Auto,
+    /// Always (also into pipes and files).
+    Always,
+    /// Never.
+    Never,
+}
+
+/// `analyze highlights --component`: what is compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ComponentArg {
+    /// The specular term alone, as the closed form assumes.
+    Specular,
+    /// The total colour.
+    Total,
+}
+
+/// `analyze highlights --placement`: where the sweep puts the highlight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PlacementArg {
+    /// At an edge midpoint (the worst case for Gouraud).
+    EdgeMidpoint,
+    /// At a vertex (the best case).
+    Vertex,
+    /// Both.
+    Both,
+}
+
+/// `analyze mach-bands --signal`: the value analysed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SignalArg {
+    /// Luminance of the HDR colour.
+    Luminance,
+    /// The mesh's scalar attribute.
+    Scalar,
+}
+
+/// `analyze normals --vertex-normals`: the vertex normals under test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum VertexNormalsArg {
+    /// The mesh's own.
+    Given,
+    /// Recomputed on the welded mesh, weight 1 per face.
+    Uniform,
+    /// Recomputed, area-weighted.
+    Area,
+    /// Recomputed, angle-weighted.
+    Angle,
+    /// Recomputed with Max's weights.
+    Max,
+}
+
+/// `analyze rotation --quantity`: what is followed as the mesh turns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum QuantityArg {
+    /// The scalars if the mesh has them, else Gouraud luminance.
+    Auto,
+    /// The mesh's scalar attribute.
+    Scalar,
+    /// Gouraud luminance.
+    Gouraud,
+}
