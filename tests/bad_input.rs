@@ -294,10 +294,7 @@ fn cases() -> Vec<Case> {
         Case {
             class: "unreadable / dir-as-file",
             tried: "mesh is /dev/urandom (refused before reading)".into(),
-            files: vec![(
-                "scene.toml",
-                text(&scene_with("mesh.obj", "/dev/urandom")),
-            )],
+            files: vec![("scene.toml", text(&scene_with("mesh.obj", "/dev/urandom")))],
             args: render_args(&[]),
             env: vec![],
             expect: Reject(&["/dev/urandom", "is a device, not a file"]),

@@ -41,7 +41,12 @@ fn cli_lint_t_junction_patch_prints_a_located_warning_and_passes_deny_error() {
 
 #[test]
 fn cli_lint_json_counts_every_finding() {
-    let o = shadelab(&["lint", s(&fixture("meshes/t-junction-patch.obj")), "--json", "-"]);
+    let o = shadelab(&[
+        "lint",
+        s(&fixture("meshes/t-junction-patch.obj")),
+        "--json",
+        "-",
+    ]);
     assert_eq!(o.status.code(), Some(0));
     let v = json(&o);
     assert_eq!(v["warnings"], 1);

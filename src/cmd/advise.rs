@@ -2,9 +2,9 @@
 //! viewing distance, predicted by closed forms and verified by rendering at N/2, N and 2N
 //! (see `shadelab_advise` for the formulas).
 
+use super::io::{JsonOut, finding_status};
 use anyhow::{Context, Result, bail};
 use shadelab_advise::{Request, advise};
-use super::io::{JsonOut, finding_status};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -86,12 +86,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
     {
         outln!(
             "sphere of {} px diameter (r = {} px), n = {}, {} px/deg: use N = {} ({})",
-            a.size, adv.radius_px, a.shininess, a.ppd, adv.n_recommended, adv.mesh
+            a.size,
+            adv.radius_px,
+            a.shininess,
+            a.ppd,
+            adv.n_recommended,
+            adv.mesh
         );
         for c in &adv.criteria {
             outln!(
                 "  {:<10} needs N >= {:<4} ({}; threshold {:.4})",
-                c.name, c.n_needed, c.formula, c.threshold
+                c.name,
+                c.n_needed,
+                c.formula,
+                c.threshold
             );
             for k in &c.checks {
                 outln!(

@@ -94,6 +94,14 @@ pub fn collect_files(paths: &[PathBuf], shard: Option<Shard>) -> Result<Vec<Path
     Ok(files)
 }
 
+/// How many objects the JSON will be taken to hold: one (pretty) for a single file named on its
+/// own, several (JSON lines) for a folder, several paths or a shard, whatever the count they
+/// come to, so that a batch's output has one form.
+pub fn json_inputs(paths: &[PathBuf], shard: Option<Shard>, files: usize) -> usize {
+    let single = paths.len() == 1 && shard.is_none() && !paths[0].is_dir();
+    if single { 1 } else { files.max(2) }
+}
+
 /// Worker threads for `--threads` (default: every core).
 pub fn threads(flag: Option<usize>) -> Result<usize> {
     match flag {
@@ -113,7 +121,8 @@ pub fn run<T: Send>(
 ) -> Result<Vec<T>> {
     let show = files.len() > 1 && std::io::stderr().is_terminal() && !crate::cmd::io::quiet();
     let bar = show.then(|| {
-        let b = ProgressBar::with_draw_target(Some(files.len() as u64), ProgressDrawTarget::stderr());
+        let b =
+            ProgressBar::with_draw_target(Some(files.len() as u64), ProgressDrawTarget::stderr());
         if let Ok(style) =
             ProgressStyle::with_template("{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len}")
         {

@@ -1,10 +1,10 @@
 //! `shadelab compare A B`: coverage mismatch, absolute differences and FLIP (LDR, and HDR for
 //! EXR inputs) between two PNG or EXR images, with an optional FLIP heat map.
 
+use super::io::JsonOut;
 use anyhow::{Context, Result};
 use shadelab_report::compare::{self, CompareConfig};
 use shadelab_report::images::read_image;
-use super::io::JsonOut;
 use shadelab_report::output::{Deferred, guard_inputs};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -80,7 +80,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         outln!(
             "LDR-FLIP mean {:.6} median {:.6} max {:.6} (ppd {:.2})",
-            c.flip_ldr.mean, c.flip_ldr.median, c.flip_ldr.max, c.ppd
+            c.flip_ldr.mean,
+            c.flip_ldr.median,
+            c.flip_ldr.max,
+            c.ppd
         );
         if let Some(h) = &c.flip_hdr {
             outln!(

@@ -161,4 +161,3 @@ macro_rules! out {
 macro_rules! note {
     ($($t:tt)*) => { $crate::cmd::io::note(format_args!($($t)*)) };
 }
-

@@ -126,7 +126,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let threads = batch::threads(a.threads)?;
     let files = batch::collect_files(&a.meshes, a.shard)?;
     if a.fix.is_some() && (files.len() != 1 || a.meshes.len() != 1) {
-        bail!("--fix repairs one mesh; give exactly one mesh file (got {})", files.len());
+        bail!(
+            "--fix repairs one mesh; give exactly one mesh file (got {})",
+            files.len()
+        );
     }
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
     if let Some(j) = &a.json {
@@ -140,16 +143,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for (_, out) in &outputs {
         guard_inputs(out, &inputs, a.force && Some(*out) == a.fix.as_deref())?;
     }
-    let mut json = JsonOut::new(a.json.as_deref(), files.len());
+    let mut json = JsonOut::new(
+        a.json.as_deref(),
+        batch::json_inputs(&a.meshes, a.shard, files.len()),
+    );
     let color = super::use_color(!json.to_stdout() && std::io::stdout().is_terminal());
     let held = Deferred::begin();
     // --fix writes on this thread (so its rename is held with the JSON's); a batch runs in parallel.
     let results = if a.fix.is_some() {
         vec![lint_file(&a, &cfg, deny, &files[0], color)?]
     } else {
-        batch::run(&files, threads, "lint", |f| lint_file(&a, &cfg, deny, f, color))?
-            .into_iter()
-            .collect::<Result<Vec<_>>>()?
+        batch::run(&files, threads, "lint", |f| {
+            lint_file(&a, &cfg, deny, f, color)
+        })?
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?
     };
     let mut worst = SUCCESS;
     let (mut errors, mut warnings, mut notes, mut flagged) = (0, 0, 0, 0);
@@ -174,7 +182,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             plural(errors, "error"),
             plural(warnings, "warning"),
             plural(notes, "note"),
-            if flagged == 1 { "1 mesh".to_string() } else { format!("{flagged} meshes") },
+            if flagged == 1 {
+                "1 mesh".to_string()
+            } else {
+                format!("{flagged} meshes")
+            },
             deny.name()
         );
         if json_to_stdout {
@@ -188,7 +200,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
 
 /// Lint one file into its text, JSON and status (2: unreadable; 1: a finding at or above
 /// `deny`, a file that is not a valid mesh included; 0 otherwise).
-fn lint_file(a: &Args, cfg: &LintConfig, deny: Severity, path: &Path, color: bool) -> Result<Linted> {
+fn lint_file(
+    a: &Args,
+    cfg: &LintConfig,
+    deny: Severity,
+    path: &Path,
+    color: bool,
+) -> Result<Linted> {
     let file = path.display().to_string();
     let mut text = String::new();
     // An unreadable file is an I/O error (status 2), reported in the same form.
@@ -268,12 +286,23 @@ fn lint_file(a: &Args, cfg: &LintConfig, deny: Severity, path: &Path, color: boo
             "note: {file} has no normals (vn); the normal checks judge area-weighted averages"
         );
     }
-    emit(&mut text, &file, &report, lines.as_ref(), fix_line.as_deref(), color);
+    emit(
+        &mut text,
+        &file,
+        &report,
+        lines.as_ref(),
+        fix_line.as_deref(),
+        color,
+    );
     let judged = status_report.as_ref().unwrap_or(&report);
     Ok(Linted {
         json: json_of(&file, &report, fix_line.as_deref()),
         text,
-        status: if judged.reaches(deny) { FINDING } else { SUCCESS },
+        status: if judged.reaches(deny) {
+            FINDING
+        } else {
+            SUCCESS
+        },
         report,
     })
 }
@@ -385,7 +414,9 @@ fn emit(
                 (Some(v), Some(line)) if f.faces.len() <= 1 => {
                     w!(
                         "   = at ({}, {}, {}): vertex {v}, `v` record on line {line}",
-                        p[0], p[1], p[2]
+                        p[0],
+                        p[1],
+                        p[2]
                     )
                 }
                 _ => w!("   = at ({}, {}, {})", p[0], p[1], p[2]),

@@ -5,11 +5,11 @@
 use super::batch::{self, Shard};
 use super::io::{ERROR, JsonOut, SUCCESS};
 use anyhow::{Context, Result};
-use std::fmt::Write as _;
-use std::path::Path;
 use serde_json::json;
 use shadelab_mesh::obj::{NormalsSource, load_obj};
 use shadelab_mesh::topology::{TopologyOptions, topology};
+use std::fmt::Write as _;
+use std::path::Path;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -57,7 +57,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
         shadelab_report::output::guard_inputs(j, &inputs, false)?;
     }
-    let mut json = JsonOut::new(a.json.as_deref(), files.len());
+    let mut json = JsonOut::new(
+        a.json.as_deref(),
+        batch::json_inputs(&a.meshes, a.shard, files.len()),
+    );
     let results = batch::run(&files, threads, "mesh-info", |f| info(&a, f))?;
     let mut status = SUCCESS;
     let mut unreadable = 0;
@@ -163,7 +166,11 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
     for t in listed {
         w!(
             "    T-vertex {} on edge ({}, {}) at t = {} {}",
-            t.vertex, t.edge.0, t.edge.1, t.t, t.position
+            t.vertex,
+            t.edge.0,
+            t.edge.1,
+            t.t,
+            t.position
         );
     }
     if listed.len() < r.t_junctions.len() {

@@ -1,8 +1,8 @@
 //! `shadelab normals MESH.obj --weighting W [--crease-deg A] -o OUT.obj`: recompute a mesh's
 //! vertex normals (uniform, area, angle or Max weights; optional crease splitting) and write it.
 
-use anyhow::{Result, bail};
 use super::choice::WeightingArg;
+use anyhow::{Result, bail};
 use shadelab_mesh::normals::{Weighting, vertex_normals, with_crease};
 use shadelab_mesh::obj::{load_obj, obj_to_string};
 use shadelab_report::output::{guard_inputs, write_atomic};

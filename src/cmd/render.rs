@@ -1,10 +1,10 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
+use super::choice::{InterpolationArg, ShadingArg};
+use super::io::JsonOut;
 use anyhow::{Result, bail};
 use shadelab_core::Renderer;
 use shadelab_report::images::{self, Encoding8};
-use super::choice::{InterpolationArg, ShadingArg};
-use super::io::JsonOut;
 use shadelab_report::output::{Deferred, guard_inputs};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -125,7 +125,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .flat_map(|d| images::AUX_FILES.map(|f| d.join(f)))
         .collect();
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
-    for (flag, p) in [("-o", &a.output), ("--exr", &a.exr), ("--stats-json", &a.stats_json)] {
+    for (flag, p) in [
+        ("-o", &a.output),
+        ("--exr", &a.exr),
+        ("--stats-json", &a.stats_json),
+    ] {
         if let Some(p) = p {
             outputs.push((flag, p.as_path()));
         }
@@ -200,7 +204,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     held.commit()?;
     note!(
         "rendered {}×{} ({} covered pixels, {} triangles) in {:.2} ms (median of {})",
-        fb.width, fb.height, covered, out.stats.triangles, median, a.repeat
+        fb.width,
+        fb.height,
+        covered,
+        out.stats.triangles,
+        median,
+        a.repeat
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -35,7 +35,29 @@ fn pixel_count(width: u32, height: u32) -> Option<usize> {
         .filter(|&n| n > 0)
 }
 
+/// Bytes the buffers take per pixel (colour, depth, primitive id, coverage, scalar, eye depth).
+pub const BYTES_PER_PIXEL: usize = std::mem::size_of::<Vec3>()
+    + std::mem::size_of::<f32>()
+    + std::mem::size_of::<u32>()
+    + std::mem::size_of::<u8>()
+    + std::mem::size_of::<f32>()
+    + std::mem::size_of::<f32>();
+
 impl Framebuffer {
+    /// Check that buffers of `width × height` pixels can be had, beyond what `self` (if any)
+    /// already holds: the address space is reserved and released at once, untouched, so it costs
+    /// no memory, and a frame too large for the process (`RLIMIT_AS`, `ulimit -v`, the allocator's
+    /// own limits) is an error — `Err(bytes)` with the bytes asked for — instead of an abort in
+    /// the allocator. The buffers are then allocated as before (zeroed pages first touched by the
+    /// renderer).
+    pub(crate) fn check_room(current: Option<&Self>, width: u32, height: u32) -> Result<(), u64> {
+        let n = width as usize * height as usize;
+        let have = current.map_or(0, |f| f.color.capacity().min(f.coverage.capacity()));
+        let bytes = n.saturating_sub(have).saturating_mul(BYTES_PER_PIXEL);
+        let mut probe: Vec<u8> = Vec::new();
+        probe.try_reserve_exact(bytes).map_err(|_| bytes as u64)
+    }
+
     /// Buffers cleared to `background`, or `None` if `width * height` is zero or overflows.
     pub fn new(width: u32, height: u32, background: Vec3) -> Option<Self> {
         let n = pixel_count(width, height)?;

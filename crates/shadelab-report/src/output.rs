@@ -89,7 +89,39 @@ pub fn resolve(path: &Path) -> Result<Target> {
     if path.as_os_str().is_empty() {
         bail!("an empty output path; give a file name or '-' for standard output");
     }
-    // Follow a chain of links by hand so that a dangling one names the file it will create.
+    // The process's own descriptors (`/dev/stdout`, `/dev/fd/1`, `/proc/self/fd/1`) are streams
+    // whatever they are open on: replacing the file behind one would bypass the descriptor.
+    if ["/dev/stdout", "/dev/stderr", "/dev/fd/", "/proc/self/fd/"]
+        .iter()
+        .any(|d| path.starts_with(d))
+    {
+        return Ok(Target::Stream(path.to_path_buf()));
+    }
+    // An existing path, through every link (the kernel's resolution, which also knows the magic
+    // links of /proc).
+    match std::fs::metadata(path) {
+        Ok(meta) => {
+            let t = meta.file_type();
+            if t.is_dir() {
+                bail!("{} is a folder; give a file name", path.display());
+            }
+            if t.is_block_device() {
+                bail!(
+                    "{} is a block device; refusing to write an output onto it",
+                    path.display()
+                );
+            }
+            if t.is_fifo() || t.is_char_device() || t.is_socket() {
+                return Ok(Target::Stream(path.to_path_buf()));
+            }
+            let c = std::fs::canonicalize(path)
+                .with_context(|| format!("resolving {}", path.display()))?;
+            return Ok(Target::File(c));
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e).with_context(|| format!("inspecting {}", path.display())),
+    }
+    // Not there: follow a chain of dangling links by hand to name the file it will create.
     let mut p = path.to_path_buf();
     for _ in 0..MAX_LINK_HOPS {
         let meta = match std::fs::symlink_metadata(&p) {
@@ -121,8 +153,8 @@ pub fn resolve(path: &Path) -> Result<Target> {
         if t.is_fifo() || t.is_char_device() || t.is_socket() {
             return Ok(Target::Stream(p));
         }
-        let c = std::fs::canonicalize(&p)
-            .with_context(|| format!("resolving {}", path.display()))?;
+        let c =
+            std::fs::canonicalize(&p).with_context(|| format!("resolving {}", path.display()))?;
         return Ok(Target::File(c));
     }
     bail!(
@@ -316,7 +348,18 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
                 .write(true)
                 .open(&p)
                 .with_context(|| format!("opening {} for writing", p.display()))?;
-            write_stream(f, c.get_ref())?;
+            write_stream(f, c.get_ref()).map_err(|e| {
+                // A named pipe whose reader left is a failed output, not a quiet end of ours
+                // (that is standard output's case only).
+                if e.kind() == std::io::ErrorKind::BrokenPipe {
+                    anyhow::anyhow!(
+                        "the reader of {} closed it before the output was complete",
+                        p.display()
+                    )
+                } else {
+                    anyhow::Error::from(e)
+                }
+            })?;
             Ok(())
         }
         Target::File(p) => {
@@ -339,9 +382,7 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
                     .suffix(".tmp")
                     .permissions(std::fs::Permissions::from_mode(0o666))
                     .tempfile_in(&parent)
-                    .with_context(|| {
-                        format!("creating a temporary file in {}", parent.display())
-                    })?
+                    .with_context(|| format!("creating a temporary file in {}", parent.display()))?
             };
             if let Some(perm) = existing {
                 tmp.as_file()
@@ -354,7 +395,9 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
                 unreachable!("a file sink stays one")
             };
             let tmp = w.into_inner().map_err(|e| e.into_error())?;
-            tmp.as_file().sync_all().context("syncing the temporary file")?;
+            tmp.as_file()
+                .sync_all()
+                .context("syncing the temporary file")?;
             let held = DEFERRED.with(|d| match d.borrow_mut().as_mut() {
                 Some(list) => {
                     list.push(Pending {
@@ -430,7 +473,10 @@ mod tests {
                 .file_type()
                 .is_symlink()
         );
-        assert_eq!(std::fs::read_to_string(d.join("target.txt")).unwrap(), "new");
+        assert_eq!(
+            std::fs::read_to_string(d.join("target.txt")).unwrap(),
+            "new"
+        );
         // A dangling link creates its target.
         std::os::unix::fs::symlink("made.txt", d.join("dangling.txt")).unwrap();
         write_atomic(&d.join("dangling.txt"), b"made").unwrap();
@@ -481,7 +527,11 @@ mod tests {
             assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
         }
         assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
-        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "temporary removed");
+        assert_eq!(
+            std::fs::read_dir(&d).unwrap().count(),
+            1,
+            "temporary removed"
+        );
         let held = Deferred::begin();
         write_atomic(&f, b"new").unwrap();
         held.commit().unwrap();

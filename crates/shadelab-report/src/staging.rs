@@ -255,7 +255,10 @@ mod tests {
         std::fs::create_dir(&a).unwrap();
         std::fs::create_dir(&b).unwrap();
         std::fs::write(a.join("f"), "from a").unwrap();
-        assert!(exchange(&a, &b), "renameat2(RENAME_EXCHANGE) on the temporary folder");
+        assert!(
+            exchange(&a, &b),
+            "renameat2(RENAME_EXCHANGE) on the temporary folder"
+        );
         assert_eq!(std::fs::read_to_string(b.join("f")).unwrap(), "from a");
         assert!(!a.join("f").exists());
         std::fs::remove_dir_all(&root).unwrap();

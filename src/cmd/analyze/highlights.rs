@@ -134,7 +134,9 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     let c = &r.comparison;
     outln!(
         "highlights {name}: Gouraud against Phong, {:?} component, {}×{} px",
-        r.component, r.maps.width, r.maps.height
+        r.component,
+        r.maps.width,
+        r.maps.height
     );
     outln!(
         "  peak: Phong {:.6} at ({:.1}, {:.1}), Gouraud {:.6} at ({:.1}, {:.1})",

@@ -148,7 +148,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
 fn print_summary(name: &str, r: &Report) -> Result<()> {
     outln!(
         "mach-bands {name}: {} shading, {}×{} px, {:?} signal",
-        r.shading, r.width, r.height, r.config.signal
+        r.shading,
+        r.width,
+        r.height,
+        r.config.signal
     );
     outln!(
         "  {} mesh edges, {} crossings (k = {} px per side)",
@@ -158,7 +161,10 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     );
     outln!(
         "  C0 jump: max {:.6}, mean {:.6}; C1 jump: max {:.6}/px, mean {:.6}/px",
-        r.c0_jump_max, r.c0_jump_mean, r.c1_jump_max, r.c1_jump_mean
+        r.c0_jump_max,
+        r.c0_jump_mean,
+        r.c1_jump_max,
+        r.c1_jump_mean
     );
     outln!(
         "  perceived bands at {} ppd (σ {:.2} / {:.2} px): max {:.6} (bright {:.6}, dark {:.6})",
@@ -173,7 +179,13 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     outln!(
         "  primitive changes {}: silhouette {}, internal diagonals {}, occlusion {}, \
          grazing {}, too few pixels {}, off edge {}",
-        c.prim_changes, c.silhouette, c.same_face, c.occlusion, c.grazing, c.short_fit, c.off_edge
+        c.prim_changes,
+        c.silhouette,
+        c.same_face,
+        c.occlusion,
+        c.grazing,
+        c.short_fit,
+        c.off_edge
     );
     for w in &r.warnings {
         outln!("  warning: {w}");

@@ -99,12 +99,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
 fn print_summary(r: &Report) -> Result<()> {
     outln!(
         "perspective distortion of {} ({}×{}, {})",
-        r.input, r.width, r.height, r.projection
+        r.input,
+        r.width,
+        r.height,
+        r.projection
     );
     outln!("  attribute: {}", r.attribute);
     outln!(
         "  attribute |affine − perspective|: max {:.5}, mean {:.5} over {} pixels",
-        r.max_error, r.mean_error, r.attribute_map.pixels
+        r.max_error,
+        r.mean_error,
+        r.attribute_map.pixels
     );
     outln!(
         "  depth ratio: max ρ = {:.4}, closed form (√ρ − 1)/(√ρ + 1) = {:.5}; worst normalised \
@@ -130,7 +135,11 @@ fn print_summary(r: &Report) -> Result<()> {
         for b in &r.by_rho {
             outln!(
                 "  {:7.3}–{:<7.3}  {:9}   {:15.5}   {:18.5}",
-                b.rho_lo, b.rho_hi, b.triangles, b.max_normalized_error, b.closed_form_hi
+                b.rho_lo,
+                b.rho_hi,
+                b.triangles,
+                b.max_normalized_error,
+                b.closed_form_hi
             );
         }
     }

@@ -2,8 +2,8 @@
 //! view axis through K angles, drawn by the scanline walk and triangulated along both diagonals.
 
 use super::parse_vec3;
-use crate::cmd::choice::QuantityArg;
 use super::silhouette::view_with;
+use crate::cmd::choice::QuantityArg;
 use analyze_rotation::{Config, Input as RInput, Quantity, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
@@ -109,7 +109,12 @@ fn print_summary(r: &Report) -> Result<()> {
     for m in &r.modes {
         outln!(
             "  {:18}  {:10.5}  {:8.5}  {:12.5}   ({:.5}, {:.5})",
-            m.mode, m.max_range, m.max_std, m.max_flicker, m.pixel_max_range, m.pixel_max_flicker
+            m.mode,
+            m.max_range,
+            m.max_std,
+            m.max_flicker,
+            m.pixel_max_range,
+            m.pixel_max_flicker
         );
     }
     outln!(

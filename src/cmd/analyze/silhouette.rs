@@ -137,7 +137,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
 fn print_summary(r: &Report) -> Result<()> {
     outln!(
         "silhouette of {} against {} ({}×{}, {})",
-        r.input, r.reference, r.width, r.height, r.projection
+        r.input,
+        r.reference,
+        r.width,
+        r.height,
+        r.projection
     );
     outln!(
         "  max deviation {:.4} px, mean {:.4} px (input→reference max {:.4} mean {:.4}; \
@@ -163,7 +167,10 @@ fn print_summary(r: &Report) -> Result<()> {
     if t.count > 0 {
         out!(
             "  turning angles at {} outline vertices: mean {:.3}°, min {:.3}°, max {:.3}°",
-            t.count, t.mean_deg, t.min_deg, t.max_deg
+            t.count,
+            t.mean_deg,
+            t.min_deg,
+            t.max_deg
         );
         match t.regular_polygon_deg {
             Some(d) => outln!(" (regular N-gon: {d:.3}°)"),
@@ -175,7 +182,10 @@ fn print_summary(r: &Report) -> Result<()> {
         for s in &r.sweep {
             outln!(
                 "         {:5}   {:10.4}   {:13.4}   {:11.4}",
-                s.n, s.max_deviation_px, s.closed_form_px, s.mean_deviation_px
+                s.n,
+                s.max_deviation_px,
+                s.closed_form_px,
+                s.mean_deviation_px
             );
         }
     }

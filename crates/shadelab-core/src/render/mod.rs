@@ -103,6 +103,11 @@ impl Renderer {
         opts: &RenderOptions,
     ) -> Result<RenderOutput, RenderError> {
         let (width, height) = check_size(scene, opts)?;
+        Framebuffer::check_room(None, width, height).map_err(|bytes| RenderError::OutOfMemory {
+            width,
+            height,
+            bytes,
+        })?;
         let mut out = RenderOutput {
             fb: Framebuffer::zeroed(width, height)
                 .ok_or(RenderError::EmptyImage { width, height })?,
@@ -158,6 +163,13 @@ impl Renderer {
             })?;
         prims.stats.culled += set.culled;
         let bins = setup::bin(&set.items, height);
+        Framebuffer::check_room(Some(&out.fb), width, height).map_err(|bytes| {
+            RenderError::OutOfMemory {
+                width,
+                height,
+                bytes,
+            }
+        })?;
         out.fb.resize_for_render(width, height);
         let frame = tile::Frame {
             pool: &pool,

@@ -155,6 +155,19 @@ pub enum RenderError {
         /// per-side cap
         max_dim: u32,
     },
+    /// The frame's buffers cannot be allocated (the process's memory limit, or the machine's).
+    #[error(
+        "image {width}×{height} needs {bytes} bytes of frame buffers, which cannot be allocated; \
+         lower --width/--height (or the process's memory limit is too low)"
+    )]
+    OutOfMemory {
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+        /// bytes asked for
+        bytes: u64,
+    },
     /// The options ask for a code path this CPU lacks.
     #[error("SIMD path `{requested}` is not available on this CPU (available: {available})")]
     SimdUnavailable {
