@@ -124,17 +124,24 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
     }
-    // A criterion whose render at its own N is not within the threshold is a failed
-    // verification: the command's finding (status 1).
-    let failed: Vec<&str> = adv
+    // The advice is verified when every criterion is within its threshold at the largest N it
+    // rendered that does not exceed the advised N (the closest render to the advice from
+    // below); one that is not is a failed verification, the command's finding (status 1).
+    let failed: Vec<String> = adv
         .criteria
         .iter()
-        .filter(|c| c.checks.iter().any(|k| k.n == c.n_needed && !k.within))
-        .map(|c| c.name)
+        .filter_map(|c| {
+            let k = c
+                .checks
+                .iter()
+                .filter(|k| k.n <= adv.n_recommended)
+                .max_by_key(|k| k.n)?;
+            (!k.within).then(|| format!("{} (measured {} at N = {})", c.name, k.measured, k.n))
+        })
         .collect();
     if !failed.is_empty() {
         eprintln!(
-            "verification failed: the render at the advised N exceeds the threshold for {}",
+            "verification failed: above the threshold at the advised N for {}",
             failed.join(", ")
         );
     }
