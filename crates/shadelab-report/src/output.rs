@@ -189,7 +189,7 @@ fn identity_of_target(t: &Target) -> Identity {
 pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
     let mut seen: Vec<(&str, &Path, Identity)> = Vec::new();
     for &(flag, path) in outputs {
-        let id = identity_of_target(&resolve(path).with_context(|| format!("{flag}"))?);
+        let id = identity_of_target(&resolve(path).with_context(|| flag.to_string())?);
         if let Some((f0, p0, _)) = seen.iter().find(|s| s.2 == id) {
             let what = if id == Identity::Stdout {
                 "both go to standard output".to_string()
