@@ -498,3 +498,71 @@ fn cli_refuses_to_overwrite_an_input() {
     );
     assert_eq!(std::fs::read_to_string(&scene).unwrap(), text);
 }
+
+#[test]
+fn cli_flat_rule_bad_value_names_the_key_and_the_choices() {
+    let t = with(
+        "[camera]",
+        "[shading]\nmodel = \"flat\"\nflat = \"quad\"\n\n[camera]",
+    );
+    expect_failure(
+        "flat_bad_value",
+        Some(&t),
+        &[],
+        &[
+            "scene.toml",
+            "shading.flat",
+            "\"polygon\" or \"triangle\"",
+            "quad",
+        ],
+    );
+}
+
+/// `--flat triangle` and the scene key `flat = "triangle"` give the same image; both differ
+/// from the default (per polygon) on a quad lit by a point light close to it.
+#[test]
+fn cli_flat_flag_and_scene_key_agree() {
+    let dir = tmp("flat_rule");
+    std::fs::write(
+        dir.join("quad.obj"),
+        "v -2 0 1\nv 2 0 1\nv 0.5 0 -1\nv -0.5 0 -1\nf 1 2 3 4\n",
+    )
+    .unwrap();
+    let scene = |flat: &str| {
+        format!(
+            "[image]\nwidth = 48\nheight = 48\n\n[camera]\neye = [0.0, 6.0, 0.5]\n\
+             target = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\nfovy_deg = 45.0\n\n\
+             [shading]\nmodel = \"flat\"\n{flat}\n\n[[lights]]\ntype = \"point\"\n\
+             position = [0.0, 0.6, 1.0]\nintensity = 1.0\n\n[materials.m]\nkd = 0.8\n\n\
+             [[nodes]]\nname = \"quad\"\nmesh = \"quad.obj\"\nmaterial = \"m\"\n"
+        )
+    };
+    let render = |text: &str, flag: Option<&str>, out: &str| -> Vec<u8> {
+        let path = dir.join(format!("{out}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let png = dir.join(format!("{out}.png"));
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            "render".as_ref(),
+            path.as_os_str(),
+            "-o".as_ref(),
+            png.as_os_str(),
+        ];
+        if let Some(f) = flag {
+            args.extend([std::ffi::OsStr::new("--flat"), std::ffi::OsStr::new(f)]);
+        }
+        let o = run(&args);
+        assert!(o.status.success(), "{out}: {}", stderr(&o));
+        std::fs::read(&png).unwrap()
+    };
+    let polygon = render(&scene(""), None, "polygon");
+    let by_key = render(&scene("flat = \"triangle\""), None, "key");
+    let by_flag = render(&scene(""), Some("triangle"), "flag");
+    assert_eq!(
+        by_key, by_flag,
+        "--flat triangle and flat = \"triangle\" differ"
+    );
+    assert_ne!(
+        polygon, by_key,
+        "per-triangle flat shading shows no diagonal"
+    );
+}

@@ -6,7 +6,7 @@ use clap::ValueEnum;
 /// `--shading`: the shading model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ShadingArg {
-    /// One colour per face (its facet normal).
+    /// One colour per polygon (the model at its area centroid with its facet normal).
     Flat,
     /// Colours at the vertices, interpolated.
     Gouraud,
@@ -38,6 +38,24 @@ impl From<InterpolationArg> for shadelab_core::Interpolation {
         match s {
             InterpolationArg::Perspective => Self::Perspective,
             InterpolationArg::Affine => Self::Affine,
+        }
+    }
+}
+
+/// `--flat`: where flat shading evaluates the model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FlatArg {
+    /// Once per polygon, at its area centroid with its Newell normal (the default).
+    Polygon,
+    /// Once per fan triangle, at its centroid with its own normal (a quad shows its diagonal).
+    Triangle,
+}
+
+impl From<FlatArg> for shadelab_core::FlatMode {
+    fn from(f: FlatArg) -> Self {
+        match f {
+            FlatArg::Polygon => Self::Polygon,
+            FlatArg::Triangle => Self::Triangle,
         }
     }
 }

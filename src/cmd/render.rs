@@ -1,6 +1,6 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
-use super::choice::{InterpolationArg, ShadingArg};
+use super::choice::{FlatArg, InterpolationArg, ShadingArg};
 use super::io::JsonOut;
 use anyhow::{Result, bail};
 use shadelab_core::Renderer;
@@ -33,6 +33,9 @@ pub struct Args {
     /// Override the interpolation.
     #[arg(long, value_enum)]
     pub interpolation: Option<InterpolationArg>,
+    /// Override where flat shading evaluates the model (scene key `shading.flat`).
+    #[arg(long, value_enum)]
+    pub flat: Option<FlatArg>,
     /// Override the image width.
     #[arg(long)]
     pub width: Option<u32>,
@@ -99,6 +102,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     if let Some(i) = a.interpolation {
         opts.interpolation = i.into();
+    }
+    if let Some(f) = a.flat {
+        opts.flat = f.into();
     }
     if let Some(w) = a.width {
         scene.width = w;
