@@ -226,14 +226,77 @@ pub struct SweepRow {
 pub struct TargetCheck {
     /// Target ε (px).
     pub eps_px: f64,
-    /// N ≥ π / acos(1 − ε/r), rounded up.
+    /// The closed form's N ≥ π / acos(1 − ε/r), rounded up: where the search starts.
+    pub closed_form_n: u32,
+    /// The N recommended: the closed form's if its render meets ε, else the smallest N above it
+    /// that the search ([`MAX_TARGET_RENDERS`] renders at most) found to meet ε by rendering.
     pub n_needed: u32,
     /// The member with `n_needed` segments, rendered.
     pub at_n: SweepRow,
     /// The member with one segment fewer, rendered (should exceed ε).
     pub at_n_minus_1: Option<SweepRow>,
-    /// Whether the measured deviation at `n_needed` is within ε.
+    /// Whether the measured deviation at `n_needed` is within ε (false only when the search
+    /// ran out of renders or reached [`MAX_RENDERED_N`]).
     pub meets_target: bool,
+    /// ε is at least a triangle's deviation r/2, so that every N meets it in this view: the
+    /// measure says nothing about the tessellation here.
+    pub trivial: bool,
+}
+
+/// Most members rendered by the search for the N that meets a target ε (the closed form's N,
+/// then steps of 1, 2, 4, … above it, then bisection).
+pub const MAX_TARGET_RENDERS: usize = 16;
+
+/// The smallest N ≥ `start` found to satisfy `meets` (evaluated by `measure`, memoised in the
+/// returned list): `start` itself, else steps of 1, 2, 4, … up to the first N that meets, then
+/// bisection between it and the last N that did not. The deviation is not exactly monotone in
+/// N (pixel sampling), so the N returned is one that was rendered and met ε, and N − 1 was
+/// rendered and did not, when the budget allows. `None` if no N within `max_n` and the budget
+/// meets ε.
+fn search_target<E>(
+    start: u32,
+    max_n: u32,
+    mut measure: impl FnMut(u32) -> Result<SweepRow, E>,
+    meets: impl Fn(&SweepRow) -> bool,
+) -> Result<(Option<u32>, Vec<SweepRow>), E> {
+    let mut rows: Vec<SweepRow> = Vec::new();
+    let mut eval = |n: u32, rows: &mut Vec<SweepRow>| -> Result<bool, E> {
+        if let Some(r) = rows.iter().find(|r| r.n == n) {
+            return Ok(meets(r));
+        }
+        let r = measure(n)?;
+        let ok = meets(&r);
+        rows.push(r);
+        Ok(ok)
+    };
+    if eval(start, &mut rows)? {
+        return Ok((Some(start), rows));
+    }
+    let (mut lo, mut step) = (start, 1u32);
+    let hi = loop {
+        if rows.len() >= MAX_TARGET_RENDERS {
+            return Ok((None, rows));
+        }
+        let n = lo.saturating_add(step).min(max_n);
+        if n == lo {
+            return Ok((None, rows));
+        }
+        if eval(n, &mut rows)? {
+            break n;
+        }
+        lo = n;
+        step = step.saturating_mul(2);
+    };
+    let mut hi = hi;
+    while hi - lo > 1 && rows.len() < MAX_TARGET_RENDERS {
+        let mid = lo + (hi - lo) / 2;
+        if eval(mid, &mut rows)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok((Some(hi), rows))
 }
 
 /// Per-sample detail for plots (not serialised: large).
@@ -671,15 +734,40 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
             }
             if let Some(eps) = config.target_eps_px {
                 let nn = n_needed(radius_px, eps);
-                match measure_member(&f, nn) {
-                    Ok(at_n) => {
-                        let below = (nn > 3).then(|| measure_member(&f, nn - 1).ok()).flatten();
-                        target = Some(TargetCheck {
+                let meets = |r: &SweepRow| r.max_deviation_px <= eps;
+                match search_target(nn, MAX_RENDERED_N, |n| measure_member(&f, n), meets) {
+                    Ok((found, rows)) => {
+                        let at = |n: u32| rows.iter().find(|r| r.n == n).cloned();
+                        // Without a hit, the largest N rendered (it still exceeds ε).
+                        let n =
+                            found.unwrap_or_else(|| rows.iter().map(|r| r.n).max().unwrap_or(nn));
+                        let below = match at(n - 1) {
+                            Some(r) => Some(r),
+                            None => (n > 3).then(|| measure_member(&f, n - 1).ok()).flatten(),
+                        };
+                        let trivial = eps >= closed_form(radius_px, 3);
+                        if trivial {
+                            warnings.push(format!(
+                                "target ε = {eps} px is at least a triangle's deviation r/2 = {:.3} \
+                                 px in this view: every N meets it, so the target says nothing \
+                                 about the tessellation here (zoom in, or ask for a smaller ε)",
+                                closed_form(radius_px, 3)
+                            ));
+                        }
+                        if found.is_none() {
+                            warnings.push(format!(
+                                "target ε = {eps} px: no N from {nn} to {n} met it within \
+                                 {MAX_TARGET_RENDERS} renders"
+                            ));
+                        }
+                        target = at(n).map(|at_n| TargetCheck {
                             eps_px: eps,
-                            n_needed: nn,
-                            meets_target: at_n.max_deviation_px <= eps,
+                            closed_form_n: nn,
+                            n_needed: n,
+                            meets_target: found.is_some(),
                             at_n,
                             at_n_minus_1: below,
+                            trivial,
                         });
                     }
                     Err(e) => warnings.push(format!(
@@ -767,5 +855,59 @@ fn surface_name(s: &AnalyticSurface) -> String {
         ),
         AnalyticSurface::Torus { major, minor } => format!("torus ({major}, {minor})"),
         AnalyticSurface::Plane { .. } => "plane".into(),
+    }
+}
+
+#[cfg(test)]
+mod search_tests {
+    use super::*;
+
+    fn row(n: u32, dev: f64) -> SweepRow {
+        SweepRow {
+            n,
+            mesh: format!("m{n}"),
+            max_deviation_px: dev,
+            mean_deviation_px: dev,
+            closed_form_px: dev,
+        }
+    }
+
+    /// A deviation that is not monotone in N (odd N worse): the search returns an N that
+    /// meets, with N − 1 rendered and failing, and never renders more than its budget.
+    #[test]
+    fn search_finds_a_meeting_n_above_a_failing_start() {
+        let dev = |n: u32| if n % 2 == 1 { 2.0 } else { 60.0 / n as f64 };
+        let mut renders = 0;
+        let (found, rows) = search_target::<()>(
+            45,
+            MAX_RENDERED_N,
+            |n| {
+                renders += 1;
+                Ok(row(n, dev(n)))
+            },
+            |r| r.max_deviation_px <= 1.0,
+        )
+        .unwrap();
+        let n = found.expect("an N meets");
+        assert!(dev(n) <= 1.0, "{n}");
+        assert!(
+            rows.iter()
+                .any(|r| r.n == n - 1 && r.max_deviation_px > 1.0)
+        );
+        assert!(renders <= MAX_TARGET_RENDERS);
+        // Nothing meets: the budget or the largest N ends the search.
+        let (none, rows) = search_target::<()>(
+            10,
+            MAX_RENDERED_N,
+            |n| Ok(row(n, 5.0)),
+            |r| r.max_deviation_px <= 1.0,
+        )
+        .unwrap();
+        assert!(
+            none.is_none() && rows.len() <= MAX_TARGET_RENDERS,
+            "{}",
+            rows.len()
+        );
+        assert!(rows.len() == MAX_TARGET_RENDERS || rows.iter().any(|r| r.n == MAX_RENDERED_N));
     }
 }

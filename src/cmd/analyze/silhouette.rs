@@ -191,19 +191,20 @@ fn print_summary(r: &Report) -> Result<()> {
     }
     if let Some(t) = &r.target {
         out!(
-            "  target ε = {} px: N ≥ π/acos(1 − ε/r) = {}; rendered {}: {:.4} px ({})",
+            "  target ε = {} px: closed form N ≥ π/acos(1 − ε/r) = {}; {} N = {}: {} rendered {:.4} px",
             t.eps_px,
+            t.closed_form_n,
+            if t.meets_target {
+                "recommended"
+            } else {
+                "NOT MET up to"
+            },
             t.n_needed,
             t.at_n.mesh,
             t.at_n.max_deviation_px,
-            if t.meets_target {
-                "meets ε"
-            } else {
-                "EXCEEDS ε"
-            }
         );
         match &t.at_n_minus_1 {
-            Some(b) => outln!("; {}: {:.4} px", b.mesh, b.max_deviation_px),
+            Some(b) => outln!(" (N − 1: {} px)", format!("{:.4}", b.max_deviation_px)),
             None => outln!(),
         }
     }

@@ -202,3 +202,48 @@ fn analytic_arbitrary_mesh_against_itself_deviates_by_nothing() {
     assert!(r.outline.subpixel_cracks > 500);
     assert!(r.warnings.iter().any(|w| w.contains("no sweep")));
 }
+
+/// Where the closed form's N does not meet ε when rendered (an odd N of the uv-sphere family,
+/// whose outline is not symmetric about the view axis), the search goes on to an N that does,
+/// and N − 1 is rendered and does not.
+#[test]
+fn analytic_target_search_returns_an_n_that_meets_eps() {
+    let r = analyze(
+        &pole_view("uv-sphere-24x12"),
+        &Config {
+            sweep_n: vec![],
+            target_eps_px: Some(0.5),
+        },
+    )
+    .unwrap();
+    let t = r.target.expect("a target check");
+    assert_eq!(t.closed_form_n, n_needed(R_PX, 0.5));
+    assert!(t.meets_target && t.at_n.max_deviation_px <= 0.5, "{t:?}");
+    assert!(t.n_needed >= t.closed_form_n);
+    assert_eq!(t.at_n.n, t.n_needed);
+    if t.n_needed > t.closed_form_n {
+        let below = t.at_n_minus_1.as_ref().expect("N − 1 rendered");
+        assert!(below.max_deviation_px > 0.5, "{below:?}");
+    }
+    assert!(!t.trivial);
+}
+
+/// An ε of at least r/2 (a triangle's deviation) is met by every N: the check says so.
+#[test]
+fn analytic_target_at_least_half_the_radius_is_trivial() {
+    let r = analyze(
+        &pole_view("uv-sphere-32x16"),
+        &Config {
+            sweep_n: vec![],
+            target_eps_px: Some(R_PX),
+        },
+    )
+    .unwrap();
+    let t = r.target.expect("a target check");
+    assert!(t.trivial && t.meets_target && t.n_needed == 3, "{t:?}");
+    assert!(
+        r.warnings.iter().any(|w| w.contains("every N meets it")),
+        "{:?}",
+        r.warnings
+    );
+}

@@ -89,11 +89,21 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     )));
     sec.push(Block::Table(table));
     if let Some(tc) = &r.target {
+        let verdict = if tc.meets_target && tc.n_needed == tc.closed_form_n {
+            "which meets it when rendered".to_string()
+        } else if tc.meets_target {
+            format!(
+                "and N = {} is the smallest above it that meets it when rendered",
+                tc.n_needed
+            )
+        } else {
+            format!("but no N up to {} met it when rendered", tc.n_needed)
+        };
         sec.push(Block::Para(format!(
-            "For ε = {} px the closed form asks N ≥ {}; rendered at N = {} the deviation is {} px \
-             ({}){}.",
+            "For ε = {} px the closed form asks N ≥ {}, {verdict}: rendered at N = {} the \
+             deviation is {} px ({}){}.",
             num(tc.eps_px),
-            tc.n_needed,
+            tc.closed_form_n,
             tc.at_n.n,
             num(tc.at_n.max_deviation_px),
             if tc.meets_target {
