@@ -48,6 +48,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let (lo, hi) = m.bounds().expect("a loaded mesh has vertices");
     let normals = match loaded.normals {
         NormalsSource::FromFile => "from the file",
+        NormalsSource::Partial { .. } => "from the file, computed where missing (area-weighted)",
         NormalsSource::ComputedAreaWeighted => "computed (area-weighted)",
     };
     let listed = &r.t_junctions[..r.t_junctions.len().min(MAX_LISTED_T_JUNCTIONS)];

@@ -5,7 +5,7 @@
 //! - [`triangulate`]: fan or chosen-diagonal triangulation on demand;
 //! - [`normals`]: vertex normals (uniform, area, angle, Max weightings), crease splitting, welding;
 //! - [`topology`]: edge adjacency, boundary / non-manifold edges, duplicates, T-junctions;
-//! - [`obj`]: OBJ input and output through tobj, with line-numbered errors.
+//! - [`obj`]: OBJ input (its own reader of the exporters' dialects) and output, with line-numbered errors.
 
 mod fxhash;
 pub mod generate;

@@ -1,15 +1,28 @@
-//! OBJ input and output through tobj, keeping polygons and the file's normals. Invariant: a
-//! returned mesh passes [`shadelab_core::Mesh::validate`]; every failure names the file, and the
-//! line where the fault is on one line.
+//! OBJ input and output, keeping polygons, the file's normals and where every record came from.
+//! Invariant: a returned mesh passes [`shadelab_core::Mesh::validate`]; every failure names the
+//! file, and the line where the fault is on one line.
 //!
-//! Before tobj sees a file, a byte-level pass checks every face index (non-zero, relative ones
-//! resolving in range, positive ones within the file's record counts, at least three corners).
-//! That pass is needed for correctness, not only for line numbers: tobj 4.0 multiplies texture
-//! and normal indices unchecked, which panics on overflow in debug builds and silently picks a
-//! wrong record in release builds. Its cost on a 1M-triangle file is in benches/README.md. When
-//! anything fails (this pass, tobj, or the mesh invariants, e.g. a NaN coordinate), a slower
-//! scan finds the line to blame.
+//! The reader is this crate's own single pass over the bytes (one line at a time, no
+//! intermediate strings), so every malformed record is reported at its line as it is met; the
+//! only checks left to the end are positive indices that point forward in the file, which OBJ
+//! allows. It reads OBJ as exporters write it (Blender, Maya, 3ds Max, ZBrush, scanners):
+//! - `#` starts a comment anywhere on a line; a line ending in `\` continues on the next; CRLF;
+//! - `o` and `g` name parts of one mesh and do not change its connectivity: vertices are the
+//!   file's `v` records wherever they are used (texture coordinates, which shadelab does not
+//!   use, do not split vertices either);
+//! - `vn` indices are per corner: a corner with one keeps it, a corner without gets a computed
+//!   normal, as do whole files without `vn`;
+//! - computed normals follow the smoothing groups as Blender and Maya read them: faces in one
+//!   group `s N` are smooth across their shared vertices, `s off` / `s 0` faces get their facet
+//!   normal, and faces before any `s` record form one smooth group;
+//! - `usemtl`, `mtllib`, `vp`, `l` (polylines), `p` and free-form records are checked where
+//!   they index records and otherwise ignored (materials are not read).
+//!
+//! A mesh vertex is one `v` record with one normal (given or per smoothing group), so a `v`
+//! record used with two normals is two mesh vertices; [`LoadedObj::vertex_records`] maps every
+//! mesh vertex back to its record, and [`LoadedObj::face_lines`] every face to its line.
 
+use crate::fxhash::FxHashMap;
 use crate::normals::{Weighting, vertex_normals};
 use glam::Vec3;
 use shadelab_core::Mesh;
@@ -20,26 +33,79 @@ use thiserror::Error;
 /// Where a loaded mesh's normals came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalsSource {
-    /// Given in the file (`vn` records), one per vertex after single-indexing.
+    /// Given in the file (`vn` records) at every corner.
     FromFile,
+    /// Given at some corners; the others (`computed_faces` faces have at least one) got
+    /// computed normals as [`NormalsSource::ComputedAreaWeighted`] describes.
+    Partial {
+        /// Faces with at least one corner without a `vn` index.
+        computed_faces: usize,
+    },
     /// Missing in the file: computed as area-weighted averages of the face normals
-    /// ([`Weighting::Area`], zero-area faces excluded).
+    /// ([`Weighting::Area`], zero-area faces excluded) within each smoothing group (facet
+    /// normals under `s off`).
     ComputedAreaWeighted,
 }
 
 /// A mesh read from an OBJ file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadedObj {
-    /// All objects of the file merged into one single-indexed polygon mesh.
+    /// All objects and groups of the file merged into one single-indexed polygon mesh. Mesh
+    /// vertices come in the order of their `v` records (records no face uses are left out),
+    /// followed by the extra copies a record needs for a second normal.
     pub mesh: Mesh,
     /// Where the normals came from.
     pub normals: NormalsSource,
+    /// Per mesh vertex, its `v` record (0-based: the file's 1-based record number minus one).
+    pub vertex_records: Vec<u32>,
+    /// Per `v` record, its line (1-based).
+    pub record_lines: Vec<u32>,
+    /// Per mesh face (the file's `f` records in order), its line (1-based; the first line of a
+    /// continued record).
+    pub face_lines: Vec<u32>,
+    /// What the reader accepted but a user should know (e.g. faces without normals in a file
+    /// that has them).
+    pub warnings: Vec<String>,
+}
+
+impl LoadedObj {
+    /// The 1-based `v` record number of mesh vertex `v`.
+    pub fn record_number(&self, v: u32) -> u32 {
+        self.vertex_records[v as usize] + 1
+    }
+
+    /// The line of mesh vertex `v`'s `v` record.
+    pub fn vertex_line(&self, v: u32) -> u32 {
+        self.record_lines[self.vertex_records[v as usize] as usize]
+    }
+
+    /// The mesh over the file's `v` records: the same faces with every corner naming its
+    /// record (so two mesh vertices of one record are one vertex here), positions of every
+    /// record (unused ones included) and no normals. Connectivity checks read this one.
+    pub fn record_mesh(&self) -> Mesh {
+        let mut positions = vec![Vec3::ZERO; self.record_lines.len()];
+        for (v, &r) in self.vertex_records.iter().enumerate() {
+            positions[r as usize] = self.mesh.positions[v];
+        }
+        Mesh {
+            positions,
+            normals: Vec::new(),
+            scalars: Vec::new(),
+            indices: self
+                .mesh
+                .indices
+                .iter()
+                .map(|&i| self.vertex_records[i as usize])
+                .collect(),
+            offsets: self.mesh.offsets.clone(),
+        }
+    }
 }
 
 /// Why an OBJ file could not be used.
 #[derive(Debug, Error)]
 pub enum ObjError {
-    /// tobj failed to read or parse the file, and no single line could be blamed.
+    /// The file could not be read, and no single line could be blamed.
     #[error("{path}: {message}")]
     Parse {
         /// the file
@@ -77,7 +143,7 @@ pub enum ObjError {
 
 /// Largest OBJ file [`load_obj`] reads (1 GiB, some 15 M triangles with normals), unless the
 /// environment variable [`INPUT_LIMIT_ENV`] sets another number of bytes. Checked before
-/// reading: the whole file is held in memory while tobj parses it.
+/// reading: the whole file is held in memory while it is parsed.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
 /// Environment variable that overrides the input size limits (a number of bytes).
@@ -130,421 +196,506 @@ fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
     read_with_limit(path, input_limit(MAX_OBJ_BYTES), "an OBJ file")
 }
 
-/// Read an OBJ file as one polygon mesh (faces are not triangulated). Polylines (`l`) are
-/// ignored; materials are not read. A `v` record's optional w divides x, y, z (as tobj does).
+/// Read an OBJ file as one polygon mesh (faces are not triangulated), in the dialects the module
+/// docs list. A `v` record's optional w divides x, y, z; the colours of `v x y z r g b` are
+/// ignored.
 pub fn load_obj(path: &Path) -> Result<LoadedObj, ObjError> {
-    let opts = tobj::LoadOptions {
-        single_index: true,
-        triangulate: false,
-        ..Default::default()
-    };
     let bytes = read_limited(path).map_err(|message| ObjError::Parse {
         path: path.to_owned(),
         message,
     })?;
-    let bytes = match indices_ok(&bytes) {
-        None => return Err(locate(path, "malformed face record")),
-        // tobj reads an `l` record of three or more points as a polygon: drop polylines.
-        Some(true) => without_polylines(&bytes),
-        Some(false) => bytes,
-    };
-    // With indices checked tobj is not known to panic; the guard turns one into an error.
-    let loaded = std::panic::catch_unwind(|| {
-        tobj::load_obj_buf(&mut std::io::Cursor::new(&bytes), &opts, |_| {
-            // Materials are not used: do not open .mtl files.
-            Err(tobj::LoadError::OpenFileFailed)
-        })
-    });
-    let models = match loaded {
-        Ok(Ok((models, _materials))) => models,
-        Ok(Err(e)) => return Err(locate(path, &format!("tobj: {e}"))),
-        Err(_) => return Err(locate(path, "tobj panicked while parsing")),
-    };
-    match assemble(&models) {
-        Ok(Some(l)) => Ok(l),
-        Ok(None) => Err(locate(path, "no faces")),
-        Err(source) => match locate(path, &source.to_string()) {
-            ObjError::Parse { .. } => Err(ObjError::Invalid {
-                path: path.to_owned(),
-                source,
-            }),
-            e => Err(e),
+    parse_obj(&bytes, path)
+}
+
+/// [`load_obj`] on bytes already read; errors name `path`.
+pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<LoadedObj, ObjError> {
+    let fault = |f: Fault| match f {
+        Fault::Line(line, message) => ObjError::Line {
+            path: path.to_owned(),
+            line: line as usize,
+            message,
         },
+        Fault::Empty(message) => ObjError::Empty {
+            path: path.to_owned(),
+            message: message.into(),
+        },
+        Fault::Invalid(source) => ObjError::Invalid {
+            path: path.to_owned(),
+            source,
+        },
+    };
+    let mut r = Reader {
+        group: DEFAULT_GROUP,
+        offsets: vec![0],
+        ..Reader::default()
+    };
+    for_each_record(bytes, |line, rec| r.record(line, rec)).map_err(fault)?;
+    r.finish(bytes).map_err(fault)?;
+    assemble(r).map_err(fault)
+}
+
+/// Why parsing stopped.
+enum Fault {
+    Line(u32, String),
+    Empty(&'static str),
+    Invalid(shadelab_core::MeshError),
+}
+
+/// Corner slot without a `vn` index.
+const NO_NORMAL: u32 = u32::MAX;
+/// Smoothing group of `s off` / `s 0` faces (each face gets its facet normal).
+const FACETED: u32 = u32::MAX;
+/// Smoothing group of faces before any `s` record: one group, smooth (distinct from `s N`,
+/// which is stored as N).
+const DEFAULT_GROUP: u32 = 0;
+
+/// What one pass over the records collects.
+#[derive(Default)]
+struct Reader {
+    positions: Vec<Vec3>,
+    record_lines: Vec<u32>,
+    textures: u64,
+    normals: Vec<Vec3>,
+    /// `(v record, vn record or NO_NORMAL)` per corner, 0-based.
+    corners: Vec<(u32, u32)>,
+    offsets: Vec<u32>,
+    face_lines: Vec<u32>,
+    face_groups: Vec<u32>,
+    group: u32,
+    /// Positive indices past the records read so far: `(line, slot, index, corner)`, checked
+    /// against the file's totals at the end.
+    forward: Vec<(u32, usize, u64, String)>,
+}
+
+const SLOT_NAMES: [&str; 3] = ["vertex", "texture", "normal"];
+
+/// Call `each(line, record)` for every logical record of the file: comments (`#` to the end of
+/// the line) removed, `\`-continued lines joined, trailing white space and `\r` trimmed, blank
+/// records skipped; `line` is the (first) line's 1-based number.
+fn for_each_record(
+    bytes: &[u8],
+    mut each: impl FnMut(u32, &[u8]) -> Result<(), Fault>,
+) -> Result<(), Fault> {
+    fn clean(line: &[u8]) -> &[u8] {
+        let line = match line.iter().position(|&b| b == b'#') {
+            Some(k) => &line[..k],
+            None => line,
+        };
+        line.trim_ascii()
+    }
+    let mut lines = bytes.split(|&b| b == b'\n');
+    let mut number = 0u32;
+    let mut joined: Vec<u8> = Vec::new();
+    while let Some(raw) = lines.next() {
+        number += 1;
+        let first = number;
+        let line = clean(raw);
+        if let Some(head) = line.strip_suffix(b"\\") {
+            joined.clear();
+            joined.extend_from_slice(head);
+            for next in lines.by_ref() {
+                number += 1;
+                joined.push(b' ');
+                let next = clean(next);
+                match next.strip_suffix(b"\\") {
+                    Some(h) => joined.extend_from_slice(h),
+                    None => {
+                        joined.extend_from_slice(next);
+                        break;
+                    }
+                }
+            }
+            let rec = joined.trim_ascii();
+            if !rec.is_empty() {
+                each(first, rec)?;
+            }
+        } else if !line.is_empty() {
+            each(first, line)?;
+        }
+    }
+    Ok(())
+}
+
+/// White-space separated tokens of a record.
+fn tokens(rec: &[u8]) -> impl Iterator<Item = &[u8]> {
+    rec.split(|b| b.is_ascii_whitespace())
+        .filter(|t| !t.is_empty())
+}
+
+fn show(tok: &[u8]) -> String {
+    format!("{:?}", String::from_utf8_lossy(tok))
+}
+
+fn number(tok: &[u8]) -> Option<f32> {
+    std::str::from_utf8(tok).ok()?.parse().ok()
+}
+
+/// An OBJ index: a non-zero integer with an optional sign. `None` if not an integer that fits.
+fn index(tok: &[u8]) -> Option<i64> {
+    let (neg, digits) = match tok.first()? {
+        b'-' => (true, &tok[1..]),
+        b'+' => (false, &tok[1..]),
+        _ => (false, tok),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut v = 0i64;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        v = 10 * v + (d - b'0') as i64;
+    }
+    Some(if neg { -v } else { v })
+}
+
+impl Reader {
+    fn seen(&self, slot: usize) -> u64 {
+        match slot {
+            0 => self.positions.len() as u64,
+            1 => self.textures,
+            _ => self.normals.len() as u64,
+        }
+    }
+
+    fn record(&mut self, line: u32, rec: &[u8]) -> Result<(), Fault> {
+        let mut t = tokens(rec);
+        let key = t.next().unwrap_or_default();
+        let err = |m: String| Err(Fault::Line(line, m));
+        match key {
+            b"v" | b"vn" => {
+                let what = if key == b"v" { "vertex" } else { "normal" };
+                let mut vals = [0f32; 6];
+                let mut n = 0;
+                for tok in t {
+                    if n == 6 {
+                        n += 1;
+                        break;
+                    }
+                    let axis = if key == b"vn" && n >= 3 {
+                        break; // the values after a normal's third are ignored
+                    } else {
+                        ["x", "y", "z", "w", "g", "b"][n]
+                    };
+                    let Some(c) = number(tok) else {
+                        let axis = if n == 3 { "w or r" } else { axis };
+                        return err(format!(
+                            "{what} coordinate {axis} = {} is not a number",
+                            show(tok)
+                        ));
+                    };
+                    if !c.is_finite() {
+                        return err(format!(
+                            "{what} coordinate {axis} = {} is not a finite number",
+                            show(tok)
+                        ));
+                    }
+                    vals[n] = c;
+                    n += 1;
+                }
+                if key == b"vn" {
+                    if n < 3 {
+                        return err(format!(
+                            "normal record `vn` has {n} value(s); expected x y z"
+                        ));
+                    }
+                    self.normals.push(Vec3::new(vals[0], vals[1], vals[2]));
+                    return Ok(());
+                }
+                let mut p = Vec3::new(vals[0], vals[1], vals[2]);
+                match n {
+                    3 | 6 => {}
+                    4 => {
+                        let w = vals[3];
+                        if w == 0.0 {
+                            return err(
+                                "vertex coordinate w = 0 is not a finite, non-zero number".into()
+                            );
+                        }
+                        p /= w;
+                        if !p.is_finite() {
+                            return err(format!(
+                                "vertex ({}, {}, {}) / w = {w} is not a finite position",
+                                vals[0], vals[1], vals[2]
+                            ));
+                        }
+                    }
+                    _ => {
+                        return err(format!(
+                            "vertex record `v` has {} value(s); expected x y z, x y z w or \
+                             x y z r g b",
+                            if n > 6 {
+                                "more than 6".to_string()
+                            } else {
+                                n.to_string()
+                            }
+                        ));
+                    }
+                }
+                self.positions.push(p);
+                self.record_lines.push(line);
+            }
+            b"vt" => {
+                let toks: Vec<&[u8]> = t.take(2).collect();
+                if toks.len() < 2 || toks.iter().any(|t| number(t).is_none()) {
+                    let shown: Vec<String> = toks.iter().map(|t| show(t)).collect();
+                    return err(format!(
+                        "texture record `vt` needs 2 numbers (u v), got [{}]",
+                        shown.join(", ")
+                    ));
+                }
+                self.textures += 1;
+            }
+            b"f" | b"l" => {
+                let face = key == b"f";
+                let (min, what) = if face { (3, "face") } else { (2, "polyline") };
+                let mut count = 0;
+                for c in t {
+                    count += 1;
+                    let mut slots = [NO_NORMAL; 3];
+                    for (slot, part) in c.split(|&b| b == b'/').enumerate() {
+                        if slot > 2 {
+                            return err(format!(
+                                "{what} corner {}: expected v, v/vt, v//vn or v/vt/vn",
+                                show(c)
+                            ));
+                        }
+                        if part.is_empty() && slot > 0 {
+                            continue; // `v//vn` or `v/vt/`
+                        }
+                        let name = SLOT_NAMES[slot];
+                        let Some(i) = index(part) else {
+                            return err(format!(
+                                "{what} corner {}: {name} index {} is not an integer (or has more \
+                                 than 18 digits)",
+                                show(c),
+                                show(part)
+                            ));
+                        };
+                        let seen = self.seen(slot);
+                        let abs = if i == 0 {
+                            return err(format!(
+                                "{what} corner {}: {name} index 0 is invalid (OBJ indices start \
+                                 at 1; negative ones count back from the last record)",
+                                show(c)
+                            ));
+                        } else if i < 0 {
+                            if (-i) as u64 > seen {
+                                return err(format!(
+                                    "{what} corner {}: relative {name} index {i} reaches before \
+                                     the first record ({seen} {name} record(s) read so far)",
+                                    show(c)
+                                ));
+                            }
+                            seen - (-i) as u64
+                        } else {
+                            if i as u64 > seen {
+                                if i >= NO_NORMAL as i64 {
+                                    return err(format!(
+                                        "{what} corner {}: {name} index {i} is out of range (at \
+                                         most {} records of a kind are read)",
+                                        show(c),
+                                        NO_NORMAL - 1
+                                    ));
+                                }
+                                self.forward.push((
+                                    line,
+                                    slot,
+                                    i as u64,
+                                    String::from_utf8_lossy(c).into_owned(),
+                                ));
+                            }
+                            i as u64 - 1
+                        };
+                        slots[slot] = abs as u32;
+                    }
+                    if face {
+                        self.corners.push((slots[0], slots[2]));
+                    }
+                }
+                if count < min {
+                    if face {
+                        self.corners
+                            .truncate(*self.offsets.last().unwrap_or(&0) as usize);
+                    }
+                    return err(format!(
+                        "{what} has {count} corner(s); a {what} needs at least {min}"
+                    ));
+                }
+                if face {
+                    self.offsets.push(self.corners.len() as u32);
+                    self.face_lines.push(line);
+                    self.face_groups.push(self.group);
+                }
+            }
+            b"s" => {
+                let Some(g) = t.next() else {
+                    return err("smoothing group `s` needs a group number or `off`".into());
+                };
+                self.group = if g.eq_ignore_ascii_case(b"off") {
+                    FACETED
+                } else {
+                    match index(g) {
+                        Some(0) => FACETED,
+                        Some(n) if n > 0 && n < FACETED as i64 => n as u32,
+                        _ => {
+                            return err(format!(
+                                "smoothing group {}: expected a group number (1, 2, …) or `off` \
+                                 (or 0)",
+                                show(g)
+                            ));
+                        }
+                    }
+                };
+            }
+            b"usemtl" if t.next().is_none() => {
+                return err("`usemtl` needs a material name".into());
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The checks that need the whole file: forward indices within the totals, faces present.
+    fn finish(&mut self, bytes: &[u8]) -> Result<(), Fault> {
+        for (line, slot, i, c) in &self.forward {
+            let total = self.seen(*slot);
+            if *i > total {
+                let name = SLOT_NAMES[*slot];
+                return Err(Fault::Line(
+                    *line,
+                    format!(
+                        "face corner {c:?}: {name} index {i} is out of range (the file has \
+                         {total} {name} record(s))"
+                    ),
+                ));
+            }
+        }
+        if bytes.trim_ascii().is_empty() {
+            return Err(Fault::Empty(
+                "the file is empty; expected OBJ records (v, f)",
+            ));
+        }
+        if self.face_lines.is_empty() {
+            return Err(Fault::Empty("the file has no faces (f records)"));
+        }
+        Ok(())
     }
 }
 
-fn assemble(models: &[tobj::Model]) -> Result<Option<LoadedObj>, shadelab_core::MeshError> {
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    let mut indices: Vec<u32> = Vec::new();
-    let mut offsets: Vec<u32> = vec![0];
-    let mut all_have_normals = true;
-    for m in models {
-        let mesh = &m.mesh;
-        let base = positions.len() as u32;
-        let nv = mesh.positions.len() / 3;
-        positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        if mesh.normals.len() == mesh.positions.len() {
-            normals.extend(
-                mesh.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::new(n[0], n[1], n[2])),
-            );
-        } else {
-            all_have_normals = false;
-            normals.extend(std::iter::repeat_n(Vec3::ZERO, nv));
+/// One mesh vertex per `v` record and normal: the normal's record when given, else the face's
+/// smoothing group (or the face itself under `s off`).
+fn tag(vn: u32, group: u32, face: usize) -> u64 {
+    if vn != NO_NORMAL {
+        vn as u64
+    } else if group == FACETED {
+        (2 << 32) + face as u64
+    } else {
+        (1 << 32) + group as u64
+    }
+}
+
+fn assemble(r: Reader) -> Result<LoadedObj, Fault> {
+    let records = r.positions.len();
+    let faces = r.face_lines.len();
+    // Single-index: a record's first (normal, group) pair is the record's own vertex, others get
+    // extra vertices (rare: hard edges, smoothing-group borders, `s off` faces).
+    let mut first = vec![u64::MAX; records];
+    let mut extra: FxHashMap<(u32, u64), u32> = FxHashMap::default();
+    let mut extra_records: Vec<u32> = Vec::new();
+    let mut extra_tags: Vec<u64> = Vec::new();
+    let mut indices: Vec<u32> = Vec::with_capacity(r.corners.len());
+    let mut computed_faces = 0usize;
+    for f in 0..faces {
+        let (a, b) = (r.offsets[f] as usize, r.offsets[f + 1] as usize);
+        let group = r.face_groups[f];
+        let mut computed = false;
+        for &(v, vn) in &r.corners[a..b] {
+            computed |= vn == NO_NORMAL;
+            let t = tag(vn, group, f);
+            let slot = &mut first[v as usize];
+            let id = if *slot == u64::MAX || *slot == t {
+                *slot = t;
+                v
+            } else {
+                *extra.entry((v, t)).or_insert_with(|| {
+                    extra_records.push(v);
+                    extra_tags.push(t);
+                    (records + extra_records.len() - 1) as u32
+                })
+            };
+            indices.push(id);
         }
-        indices.extend(mesh.indices.iter().map(|&i| i + base));
-        let start = *offsets.last().expect("offsets start with 0");
-        if mesh.face_arities.is_empty() {
-            // tobj leaves the arities empty when every face is a triangle.
-            offsets.extend((1..=mesh.indices.len() as u32 / 3).map(|k| start + 3 * k));
-        } else {
-            let mut at = start;
-            for &a in &mesh.face_arities {
-                at += a;
-                offsets.push(at);
-            }
+        computed_faces += computed as usize;
+    }
+    // Number the used records in file order, then the extra vertices.
+    let mut rank = vec![u32::MAX; records];
+    let mut vertex_records = Vec::with_capacity(records + extra_records.len());
+    for (v, &t) in first.iter().enumerate() {
+        if t != u64::MAX {
+            rank[v] = vertex_records.len() as u32;
+            vertex_records.push(v as u32);
         }
     }
-    if offsets.len() < 2 {
-        return Ok(None);
+    let used = vertex_records.len() as u32;
+    vertex_records.extend_from_slice(&extra_records);
+    for i in &mut indices {
+        *i = if (*i as usize) < records {
+            rank[*i as usize]
+        } else {
+            used + (*i - records as u32)
+        };
     }
+    let tags: Vec<u64> = first
+        .iter()
+        .copied()
+        .filter(|&t| t != u64::MAX)
+        .chain(extra_tags)
+        .collect();
+    let positions = vertex_records
+        .iter()
+        .map(|&v| r.positions[v as usize])
+        .collect();
     let mut mesh = Mesh {
         positions,
         normals: Vec::new(),
         scalars: Vec::new(),
         indices,
-        offsets,
+        offsets: r.offsets,
     };
-    mesh.validate()?;
-    let source = if all_have_normals {
-        mesh = mesh.with_normals(normals)?;
+    mesh.validate().map_err(Fault::Invalid)?;
+    let given = |t: u64| (t < NO_NORMAL as u64).then(|| r.normals[t as usize]);
+    let mut warnings = Vec::new();
+    let normals = if computed_faces == 0 {
+        mesh.normals = tags.iter().map(|&t| r.normals[t as usize]).collect();
         NormalsSource::FromFile
     } else {
-        mesh.normals = vertex_normals(&mesh, Weighting::Area).normals;
-        NormalsSource::ComputedAreaWeighted
+        let computed = vertex_normals(&mesh, Weighting::Area).normals;
+        mesh.normals = computed
+            .into_iter()
+            .zip(&tags)
+            .map(|(c, &t)| given(t).unwrap_or(c))
+            .collect();
+        if r.normals.is_empty() || computed_faces == faces {
+            NormalsSource::ComputedAreaWeighted
+        } else {
+            warnings.push(format!(
+                "{computed_faces} of {faces} faces have corners without a normal (vn); those \
+                 corners got normals computed from the faces (area-weighted, by smoothing group)"
+            ));
+            NormalsSource::Partial { computed_faces }
+        }
     };
-    Ok(Some(LoadedObj {
+    mesh.validate().map_err(Fault::Invalid)?;
+    Ok(LoadedObj {
         mesh,
-        normals: source,
-    }))
-}
-
-/// Fast check of every `f` record: at least three corners, and each index (vertex, texture,
-/// normal) a non-zero integer that resolves in range (negative: relative to the records read so
-/// far; positive: at most the file's count), and likewise every `l` record (≥ 2 corners).
-/// `None` means "run [`scan`] to say where"; `Some(has_polylines)` otherwise.
-fn indices_ok(bytes: &[u8]) -> Option<bool> {
-    let mut polylines = false;
-    let mut seen = [0i64; 3];
-    let mut max_pos = [0i64; 3];
-    for line in bytes.split(|&b| b == b'\n') {
-        let mut i = 0;
-        while i < line.len() && (line[i] == b' ' || line[i] == b'\t') {
-            i += 1;
-        }
-        let rest = &line[i..];
-        let ws = |k: usize| rest.len() > k && (rest[k] == b' ' || rest[k] == b'\t');
-        if rest.first() == Some(&b'v') {
-            if ws(1) {
-                seen[0] += 1;
-            } else if rest.get(1) == Some(&b't') && ws(2) {
-                seen[1] += 1;
-            } else if rest.get(1) == Some(&b'n') && ws(2) {
-                seen[2] += 1;
-            }
-            continue;
-        }
-        // `f` faces and `l` polylines (tobj parses both alike; polylines are dropped later).
-        let min_corners = match rest.first() {
-            Some(b'f') if ws(1) => 3,
-            Some(b'l') if ws(1) => {
-                polylines = true;
-                2
-            }
-            _ => continue,
-        };
-        let mut corners = 0;
-        // tobj reads no comment after a record: a `#` here fails the digit check below.
-        let body = &rest[1..];
-        for tok in body
-            .split(|&b| b == b' ' || b == b'\t' || b == b'\r')
-            .filter(|t| !t.is_empty())
-        {
-            corners += 1;
-            for (slot, part) in tok.split(|&b| b == b'/').enumerate() {
-                if slot > 2 {
-                    return None;
-                }
-                if part.is_empty() {
-                    if slot == 0 {
-                        return None;
-                    }
-                    continue;
-                }
-                let (neg, digits) = match part[0] {
-                    b'-' => (true, &part[1..]),
-                    b'+' => (false, &part[1..]),
-                    _ => (false, part),
-                };
-                if digits.is_empty() || digits.len() > 18 {
-                    return None;
-                }
-                let mut v = 0i64;
-                for &d in digits {
-                    if !d.is_ascii_digit() {
-                        return None;
-                    }
-                    v = 10 * v + (d - b'0') as i64;
-                }
-                if v == 0 || (neg && v > seen[slot]) {
-                    return None;
-                }
-                if !neg {
-                    max_pos[slot] = max_pos[slot].max(v);
-                }
-            }
-        }
-        if corners < min_corners {
-            return None;
-        }
-    }
-    (0..3).all(|k| max_pos[k] <= seen[k]).then_some(polylines)
-}
-
-/// The text with its `l` records removed.
-fn without_polylines(bytes: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(bytes.len());
-    for line in bytes.split_inclusive(|&b| b == b'\n') {
-        let t = line.trim_ascii_start();
-        let polyline =
-            t.first() == Some(&b'l') && t.get(1).is_some_and(|b| b.is_ascii_whitespace());
-        if !polyline {
-            out.extend_from_slice(line);
-        }
-    }
-    out
-}
-
-/// Find the line that made loading fail; `fallback` is used when no line is to blame.
-fn locate(path: &Path, fallback: &str) -> ObjError {
-    let bytes = match read_limited(path) {
-        Ok(b) => b,
-        Err(message) => {
-            return ObjError::Parse {
-                path: path.to_owned(),
-                message,
-            };
-        }
-    };
-    let text = String::from_utf8_lossy(&bytes);
-    match scan(&text) {
-        Scan::Fault { line, message } => ObjError::Line {
-            path: path.to_owned(),
-            line,
-            message,
-        },
-        Scan::Empty(message) => ObjError::Empty {
-            path: path.to_owned(),
-            message: message.into(),
-        },
-        Scan::Clean => ObjError::Parse {
-            path: path.to_owned(),
-            message: fallback.to_owned(),
-        },
-    }
-}
-
-/// What [`scan`] found.
-#[derive(Debug, PartialEq, Eq)]
-enum Scan {
-    /// The first malformed line.
-    Fault { line: usize, message: String },
-    /// No faces at all.
-    Empty(&'static str),
-    /// Nothing this scan checks is wrong.
-    Clean,
-}
-
-/// Check the records tobj and the mesh invariants need: `v`/`vn` coordinates (three finite
-/// numbers), `f` records (at least three corners; every index a non-zero integer that resolves
-/// in range, negative ones relative to the records read so far, positive ones against the
-/// file's totals, as tobj resolves them).
-fn scan(text: &str) -> Scan {
-    let records = || {
-        text.lines().enumerate().filter_map(|(i, l)| {
-            let mut t = l.split_whitespace();
-            t.next()
-                .filter(|k| !k.starts_with('#'))
-                .map(|k| (i + 1, k, t))
-        })
-    };
-    let mut totals = [0i64; 3];
-    for (_, k, _) in records() {
-        match k {
-            "v" => totals[0] += 1,
-            "vt" => totals[1] += 1,
-            "vn" => totals[2] += 1,
-            _ => {}
-        }
-    }
-    let mut seen = [0i64; 3];
-    let mut faces = 0usize;
-    let fault = |line: usize, message: String| Scan::Fault { line, message };
-    for (line, k, mut rest) in records() {
-        match k {
-            "v" | "vn" => {
-                let what = if k == "v" { "vertex" } else { "normal" };
-                let toks: Vec<&str> = rest.collect();
-                let expected = if k == "v" {
-                    "x y z, x y z w or x y z r g b (tobj reads no comment after a record)"
-                } else {
-                    "x y z"
-                };
-                let ok_count = if k == "v" {
-                    matches!(toks.len(), 3 | 4 | 6)
-                } else {
-                    toks.len() >= 3
-                };
-                // tobj reads the first three values of a normal and ignores the rest.
-                let toks = if k == "vn" {
-                    &toks[..toks.len().min(3)]
-                } else {
-                    &toks[..]
-                };
-                if !ok_count {
-                    return fault(
-                        line,
-                        format!(
-                            "{what} record `{k}` has {} value(s); expected {expected}",
-                            toks.len()
-                        ),
-                    );
-                }
-                let names = [
-                    "x",
-                    "y",
-                    "z",
-                    if toks.len() == 4 { "w" } else { "r" },
-                    "g",
-                    "b",
-                ];
-                for (tok, axis) in toks.iter().zip(names) {
-                    match tok.parse::<f32>() {
-                        Ok(c) if c.is_finite() && !(axis == "w" && c == 0.0) => {}
-                        Ok(_) => {
-                            return fault(
-                                line,
-                                format!(
-                                    "{what} coordinate {axis} = {tok:?} is not a finite{} number",
-                                    if axis == "w" { ", non-zero" } else { "" }
-                                ),
-                            );
-                        }
-                        Err(_) => {
-                            return fault(
-                                line,
-                                format!("{what} coordinate {axis} = {tok:?} is not a number"),
-                            );
-                        }
-                    }
-                }
-                seen[if k == "v" { 0 } else { 2 }] += 1;
-            }
-            "vt" => {
-                let toks: Vec<&str> = rest.take(2).collect();
-                if toks.len() < 2 || toks.iter().any(|t| t.parse::<f32>().is_err()) {
-                    return fault(
-                        line,
-                        format!("texture record `vt` needs 2 numbers (u v), got {toks:?}"),
-                    );
-                }
-                seen[1] += 1;
-            }
-            "usemtl" if rest.next().is_none() => {
-                return fault(line, "`usemtl` needs a material name".into());
-            }
-            "f" | "l" => {
-                let corners: Vec<&str> = rest.collect();
-                let (min, what) = if k == "f" {
-                    (3, "face")
-                } else {
-                    (2, "polyline")
-                };
-                if corners.len() < min {
-                    return fault(
-                        line,
-                        format!(
-                            "{what} has {} corner(s); a {what} needs at least {min}",
-                            corners.len()
-                        ),
-                    );
-                }
-                for c in corners {
-                    if c.split('/').count() > 3 {
-                        return fault(
-                            line,
-                            format!("face corner {c:?}: expected v, v/vt, v//vn or v/vt/vn"),
-                        );
-                    }
-                    for (slot, part) in c.split('/').enumerate().take(3) {
-                        if part.is_empty() && slot > 0 {
-                            continue; // `v//vn` or `v/vt/`
-                        }
-                        let what = ["vertex", "texture", "normal"][slot];
-                        let Ok(i) = part.parse::<i64>() else {
-                            return fault(
-                                line,
-                                format!(
-                                    "face corner {c:?}: {what} index {part:?} is not an integer"
-                                ),
-                            );
-                        };
-                        if i == 0 {
-                            return fault(
-                                line,
-                                format!(
-                                    "face corner {c:?}: {what} index 0 is invalid (OBJ indices start at 1; negative ones count back from the last record)"
-                                ),
-                            );
-                        }
-                        if i < 0 && seen[slot] + i < 0 {
-                            return fault(
-                                line,
-                                format!(
-                                    "face corner {c:?}: relative {what} index {i} reaches before the first record ({} {what} record(s) read so far)",
-                                    seen[slot]
-                                ),
-                            );
-                        }
-                        if i > totals[slot] {
-                            return fault(
-                                line,
-                                format!(
-                                    "face corner {c:?}: {what} index {i} is out of range (the file has {} {what} record(s))",
-                                    totals[slot]
-                                ),
-                            );
-                        }
-                    }
-                }
-                faces += (k == "f") as usize;
-            }
-            _ => {}
-        }
-    }
-    if text.trim().is_empty() {
-        Scan::Empty("the file is empty; expected OBJ records (v, f)")
-    } else if faces == 0 {
-        Scan::Empty("the file has no faces (f records)")
-    } else {
-        Scan::Clean
-    }
+        normals,
+        vertex_records,
+        record_lines: r.record_lines,
+        face_lines: r.face_lines,
+        warnings,
+    })
 }
 
 /// The mesh as OBJ text: `v` records (shortest round-trip decimals, so reading back gives the

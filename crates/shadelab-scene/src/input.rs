@@ -52,6 +52,21 @@ pub fn load_input(arg: &str) -> Result<Input, String> {
     }
 }
 
+/// Where a loaded OBJ's normals came from, in words.
+pub fn normals_note(loaded: &shadelab_mesh::obj::LoadedObj) -> String {
+    use shadelab_mesh::obj::NormalsSource;
+    match loaded.normals {
+        NormalsSource::FromFile => "normals from the file".into(),
+        NormalsSource::Partial { computed_faces } => format!(
+            "normals from the file, except at {computed_faces} face(s) without them: computed as \
+             area-weighted averages of face normals within their smoothing groups"
+        ),
+        NormalsSource::ComputedAreaWeighted => "no normals in the file: computed as area-weighted \
+             averages of face normals within their smoothing groups"
+            .into(),
+    }
+}
+
 /// Load a mesh from an OBJ path or a generator name.
 pub fn load_mesh_input(arg: &str) -> Result<MeshInput, String> {
     let p = Path::new(arg);
@@ -61,10 +76,7 @@ pub fn load_mesh_input(arg: &str) -> Result<MeshInput, String> {
         .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
     if is_obj || p.exists() {
         let loaded = shadelab_mesh::obj::load_obj(p).map_err(|e| e.to_string())?;
-        let note = match loaded.normals {
-            shadelab_mesh::obj::NormalsSource::FromFile => "normals from the file".to_string(),
-            _ => "no normals in the file: computed as area-weighted averages".to_string(),
-        };
+        let note = normals_note(&loaded);
         return Ok(MeshInput {
             name: p
                 .file_name()

@@ -640,12 +640,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
                         let loaded = shadelab_mesh::obj::load_obj(&full).map_err(|e| {
                             ctx.err(format!("key `{}`: cannot load mesh: {e}", key("mesh")))
                         })?;
-                        let note = match loaded.normals {
-                            shadelab_mesh::obj::NormalsSource::FromFile => "normals from the file".to_string(),
-                            shadelab_mesh::obj::NormalsSource::ComputedAreaWeighted => {
-                                "no normals in the file: computed as area-weighted averages of face normals".to_string()
-                            }
-                        };
+                        let note = crate::input::normals_note(&loaded);
                         meshes.push(loaded.mesh);
                         mesh_sources.push(MeshSource {
                             path: full.clone(),

@@ -99,15 +99,27 @@ fn analytic_malformed_files_name_the_file_and_line() {
         ),
         (
             "vcomment.obj",
-            "v 0 0 0\nv 1 0 0 # x\nv 0 1 0\nf 1 2 3\n".into(),
+            "v 0 0 0\nv 1 0 # x\nv 0 1 0\nf 1 2 3\n".into(),
             Some(2),
-            "no comment",
+            "expected x y z",
         ),
         (
             "fcomment.obj",
-            format!("{TRI}f 1 2 3 # tri\n"),
+            format!("{TRI}f 1 2 # 3\n"),
             Some(4),
-            "not an integer",
+            "at least 3",
+        ),
+        (
+            "scomment.obj",
+            format!("{TRI}s smooth\nf 1 2 3\n"),
+            Some(4),
+            "smoothing group",
+        ),
+        (
+            "continued.obj",
+            format!("{TRI}f 1 \\\n 2 \\\n 9\n"),
+            Some(4),
+            "vertex index 9 is out of range",
         ),
         (
             "w0.obj",
