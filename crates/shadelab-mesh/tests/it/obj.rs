@@ -218,3 +218,35 @@ fn golden_write_then_read_keeps_polygons_positions_and_normals() {
         }
     }
 }
+
+/// A unit sphere translated far from the origin keeps its faces: the zero-area test is relative
+/// to each face's own size about its own corner, so only faces whose f32 corners rounding made
+/// exactly collinear (none at 10⁵, a few pole slivers at 10⁶) count, not all of them.
+#[test]
+fn analytic_translated_sphere_keeps_its_faces() {
+    use shadelab_mesh::normals::count_zero_area_faces;
+    let g = generate("uv-sphere-32x16").unwrap();
+    assert_eq!(count_zero_area_faces(&g.mesh), 0);
+    for offset in [1e5f32, 1e6] {
+        let mut m = g.mesh.clone();
+        for p in &mut m.positions {
+            *p += glam::Vec3::splat(offset);
+        }
+        let collinear = m
+            .faces()
+            .filter(|f| {
+                let q: Vec<glam::DVec3> = f
+                    .iter()
+                    .map(|&i| m.positions[i as usize].as_dvec3())
+                    .collect();
+                (1..q.len() - 1).all(|k| (q[k] - q[0]).cross(q[k + 1] - q[0]) == glam::DVec3::ZERO)
+            })
+            .count();
+        let zero = count_zero_area_faces(&m);
+        assert!(
+            zero <= collinear + m.face_count() / 100,
+            "offset {offset}: {zero} zero-area, {collinear} collinear of {}",
+            m.face_count()
+        );
+    }
+}
