@@ -19,7 +19,9 @@ fn cli_lint_t_junction_patch_prints_a_located_warning_and_passes_deny_error() {
     let out = text(&o);
     assert_eq!(o.status.code(), Some(0), "{out}");
     assert!(
-        out.contains("warning[t-junction]: vertex 6 lies on edge 1–2 of face 0 (t = 0.500)"),
+        // The file's own numbering: `v` records 7, 2, 3 and the first `f` record (internal
+        // 0-based ids 6, 1, 2 and face 0 stay in the JSON's `vertices` and `faces`).
+        out.contains("warning[t-junction]: vertex 7 lies on edge 2–3 of face 1 (t = 0.500)"),
         "{out}"
     );
     // The face's `f` record: the first one in the file.
@@ -30,7 +32,7 @@ fn cli_lint_t_junction_patch_prints_a_located_warning_and_passes_deny_error() {
         .unwrap()
         + 1;
     assert!(
-        out.contains(&format!("t-junction-patch.obj:{f_line} (face 0)")),
+        out.contains(&format!("t-junction-patch.obj:{f_line} (face 1)")),
         "{out}"
     );
     assert!(out.contains("summary: "), "{out}");

@@ -5,12 +5,12 @@
 //! that cannot be read as a mesh is an error finding), 2 for usage errors and unreadable files.
 
 use anyhow::{Result, bail};
-use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint};
+use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint, lint_obj};
 use shadelab_mesh::obj::{NormalsSource, ObjError, load_obj, obj_to_string};
 use shadelab_mesh::repair::split_t_junctions;
 use shadelab_report::output::{guard_inputs, write_atomic};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `shadelab lint`.
@@ -149,12 +149,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     };
     let mesh = &loaded.mesh;
-    let report = lint(mesh, &cfg);
-    let lines = if report.findings.is_empty() {
-        None
-    } else {
-        Lines::scan(&a.mesh, mesh)
-    };
+    let report = lint_obj(&loaded, &cfg);
+    if !a.json {
+        for w in &loaded.warnings {
+            println!("warning: {file}: {w}");
+        }
+    }
     let mut status_report = None;
     let mut fix_line = None;
     if let Some(out) = &a.fix {
@@ -177,7 +177,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "note: {file} has no normals (vn); the normal checks judge area-weighted averages"
         );
     }
-    emit(&a, &file, &report, lines.as_ref(), fix_line.as_deref());
+    emit(&a, &file, &report, None, fix_line.as_deref());
     let judged = status_report.as_ref().unwrap_or(&report);
     Ok(if judged.reaches(deny) {
         ExitCode::from(1)
@@ -186,43 +186,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     })
 }
 
-/// Where things are in the file: line numbers of `f` and `v` records.
+/// Where a load error is in the file.
 #[derive(Default)]
 struct Lines {
-    /// Line of face `k` (when the file's `f` records are as many as the mesh's faces).
-    faces: Vec<usize>,
-    /// First `v` line with a given position (tobj renumbers vertices, so positions decide).
-    vertices: HashMap<[u32; 3], usize>,
     /// The line a load error names.
     invalid_line: Option<usize>,
-}
-
-impl Lines {
-    fn scan(path: &Path, mesh: &shadelab_core::Mesh) -> Option<Self> {
-        let text = std::fs::read_to_string(path).ok()?;
-        let mut l = Lines::default();
-        for (i, line) in text.lines().enumerate() {
-            let mut t = line.split_whitespace();
-            match t.next() {
-                Some("f") => l.faces.push(i + 1),
-                Some("v") => {
-                    let c: Vec<f32> = t.take(3).filter_map(|x| x.parse().ok()).collect();
-                    if let [x, y, z] = c[..] {
-                        l.vertices.entry(key([x, y, z])).or_insert(i + 1);
-                    }
-                }
-                _ => {}
-            }
-        }
-        if l.faces.len() != mesh.face_count() {
-            l.faces.clear();
-        }
-        Some(l)
-    }
-}
-
-fn key(p: [f32; 3]) -> [u32; 3] {
-    p.map(|c| (c + 0.0).to_bits())
 }
 
 fn plural(n: usize, word: &str) -> String {
@@ -259,16 +227,13 @@ fn emit(a: &Args, file: &str, r: &LintReport, lines: Option<&Lines>, fix: Option
         println!("{}", f.headline());
         println!("  --> {}", location(file, f, lines));
         if let Some(p) = f.position {
-            // The vertex the finding is about (the T-vertex, the flagged vertex), with its
-            // `v` record where the file has one at that position.
-            let v_line = lines.and_then(|l| l.vertices.get(&key(p)));
-            match (f.vertices.first(), v_line) {
-                (Some(v), Some(line)) if f.faces.len() <= 1 => {
-                    println!(
-                        "   = at ({}, {}, {}): vertex {v}, `v` record on line {line}",
-                        p[0], p[1], p[2]
-                    )
-                }
+            // The vertex the finding is about (the T-vertex, the flagged vertex): its `v`
+            // record, with the loaded mesh's internal id beside it.
+            match (f.vertex_records.first(), f.vertices.first()) {
+                (Some(rec), Some(v)) => println!(
+                    "   = at ({}, {}, {}): vertex {rec} (`v` record {rec}; internal id {v})",
+                    p[0], p[1], p[2]
+                ),
                 _ => println!("   = at ({}, {}, {})", p[0], p[1], p[2]),
             }
         }
@@ -333,28 +298,12 @@ fn location(file: &str, f: &Finding, lines: Option<&Lines>) -> String {
             None => file.to_string(),
         };
     }
-    let vertex_check = matches!(
-        f.check,
-        Check::ZeroNormal
-            | Check::FlippedNormal
-            | Check::UnrepresentativeNormal
-            | Check::DuplicateVertex
-            | Check::SplitVertex
-            | Check::UnusedVertex
-    );
-    if let (Some(&face), false) = (f.faces.first(), vertex_check) {
-        let line = lines.and_then(|l| l.faces.get(face as usize));
-        return match line {
-            Some(line) => format!("{file}:{line} (face {face})"),
-            None => format!("{file} (face {face})"),
-        };
+    let at = |l: Option<u32>| l.map_or(file.to_string(), |l| format!("{file}:{l}"));
+    if let (Some(&face), false) = (f.face_numbers.first(), f.check.is_about_a_vertex()) {
+        return format!("{} (face {face})", at(f.line));
     }
-    if let (Some(&v), Some(p)) = (f.vertices.first(), f.position) {
-        let line = lines.and_then(|l| l.vertices.get(&key(p)));
-        return match line {
-            Some(line) => format!("{file}:{line} (vertex {v})"),
-            None => format!("{file} (vertex {v})"),
-        };
+    if let Some(&v) = f.vertex_records.first() {
+        return format!("{} (vertex {v})", at(f.line));
     }
     file.to_string()
 }

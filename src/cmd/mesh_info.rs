@@ -73,6 +73,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "edges": r.edges,
             "boundary_edges": r.boundary_edges,
             "non_manifold_edges": r.non_manifold_edges,
+            "inconsistent_winding_edges": r.inconsistent_winding_edges,
             "duplicate_vertices": r.duplicate_vertices,
             "collapsed_faces": r.collapsed_faces,
             "t_junctions": r.t_junctions.len(),
@@ -94,6 +95,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         println!("  edges (welded)      {}", r.edges);
         println!("  boundary edges      {}", r.boundary_edges);
         println!("  non-manifold edges  {}", r.non_manifold_edges);
+        println!("  winding conflicts   {}", r.inconsistent_winding_edges);
         println!("  duplicate vertices  {}", r.duplicate_vertices);
         println!("  collapsed faces     {}", r.collapsed_faces);
         println!("  T-junctions         {}", r.t_junctions.len());

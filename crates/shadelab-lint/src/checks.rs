@@ -7,14 +7,17 @@ use crate::collect::Collector;
 use crate::{Check, FacetingSummary, Finding, LintConfig, faceting_summary};
 use glam::{DVec3, Vec3};
 use shadelab_core::Mesh;
-use shadelab_core::mesh::{newell, zero_area};
+use shadelab_core::mesh::{is_convex, newell, zero_area};
 use shadelab_mesh::normals::{Welded, weld};
+use shadelab_mesh::obj::LoadedObj;
 use shadelab_mesh::repair::{TVertex, find_t_vertices_welded};
-use shadelab_mesh::topology::EdgeAdjacency;
+use shadelab_mesh::topology::{EdgeAdjacency, winding_conflicts};
 
 /// What the checks share, computed once.
 pub(crate) struct Context<'a> {
     pub(crate) mesh: &'a Mesh,
+    /// The file the mesh came from, for its record numbers and lines.
+    src: Option<&'a LoadedObj>,
     pub(crate) cfg: &'a LintConfig,
     /// Positions in f64.
     p: Vec<DVec3>,
@@ -30,6 +33,8 @@ pub(crate) struct Context<'a> {
     first: Vec<u32>,
     /// Every input face over the welded vertices (face indices kept).
     wm: Mesh,
+    /// Faces that welding leaves with fewer than three distinct corners (`f 2 2 3`).
+    collapsed: Vec<bool>,
     /// Edge adjacency of `wm`: edges after welding.
     pub(crate) adj: EdgeAdjacency,
     /// T-vertices, sorted by face, corner and t.
@@ -40,7 +45,7 @@ pub(crate) struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
-    pub(crate) fn new(mesh: &'a Mesh, cfg: &'a LintConfig) -> Self {
+    pub(crate) fn new(mesh: &'a Mesh, src: Option<&'a LoadedObj>, cfg: &'a LintConfig) -> Self {
         let nv = mesh.positions.len();
         let p: Vec<DVec3> = mesh.positions.iter().map(|q| q.as_dvec3()).collect();
         let mut used = vec![false; nv];
@@ -67,9 +72,21 @@ impl<'a> Context<'a> {
         let first = welded.first_inputs();
         let wm = welded.faces_over(mesh);
         let adj = EdgeAdjacency::new(&wm);
+        let mut buf = Vec::new();
+        let collapsed = wm
+            .faces()
+            .map(|f| {
+                buf.clear();
+                buf.extend_from_slice(f);
+                buf.sort_unstable();
+                buf.dedup();
+                buf.len() < 3
+            })
+            .collect();
         let tv = find_t_vertices_welded(mesh, &welded, &wm, &adj, &cfg.topology());
         let mut x = Self {
             mesh,
+            src,
             cfg,
             p,
             unit,
@@ -78,6 +95,7 @@ impl<'a> Context<'a> {
             welded,
             first,
             wm,
+            collapsed,
             adj,
             tv,
             far_normals: Vec::new(),
@@ -88,6 +106,38 @@ impl<'a> Context<'a> {
 
     pub(crate) fn has_normals(&self) -> bool {
         !self.mesh.normals.is_empty()
+    }
+
+    /// Vertex `v`'s number in messages: its 1-based `v` record, or `v + 1` for a generated mesh.
+    pub(crate) fn vnum(&self, v: u32) -> u32 {
+        self.src.map_or(v + 1, |s| s.record_number(v))
+    }
+
+    /// Face `f`'s number in messages (1-based).
+    pub(crate) fn fnum(&self, f: impl Into<u64>) -> u64 {
+        f.into() + 1
+    }
+
+    /// `12, 13, 14`: vertices by [`Self::vnum`].
+    fn vjoin(&self, v: &[u32]) -> String {
+        v.iter()
+            .map(|&i| self.vnum(i).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Fill in a finding's file references from its internal ids.
+    pub(crate) fn locate(&self, f: &mut Finding) {
+        f.vertex_records = f.vertices.iter().map(|&v| self.vnum(v)).collect();
+        f.face_numbers = f.faces.iter().map(|&g| g + 1).collect();
+        let Some(src) = self.src else { return };
+        f.line = match (f.faces.first(), f.vertices.first()) {
+            (Some(&g), _) if !f.check.is_about_a_vertex() => {
+                src.face_lines.get(g as usize).copied()
+            }
+            (_, Some(&v)) => Some(src.vertex_line(v)),
+            _ => None,
+        };
     }
 
     fn position(&self, v: u32) -> [f32; 3] {
@@ -117,8 +167,9 @@ pub(crate) fn zero_area_faces(x: &Context, c: &mut Collector) {
             let mut r = Finding::new(
                 Check::ZeroAreaFace,
                 format!(
-                    "face {f} has zero area (corners {}); renderers skip it",
-                    join(face)
+                    "face {} has zero area (corners {}); renderers skip it",
+                    x.fnum(f as u64),
+                    x.vjoin(face)
                 ),
             );
             r.faces = vec![f as u32];
@@ -157,11 +208,12 @@ pub(crate) fn degenerate_fans(x: &Context, c: &mut Collector) {
                 let mut r = Finding::new(
                     Check::DegenerateFan,
                     format!(
-                        "face {f}: its fan triangle ({}) from the first corner has zero \
+                        "face {}: its fan triangle ({}) from the first corner has zero \
                          area, so vertex {} drops out of the interpolation when the face is \
                          fan-triangulated; start the face at another corner or split it",
-                        join(&tri),
-                        face[k]
+                        x.fnum(f as u64),
+                        x.vjoin(&tri),
+                        x.vnum(face[k])
                     ),
                 );
                 r.faces = vec![f as u32];
@@ -198,12 +250,13 @@ pub(crate) fn sliver_faces(x: &Context, c: &mut Collector) {
             let what = if face.len() == 3 {
                 String::new()
             } else {
-                format!(" (fan triangle {})", join(&tri))
+                format!(" (fan triangle {})", x.vjoin(&tri))
             };
             let mut r = Finding::new(
                 Check::SliverFace,
                 format!(
-                    "face {f} is a sliver{what}: smallest angle {:.3}° < {}°",
+                    "face {} is a sliver{what}: smallest angle {:.3}° < {}°",
+                    x.fnum(f as u64),
                     ang.to_degrees(),
                     x.cfg.sliver_min_angle_deg
                 ),
@@ -227,8 +280,9 @@ pub(crate) fn zero_normals(x: &Context, c: &mut Collector) {
             let mut r = Finding::new(
                 Check::ZeroNormal,
                 format!(
-                    "vertex {v} at {} has a zero-length normal; shadelab substitutes +z, \
+                    "vertex {} at {} has a zero-length normal; shadelab substitutes +z, \
                      other renderers draw black",
+                    x.vnum(v as u32),
                     fmt_pos(x.mesh.positions[v])
                 ),
             );
@@ -272,8 +326,10 @@ pub(crate) fn flipped_normals(x: &Context, c: &mut Collector) {
         let deg = d.clamp(-1.0, 1.0).acos().to_degrees();
         c.add(Check::FlippedNormal, || {
             let msg = format!(
-                "vertex {v}'s normal points away from every incident face ({deg:.1}° \
-                 from the nearest, face {f}): a reversed normal or faces wound clockwise"
+                "vertex {}'s normal points away from every incident face ({deg:.1}° \
+                 from the nearest, face {}): a reversed normal or faces wound clockwise",
+                x.vnum(v as u32),
+                x.fnum(f)
             );
             normal_finding(x, Check::FlippedNormal, msg, v, f, deg)
         });
@@ -287,8 +343,10 @@ pub(crate) fn unrepresentative_normals(x: &Context, c: &mut Collector) {
         let deg = d.clamp(-1.0, 1.0).acos().to_degrees();
         c.add(Check::UnrepresentativeNormal, || {
             let msg = format!(
-                "vertex {v}'s normal is {deg:.1}° from every incident face (nearest: \
-                 face {f}; threshold {}°): the shading hides the geometry",
+                "vertex {}'s normal is {deg:.1}° from every incident face (nearest: \
+                 face {}; threshold {}°): the shading hides the geometry",
+                x.vnum(v as u32),
+                x.fnum(f),
                 x.cfg.normal_disagreement_deg
             );
             normal_finding(x, Check::UnrepresentativeNormal, msg, v, f, deg)
@@ -314,6 +372,13 @@ fn coincident<'a>(x: &'a Context) -> impl Iterator<Item = (usize, usize, bool, b
         if r == v || !x.used[v] {
             return None;
         }
+        // Two mesh vertices of one `v` record (split by normal or smoothing group) are the
+        // file's one vertex, not a duplicate.
+        if x.src
+            .is_some_and(|s| s.vertex_records[v] == s.vertex_records[r])
+        {
+            return None;
+        }
         let same_normal = !x.has_normals() || m.normals[v] == m.normals[r];
         let same_scalar = m.scalars.is_empty() || m.scalars[v] == m.scalars[r];
         Some((v, r, same_normal, same_scalar))
@@ -328,8 +393,10 @@ pub(crate) fn duplicate_vertices(x: &Context, c: &mut Collector) {
         }
         c.add(Check::DuplicateVertex, || {
             let msg = format!(
-                "vertex {v} duplicates vertex {r} at {} with the same attributes; faces \
+                "vertex {} duplicates vertex {} at {} with the same attributes; faces \
                  using one or the other do not share their edges (weld them)",
+                x.vnum(v as u32),
+                x.vnum(r as u32),
                 fmt_pos(x.mesh.positions[v])
             );
             let mut f = Finding::new(Check::DuplicateVertex, msg);
@@ -348,9 +415,11 @@ pub(crate) fn split_vertices(x: &Context, c: &mut Collector) {
         }
         c.add(Check::SplitVertex, || {
             let msg = format!(
-                "vertex {v} shares its position {} with vertex {r} but not its {} (a hard \
+                "vertex {} shares its position {} with vertex {} but not its {} (a hard \
                  edge)",
+                x.vnum(v as u32),
                 fmt_pos(x.mesh.positions[v]),
+                x.vnum(r as u32),
                 if same_normal { "scalar" } else { "normal" }
             );
             let mut f = Finding::new(Check::SplitVertex, msg);
@@ -374,7 +443,11 @@ pub(crate) fn t_junctions(x: &Context, c: &mut Collector) {
                 Check::TJunction,
                 format!(
                     "vertex {} lies on edge {}–{} of face {} (t = {:.3}{off})",
-                    t.vertex, t.edge.0, t.edge.1, t.face, t.t
+                    x.vnum(t.vertex),
+                    x.vnum(t.edge.0),
+                    x.vnum(t.edge.1),
+                    x.fnum(t.face),
+                    t.t
                 ),
             );
             f.vertices = vec![t.vertex, t.edge.0, t.edge.1];
@@ -388,24 +461,42 @@ pub(crate) fn t_junctions(x: &Context, c: &mut Collector) {
 
 /// `non-manifold-edge`: a welded edge with more than two faces.
 pub(crate) fn non_manifold_edges(x: &Context, c: &mut Collector) {
-    for e in x.adj.non_manifold_edges().filter(|&e| x.proper_edge(e)) {
+    for e in (0..x.adj.edges.len()).filter(|&e| x.proper_edge(e)) {
+        // Distinct faces that keep three corners: a collapsed face (`f 2 2 3`) runs its one
+        // remaining edge twice and shares nothing (mesh-info's count drops it too).
+        let mut faces: Vec<u32> = x
+            .adj
+            .faces_of(e)
+            .iter()
+            .copied()
+            .filter(|&f| !x.collapsed[f as usize])
+            .collect();
+        faces.dedup();
+        if faces.len() <= 2 {
+            continue;
+        }
         let [a, b] = x.adj.edges[e];
-        let faces = x.adj.faces_of(e);
         c.add(Check::NonManifoldEdge, || {
             let (ia, ib) = (x.first[a as usize], x.first[b as usize]);
-            let listed: Vec<String> = faces.iter().take(8).map(|f| f.to_string()).collect();
+            let listed: Vec<String> = faces
+                .iter()
+                .take(8)
+                .map(|&f| x.fnum(f).to_string())
+                .collect();
             let more = if faces.len() > 8 { ", …" } else { "" };
             let mut f = Finding::new(
                 Check::NonManifoldEdge,
                 format!(
-                    "edge {ia}–{ib} is shared by {} faces ({}{more}); a manifold edge has at \
+                    "edge {}–{} is shared by {} faces ({}{more}); a manifold edge has at \
                      most two",
+                    x.vnum(ia),
+                    x.vnum(ib),
                     faces.len(),
                     listed.join(", ")
                 ),
             );
             f.vertices = vec![ia, ib];
-            f.faces = faces.to_vec();
+            f.faces = faces.clone();
             f.position = Some(x.position(ia));
             f
         });
@@ -477,10 +568,13 @@ pub(crate) fn boundary_loops(x: &Context, c: &mut Collector) {
             let mut f = Finding::new(
                 Check::BoundaryLoop,
                 format!(
-                    "open boundary of {} edge{} through edge {ia}–{ib} (face {face}); the mesh \
+                    "open boundary of {} edge{} through edge {}–{} (face {}); the mesh \
                      is not closed there",
                     group.len(),
                     if group.len() == 1 { "" } else { "s" },
+                    x.vnum(ia),
+                    x.vnum(ib),
+                    x.fnum(face),
                 ),
             );
             f.vertices = vec![ia, ib];
@@ -562,12 +656,14 @@ fn list_faceting(x: &Context, c: &mut Collector, raw: &EdgeAdjacency, mut over: 
         let mut f = Finding::new(
             Check::Faceting,
             format!(
-                "faces {} and {} turn by {:.2}° across smooth edge {a}–{b}: at a screen \
+                "faces {} and {} turn by {:.2}° across smooth edge {}–{}: at a screen \
                  radius of {r} px the silhouette deviates {dev:.2} px from a smooth outline \
                  (> {} px; turns up to {:.2}° keep within it)",
-                faces[0],
-                faces[1],
+                x.fnum(faces[0]),
+                x.fnum(faces[1]),
                 turn.to_degrees(),
+                x.vnum(a),
+                x.vnum(b),
                 cfg.faceting_tolerance_px,
                 ok_deg
             ),
@@ -590,7 +686,8 @@ pub(crate) fn unused_vertices(x: &Context, c: &mut Collector) {
             let mut f = Finding::new(
                 Check::UnusedVertex,
                 format!(
-                    "vertex {v} at {} is used by no face",
+                    "vertex {} at {} is used by no face",
+                    x.vnum(v as u32),
                     fmt_pos(x.mesh.positions[v])
                 ),
             );
@@ -624,11 +721,105 @@ fn smallest_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     e1.cross(e2).length().atan2(e1.dot(e2))
 }
 
-fn join(v: &[u32]) -> String {
-    v.iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
+/// `inconsistent-winding`: two faces sharing an edge (after welding) that run it the same way
+/// ([`winding_conflicts`]); collapsed faces are left out.
+pub(crate) fn inconsistent_winding(x: &Context, c: &mut Collector) {
+    for e in winding_conflicts(&x.wm, &x.adj) {
+        let faces = x.adj.faces_of(e);
+        if faces.iter().any(|&f| x.collapsed[f as usize]) {
+            continue;
+        }
+        let [a, b] = x.adj.edges[e];
+        let (ia, ib) = (x.first[a as usize], x.first[b as usize]);
+        c.add(Check::InconsistentWinding, || {
+            let mut f = Finding::new(
+                Check::InconsistentWinding,
+                format!(
+                    "faces {} and {} both run edge {}–{} the same way: one of them is wound \
+                     backwards, so its facet normal (and computed vertex normals) point the \
+                     other way",
+                    x.fnum(faces[0]),
+                    x.fnum(faces[1]),
+                    x.vnum(ia),
+                    x.vnum(ib)
+                ),
+            );
+            f.vertices = vec![ia, ib];
+            f.faces = faces.to_vec();
+            f.position = Some(x.position(ia));
+            f
+        });
+    }
+}
+
+/// `non-convex-face`: a polygon (four or more corners, with an area) that is not convex in its
+/// Newell plane.
+pub(crate) fn non_convex_faces(x: &Context, c: &mut Collector) {
+    for f in 0..x.unit.len() {
+        let face = x.mesh.face(f);
+        if face.len() < 4 || x.unit[f] == DVec3::ZERO || is_convex(&x.p, face) {
+            continue;
+        }
+        c.add(Check::NonConvexFace, || {
+            let mut r = Finding::new(
+                Check::NonConvexFace,
+                format!(
+                    "face {} (corners {}) is concave: a fan from its first corner, as most \
+                     renderers triangulate, draws outside it; triangulate it in the modeller",
+                    x.fnum(f as u64),
+                    x.vjoin(face)
+                ),
+            );
+            r.faces = vec![f as u32];
+            r.vertices = face.to_vec();
+            r.position = Some(x.position(face[0]));
+            r
+        });
+    }
+}
+
+/// `non-planar-face`: a polygon whose farthest corner from its Newell plane (through the
+/// corners' mean) is more than [`crate::NON_PLANAR_REL`] of its longest edge away.
+pub(crate) fn non_planar_faces(x: &Context, c: &mut Collector) {
+    for f in 0..x.unit.len() {
+        let face = x.mesh.face(f);
+        let u = x.unit[f];
+        if face.len() < 4 || u == DVec3::ZERO {
+            continue;
+        }
+        let q: Vec<DVec3> = face.iter().map(|&i| x.p[i as usize]).collect();
+        let o = q[0];
+        let mean = q.iter().map(|&p| p - o).sum::<DVec3>() / q.len() as f64;
+        let off = q
+            .iter()
+            .map(|&p| (p - o - mean).dot(u).abs())
+            .fold(0.0, f64::max);
+        let longest = (0..q.len())
+            .map(|k| (q[(k + 1) % q.len()] - q[k]).length())
+            .fold(0.0, f64::max);
+        let rel = off / longest;
+        if rel <= crate::NON_PLANAR_REL {
+            continue;
+        }
+        c.add(Check::NonPlanarFace, || {
+            let mut r = Finding::new(
+                Check::NonPlanarFace,
+                format!(
+                    "face {} (corners {}) is not planar: a corner is {:.3e} of its longest edge \
+                     off its plane (> {}); its two triangulations draw different surfaces",
+                    x.fnum(f as u64),
+                    x.vjoin(face),
+                    rel,
+                    crate::NON_PLANAR_REL
+                ),
+            );
+            r.faces = vec![f as u32];
+            r.vertices = face.to_vec();
+            r.position = Some(x.position(face[0]));
+            r.value = Some(rel);
+            r
+        });
+    }
 }
 
 #[cfg(test)]

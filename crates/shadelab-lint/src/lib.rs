@@ -31,6 +31,17 @@
 //!   from the smooth surface at a screen radius of `r` pixels (the regular N-gon's deviation
 //!   with θ = 2π/N, docs/model.md §4), above the tolerance (0.5 px by default).
 //! - `unused-vertex` (note): a vertex no face uses.
+//! - `inconsistent-winding` (warning): two faces sharing an edge (after welding) run it the
+//!   same way, so one is wound backwards: its facet normal, and a computed vertex normal, flip.
+//! - `non-convex-face` (warning): a polygon with a reflex corner in its Newell plane
+//!   ([`shadelab_core::mesh::is_convex`]); a fan from its first corner draws outside it.
+//! - `non-planar-face` (warning): a polygon whose corners leave its Newell plane by more than
+//!   [`NON_PLANAR_REL`] of its size; its triangulations disagree about the surface.
+//!
+//! References: in messages, vertices are the file's 1-based `v` record numbers and faces its
+//! 1-based face numbers (for a generated mesh, its own 1-based numbering); every [`Finding`]
+//! carries them (`vertex_records`, `face_numbers`, `line`) beside the loaded mesh's 0-based
+//! internal ids (`vertices`, `faces`).
 //! - `invalid-input` (error): a file that cannot be read as a mesh (made by the CLI).
 
 mod checks;
@@ -40,6 +51,7 @@ use checks::Context;
 use collect::Collector;
 use serde::Serialize;
 use shadelab_core::Mesh;
+use shadelab_mesh::obj::LoadedObj;
 use shadelab_mesh::topology::TopologyOptions;
 
 /// How serious a finding is. Ordered: `Note < Warning < Error`.
@@ -107,11 +119,17 @@ pub enum Check {
     BoundaryLoop,
     /// Vertex used by no face.
     UnusedVertex,
+    /// Neighbours wound against each other.
+    InconsistentWinding,
+    /// Polygon with a reflex corner.
+    NonConvexFace,
+    /// Polygon out of its plane.
+    NonPlanarFace,
 }
 
 impl Check {
     /// Every check, in report order.
-    pub const ALL: [Check; 14] = [
+    pub const ALL: [Check; 17] = [
         Check::InvalidInput,
         Check::ZeroNormal,
         Check::FlippedNormal,
@@ -120,6 +138,9 @@ impl Check {
         Check::DegenerateFan,
         Check::SliverFace,
         Check::NonManifoldEdge,
+        Check::InconsistentWinding,
+        Check::NonConvexFace,
+        Check::NonPlanarFace,
         Check::DuplicateVertex,
         Check::UnrepresentativeNormal,
         Check::Faceting,
@@ -145,7 +166,24 @@ impl Check {
             Check::SplitVertex => "split-vertex",
             Check::BoundaryLoop => "boundary-loop",
             Check::UnusedVertex => "unused-vertex",
+            Check::InconsistentWinding => "inconsistent-winding",
+            Check::NonConvexFace => "non-convex-face",
+            Check::NonPlanarFace => "non-planar-face",
         }
+    }
+
+    /// Whether the finding is about a vertex (its location is the vertex's `v` record) rather
+    /// than a face (the face's `f` record).
+    pub fn is_about_a_vertex(self) -> bool {
+        matches!(
+            self,
+            Check::ZeroNormal
+                | Check::FlippedNormal
+                | Check::UnrepresentativeNormal
+                | Check::DuplicateVertex
+                | Check::SplitVertex
+                | Check::UnusedVertex
+        )
     }
 
     /// The check's severity.
@@ -167,10 +205,18 @@ pub struct Finding {
     pub severity: Severity,
     /// One sentence naming the location and the measured value.
     pub message: String,
-    /// Vertex indices involved (0-based, of the loaded mesh).
+    /// Vertex indices involved (0-based, internal ids of the loaded mesh).
     pub vertices: Vec<u32>,
-    /// Face indices involved (0-based, in file order).
+    /// Face indices involved (0-based internal ids, in file order).
     pub faces: Vec<u32>,
+    /// The same vertices as the file's 1-based `v` record numbers (a generated mesh: its own
+    /// 1-based numbering).
+    pub vertex_records: Vec<u32>,
+    /// The same faces as 1-based face numbers (the n-th `f` record of the file).
+    pub face_numbers: Vec<u32>,
+    /// The file's line the finding is located at (the face's `f` record, or for a vertex
+    /// finding its `v` record), when the mesh came from a file.
+    pub line: Option<u32>,
     /// A position to look at.
     pub position: Option<[f32; 3]>,
     /// The measured value the message names (t, angle in degrees, pixels…), if any.
@@ -186,6 +232,9 @@ impl Finding {
             message,
             vertices: Vec::new(),
             faces: Vec::new(),
+            vertex_records: Vec::new(),
+            face_numbers: Vec::new(),
+            line: None,
             position: None,
             value: None,
         }
@@ -383,7 +432,7 @@ fn faceting_summary(
 
 /// The checks that only add findings, each over the shared [`Context`]; the faceting check,
 /// which also measures the whole mesh, runs after them.
-const CHECKS: [fn(&Context, &mut Collector); 12] = [
+const CHECKS: [fn(&Context, &mut Collector); 15] = [
     checks::zero_area_faces,
     checks::degenerate_fans,
     checks::sliver_faces,
@@ -396,12 +445,32 @@ const CHECKS: [fn(&Context, &mut Collector); 12] = [
     checks::non_manifold_edges,
     checks::boundary_loops,
     checks::unused_vertices,
+    checks::inconsistent_winding,
+    checks::non_convex_faces,
+    checks::non_planar_faces,
 ];
 
+/// A polygon is non-planar when a corner is farther than this fraction of its longest edge from
+/// its Newell plane (through the corners' mean): beyond it the two triangulations of a warped quad
+/// differ by more than a thousandth of its size (a pixel on a face 1000 px across), so renderers
+/// that split it differently draw visibly different surfaces and shading.
+pub const NON_PLANAR_REL: f64 = 1e-3;
+
 /// Run every check on `mesh` (a validated mesh: finite positions, in-range indices, faces of at
-/// least three corners; [`shadelab_mesh::obj::load_obj`] guarantees it).
+/// least three corners), numbering its vertices and faces from 1 in the messages.
 pub fn lint(mesh: &Mesh, cfg: &LintConfig) -> LintReport {
-    let x = Context::new(mesh, cfg);
+    run(mesh, None, cfg)
+}
+
+/// Run every check on a mesh read from a file: messages and [`Finding`]s refer to the file's
+/// own `v` records, face numbers and lines, and vertices that are one `v` record (split by
+/// normals or smoothing groups) are never reported as duplicates of each other.
+pub fn lint_obj(loaded: &LoadedObj, cfg: &LintConfig) -> LintReport {
+    run(&loaded.mesh, Some(loaded), cfg)
+}
+
+fn run(mesh: &Mesh, src: Option<&LoadedObj>, cfg: &LintConfig) -> LintReport {
+    let x = Context::new(mesh, src, cfg);
     let mut c = Collector::new(cfg.max_listed);
     for check in CHECKS {
         check(&x, &mut c);
@@ -423,6 +492,9 @@ pub fn lint(mesh: &Mesh, cfg: &LintConfig) -> LintReport {
         config: *cfg,
     };
     c.finish(&mut r);
+    for f in &mut r.findings {
+        x.locate(f);
+    }
     r
 }
 

@@ -81,10 +81,52 @@ impl EdgeAdjacency {
         (0..self.edges.len()).filter(|&e| self.faces_of(e).len() == 1)
     }
 
-    /// Edges used by more than two faces.
+    /// Edges used by more than two distinct faces (a face that uses an edge twice, such as a
+    /// collapsed `f 2 2 3` beside its neighbour, is one face there).
     pub fn non_manifold_edges(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.edges.len()).filter(|&e| self.faces_of(e).len() > 2)
+        (0..self.edges.len()).filter(|&e| self.distinct_faces(e) > 2)
     }
+
+    /// Distinct faces of edge `e` ([`Self::faces_of`] lists them in ascending order).
+    pub fn distinct_faces(&self, e: usize) -> usize {
+        let f = self.faces_of(e);
+        f.len() - f.windows(2).filter(|w| w[0] == w[1]).count()
+    }
+}
+
+/// How face `face` runs the edge between `a` and `b`: `1` from a to b, `-1` from b to a, `0` if
+/// it has no such side.
+fn direction(face: &[u32], a: u32, b: u32) -> i32 {
+    let k = face.len();
+    (0..k)
+        .map(|c| (face[c], face[(c + 1) % k]))
+        .find_map(|e| {
+            if e == (a, b) {
+                Some(1)
+            } else if e == (b, a) {
+                Some(-1)
+            } else {
+                None
+            }
+        })
+        .unwrap_or(0)
+}
+
+/// Edges of `mesh` (indices into `adj`, its adjacency) between exactly two faces that run the
+/// edge the same way: consistently wound neighbours run a shared edge in opposite directions, so
+/// one of the two is wound backwards (its normal points the other way).
+pub fn winding_conflicts(mesh: &Mesh, adj: &EdgeAdjacency) -> Vec<usize> {
+    (0..adj.edges.len())
+        .filter(|&e| {
+            let [a, b] = adj.edges[e];
+            let f = adj.faces_of(e);
+            if a == b || f.len() != 2 || f[0] == f[1] {
+                return false;
+            }
+            let d = direction(mesh.face(f[0] as usize), a, b);
+            d != 0 && d == direction(mesh.face(f[1] as usize), a, b)
+        })
+        .collect()
 }
 
 /// An undirected edge between welded vertices: ascending canonical vertex ids ([`FaceEdges`]).
@@ -210,8 +252,11 @@ pub struct TopologyReport {
     pub edges: usize,
     /// Edges (after welding) with exactly one face.
     pub boundary_edges: usize,
-    /// Edges (after welding) with more than two faces.
+    /// Edges (after welding) with more than two distinct faces.
     pub non_manifold_edges: usize,
+    /// Edges (after welding) between two faces that run it the same way
+    /// ([`winding_conflicts`]): neighbours with inconsistent winding.
+    pub inconsistent_winding_edges: usize,
     /// Every (vertex, edge) T-junction, sorted by vertex then edge.
     pub t_junctions: Vec<TJunction>,
 }
@@ -227,6 +272,7 @@ pub fn topology(mesh: &Mesh, opts: &TopologyOptions) -> TopologyReport {
     let adj = EdgeAdjacency::new(&welded.mesh);
     let boundary_edges = adj.boundary_edges().count();
     let non_manifold_edges = adj.non_manifold_edges().count();
+    let inconsistent_winding_edges = winding_conflicts(&welded.mesh, &adj).len();
     let mut t_junctions = t_junctions_with(
         &welded.mesh,
         &adj,
@@ -247,6 +293,7 @@ pub fn topology(mesh: &Mesh, opts: &TopologyOptions) -> TopologyReport {
         edges: adj.edges.len(),
         boundary_edges,
         non_manifold_edges,
+        inconsistent_winding_edges,
         t_junctions,
     }
 }

@@ -28,11 +28,16 @@ fn analytic_t_junction_patch_reports_one_t_junction_and_one_open_loop() {
         .unwrap();
     assert_eq!(
         f.headline(),
-        "warning[t-junction]: vertex 6 lies on edge 1–2 of face 0 (t = 0.500)"
+        "warning[t-junction]: vertex 7 lies on edge 2–3 of face 1 (t = 0.500)"
     );
     assert_eq!(
         (f.vertices.clone(), f.faces.clone()),
         (vec![6, 1, 2], vec![0])
+    );
+    // A generated mesh numbers its vertices and faces from 1 beside the internal ids.
+    assert_eq!(
+        (f.vertex_records.clone(), f.face_numbers.clone(), f.line),
+        (vec![7, 2, 3], vec![1], None)
     );
     // The outer boundary is one loop of 7 edges; the T-edge and its two pieces are not in it.
     assert_eq!(count(&r, Check::BoundaryLoop), 1);
