@@ -142,7 +142,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let view = view_of(a.view_from, a.up)?;
     let loaded = a.common.load()?;
-    let (input, scene) = match loaded {
+    let (input, scene, note) = match loaded {
         Input::Mesh(m) => (
             NormalsInput {
                 name: m.name,
@@ -150,6 +150,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 surface: m.surface,
             },
             None,
+            m.normals_note,
         ),
         Input::Scene(s) => {
             if a.view_from.is_some() || a.up.is_some() {
@@ -163,6 +164,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     a.common.input
                 );
             };
+            let note = s
+                .mesh_sources
+                .get(a.mesh_index)
+                .map(|src| src.normals_note.clone())
+                .unwrap_or_default();
             let name = match s.mesh_sources.get(a.mesh_index) {
                 Some(src) => format!("{} ({})", a.common.input, src.path.display()),
                 None => format!("{} mesh {}", a.common.input, a.mesh_index),
@@ -174,6 +180,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     surface: None,
                 },
                 Some((s.scene, s.options)),
+                note,
             )
         }
     };
@@ -182,8 +189,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
         input.mesh = triangulate(&input.mesh, Triangulation::Fan).mesh;
         input.name = format!("{} (fan-triangulated)", input.name);
     }
-    let report = analyze_normals::analyze(&input, &cfg)
+    let mut report = analyze_normals::analyze(&input, &cfg)
         .with_context(|| format!("analysing the normals of {}", input.name))?;
+    // The mesh's own normals are not the file's when the loader computed them.
+    if report.vertex_normals == VertexNormals::Given.name() {
+        if note.starts_with("no normals") {
+            report.vertex_normals = "computed by the loader (the file has no vn): area-weighted";
+        } else if note.contains("except") {
+            report.vertex_normals =
+                "given where the file has vn, computed (area-weighted) elsewhere";
+        }
+    }
     // A closed stdout (`| head`) is not an error of the analysis.
     let _ = std::io::stdout().write_all(summary(&report, a.list).as_bytes());
     a.common.write_json(&report)?;
