@@ -81,6 +81,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         bail!("nothing to write: give -o OUT.png, --exr OUT.exr, --aux DIR or --stats-json FILE");
     }
     let loaded = shadelab_scene::load_scene(&a.scene)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
     let mut scene = loaded.scene;
     let mut opts = loaded.options;
     for (src, m) in loaded.mesh_sources.iter().zip(&scene.meshes) {

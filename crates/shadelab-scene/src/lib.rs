@@ -45,6 +45,82 @@ pub struct LoadedScene {
     pub options: RenderOptions,
     /// One entry per mesh in `scene.meshes`.
     pub mesh_sources: Vec<MeshSource>,
+    /// What loads but will not render as meant (depth precision, nothing in view, meshes read
+    /// with partial normals), each naming the file and key.
+    pub warnings: Vec<String>,
+}
+
+/// Largest `far / near` of a perspective camera before depth precision is exhausted: window
+/// depth `≈ 1 − near / z` crowds towards 1, where f32 steps are `f32::EPSILON / 2`, so at the far
+/// plane one step spans `z² / near · ε / 2`; past `far / near = 2 / ε` (about 1.7e7) a step is
+/// larger than the distance itself and surfaces at the back fight at random.
+pub const MAX_FAR_NEAR_RATIO: f64 = 2.0 / f32::EPSILON as f64;
+
+/// Most instances [`scene_warnings`] looks at for the nothing-in-view test (the render's own
+/// default limit).
+const VIEW_TEST_MAX_INSTANCES: usize = 1_000_000;
+
+/// Warnings for a scene that loads but will not render as meant: a perspective camera whose
+/// `far / near` exceeds [`MAX_FAR_NEAR_RATIO`], no node drawing a mesh, or every mesh's bounds
+/// outside the view (beside a side of the frustum, before `near` or past `far`).
+pub fn scene_warnings(scene: &Scene, path: &Path) -> Vec<String> {
+    let mut w = Vec::new();
+    let cam = &scene.camera;
+    let (near, far) = (cam.near as f64, cam.far as f64);
+    if !cam.is_orthographic() && far / near > MAX_FAR_NEAR_RATIO {
+        w.push(format!(
+            "{}: keys `camera.near` = {near:e} and `camera.far` = {far:e}: far / near = {:.1e} \
+             exceeds {MAX_FAR_NEAR_RATIO:.1e}, the f32 depth buffer's precision; distant \
+             surfaces will fight (raise near or lower far)",
+            path.display(),
+            far / near
+        ));
+    }
+    let Ok(instances) = scene.graph.instances(VIEW_TEST_MAX_INSTANCES) else {
+        return w;
+    };
+    if instances.is_empty() {
+        w.push(format!(
+            "{}: [[nodes]]: no node draws a mesh (none has `mesh`, or none is reachable from a \
+             root); the image is the background only",
+            path.display()
+        ));
+        return w;
+    }
+    let clip = cam.clip_from_world(scene.width.max(1), scene.height.max(1));
+    let visible = instances.iter().any(|i| {
+        let Some((lo, hi)) = scene.meshes[i.mesh].bounds() else {
+            return false;
+        };
+        let corners: Vec<Vec3> = (0..8)
+            .map(|k| {
+                let c = Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                );
+                i.world_from_object.transform_point3(c)
+            })
+            .collect();
+        let all = |f: &dyn Fn(Vec3) -> bool| corners.iter().all(|&c| f(c));
+        let cl = |c: Vec3| clip * c.extend(1.0);
+        let outside = all(&|c| cam.eye_depth(c) < cam.near)
+            || all(&|c| cam.eye_depth(c) > cam.far)
+            || all(&|c| cl(c).x > cl(c).w)
+            || all(&|c| cl(c).x < -cl(c).w)
+            || all(&|c| cl(c).y > cl(c).w)
+            || all(&|c| cl(c).y < -cl(c).w);
+        !outside
+    });
+    if !visible {
+        w.push(format!(
+            "{}: nothing is drawn: every mesh lies outside the camera's view (check \
+             `camera.eye`, `camera.target`, `camera.near` / `camera.far` and the nodes' \
+             transforms)",
+            path.display()
+        ));
+    }
+    w
 }
 
 /// RGB value or scalar (a grey triple) in the file.
@@ -550,6 +626,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
     }
     let mut meshes: Vec<Mesh> = Vec::new();
     let mut mesh_sources: Vec<MeshSource> = Vec::new();
+    let mut mesh_notes: Vec<Vec<String>> = Vec::new();
     let mut mesh_ids: HashMap<PathBuf, usize> = HashMap::new();
     let mut nodes = Vec::with_capacity(file.nodes.len());
     for (i, n) in file.nodes.iter().enumerate() {
@@ -570,6 +647,14 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
             }
             let flat: Vec<f64> = m.iter().flatten().copied().collect();
             ctx.finite(&key("matrix"), &flat)?;
+            if m[3] != [0.0, 0.0, 0.0, 1.0] {
+                return Err(ctx.err(format!(
+                    "key `{}`: the bottom row is {:?}; expected [0, 0, 0, 1] (an affine \
+                     transform: projective rows are not supported)",
+                    key("matrix"),
+                    m[3]
+                )));
+            }
             let rows: Vec<f32> = flat.iter().map(|&x| x as f32).collect();
             // The file is row-major; glam wants columns.
             Transform::Matrix(Mat4::from_cols_slice(&rows).transpose())
@@ -641,6 +726,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
                             ctx.err(format!("key `{}`: cannot load mesh: {e}", key("mesh")))
                         })?;
                         let note = crate::input::normals_note(&loaded);
+                        mesh_notes.push(loaded.warnings.clone());
                         meshes.push(loaded.mesh);
                         mesh_sources.push(MeshSource {
                             path: full.clone(),
@@ -675,9 +761,67 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
         meshes,
         graph,
     };
+    let mut warnings = scene_warnings(&scene, path);
+    for (m, note) in mesh_sources.iter().zip(&mesh_notes) {
+        for n in note {
+            warnings.push(format!("{}: {n}", m.path.display()));
+        }
+    }
     Ok(LoadedScene {
         scene,
         options,
         mesh_sources,
+        warnings,
     })
+}
+
+#[cfg(test)]
+mod warning_tests {
+    use super::*;
+
+    const BASE: &str = "[image]\nwidth = 8\nheight = 8\n[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nNEARFAR\n[materials.m]\nkd = 0.5\n[[nodes]]\nname = \"n\"\nmesh = \"MESH\"\nmaterial = \"m\"\nTRANSFORM\n";
+
+    fn scene(nearfar: &str, transform: &str) -> Result<LoadedScene, SceneFileError> {
+        let dir = std::env::temp_dir().join(format!("shadelab-scene-warn-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("tri.obj"),
+            "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n",
+        )
+        .unwrap();
+        let text = BASE
+            .replace("NEARFAR", nearfar)
+            .replace("MESH", "tri.obj")
+            .replace("TRANSFORM", transform);
+        parse_scene(&text, &dir.join("scene.toml"))
+    }
+
+    #[test]
+    fn depth_precision_and_nothing_drawn_warn() {
+        let ok = scene("near = 0.1\nfar = 100.0", "").unwrap();
+        assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+        let deep = scene("near = 1e-7\nfar = 1e7", "").unwrap();
+        assert_eq!(deep.warnings.len(), 1, "{:?}", deep.warnings);
+        assert!(
+            deep.warnings[0].contains("camera.near") && deep.warnings[0].contains("scene.toml")
+        );
+        let away = scene("near = 0.1\nfar = 100.0", "translate = [0.0, 0.0, 50.0]").unwrap();
+        assert!(
+            away.warnings.iter().any(|w| w.contains("nothing is drawn")),
+            "{:?}",
+            away.warnings
+        );
+    }
+
+    #[test]
+    fn projective_matrix_is_an_error_naming_file_and_key() {
+        let m = "matrix = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.5, 1.0]]";
+        let e = scene("near = 0.1\nfar = 100.0", m).unwrap_err().to_string();
+        assert!(
+            e.contains("scene.toml") && e.contains(".matrix`") && e.contains("bottom row"),
+            "{e}"
+        );
+        let affine = m.replace("0.5, 1.0]]", "0.0, 1.0]]");
+        assert!(scene("near = 0.1\nfar = 100.0", &affine).is_ok());
+    }
 }
