@@ -203,7 +203,7 @@ fn vertex_references_are_the_files_records() {
         "{}",
         d.message
     );
-    let json = serde_json::to_value(&d).unwrap();
+    let json = serde_json::to_value(d).unwrap();
     assert_eq!(json["line"], 3);
     assert_eq!(json["vertex_records"], serde_json::json!([3, 2]));
 }

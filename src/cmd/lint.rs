@@ -142,7 +142,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
             let report = LintReport::from_findings(vec![f], &cfg);
             let lines = line.map(|l| Lines {
                 invalid_line: Some(l),
-                ..Lines::default()
             });
             emit(&a, &file, &report, lines.as_ref(), None);
             return Ok(ExitCode::from(1));
