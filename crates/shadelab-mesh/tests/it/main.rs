@@ -3,4 +3,5 @@
 mod generate;
 mod normals;
 mod obj;
+mod tobj_reference;
 mod topology;
