@@ -224,14 +224,141 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<LoadedObj, ObjError> {
             source,
         },
     };
+    parse_in_chunks(bytes, CHUNK_BYTES).map_err(fault)
+}
+
+/// Bytes per chunk of the parallel reading: large enough that a chunk's own vectors and the join
+/// cost little, small enough that two or more cores share a 10 MB file evenly.
+const CHUNK_BYTES: usize = 1 << 20;
+
+/// Read the file in line-aligned chunks of about `chunk` bytes, in parallel, joined in file
+/// order into what one pass over the whole file collects; any fault (and any check that needs
+/// what earlier chunks hold, such as a relative index reaching before the first record) sends
+/// the file to the one-pass reader, so errors are exactly the one-pass reader's. The chunks
+/// depend on the bytes and `chunk` only, and the join on the chunks only: the result does not
+/// depend on the thread count.
+fn parse_in_chunks(bytes: &[u8], chunk: usize) -> Result<LoadedObj, Fault> {
+    use rayon::prelude::*;
+    let bounds = chunk_bounds(bytes, chunk);
+    if bounds.len() > 2 {
+        let parts: Option<Vec<(Reader, u32)>> = bounds
+            .par_windows(2)
+            .map(|w| {
+                let part = &bytes[w[0]..w[1]];
+                let mut r = Reader {
+                    chunked: true,
+                    offsets: vec![0],
+                    ..Reader::default()
+                };
+                for_each_record(part, |line, rec| r.record(line, rec)).ok()?;
+                let lines = part.iter().filter(|&&b| b == b'\n').count() as u32;
+                Some((r, lines))
+            })
+            .collect();
+        if let Some(mut r) = parts.and_then(join_chunks)
+            && r.finish(bytes).is_ok()
+        {
+            return assemble(r);
+        }
+    }
     let mut r = Reader {
         group: DEFAULT_GROUP,
         offsets: vec![0],
         ..Reader::default()
     };
-    for_each_record(bytes, |line, rec| r.record(line, rec)).map_err(fault)?;
-    r.finish(bytes).map_err(fault)?;
-    assemble(r).map_err(fault)
+    for_each_record(bytes, |line, rec| r.record(line, rec))?;
+    r.finish(bytes)?;
+    assemble(r)
+}
+
+/// Chunk boundaries (0, …, `bytes.len()`): each cut just after a line end, about `chunk` bytes
+/// apart, never after a line that a `\` continues.
+fn chunk_bounds(bytes: &[u8], chunk: usize) -> Vec<usize> {
+    let chunk = chunk.max(1);
+    let mut bounds = vec![0];
+    let mut pos = chunk;
+    while pos < bytes.len() {
+        let Some(k) = bytes[pos..].iter().position(|&b| b == b'\n') else {
+            break;
+        };
+        let mut nl = pos + k;
+        loop {
+            let start = bytes[..nl]
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |s| s + 1);
+            if !clean(&bytes[start..nl]).ends_with(b"\\") {
+                break;
+            }
+            match bytes[nl + 1..].iter().position(|&b| b == b'\n') {
+                Some(k) => nl += 1 + k,
+                None => {
+                    nl = bytes.len();
+                    break;
+                }
+            }
+        }
+        let cut = nl + 1;
+        if cut >= bytes.len() {
+            break;
+        }
+        bounds.push(cut);
+        pos = cut + chunk;
+    }
+    bounds.push(bytes.len());
+    bounds
+}
+
+/// Join chunk readers (with their line counts) in file order into the one-pass reader's state:
+/// records, corners and lines renumbered past the earlier chunks, relative indices resolved,
+/// faces before a chunk's first `s` record given the group in force at the chunk's start.
+/// `None` where a relative index reaches before the first record or a positive one past the
+/// file's records (the one-pass reader then names the line).
+fn join_chunks(parts: Vec<(Reader, u32)>) -> Option<Reader> {
+    let mut out = Reader {
+        group: DEFAULT_GROUP,
+        offsets: vec![0],
+        ..Reader::default()
+    };
+    let mut line_base = 0u32;
+    let mut max_index = [0u64; 3];
+    for (mut part, lines) in parts {
+        let base = [
+            out.positions.len() as u64,
+            out.textures,
+            out.normals.len() as u64,
+        ];
+        for &(corner, slot, local) in &part.relative {
+            let abs = u32::try_from(base[slot] as i64 + local).ok()?;
+            match slot {
+                0 if corner != usize::MAX => part.corners[corner].0 = abs,
+                2 if corner != usize::MAX => part.corners[corner].1 = abs,
+                _ => {}
+            }
+        }
+        for s in 0..3 {
+            max_index[s] = max_index[s].max(part.max_index[s]);
+        }
+        out.positions.append(&mut part.positions);
+        out.record_lines
+            .extend(part.record_lines.iter().map(|l| l + line_base));
+        out.textures += part.textures;
+        out.normals.append(&mut part.normals);
+        let corner_base = out.corners.len() as u32;
+        out.corners.append(&mut part.corners);
+        out.offsets
+            .extend(part.offsets[1..].iter().map(|o| o + corner_base));
+        out.face_lines
+            .extend(part.face_lines.iter().map(|l| l + line_base));
+        let lead = part.leading_faces.unwrap_or(part.face_groups.len());
+        out.face_groups.extend(std::iter::repeat_n(out.group, lead));
+        out.face_groups.extend_from_slice(&part.face_groups[lead..]);
+        if part.leading_faces.is_some() {
+            out.group = part.group;
+        }
+        line_base += lines;
+    }
+    (0..3).all(|s| max_index[s] <= out.seen(s)).then_some(out)
 }
 
 /// Why parsing stopped.
@@ -265,6 +392,17 @@ struct Reader {
     /// Positive indices past the records read so far: `(line, slot, index, corner)`, checked
     /// against the file's totals at the end.
     forward: Vec<(u32, usize, u64, String)>,
+    /// Reading one chunk of a file ([`parse_in_chunks`]): the records before it are unknown, so
+    /// relative indices go to `relative` and positive ones to `max_index`, both checked when the
+    /// chunks are joined.
+    chunked: bool,
+    /// Chunked: `(corner or usize::MAX, slot, index relative to the chunk's first record)` of
+    /// every relative index.
+    relative: Vec<(usize, usize, i64)>,
+    /// Chunked: the largest positive index per slot.
+    max_index: [u64; 3],
+    /// Chunked: faces before the chunk's first `s` record, if it has one.
+    leading_faces: Option<usize>,
 }
 
 const SLOT_NAMES: [&str; 3] = ["vertex", "texture", "normal"];
@@ -276,13 +414,6 @@ fn for_each_record(
     bytes: &[u8],
     mut each: impl FnMut(u32, &[u8]) -> Result<(), Fault>,
 ) -> Result<(), Fault> {
-    fn clean(line: &[u8]) -> &[u8] {
-        let line = match line.iter().position(|&b| b == b'#') {
-            Some(k) => &line[..k],
-            None => line,
-        };
-        line.trim_ascii()
-    }
     let mut lines = bytes.split(|&b| b == b'\n');
     let mut number = 0u32;
     let mut joined: Vec<u8> = Vec::new();
@@ -314,6 +445,15 @@ fn for_each_record(
         }
     }
     Ok(())
+}
+
+/// A line without its comment (`#` to the end) and surrounding white space (`\r` included).
+fn clean(line: &[u8]) -> &[u8] {
+    let line = match line.iter().position(|&b| b == b'#') {
+        Some(k) => &line[..k],
+        None => line,
+    };
+    line.trim_ascii()
 }
 
 /// White-space separated tokens of a record.
@@ -368,7 +508,18 @@ impl Reader {
                 let what = if key == b"v" { "vertex" } else { "normal" };
                 let mut vals = [0f32; 6];
                 let mut n = 0;
-                for tok in t {
+                // A record that is UTF-8 (every one exporters write) is checked once, not token
+                // by token; the tokens and numbers are the same either way.
+                let mut text = std::str::from_utf8(rec)
+                    .ok()
+                    .map(|s| s.split_ascii_whitespace().skip(1));
+                let mut raw = if text.is_none() { Some(t) } else { None };
+                let mut next = || match (&mut text, &mut raw) {
+                    (Some(it), _) => it.next().map(|s| (s.as_bytes(), s.parse::<f32>().ok())),
+                    (None, Some(it)) => it.next().map(|b| (b, number(b))),
+                    (None, None) => None,
+                };
+                while let Some((tok, value)) = next() {
                     if n == 6 {
                         n += 1;
                         break;
@@ -378,7 +529,7 @@ impl Reader {
                     } else {
                         ["x", "y", "z", "w", "g", "b"][n]
                     };
-                    let Some(c) = number(tok) else {
+                    let Some(c) = value else {
                         let axis = if n == 3 { "w or r" } else { axis };
                         return err(format!(
                             "{what} coordinate {axis} = {} is not a number",
@@ -480,6 +631,10 @@ impl Reader {
                                  at 1; negative ones count back from the last record)",
                                 show(c)
                             ));
+                        } else if i < 0 && self.chunked {
+                            let corner = if face { self.corners.len() } else { usize::MAX };
+                            self.relative.push((corner, slot, seen as i64 + i));
+                            0
                         } else if i < 0 {
                             if (-i) as u64 > seen {
                                 return err(format!(
@@ -499,12 +654,16 @@ impl Reader {
                                         NO_NORMAL - 1
                                     ));
                                 }
-                                self.forward.push((
-                                    line,
-                                    slot,
-                                    i as u64,
-                                    String::from_utf8_lossy(c).into_owned(),
-                                ));
+                                if self.chunked {
+                                    self.max_index[slot] = self.max_index[slot].max(i as u64);
+                                } else {
+                                    self.forward.push((
+                                        line,
+                                        slot,
+                                        i as u64,
+                                        String::from_utf8_lossy(c).into_owned(),
+                                    ));
+                                }
                             }
                             i as u64 - 1
                         };
@@ -530,6 +689,9 @@ impl Reader {
                 }
             }
             b"s" => {
+                if self.leading_faces.is_none() {
+                    self.leading_faces = Some(self.face_lines.len());
+                }
                 let Some(g) = t.next() else {
                     return err("smoothing group `s` needs a group number or `off`".into());
                 };
@@ -723,4 +885,116 @@ pub fn obj_to_string(mesh: &Mesh) -> String {
         s.push('\n');
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(bytes: &[u8], chunk: usize) -> Result<LoadedObj, String> {
+        parse_in_chunks(bytes, chunk).map_err(|f| match f {
+            Fault::Line(l, m) => format!("{l}: {m}"),
+            Fault::Empty(m) => m.to_string(),
+            Fault::Invalid(e) => e.to_string(),
+        })
+    }
+
+    /// A strip of quads written as 3ds Max and ZBrush write large files: `v` records
+    /// interleaved with the faces that use them by relative index, smoothing groups changing,
+    /// `vn` on some faces only, end-of-line comments and `\` continuations.
+    fn interleaved(n: usize) -> String {
+        let mut s = String::from("# interleaved\nv 0 0 0\nv 0 1 0\n");
+        for k in 1..=n {
+            let x = k as f32 * 0.25;
+            let _ = writeln!(s, "v {x} 0 {} # bottom {k}", (k % 7) as f32 * 0.01);
+            let _ = writeln!(s, "v {x} \\\n  1 0");
+            match k % 5 {
+                0 => s.push_str("s off\n"),
+                1 => s.push_str("s 1\n"),
+                3 => s.push_str("s 2\n"),
+                _ => {}
+            }
+            if k % 3 == 0 {
+                let _ = writeln!(s, "vn 0 0 1\nf -4//-1 -2//-1 -1//-1 -3//-1");
+            } else {
+                s.push_str("f -4 -2 -1 -3 # quad\n");
+            }
+        }
+        s
+    }
+
+    fn samples() -> Vec<(String, Vec<u8>)> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+        let mut v = Vec::new();
+        for dir in ["obj-dialects", "meshes"] {
+            let mut files: Vec<_> = std::fs::read_dir(root.join(dir))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|x| x == "obj"))
+                .collect();
+            files.sort();
+            for p in files {
+                v.push((p.display().to_string(), std::fs::read(&p).unwrap()));
+            }
+        }
+        v.push(("interleaved".into(), interleaved(300).into_bytes()));
+        let g = crate::generate::generate("uv-sphere-48x24").unwrap().mesh;
+        v.push(("sphere".into(), obj_to_string(&g).into_bytes()));
+        v
+    }
+
+    #[test]
+    fn chunked_reading_equals_one_pass_reading() {
+        for (name, bytes) in samples() {
+            let one_pass = read(&bytes, usize::MAX);
+            assert!(one_pass.is_ok(), "{name}: {one_pass:?}");
+            for chunk in [1, 7, 64, 333, 4096] {
+                assert!(chunk_bounds(&bytes, chunk).len() > 2 || bytes.len() <= chunk);
+                assert_eq!(
+                    read(&bytes, chunk),
+                    one_pass,
+                    "{name}: chunks of {chunk} bytes"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn chunked_reading_gives_the_one_pass_errors() {
+        let text = interleaved(40);
+        let bad = [
+            text.replace("f -4 -2 -1 -3 # quad\n", "f -4 -2 -1 -99\n"),
+            text.replacen("v 0 1 0\n", "v 0 1 0\nf 1 2 999\n", 1),
+            text.replacen("s 2\n", "s two\n", 1),
+            format!("{text}v 1 2 x\n"),
+            format!("f -1 -2 -3\n{text}"),
+        ];
+        for b in &bad {
+            let one_pass = read(b.as_bytes(), usize::MAX);
+            assert!(one_pass.is_err());
+            for chunk in [1, 50, 700] {
+                assert_eq!(read(b.as_bytes(), chunk), one_pass);
+            }
+        }
+    }
+
+    #[test]
+    fn the_loaded_mesh_does_not_depend_on_the_thread_count() {
+        let g = crate::generate::generate("uv-sphere-256x128").unwrap().mesh;
+        let mut text = obj_to_string(&g);
+        text.push_str(&interleaved(2000));
+        assert!(text.len() > 3 * CHUNK_BYTES, "several chunks");
+        let path = Path::new("threads.obj");
+        let on = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| parse_obj(text.as_bytes(), path).unwrap())
+        };
+        let one = on(1);
+        assert_eq!(on(2), one);
+        assert_eq!(on(5), one);
+        assert_eq!(read(text.as_bytes(), usize::MAX).unwrap(), one);
+    }
 }
