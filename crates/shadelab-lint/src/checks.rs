@@ -46,44 +46,53 @@ pub(crate) struct Context<'a> {
 
 impl<'a> Context<'a> {
     pub(crate) fn new(mesh: &'a Mesh, src: Option<&'a LoadedObj>, cfg: &'a LintConfig) -> Self {
-        let nv = mesh.positions.len();
-        let p: Vec<DVec3> = mesh.positions.iter().map(|q| q.as_dvec3()).collect();
-        let mut used = vec![false; nv];
-        let unit = mesh
-            .faces()
-            .map(|face| {
-                for &v in face {
-                    used[v as usize] = true;
-                }
-                let n = newell(&p, face);
-                if zero_area(&p, face, n) {
-                    DVec3::ZERO
-                } else {
-                    n / n.length()
-                }
-            })
-            .collect();
-        let normals = mesh
-            .normals
-            .iter()
-            .map(|n| n.as_dvec3().try_normalize().filter(|_| n.length() > 1e-12))
-            .collect();
-        let welded = weld(mesh, cfg.weld_rel_tol);
-        let first = welded.first_inputs();
-        let wm = welded.faces_over(mesh);
-        let adj = EdgeAdjacency::new(&wm);
-        let mut buf = Vec::new();
-        let collapsed = wm
-            .faces()
-            .map(|f| {
-                buf.clear();
-                buf.extend_from_slice(f);
-                buf.sort_unstable();
-                buf.dedup();
-                buf.len() < 3
-            })
-            .collect();
-        let tv = find_t_vertices_welded(mesh, &welded, &wm, &adj, &cfg.topology());
+        // The per-face and per-vertex tables and the welded mesh's chain are independent.
+        let ((p, unit, used, normals), (welded, first, wm, adj, collapsed, tv)) = rayon::join(
+            || {
+                let nv = mesh.positions.len();
+                let p: Vec<DVec3> = mesh.positions.iter().map(|q| q.as_dvec3()).collect();
+                let mut used = vec![false; nv];
+                let unit: Vec<DVec3> = mesh
+                    .faces()
+                    .map(|face| {
+                        for &v in face {
+                            used[v as usize] = true;
+                        }
+                        let n = newell(&p, face);
+                        if zero_area(&p, face, n) {
+                            DVec3::ZERO
+                        } else {
+                            n / n.length()
+                        }
+                    })
+                    .collect();
+                let normals: Vec<Option<DVec3>> = mesh
+                    .normals
+                    .iter()
+                    .map(|n| n.as_dvec3().try_normalize().filter(|_| n.length() > 1e-12))
+                    .collect();
+                (p, unit, used, normals)
+            },
+            || {
+                let welded = weld(mesh, cfg.weld_rel_tol);
+                let first = welded.first_inputs();
+                let wm = welded.faces_over(mesh);
+                let adj = EdgeAdjacency::new(&wm);
+                let mut buf = Vec::new();
+                let collapsed: Vec<bool> = wm
+                    .faces()
+                    .map(|f| {
+                        buf.clear();
+                        buf.extend_from_slice(f);
+                        buf.sort_unstable();
+                        buf.dedup();
+                        buf.len() < 3
+                    })
+                    .collect();
+                let tv = find_t_vertices_welded(mesh, &welded, &wm, &adj, &cfg.topology());
+                (welded, first, wm, adj, collapsed, tv)
+            },
+        );
         let mut x = Self {
             mesh,
             src,

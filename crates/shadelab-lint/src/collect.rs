@@ -57,6 +57,16 @@ impl Collector {
         }
     }
 
+    /// Add what `other` (a collector of later checks) holds, as if its findings had been made
+    /// here after ours: counts added, lists extended up to the cap.
+    pub(crate) fn absorb(&mut self, other: Collector) {
+        for (k, list) in other.lists.into_iter().enumerate() {
+            self.counts[k] += other.counts[k];
+            let room = self.max.saturating_sub(self.lists[k].len());
+            self.lists[k].extend(list.into_iter().take(room));
+        }
+    }
+
     pub(crate) fn finish(self, r: &mut LintReport) {
         for (k, &check) in Check::ALL.iter().enumerate() {
             let count = self.counts[k];

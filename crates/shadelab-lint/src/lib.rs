@@ -471,9 +471,20 @@ pub fn lint_obj(loaded: &LoadedObj, cfg: &LintConfig) -> LintReport {
 
 fn run(mesh: &Mesh, src: Option<&LoadedObj>, cfg: &LintConfig) -> LintReport {
     let x = Context::new(mesh, src, cfg);
+    // The checks run in parallel, each into its own collector, joined in `CHECKS` order: the
+    // same counts and listing as running them one after the other.
+    use rayon::prelude::*;
+    let parts: Vec<Collector> = CHECKS
+        .par_iter()
+        .map(|check| {
+            let mut c = Collector::new(cfg.max_listed);
+            check(&x, &mut c);
+            c
+        })
+        .collect();
     let mut c = Collector::new(cfg.max_listed);
-    for check in CHECKS {
-        check(&x, &mut c);
+    for part in parts {
+        c.absorb(part);
     }
     let faceting = checks::faceting(&x, &mut c);
     let mut r = LintReport {

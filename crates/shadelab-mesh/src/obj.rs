@@ -251,7 +251,7 @@ fn parse_in_chunks(bytes: &[u8], chunk: usize) -> Result<LoadedObj, Fault> {
                     ..Reader::default()
                 };
                 for_each_record(part, |line, rec| r.record(line, rec)).ok()?;
-                let lines = part.iter().filter(|&&b| b == b'\n').count() as u32;
+                let lines = memchr::memchr_iter(b'\n', part).count() as u32;
                 Some((r, lines))
             })
             .collect();
@@ -278,19 +278,16 @@ fn chunk_bounds(bytes: &[u8], chunk: usize) -> Vec<usize> {
     let mut bounds = vec![0];
     let mut pos = chunk;
     while pos < bytes.len() {
-        let Some(k) = bytes[pos..].iter().position(|&b| b == b'\n') else {
+        let Some(k) = memchr::memchr(b'\n', &bytes[pos..]) else {
             break;
         };
         let mut nl = pos + k;
         loop {
-            let start = bytes[..nl]
-                .iter()
-                .rposition(|&b| b == b'\n')
-                .map_or(0, |s| s + 1);
+            let start = memchr::memrchr(b'\n', &bytes[..nl]).map_or(0, |s| s + 1);
             if !clean(&bytes[start..nl]).ends_with(b"\\") {
                 break;
             }
-            match bytes[nl + 1..].iter().position(|&b| b == b'\n') {
+            match memchr::memchr(b'\n', &bytes[nl + 1..]) {
                 Some(k) => nl += 1 + k,
                 None => {
                     nl = bytes.len();
@@ -414,7 +411,7 @@ fn for_each_record(
     bytes: &[u8],
     mut each: impl FnMut(u32, &[u8]) -> Result<(), Fault>,
 ) -> Result<(), Fault> {
-    let mut lines = bytes.split(|&b| b == b'\n');
+    let mut lines = Lines(Some(bytes));
     let mut number = 0u32;
     let mut joined: Vec<u8> = Vec::new();
     while let Some(raw) = lines.next() {
@@ -449,11 +446,28 @@ fn for_each_record(
 
 /// A line without its comment (`#` to the end) and surrounding white space (`\r` included).
 fn clean(line: &[u8]) -> &[u8] {
-    let line = match line.iter().position(|&b| b == b'#') {
+    let line = match memchr::memchr(b'#', line) {
         Some(k) => &line[..k],
         None => line,
     };
     line.trim_ascii()
+}
+
+/// The pieces of the bytes between line ends (`split` at `\n`, found with SIMD by `memchr`).
+struct Lines<'a>(Option<&'a [u8]>);
+
+impl<'a> Iterator for Lines<'a> {
+    type Item = &'a [u8];
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let rest = self.0.take()?;
+        match memchr::memchr(b'\n', rest) {
+            Some(k) => {
+                self.0 = Some(&rest[k + 1..]);
+                Some(&rest[..k])
+            }
+            None => Some(rest),
+        }
+    }
 }
 
 /// White-space separated tokens of a record.
