@@ -8,7 +8,7 @@ use super::batch::{self, Shard};
 use super::choice::SeverityArg;
 use super::io::{ERROR, FINDING, JsonOut, SUCCESS};
 use anyhow::{Result, bail};
-use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint};
+use shadelab_lint::{Check, Finding, LintConfig, LintReport, Severity, lint, lint_obj};
 use shadelab_mesh::obj::{NormalsSource, ObjError, load_obj, obj_to_string};
 use shadelab_mesh::repair::split_t_junctions;
 use shadelab_report::output::{Deferred, guard_inputs, write_atomic};
@@ -245,7 +245,6 @@ fn lint_file(
             let report = LintReport::from_findings(vec![f], cfg);
             let lines = line.map(|l| Lines {
                 invalid_line: Some(l),
-                ..Lines::default()
             });
             emit(&mut text, &file, &report, lines.as_ref(), None, color);
             return Ok(Linted {
@@ -257,12 +256,11 @@ fn lint_file(
         }
     };
     let mesh = &loaded.mesh;
-    let report = lint(mesh, cfg);
-    let lines = if report.findings.is_empty() {
-        None
-    } else {
-        Lines::scan(path, mesh)
-    };
+    let report = lint_obj(&loaded, cfg);
+    for w in &loaded.warnings {
+        let _ = writeln!(text, "warning: {file}: {w}");
+    }
+    let lines: Option<Lines> = None;
     let mut status_report = None;
     let mut fix_line = None;
     if let Some(out) = &a.fix {
@@ -319,43 +317,11 @@ fn json_of(file: &str, r: &LintReport, fix: Option<&str>) -> serde_json::Value {
     v
 }
 
-/// Where things are in the file: line numbers of `f` and `v` records.
+/// Where a load error is in the file.
 #[derive(Default)]
 struct Lines {
-    /// Line of face `k` (when the file's `f` records are as many as the mesh's faces).
-    faces: Vec<usize>,
-    /// First `v` line with a given position (tobj renumbers vertices, so positions decide).
-    vertices: HashMap<[u32; 3], usize>,
     /// The line a load error names.
     invalid_line: Option<usize>,
-}
-
-impl Lines {
-    fn scan(path: &Path, mesh: &shadelab_core::Mesh) -> Option<Self> {
-        let text = std::fs::read_to_string(path).ok()?;
-        let mut l = Lines::default();
-        for (i, line) in text.lines().enumerate() {
-            let mut t = line.split_whitespace();
-            match t.next() {
-                Some("f") => l.faces.push(i + 1),
-                Some("v") => {
-                    let c: Vec<f32> = t.take(3).filter_map(|x| x.parse().ok()).collect();
-                    if let [x, y, z] = c[..] {
-                        l.vertices.entry(key([x, y, z])).or_insert(i + 1);
-                    }
-                }
-                _ => {}
-            }
-        }
-        if l.faces.len() != mesh.face_count() {
-            l.faces.clear();
-        }
-        Some(l)
-    }
-}
-
-fn key(p: [f32; 3]) -> [u32; 3] {
-    p.map(|c| (c + 0.0).to_bits())
 }
 
 fn plural(n: usize, word: &str) -> String {
@@ -407,18 +373,15 @@ fn emit(
         w!("{}", paint(&f.headline(), color));
         w!("  --> {}", location(file, f, lines));
         if let Some(p) = f.position {
-            // The vertex the finding is about (the T-vertex, the flagged vertex), with its
-            // `v` record where the file has one at that position.
-            let v_line = lines.and_then(|l| l.vertices.get(&key(p)));
-            match (f.vertices.first(), v_line) {
-                (Some(v), Some(line)) if f.faces.len() <= 1 => {
-                    w!(
-                        "   = at ({}, {}, {}): vertex {v}, `v` record on line {line}",
-                        p[0],
-                        p[1],
-                        p[2]
-                    )
-                }
+            // The vertex the finding is about (the T-vertex, the flagged vertex): its `v`
+            // record, with the loaded mesh's internal id beside it.
+            match (f.vertex_records.first(), f.vertices.first()) {
+                (Some(rec), Some(v)) => w!(
+                    "   = at ({}, {}, {}): vertex {rec} (`v` record {rec}; internal id {v})",
+                    p[0],
+                    p[1],
+                    p[2]
+                ),
                 _ => w!("   = at ({}, {}, {})", p[0], p[1], p[2]),
             }
         }
@@ -484,28 +447,12 @@ fn location(file: &str, f: &Finding, lines: Option<&Lines>) -> String {
             None => file.to_string(),
         };
     }
-    let vertex_check = matches!(
-        f.check,
-        Check::ZeroNormal
-            | Check::FlippedNormal
-            | Check::UnrepresentativeNormal
-            | Check::DuplicateVertex
-            | Check::SplitVertex
-            | Check::UnusedVertex
-    );
-    if let (Some(&face), false) = (f.faces.first(), vertex_check) {
-        let line = lines.and_then(|l| l.faces.get(face as usize));
-        return match line {
-            Some(line) => format!("{file}:{line} (face {face})"),
-            None => format!("{file} (face {face})"),
-        };
+    let at = |l: Option<u32>| l.map_or(file.to_string(), |l| format!("{file}:{l}"));
+    if let (Some(&face), false) = (f.face_numbers.first(), f.check.is_about_a_vertex()) {
+        return format!("{} (face {face})", at(f.line));
     }
-    if let (Some(&v), Some(p)) = (f.vertices.first(), f.position) {
-        let line = lines.and_then(|l| l.vertices.get(&key(p)));
-        return match line {
-            Some(line) => format!("{file}:{line} (vertex {v})"),
-            None => format!("{file} (vertex {v})"),
-        };
+    if let Some(&v) = f.vertex_records.first() {
+        return format!("{} (vertex {v})", at(f.line));
     }
     file.to_string()
 }

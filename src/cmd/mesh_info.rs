@@ -109,6 +109,7 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         .with_context(|| format!("{}: the mesh has no vertices", path.display()))?;
     let normals = match loaded.normals {
         NormalsSource::FromFile => "from the file",
+        NormalsSource::Partial { .. } => "from the file, computed where missing (area-weighted)",
         NormalsSource::ComputedAreaWeighted => "computed (area-weighted)",
     };
     let listed = &r.t_junctions[..r.t_junctions.len().min(MAX_LISTED_T_JUNCTIONS)];
@@ -132,12 +133,13 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         "edges": r.edges,
         "boundary_edges": r.boundary_edges,
         "non_manifold_edges": r.non_manifold_edges,
+        "inconsistent_winding_edges": r.inconsistent_winding_edges,
         "duplicate_vertices": r.duplicate_vertices,
         "collapsed_faces": r.collapsed_faces,
         "t_junctions": r.t_junctions.len(),
         "t_junction_list": tj,
         "t_junction_list_truncated": listed.len() < r.t_junctions.len(),
-        "t_junction_indices": "0-based vertex indices of the loaded mesh (tobj numbers vertices by first use in the faces, not by v record)",
+        "t_junction_indices": "0-based vertex indices of the loaded mesh: index k − 1 is the file's v record k (copies of a record that carries several normals come after the last record)",
         "bounds": { "min": lo.to_array(), "max": hi.to_array() },
         "normals": normals,
         "weld_rel_tol": a.weld_tol,
@@ -155,13 +157,16 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
     w!("  edges (welded)      {}", r.edges);
     w!("  boundary edges      {}", r.boundary_edges);
     w!("  non-manifold edges  {}", r.non_manifold_edges);
+    w!("  winding conflicts   {}", r.inconsistent_winding_edges);
     w!("  duplicate vertices  {}", r.duplicate_vertices);
     w!("  collapsed faces     {}", r.collapsed_faces);
     w!("  T-junctions         {}", r.t_junctions.len());
     w!("  bounds              {lo} .. {hi}");
     w!("  normals             {normals}");
     if !listed.is_empty() {
-        w!("  (vertex indices: 0-based, in load order: tobj numbers vertices by first use)");
+        w!(
+            "  (vertex indices: 0-based; index k − 1 is v record k, copies of a record with several normals come last)"
+        );
     }
     for t in listed {
         w!(

@@ -99,15 +99,27 @@ fn analytic_malformed_files_name_the_file_and_line() {
         ),
         (
             "vcomment.obj",
-            "v 0 0 0\nv 1 0 0 # x\nv 0 1 0\nf 1 2 3\n".into(),
+            "v 0 0 0\nv 1 0 # x\nv 0 1 0\nf 1 2 3\n".into(),
             Some(2),
-            "no comment",
+            "expected x y z",
         ),
         (
             "fcomment.obj",
-            format!("{TRI}f 1 2 3 # tri\n"),
+            format!("{TRI}f 1 2 # 3\n"),
             Some(4),
-            "not an integer",
+            "at least 3",
+        ),
+        (
+            "scomment.obj",
+            format!("{TRI}s smooth\nf 1 2 3\n"),
+            Some(4),
+            "smoothing group",
+        ),
+        (
+            "continued.obj",
+            format!("{TRI}f 1 \\\n 2 \\\n 9\n"),
+            Some(4),
+            "vertex index 9 is out of range",
         ),
         (
             "w0.obj",
@@ -204,5 +216,37 @@ fn golden_write_then_read_keeps_polygons_positions_and_normals() {
                 assert_eq!(m.normals[i as usize], g.mesh.normals[j as usize], "{name}");
             }
         }
+    }
+}
+
+/// A unit sphere translated far from the origin keeps its faces: the zero-area test is relative
+/// to each face's own size about its own corner, so only faces whose f32 corners rounding made
+/// exactly collinear (none at 10⁵, a few pole slivers at 10⁶) count, not all of them.
+#[test]
+fn analytic_translated_sphere_keeps_its_faces() {
+    use shadelab_mesh::normals::count_zero_area_faces;
+    let g = generate("uv-sphere-32x16").unwrap();
+    assert_eq!(count_zero_area_faces(&g.mesh), 0);
+    for offset in [1e5f32, 1e6] {
+        let mut m = g.mesh.clone();
+        for p in &mut m.positions {
+            *p += glam::Vec3::splat(offset);
+        }
+        let collinear = m
+            .faces()
+            .filter(|f| {
+                let q: Vec<glam::DVec3> = f
+                    .iter()
+                    .map(|&i| m.positions[i as usize].as_dvec3())
+                    .collect();
+                (1..q.len() - 1).all(|k| (q[k] - q[0]).cross(q[k + 1] - q[0]) == glam::DVec3::ZERO)
+            })
+            .count();
+        let zero = count_zero_area_faces(&m);
+        assert!(
+            zero <= collinear + m.face_count() / 100,
+            "offset {offset}: {zero} zero-area, {collinear} collinear of {}",
+            m.face_count()
+        );
     }
 }
