@@ -101,3 +101,37 @@ fn cli_partial_normals_warn_and_computed_ones_are_not_given() {
     let o = shadelab(&["analyze", "normals", s(&dialect("blender-cube-flat.obj"))]);
     assert!(text(&o).contains("vertex normals: given"), "{}", text(&o));
 }
+
+/// A concave pentagon (a square with a notch) renders with the same covered pixels triangulated
+/// (ear clipping) as by the scanline walk; its fan would also cover the notch.
+#[test]
+fn cli_concave_polygon_is_triangulated_inside_its_outline() {
+    let dir = temp_dir("concave");
+    std::fs::copy(
+        dialect("concave-pentagon.obj"),
+        dir.join("concave-pentagon.obj"),
+    )
+    .unwrap();
+    let covered = |polygons: &str| -> u64 {
+        let scene = dir.join(format!("{polygons}.toml"));
+        std::fs::write(
+            &scene,
+            format!(
+                "[image]\nwidth = 64\nheight = 64\n\n[camera]\neye = [0.0, 0.0, 5.0]\n\
+                 target = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfovy_deg = 40.0\n\n\
+                 [shading]\npolygons = \"{polygons}\"\n\n[[lights]]\ntype = \"directional\"\n\
+                 to_light = [0.0, 0.0, 1.0]\nintensity = 1.0\n\n[materials.m]\nkd = 0.8\n\n\
+                 [[nodes]]\nname = \"p\"\nmesh = \"concave-pentagon.obj\"\nmaterial = \"m\"\n"
+            ),
+        )
+        .unwrap();
+        let png = dir.join(format!("{polygons}.png"));
+        let o = shadelab(&["render", s(&scene), "-o", s(&png), "--stats-json", "-"]);
+        assert!(o.status.success(), "{polygons}: {}", text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["covered_pixels"].as_u64().expect("covered_pixels")
+    };
+    let (tri, scan) = (covered("triangulate"), covered("scanline"));
+    assert_eq!(tri, scan, "triangulated {tri} px, scanline {scan} px");
+    assert!(tri > 0);
+}

@@ -35,7 +35,7 @@ pub fn world_triangles(scene: &Scene, instances: &[Instance]) -> Vec<WorldTri> {
     world_triangles_with(scene, instances, FlatMode::Polygon)
 }
 
-/// Fan-triangulate every face of every instance, skipping zero-area faces and triangles as
+/// Triangulate every face of every instance as the core does, skipping zero-area faces and triangles as
 /// docs/model.md §2 and the core do, transforming positions with `world_from_object` and normals
 /// with the inverse transpose (`Instance::normal_matrix`), renormalised. Flat shading's point and
 /// normal follow `flat`: per polygon, the polygon's area centroid (computed here in f64,
@@ -68,8 +68,18 @@ pub fn world_triangles_with(
             if polygon_flat == Some(None) {
                 continue;
             }
-            for k in 1..face.len() - 1 {
-                let corners = [face[0], face[k], face[k + 1]];
+            // The core's triangulation: the fan, or ear clipping for a concave polygon.
+            let triangles: Vec<[u32; 3]> = if face.len() > 3 && !mesh.face_is_convex(f) {
+                mesh.face_triangles(f)
+                    .into_iter()
+                    .map(|t| t.map(|k| face[k as usize]))
+                    .collect()
+            } else {
+                (1..face.len() - 1)
+                    .map(|k| [face[0], face[k], face[k + 1]])
+                    .collect()
+            };
+            for corners in triangles {
                 let po = corners.map(|c| mesh.positions[c as usize]);
                 let Some(_) = unit_normal((po[1] - po[0]).cross(po[2] - po[0])) else {
                     continue;

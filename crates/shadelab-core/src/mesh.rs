@@ -240,10 +240,15 @@ pub const ZERO_AREA_REL: f64 = 8.0 * f32::EPSILON as f64;
 /// unnormalised (twice the area for a planar face).
 #[inline]
 pub fn newell(p: &[DVec3], face: &[u32]) -> DVec3 {
-    let o = p[face[0] as usize];
+    newell_by(face.len(), |k| p[face[k] as usize])
+}
+
+/// [`newell`] of the polygon whose `k`-th of `len` corners is at `pos(k)`.
+fn newell_by(len: usize, pos: impl Fn(usize) -> DVec3) -> DVec3 {
+    let o = pos(0);
     let mut n = DVec3::ZERO;
-    for k in 1..face.len() - 1 {
-        n += (p[face[k] as usize] - o).cross(p[face[k + 1] as usize] - o);
+    for k in 1..len - 1 {
+        n += (pos(k) - o).cross(pos(k + 1) - o);
     }
     n
 }
@@ -285,34 +290,39 @@ pub fn zero_area(p: &[DVec3], face: &[u32], n: DVec3) -> bool {
 /// own scale (the reason of [`ZERO_AREA_REL`]), do not make a polygon concave.
 pub const STRAIGHT_CORNER_REL: f64 = ZERO_AREA_REL;
 
-/// The turn at every corner of face `face` (indices into `p`) against the unit normal `u`:
-/// `((p[k] − p[k−1]) × (p[k+1] − p[k])) · u`, with the scale `|a| |b|` it is judged against.
-fn corner_turns<'a>(
-    p: &'a [DVec3],
-    face: &'a [u32],
+/// The turn at every corner of the polygon whose `k`-th of `len` corners is at `pos(k)`, against
+/// the unit normal `u`: `((p[k] − p[k−1]) × (p[k+1] − p[k])) · u`, with the scale `|a| |b|` it is
+/// judged against.
+fn corner_turns(
+    len: usize,
+    pos: impl Fn(usize) -> DVec3,
     u: DVec3,
-) -> impl Iterator<Item = (f64, f64)> + 'a {
-    let k = face.len();
-    (0..k).map(move |c| {
-        let prev = p[face[(c + k - 1) % k] as usize];
-        let here = p[face[c] as usize];
-        let next = p[face[(c + 1) % k] as usize];
+) -> impl Iterator<Item = (f64, f64)> {
+    (0..len).map(move |c| {
+        let prev = pos((c + len - 1) % len);
+        let here = pos(c);
+        let next = pos((c + 1) % len);
         let (a, b) = (here - prev, next - here);
         (a.cross(b).dot(u), a.length() * b.length())
     })
+}
+
+/// [`is_convex`] of the polygon whose `k`-th of `len` corners is at `pos(k)`.
+fn is_convex_by(len: usize, pos: impl Fn(usize) -> DVec3 + Copy) -> bool {
+    if len <= 3 {
+        return true;
+    }
+    let Some(u) = newell_by(len, pos).try_normalize() else {
+        return true;
+    };
+    corner_turns(len, pos, u).all(|(t, s)| t >= -STRAIGHT_CORNER_REL * s)
 }
 
 /// Whether face `face` (indices into `p`) is convex in its Newell plane: no corner turns against
 /// the Newell normal by more than [`STRAIGHT_CORNER_REL`]. Triangles and faces without a
 /// direction (zero Newell normal) count as convex.
 pub fn is_convex(p: &[DVec3], face: &[u32]) -> bool {
-    if face.len() <= 3 {
-        return true;
-    }
-    let Some(u) = newell(p, face).try_normalize() else {
-        return true;
-    };
-    corner_turns(p, face, u).all(|(t, s)| t >= -STRAIGHT_CORNER_REL * s)
+    is_convex_by(face.len(), |k| p[face[k] as usize])
 }
 
 /// The triangles of polygon face `face` (indices into `p`) as corner triples (positions within
@@ -389,6 +399,13 @@ pub fn triangulate_polygon(p: &[DVec3], face: &[u32]) -> Vec<[u32; 3]> {
 }
 
 impl Mesh {
+    /// [`is_convex`] of face `f`, without copying its positions (the renderer asks it of every
+    /// polygon it triangulates).
+    pub fn face_is_convex(&self, f: usize) -> bool {
+        let face = self.face(f);
+        is_convex_by(face.len(), |k| self.positions[face[k] as usize].as_dvec3())
+    }
+
     /// [`triangulate_polygon`] of face `f`, in corner triples (positions within the face); the
     /// mesh's f32 positions taken to f64.
     pub fn face_triangles(&self, f: usize) -> Vec<[u32; 3]> {

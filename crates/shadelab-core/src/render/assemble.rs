@@ -111,15 +111,23 @@ pub(super) fn assemble(
                     push(face, true);
                     part.stats.scanline_polygons += 1;
                 } else {
-                    for k in 1..face.len() - 1 {
-                        let tri = [face[0], face[k], face[k + 1]];
+                    let mut triangle = |tri: [u32; 3]| {
                         let p = tri.map(|c| mesh.positions[c as usize]);
                         if unit_normal((p[1] - p[0]).cross(p[2] - p[0])).is_none() {
                             part.stats.zero_area_faces += 1;
-                            continue;
-                        }
-                        if push(&tri, false) {
+                        } else if push(&tri, false) {
                             part.stats.triangles += 1;
+                        }
+                    };
+                    // A convex polygon is its fan from the first corner; a concave one is
+                    // ear-clipped, so that no triangle crosses its notch (docs/model.md §2).
+                    if face.len() > 3 && !mesh.face_is_convex(f) {
+                        for t in mesh.face_triangles(f) {
+                            triangle(t.map(|k| face[k as usize]));
+                        }
+                    } else {
+                        for k in 1..face.len() - 1 {
+                            triangle([face[0], face[k], face[k + 1]]);
                         }
                     }
                 }
