@@ -4,7 +4,7 @@
  * crates/shadelab-core does (illum.rs: Lighting::shade, light_term; render.rs: flat / Gouraud /
  * Phong). It exists so tests/glref.rs can check the core against an independent renderer.
  *
- * Usage: glref DRAWLIST OUT.f32 [--repeat K]
+ * Usage: glref DRAWLIST OUT.f32 [--repeat K | --serve] [--format rgba32f|rgba8]
  *   DRAWLIST  text file written by tests/glref.rs (format: tools/glref/README.md)
  *   OUT.f32   width*height*4 little-endian f32 (RGBA), rows bottom-up as GL stores them;
  *             RGB = the model, A = gl_PrimitiveID + 1 (0 where nothing covers the pixel centre).
@@ -12,6 +12,15 @@
  *             draws the frame K more times (clear + draw + glFinish each) and prints each frame's
  *             wall time and a summary to stdout as "key: value" lines (tools/glref/README.md).
  *             OUT.f32 is the last frame, identical to the image without --repeat.
+ *   --serve   paired timing (benches/llvmpipe.rs): after setup and the warm-up frame, reads one
+ *             count K per line from stdin, draws K timed frames and prints "frame_ns: T" per
+ *             frame and "done" (flushed); at end of input writes OUT.f32 as usual. One process
+ *             then serves every pair of an interleaved measurement, so a large draw list is
+ *             parsed and uploaded once.
+ *   --format  the colour attachment: rgba32f (default; what an EXR needs) or rgba8 (unsigned
+ *             normalised, what a PNG needs: colours are clamped and quantised by GL). With rgba8
+ *             alpha is 1 where a triangle covers the pixel centre (an 8-bit alpha cannot hold
+ *             the primitive id); OUT.f32 holds the 8-bit values read back as floats.
  * Exit codes: 0 ok, 2 bad input, 3 OpenGL error, 77 no usable OSMesa context (caller skips).
  *
  * Invariant: no clamping anywhere except where the model clamps (Gouraud vertex colours when the
@@ -53,14 +62,14 @@ static const char *token(void) {
     static char buf[128];
     int c, n = 0;
     do {
-        c = fgetc(in_file);
+        c = getc_unlocked(in_file);
         if (c == '\n') in_line++;
     } while (c == ' ' || c == '\t' || c == '\n' || c == '\r');
     if (c == EOF) die(2, "%s:%d: unexpected end of file", in_name, in_line);
     while (c != EOF && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
         if (n + 1 >= (int)sizeof buf) die(2, "%s:%d: token too long", in_name, in_line);
         buf[n++] = (char)c;
-        c = fgetc(in_file);
+        c = getc_unlocked(in_file);
     }
     if (c == '\n') ungetc(c, in_file);
     buf[n] = 0;
@@ -236,7 +245,7 @@ static const char *fs_fmt =
     "    vec3 n = unit_normal_or(v_nrm, v_facet);\n"
     "    c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
     "  }\n"
-    "  o_color = vec4(c, float(gl_PrimitiveID + 1));\n"
+    "  o_color = vec4(c, PRIM_ALPHA == 1 ? float(gl_PrimitiveID + 1) : 1.0);\n"
     "}\n";
 
 static GLuint compile(GLenum kind, const char *src) {
@@ -274,16 +283,38 @@ static void draw_frame(long ntri) {
     glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(3 * ntri));
 }
 
+/* Draw `k` timed frames (clear + draw + glFinish each) into t[0..k]. */
+static void timed_frames(long ntri, long k, long long *t) {
+    for (long i = 0; i < k; i++) {
+        long long t0 = now_ns(CLOCK_MONOTONIC);
+        draw_frame(ntri);
+        glFinish();
+        t[i] = now_ns(CLOCK_MONOTONIC) - t0;
+    }
+}
+
 int main(int argc, char **argv) {
-    const char *usage = "usage: glref DRAWLIST OUT.f32 [--repeat K]";
+    const char *usage =
+        "usage: glref DRAWLIST OUT.f32 [--repeat K | --serve] [--format rgba32f|rgba8]";
     long repeat = 0; /* 0: one frame, no timing */
-    if (argc == 5 && strcmp(argv[3], "--repeat") == 0) {
-        char *end;
-        repeat = strtol(argv[4], &end, 10);
-        if (*end != 0 || repeat < 1 || repeat > 1000000)
-            die(2, "--repeat: expected an integer in [1, 1000000], found '%s'", argv[4]);
-    } else if (argc != 3) {
-        die(2, "%s", usage);
+    int serve = 0, rgba8 = 0;
+    if (argc < 3) die(2, "%s", usage);
+    for (int a = 3; a < argc; a++) {
+        if (strcmp(argv[a], "--repeat") == 0 && a + 1 < argc && !serve && !repeat) {
+            char *end;
+            repeat = strtol(argv[++a], &end, 10);
+            if (*end != 0 || repeat < 1 || repeat > 1000000)
+                die(2, "--repeat: expected an integer in [1, 1000000], found '%s'", argv[a]);
+        } else if (strcmp(argv[a], "--serve") == 0 && !repeat) {
+            serve = 1;
+        } else if (strcmp(argv[a], "--format") == 0 && a + 1 < argc) {
+            a++;
+            if (strcmp(argv[a], "rgba8") == 0) rgba8 = 1;
+            else if (strcmp(argv[a], "rgba32f") == 0) rgba8 = 0;
+            else die(2, "--format: expected rgba32f or rgba8, found '%s'", argv[a]);
+        } else {
+            die(2, "%s", usage);
+        }
     }
     in_name = argv[1];
     in_file = fopen(in_name, "r");
@@ -377,13 +408,13 @@ int main(int argc, char **argv) {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glGenRenderbuffers(2, rb);
     glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, width, height);
+    glRenderbufferStorage(GL_RENDERBUFFER, rgba8 ? GL_RGBA8 : GL_RGBA32F, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
     glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-        die(3, "float framebuffer (RGBA32F + DEPTH32F) is incomplete");
+        die(3, "framebuffer (%s + DEPTH32F) is incomplete", rgba8 ? "RGBA8" : "RGBA32F");
 
     /* ---- program --------------------------------------------------------------------- */
     const char *q = affine ? "noperspective" : "smooth";
@@ -392,8 +423,9 @@ int main(int argc, char **argv) {
     char defines[1024];
     int dn = snprintf(defines, sizeof defines,
                       "#define SHADING %d\n#define CLAMP %d\n#define BLINN %d\n#define ORTHO %d\n"
-                      "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n",
-                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights);
+                      "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n"
+                      "#define PRIM_ALPHA %d\n",
+                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8);
     const char *arrays[2] = {"LKIND", "LCLAMP"};
     const int *values[2] = {lkind, lclamp};
     for (int a = 0; a < 2; a++) {
@@ -481,12 +513,7 @@ int main(int argc, char **argv) {
         long long *t = malloc(sizeof(long long) * (size_t)repeat);
         if (!t) die(2, "out of memory for %ld frame times", repeat);
         long long cpu0 = now_ns(CLOCK_PROCESS_CPUTIME_ID);
-        for (long k = 0; k < repeat; k++) {
-            long long t0 = now_ns(CLOCK_MONOTONIC);
-            draw_frame(ntri);
-            glFinish();
-            t[k] = now_ns(CLOCK_MONOTONIC) - t0;
-        }
+        timed_frames(ntri, repeat, t);
         long long cpu = now_ns(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
         const char *lp = getenv("LP_NUM_THREADS");
         printf("renderer: %s\n", (const char *)glGetString(GL_RENDERER));
@@ -507,6 +534,29 @@ int main(int argc, char **argv) {
         printf("cpu_ns: %lld\n", cpu);
         if (fflush(stdout) != 0) die(2, "cannot write the timings to stdout");
         free(t);
+    }
+
+    if (serve) {
+        /* As --repeat, one request at a time: the caller times its own frame in between. */
+        glFinish();
+        const char *lp = getenv("LP_NUM_THREADS");
+        printf("renderer: %s\nversion: %s\nlp_num_threads: %s\nready\n",
+               (const char *)glGetString(GL_RENDERER), (const char *)glGetString(GL_VERSION),
+               lp ? lp : "unset");
+        fflush(stdout);
+        char line[64];
+        while (fgets(line, sizeof line, stdin)) {
+            char *end;
+            long k = strtol(line, &end, 10);
+            if (end == line || k < 1 || k > 1000000) die(2, "--serve: expected a frame count, found '%s'", line);
+            long long *t = malloc(sizeof(long long) * (size_t)k);
+            if (!t) die(2, "out of memory for %ld frame times", k);
+            timed_frames(ntri, k, t);
+            for (long i = 0; i < k; i++) printf("frame_ns: %lld\n", t[i]);
+            printf("done\n");
+            if (fflush(stdout) != 0) die(2, "cannot write the timings to stdout");
+            free(t);
+        }
     }
 
     float *out = malloc(sizeof(float) * 4 * (size_t)width * height);
