@@ -131,7 +131,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // One line that names the scene and the limit or fault (with the flag that raises it).
     let fail = |e: shadelab_core::RenderError| anyhow::anyhow!("{}: {e}", a.scene.display());
     let t = Instant::now();
-    let mut renderer = Renderer::new();
+    // Only the buffers the outputs asked for: a linear PNG takes the renderer's 8-bit image.
+    let mut renderer = Renderer::with_outputs(shadelab_core::Outputs {
+        color: a.exr.is_some() || (a.output.is_some() && a.srgb),
+        rgb8: a.output.is_some() && !a.srgb,
+        aux: a.aux.is_some(),
+    });
     let mut out = renderer.render(&scene, &opts).map_err(fail)?;
     times.push(t.elapsed().as_secs_f64() * 1e3);
     // Later frames reuse the buffers, as an interactive renderer would.
@@ -152,7 +157,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         } else {
             Encoding8::Linear
         };
-        images::write_color_png(p, fb, enc)?;
+        if fb.rgb8.is_empty() {
+            images::write_color_png(p, fb, enc)?;
+        } else {
+            images::write_png_rgb8(p, fb.width, fb.height, &fb.rgb8)?;
+        }
     }
     if let Some(p) = &a.exr {
         images::write_color_exr(p, fb)?;

@@ -1,11 +1,164 @@
-//! Output buffers of a render: HDR colour, window depth, primitive id, coverage count and an
-//! optional interpolated scalar. Invariant: every buffer has `width * height` entries, row 0 first
-//! (the top row), and a pixel is covered iff its primitive id is not [`NO_PRIM`].
+//! Output buffers of a render: HDR colour, an 8-bit image, window depth, primitive id, coverage
+//! count and an optional interpolated scalar, each filled only when [`Outputs`] asks for it.
+//! Invariant: the primitive id and every buffer asked for have `width * height` entries (the
+//! 8-bit image three bytes each), row 0 first (the top row), the others none; a pixel is covered
+//! iff its primitive id is not [`NO_PRIM`]. Which buffers are filled never changes a value of
+//! another.
 
 use glam::Vec3;
 
 /// Primitive id of an uncovered pixel.
 pub const NO_PRIM: u32 = u32::MAX;
+
+/// Which buffers of a [`Framebuffer`] a render fills (the primitive id always). Asking for less
+/// writes less per pixel; every buffer it fills has the bits it has under [`Outputs::ALL`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    /// Linear HDR colour ([`Framebuffer::color`]): for EXR images and the analyzers.
+    pub color: bool,
+    /// The 8-bit linear image ([`Framebuffer::rgb8`], [`to_u8_linear`] per channel), written
+    /// straight from the shading: for a PNG.
+    pub rgb8: bool,
+    /// Window depth, eye depth, coverage count and scalar ([`Framebuffer::depth`],
+    /// [`Framebuffer::eye_depth`], [`Framebuffer::coverage`], [`Framebuffer::scalar`]).
+    pub aux: bool,
+}
+
+impl Outputs {
+    /// Every float buffer (what [`crate::render`] fills, and the analyzers read); no 8-bit image.
+    pub const ALL: Outputs = Outputs {
+        color: true,
+        rgb8: false,
+        aux: true,
+    };
+    /// The 8-bit image only (and the primitive id): what a PNG needs.
+    pub const PNG: Outputs = Outputs {
+        color: false,
+        rgb8: true,
+        aux: false,
+    };
+    /// The float colour only (and the primitive id, the EXR's alpha): what an EXR needs.
+    pub const EXR: Outputs = Outputs {
+        color: true,
+        rgb8: false,
+        aux: false,
+    };
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+/// A linear value as an 8-bit channel: NaN → 0, clamped to [0, 1], then `⌊255 x + 0.5⌋` (the
+/// quantisation of `shadelab_report::images::to_u8` with linear encoding).
+///
+/// Computed without a float → integer conversion, so that loops over it vectorise (Rust's
+/// saturating `as` does not): y = 255 x + 0.5 lies in [0.5, 255.5]; adding 2^23 leaves r, y
+/// rounded to the nearest integer, in the low mantissa bits; ⌊y⌋ is r, or r − 1 where r > y.
+/// The same bits as `(255 x + 0.5) as u8` for every input (tested over every f32 in [0, 1]).
+#[inline(always)]
+pub fn to_u8_linear(x: f32) -> u8 {
+    const SHIFT: f32 = 8_388_608.0; // 2^23: one unit in the last place is 1.
+    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    let y = x * 255.0 + 0.5;
+    let r = (y + SHIFT) - SHIFT;
+    let floor = if r > y { r - 1.0 } else { r };
+    (floor + SHIFT).to_bits() as u8
+}
+
+/// Pixels `r, g, b` as 8-bit RGB into `dst` (three bytes each, `dst.len() == 3 * r.len()`):
+/// each pixel as one 4-byte store whose fourth byte the next pixel overwrites (the last pixel
+/// stores three), so no byte outside `dst` is touched.
+#[inline(always)]
+pub(crate) fn put_rgb8(dst: &mut [u8], r: &[f32], g: &[f32], b: &[f32]) {
+    let n = r.len().min(g.len()).min(b.len()).min(dst.len() / 3);
+    let (r, g, b) = (&r[..n], &g[..n], &b[..n]);
+    let mut t = 0;
+    while t < n {
+        let len = 16.min(n - t);
+        let mut px = [0u32; 16];
+        for i in 0..len {
+            let k = t + i;
+            px[i] = to_u8_linear(r[k]) as u32
+                | (to_u8_linear(g[k]) as u32) << 8
+                | (to_u8_linear(b[k]) as u32) << 16;
+        }
+        for i in 0..len {
+            let k = t + i;
+            if k + 1 < n {
+                dst[3 * k..3 * k + 4].copy_from_slice(&px[i].to_le_bytes());
+            } else {
+                dst[3 * k..3 * k + 3].copy_from_slice(&px[i].to_le_bytes()[..3]);
+            }
+        }
+        t += len;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    fn plain(x: f32) -> u8 {
+        let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+        (x * 255.0 + 0.5) as u8
+    }
+
+    /// Every f32 from 0 to 1 (about 10⁹ values: `cargo test --release -- --ignored`).
+    #[test]
+    #[ignore]
+    fn to_u8_linear_is_the_plain_quantisation_everywhere() {
+        for bits in 0..=1.0f32.to_bits() {
+            let x = f32::from_bits(bits);
+            assert_eq!(super::to_u8_linear(x), plain(x), "{x:e}");
+        }
+    }
+
+    /// The conversion without `as` equals `(255 x + 0.5) as u8` after the clamp: on every
+    /// 251st f32 from 0 to 1, on the 2000 floats around each rounding boundary (k + ½) / 255,
+    /// and on values outside (negative, above 1, infinite, NaN).
+    #[test]
+    fn to_u8_linear_is_the_plain_quantisation() {
+        for bits in (0..=1.0f32.to_bits()).step_by(251) {
+            let x = f32::from_bits(bits);
+            assert_eq!(super::to_u8_linear(x), plain(x), "{x:e}");
+        }
+        for k in 0..255 {
+            let mid = ((k as f32 + 0.5) / 255.0).to_bits();
+            for bits in mid - 1000..mid + 1000 {
+                let x = f32::from_bits(bits);
+                assert_eq!(super::to_u8_linear(x), plain(x), "{x:e}");
+            }
+        }
+        for x in [
+            -0.0,
+            -1.0,
+            1.5,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            255.0,
+        ] {
+            assert_eq!(super::to_u8_linear(x), plain(x), "{x:e}");
+        }
+    }
+
+    #[test]
+    fn put_rgb8_writes_only_its_pixels() {
+        let r: Vec<f32> = (0..37).map(|i| i as f32 / 40.0).collect();
+        let g: Vec<f32> = r.iter().map(|x| 1.0 - x).collect();
+        let b = vec![0.5f32; 37];
+        let mut dst = vec![7u8; 3 * 37 + 5];
+        super::put_rgb8(&mut dst[2..2 + 3 * 37], &r, &g, &b);
+        assert_eq!(&dst[..2], &[7, 7]);
+        assert_eq!(&dst[2 + 3 * 37..], &[7, 7, 7]);
+        for i in 0..37 {
+            let px = &dst[2 + 3 * i..5 + 3 * i];
+            let want = [r[i], g[i], b[i]].map(super::to_u8_linear);
+            assert_eq!(px, &want);
+        }
+    }
+}
 
 /// The buffers of one rendered image.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +169,9 @@ pub struct Framebuffer {
     pub height: u32,
     /// Linear HDR colour (unclamped).
     pub color: Vec<Vec3>,
+    /// 8-bit linear RGB, three bytes a pixel ([`to_u8_linear`] of [`Framebuffer::color`]); empty
+    /// unless [`Outputs::rgb8`] was asked for.
+    pub rgb8: Vec<u8>,
     /// Window depth in [0, 1] of the visible fragment (1 where uncovered).
     pub depth: Vec<f32>,
     /// Visible primitive (index into the render's primitive table) or [`NO_PRIM`].
@@ -43,6 +199,7 @@ impl Framebuffer {
             width,
             height,
             color: vec![background; n],
+            rgb8: Vec::new(),
             depth: vec![1.0; n],
             prim: vec![NO_PRIM; n],
             coverage: vec![0; n],
@@ -51,35 +208,41 @@ impl Framebuffer {
         })
     }
 
-    /// Buffers of the right size for the renderer to overwrite entirely, allocated zeroed (so the
-    /// pages are first touched when the renderer writes them, once), or `None` as for
-    /// [`Framebuffer::new`].
-    pub(crate) fn zeroed(width: u32, height: u32) -> Option<Self> {
-        let n = pixel_count(width, height)?;
-        Some(Self {
+    /// The buffers `outputs` asks for, of the right size for the renderer to overwrite entirely,
+    /// allocated zeroed (so the pages are first touched when the renderer writes them, once), or
+    /// `None` as for [`Framebuffer::new`].
+    pub(crate) fn zeroed(width: u32, height: u32, outputs: Outputs) -> Option<Self> {
+        pixel_count(width, height)?;
+        let mut fb = Self {
             width,
             height,
-            color: vec![Vec3::ZERO; n],
-            depth: vec![0.0; n],
-            prim: vec![0; n],
-            coverage: vec![0; n],
-            scalar: vec![0.0; n],
-            eye_depth: vec![0.0; n],
-        })
+            color: Vec::new(),
+            rgb8: Vec::new(),
+            depth: Vec::new(),
+            prim: Vec::new(),
+            coverage: Vec::new(),
+            scalar: Vec::new(),
+            eye_depth: Vec::new(),
+        };
+        fb.resize_for_render(width, height, outputs);
+        Some(fb)
     }
 
-    /// Resize every buffer to `width × height` pixels for the renderer to overwrite entirely,
-    /// keeping the allocations (and their touched pages) of earlier frames.
-    pub(crate) fn resize_for_render(&mut self, width: u32, height: u32) {
+    /// Resize the buffers `outputs` asks for to `width × height` pixels for the renderer to
+    /// overwrite entirely, keeping the allocations (and their touched pages) of earlier frames;
+    /// the others are emptied.
+    pub(crate) fn resize_for_render(&mut self, width: u32, height: u32, outputs: Outputs) {
         let n = width as usize * height as usize;
+        let size = |want: bool| if want { n } else { 0 };
         self.width = width;
         self.height = height;
-        self.color.resize(n, Vec3::ZERO);
-        self.depth.resize(n, 0.0);
+        self.color.resize(size(outputs.color), Vec3::ZERO);
+        self.rgb8.resize(3 * size(outputs.rgb8), 0);
+        self.depth.resize(size(outputs.aux), 0.0);
         self.prim.resize(n, 0);
-        self.coverage.resize(n, 0);
-        self.scalar.resize(n, 0.0);
-        self.eye_depth.resize(n, 0.0);
+        self.coverage.resize(size(outputs.aux), 0);
+        self.scalar.resize(size(outputs.aux), 0.0);
+        self.eye_depth.resize(size(outputs.aux), 0.0);
     }
 
     /// Linear index of pixel (x, y).

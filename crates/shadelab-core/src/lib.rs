@@ -24,7 +24,7 @@ pub mod tolerance;
 pub mod vertex;
 
 pub use arch::SimdPath;
-pub use buffers::{Framebuffer, NO_PRIM};
+pub use buffers::{Framebuffer, NO_PRIM, Outputs};
 pub use camera::{Camera, CameraError, Projection};
 pub use illum::{
     Attenuation, AttenuationClamp, DepthCue, Light, LightKind, Lighting, Material, Specular,

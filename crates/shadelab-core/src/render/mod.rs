@@ -23,7 +23,7 @@ pub use crate::vertex::fallback_normals;
 pub use options::*;
 
 use crate::arch::{Isa, SimdPath};
-use crate::buffers::Framebuffer;
+use crate::buffers::{Framebuffer, Outputs};
 use crate::raster::{self, Viewport};
 use crate::scene::{Instance, Scene};
 use glam::Vec3;
@@ -79,9 +79,14 @@ pub struct RenderOutput {
 /// it anew each frame cost its page faults every frame (~20 % of that frame). Repeated frames
 /// (`shadelab render --repeat`, benchmarks, sweeps) should reuse one `Renderer` and one
 /// [`RenderOutput`] through [`Renderer::render_into`]. What it keeps never changes an image.
+///
+/// It also says which buffers its renders fill ([`Outputs`]; every float buffer by default): a
+/// PNG needs only the 8-bit image, an EXR the float colour. The buffers it fills have the same
+/// bits whatever else is asked for.
 #[derive(Default)]
 pub struct Renderer {
     kept: KeptTables,
+    outputs: Outputs,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -91,9 +96,23 @@ impl std::fmt::Debug for Renderer {
 }
 
 impl Renderer {
-    /// A renderer keeping nothing yet.
+    /// A renderer keeping nothing yet, filling every float buffer ([`Outputs::ALL`]).
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A renderer keeping nothing yet, filling the buffers `outputs` asks for (and the
+    /// primitive ids); the others stay empty.
+    pub fn with_outputs(outputs: Outputs) -> Self {
+        Self {
+            outputs,
+            ..Self::default()
+        }
+    }
+
+    /// The buffers this renderer fills.
+    pub fn outputs(&self) -> Outputs {
+        self.outputs
     }
 
     /// Render `scene` with `opts` into freshly allocated buffers.
@@ -104,7 +123,7 @@ impl Renderer {
     ) -> Result<RenderOutput, RenderError> {
         let (width, height) = check_size(scene, opts)?;
         let mut out = RenderOutput {
-            fb: Framebuffer::zeroed(width, height)
+            fb: Framebuffer::zeroed(width, height, self.outputs)
                 .ok_or(RenderError::EmptyImage { width, height })?,
             primitives: Vec::new(),
             instances: Vec::new(),
@@ -158,7 +177,7 @@ impl Renderer {
             })?;
         prims.stats.culled += set.culled;
         let bins = setup::bin(&set.items, height);
-        out.fb.resize_for_render(width, height);
+        out.fb.resize_for_render(width, height, self.outputs);
         let frame = tile::Frame {
             pool: &pool,
             prims: &prims.prims,

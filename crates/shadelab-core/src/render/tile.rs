@@ -7,7 +7,7 @@ use super::setup::{POLY_BIT, Piece, Poly, TILE_ROWS};
 use super::vertex::Pool;
 use super::{Interpolation, PhongKernel, Primitive, Shading};
 use crate::arch::Isa;
-use crate::buffers::Framebuffer;
+use crate::buffers::{Framebuffer, to_u8_linear};
 use crate::illum::unit_normal;
 use crate::raster::{self, Fragment, Rect, Viewport};
 use crate::scene::Instance;
@@ -83,7 +83,9 @@ impl PhongBatch {
         }
     }
 
-    /// Shade the batch into `col` and empty it.
+    /// Shade the batch into `col` and `rgb8` (those not empty) and empty it. Inlined into the
+    /// tile loop, so that the copies out of the batch are compiled for the CPU's vector unit.
+    #[inline(always)]
     fn flush(
         &mut self,
         light: &crate::Lighting,
@@ -91,6 +93,7 @@ impl PhongBatch {
         kernel: PhongKernel,
         isa: Isa,
         col: &mut [Vec3],
+        rgb8: &mut [u8],
     ) {
         let Some(m) = self.material else { return };
         let n = self.len;
@@ -129,8 +132,14 @@ impl PhongBatch {
         let [r, g, b] = &self.out;
         for &(j, len) in &self.runs {
             let (r, g, b) = (&r[o..o + len], &g[o..o + len], &b[o..o + len]);
-            for (t, px) in col[j..j + len].iter_mut().enumerate() {
-                *px = Vec3::new(r[t], g[t], b[t]);
+            if !col.is_empty() {
+                for (t, px) in col[j..j + len].iter_mut().enumerate() {
+                    *px = Vec3::new(r[t], g[t], b[t]);
+                }
+            }
+            if !rgb8.is_empty() {
+                // Straight from the kernel's channels: no float colour buffer in between.
+                crate::buffers::put_rgb8(&mut rgb8[3 * j..3 * (j + len)], r, g, b);
             }
             o += len;
         }
@@ -172,7 +181,9 @@ pub(super) struct Frame<'a> {
 pub(super) struct Tile<'a> {
     pub(super) index: usize,
     pub(super) y0: u32,
+    /// Each buffer is empty where the render does not fill it (`crate::Outputs`).
     pub(super) color: &'a mut [Vec3],
+    pub(super) rgb8: &'a mut [u8],
     pub(super) depth: &'a mut [f32],
     pub(super) prim: &'a mut [u32],
     pub(super) coverage: &'a mut [u8],
@@ -183,8 +194,11 @@ pub(super) struct Tile<'a> {
 
 /// Per-thread working memory, reused from tile to tile.
 pub(super) struct Scratch {
-    /// One row of the background colour.
+    /// One row of the background colour, and of its 8-bit bytes.
     background: Vec<Vec3>,
+    background8: Vec<u8>,
+    /// The tile's depth buffer when the framebuffer keeps none.
+    depth: Vec<f32>,
     z: Vec<f32>,
     w: [Vec<f32>; 3],
     poly_vis: Vec<PolyVis>,
@@ -195,6 +209,10 @@ impl Scratch {
     fn new(width: usize, tile_pixels: usize, polys: bool, background: Vec3) -> Self {
         Self {
             background: vec![background; width],
+            background8: (0..width)
+                .flat_map(|_| background.to_array().map(to_u8_linear))
+                .collect(),
+            depth: Vec::with_capacity(tile_pixels),
             z: vec![0.0; width],
             w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
@@ -235,32 +253,23 @@ pub(super) fn draw_tiles(
     let tile_px = TILE_ROWS as usize * w;
     let mut queue: Vec<Tile<'_>> = Vec::with_capacity(tiles);
     {
-        let mut color = fb.color.chunks_mut(tile_px);
-        let mut depth = fb.depth.chunks_mut(tile_px);
-        let mut prim = fb.prim.chunks_mut(tile_px);
-        let mut coverage = fb.coverage.chunks_mut(tile_px);
-        let mut scalar = fb.scalar.chunks_mut(tile_px);
-        let mut eye_depth = fb.eye_depth.chunks_mut(tile_px);
-        for index in 0..tiles {
-            let (Some(c), Some(d), Some(p), Some(v), Some(s), Some(e)) = (
-                color.next(),
-                depth.next(),
-                prim.next(),
-                coverage.next(),
-                scalar.next(),
-                eye_depth.next(),
-            ) else {
-                break;
-            };
+        let mut color = per_tile(&mut fb.color, tile_px);
+        let mut rgb8 = per_tile(&mut fb.rgb8, 3 * tile_px);
+        let mut depth = per_tile(&mut fb.depth, tile_px);
+        let mut coverage = per_tile(&mut fb.coverage, tile_px);
+        let mut scalar = per_tile(&mut fb.scalar, tile_px);
+        let mut eye_depth = per_tile(&mut fb.eye_depth, tile_px);
+        for (index, p) in fb.prim.chunks_mut(tile_px).enumerate().take(tiles) {
             queue.push(Tile {
                 index,
                 y0: index as u32 * TILE_ROWS,
-                color: c,
-                depth: d,
+                color: color(),
+                rgb8: rgb8(),
+                depth: depth(),
                 prim: p,
-                coverage: v,
-                scalar: s,
-                eye_depth: e,
+                coverage: coverage(),
+                scalar: scalar(),
+                eye_depth: eye_depth(),
                 fragments: 0,
             });
         }
@@ -296,6 +305,23 @@ pub(super) fn draw_tiles(
                 .map(|h| h.join().expect("render tile panicked"))
                 .sum()
         })
+    }
+}
+
+/// The next tile's part of `buf` (`per` entries a tile) at each call; always empty if `buf` is.
+fn per_tile<'a, T>(buf: &'a mut [T], per: usize) -> impl FnMut() -> &'a mut [T] + 'a {
+    let mut chunks = buf.chunks_mut(per);
+    move || chunks.next().unwrap_or_default()
+}
+
+/// Write colour `c` to pixel `k` of the tile's colour buffers (those it fills).
+#[inline(always)]
+fn put(color: &mut [Vec3], rgb8: &mut [u8], k: usize, c: Vec3) {
+    if !color.is_empty() {
+        color[k] = c;
+    }
+    if !rgb8.is_empty() {
+        rgb8[3 * k..3 * k + 3].copy_from_slice(&c.to_array().map(to_u8_linear));
     }
 }
 
@@ -337,20 +363,31 @@ fn scalar_of(w: &[f32], s: &[f32]) -> f32 {
 
 /// Draw one tile: clear it, depth-test every binned primitive into it (storing the visible piece
 /// per pixel), then shade its visible pixels. Called through [`crate::arch::dispatch`] so the
-/// loops are compiled for the CPU's vector unit.
+/// loops are compiled for the CPU's vector unit. Without a framebuffer depth buffer the test runs
+/// on the thread's own tile buffer; without a coverage buffer nothing is counted per pixel.
 #[inline(always)]
 fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
     let w = f.vp.width as usize;
     let rows = (tile.prim.len() / w) as u32;
     let (ty0, ty1) = (tile.y0, tile.y0 + rows);
-    tile.depth.fill(1.0);
+    let mut own_depth = std::mem::take(&mut scratch.depth);
+    let depth: &mut [f32] = if tile.depth.is_empty() {
+        own_depth.resize(tile.prim.len(), 1.0);
+        &mut own_depth
+    } else {
+        &mut *tile.depth
+    };
+    depth.fill(1.0);
     tile.prim.fill(crate::NO_PRIM);
     tile.coverage.fill(0);
+    let counting = !tile.coverage.is_empty();
     let bin = &f.bin_items[f.bin_start[tile.index] as usize..f.bin_start[tile.index + 1] as usize];
     let mut fragments = 0u64;
     for &item in bin {
         if item & POLY_BIT != 0 {
-            fragments += poly_visibility(f, &f.polys[(item & !POLY_BIT) as usize], tile, scratch);
+            let poly = &f.polys[(item & !POLY_BIT) as usize];
+            let vis = (&mut *tile.prim, &mut *tile.coverage, &mut *depth);
+            fragments += poly_visibility(f, poly, tile.y0, vis, &mut scratch.poly_vis);
             continue;
         }
         let s = &f.pieces[item as usize].setup;
@@ -360,11 +397,14 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
             let z = &mut scratch.z[..n];
             s.depth_row(a, y, z);
             let i0 = (y - ty0) as usize * w + a as usize;
-            let d = &mut tile.depth[i0..i0 + n];
+            let d = &mut depth[i0..i0 + n];
             let p = &mut tile.prim[i0..i0 + n];
-            let c = &mut tile.coverage[i0..i0 + n];
+            if counting {
+                for c in &mut tile.coverage[i0..i0 + n] {
+                    *c = c.saturating_add(1);
+                }
+            }
             for t in 0..n {
-                c[t] = c[t].saturating_add(1);
                 // Less-than depth test on window depth; GL clips outside [0, 1].
                 let pass = z[t] < d[t] && (0.0..=1.0).contains(&z[t]);
                 d[t] = if pass { z[t] } else { d[t] };
@@ -373,30 +413,35 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
             fragments += n as u64;
         }
     }
+    scratch.depth = own_depth;
     tile.fragments = fragments;
     shade_tile(f, tile, scratch);
 }
 
-/// Depth-test a scanline polygon's fragments on the tile's rows; returns the fragment count.
-fn poly_visibility(f: &Frame<'_>, poly: &Poly, tile: &mut Tile<'_>, scratch: &mut Scratch) -> u64 {
+/// Depth-test a scanline polygon's fragments on the tile's rows into `depth`; returns the
+/// fragment count.
+fn poly_visibility(
+    f: &Frame<'_>,
+    poly: &Poly,
+    y0: u32,
+    (p, c, d): (&mut [u32], &mut [u8], &mut [f32]),
+    pv: &mut [PolyVis],
+) -> u64 {
     let w = f.vp.width as usize;
-    let rows = (tile.prim.len() / w) as u32;
+    let rows = (p.len() / w) as u32;
     let rect = Rect {
         x0: 0,
-        y0: tile.y0.max(poly.rows.start),
+        y0: y0.max(poly.rows.start),
         x1: f.vp.width,
-        y1: (tile.y0 + rows).min(poly.rows.end),
+        y1: (y0 + rows).min(poly.rows.end),
     };
-    let ty0 = tile.y0 as usize;
-    let (d, p, c, pv) = (
-        &mut *tile.depth,
-        &mut *tile.prim,
-        &mut *tile.coverage,
-        &mut scratch.poly_vis,
-    );
+    let ty0 = y0 as usize;
+    let counting = !c.is_empty();
     let r = raster::scanline_polygon(&poly.clip, f.vp, rect, f.interp, |fr: Fragment| {
         let i = (fr.y as usize - ty0) * w + fr.x as usize;
-        c[i] = c[i].saturating_add(1);
+        if counting {
+            c[i] = c[i].saturating_add(1);
+        }
         // Less-than depth test on window depth; GL clips outside [0, 1].
         if fr.z < d[i] && (0.0..=1.0).contains(&fr.z) {
             d[i] = fr.z;
@@ -413,16 +458,21 @@ fn poly_visibility(f: &Frame<'_>, poly: &Poly, tile: &mut Tile<'_>, scratch: &mu
 
 /// Shade the tile's pixels from its visibility buffer: runs of one piece along a row share the
 /// piece's vertex data; the weights are recomputed from its planes (the same function of the
-/// pixel the rasterizer evaluates), so only the piece index was stored per pixel.
+/// pixel the rasterizer evaluates), so only the piece index was stored per pixel. Only the
+/// buffers the render fills are written.
 #[inline(always)]
 fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
     let w = f.vp.width as usize;
     let pool = f.pool;
     let n_pix = tile.prim.len();
+    let aux = !tile.eye_depth.is_empty();
     // Uncovered values everywhere first (long vector stores and copies); covered runs then
     // overwrite them in the cache.
     for row in tile.color.chunks_mut(w) {
         row.copy_from_slice(&scratch.background[..row.len()]);
+    }
+    for row in tile.rgb8.chunks_mut(3 * w) {
+        row.copy_from_slice(&scratch.background8[..row.len()]);
     }
     tile.scalar.fill(f32::NAN);
     tile.eye_depth.fill(f32::INFINITY);
@@ -437,19 +487,24 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
                 tile.prim[k] = v.prim;
                 let pr = &f.prims[v.prim as usize];
                 let pw = lerp4(v.weights, v.verts.map(|q| pool.world[q as usize]));
-                tile.eye_depth[k] = (pw - f.cam.eye).dot(f.forward);
-                if pool.has_scalar[pr.instance as usize] {
-                    tile.scalar[k] =
-                        scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]));
+                if aux {
+                    tile.eye_depth[k] = (pw - f.cam.eye).dot(f.forward);
+                    if pool.has_scalar[pr.instance as usize] {
+                        tile.scalar[k] =
+                            scalar_of(&v.weights, &v.verts.map(|q| pool.scalar[q as usize]));
+                    }
                 }
                 match f.shading {
-                    Shading::Flat => tile.color[k] = pr.flat_color,
-                    Shading::Gouraud => {
-                        tile.color[k] = lerp4(v.weights, v.verts.map(|q| pool.color[q as usize]))
-                    }
+                    Shading::Flat => put(tile.color, tile.rgb8, k, pr.flat_color),
+                    Shading::Gouraud => put(
+                        tile.color,
+                        tile.rgb8,
+                        k,
+                        lerp4(v.weights, v.verts.map(|q| pool.color[q as usize])),
+                    ),
                     Shading::Phong => {
                         let n = lerp4(v.weights, v.verts.map(|q| pool.normal[q as usize]));
-                        phong_push(f, &mut scratch.batch, tile.color, pr, k, pw, n);
+                        phong_push(f, &mut scratch.batch, tile, pr, k, pw, n);
                     }
                 }
             }
@@ -458,9 +513,14 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
         }
         j = end;
     }
-    scratch
-        .batch
-        .flush(f.light, f.cam, f.kernel, f.isa, &mut *tile.color);
+    scratch.batch.flush(
+        f.light,
+        f.cam,
+        f.kernel,
+        f.isa,
+        &mut *tile.color,
+        &mut *tile.rgb8,
+    );
 }
 
 /// Length of the run of `id` that starts `p` (`p[0] == id`), scanning 16 entries at a time.
@@ -485,7 +545,7 @@ fn run_len(p: &[u32], id: u32) -> usize {
 fn phong_push(
     f: &Frame<'_>,
     batch: &mut PhongBatch,
-    color: &mut [Vec3],
+    tile: &mut Tile<'_>,
     pr: &Primitive,
     k: usize,
     pw: Vec3,
@@ -496,7 +556,7 @@ fn phong_push(
     }
     let material = &f.materials[f.instances[pr.instance as usize].material];
     if !batch.accepts(material) || batch.len >= PHONG_BATCH {
-        batch.flush(f.light, f.cam, f.kernel, f.isa, color);
+        batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
         batch.material = Some(*material);
     }
     batch.push(k, pw, n);
@@ -519,6 +579,7 @@ fn shade_run(
     let n = end - j;
     let x = (j % w) as u32;
     let y = tile.y0 + (j / w) as u32;
+    let aux = !tile.eye_depth.is_empty();
     tile.prim[j..end].fill(piece.prim);
     let Scratch {
         w: [w0, w1, w2],
@@ -526,19 +587,26 @@ fn shade_run(
         ..
     } = scratch;
     let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+    let vv = piece.verts.map(|q| q as usize);
+    if f.shading == Shading::Flat && !aux {
+        // Nothing per pixel but the colour: no weights needed.
+        for k in j..end {
+            put(tile.color, tile.rgb8, k, pr.flat_color);
+        }
+        return;
+    }
     piece
         .setup
         .weights_row(x, y, [&mut *w0, &mut *w1, &mut *w2]);
-    let vv = piece.verts.map(|q| q as usize);
     let world = vv.map(|q| pool.world[q]);
-    let eye = &mut tile.eye_depth[j..end];
-    if f.shading != Shading::Phong {
+    if aux && f.shading != Shading::Phong {
+        let eye = &mut tile.eye_depth[j..end];
         for t in 0..n {
             let pw = lerp3([w0[t], w1[t], w2[t]], world);
             eye[t] = (pw - f.cam.eye).dot(f.forward);
         }
     }
-    if pool.has_scalar[pr.instance as usize] {
+    if aux && pool.has_scalar[pr.instance as usize] {
         let sca = &mut tile.scalar[j..end];
         let s = vv.map(|q| pool.scalar[q]);
         for t in 0..n {
@@ -546,18 +614,27 @@ fn shade_run(
         }
     }
     match f.shading {
-        Shading::Flat => tile.color[j..end].fill(pr.flat_color),
+        Shading::Flat => {
+            for k in j..end {
+                put(tile.color, tile.rgb8, k, pr.flat_color);
+            }
+        }
         Shading::Gouraud => {
             let c = vv.map(|q| pool.color[q]);
-            for (t, col) in tile.color[j..end].iter_mut().enumerate() {
-                *col = lerp3([w0[t], w1[t], w2[t]], c);
+            for t in 0..n {
+                put(
+                    tile.color,
+                    tile.rgb8,
+                    j + t,
+                    lerp3([w0[t], w1[t], w2[t]], c),
+                );
             }
         }
         Shading::Phong => {
             let nn = vv.map(|q| pool.normal[q]);
             let material = &f.materials[f.instances[pr.instance as usize].material];
             if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
-                batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color);
+                batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
                 batch.material = Some(*material);
             }
             let facet = pr.facet_normal;
@@ -565,7 +642,6 @@ fn shade_run(
             for t in 0..n {
                 let wt = [w0[t], w1[t], w2[t]];
                 let p = lerp3(wt, world);
-                eye[t] = (p - f.cam.eye).dot(f.forward);
                 let normal = lerp3(wt, nn);
                 // Degenerate interpolated normals fall back to the facet normal here, so the
                 // batch holds only normalisable ones.
@@ -576,6 +652,12 @@ fn shade_run(
                 };
                 (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
                 (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
+            }
+            if aux {
+                let eye = &mut tile.eye_depth[j..end];
+                for t in 0..n {
+                    eye[t] = (Vec3::new(px[t], py[t], pz[t]) - f.cam.eye).dot(f.forward);
+                }
             }
         }
     }
