@@ -118,11 +118,15 @@ pub(super) fn spec_cut(n: f32) -> f32 {
 #[inline(always)]
 pub(super) fn pow_lanes(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32; LANES] {
     let mut out = [0.0f32; LANES];
+    // Lane masks (all ones where kept) and bitwise selects: with `if keep[i]` on the bytes the
+    // compiler branched per lane (scalar minss and byte inserts: measured ~3× slower chunks on
+    // AVX2). A select by mask gives the bits of the `if`.
+    let mask: [u32; LANES] = keep.map(|k| (k as u32).wrapping_neg());
     match s.n_int {
         Some(n) => {
             let mut b = [1.0f32; LANES];
             for i in 0..LANES {
-                b[i] = if keep[i] { x[i].min(1.0) } else { 1.0 };
+                b[i] = select(mask[i], x[i].min(1.0), 1.0);
             }
             let mut r = [1.0f32; LANES];
             let mut e = n;
@@ -141,7 +145,7 @@ pub(super) fn pow_lanes(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32
                 }
             }
             for i in 0..LANES {
-                out[i] = if keep[i] { r[i] } else { 0.0 };
+                out[i] = select(mask[i], r[i], 0.0);
             }
         }
         None => {
@@ -152,6 +156,12 @@ pub(super) fn pow_lanes(x: &[f32; LANES], keep: &[bool; LANES], s: Surf) -> [f32
         }
     }
     out
+}
+
+/// `a` where `mask` is all ones, `b` where it is zero, bit for bit.
+#[inline(always)]
+pub(super) fn select(mask: u32, a: f32, b: f32) -> f32 {
+    f32::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
 /// The material's constants as the light pass needs them.
