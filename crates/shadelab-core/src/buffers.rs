@@ -68,29 +68,45 @@ pub fn to_u8_linear(x: f32) -> u8 {
     (floor + SHIFT).to_bits() as u8
 }
 
-/// Pixels `r, g, b` as 8-bit RGB into `dst` (three bytes each, `dst.len() == 3 * r.len()`):
-/// each pixel as one 4-byte store whose fourth byte the next pixel overwrites (the last pixel
-/// stores three), so no byte outside `dst` is touched.
+/// Pixels `r, g, b` as 8-bit RGB into `dst` (three bytes each, `dst.len() == 3 * r.len()`),
+/// 16 pixels at a time: the conversion over fixed-size lanes (vectorised), then each pixel as one
+/// 4-byte store whose fourth byte the next pixel overwrites (the last pixel of `dst` stores
+/// three), so no byte outside `dst` is touched.
 #[inline(always)]
 pub(crate) fn put_rgb8(dst: &mut [u8], r: &[f32], g: &[f32], b: &[f32]) {
+    const L: usize = 16;
     let n = r.len().min(g.len()).min(b.len()).min(dst.len() / 3);
-    let (r, g, b) = (&r[..n], &g[..n], &b[..n]);
     let mut t = 0;
     while t < n {
-        let len = 16.min(n - t);
-        let mut px = [0u32; 16];
-        for i in 0..len {
-            let k = t + i;
-            px[i] = to_u8_linear(r[k]) as u32
-                | (to_u8_linear(g[k]) as u32) << 8
-                | (to_u8_linear(b[k]) as u32) << 16;
+        let len = L.min(n - t);
+        let lanes = |src: &[f32]| -> [f32; L] {
+            match src[t..n].get(..L) {
+                Some(full) => full.try_into().unwrap_or([0.0; L]),
+                None => {
+                    let mut a = [0.0; L];
+                    a[..len].copy_from_slice(&src[t..t + len]);
+                    a
+                }
+            }
+        };
+        let (rr, gg, bb) = (lanes(r), lanes(g), lanes(b));
+        let mut px = [0u32; L];
+        for i in 0..L {
+            px[i] = to_u8_linear(rr[i]) as u32
+                | (to_u8_linear(gg[i]) as u32) << 8
+                | (to_u8_linear(bb[i]) as u32) << 16;
         }
-        for i in 0..len {
-            let k = t + i;
-            if k + 1 < n {
-                dst[3 * k..3 * k + 4].copy_from_slice(&px[i].to_le_bytes());
-            } else {
-                dst[3 * k..3 * k + 3].copy_from_slice(&px[i].to_le_bytes()[..3]);
+        match dst.get_mut(3 * t..3 * t + 3 * L + 1) {
+            // A whole chunk with a pixel after it: sixteen 4-byte stores.
+            Some(d) if t + L < n => {
+                for (i, p) in px.iter().enumerate() {
+                    d[3 * i..3 * i + 4].copy_from_slice(&p.to_le_bytes());
+                }
+            }
+            _ => {
+                for (i, p) in px[..len].iter().enumerate() {
+                    dst[3 * (t + i)..3 * (t + i) + 3].copy_from_slice(&p.to_le_bytes()[..3]);
+                }
             }
         }
         t += len;
