@@ -7,7 +7,8 @@
 //! ours produces only the 8-bit image (`Outputs::PNG`) and llvmpipe draws into an RGBA8 target;
 //! for an EXR, ours produces the f32 colour buffer (`Outputs::EXR`) and llvmpipe draws into
 //! RGBA32F. llvmpipe's shaders are specialised per draw list (no run-time switches;
-//! tools/glref/README.md). "One thread" is our `threads = 1` against `LP_NUM_THREADS=0`
+//! tools/glref/README.md), and for the Phong frames the fragment shader is the model written as a
+//! GL application would (`glref --plain`: no guards for degenerate vectors). "One thread" is our `threads = 1` against `LP_NUM_THREADS=0`
 //! (rasterization on the calling thread), two threads against `LP_NUM_THREADS=2`. Both render
 //! into buffers reused from frame to frame (ours: `Renderer::render_into`; llvmpipe: its FBO, after
 //! one untimed warm-up frame, timed by the harness itself: clear + draw + glFinish).
@@ -182,7 +183,7 @@ impl Server {
         let mut child = Command::new(exe)
             .arg(list)
             .arg(out)
-            .args(["--serve", "--format", target.name()])
+            .args(["--serve", "--plain", "--format", target.name()])
             .env("LIBGL_ALWAYS_SOFTWARE", "1")
             .env("LP_NUM_THREADS", lp.to_string())
             .stdin(Stdio::piped())

@@ -17,6 +17,12 @@
  *             frame and "done" (flushed); at end of input writes OUT.f32 as usual. One process
  *             then serves every pair of an interleaved measurement, so a large draw list is
  *             parsed and uploaded once.
+ *   --plain   for timing against a GL application's own shader: where the draw list is per-pixel
+ *             Phong (R.V) with point lights without clamping, one material, a depth cue and
+ *             perspective, the fragment shader is the model written plainly (normalize, reflect,
+ *             max, pow, mix, the lights unrolled) without the reference's guards for degenerate
+ *             vectors and zero attenuation; elsewhere it changes nothing. The same values within
+ *             float rounding on non-degenerate input (benches/llvmpipe.rs checks them).
  *   --format  the colour attachment: rgba32f (default; what an EXR needs) or rgba8 (unsigned
  *             normalised, what a PNG needs: colours are clamped and quantised by GL). With rgba8
  *             alpha is 1 where a triangle covers the pixel centre (an 8-bit alpha cannot hold
@@ -126,6 +132,24 @@ static const char *glsl_model =
     "uniform vec3 u_dccol;\n"
     "uniform vec3 u_eye;\n"
     "uniform vec3 u_forward;\n"
+    "\n"
+    "// The model as a GL application writes it (--plain): no guards, constants folded.\n"
+    "vec3 shade_plain(vec3 p, vec3 n, vec3 v, float z0) {\n"
+    "  vec3 i = u_ambient * u_mat[0].ka * u_mat[0].od;\n"
+    "  vec3 kd = u_mat[0].kd * u_mat[0].od;\n"
+    "  for (int k = 0; k < NLIGHTS; k++) {\n"
+    "    vec3 to = u_lvec[k] - p;\n"
+    "    float d = length(to);\n"
+    "    vec3 l = to / d;\n"
+    "    float att = 1.0 / (u_latt[k].x + u_latt[k].y * d + u_latt[k].z * d * d);\n"
+    "    float ndl = dot(n, l);\n"
+    "    float rv = max(dot(reflect(-l, n), v), 0.0);\n"
+    "    float spec = ndl > 0.0 ? pow(rv, u_mat[0].n) : 0.0;\n"
+    "    i += att * u_lint[k] * (kd * max(ndl, 0.0) + u_mat[0].ks * spec);\n"
+    "  }\n"
+    "  float s0 = mix(u_dcp.z, u_dcp.w, clamp((z0 - u_dcp.x) / (u_dcp.y - u_dcp.x), 0.0, 1.0));\n"
+    "  return mix(u_dccol, i, s0);\n"
+    "}\n"
     "\n"
     "// illum.rs spec_pow: x^n for x > 0, else 0 (so 0^0 never lights a surface turned away).\n"
     "float spec_pow(float x, float n) { return x > 0.0 ? pow(x, n) : 0.0; }\n"
@@ -242,8 +266,12 @@ static const char *fs_fmt =
     "  if (SHADING == 0) c = v_flat;\n"
     "  else if (SHADING == 1) c = v_color;\n"
     "  else {\n"
-    "    vec3 n = unit_normal_or(v_nrm, v_facet);\n"
-    "    c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
+    "    if (PLAIN == 1) {\n"
+    "      c = shade_plain(v_pos, normalize(v_nrm), normalize(u_eye - v_pos), eye_depth(v_pos));\n"
+    "    } else {\n"
+    "      vec3 n = unit_normal_or(v_nrm, v_facet);\n"
+    "      c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
+    "    }\n"
     "  }\n"
     "  o_color = vec4(c, PRIM_ALPHA == 1 ? float(gl_PrimitiveID + 1) : 1.0);\n"
     "}\n";
@@ -295,9 +323,9 @@ static void timed_frames(long ntri, long k, long long *t) {
 
 int main(int argc, char **argv) {
     const char *usage =
-        "usage: glref DRAWLIST OUT.f32 [--repeat K | --serve] [--format rgba32f|rgba8]";
+        "usage: glref DRAWLIST OUT.f32 [--repeat K | --serve] [--format rgba32f|rgba8] [--plain]";
     long repeat = 0; /* 0: one frame, no timing */
-    int serve = 0, rgba8 = 0;
+    int serve = 0, rgba8 = 0, plain_asked = 0;
     if (argc < 3) die(2, "%s", usage);
     for (int a = 3; a < argc; a++) {
         if (strcmp(argv[a], "--repeat") == 0 && a + 1 < argc && !serve && !repeat) {
@@ -305,6 +333,8 @@ int main(int argc, char **argv) {
             repeat = strtol(argv[++a], &end, 10);
             if (*end != 0 || repeat < 1 || repeat > 1000000)
                 die(2, "--repeat: expected an integer in [1, 1000000], found '%s'", argv[a]);
+        } else if (strcmp(argv[a], "--plain") == 0) {
+            plain_asked = 1;
         } else if (strcmp(argv[a], "--serve") == 0 && !repeat) {
             serve = 1;
         } else if (strcmp(argv[a], "--format") == 0 && a + 1 < argc) {
@@ -418,14 +448,17 @@ int main(int argc, char **argv) {
 
     /* ---- program --------------------------------------------------------------------- */
     const char *q = affine ? "noperspective" : "smooth";
+    int plain = plain_asked && shading == 2 && !blinn && !ortho && !affine && dc && nmat == 1;
+    for (int k = 0; k < nlights; k++) plain = plain && lkind[k] == 0 && !lclamp[k];
+    if (plain_asked) fprintf(stderr, "glref: --plain %s\n", plain ? "on" : "not applicable: reference shader");
     /* The draw list's switches as GLSL constants (see glsl_model); unused slots of the light
      * arrays are 0. */
     char defines[1024];
     int dn = snprintf(defines, sizeof defines,
                       "#define SHADING %d\n#define CLAMP %d\n#define BLINN %d\n#define ORTHO %d\n"
                       "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n"
-                      "#define PRIM_ALPHA %d\n",
-                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8);
+                      "#define PRIM_ALPHA %d\n#define PLAIN %d\n",
+                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8, plain);
     const char *arrays[2] = {"LKIND", "LCLAMP"};
     const int *values[2] = {lkind, lclamp};
     for (int a = 0; a < 2; a++) {
