@@ -164,7 +164,7 @@ mod tests {
         let r: Vec<f32> = (0..37).map(|i| i as f32 / 40.0).collect();
         let g: Vec<f32> = r.iter().map(|x| 1.0 - x).collect();
         let b = vec![0.5f32; 37];
-        let mut dst = vec![7u8; 3 * 37 + 5];
+        let mut dst = [7u8; 3 * 37 + 5];
         super::put_rgb8(&mut dst[2..2 + 3 * 37], &r, &g, &b);
         assert_eq!(&dst[..2], &[7, 7]);
         assert_eq!(&dst[2 + 3 * 37..], &[7, 7, 7]);
