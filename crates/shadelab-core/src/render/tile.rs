@@ -201,6 +201,8 @@ pub(super) struct Scratch {
     depth: Vec<f32>,
     z: Vec<f32>,
     w: [Vec<f32>; 3],
+    /// One row of Gouraud colours, channel by channel, for the 8-bit stores.
+    rgb: [Vec<f32>; 3],
     poly_vis: Vec<PolyVis>,
     batch: PhongBatch,
 }
@@ -215,6 +217,7 @@ impl Scratch {
             depth: Vec::with_capacity(tile_pixels),
             z: vec![0.0; width],
             w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
+            rgb: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
                 vec![PolyVis::default(); tile_pixels]
             } else {
@@ -322,6 +325,20 @@ fn put(color: &mut [Vec3], rgb8: &mut [u8], k: usize, c: Vec3) {
     }
     if !rgb8.is_empty() {
         rgb8[3 * k..3 * k + 3].copy_from_slice(&c.to_array().map(to_u8_linear));
+    }
+}
+
+/// Write colour `c` to the pixels `j..end` of the tile's colour buffers (those it fills).
+#[inline(always)]
+fn put_fill(color: &mut [Vec3], rgb8: &mut [u8], j: usize, end: usize, c: Vec3) {
+    if !color.is_empty() {
+        color[j..end].fill(c);
+    }
+    if !rgb8.is_empty() {
+        let px = c.to_array().map(to_u8_linear);
+        for d in rgb8[3 * j..3 * end].chunks_exact_mut(3) {
+            d.copy_from_slice(&px);
+        }
     }
 }
 
@@ -583,6 +600,7 @@ fn shade_run(
     tile.prim[j..end].fill(piece.prim);
     let Scratch {
         w: [w0, w1, w2],
+        rgb,
         batch,
         ..
     } = scratch;
@@ -590,9 +608,7 @@ fn shade_run(
     let vv = piece.verts.map(|q| q as usize);
     if f.shading == Shading::Flat && !aux {
         // Nothing per pixel but the colour: no weights needed.
-        for k in j..end {
-            put(tile.color, tile.rgb8, k, pr.flat_color);
-        }
+        put_fill(tile.color, tile.rgb8, j, end, pr.flat_color);
         return;
     }
     piece
@@ -614,20 +630,23 @@ fn shade_run(
         }
     }
     match f.shading {
-        Shading::Flat => {
-            for k in j..end {
-                put(tile.color, tile.rgb8, k, pr.flat_color);
-            }
-        }
+        Shading::Flat => put_fill(tile.color, tile.rgb8, j, end, pr.flat_color),
         Shading::Gouraud => {
             let c = vv.map(|q| pool.color[q]);
-            for t in 0..n {
-                put(
-                    tile.color,
-                    tile.rgb8,
-                    j + t,
-                    lerp3([w0[t], w1[t], w2[t]], c),
-                );
+            if !tile.color.is_empty() {
+                for (t, col) in tile.color[j..end].iter_mut().enumerate() {
+                    *col = lerp3([w0[t], w1[t], w2[t]], c);
+                }
+            }
+            if !tile.rgb8.is_empty() {
+                // Channel by channel, then the vectorised 8-bit stores.
+                let [r, g, b] = rgb;
+                let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
+                for t in 0..n {
+                    let v = lerp3([w0[t], w1[t], w2[t]], c);
+                    (r[t], g[t], b[t]) = (v.x, v.y, v.z);
+                }
+                crate::buffers::put_rgb8(&mut tile.rgb8[3 * j..3 * end], r, g, b);
             }
         }
         Shading::Phong => {
