@@ -4,7 +4,9 @@
 //! its vertex list in the pool.
 
 use super::vertex::Pool;
-use super::{FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, in_parts, join};
+use super::{
+    FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading, in_parts, join,
+};
 use crate::illum::unit_normal;
 use crate::scene::{Instance, Scene};
 use glam::Vec3;
@@ -64,8 +66,15 @@ pub(super) fn assemble(
                     continue;
                 }
                 let world = |c: u32| pool.world[(b + c) as usize];
+                // Only flat shading reads the flat colour: other models skip the evaluation (a
+                // model evaluation per primitive is a large share of a million-triangle frame).
+                let flat_shading = opts.shading == Shading::Flat;
                 let evaluate = |facet: Vec3, at: Vec3| {
-                    light.shade(mat, at, facet, cam.to_viewer(at), cam.eye_depth(at))
+                    if flat_shading {
+                        light.shade(mat, at, facet, cam.to_viewer(at), cam.eye_depth(at))
+                    } else {
+                        Vec3::ZERO
+                    }
                 };
                 let scanline = face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline;
                 // One evaluation for the whole source polygon (docs/model.md §2): a scanline

@@ -40,7 +40,9 @@ pub struct Primitive {
     pub corners: [u32; 3],
     /// Whether this is a whole polygon drawn in scanline mode.
     pub polygon: bool,
-    /// Flat colour (the model at the centroid with the facet normal), computed for every mode.
+    /// Flat colour (the model at the polygon's area centroid with its facet normal, or the
+    /// triangle's under [`FlatMode::Triangle`]) under flat shading; zero under the other models,
+    /// which do not read it.
     pub flat_color: Vec3,
     /// Unit world-space facet normal.
     pub facet_normal: Vec3,
