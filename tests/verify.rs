@@ -20,7 +20,7 @@ use shadelab_core::{
     Camera, FlatMode, Light, Lighting, Material, Mesh, Projection, RenderOptions, Scene, Shading,
     render,
 };
-use shadelab_verify::{Encoding, Image, Pixels, Precision, verify};
+use shadelab_verify::{Encoding, Image, Pixels, Precision, diagnose, verify};
 use std::io::Write as _;
 use std::path::Path;
 
@@ -234,4 +234,330 @@ fn an_edge_pixel_passes_with_either_neighbours_value() {
     // One pixel off the edge (its centre 0.7 px from it), the other side's colour is not.
     let (x, y) = (far + 1, 31 - far);
     assert_eq!(failing(&scene, &o, &with(x, y, at(far - 1, 31 - far))), 1);
+}
+
+// ---- Against Mesa's llvmpipe (tools/glref) ----
+
+fn skip_or_fail(why: &str) {
+    let required = std::env::var("SHADELAB_REQUIRE_GLREF").is_ok_and(|v| !v.is_empty() && v != "0");
+    if required {
+        panic!("glref: OpenGL reference unavailable but SHADELAB_REQUIRE_GLREF is set: {why}");
+    }
+    say(&format!(
+        "verify: SKIPPED the Mesa tests (run tools/glref/install.sh to enable them): {why}"
+    ));
+}
+
+/// A floor of quads receding from a perspective camera (wholly in view: Mesa's clipper gives NaN
+/// on some clipped noperspective edges, tests/glref/compare.rs) and a sphere on it, under a near point
+/// light whose attenuation exceeds 1 (so the clamp shows) and that lights some Gouraud vertices
+/// above 1 (so the vertex-colour clamp shows), with highlights on both (Phong vs Blinn-Phong).
+fn mesa_scene() -> Scene {
+    use shadelab_core::{Attenuation, AttenuationClamp, Node, SceneGraph, Transform};
+    let floor = shadelab_mesh::generate::plane_grid(6, 6)
+        .expect("grid")
+        .mesh;
+    let sphere = shadelab_mesh::generate::uv_sphere(24, 12)
+        .expect("sphere")
+        .mesh;
+    let cam = Camera::new(
+        vec3(0.0, 0.5, 3.5),
+        vec3(0.0, -0.5, -1.0),
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: 50f32.to_radians(),
+        },
+        0.5,
+        20.0,
+    )
+    .expect("camera");
+    let mut light = Light::point(vec3(0.8, 0.1, 0.6), vec3(1.3, 1.2, 1.1));
+    light.attenuation =
+        Attenuation::new([0.3, 0.1, 0.05], AttenuationClamp::None).expect("attenuation");
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.1),
+        lights: vec![light],
+        ..Default::default()
+    };
+    let floor_mat = Material {
+        ka: Vec3::ONE,
+        kd: Vec3::splat(0.7),
+        ks: Vec3::splat(0.4),
+        od: vec3(0.8, 0.8, 0.6),
+        n: 16.0,
+    };
+    let ball_mat = Material {
+        od: vec3(1.0, 0.35, 0.2),
+        ks: Vec3::splat(0.6),
+        ..Material::PLASTIC
+    };
+    let node = |name: &str, t: Transform, mesh| Node {
+        name: name.into(),
+        transform: t,
+        children: vec![],
+        mesh: Some(mesh),
+    };
+    Scene {
+        width: 160,
+        height: 120,
+        background: Vec3::ZERO,
+        camera: cam,
+        lighting,
+        materials: vec![floor_mat, ball_mat],
+        meshes: vec![floor, sphere],
+        graph: SceneGraph {
+            nodes: vec![
+                node(
+                    "floor",
+                    Transform::Trs {
+                        translate: vec3(0.0, -1.0, -0.9),
+                        axis: Vec3::X,
+                        angle: -std::f32::consts::FRAC_PI_2,
+                        scale: vec3(1.0, 2.1, 1.0),
+                    },
+                    (0, 0),
+                ),
+                node(
+                    "ball",
+                    Transform::Trs {
+                        translate: vec3(0.3, -0.4, -0.3),
+                        axis: Vec3::Y,
+                        angle: 0.0,
+                        scale: Vec3::splat(0.6),
+                    },
+                    (1, 1),
+                ),
+            ],
+        },
+    }
+}
+
+/// What is changed in Mesa's draw list.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum MesaChange {
+    None,
+    Affine,
+    Blinn,
+    VertexColorsUnclamped,
+    AttenuationClamped,
+    FlatPerTriangle,
+    AffineAndBlinn,
+}
+
+/// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
+/// switches, as an EXR-precision image (its f32 values).
+fn mesa(
+    exe: &Path,
+    tag: &str,
+    scene: &Scene,
+    o: &RenderOptions,
+    change: MesaChange,
+) -> Result<Image, harness::Unavailable> {
+    use shadelab_core::{AttenuationClamp, ClampVertexColors, Interpolation, Specular};
+    let (mut s, mut go) = (scene.clone(), *o);
+    match change {
+        MesaChange::None => {}
+        MesaChange::Affine => go.interpolation = Interpolation::Affine,
+        MesaChange::Blinn => s.lighting.specular = Specular::BlinnPhong,
+        MesaChange::VertexColorsUnclamped => go.clamp_vertex_colors = ClampVertexColors::Unclamped,
+        MesaChange::AttenuationClamped => {
+            for l in &mut s.lighting.lights {
+                l.attenuation.clamp = AttenuationClamp::AtMostOne;
+            }
+        }
+        MesaChange::FlatPerTriangle => go.flat = FlatMode::Triangle,
+        MesaChange::AffineAndBlinn => {
+            go.interpolation = Interpolation::Affine;
+            s.lighting.specular = Specular::BlinnPhong;
+        }
+    }
+    let out = render(scene, o).expect("render");
+    let tris = harness::world_triangles_with(scene, &out.instances, go.flat);
+    assert!(
+        harness::same_order(&tris, &out.primitives),
+        "draw list order"
+    );
+    let list = harness::draw_list(&s, &go, &tris);
+    let dir = exe.parent().expect("harness in a directory");
+    // One file per test and case: tests run in parallel in one scratch directory.
+    let name = format!("verify_{tag}_{:?}_{change:?}", o.shading);
+    let gl = harness::run(exe, dir, &name, &list, scene.width, scene.height)?;
+    Ok(Image {
+        width: scene.width,
+        height: scene.height,
+        pixels: Pixels::Exr(gl.color),
+    })
+}
+
+/// Least share of the failing pixels the introduced variation must explain.
+const MIN_EXPLAINED: f64 = 0.9;
+/// Least lead of its share over the runner-up's.
+const MIN_MARGIN: f64 = 0.3;
+
+/// Verify and diagnose `img`; returns (failing, best's name and share, runner-up's share).
+fn judge(
+    scene: &Scene,
+    o: &RenderOptions,
+    img: &Image,
+) -> (u64, Option<(String, f64)>, f64, String) {
+    let p = Precision::default();
+    let (_, v) = verify(scene, o, img, &p).expect("verify");
+    if v.correct() {
+        return (0, None, 0.0, String::new());
+    }
+    let d = diagnose(scene, o, img, &p, &v).expect("diagnose");
+    let best = d.best.as_ref().map(|b| (b.name.clone(), b.share));
+    let runner = d
+        .tried
+        .iter()
+        .filter(|t| Some(&t.name) != best.as_ref().map(|b| &b.0))
+        .map(|t| t.share)
+        .fold(0.0, f64::max);
+    (v.failing, best, runner, d.sentence)
+}
+
+#[test]
+fn mesa_renders_pass_and_their_variations_are_diagnosed() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let scene = mesa_scene();
+    let cases: &[(Shading, MesaChange, &str)] = &[
+        (Shading::Flat, MesaChange::None, ""),
+        (Shading::Gouraud, MesaChange::None, ""),
+        (Shading::Phong, MesaChange::None, ""),
+        (Shading::Gouraud, MesaChange::Affine, "affine interpolation"),
+        (Shading::Phong, MesaChange::Affine, "affine interpolation"),
+        (Shading::Phong, MesaChange::Blinn, "Blinn-Phong specular"),
+        (
+            Shading::Gouraud,
+            MesaChange::VertexColorsUnclamped,
+            "vertex colours not clamped",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::AttenuationClamped,
+            "attenuation clamped to 1",
+        ),
+        (
+            Shading::Flat,
+            MesaChange::FlatPerTriangle,
+            "flat shading per triangle",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::AffineAndBlinn,
+            "affine interpolation + Blinn-Phong specular",
+        ),
+    ];
+    let mut table = vec![format!(
+        "{:<10} {:<24} {:>8} {:<46} {:>7} {:>9}",
+        "shading", "introduced in Mesa", "failing", "diagnosis", "share", "runner-up"
+    )];
+    let mut failures = Vec::new();
+    for &(shading, change, want) in cases {
+        let o = RenderOptions {
+            shading,
+            ..RenderOptions::DEFAULT
+        };
+        let img = match mesa(&exe, "cases", &scene, &o, change) {
+            Ok(i) => i,
+            Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+        };
+        let (failing, best, runner, sentence) = judge(&scene, &o, &img);
+        let (name, share) = best.clone().unwrap_or(("-".into(), 0.0));
+        table.push(format!(
+            "{:<10} {:<24} {:>8} {:<46} {:>7.3} {:>9.3}",
+            format!("{shading:?}"),
+            format!("{change:?}"),
+            failing,
+            if failing == 0 {
+                "correct"
+            } else {
+                name.as_str()
+            },
+            share,
+            runner
+        ));
+        if change == MesaChange::None {
+            if failing != 0 {
+                failures.push(format!(
+                    "{shading:?}: correct Mesa render has {failing} failing pixels"
+                ));
+            }
+            continue;
+        }
+        if failing == 0 {
+            failures.push(format!("{shading:?} {change:?}: passed, should fail"));
+        } else if name != want || share < MIN_EXPLAINED || share - runner < MIN_MARGIN {
+            failures.push(format!(
+                "{shading:?} {change:?}: diagnosed '{name}' share {share:.3} (runner-up \
+                 {runner:.3}), want '{want}' ≥ {MIN_EXPLAINED} with margin {MIN_MARGIN}: {sentence}"
+            ));
+        }
+    }
+    say(&format!("verify: Mesa renders\n{}", table.join("\n")));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn mesa_upside_down_and_unrelated_images() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let scene = mesa_scene();
+    let o = RenderOptions {
+        shading: Shading::Phong,
+        ..RenderOptions::DEFAULT
+    };
+    let img = match mesa(&exe, "flipped", &scene, &o, MesaChange::None) {
+        Ok(i) => i,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    // Stored bottom row first, as glReadPixels returns it.
+    let (failing, best, runner, _) = judge(&scene, &o, &img.flipped());
+    let (name, share) = best.expect("diagnosed");
+    say(&format!(
+        "verify: Mesa Phong stored bottom row first: {failing} failing, '{name}' {share:.3}, runner-up {runner:.3}"
+    ));
+    assert_eq!(name, "bottom row first");
+    assert!(share >= MIN_EXPLAINED && share - runner >= MIN_MARGIN);
+    // Mesa's image of another scene (the ball moved and the light elsewhere): unexplained.
+    let mut other = scene.clone();
+    other.graph.nodes[1].transform = shadelab_core::Transform::Trs {
+        translate: vec3(-0.4, -0.3, -1.2),
+        axis: Vec3::Y,
+        angle: 0.0,
+        scale: Vec3::splat(0.5),
+    };
+    other.lighting.lights[0] = Light::point(vec3(-1.0, 1.0, 1.0), Vec3::ONE);
+    let img = match mesa(&exe, "other", &other, &o, MesaChange::None) {
+        Ok(i) => i,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let p = Precision::default();
+    let (_, v) = verify(&scene, &o, &img, &p).expect("verify");
+    assert!(v.failing > 1000, "an unrelated image fails: {}", v.failing);
+    let d = diagnose(&scene, &o, &img, &p, &v).expect("diagnose");
+    say(&format!(
+        "verify: unrelated image: {} failing; {}",
+        v.failing, d.sentence
+    ));
+    assert_eq!(d.verdict, "unexplained", "{}", d.sentence);
+}
+
+#[test]
+fn srgb_png_read_as_linear_is_diagnosed() {
+    let (scene, o) = fixture("gouraud-torus.toml");
+    let mut img = own_image(&scene, &o, Some(Encoding::Srgb));
+    img = img.other_encoding();
+    let p = Precision::default();
+    let (_, v) = verify(&scene, &o, &img, &p).expect("verify");
+    assert!(v.failing > 0);
+    let d = diagnose(&scene, &o, &img, &p, &v).expect("diagnose");
+    let best = d.best.expect("diagnosed");
+    assert_eq!(best.variations, vec![shadelab_verify::Variation::Encoding]);
+    assert!(best.share >= MIN_EXPLAINED, "{}", d.sentence);
 }

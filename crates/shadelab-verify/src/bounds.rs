@@ -205,7 +205,7 @@ impl<'a> Reference<'a> {
             ];
             for v in self.prim_vertices(id) {
                 let c = self.clip[v];
-                if !(c.w > 0.0) || !c.is_finite() {
+                if !c.is_finite() || c.w <= 0.0 {
                     bx = [0.0, 0.0, w as f64, h as f64];
                     break;
                 }

@@ -272,8 +272,10 @@ fn score(
     base: &[f32],
     vars: &[Variation],
 ) -> Result<VariationScore, Error> {
+    let mut vars = vars.to_vec();
+    vars.sort_by_key(|v| Variation::ALL.iter().position(|a| a == v));
     let (mut s, mut o, mut img) = (scene.clone(), *options, image.clone());
-    for v in vars {
+    for v in &vars {
         v.apply(&mut s, &mut o, &mut img);
     }
     let r = Reference::new(&s, &o)?;
@@ -295,7 +297,7 @@ fn score(
         .filter(|&(&b, &e)| b == 0.0 && e > 0.0)
         .count() as u64;
     Ok(VariationScore {
-        variations: vars.to_vec(),
+        variations: vars.clone(),
         name: vars
             .iter()
             .map(|v| v.name(scene, options))
