@@ -31,6 +31,9 @@ enum Command {
     Advise(cmd::advise::Args),
     /// Compare two PNG/EXR images: coverage, absolute differences, FLIP (LDR and HDR).
     Compare(cmd::compare::Args),
+    /// Is IMAGE a correct rendering of SCENE, and if not, which convention differs? (exit 0/1/2)
+    #[command(long_about = cmd::verify::LONG_ABOUT)]
+    Verify(cmd::verify::Args),
     /// Run every analyzer over the fixtures (and your meshes) and write an HTML/Markdown report.
     Report(cmd::report::Args),
     /// Measure one artifact of interpolated shading (see `shadelab analyze --help`).
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Advise(a) => cmd::advise::run(a),
         Command::Compare(a) => cmd::compare::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
         Command::Analyze(a) => cmd::analyze::run(a),
         Command::Fixtures(a) => cmd::fixtures::run(a),
         Command::MeshInfo(a) => cmd::mesh_info::run(a),

@@ -13,6 +13,7 @@ pub mod mesh_info;
 pub mod normals;
 pub mod render;
 pub mod report;
+pub mod verify;
 
 /// The code path `SHADELAB_SIMD=baseline|avx2|avx512` asks for (the widest the CPU has when
 /// unset), made the process default so every render (the analyzers' too) takes it. Every path
