@@ -342,6 +342,11 @@ enum MesaChange {
     AttenuationClamped,
     FlatPerTriangle,
     AffineAndBlinn,
+    /// The draw list's world normals M n (normalised) instead of the normal matrix's.
+    ModelMatrixNormals,
+    /// I_a k_a (1 − O_d) added to every covered pixel of Mesa's image: the ambient term without
+    /// O_d (the model is a sum and this scene has no depth cue, so the change is exactly that).
+    AmbientWithoutOd,
 }
 
 /// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
@@ -370,18 +375,38 @@ fn mesa(
             go.interpolation = Interpolation::Affine;
             s.lighting.specular = Specular::BlinnPhong;
         }
+        MesaChange::ModelMatrixNormals | MesaChange::AmbientWithoutOd => {}
     }
     let out = render(scene, o).expect("render");
-    let tris = harness::world_triangles_with(scene, &out.instances, go.flat);
+    let mut tris = harness::world_triangles_with(scene, &out.instances, go.flat);
     assert!(
         harness::same_order(&tris, &out.primitives),
         "draw list order"
     );
+    if change == MesaChange::ModelMatrixNormals {
+        for t in &mut tris {
+            let inst = &out.instances[t.origin.0 as usize];
+            let normals = shadelab_core::vertex::vertex_normals(&scene.meshes[inst.mesh]);
+            let m = shadelab_core::glam::Mat3::from_mat4(inst.world_from_object);
+            for k in 0..3 {
+                t.n[k] = (m * normals[t.origin.2[k] as usize]).normalize();
+            }
+        }
+    }
     let list = harness::draw_list(&s, &go, &tris);
     let dir = exe.parent().expect("harness in a directory");
     // One file per test and case: tests run in parallel in one scratch directory.
     let name = format!("verify_{tag}_{:?}_{change:?}", o.shading);
-    let gl = harness::run(exe, dir, &name, &list, scene.width, scene.height)?;
+    let mut gl = harness::run(exe, dir, &name, &list, scene.width, scene.height)?;
+    if change == MesaChange::AmbientWithoutOd {
+        assert!(scene.lighting.depth_cue.is_none());
+        for (c, p) in gl.color.iter_mut().zip(&gl.prim) {
+            if let Some(id) = p {
+                let m = &scene.materials[tris[*id as usize].material];
+                *c += scene.lighting.ambient * m.ka * (Vec3::ONE - m.od);
+            }
+        }
+    }
     Ok(Image {
         width: scene.width,
         height: scene.height,
@@ -422,7 +447,11 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
         Ok(e) => e,
         Err(harness::Unavailable(why)) => return skip_or_fail(&why),
     };
-    let scene = mesa_scene();
+    let mut scene = mesa_scene();
+    // A ball scaled non-uniformly, so that normals by the model matrix differ.
+    if let shadelab_core::Transform::Trs { scale, .. } = &mut scene.graph.nodes[1].transform {
+        *scale = vec3(0.7, 0.45, 0.6);
+    }
     let cases: &[(Shading, MesaChange, &str)] = &[
         (Shading::Flat, MesaChange::None, ""),
         (Shading::Gouraud, MesaChange::None, ""),
@@ -444,6 +473,21 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             Shading::Flat,
             MesaChange::FlatPerTriangle,
             "flat shading per triangle",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::ModelMatrixNormals,
+            "normals by the model matrix",
+        ),
+        (
+            Shading::Gouraud,
+            MesaChange::ModelMatrixNormals,
+            "normals by the model matrix",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::AmbientWithoutOd,
+            "ambient without the object colour",
         ),
         (
             Shading::Phong,

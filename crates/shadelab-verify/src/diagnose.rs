@@ -2,7 +2,9 @@
 //! each named variation, verify the image against it, and count the failing pixels it explains.
 
 use crate::{Error, Image, Precision, Reference, Verdict, excess};
+use glam::{Mat3, Vec3};
 use serde::Serialize;
+use shadelab_core::vertex::vertex_normals;
 use shadelab_core::{
     AttenuationClamp, ClampVertexColors, FlatMode, Interpolation, LightKind, PolygonMode,
     Projection, RenderOptions, Scene, Shading, Specular,
@@ -28,11 +30,18 @@ pub enum Variation {
     Encoding,
     /// The image stored bottom row first.
     RowOrder,
+    /// The ambient term without the object colour, I_a k_a instead of I_a k_a O_d. Emulated in
+    /// the scene's data: k_a / O_d per channel in every material (exact where O_d > 0).
+    AmbientWithoutOd,
+    /// Vertex normals transformed by the model matrix M instead of its inverse transpose.
+    /// Emulated in the scene's data: object-space normals Mᵀ M n, which the normal matrix
+    /// takes to M n (each mesh drawn by one instance).
+    ModelMatrixNormals,
 }
 
 impl Variation {
     /// Every variation, in the order they are tried.
-    pub const ALL: [Variation; 8] = [
+    pub const ALL: [Variation; 10] = [
         Variation::Interpolation,
         Variation::Specular,
         Variation::AttenuationClamp,
@@ -41,6 +50,8 @@ impl Variation {
         Variation::ScanlinePolygons,
         Variation::Encoding,
         Variation::RowOrder,
+        Variation::AmbientWithoutOd,
+        Variation::ModelMatrixNormals,
     ];
 
     /// Whether the variation can change anything in this scene and image.
@@ -66,6 +77,17 @@ impl Variation {
             Variation::ScanlinePolygons => o.shading != Shading::Flat && quads,
             Variation::Encoding => matches!(image.pixels, crate::Pixels::Png8 { .. }),
             Variation::RowOrder => scene.height > 1,
+            Variation::AmbientWithoutOd => {
+                scene.lighting.ambient.max_element() > 0.0
+                    && scene.materials.iter().any(|m| m.od != Vec3::ONE)
+                    && scene
+                        .materials
+                        .iter()
+                        .all(|m| (0..3).all(|c| m.od[c] > 0.0 || m.ka[c] == 0.0))
+            }
+            Variation::ModelMatrixNormals => {
+                o.shading != Shading::Flat && model_normals(scene).is_some()
+            }
         }
     }
 
@@ -113,6 +135,24 @@ impl Variation {
             // Reading the image the other way is the same as predicting it the other way.
             Variation::Encoding => *image = image.other_encoding(),
             Variation::RowOrder => *image = image.flipped(),
+            Variation::AmbientWithoutOd => {
+                for m in &mut scene.materials {
+                    for c in 0..3 {
+                        if m.od[c] > 0.0 {
+                            m.ka[c] /= m.od[c];
+                        }
+                    }
+                }
+            }
+            Variation::ModelMatrixNormals => {
+                if let Some(normals) = model_normals(scene) {
+                    for (mesh, n) in scene.meshes.iter_mut().zip(normals) {
+                        if let Some(n) = n {
+                            mesh.normals = n;
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -153,6 +193,8 @@ impl Variation {
             },
             Variation::Encoding => "other 8-bit encoding (sRGB vs linear)",
             Variation::RowOrder => "bottom row first",
+            Variation::AmbientWithoutOd => "ambient without the object colour",
+            Variation::ModelMatrixNormals => "normals by the model matrix",
         }
     }
 
@@ -214,6 +256,15 @@ impl Variation {
                  where linear is expected (or the reverse); check the --encoding flag or your \
                  writer's gamma."
             }
+            (Variation::AmbientWithoutOd, _) => {
+                "Your ambient term is I_a k_a: it leaves out the object colour O_d, so shadows \
+                 come out grey instead of a dark shade of the object's colour; use I_a k_a O_d."
+            }
+            (Variation::ModelMatrixNormals, _) => {
+                "Your renderer transforms normals with the model matrix; under a non-uniform \
+                 scale they are then no longer perpendicular to the surface. Use the inverse \
+                 transpose of its upper 3×3 (the normal matrix) and renormalise."
+            }
             (Variation::RowOrder, _) => {
                 "Your image is upside down: it stores the bottom row first (as glReadPixels \
                  returns it); row 0 is the top row."
@@ -221,6 +272,38 @@ impl Variation {
         }
     }
 }
+
+/// Object-space normals that the normal matrix takes to M n (`Mᵀ M n`), per mesh (`None` for a
+/// mesh no instance draws); `None` when no instance has a non-uniform scale or shear (the
+/// variation changes nothing) or a mesh is drawn by several instances (one set of normals cannot
+/// serve them all).
+fn model_normals(scene: &Scene) -> Option<Vec<Option<Vec<Vec3>>>> {
+    let instances = scene.graph.instances(MAX_INSTANCES_EMULATED).ok()?;
+    let mut out: Vec<Option<Vec<Vec3>>> = vec![None; scene.meshes.len()];
+    let mut skewed = false;
+    for inst in &instances {
+        if out[inst.mesh].is_some() {
+            return None;
+        }
+        let m = Mat3::from_mat4(inst.world_from_object);
+        let mtm = m.transpose() * m;
+        let s = mtm.x_axis.x.max(mtm.y_axis.y).max(mtm.z_axis.z);
+        let iso = Mat3::from_diagonal(Vec3::splat(s));
+        skewed |= !(mtm - iso).abs_diff_eq(Mat3::ZERO, SCALE_REL_TOL * s);
+        let normals = vertex_normals(&scene.meshes[inst.mesh]);
+        out[inst.mesh] = Some(normals.iter().map(|&n| mtm * n).collect());
+    }
+    skewed.then_some(out)
+}
+
+/// Instances expanded for [`Variation::ModelMatrixNormals`]: one set of normals per mesh is
+/// only exact when each mesh is drawn once, so larger graphs are not emulated.
+const MAX_INSTANCES_EMULATED: usize = 4096;
+
+/// Relative difference of MᵀM from a multiple of the identity below which a transform counts as
+/// a uniform scale (where M n and the normal matrix agree after renormalising): f32 products of
+/// a rotation are ~1e-7 off.
+const SCALE_REL_TOL: f32 = 1e-4;
 
 /// How well one variation (or a pair) explains the failing pixels.
 #[derive(Clone, Debug, PartialEq, Serialize)]
