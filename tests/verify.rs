@@ -347,6 +347,8 @@ enum MesaChange {
     /// I_a k_a (1 − O_d) added to every covered pixel of Mesa's image: the ambient term without
     /// O_d (the model is a sum and this scene has no depth cue, so the change is exactly that).
     AmbientWithoutOd,
+    /// Quads fanned from their second corner: split along the other diagonal.
+    OtherDiagonal,
 }
 
 /// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
@@ -376,9 +378,31 @@ fn mesa(
             s.lighting.specular = Specular::BlinnPhong;
         }
         MesaChange::ModelMatrixNormals | MesaChange::AmbientWithoutOd => {}
+        MesaChange::OtherDiagonal => {
+            for m in &mut s.meshes {
+                let faces: Vec<Vec<u32>> = (0..m.face_count())
+                    .map(|f| {
+                        let mut v = m.face(f).to_vec();
+                        if v.len() == 4 {
+                            v.rotate_left(1);
+                        }
+                        v
+                    })
+                    .collect();
+                let mut q = Mesh::new(m.positions.clone(), &faces).expect("same mesh");
+                q.normals = m.normals.clone();
+                *m = q;
+            }
+        }
     }
-    let out = render(scene, o).expect("render");
-    let mut tris = harness::world_triangles_with(scene, &out.instances, go.flat);
+    // The triangles of the scene drawn (the other diagonal's: of the changed meshes).
+    let drawn = if change == MesaChange::OtherDiagonal {
+        &s
+    } else {
+        scene
+    };
+    let out = render(drawn, o).expect("render");
+    let mut tris = harness::world_triangles_with(drawn, &out.instances, go.flat);
     assert!(
         harness::same_order(&tris, &out.primitives),
         "draw list order"
@@ -488,6 +512,11 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             Shading::Phong,
             MesaChange::AmbientWithoutOd,
             "ambient without the object colour",
+        ),
+        (
+            Shading::Gouraud,
+            MesaChange::OtherDiagonal,
+            "quads split along the other diagonal",
         ),
         (
             Shading::Phong,

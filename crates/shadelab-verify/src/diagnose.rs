@@ -37,11 +37,14 @@ pub enum Variation {
     /// Emulated in the scene's data: object-space normals Mᵀ M n, which the normal matrix
     /// takes to M n (each mesh drawn by one instance).
     ModelMatrixNormals,
+    /// Quads split along the other diagonal (v1–v3 instead of v0–v2). Emulated in the scene's
+    /// data: each quad's corners listed from its second one.
+    OtherDiagonal,
 }
 
 impl Variation {
     /// Every variation, in the order they are tried.
-    pub const ALL: [Variation; 10] = [
+    pub const ALL: [Variation; 11] = [
         Variation::Interpolation,
         Variation::Specular,
         Variation::AttenuationClamp,
@@ -52,6 +55,7 @@ impl Variation {
         Variation::RowOrder,
         Variation::AmbientWithoutOd,
         Variation::ModelMatrixNormals,
+        Variation::OtherDiagonal,
     ];
 
     /// Whether the variation can change anything in this scene and image.
@@ -87,6 +91,14 @@ impl Variation {
             }
             Variation::ModelMatrixNormals => {
                 o.shading != Shading::Flat && model_normals(scene).is_some()
+            }
+            Variation::OtherDiagonal => {
+                o.polygon_mode == PolygonMode::Triangulate
+                    && (o.shading != Shading::Flat || o.flat == FlatMode::Triangle)
+                    && scene
+                        .meshes
+                        .iter()
+                        .any(|m| (0..m.face_count()).any(|f| m.face(f).len() == 4))
             }
         }
     }
@@ -153,6 +165,16 @@ impl Variation {
                     }
                 }
             }
+            Variation::OtherDiagonal => {
+                for mesh in &mut scene.meshes {
+                    for f in 0..mesh.face_count() {
+                        let (a, b) = (mesh.offsets[f] as usize, mesh.offsets[f + 1] as usize);
+                        if b - a == 4 {
+                            mesh.indices[a..b].rotate_left(1);
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -195,6 +217,7 @@ impl Variation {
             Variation::RowOrder => "bottom row first",
             Variation::AmbientWithoutOd => "ambient without the object colour",
             Variation::ModelMatrixNormals => "normals by the model matrix",
+            Variation::OtherDiagonal => "quads split along the other diagonal",
         }
     }
 
@@ -264,6 +287,11 @@ impl Variation {
                 "Your renderer transforms normals with the model matrix; under a non-uniform \
                  scale they are then no longer perpendicular to the surface. Use the inverse \
                  transpose of its upper 3×3 (the normal matrix) and renormalise."
+            }
+            (Variation::OtherDiagonal, _) => {
+                "Your renderer splits each quad along its other diagonal (v1–v3 instead of \
+                 v0–v2): interpolated values differ inside the quad, the more so the less \
+                 planar or the less evenly lit it is; fan polygons from their first vertex."
             }
             (Variation::RowOrder, _) => {
                 "Your image is upside down: it stores the bottom row first (as glReadPixels \
