@@ -349,6 +349,9 @@ enum MesaChange {
     AmbientWithoutOd,
     /// Quads fanned from their second corner: split along the other diagonal.
     OtherDiagonal,
+    /// The projection followed by a shift of +½ px right and down: Mesa's centre sample then
+    /// sees what a renderer sampling at integer coordinates sees.
+    IntegerPixelCentres,
 }
 
 /// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
@@ -377,7 +380,9 @@ fn mesa(
             go.interpolation = Interpolation::Affine;
             s.lighting.specular = Specular::BlinnPhong;
         }
-        MesaChange::ModelMatrixNormals | MesaChange::AmbientWithoutOd => {}
+        MesaChange::ModelMatrixNormals
+        | MesaChange::AmbientWithoutOd
+        | MesaChange::IntegerPixelCentres => {}
         MesaChange::OtherDiagonal => {
             for m in &mut s.meshes {
                 let faces: Vec<Vec<u32>> = (0..m.face_count())
@@ -417,7 +422,35 @@ fn mesa(
             }
         }
     }
-    let list = harness::draw_list(&s, &go, &tris);
+    let mut list = harness::draw_list(&s, &go, &tris);
+    if change == MesaChange::IntegerPixelCentres {
+        use shadelab_core::glam::{Mat4, Vec4};
+        let (w, h) = (scene.width as f32, scene.height as f32);
+        // x_ndc += 1/W is +½ px right; y_ndc −= 1/H is +½ px down (screen y grows downward).
+        let shift = Mat4::from_cols(
+            Vec4::X,
+            Vec4::Y,
+            Vec4::Z,
+            Vec4::new(1.0 / w, -1.0 / h, 0.0, 1.0),
+        );
+        let cam = &scene.camera;
+        let proj = shift * cam.clip_from_view(w / h);
+        let line: String = std::iter::once("proj".to_string())
+            .chain(proj.to_cols_array().iter().map(|x| format!(" {x:e}")))
+            .collect();
+        list = list
+            .lines()
+            .map(|l| {
+                if l.starts_with("proj") {
+                    line.as_str()
+                } else {
+                    l
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n";
+    }
     let dir = exe.parent().expect("harness in a directory");
     // One file per test and case: tests run in parallel in one scratch directory.
     let name = format!("verify_{tag}_{:?}_{change:?}", o.shading);
@@ -517,6 +550,11 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             Shading::Gouraud,
             MesaChange::OtherDiagonal,
             "quads split along the other diagonal",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::IntegerPixelCentres,
+            "pixel centres at integer coordinates",
         ),
         (
             Shading::Phong,

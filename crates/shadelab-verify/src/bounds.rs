@@ -83,6 +83,8 @@ pub struct Reference<'a> {
     bins: Vec<Vec<u32>>,
     boxes: Vec<[f64; 4]>,
     tiles_x: u32,
+    /// Where in its pixel the other renderer samples (0.5: the centre, docs/model.md §3).
+    centre: f64,
 }
 
 /// Side of the square tiles primitives are binned to (px).
@@ -96,6 +98,16 @@ impl<'a> Reference<'a> {
     /// Render `scene` with `options` (Phong per pixel by the exact scalar model) and prepare
     /// the vertex data of every instance. Fails when the scene cannot be rendered or bounded.
     pub fn new(scene: &'a Scene, options: &RenderOptions) -> Result<Self, Error> {
+        Self::with_pixel_centre(scene, options, 0.5)
+    }
+
+    /// As [`Reference::new`], for a renderer that samples pixel (x, y) at (x + `centre`,
+    /// y + `centre`) (0 for one that puts pixel centres at integer coordinates).
+    pub fn with_pixel_centre(
+        scene: &'a Scene,
+        options: &RenderOptions,
+        centre: f64,
+    ) -> Result<Self, Error> {
         let pixels = scene.width as u64 * scene.height as u64;
         if pixels > MAX_VERIFY_PIXELS {
             return Err(Error::Unbounded {
@@ -128,6 +140,7 @@ impl<'a> Reference<'a> {
             bins: Vec::new(),
             boxes: Vec::new(),
             tiles_x: scene.width.div_ceil(BIN_PX),
+            centre,
             out,
         };
         for (ii, inst) in r.out.instances.iter().enumerate() {
@@ -299,17 +312,18 @@ impl<'a> Reference<'a> {
     /// The candidates of pixel (x, y) with their samples at the centre.
     fn pixel(&self, x: u32, y: u32, p: &Precision) -> Vec<(Candidate, Option<PointSample>)> {
         let fb = &self.out.fb;
-        let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+        let c = DVec2::new(x as f64 + self.centre, y as f64 + self.centre);
         let tile = &self.bins[((y / BIN_PX) * self.tiles_x + x / BIN_PX) as usize];
         let ids = tile.iter().copied().filter(|&id| {
             let b = &self.boxes[id as usize];
             b[0] <= c.x && c.x <= b[2] && b[1] <= c.y && c.y <= b[3]
         });
-        let owner = fb.prim[fb.index(x, y)];
+        // The render's owner and value hold at the render's sample point only.
+        let owner = (self.centre == 0.5).then(|| fb.prim[fb.index(x, y)]);
         // Which primitives pass within edge_px of the centre, and which surely cover it.
         let near: Vec<(u32, PointSample)> = ids
             .filter_map(|id| self.sample(id, c).map(|(s, _)| (id, s)))
-            .filter(|(id, s)| s.inside_px >= -p.edge_px || *id == owner)
+            .filter(|(id, s)| s.inside_px >= -p.edge_px || Some(*id) == owner)
             .collect();
         let robust_depth = near
             .iter()
@@ -318,20 +332,20 @@ impl<'a> Reference<'a> {
             .fold(f32::INFINITY, f32::min);
         let mut out = Vec::with_capacity(near.len() + 1);
         for (id, s) in near {
-            if id != owner && s.depth > robust_depth + p.depth_tol {
+            if Some(id) != owner && s.depth > robust_depth + p.depth_tol {
                 continue;
             }
             let Some((mut lo, mut hi)) = self.interval(id, c, p.position_px) else {
                 continue;
             };
-            if id == owner {
+            if Some(id) == owner {
                 let v = fb.color[fb.index(x, y)];
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
             out.push((Candidate { prim: id, lo, hi }, Some(s)));
         }
-        if owner == NO_PRIM || robust_depth == f32::INFINITY {
+        if owner == Some(NO_PRIM) || robust_depth == f32::INFINITY {
             let bg = self.scene.background;
             out.push((
                 Candidate {
@@ -342,7 +356,7 @@ impl<'a> Reference<'a> {
                 None,
             ));
         }
-        if out.is_empty() {
+        if let (true, Some(owner)) = (out.is_empty(), owner) {
             // The owner could not be sampled again (it always can: this keeps the render's value).
             let v = fb.color[fb.index(x, y)];
             out.push((
@@ -391,7 +405,7 @@ impl<'a> Reference<'a> {
                     };
                 }
                 let pr = &self.out.primitives[cand.prim as usize];
-                let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                let c = DVec2::new(x as f64 + self.centre, y as f64 + self.centre);
                 let base = self.base[pr.instance as usize];
                 let mut vertices = Vec::new();
                 if let Some((s, ids)) = self.sample(cand.prim, c) {

@@ -40,11 +40,14 @@ pub enum Variation {
     /// Quads split along the other diagonal (v1–v3 instead of v0–v2). Emulated in the scene's
     /// data: each quad's corners listed from its second one.
     OtherDiagonal,
+    /// Pixel (x, y) sampled at (x, y) instead of its centre (x + ½, y + ½): the image is the
+    /// scene shifted by half a pixel. Verified with the candidates at (x, y).
+    PixelCentres,
 }
 
 impl Variation {
     /// Every variation, in the order they are tried.
-    pub const ALL: [Variation; 11] = [
+    pub const ALL: [Variation; 12] = [
         Variation::Interpolation,
         Variation::Specular,
         Variation::AttenuationClamp,
@@ -56,6 +59,7 @@ impl Variation {
         Variation::AmbientWithoutOd,
         Variation::ModelMatrixNormals,
         Variation::OtherDiagonal,
+        Variation::PixelCentres,
     ];
 
     /// Whether the variation can change anything in this scene and image.
@@ -92,6 +96,7 @@ impl Variation {
             Variation::ModelMatrixNormals => {
                 o.shading != Shading::Flat && model_normals(scene).is_some()
             }
+            Variation::PixelCentres => true,
             Variation::OtherDiagonal => {
                 o.polygon_mode == PolygonMode::Triangulate
                     && (o.shading != Shading::Flat || o.flat == FlatMode::Triangle)
@@ -165,6 +170,8 @@ impl Variation {
                     }
                 }
             }
+            // Not a change of the scene: `score` samples at the pixels' corners instead.
+            Variation::PixelCentres => {}
             Variation::OtherDiagonal => {
                 for mesh in &mut scene.meshes {
                     for f in 0..mesh.face_count() {
@@ -218,6 +225,7 @@ impl Variation {
             Variation::AmbientWithoutOd => "ambient without the object colour",
             Variation::ModelMatrixNormals => "normals by the model matrix",
             Variation::OtherDiagonal => "quads split along the other diagonal",
+            Variation::PixelCentres => "pixel centres at integer coordinates",
         }
     }
 
@@ -292,6 +300,11 @@ impl Variation {
                 "Your renderer splits each quad along its other diagonal (v1–v3 instead of \
                  v0–v2): interpolated values differ inside the quad, the more so the less \
                  planar or the less evenly lit it is; fan polygons from their first vertex."
+            }
+            (Variation::PixelCentres, _) => {
+                "Your renderer samples pixel (x, y) at (x, y), its corner, instead of its centre \
+                 (x + 0.5, y + 0.5): the whole image is shifted by half a pixel; add 0.5 to \
+                 both coordinates before testing coverage and interpolating."
             }
             (Variation::RowOrder, _) => {
                 "Your image is upside down: it stores the bottom row first (as glReadPixels \
@@ -389,7 +402,12 @@ fn score(
     for v in &vars {
         v.apply(&mut s, &mut o, &mut img);
     }
-    let r = Reference::new(&s, &o)?;
+    let centre = if vars.contains(&Variation::PixelCentres) {
+        0.0
+    } else {
+        0.5
+    };
+    let r = Reference::with_pixel_centre(&s, &o, centre)?;
     let mut ex = excess(&r.bounds(p), &img, p);
     if vars.contains(&Variation::RowOrder) {
         // Back to the image's own rows, so pixel i is the same pixel as in `base`.
