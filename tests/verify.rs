@@ -352,6 +352,8 @@ enum MesaChange {
     /// The projection followed by a shift of +½ px right and down: Mesa's centre sample then
     /// sees what a renderer sampling at integer coordinates sees.
     IntegerPixelCentres,
+    /// Each triangle's flat point and normal its last vertex's (GL_FLAT's provoking vertex).
+    ProvokingVertex,
 }
 
 /// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
@@ -382,7 +384,8 @@ fn mesa(
         }
         MesaChange::ModelMatrixNormals
         | MesaChange::AmbientWithoutOd
-        | MesaChange::IntegerPixelCentres => {}
+        | MesaChange::IntegerPixelCentres
+        | MesaChange::ProvokingVertex => {}
         MesaChange::OtherDiagonal => {
             for m in &mut s.meshes {
                 let faces: Vec<Vec<u32>> = (0..m.face_count())
@@ -412,6 +415,11 @@ fn mesa(
         harness::same_order(&tris, &out.primitives),
         "draw list order"
     );
+    if change == MesaChange::ProvokingVertex {
+        for t in &mut tris {
+            (t.centroid, t.facet) = (t.p[2], t.n[2]);
+        }
+    }
     if change == MesaChange::ModelMatrixNormals {
         for t in &mut tris {
             let inst = &out.instances[t.origin.0 as usize];
@@ -550,6 +558,11 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             Shading::Gouraud,
             MesaChange::OtherDiagonal,
             "quads split along the other diagonal",
+        ),
+        (
+            Shading::Flat,
+            MesaChange::ProvokingVertex,
+            "flat colour from the last vertex (GL_FLAT)",
         ),
         (
             Shading::Phong,

@@ -51,7 +51,8 @@ If pixels fail, `verify` renders the scene again under each named variation of t
 attenuation, unclamped Gouraud vertex colours, flat shading per triangle, scanline polygons, \
 sRGB instead of linear 8-bit values, the image stored bottom row first, the ambient term without \
 the object colour, normals transformed by the model matrix, quads split along the other \
-diagonal, pixel centres at integer coordinates) and pairs of them, and \
+diagonal, pixel centres at integer coordinates, flat colour from the last vertex as GL_FLAT) and \
+pairs of them, and \
 reports the one that makes the most failing pixels pass, with the share it explains and a \
 sentence on what to fix; \"unexplained\" if none explains most of them.
 

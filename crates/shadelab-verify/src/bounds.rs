@@ -85,6 +85,9 @@ pub struct Reference<'a> {
     tiles_x: u32,
     /// Where in its pixel the other renderer samples (0.5: the centre, docs/model.md §3).
     centre: f64,
+    /// Flat colours from each triangle's last vertex (GL_FLAT's provoking vertex) instead of
+    /// the polygon's centroid and facet normal.
+    provoking: bool,
 }
 
 /// Side of the square tiles primitives are binned to (px).
@@ -141,6 +144,7 @@ impl<'a> Reference<'a> {
             boxes: Vec::new(),
             tiles_x: scene.width.div_ceil(BIN_PX),
             centre,
+            provoking: false,
             out,
         };
         for (ii, inst) in r.out.instances.iter().enumerate() {
@@ -187,6 +191,13 @@ impl<'a> Reference<'a> {
             });
         }
         Ok(r)
+    }
+
+    /// Evaluate flat shading as OpenGL's `GL_FLAT` does with its default provoking vertex: the
+    /// model at each triangle's last vertex with that vertex's normal (unclamped, as flat
+    /// colours are), instead of at the polygon's centroid with its facet normal.
+    pub fn use_provoking_vertex(&mut self) {
+        self.provoking = true;
     }
 
     /// The pool vertices of primitive `id` (a scanline polygon's whole face).
@@ -274,6 +285,13 @@ impl<'a> Reference<'a> {
             (0..4).fold(Vec3::ZERO, |acc, k| acc + s.weights[k] * a[ids[k]])
         };
         match self.options.shading {
+            Shading::Flat if self.provoking => {
+                let inst = &self.out.instances[pr.instance as usize];
+                let mat = &self.scene.materials[inst.material];
+                let last = self.base[pr.instance as usize] + pr.corners[2] as usize;
+                let (p, n) = (self.world[last], self.normal[last]);
+                shade_seen(&self.scene.lighting, &self.scene.camera, mat, p, n)
+            }
             Shading::Flat => pr.flat_color,
             Shading::Gouraud => lerp(&self.color),
             Shading::Phong => {
@@ -319,7 +337,7 @@ impl<'a> Reference<'a> {
             b[0] <= c.x && c.x <= b[2] && b[1] <= c.y && c.y <= b[3]
         });
         // The render's owner and value hold at the render's sample point only.
-        let owner = (self.centre == 0.5).then(|| fb.prim[fb.index(x, y)]);
+        let owner = (self.centre == 0.5 && !self.provoking).then(|| fb.prim[fb.index(x, y)]);
         // Which primitives pass within edge_px of the centre, and which surely cover it.
         let near: Vec<(u32, PointSample)> = ids
             .filter_map(|id| self.sample(id, c).map(|(s, _)| (id, s)))

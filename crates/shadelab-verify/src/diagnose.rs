@@ -43,11 +43,15 @@ pub enum Variation {
     /// Pixel (x, y) sampled at (x, y) instead of its centre (x + ½, y + ½): the image is the
     /// scene shifted by half a pixel. Verified with the candidates at (x, y).
     PixelCentres,
+    /// Flat colour from each triangle's last vertex (OpenGL's `GL_FLAT` provoking vertex)
+    /// instead of the polygon's centroid and facet normal. Verified by evaluating the flat
+    /// candidates so.
+    ProvokingVertex,
 }
 
 impl Variation {
     /// Every variation, in the order they are tried.
-    pub const ALL: [Variation; 12] = [
+    pub const ALL: [Variation; 13] = [
         Variation::Interpolation,
         Variation::Specular,
         Variation::AttenuationClamp,
@@ -60,6 +64,7 @@ impl Variation {
         Variation::ModelMatrixNormals,
         Variation::OtherDiagonal,
         Variation::PixelCentres,
+        Variation::ProvokingVertex,
     ];
 
     /// Whether the variation can change anything in this scene and image.
@@ -97,6 +102,9 @@ impl Variation {
                 o.shading != Shading::Flat && model_normals(scene).is_some()
             }
             Variation::PixelCentres => true,
+            Variation::ProvokingVertex => {
+                o.shading == Shading::Flat && o.polygon_mode == PolygonMode::Triangulate
+            }
             Variation::OtherDiagonal => {
                 o.polygon_mode == PolygonMode::Triangulate
                     && (o.shading != Shading::Flat || o.flat == FlatMode::Triangle)
@@ -171,7 +179,7 @@ impl Variation {
                 }
             }
             // Not a change of the scene: `score` samples at the pixels' corners instead.
-            Variation::PixelCentres => {}
+            Variation::PixelCentres | Variation::ProvokingVertex => {}
             Variation::OtherDiagonal => {
                 for mesh in &mut scene.meshes {
                     for f in 0..mesh.face_count() {
@@ -226,6 +234,7 @@ impl Variation {
             Variation::ModelMatrixNormals => "normals by the model matrix",
             Variation::OtherDiagonal => "quads split along the other diagonal",
             Variation::PixelCentres => "pixel centres at integer coordinates",
+            Variation::ProvokingVertex => "flat colour from the last vertex (GL_FLAT)",
         }
     }
 
@@ -305,6 +314,11 @@ impl Variation {
                 "Your renderer samples pixel (x, y) at (x, y), its corner, instead of its centre \
                  (x + 0.5, y + 0.5): the whole image is shifted by half a pixel; add 0.5 to \
                  both coordinates before testing coverage and interpolating."
+            }
+            (Variation::ProvokingVertex, _) => {
+                "Your flat shading takes each triangle's colour from its last vertex, as \
+                 OpenGL's GL_FLAT does; the model lights a polygon once, at its centroid with its \
+                 facet normal."
             }
             (Variation::RowOrder, _) => {
                 "Your image is upside down: it stores the bottom row first (as glReadPixels \
@@ -407,7 +421,10 @@ fn score(
     } else {
         0.5
     };
-    let r = Reference::with_pixel_centre(&s, &o, centre)?;
+    let mut r = Reference::with_pixel_centre(&s, &o, centre)?;
+    if vars.contains(&Variation::ProvokingVertex) {
+        r.use_provoking_vertex();
+    }
     let mut ex = excess(&r.bounds(p), &img, p);
     if vars.contains(&Variation::RowOrder) {
         // Back to the image's own rows, so pixel i is the same pixel as in `base`.
