@@ -207,13 +207,18 @@ impl Mesh {
 
     /// Whether face `f` has zero area by [`zero_area`] (positions taken to f64).
     pub fn is_zero_area(&self, f: usize) -> bool {
+        let (p, local) = self.face_in_f64(f);
+        zero_area(&p, &local, newell(&p, &local))
+    }
+
+    /// Face `f` on its own: its corners' positions in f64 and the indices `0..len` into them.
+    fn face_in_f64(&self, f: usize) -> (Vec<DVec3>, Vec<u32>) {
         let face = self.face(f);
-        let p: Vec<DVec3> = face
+        let p = face
             .iter()
             .map(|&i| self.positions[i as usize].as_dvec3())
             .collect();
-        let local: Vec<u32> = (0..face.len() as u32).collect();
-        zero_area(&p, &local, newell(&p, &local))
+        (p, (0..face.len() as u32).collect())
     }
 
     /// Axis-aligned bounds (min, max), or `None` for a mesh with no vertices.
@@ -409,12 +414,7 @@ impl Mesh {
     /// [`triangulate_polygon`] of face `f`, in corner triples (positions within the face); the
     /// mesh's f32 positions taken to f64.
     pub fn face_triangles(&self, f: usize) -> Vec<[u32; 3]> {
-        let face = self.face(f);
-        let p: Vec<DVec3> = face
-            .iter()
-            .map(|&i| self.positions[i as usize].as_dvec3())
-            .collect();
-        let local: Vec<u32> = (0..face.len() as u32).collect();
+        let (p, local) = self.face_in_f64(f);
         triangulate_polygon(&p, &local)
     }
 }
