@@ -67,7 +67,7 @@ pub struct Args {
     /// The image to verify: an 8-bit PNG (RGB or RGBA; alpha ignored) or an EXR (half or float),
     /// row 0 at the top, the scene's size.
     pub image: PathBuf,
-    /// The scene the image claims to show (TOML scene file; its [shading] section says which
+    /// The scene the image claims to show (TOML scene file; its `[shading]` section says which
     /// model and conventions to verify against).
     #[arg(long)]
     pub scene: PathBuf,

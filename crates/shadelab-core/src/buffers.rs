@@ -40,7 +40,7 @@ impl Outputs {
         b
     }
 
-    /// Every float buffer (what [`crate::render`] fills, and the analyzers read); no 8-bit image.
+    /// Every float buffer (what [`crate::render()`] fills, and the analyzers read); no 8-bit image.
     pub const ALL: Outputs = Outputs {
         color: true,
         rgb8: false,

@@ -8,7 +8,7 @@
 //! of its values over the positions within [`Precision::position_px`] of the centre (which
 //! bounds the interpolation weights), widened by [`Precision::lighting_tol`] for the other
 //! renderer's own arithmetic and by the quantisation of the image's format. A pixel outside
-//! every allowed value fails. [`diagnose`] renders the scene under named variations of the
+//! every allowed value fails. [`diagnose()`] renders the scene under named variations of the
 //! conventions and says which one (or which pair) explains the failing pixels.
 //!
 //! No file or terminal I/O: the caller decodes the image ([`Image`]).
@@ -421,7 +421,7 @@ pub fn check_image(scene: &Scene, image: &Image) -> Result<(), Error> {
 }
 
 /// Verify `image` against `scene` rendered with `options` (docs/model.md §6). Returns the
-/// reference (for [`diagnose`]) and the verdict.
+/// reference (for [`diagnose()`]) and the verdict.
 pub fn verify<'a>(
     scene: &'a Scene,
     options: &RenderOptions,
