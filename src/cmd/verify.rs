@@ -105,19 +105,9 @@ pub struct Args {
 
 /// Read an 8-bit PNG or an EXR.
 fn read(path: &Path, encoding: Encoding) -> Result<Image> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
+    match shadelab_report::images::extension(path).as_str() {
         "png" => {
-            let img = image::ImageReader::open(path)
-                .with_context(|| format!("opening {}", path.display()))?
-                .with_guessed_format()
-                .with_context(|| format!("reading {}", path.display()))?
-                .decode()
-                .with_context(|| format!("decoding PNG {}", path.display()))?;
+            let img = shadelab_report::images::decode_png(path)?;
             use image::ColorType as C;
             match img.color() {
                 C::Rgb8 | C::Rgba8 | C::L8 | C::La8 => {}

@@ -174,21 +174,30 @@ pub struct LoadedImage {
     pub hdr: bool,
 }
 
-/// Read a PNG or EXR file.
-pub fn read_image(path: &Path) -> Result<LoadedImage> {
-    let ext = path
-        .extension()
+/// The lowercased extension of `path` ("" without one): which reader an image goes to.
+pub fn extension(path: &Path) -> String {
+    path.extension()
         .and_then(|e| e.to_str())
         .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
+        .to_ascii_lowercase()
+}
+
+/// Open and decode a PNG (or any format the `image` crate recognises in the file), each step's
+/// error naming the file.
+pub fn decode_png(path: &Path) -> Result<image::DynamicImage> {
+    image::ImageReader::open(path)
+        .with_context(|| format!("opening {}", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("reading {}", path.display()))?
+        .decode()
+        .with_context(|| format!("decoding PNG {}", path.display()))
+}
+
+/// Read a PNG or EXR file.
+pub fn read_image(path: &Path) -> Result<LoadedImage> {
+    match extension(path).as_str() {
         "png" => {
-            let img = image::ImageReader::open(path)
-                .with_context(|| format!("opening {}", path.display()))?
-                .with_guessed_format()?
-                .decode()
-                .with_context(|| format!("decoding PNG {}", path.display()))?
-                .to_rgba32f();
+            let img = decode_png(path)?.to_rgba32f();
             let (width, height) = img.dimensions();
             let mut rgb = Vec::with_capacity((width * height) as usize);
             let mut alpha = Vec::with_capacity((width * height) as usize);
