@@ -82,7 +82,6 @@ fn resolve_new(path: &Path) -> PathBuf {
 
 /// Resolve an output path (see the module documentation), naming `path` in every error.
 pub fn resolve(path: &Path) -> Result<Target> {
-    use std::os::unix::fs::FileTypeExt;
     if is_dash(path) {
         return Ok(Target::Stdout);
     }
@@ -100,24 +99,7 @@ pub fn resolve(path: &Path) -> Result<Target> {
     // An existing path, through every link (the kernel's resolution, which also knows the magic
     // links of /proc).
     match std::fs::metadata(path) {
-        Ok(meta) => {
-            let t = meta.file_type();
-            if t.is_dir() {
-                bail!("{} is a folder; give a file name", path.display());
-            }
-            if t.is_block_device() {
-                bail!(
-                    "{} is a block device; refusing to write an output onto it",
-                    path.display()
-                );
-            }
-            if t.is_fifo() || t.is_char_device() || t.is_socket() {
-                return Ok(Target::Stream(path.to_path_buf()));
-            }
-            let c = std::fs::canonicalize(path)
-                .with_context(|| format!("resolving {}", path.display()))?;
-            return Ok(Target::File(c));
-        }
+        Ok(meta) => return existing_target(path, path, meta.file_type()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("inspecting {}", path.display())),
     }
@@ -141,26 +123,33 @@ pub fn resolve(path: &Path) -> Result<Target> {
             };
             continue;
         }
-        if t.is_dir() {
-            bail!("{} is a folder; give a file name", path.display());
-        }
-        if t.is_block_device() {
-            bail!(
-                "{} is a block device; refusing to write an output onto it",
-                path.display()
-            );
-        }
-        if t.is_fifo() || t.is_char_device() || t.is_socket() {
-            return Ok(Target::Stream(p));
-        }
-        let c =
-            std::fs::canonicalize(&p).with_context(|| format!("resolving {}", path.display()))?;
-        return Ok(Target::File(c));
+        return existing_target(path, &p, t);
     }
     bail!(
         "{}: more than {MAX_LINK_HOPS} symbolic links in a row",
         path.display()
     )
+}
+
+/// The target an existing, non-link `at` (of type `t`) makes, errors naming `shown` (the path
+/// the user gave): a folder or a block device is refused, a FIFO, character device or socket is
+/// streamed to, anything else is the regular file it canonicalises to.
+fn existing_target(shown: &Path, at: &Path, t: std::fs::FileType) -> Result<Target> {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_dir() {
+        bail!("{} is a folder; give a file name", shown.display());
+    }
+    if t.is_block_device() {
+        bail!(
+            "{} is a block device; refusing to write an output onto it",
+            shown.display()
+        );
+    }
+    if t.is_fifo() || t.is_char_device() || t.is_socket() {
+        return Ok(Target::Stream(at.to_path_buf()));
+    }
+    let c = std::fs::canonicalize(at).with_context(|| format!("resolving {}", shown.display()))?;
+    Ok(Target::File(c))
 }
 
 /// What identifies an output or input: device and inode when it exists (hard links and every
