@@ -1,6 +1,13 @@
-//! Least-squares lines through the pixels on one side of an edge, so each side is extrapolated
-//! from its own pixels to the crossing point. Invariant: a fit exists only for two or more
-//! samples at distinct positions, and then reproduces any exactly linear data to rounding.
+//! Least-squares fits through the pixels on one side of an edge, so each side is extrapolated
+//! from its own pixels to the crossing point.
+//!
+//! A straight line fitted to k pixels of a curved profile has the slope of the profile near the
+//! fit's centre, not at the edge: the slope is off by about I″ · k/2 per side (docs/model.md
+//! §4.1). [`Poly`] models the curvature instead: a polynomial of degree up to 3 in the distance
+//! from the crossing, whose value and first derivative at distance 0 are the side's value and
+//! slope at the edge. Invariant: a fit exists only for as many distinct positions as it has
+//! coefficients plus one (a line: two), and then reproduces any polynomial data of its degree to
+//! rounding.
 
 /// A fitted line `value(t) = intercept + slope · (t − t0)`, centred at the samples' mean `t0`
 /// for conditioning.
@@ -47,5 +54,227 @@ impl Line {
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         self.intercept + self.slope * (t - self.t0)
+    }
+}
+
+/// Highest polynomial degree [`Poly::fit`] accepts: a cubic models the curvature and its change
+/// over a fit of a few pixels; higher degrees amplify the rounding of the samples more than they
+/// reduce the truncation error at the sizes the analyzer sees.
+pub const MAX_DEGREE: usize = 3;
+
+/// The degree used for `n` samples when up to `max_degree` is allowed: as high as the samples
+/// determine (a line through 2, a quadratic through 3, a cubic through 4 or more), at least 1.
+/// A short side of a strongly curved profile is better read by the polynomial through its few
+/// samples than by a line, whose slope is that of the profile half a run away.
+#[inline]
+pub fn degree_for(n: usize, max_degree: usize) -> usize {
+    max_degree.min(MAX_DEGREE).min(n.saturating_sub(1)).max(1)
+}
+
+/// Relative part of [`residual_tolerance`]: rendered values are f32 (6e-8 relative rounding), the
+/// lane kernel's whole powers carry ~n ulp more; 2e-6 (~32 ulp) is above that noise for the
+/// exponents in use and far below the residual a kink leaves (its slope change, ≥ 1e-4 per px
+/// for anything visible, times a fraction of a pixel).
+pub const RESIDUAL_REL: f64 = 2e-6;
+/// Absolute part, for values near zero.
+pub const RESIDUAL_ABS: f64 = 1e-9;
+
+/// How far from its fit a sample may lie before the run is taken to cross a kink:
+/// [`RESIDUAL_REL`] of the largest |value| plus [`RESIDUAL_ABS`].
+pub fn residual_tolerance(samples: &[(f64, f64)]) -> f64 {
+    RESIDUAL_REL * samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max) + RESIDUAL_ABS
+}
+
+/// A polynomial `value(t) = Σ c_i ((t − origin) / scale)^i` fitted by least squares, read at its
+/// origin (the crossing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Poly {
+    /// Where the polynomial is read: the crossing, in pixels along the scanline.
+    pub origin: f64,
+    /// The largest distance of a sample from the origin (the unit of the fit's variable).
+    pub scale: f64,
+    /// Coefficients in powers of `(t − origin) / scale`, degree + 1 of them (unused ones 0).
+    pub coeffs: [f64; MAX_DEGREE + 1],
+    /// The degree fitted.
+    pub degree: usize,
+}
+
+impl Poly {
+    /// Least-squares fit of degree `degree` (≤ [`MAX_DEGREE`]) through `(t, value)` samples, in
+    /// powers of the distance from `origin`; `None` for fewer than `degree + 1` samples, a
+    /// non-finite sample or origin, or positions that do not determine the coefficients.
+    pub fn fit(samples: &[(f64, f64)], origin: f64, degree: usize) -> Option<Self> {
+        if degree > MAX_DEGREE
+            || samples.len() < degree + 1
+            || !origin.is_finite()
+            || samples
+                .iter()
+                .any(|(t, v)| !t.is_finite() || !v.is_finite())
+        {
+            return None;
+        }
+        let scale = samples
+            .iter()
+            .map(|s| (s.0 - origin).abs())
+            .fold(0.0, f64::max);
+        if scale <= 0.0 {
+            return None;
+        }
+        // Normal equations A c = b with A_ij = Σ u^(i+j), b_i = Σ u^i v, u in [−1, 1].
+        let m = degree + 1;
+        let mut a = [[0.0f64; MAX_DEGREE + 2]; MAX_DEGREE + 1];
+        for &(t, v) in samples {
+            let u = (t - origin) / scale;
+            let mut pw = [1.0f64; 2 * MAX_DEGREE + 1];
+            for k in 1..pw.len() {
+                pw[k] = pw[k - 1] * u;
+            }
+            for (i, row) in a.iter_mut().enumerate().take(m) {
+                for (j, x) in row.iter_mut().enumerate().take(m) {
+                    *x += pw[i + j];
+                }
+                row[m] += pw[i] * v;
+            }
+        }
+        // Gaussian elimination with partial pivoting; a pivot below RANK_FLOOR of the matrix's
+        // largest entry means the positions do not determine the coefficients.
+        const RANK_FLOOR: f64 = 1e-12;
+        let amax = a
+            .iter()
+            .take(m)
+            .flat_map(|r| r.iter().take(m))
+            .fold(0.0f64, |x, y| x.max(y.abs()));
+        for col in 0..m {
+            let piv = (col..m).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+            if a[piv][col].abs() <= RANK_FLOOR * amax {
+                return None;
+            }
+            a.swap(col, piv);
+            for r in col + 1..m {
+                let f = a[r][col] / a[col][col];
+                for k in col..=m {
+                    a[r][k] -= f * a[col][k];
+                }
+            }
+        }
+        let mut coeffs = [0.0f64; MAX_DEGREE + 1];
+        for i in (0..m).rev() {
+            let mut s = a[i][m];
+            for k in i + 1..m {
+                s -= a[i][k] * coeffs[k];
+            }
+            coeffs[i] = s / a[i][i];
+        }
+        coeffs.iter().all(|c| c.is_finite()).then_some(Self {
+            origin,
+            scale,
+            coeffs,
+            degree,
+        })
+    }
+
+    /// The fit of the longest leading run of `samples` (ordered from the crossing outward, at
+    /// least `min_samples` of them) that the polynomial of its degree ([`degree_for`] with
+    /// `max_degree`) follows to within [`residual_tolerance`], or that it interpolates: a kink inside the primitive (a
+    /// shadow terminator, the edge of a highlight's `max(0, ·)`) is not a polynomial, and a fit
+    /// across it would carry its bend to the crossing, so the run stops short of it. When no
+    /// run passes, the shortest run's fit. `None` when not even that fits. (A kink within the
+    /// first `max_degree + 1` samples is not detected.)
+    pub fn fit_smooth(
+        samples: &[(f64, f64)],
+        origin: f64,
+        max_degree: usize,
+        min_samples: usize,
+    ) -> Option<Self> {
+        let tol = residual_tolerance(samples);
+        let lo = min_samples.max(2).min(samples.len());
+        let mut last = None;
+        for n in (lo..=samples.len()).rev() {
+            let run = &samples[..n];
+            let Some(p) = Self::fit(run, origin, degree_for(n, max_degree)) else {
+                continue;
+            };
+            // A run its polynomial interpolates has no residual to judge: taken as it is.
+            let exact = n <= p.degree + 1;
+            if exact || run.iter().all(|&(t, v)| (p.at(t) - v).abs() <= tol) {
+                return Some(p);
+            }
+            last = Some(p);
+        }
+        last
+    }
+
+    /// The fitted value at the origin.
+    #[inline]
+    pub fn value(&self) -> f64 {
+        self.coeffs[0]
+    }
+
+    /// The fitted first derivative (value per pixel) at the origin.
+    #[inline]
+    pub fn slope(&self) -> f64 {
+        self.coeffs[1] / self.scale
+    }
+
+    /// The fitted value at `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        let u = (t - self.origin) / self.scale;
+        self.coeffs[..=self.degree]
+            .iter()
+            .rev()
+            .fold(0.0, |acc, c| acc * u + c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rounding of f64 normal equations over a handful of samples of size ~1.
+    const EXACT: f64 = 1e-9;
+
+    #[test]
+    fn a_cubic_is_reproduced_and_read_at_the_origin() {
+        let f = |t: f64| {
+            0.3 - 0.02 * (t - 10.2) + 4e-3 * (t - 10.2).powi(2) - 1e-4 * (t - 10.2).powi(3)
+        };
+        let s: Vec<(f64, f64)> = (0..8)
+            .map(|i| (10.5 + i as f64, f(10.5 + i as f64)))
+            .collect();
+        let p = Poly::fit(&s, 10.2, 3).expect("fit");
+        assert!((p.value() - 0.3).abs() < EXACT, "{p:?}");
+        assert!((p.slope() + 0.02).abs() < EXACT, "{p:?}");
+        assert!((p.at(14.0) - f(14.0)).abs() < EXACT);
+        // A line through the same curved data is biased at the origin: what Poly removes.
+        let l = Line::fit(&s).expect("line");
+        assert!((l.slope + 0.02).abs() > 1e-2);
+    }
+
+    #[test]
+    fn a_kink_inside_the_run_is_left_out() {
+        // Smooth up to 5.2 px from the crossing, then bent by a slope change of 0.01 / px.
+        let f =
+            |u: f64| 0.5 + 0.02 * u - 1e-3 * u * u + if u > 5.2 { 0.01 * (u - 5.2) } else { 0.0 };
+        let s: Vec<(f64, f64)> = (0..8)
+            .map(|i| (i as f64 + 0.5, f(i as f64 + 0.5)))
+            .collect();
+        let p = Poly::fit_smooth(&s, 0.0, 3, 2).expect("fit");
+        assert!((p.slope() - 0.02).abs() < 1e-6, "{p:?}");
+        assert!((p.value() - 0.5).abs() < 1e-7, "{p:?}");
+        let through = Poly::fit(&s, 0.0, 3).expect("fit");
+        assert!((through.slope() - 0.02).abs() > 1e-4, "{through:?}");
+    }
+
+    #[test]
+    fn too_few_or_coincident_samples_give_no_fit() {
+        assert!(Poly::fit(&[(1.0, 1.0), (2.0, 2.0)], 0.0, 2).is_none());
+        assert!(Poly::fit(&[(1.0, 1.0), (1.0, 2.0), (1.0, 3.0)], 0.0, 2).is_none());
+        assert!(Poly::fit(&[(1.0, f64::NAN), (2.0, 2.0)], 0.0, 1).is_none());
+        assert!(Poly::fit(&[(1.0, 1.0), (2.0, 2.0)], 0.0, 4).is_none());
+        assert_eq!(degree_for(2, 3), 1);
+        assert_eq!(degree_for(3, 3), 2);
+        assert_eq!(degree_for(4, 3), 3);
+        assert_eq!(degree_for(9, 3), 3);
+        assert_eq!(degree_for(9, 1), 1);
     }
 }

@@ -7,12 +7,13 @@
 //! position) is a *crossing* of that edge. Pixels where the primitive changes to background, or
 //! to a face turned away from the viewer, are silhouettes; two faces that share no edge are an
 //! occlusion; two triangles of one polygon meet at an internal diagonal: none of these is a Mach
-//! edge. At a crossing a line is fitted to up to `k` pixels on each side, each within its own
-//! primitive, and both lines are evaluated at the point where the projected edge crosses the
-//! scanline:
+//! edge. At a crossing a polynomial (of degree up to `fit_degree`, 3 by default, in the distance
+//! from the crossing; [`fit::Poly`]) is fitted to up to `k` pixels on each side, each within its
+//! own primitive, and both are read at the point where the projected edge crosses the scanline,
+//! so that a curved profile's slope is taken at the edge rather than at the fit's centre:
 //!
 //! - C0 = value of the higher-numbered face minus value of the lower-numbered face there;
-//! - C1 = slope after the edge minus slope before it, along the scan direction, divided by
+//! - C1 = slope (first derivative of the fit at the crossing) after the edge minus that before it, along the scan direction, divided by
 //!   |n·d| (n the edge's unit normal on screen, d the scan direction). For an interpolant that
 //!   is continuous across the edge, the gradient jump is normal to the edge, so this is the jump
 //!   of the derivative across the edge, per pixel, whatever the scan direction: positive where
@@ -29,15 +30,20 @@
 //! pixel ([`fill_from_nearest`]), so that the step at a silhouette, a band of its own, does not
 //! spill onto Mach edges near the outline; the profile and the band map show the image as seen.
 //!
+//! Beside each measured jump stands the jump predicted without the image ([`predict`]): each
+//! side's interpolant evaluated exactly from the mesh, the view and the model, and its
+//! derivative at the crossing; the difference of the two is reported per crossing and per edge.
+//!
 //! Invariant: the report only aggregates crossings; every number in it comes from one render of
 //! the input scene as given (its shading model, interpolation and resolution).
 
 pub mod fit;
 pub mod perception;
+pub mod predict;
 
 pub use perception::{Inhibition, fill_from_nearest, perceive_1d, perceive_2d};
 
-use fit::Line;
+use fit::Poly;
 use glam::{DVec2, Vec3};
 use serde::Serialize;
 use shadelab_core::raster;
@@ -88,8 +94,11 @@ pub struct Config {
     pub signal: Signal,
     /// Pixels `k` fitted on each side of an edge (at most; fewer when the primitive is narrower).
     pub fit_pixels: usize,
-    /// Fewest pixels a side needs for its line (2 determine a slope).
+    /// Fewest pixels a side needs for its fit (2 determine a slope).
     pub min_fit_pixels: usize,
+    /// Highest degree of the polynomial fitted on each side (1 = a line, up to
+    /// [`fit::MAX_DEGREE`]); a side of n pixels gets degree `fit::degree_for(n, fit_degree)`.
+    pub fit_degree: usize,
     /// Smallest |n·d| between the edge's screen normal and the scan direction that is measured.
     pub min_normal_cos: f64,
     /// Viewing distance in pixels per degree of visual angle (60 ≈ a 24" 1080p screen at 80 cm).
@@ -101,12 +110,13 @@ pub struct Config {
 }
 
 impl Config {
-    /// k = 4 pixels per side (at least 2), |n·d| ≥ 0.5, 60 ppd, the default inhibition model,
-    /// bands searched within 3 surround σ.
+    /// k = 8 pixels per side (at least 2) fitted by cubics, |n·d| ≥ 0.5, 60 ppd, the default
+    /// inhibition model, bands searched within 3 surround σ.
     pub const DEFAULT: Self = Self {
         signal: Signal::Luminance,
-        fit_pixels: 4,
+        fit_pixels: 8,
         min_fit_pixels: 2,
+        fit_degree: 3,
         min_normal_cos: 0.5,
         ppd: 60.0,
         inhibition: Inhibition::DEFAULT,
@@ -126,6 +136,13 @@ impl Config {
             return bad(format!(
                 "fit_pixels (k) must be at least {} , got {}",
                 self.min_fit_pixels, self.fit_pixels
+            ));
+        }
+        if !(1..=fit::MAX_DEGREE).contains(&self.fit_degree) {
+            return bad(format!(
+                "fit_degree must be in 1..={}, got {}",
+                fit::MAX_DEGREE,
+                self.fit_degree
             ));
         }
         if !(self.ppd.is_finite() && self.ppd > 0.0) {
@@ -214,6 +231,11 @@ pub struct Crossing {
     pub undershoot: f64,
     /// Pixels fitted before and after the crossing.
     pub fit_pixels: [usize; 2],
+    /// C0 predicted from the mesh, view and model ([`predict`]); `None` where no prediction
+    /// exists (a scanline polygon, a corner behind the eye).
+    pub predicted_c0: Option<f64>,
+    /// C1 predicted likewise.
+    pub predicted_c1: Option<f64>,
 }
 
 /// Aggregate over the crossings of one mesh edge between two faces.
@@ -253,7 +275,36 @@ pub struct EdgeRecord {
     pub undershoot_mean: f64,
     /// Largest perceived undershoot.
     pub undershoot_max: f64,
+    /// Crossings with a prediction.
+    pub predicted_count: usize,
+    /// Of those, the crossings with at least [`COMPARE_MIN_SIDE_PX`] pixels on each side, over
+    /// which the differences below are taken.
+    pub compared_count: usize,
+    /// Mean predicted C0 over those crossings (`None` without any).
+    pub predicted_c0_mean: Option<f64>,
+    /// Mean predicted C1 over those crossings.
+    pub predicted_c1_mean: Option<f64>,
+    /// Largest |measured − predicted| C0 over the compared crossings.
+    pub c0_diff_max: Option<f64>,
+    /// Largest |measured − predicted| C1 over the compared crossings.
+    pub c1_diff_max: Option<f64>,
+    /// Largest |measured − predicted| C1 relative to max(|predicted|, the absolute floor
+    /// [`PREDICTION_ABS_FLOOR`] / [`PREDICTION_REL_TOL`]), so that 1 is the bound the measurement
+    /// is held to.
+    pub c1_diff_rel_max: Option<f64>,
 }
+
+/// The accuracy the measured jumps are held to against exact values: within the larger of
+/// `PREDICTION_REL_TOL` of the exact jump and [`PREDICTION_ABS_FLOOR`] (docs/model.md §4.1).
+pub const PREDICTION_REL_TOL: f64 = 0.02;
+/// The absolute floor of that accuracy: the f32 rounding of the rendered values (~6e-8 of ~1)
+/// amplified by a cubic's extrapolated derivative over a few pixels stays near 1e-6, so 1e-5
+/// separates measurement error from a real slope jump.
+pub const PREDICTION_ABS_FLOOR: f64 = 1e-5;
+/// Fewest pixels on each side of a crossing for its measurement to be held to that accuracy:
+/// a side cut short by its triangle's other edges (near a vertex, or a sliver) is fitted by a
+/// line through 2 or 3 pixels, whose slope is biased by the curvature, as before the cubic fits.
+pub const COMPARE_MIN_SIDE_PX: usize = 6;
 
 /// How the pixel pairs with a primitive change were classified.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
@@ -318,6 +369,16 @@ pub struct Report {
     pub c1_jump_max: f64,
     /// Mean |C1| over all crossings.
     pub c1_jump_mean: f64,
+    /// Crossings with a predicted jump ([`predict`]).
+    pub predicted_crossings: usize,
+    /// Of those, the crossings compared ([`EdgeRecord::compared_count`]).
+    pub compared_crossings: usize,
+    /// Largest |measured − predicted| C0 over the compared crossings.
+    pub c0_diff_max: Option<f64>,
+    /// Largest |measured − predicted| C1 over them.
+    pub c1_diff_max: Option<f64>,
+    /// Largest [`EdgeRecord::c1_diff_rel_max`] (1 = the accuracy bound).
+    pub c1_diff_rel_max: Option<f64>,
     /// Largest perceived band (over- or undershoot) at any crossing.
     pub perceived_band_max: f64,
     /// Largest overshoot (bright band) at any crossing.
@@ -365,6 +426,9 @@ struct EdgeAcc {
     c1: Vec<f64>,
     over: Vec<f64>,
     under: Vec<f64>,
+    /// (predicted C0, predicted C1, measured C0, measured C1, fewest pixels on a side) of the
+    /// crossings with a prediction.
+    predicted: Vec<[f64; 5]>,
 }
 
 /// A scanline: pixel `i` along it is `fb` index `base + i * stride`; `n` pixels.
@@ -468,6 +532,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
         })
     };
 
+    let predictor = predict::Predictor::new(scene, &input.options, instances, primitives);
     let mut counts = Counts::default();
     let mut edge_index: HashMap<(u32, u32, u32, EdgeKey), usize> = HashMap::new();
     let mut edge_keys: Vec<(u32, [u32; 2], EdgeKey, [DVec2; 2])> = Vec::new();
@@ -586,20 +651,38 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             };
             let sa = side(i, -1, pa);
             let sb = side(i + 1, 1, pb);
-            let (Some(la), Some(lb)) = (
-                (sa.len() >= cfg.min_fit_pixels)
-                    .then(|| Line::fit(&sa))
-                    .flatten(),
-                (sb.len() >= cfg.min_fit_pixels)
-                    .then(|| Line::fit(&sb))
-                    .flatten(),
-            ) else {
+            let fit = |s: &[(f64, f64)]| {
+                (s.len() >= cfg.min_fit_pixels)
+                    .then(|| Poly::fit_smooth(s, pos, cfg.fit_degree, cfg.min_fit_pixels))
+                    .flatten()
+            };
+            let (Some(la), Some(lb)) = (fit(&sa), fit(&sb)) else {
                 counts.short_fit += 1;
                 continue;
             };
-            let (va, vb) = (la.at(pos), lb.at(pos));
+            let (va, vb) = (la.value(), lb.value());
             let c0 = if qa.face < qb.face { vb - va } else { va - vb };
-            let c1 = (lb.slope - la.slope) / cos;
+            let c1 = (lb.slope() - la.slope()) / cos;
+            // The same jumps from the mesh, the view and the model, without the image.
+            let at = match scan.axis {
+                Axis::Row => DVec2::new(pos, across),
+                Axis::Column => DVec2::new(across, pos),
+            };
+            let dir = match scan.axis {
+                Axis::Row => DVec2::X,
+                Axis::Column => DVec2::Y,
+            };
+            let predicted = predictor
+                .value_and_slope(pa, at, dir, cfg.signal)
+                .zip(predictor.value_and_slope(pb, at, dir, cfg.signal))
+                .map(|((pva, pda), (pvb, pdb))| {
+                    let p0 = if qa.face < qb.face {
+                        pvb - pva
+                    } else {
+                        pva - pvb
+                    };
+                    (p0, (pdb - pda) / cos)
+                });
             // Bands: extremes of perceived − actual within the window, on the edge's two faces.
             let (mut over, mut under) = (0.0f64, 0.0f64);
             for (start, step, face) in
@@ -635,6 +718,10 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             acc.c1.push(c1);
             acc.over.push(over);
             acc.under.push(under);
+            if let Some((p0, p1)) = predicted {
+                acc.predicted
+                    .push([p0, p1, c0, c1, sa.len().min(sb.len()) as f64]);
+            }
             for k in [ia, ib] {
                 map_c0[k] = map_c0[k].max(c0.abs() as f32);
                 map_c1[k] = map_c1[k].max(c1.abs() as f32);
@@ -650,6 +737,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 overshoot: over,
                 undershoot: under,
                 fit_pixels: [sa.len(), sb.len()],
+                predicted_c0: predicted.map(|p| p.0),
+                predicted_c1: predicted.map(|p| p.1),
             });
         }
     }
@@ -672,6 +761,11 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             let s1 = summarize(a.c1.iter().copied());
             let so = summarize(a.over.iter().copied());
             let su = summarize(a.under.iter().copied());
+            let compared = || {
+                a.predicted
+                    .iter()
+                    .filter(|p| p[4] >= COMPARE_MIN_SIDE_PX as f64)
+            };
             EdgeRecord {
                 instance,
                 vertices: [e.0, e.1],
@@ -690,6 +784,16 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 overshoot_max: so.max,
                 undershoot_mean: su.mean,
                 undershoot_max: su.max,
+                predicted_count: a.predicted.len(),
+                compared_count: compared().count(),
+                predicted_c0_mean: mean(a.predicted.iter().map(|p| p[0])),
+                predicted_c1_mean: mean(a.predicted.iter().map(|p| p[1])),
+                c0_diff_max: max(compared().map(|p| (p[2] - p[0]).abs())),
+                c1_diff_max: max(compared().map(|p| (p[3] - p[1]).abs())),
+                c1_diff_rel_max: max(compared().map(|p| {
+                    let floor = PREDICTION_ABS_FLOOR / PREDICTION_REL_TOL;
+                    (p[3] - p[1]).abs() / p[1].abs().max(floor)
+                })),
             }
         })
         .collect();
@@ -750,6 +854,11 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
         c0_jump_mean: abs0.mean,
         c1_jump_max: abs1.max,
         c1_jump_mean: abs1.mean,
+        predicted_crossings: edges.iter().map(|e| e.predicted_count).sum(),
+        compared_crossings: edges.iter().map(|e| e.compared_count).sum(),
+        c0_diff_max: max(edges.iter().filter_map(|e| e.c0_diff_max)),
+        c1_diff_max: max(edges.iter().filter_map(|e| e.c1_diff_max)),
+        c1_diff_rel_max: max(edges.iter().filter_map(|e| e.c1_diff_rel_max)),
         perceived_band_max: over_max.max(under_max),
         perceived_overshoot_max: over_max,
         perceived_undershoot_max: under_max,
@@ -773,6 +882,17 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
         },
         warnings,
     })
+}
+
+/// Mean of the values, `None` for none.
+fn mean(v: impl Iterator<Item = f64>) -> Option<f64> {
+    let (n, s) = v.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
+    (n > 0).then(|| s / n as f64)
+}
+
+/// Largest of the values, `None` for none.
+fn max(v: impl Iterator<Item = f64>) -> Option<f64> {
+    v.fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
 }
 
 type ProfileData = (Vec<f32>, Vec<f32>, Vec<bool>);

@@ -5,7 +5,9 @@
 //! geometry, see `gouraud_slope`).
 
 use super::{lighting, ortho_camera, scene};
-use analyze_mach_bands::{Axis, Config, Report, analyze};
+use analyze_mach_bands::{
+    Axis, COMPARE_MIN_SIDE_PX, Config, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, Report, analyze,
+};
 use glam::Vec3;
 use shadelab_core::{Material, Shading};
 use shadelab_mesh::generate::cylinder;
@@ -207,12 +209,10 @@ fn phong_slope_jump(scene: &shadelab_core::Scene, j: u32) -> f64 {
     d_i * dphi.sin() * (1.0 / (x(j) - x(j - 1)) - 1.0 / (x(j + 1) - x(j)))
 }
 
-/// Phong's measured slope jumps against its closed form: a line fitted to k pixels of a curved
-/// profile has the slope at the fit's centre, so the measured jump is biased by I″ times the
-/// distance between the two fit centres (k = 4: 4 px; |I″| ≲ 5e-4/px² next to the silhouette),
-/// as much as 2.3e-3/px here (measured: 12 % at edge 1).
-const PHONG_C1_REL_TOL: f64 = 0.15;
-const PHONG_C1_ABS_TOL: f64 = 5e-4;
+/// Phong's measured slope jumps against its closed form, at the accuracy required of the
+/// measurement (the cubic fits read the slope at the edge; a line fitted to 4 pixels of this
+/// curved profile read it 2 px away, 12 % high at edge 1), over the crossings with at least
+/// `COMPARE_MIN_SIDE_PX` pixels on each side.
 
 #[test]
 fn analytic_phong_slope_jumps_are_smaller_than_gouraud() {
@@ -235,12 +235,21 @@ fn analytic_phong_slope_jumps_are_smaller_than_gouraud() {
              (closed {cp:.5})",
             eg.c1_mean, ep.c1_mean, ep.c1_min, ep.c1_max
         );
-        for v in [ep.c1_min, ep.c1_max] {
+        let ei = p.edges.iter().position(|e| e == ep).expect("edge");
+        let full = p
+            .crossings
+            .iter()
+            .filter(|c| c.edge == ei && c.fit_pixels.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX));
+        let mut n = 0;
+        for c in full {
+            n += 1;
             assert!(
-                (v - cp).abs() <= PHONG_C1_REL_TOL * cp.abs() + PHONG_C1_ABS_TOL,
-                "edge {j}: phong C1 {v} vs closed form {cp}"
+                (c.c1 - cp).abs() <= (PREDICTION_REL_TOL * cp.abs()).max(PREDICTION_ABS_FLOOR),
+                "edge {j}: phong C1 {} vs closed form {cp} ({c:?})",
+                c.c1
             );
         }
+        assert!(n >= 50, "edge {j}: {n} crossings with full sides");
         // Per edge, Phong's jump is the smaller wherever its closed form is: everywhere but
         // next to a silhouette facet, where foreshortening makes adjacent facets' screen widths
         // differ most (edge 7 here: Phong −0.0207/px against Gouraud −0.0078/px).

@@ -1,6 +1,7 @@
 //! Closed-form checks of the Mach-band analyzer: the flat and Gouraud cylinder (exact jumps of
 //! the rendered geometry), the ramp between two plateaus (bands at the knees only), and bad input.
 
+mod curved;
 mod cylinder;
 mod errors;
 mod ramp;
