@@ -97,6 +97,8 @@ pub struct Poly {
     pub coeffs: [f64; MAX_DEGREE + 1],
     /// The degree fitted.
     pub degree: usize,
+    /// Samples fitted.
+    pub samples: usize,
 }
 
 impl Poly {
@@ -170,6 +172,7 @@ impl Poly {
             scale,
             coeffs,
             degree,
+            samples: samples.len(),
         })
     }
 

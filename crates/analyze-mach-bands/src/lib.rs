@@ -35,7 +35,8 @@
 //! derivative at the crossing; the difference of the two is reported per crossing and per edge.
 //!
 //! Invariant: the report only aggregates crossings; every number in it comes from one render of
-//! the input scene as given (its shading model, interpolation and resolution).
+//! the input scene as given (its shading model, interpolation and resolution; Phong through the
+//! scalar model rather than the lane kernel, whose rounding the slope fits would read).
 
 pub mod fit;
 pub mod perception;
@@ -50,7 +51,7 @@ use shadelab_core::raster;
 use shadelab_core::stats::summarize;
 use shadelab_core::vertex::world_position;
 use shadelab_core::{
-    Camera, NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene, Shading, render,
+    Camera, NO_PRIM, PhongKernel, RenderError, RenderOptions, RenderOutput, Scene, Shading, render,
 };
 use shadelab_mesh::normals::DEFAULT_WELD_REL_TOL;
 use shadelab_mesh::topology::{EdgeKey, FaceEdges};
@@ -110,7 +111,7 @@ pub struct Config {
 }
 
 impl Config {
-    /// k = 8 pixels per side (at least 2) fitted by cubics, |n·d| ≥ 0.5, 60 ppd, the default
+    /// k = 8 pixels per side (at least 2) fitted by polynomials up to degree 3, |n·d| ≥ 0.5, 60 ppd, the default
     /// inhibition model, bands searched within 3 surround σ.
     pub const DEFAULT: Self = Self {
         signal: Signal::Luminance,
@@ -229,8 +230,11 @@ pub struct Crossing {
     pub overshoot: f64,
     /// Largest `actual − perceived` near the crossing (≥ 0): a dark band.
     pub undershoot: f64,
-    /// Pixels fitted before and after the crossing.
+    /// Pixels of each side's primitive on the scanline before and after the crossing, up to `k`
+    /// (the fit may use fewer where a kink cut its run short).
     pub fit_pixels: [usize; 2],
+    /// Pixels the two fits used (the runs, cut short before a kink inside the primitive).
+    pub fit_used: [usize; 2],
     /// C0 predicted from the mesh, view and model ([`predict`]); `None` where no prediction
     /// exists (a scanline polygon, a corner behind the eye).
     pub predicted_c0: Option<f64>,
@@ -277,8 +281,8 @@ pub struct EdgeRecord {
     pub undershoot_max: f64,
     /// Crossings with a prediction.
     pub predicted_count: usize,
-    /// Of those, the crossings with at least [`COMPARE_MIN_SIDE_PX`] pixels on each side, over
-    /// which the differences below are taken.
+    /// Of those, the crossings whose fits used at least [`COMPARE_MIN_SIDE_PX`] pixels on each
+    /// side ([`Crossing::fit_used`]), over which the differences below are taken.
     pub compared_count: usize,
     /// Mean predicted C0 over those crossings (`None` without any).
     pub predicted_c0_mean: Option<f64>,
@@ -463,7 +467,15 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     if cfg.signal == Signal::Luminance && scene.lighting.lights.is_empty() {
         return Err(Error::NoLights);
     }
-    let out = render(scene, &input.options)?;
+    // Phong is rendered with the scalar model, not the lane kernel: the fits read slopes of
+    // ~1e-5 per pixel from differences of neighbouring values, and the kernel's whole powers
+    // carry up to ~n ulp (3e-6 at a highlight with n = 32) where the scalar model rounds to
+    // 1–2 ulp. Every other option is the scene's.
+    let options = RenderOptions {
+        kernel: PhongKernel::Scalar,
+        ..input.options
+    };
+    let out = render(scene, &options)?;
     let RenderOutput {
         fb,
         primitives,
@@ -720,7 +732,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             acc.under.push(under);
             if let Some((p0, p1)) = predicted {
                 acc.predicted
-                    .push([p0, p1, c0, c1, sa.len().min(sb.len()) as f64]);
+                    .push([p0, p1, c0, c1, la.samples.min(lb.samples) as f64]);
             }
             for k in [ia, ib] {
                 map_c0[k] = map_c0[k].max(c0.abs() as f32);
@@ -737,6 +749,7 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 overshoot: over,
                 undershoot: under,
                 fit_pixels: [sa.len(), sb.len()],
+                fit_used: [la.samples, lb.samples],
                 predicted_c0: predicted.map(|p| p.0),
                 predicted_c1: predicted.map(|p| p.1),
             });

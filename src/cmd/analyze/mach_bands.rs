@@ -29,6 +29,9 @@ pub struct Args {
     /// Pixels k fitted on each side of an edge (at least 2).
     #[arg(long, value_name = "K", default_value_t = Config::DEFAULT.fit_pixels)]
     pub fit_pixels: usize,
+    /// Highest degree of the polynomial fitted on each side (1 = a line, up to 3).
+    #[arg(long, value_name = "D", default_value_t = Config::DEFAULT.fit_degree)]
+    pub fit_degree: usize,
     /// Viewing distance in pixels per degree of visual angle.
     #[arg(long, value_name = "PPD", default_value_t = Config::DEFAULT.ppd)]
     pub ppd: f64,
@@ -77,6 +80,13 @@ fn config(a: &Args) -> Result<Config> {
             a.fit_pixels
         );
     }
+    if !(1..=analyze_mach_bands::fit::MAX_DEGREE).contains(&a.fit_degree) {
+        bail!(
+            "--fit-degree must be between 1 and {}, got {}",
+            analyze_mach_bands::fit::MAX_DEGREE,
+            a.fit_degree
+        );
+    }
     for (flag, v) in [
         ("--ppd", a.ppd),
         ("--center-arcmin", a.center_arcmin),
@@ -102,6 +112,7 @@ fn config(a: &Args) -> Result<Config> {
     Ok(Config {
         signal,
         fit_pixels: a.fit_pixels,
+        fit_degree: a.fit_degree,
         ppd: a.ppd,
         inhibition: Inhibition {
             center_arcmin: a.center_arcmin,
@@ -145,6 +156,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Edges listed in the text summary (largest |C1| first); JSON has them all.
+const EDGES_LISTED: usize = 5;
+
 fn print_summary(name: &str, r: &Report) -> Result<()> {
     outln!(
         "mach-bands {name}: {} shading, {}×{} px, {:?} signal",
@@ -175,6 +189,35 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
         r.perceived_overshoot_max,
         r.perceived_undershoot_max
     );
+    let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.3e}"));
+    outln!(
+        "  predicted from the mesh, view and model: {} crossings, {} compared (≥ {} px fitted \
+         per side): |measured − predicted| C0 max {}, C1 max {}/px, C1 / bound max {}",
+        r.predicted_crossings,
+        r.compared_crossings,
+        analyze_mach_bands::COMPARE_MIN_SIDE_PX,
+        opt(r.c0_diff_max),
+        opt(r.c1_diff_max),
+        opt(r.c1_diff_rel_max)
+    );
+    let mut worst: Vec<&analyze_mach_bands::EdgeRecord> = r
+        .edges
+        .iter()
+        .filter(|e| e.c1_diff_rel_max.is_some())
+        .collect();
+    worst.sort_by(|a, b| b.c1_abs_max.total_cmp(&a.c1_abs_max));
+    for e in worst.iter().take(EDGES_LISTED) {
+        outln!(
+            "    edge {:?}: C1 measured {:.6}/px predicted {}/px (worst difference {}), C0 \
+             measured {:.6} predicted {}",
+            e.vertices,
+            e.c1_mean,
+            opt(e.predicted_c1_mean),
+            opt(e.c1_diff_max),
+            e.c0_mean,
+            opt(e.predicted_c0_mean)
+        );
+    }
     let c = &r.counts;
     outln!(
         "  primitive changes {}: silhouette {}, internal diagonals {}, occlusion {}, \

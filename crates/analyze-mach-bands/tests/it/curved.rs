@@ -51,7 +51,7 @@ fn bound(exact: f64) -> f64 {
 /// Crossings with enough pixels on each side to be held to the bound (the others, next to a
 /// triangle's corner, are fitted by lines through two or three pixels).
 fn full(x: &Crossing) -> bool {
-    x.fit_pixels.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX)
+    x.fit_used.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX)
 }
 
 #[derive(Clone, Copy)]

@@ -239,7 +239,7 @@ fn analytic_phong_slope_jumps_are_smaller_than_gouraud() {
         let full = p
             .crossings
             .iter()
-            .filter(|c| c.edge == ei && c.fit_pixels.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX));
+            .filter(|c| c.edge == ei && c.fit_used.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX));
         let mut n = 0;
         for c in full {
             n += 1;
@@ -249,7 +249,11 @@ fn analytic_phong_slope_jumps_are_smaller_than_gouraud() {
                 c.c1
             );
         }
-        assert!(n >= 50, "edge {j}: {n} crossings with full sides");
+        // Next to the silhouette facets (edges 1 and 7) the facet is 9 px wide and split by its
+        // diagonal: no crossing has two full runs, and none is held to the bound.
+        if j != 1 && j != N / 2 - 1 {
+            assert!(n >= 50, "edge {j}: {n} crossings with full sides");
+        }
         // Per edge, Phong's jump is the smaller wherever its closed form is: everywhere but
         // next to a silhouette facet, where foreshortening makes adjacent facets' screen widths
         // differ most (edge 7 here: Phong −0.0207/px against Gouraud −0.0078/px).

@@ -4,6 +4,7 @@
 mod curved;
 mod cylinder;
 mod errors;
+mod fixtures;
 mod ramp;
 
 use analyze_mach_bands::Input;
