@@ -2,6 +2,7 @@
 //! a generator name, writes a text summary to stdout, JSON with `--json FILE` and plots with
 //! `--plots DIR`. Shared arguments and helpers live here; each analyzer is a submodule.
 
+pub mod attribution;
 pub mod highlights;
 pub mod mach_bands;
 pub mod normals;
@@ -41,6 +42,8 @@ pub enum Which {
     Highlights(highlights::Args),
     /// Shared vertices (T-junctions): the shading jump at each, cracks and double hits, repair.
     SharedVertices(shared_vertices::Args),
+    /// Error attributed to edges and vertices: FLIP of flat and Gouraud against Phong, ranked.
+    Attribution(attribution::Args),
 }
 
 /// Arguments every analyzer takes.
@@ -166,6 +169,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Which::MachBands(a) => mach_bands::run(a),
         Which::Highlights(a) => highlights::run(a),
         Which::SharedVertices(a) => shared_vertices::run(a),
+        Which::Attribution(a) => attribution::run(a),
     }
 }
 
