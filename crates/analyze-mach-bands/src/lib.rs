@@ -292,9 +292,9 @@ pub struct EdgeRecord {
     pub c0_diff_max: Option<f64>,
     /// Largest |measured − predicted| C1 over the compared crossings.
     pub c1_diff_max: Option<f64>,
-    /// Largest |measured − predicted| C1 relative to max(|predicted|, the absolute floor
-    /// [`PREDICTION_ABS_FLOOR`] / [`PREDICTION_REL_TOL`]), so that 1 is the bound the measurement
-    /// is held to.
+    /// Largest |measured − predicted| C1 over the compared crossings divided by the bound the
+    /// measurement is held to, max([`PREDICTION_REL_TOL`] |predicted|, [`PREDICTION_ABS_FLOOR`]):
+    /// 1 is the bound.
     pub c1_diff_rel_max: Option<f64>,
 }
 
@@ -804,8 +804,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 c0_diff_max: max(compared().map(|p| (p[2] - p[0]).abs())),
                 c1_diff_max: max(compared().map(|p| (p[3] - p[1]).abs())),
                 c1_diff_rel_max: max(compared().map(|p| {
-                    let floor = PREDICTION_ABS_FLOOR / PREDICTION_REL_TOL;
-                    (p[3] - p[1]).abs() / p[1].abs().max(floor)
+                    (p[3] - p[1]).abs()
+                        / (PREDICTION_REL_TOL * p[1].abs()).max(PREDICTION_ABS_FLOOR)
                 })),
             }
         })

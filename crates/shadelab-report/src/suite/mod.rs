@@ -10,6 +10,7 @@
 
 mod advice;
 mod common;
+mod edges;
 mod highlights;
 mod mach;
 mod matrix;
@@ -134,6 +135,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         shared::job(),
         normals::job(),
         highlights::job(),
+        edges::job(),
         advice::job(),
         matrix::job(),
     ];
