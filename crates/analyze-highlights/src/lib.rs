@@ -158,6 +158,91 @@ pub struct TriangleRecord {
     pub missed: f64,
     /// Phong reaches half the peak here and Gouraud does not: a highlight missed outright.
     pub highlight_lost: bool,
+    /// The brightest value of the triangle's Gouraud interpolant predicted without the image:
+    /// the brightest of its three vertex colours (a linear interpolant peaks at a vertex).
+    /// `None` for a scanline polygon.
+    pub predicted_gouraud_max: Option<f64>,
+    /// The brightest value of its Phong interpolant predicted without the image: the model at
+    /// the interpolated position and renormalised normal, maximised over the triangle (a grid
+    /// of [`PREDICT_GRID`] steps per side, refined around its best point).
+    pub predicted_phong_max: Option<f64>,
+    /// `(predicted_phong_max − predicted_gouraud_max) / Phong peak`, beside [`Self::missed`]:
+    /// the image samples pixel centres only, so the measured maxima are at most the predicted
+    /// ones, and close to them where the triangle spans many pixels.
+    pub predicted_missed: Option<f64>,
+}
+
+/// Steps per side of the barycentric grid [`TriangleRecord::predicted_phong_max`] searches
+/// before refining: 32 puts a grid point within 1/64 of the triangle's size of any point.
+pub const PREDICT_GRID: usize = 32;
+
+/// The predicted brightest Gouraud and Phong values of primitive `q` of `out` (see
+/// [`TriangleRecord`]).
+fn predict_triangle(
+    scene: &Scene,
+    opts: &RenderOptions,
+    out: &RenderOutput,
+    q: &shadelab_core::Primitive,
+) -> Option<(f64, f64)> {
+    if q.polygon {
+        return None;
+    }
+    let inst = &out.instances[q.instance as usize];
+    let st = vertex::VertexStage::new(scene, inst, opts.clamp_vertex_colors);
+    let g = q
+        .corners
+        .iter()
+        .map(|&v| luminance(st.gouraud(v)) as f64)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let p = q.corners.map(|v| st.world(v).as_dvec3());
+    let n = q.corners.map(|v| st.normal(v).as_dvec3());
+    let phong = |l: [f64; 3]| -> f64 {
+        let pos = p[0] * l[0] + p[1] * l[1] + p[2] * l[2];
+        let nn = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+        let nn = if nn.length_squared() > 1e-30 {
+            nn.normalize().as_vec3()
+        } else {
+            q.facet_normal
+        };
+        luminance(st.shade(pos.as_vec3(), nn)) as f64
+    };
+    let grid = PREDICT_GRID as f64;
+    let mut best = (f64::NEG_INFINITY, [1.0, 0.0, 0.0]);
+    for i in 0..=PREDICT_GRID {
+        for j in 0..=PREDICT_GRID - i {
+            let l = [
+                i as f64 / grid,
+                j as f64 / grid,
+                1.0 - (i + j) as f64 / grid,
+            ];
+            let v = phong(l);
+            if v > best.0 {
+                best = (v, l);
+            }
+        }
+    }
+    // Refine around the best grid point: a finer grid over the cell around it, clamped to the
+    // triangle, three times.
+    let mut step = 1.0 / grid;
+    for _ in 0..3 {
+        let c = best.1;
+        for di in -4i32..=4 {
+            for dj in -4i32..=4 {
+                let a = c[0] + di as f64 * step / 4.0;
+                let b = c[1] + dj as f64 * step / 4.0;
+                let l = [a, b, 1.0 - a - b];
+                if l.iter().any(|&x| x < 0.0) {
+                    continue;
+                }
+                let v = phong(l);
+                if v > best.0 {
+                    best = (v, l);
+                }
+            }
+        }
+        step /= 4.0;
+    }
+    Some((g, best.0))
 }
 
 /// Image-sized data for plots (not written to JSON). NaN means uncovered.
@@ -369,6 +454,7 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
         .map(|k| {
             let q = &phong.primitives[k];
+            let pred = predict_triangle(&s, &opts, &phong, q);
             TriangleRecord {
                 prim: k as u32,
                 instance: q.instance,
@@ -378,6 +464,9 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
                 gouraud_max: gmax[k],
                 missed: missed[k],
                 highlight_lost: pmax[k] >= half && gmax[k] < half,
+                predicted_gouraud_max: pred.map(|p| p.0),
+                predicted_phong_max: pred.map(|p| p.1),
+                predicted_missed: pred.map(|p| (p.1 - p.0) / p_peak),
             }
         })
         .collect();

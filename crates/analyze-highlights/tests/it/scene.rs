@@ -83,3 +83,49 @@ fn analytic_coarse_sphere_loses_more_than_a_fine_one() {
         assert_eq!(r.maps.missed.len(), 161 * 161);
     }
 }
+
+/// Per triangle, the brightest Gouraud and Phong values predicted without the image bound the
+/// measured ones from above (the image samples pixel centres inside the triangle; the maxima of
+/// the interpolants may lie between them), and on a coarse sphere, whose triangles span
+/// hundreds of pixels, the predicted and measured loss agree closely.
+#[test]
+fn analytic_per_triangle_predictions_bound_and_match_the_measured_maxima() {
+    // f32 rounding of the model (~1e-7 relative) and the lane kernel's tolerance (1e-4).
+    const ROUNDING: f64 = 2e-4;
+    // A pixel centre lies within 1/√2 px of any point of a triangle spanning many pixels; the
+    // Phong maximum is flat there (quadratic), the Gouraud one is at a vertex where the slope is
+    // at most a few 1e-3 of the peak per px at this size: 3 % of the peak covers both.
+    const SAMPLING: f64 = 0.03;
+    let l = Vec3::new(-0.4, 0.5, 0.768);
+    for (segments, rings, n) in [(8, 4, 50.0), (16, 8, 10.0), (32, 16, 20.0)] {
+        let r = analyze(
+            &Input {
+                scene: sphere_scene(segments, rings, l, n),
+                options: RenderOptions::DEFAULT,
+            },
+            &Config::DEFAULT,
+        )
+        .unwrap();
+        let peak = r.comparison.phong_peak;
+        assert!(!r.triangles.is_empty());
+        for t in &r.triangles {
+            let (pg, pp, pm) = (
+                t.predicted_gouraud_max.expect("a triangle"),
+                t.predicted_phong_max.expect("a triangle"),
+                t.predicted_missed.expect("a triangle"),
+            );
+            assert!(t.gouraud_max <= pg + ROUNDING * peak, "{t:?}");
+            assert!(t.phong_max <= pp + ROUNDING * peak, "{t:?}");
+            println!(
+                "{segments}x{rings} n {n}: prim {}: missed {:.4} predicted {pm:.4} (Phong \
+                 {:.4}/{pp:.4}, Gouraud {:.4}/{pg:.4})",
+                t.prim, t.missed, t.phong_max, t.gouraud_max
+            );
+        }
+        let top = &r.triangles[0];
+        assert!(
+            (top.missed - top.predicted_missed.unwrap()).abs() <= SAMPLING,
+            "{segments}x{rings}: {top:?}"
+        );
+    }
+}
