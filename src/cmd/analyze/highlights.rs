@@ -130,6 +130,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Triangles listed in the text summary (most missed first; JSON has them all).
+const TRIANGLES_LISTED: usize = 3;
+
 fn print_summary(name: &str, r: &Report) -> Result<()> {
     let c = &r.comparison;
     outln!(
@@ -177,6 +180,21 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
         "  {} triangles reach 10% of the Phong peak; {lost} lose their half-peak highlight",
         r.triangles.len()
     );
+    for t in r.triangles.iter().take(TRIANGLES_LISTED) {
+        let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.4}"));
+        outln!(
+            "    triangle {:?} (face {}): missed {:.4}, predicted {} (Phong max {:.4} / {}, \
+             Gouraud max {:.4} / {})",
+            t.corners,
+            t.face,
+            t.missed,
+            opt(t.predicted_missed),
+            t.phong_max,
+            opt(t.predicted_phong_max),
+            t.gouraud_max,
+            opt(t.predicted_gouraud_max)
+        );
+    }
     if !r.sweep.is_empty() {
         outln!("  sweep: placement       N     n   δ°       predicted   measured    rel. error");
         for p in &r.sweep {
