@@ -3,11 +3,11 @@
 //!
 //! A straight line fitted to k pixels of a curved profile has the slope of the profile near the
 //! fit's centre, not at the edge: the slope is off by about I″ · k/2 per side (docs/model.md
-//! §4.1). [`Poly`] models the curvature instead: a polynomial of degree up to 3 in the distance
-//! from the crossing, whose value and first derivative at distance 0 are the side's value and
-//! slope at the edge. Invariant: a fit exists only for as many distinct positions as it has
-//! coefficients plus one (a line: two), and then reproduces any polynomial data of its degree to
-//! rounding.
+//! §4.1). [`Poly`] models the curvature instead: a polynomial of degree up to [`MAX_DEGREE`] in
+//! the distance from the crossing, whose value and first derivative at distance 0 are the side's
+//! value and slope at the edge. Invariant: a fit exists only for at least as many distinct
+//! positions as it has coefficients (a line: two), and then reproduces any polynomial data of
+//! its degree to rounding.
 
 /// A fitted line `value(t) = intercept + slope · (t − t0)`, centred at the samples' mean `t0`
 /// for conditioning.
@@ -57,13 +57,17 @@ impl Line {
     }
 }
 
-/// Highest polynomial degree [`Poly::fit`] accepts: a cubic models the curvature and its change
-/// over a fit of a few pixels; higher degrees amplify the rounding of the samples more than they
-/// reduce the truncation error at the sizes the analyzer sees.
-pub const MAX_DEGREE: usize = 3;
+/// Highest polynomial degree [`Poly::fit`] accepts. Near a Phong highlight the curvature itself
+/// changes within a few pixels, and a cubic through 8 of them misreads the slope at the edge by
+/// 1–2e-5 per pixel (one sign on both sides, so the jump doubles it); a quartic follows that
+/// change, and the 1–2 ulp rounding of the samples it amplifies in the extrapolated slope stays
+/// near 1e-6 per pixel. On the fixture meshes (400 px) this took the share of Phong crossings
+/// within the required accuracy from 89–96 % (cubic) to 99–100 %.
+pub const MAX_DEGREE: usize = 4;
 
 /// The degree used for `n` samples when up to `max_degree` is allowed: as high as the samples
-/// determine (a line through 2, a quadratic through 3, a cubic through 4 or more), at least 1.
+/// determine (a line through 2, a quadratic through 3, a cubic through 4, a quartic through 5
+/// or more, up to `max_degree`), at least 1.
 /// A short side of a strongly curved profile is better read by the polynomial through its few
 /// samples than by a line, whose slope is that of the profile half a run away.
 #[inline]
@@ -71,11 +75,13 @@ pub fn degree_for(n: usize, max_degree: usize) -> usize {
     max_degree.min(MAX_DEGREE).min(n.saturating_sub(1)).max(1)
 }
 
-/// Relative part of [`residual_tolerance`]: rendered values are f32 (6e-8 relative rounding), the
-/// lane kernel's whole powers carry ~n ulp more; 2e-6 (~32 ulp) is above that noise for the
-/// exponents in use and far below the residual a kink leaves (its slope change, ≥ 1e-4 per px
-/// for anything visible, times a fraction of a pixel).
-pub const RESIDUAL_REL: f64 = 2e-6;
+/// Relative part of [`residual_tolerance`]: the analyzer renders Phong with the scalar model, so
+/// rendered values are f32 rounded to 1–2 ulp (6e-8 relative each); 2.5e-7 (~4 ulp of the
+/// largest value) is above that noise, and a run whose quartic leaves more is taken to bend
+/// (a kink, or curvature the polynomial does not follow) and shortened. Looser tolerances let
+/// such runs through: 2e-6 left 1.4 % of the sphere's Phong crossings outside the required
+/// accuracy, 2.5e-7 0.3 %.
+pub const RESIDUAL_REL: f64 = 2.5e-7;
 /// Absolute part, for values near zero.
 pub const RESIDUAL_ABS: f64 = 1e-9;
 

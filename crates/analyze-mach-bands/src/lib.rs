@@ -7,7 +7,7 @@
 //! position) is a *crossing* of that edge. Pixels where the primitive changes to background, or
 //! to a face turned away from the viewer, are silhouettes; two faces that share no edge are an
 //! occlusion; two triangles of one polygon meet at an internal diagonal: none of these is a Mach
-//! edge. At a crossing a polynomial (of degree up to `fit_degree`, 3 by default, in the distance
+//! edge. At a crossing a polynomial (of degree up to `fit_degree`, 4 by default, in the distance
 //! from the crossing; [`fit::Poly`]) is fitted to up to `k` pixels on each side, each within its
 //! own primitive, and both are read at the point where the projected edge crosses the scanline,
 //! so that a curved profile's slope is taken at the edge rather than at the fit's centre:
@@ -111,13 +111,13 @@ pub struct Config {
 }
 
 impl Config {
-    /// k = 8 pixels per side (at least 2) fitted by polynomials up to degree 3, |n·d| ≥ 0.5, 60 ppd, the default
+    /// k = 8 pixels per side (at least 2) fitted by polynomials up to degree 4, |n·d| ≥ 0.5, 60 ppd, the default
     /// inhibition model, bands searched within 3 surround σ.
     pub const DEFAULT: Self = Self {
         signal: Signal::Luminance,
         fit_pixels: 8,
         min_fit_pixels: 2,
-        fit_degree: 3,
+        fit_degree: 4,
         min_normal_cos: 0.5,
         ppd: 60.0,
         inhibition: Inhibition::DEFAULT,

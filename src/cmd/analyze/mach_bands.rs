@@ -29,7 +29,7 @@ pub struct Args {
     /// Pixels k fitted on each side of an edge (at least 2).
     #[arg(long, value_name = "K", default_value_t = Config::DEFAULT.fit_pixels)]
     pub fit_pixels: usize,
-    /// Highest degree of the polynomial fitted on each side (1 = a line, up to 3).
+    /// Highest degree of the polynomial fitted on each side (1 = a line, up to 4).
     #[arg(long, value_name = "D", default_value_t = Config::DEFAULT.fit_degree)]
     pub fit_degree: usize,
     /// Viewing distance in pixels per degree of visual angle.

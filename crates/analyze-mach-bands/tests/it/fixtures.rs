@@ -13,11 +13,10 @@ use shadelab_scene::input::{ViewSpec, scene_for_mesh};
 use std::path::Path;
 
 /// Share of the compared Phong crossings that must be within the bound. Not all are (measured:
-/// 89–96 % on these meshes): next to a highlight (n = 32) the profile's curvature changes within
-/// a few pixels, where a cubic misreads the slope by a few times the 1e-5 floor, and a shadow
-/// terminator within 3 px of the edge is a kink the fit's residual cannot show, which makes
-/// outliers of 1000× the bound. Gouraud and flat profiles are held to the bound everywhere.
-const PHONG_WITHIN_SHARE: f64 = 0.85;
+/// 99.1–100 % on these meshes): a shadow terminator within 2 px of an edge is a kink too close
+/// for a fit's residual to show, and its crossings are off by up to 1000× the bound. Gouraud
+/// and flat profiles are held to the bound everywhere.
+const PHONG_WITHIN_SHARE: f64 = 0.99;
 
 fn bunny() -> Mesh {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/meshes/bunny.obj");
