@@ -196,9 +196,9 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     }
     sec.push(Block::Note(
         "Phong's profile bends fastest next to the highlight and at the shadow terminator: \
-         there a cubic through a few pixels misreads the slope, and a terminator within 3 px \
-         of an edge is a kink no fit can see, so not every Phong crossing is within the bound \
-         (docs/model.md §4.1)."
+         near the highlight the fits are cut short to the pixels a quartic follows, and a \
+         terminator within about 2 px of an edge is a kink no fit can see, so not every Phong \
+         crossing is within the bound (docs/model.md §4.1)."
             .into(),
     ));
 
