@@ -3,10 +3,15 @@
 //! (`RenderOptions::simd`), and every buffer — colour, window depth, primitive ids, coverage,
 //! scalar, eye depth — compared bit for bit with the baseline path. The Phong sphere is also
 //! rendered with fractional and large exponents and Blinn-Phong specular, so both ways the kernel
-//! raises x^n (repeated squaring, and the exp2/log2 polynomials) are covered.
+//! raises x^n (repeated squaring, and the exp2/log2 polynomials) are covered. The named
+//! conventions of the core (docs/model.md §1–2: normals not renormalised, specular where N·L ≤ 0,
+//! radial depth cue, two-sided lighting, ambient without O_d, model-matrix normals, integer pixel
+//! centres, the other diagonal, GL_FLAT) are rendered on every path and thread count too.
 
 use shadelab_core::{
-    Framebuffer, RenderOptions, RenderOutput, Scene, Shading, SimdPath, Specular, render,
+    AmbientTerm, DepthCueDistance, Diagonal, FlatMode, Framebuffer, NormalMatrix, PhongNormals,
+    PixelCentre, RenderOptions, RenderOutput, Scene, Shading, SimdPath, Specular, SpecularGate,
+    TwoSided, render,
 };
 use std::path::{Path, PathBuf};
 
@@ -153,4 +158,85 @@ fn a_path_the_cpu_lacks_is_an_error() {
     };
     let e = render(&loaded.scene, &opts).expect_err("a path the CPU lacks");
     assert!(e.to_string().contains(missing.name()), "{e}");
+}
+
+/// Every named convention of the core, one at a time and all together, as options over `base`.
+fn conventions(base: RenderOptions) -> Vec<(&'static str, RenderOptions)> {
+    let mut all = base;
+    let mut v = Vec::new();
+    let mut add = |name, f: &dyn Fn(&mut RenderOptions)| {
+        let mut o = base;
+        f(&mut o);
+        f(&mut all);
+        v.push((name, o));
+    };
+    add("unnormalized", &|o| {
+        o.phong_normals = PhongNormals::Unnormalized
+    });
+    add("specular-always", &|o| {
+        o.rules.specular_gate = SpecularGate::Always
+    });
+    add("radial-cue", &|o| {
+        o.rules.depth_cue_distance = DepthCueDistance::Radial
+    });
+    add("two-sided", &|o| o.two_sided = TwoSided::On);
+    add("ambient-no-od", &|o| {
+        o.rules.ambient = AmbientTerm::WithoutObjectColor
+    });
+    add("model-normals", &|o| {
+        o.normal_matrix = NormalMatrix::ModelMatrix
+    });
+    add("integer-centres", &|o| {
+        o.pixel_centre = PixelCentre::Integer
+    });
+    add("second-diagonal", &|o| o.diagonal = Diagonal::Second);
+    add("provoking", &|o| o.flat = FlatMode::ProvokingVertex);
+    v.push(("all", all));
+    v
+}
+
+#[test]
+fn every_convention_renders_the_same_bits_on_every_path_and_thread_count() {
+    let paths = SimdPath::available();
+    let mut compared = 0;
+    for name in [
+        "phong-sphere",
+        "depth-cue-row",
+        "seed-graph",
+        "flat-cylinder",
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/scenes")
+            .join(format!("{name}.toml"));
+        let loaded = shadelab_scene::load_scene(&path).expect("fixture");
+        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            let base = RenderOptions {
+                shading,
+                simd: SimdPath::Baseline,
+                ..loaded.options
+            };
+            let default = render(&loaded.scene, &base).expect("render");
+            for (what, opts) in conventions(base) {
+                let want = render(&loaded.scene, &opts).expect("render");
+                if what == "all" {
+                    // The conventions change the image (none of them is a no-op here).
+                    assert_ne!(
+                        default.fb.color, want.fb.color,
+                        "{name} {shading:?}: {what}"
+                    );
+                }
+                for &p in &paths[..paths.len() - 1] {
+                    let o = RenderOptions { simd: p, ..opts };
+                    let got = render(&loaded.scene, &o).expect("render");
+                    assert_same_bits(&want, &got, &format!("{name} {shading:?} {what} {p}"));
+                    compared += 1;
+                }
+                let o = RenderOptions { threads: 2, ..opts };
+                let got = render(&loaded.scene, &o).expect("render");
+                assert_same_bits(&want, &got, &format!("{name} {shading:?} {what} 2 threads"));
+                compared += 1;
+            }
+        }
+    }
+    eprintln!("{compared} renders under the named conventions compared bit for bit");
 }

@@ -344,9 +344,18 @@ enum MesaChange {
     AffineAndBlinn,
     /// The draw list's world normals M n (normalised) instead of the normal matrix's.
     ModelMatrixNormals,
-    /// I_a k_a (1 − O_d) added to every covered pixel of Mesa's image: the ambient term without
-    /// O_d (the model is a sum and this scene has no depth cue, so the change is exactly that).
+    /// The shader's ambient term I_a k_a (switch `rules … A = 0`).
     AmbientWithoutOd,
+    /// The fragment shader's normal used as interpolated (switch `rules R = 0`).
+    UnnormalizedNormals,
+    /// The shader's specular term added where N·L ≤ 0 (switch `rules … S = 1`), on a scene lit
+    /// from behind the ball.
+    SpecularUnlit,
+    /// The shader's depth cue on |p − eye| (switch `rules … D = 1`), on the scene with a depth cue.
+    RadialDepthCue,
+    /// Two-sided lighting by `gl_FrontFacing` (switch `rules … T = 1`), on the scene with its
+    /// floor turned over (its back to the camera).
+    TwoSided,
     /// Quads fanned from their second corner: split along the other diagonal.
     OtherDiagonal,
     /// The projection followed by a shift of +½ px right and down: Mesa's centre sample then
@@ -382,8 +391,18 @@ fn mesa(
             go.interpolation = Interpolation::Affine;
             s.lighting.specular = Specular::BlinnPhong;
         }
+        MesaChange::AmbientWithoutOd => {
+            go.rules.ambient = shadelab_core::AmbientTerm::WithoutObjectColor
+        }
+        MesaChange::UnnormalizedNormals => {
+            go.phong_normals = shadelab_core::PhongNormals::Unnormalized
+        }
+        MesaChange::SpecularUnlit => go.rules.specular_gate = shadelab_core::SpecularGate::Always,
+        MesaChange::RadialDepthCue => {
+            go.rules.depth_cue_distance = shadelab_core::DepthCueDistance::Radial
+        }
+        MesaChange::TwoSided => go.two_sided = shadelab_core::TwoSided::On,
         MesaChange::ModelMatrixNormals
-        | MesaChange::AmbientWithoutOd
         | MesaChange::IntegerPixelCentres
         | MesaChange::ProvokingVertex => {}
         MesaChange::OtherDiagonal => {
@@ -462,21 +481,46 @@ fn mesa(
     let dir = exe.parent().expect("harness in a directory");
     // One file per test and case: tests run in parallel in one scratch directory.
     let name = format!("verify_{tag}_{:?}_{change:?}", o.shading);
-    let mut gl = harness::run(exe, dir, &name, &list, scene.width, scene.height)?;
-    if change == MesaChange::AmbientWithoutOd {
-        assert!(scene.lighting.depth_cue.is_none());
-        for (c, p) in gl.color.iter_mut().zip(&gl.prim) {
-            if let Some(id) = p {
-                let m = &scene.materials[tris[*id as usize].material];
-                *c += scene.lighting.ambient * m.ka * (Vec3::ONE - m.od);
-            }
-        }
-    }
+    let gl = harness::run(exe, dir, &name, &list, scene.width, scene.height)?;
     Ok(Image {
         width: scene.width,
         height: scene.height,
         pixels: Pixels::Exr(gl.color),
     })
+}
+
+/// The scene a case is drawn on: [`mesa_scene`] with the ball scaled non-uniformly, changed
+/// where the variation needs it to be visible.
+fn case_scene(base: &Scene, change: MesaChange) -> Scene {
+    let mut s = base.clone();
+    match change {
+        MesaChange::SpecularUnlit => {
+            // The light behind the ball as the camera sees it: its lit side faces away, and its
+            // unlit rim mirrors the light toward the eye (R·V > 0 where N·L < 0).
+            let mut light = s.lighting.lights[0];
+            light.kind = shadelab_core::LightKind::Point {
+                position: vec3(0.39, -0.68, -1.46),
+            };
+            s.lighting.lights[0] = light;
+            // A broad highlight (n = 4), so that the rim's spurious one covers many pixels.
+            s.materials[1].n = 4.0;
+        }
+        MesaChange::RadialDepthCue => {
+            s.lighting.depth_cue = Some(
+                shadelab_core::DepthCue::new(2.0, 7.0, 1.0, 0.1, vec3(0.2, 0.3, 0.5))
+                    .expect("depth cue"),
+            );
+        }
+        MesaChange::TwoSided => {
+            // The floor turned over: the camera sees its back, which one-sided lighting leaves
+            // unlit (its normals point down, away from the light).
+            if let shadelab_core::Transform::Trs { angle, .. } = &mut s.graph.nodes[0].transform {
+                *angle = std::f32::consts::FRAC_PI_2;
+            }
+        }
+        _ => {}
+    }
+    s
 }
 
 /// Least share of the failing pixels the introduced variation must explain.
@@ -571,6 +615,34 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
         ),
         (
             Shading::Phong,
+            MesaChange::UnnormalizedNormals,
+            "interpolated normals not renormalised",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::SpecularUnlit,
+            "specular where N·L ≤ 0",
+        ),
+        (
+            Shading::Gouraud,
+            MesaChange::SpecularUnlit,
+            "specular where N·L ≤ 0",
+        ),
+        (
+            Shading::Phong,
+            MesaChange::RadialDepthCue,
+            "depth cue on the radial distance",
+        ),
+        (
+            Shading::Gouraud,
+            MesaChange::RadialDepthCue,
+            "depth cue on the radial distance",
+        ),
+        (Shading::Phong, MesaChange::TwoSided, "two-sided lighting"),
+        (Shading::Gouraud, MesaChange::TwoSided, "two-sided lighting"),
+        (Shading::Flat, MesaChange::TwoSided, "two-sided lighting"),
+        (
+            Shading::Phong,
             MesaChange::AffineAndBlinn,
             "affine interpolation + Blinn-Phong specular",
         ),
@@ -585,6 +657,31 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             shading,
             ..RenderOptions::DEFAULT
         };
+        let scene = case_scene(&scene, change);
+        // The scenes changed for a case also render correctly in Mesa.
+        if matches!(
+            change,
+            MesaChange::SpecularUnlit | MesaChange::RadialDepthCue | MesaChange::TwoSided
+        ) {
+            let tag = format!("base-{change:?}");
+            let img = match mesa(&exe, &tag, &scene, &o, MesaChange::None) {
+                Ok(i) => i,
+                Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+            };
+            let (failing, ..) = judge(&scene, &o, &img);
+            table.push(format!(
+                "{:<10} {:<24} {:>8} {:<46}",
+                format!("{shading:?}"),
+                format!("None ({change:?} scene)"),
+                failing,
+                if failing == 0 { "correct" } else { "-" }
+            ));
+            if failing != 0 {
+                failures.push(format!(
+                    "{shading:?}: correct Mesa render of the {change:?} scene has {failing} failing pixels"
+                ));
+            }
+        }
         let img = match mesa(&exe, "cases", &scene, &o, change) {
             Ok(i) => i,
             Err(harness::Unavailable(why)) => return skip_or_fail(&why),

@@ -49,6 +49,8 @@ pub enum FlatArg {
     Polygon,
     /// Once per fan triangle, at its centroid with its own normal (a quad shows its diagonal).
     Triangle,
+    /// OpenGL's GL_FLAT: each triangle's last vertex's colour (a polygon's first vertex's).
+    ProvokingVertex,
 }
 
 impl From<FlatArg> for shadelab_core::FlatMode {
@@ -56,7 +58,107 @@ impl From<FlatArg> for shadelab_core::FlatMode {
         match f {
             FlatArg::Polygon => Self::Polygon,
             FlatArg::Triangle => Self::Triangle,
+            FlatArg::ProvokingVertex => Self::ProvokingVertex,
         }
+    }
+}
+
+/// Defines a `ValueEnum` whose variants map one to one onto a core enum's.
+macro_rules! value_enum {
+    ($(#[$doc:meta])* $name:ident => $core:path { $($(#[$vdoc:meta])* $v:ident => $cv:ident),+ $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+        pub enum $name {
+            $($(#[$vdoc])* $v),+
+        }
+
+        impl From<$name> for $core {
+            fn from(a: $name) -> Self {
+                match a {
+                    $($name::$v => <$core>::$cv),+
+                }
+            }
+        }
+    };
+}
+
+value_enum! {
+    /// `--normal-matrix`: how vertex normals reach world space.
+    NormalMatrixArg => shadelab_core::NormalMatrix {
+        /// The inverse transpose of the model matrix (the default).
+        InverseTranspose => InverseTranspose,
+        /// The model matrix itself (wrong under a non-uniform scale).
+        Model => ModelMatrix,
+    }
+}
+
+value_enum! {
+    /// `--phong-normals`: what Phong shading does with the interpolated normal.
+    PhongNormalsArg => shadelab_core::PhongNormals {
+        /// Renormalised at every pixel (the default).
+        Renormalized => Renormalized,
+        /// Used as interpolated (shorter than 1 inside a triangle).
+        Unnormalized => Unnormalized,
+    }
+}
+
+value_enum! {
+    /// `--two-sided`: whether back faces are lit with the flipped normal.
+    TwoSidedArg => shadelab_core::TwoSided {
+        /// One-sided lighting (the default).
+        Off => Off,
+        /// Back faces (clockwise on screen) lit with their normals negated.
+        On => On,
+    }
+}
+
+value_enum! {
+    /// `--pixel-centre`: where pixel (x, y) is sampled.
+    PixelCentreArg => shadelab_core::PixelCentre {
+        /// At (x + ½, y + ½) (the default).
+        Half => Half,
+        /// At (x, y).
+        Integer => Integer,
+    }
+}
+
+value_enum! {
+    /// `--diagonal`: along which diagonal convex quads are split.
+    DiagonalArg => shadelab_core::Diagonal {
+        /// Fan from the first vertex, v0–v2 (the default).
+        First => First,
+        /// Fan from the second vertex, v1–v3.
+        Second => Second,
+    }
+}
+
+value_enum! {
+    /// `--ambient`: what the ambient term multiplies.
+    AmbientArg => shadelab_core::AmbientTerm {
+        /// I_a k_a O_d (the default).
+        WithObjectColor => WithObjectColor,
+        /// I_a k_a, without the object colour.
+        WithoutObjectColor => WithoutObjectColor,
+    }
+}
+
+value_enum! {
+    /// `--specular-gate`: where the specular term is added.
+    SpecularGateArg => shadelab_core::SpecularGate {
+        /// Only where N·L > 0 (the default).
+        LitOnly => LitOnly,
+        /// Everywhere, N·L ≤ 0 included.
+        Always => Always,
+    }
+}
+
+value_enum! {
+    /// `--depth-cue-distance`: what distance the depth cue is a function of.
+    DepthCueDistanceArg => shadelab_core::DepthCueDistance {
+        /// Eye-space depth along the view axis (the default).
+        EyeDepth => EyeDepth,
+        /// Radial distance from the eye.
+        Radial => Radial,
     }
 }
 

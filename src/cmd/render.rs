@@ -1,6 +1,9 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
-use super::choice::{FlatArg, InterpolationArg, ShadingArg};
+use super::choice::{
+    AmbientArg, DepthCueDistanceArg, DiagonalArg, FlatArg, InterpolationArg, NormalMatrixArg,
+    PhongNormalsArg, PixelCentreArg, ShadingArg, SpecularGateArg, TwoSidedArg,
+};
 use super::io::JsonOut;
 use anyhow::{Result, bail};
 use shadelab_core::Renderer;
@@ -36,6 +39,31 @@ pub struct Args {
     /// Override where flat shading evaluates the model (scene key `shading.flat`).
     #[arg(long, value_enum)]
     pub flat: Option<FlatArg>,
+    /// Override how vertex normals reach world space (scene key `shading.normal_matrix`).
+    #[arg(long, value_enum)]
+    pub normal_matrix: Option<NormalMatrixArg>,
+    /// Override whether Phong shading renormalises the interpolated normal (scene key
+    /// `shading.phong_normals`).
+    #[arg(long, value_enum)]
+    pub phong_normals: Option<PhongNormalsArg>,
+    /// Override two-sided lighting (scene key `shading.two_sided`).
+    #[arg(long, value_enum)]
+    pub two_sided: Option<TwoSidedArg>,
+    /// Override where pixels are sampled (scene key `shading.pixel_centre`).
+    #[arg(long, value_enum)]
+    pub pixel_centre: Option<PixelCentreArg>,
+    /// Override along which diagonal quads are split (scene key `shading.diagonal`).
+    #[arg(long, value_enum)]
+    pub diagonal: Option<DiagonalArg>,
+    /// Override what the ambient term multiplies (scene key `shading.ambient`).
+    #[arg(long, value_enum)]
+    pub ambient: Option<AmbientArg>,
+    /// Override where the specular term is added (scene key `shading.specular_gate`).
+    #[arg(long, value_enum)]
+    pub specular_gate: Option<SpecularGateArg>,
+    /// Override the depth cue's distance (scene key `shading.depth_cue_distance`).
+    #[arg(long, value_enum)]
+    pub depth_cue_distance: Option<DepthCueDistanceArg>,
     /// Override the image width.
     #[arg(long)]
     pub width: Option<u32>,
@@ -108,6 +136,30 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     if let Some(f) = a.flat {
         opts.flat = f.into();
+    }
+    if let Some(v) = a.normal_matrix {
+        opts.normal_matrix = v.into();
+    }
+    if let Some(v) = a.phong_normals {
+        opts.phong_normals = v.into();
+    }
+    if let Some(v) = a.two_sided {
+        opts.two_sided = v.into();
+    }
+    if let Some(v) = a.pixel_centre {
+        opts.pixel_centre = v.into();
+    }
+    if let Some(v) = a.diagonal {
+        opts.diagonal = v.into();
+    }
+    if let Some(v) = a.ambient {
+        opts.rules.ambient = v.into();
+    }
+    if let Some(v) = a.specular_gate {
+        opts.rules.specular_gate = v.into();
+    }
+    if let Some(v) = a.depth_cue_distance {
+        opts.rules.depth_cue_distance = v.into();
     }
     if let Some(w) = a.width {
         scene.width = w;

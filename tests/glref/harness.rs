@@ -7,8 +7,11 @@
 
 use shadelab_core::glam::{Mat4, Vec3, Vec4};
 use shadelab_core::illum::unit_normal;
+use shadelab_core::{
+    AmbientTerm, ClampVertexColors, DepthCueDistance, FlatMode, Instance, Interpolation,
+    PhongNormals, RenderOptions, Shading, SpecularGate, TwoSided,
+};
 use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
-use shadelab_core::{ClampVertexColors, FlatMode, Instance, Interpolation, RenderOptions, Shading};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -178,6 +181,16 @@ pub fn draw_list(scene: &Scene, o: &RenderOptions, tris: &[WorldTri]) -> String 
         (o.interpolation == Interpolation::Affine) as u8,
         (o.clamp_vertex_colors == ClampVertexColors::Clamp) as u8,
         (l.specular == Specular::BlinnPhong) as u8,
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "rules {} {} {} {} {}",
+        (o.phong_normals == PhongNormals::Renormalized) as u8,
+        (o.rules.specular_gate == SpecularGate::Always) as u8,
+        (o.rules.depth_cue_distance == DepthCueDistance::Radial) as u8,
+        (o.two_sided == TwoSided::On) as u8,
+        (o.rules.ambient == AmbientTerm::WithObjectColor) as u8,
     )
     .unwrap();
     s.push_str("ambient");

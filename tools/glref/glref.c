@@ -123,7 +123,9 @@ static const char *glsl_model =
     "struct Material { vec3 ka; vec3 kd; vec3 ks; vec3 od; float n; };\n"
     "uniform Material u_mat[" "32" "];\n"
     "// NLIGHTS, LKIND[k] (0 point, 1 directional), LCLAMP[k] (1: min(1, f_att)), BLINN,\n"
-    "// DEPTHCUE, ORTHO, SHADING (0 flat, 1 Gouraud, 2 Phong), CLAMP, NMAT: constants.\n"
+    "// DEPTHCUE, ORTHO, SHADING (0 flat, 1 Gouraud, 2 Phong), CLAMP, NMAT: constants;\n"
+    "// the conventions RENORM (Phong normals renormalised), SPECALL (specular where N.L <= 0),\n"
+    "// RADIAL (depth cue on |p - eye|), TWOSIDED (back faces lit with -N), AMBOD (I_a k_a O_d).\n"
     "uniform vec3 u_lvec[8];      // position or unit direction toward the light\n"
     "uniform vec3 u_lint[8];      // I_p\n"
     "uniform vec3 u_latt[8];      // c1, c2, c3\n"
@@ -157,7 +159,7 @@ static const char *glsl_model =
     "// illum.rs light_term: k_d O_d (N.L) + k_s spec, 0 where N.L <= 0.\n"
     "vec3 light_term(int m, vec3 n, vec3 l, vec3 v) {\n"
     "  float n_dot_l = dot(n, l);\n"
-    "  if (n_dot_l <= 0.0) return vec3(0.0);\n"
+    "  if (n_dot_l <= 0.0 && SPECALL == 0) return vec3(0.0);\n"
     "  float spec;\n"
     "  if (BLINN == 0) {\n"
     "    vec3 r = 2.0 * dot(n, l) * n - l;           // Foley eq. 16.16\n"
@@ -169,12 +171,12 @@ static const char *glsl_model =
     "    if (len > 0.0 && !isinf(rcp)) spec = spec_pow(dot(n, lv * rcp), u_mat[m].n);\n"
     "    else spec = 0.0;\n"
     "  }\n"
-    "  return u_mat[m].kd * u_mat[m].od * n_dot_l + u_mat[m].ks * spec;\n"
+    "  return u_mat[m].kd * u_mat[m].od * max(n_dot_l, 0.0) + u_mat[m].ks * spec;\n"
     "}\n"
     "\n"
     "// illum.rs Lighting::shade: ambient + sum of f_att I_p [..], then depth cue at eye depth z0.\n"
     "vec3 shade(int m, vec3 p, vec3 n, vec3 v, float z0) {\n"
-    "  vec3 i = u_ambient * u_mat[m].ka * u_mat[m].od;\n"
+    "  vec3 i = u_ambient * u_mat[m].ka * (AMBOD == 1 ? u_mat[m].od : vec3(1.0));\n"
     "  for (int k = 0; k < NLIGHTS; k++) {\n"
     "    vec3 l; float att;\n"
     "    if (LKIND[k] == 1) { l = u_lvec[k]; att = 1.0; }\n"
@@ -209,6 +211,8 @@ static const char *glsl_model =
     "  return (len > 0.0 && !isinf(rcp)) ? d * rcp : -u_forward;  // glam normalize_or\n"
     "}\n"
     "float eye_depth(vec3 p) { return dot(p - u_eye, u_forward); }\n"
+    "// vertex.rs depth_cue_distance: eye depth or the radial distance.\n"
+    "float cue_distance(vec3 p) { return RADIAL == 1 ? length(p - u_eye) : eye_depth(p); }\n"
     "\n"
     "// illum.rs unit_normal with a fallback.\n"
     "vec3 unit_normal_or(vec3 n, vec3 fallback) {\n"
@@ -217,7 +221,7 @@ static const char *glsl_model =
     "}\n";
 
 /* %s slots: the constants, the model, then the interpolation qualifier (smooth /
- * noperspective) three times. */
+ * noperspective) four times. */
 static const char *vs_fmt =
     "#version 330 core\n"
     "%s%s"
@@ -230,8 +234,10 @@ static const char *vs_fmt =
     "layout(location = 4) in float a_mat;\n"
     "flat out int v_mat;\n"
     "flat out vec3 v_flat;\n"
+    "flat out vec3 v_flat_back;\n"
     "flat out vec3 v_facet;\n"
     "%s out vec3 v_color;\n"
+    "%s out vec3 v_back;\n"
     "%s out vec3 v_pos;\n"
     "%s out vec3 v_nrm;\n"
     "void main() {\n"
@@ -241,12 +247,22 @@ static const char *vs_fmt =
     "  v_pos = a_pos;\n"
     "  v_nrm = a_nrm;\n"
     "  v_flat = vec3(0.0);\n"
+    "  v_flat_back = vec3(0.0);\n"
     "  v_color = vec3(0.0);\n"
-    "  if (SHADING == 0)\n"
-    "    v_flat = shade(m, a_centroid, a_facet, to_viewer(a_centroid), eye_depth(a_centroid));\n"
+    "  v_back = vec3(0.0);\n"
+    "  vec3 vc = to_viewer(a_centroid), vp = to_viewer(a_pos);\n"
+    "  float zc = cue_distance(a_centroid), zp = cue_distance(a_pos);\n"
+    "  if (SHADING == 0) {\n"
+    "    v_flat = shade(m, a_centroid, a_facet, vc, zc);\n"
+    "    if (TWOSIDED == 1) v_flat_back = shade(m, a_centroid, -a_facet, vc, zc);\n"
+    "  }\n"
     "  if (SHADING == 1) {\n"
-    "    vec3 c = shade(m, a_pos, a_nrm, to_viewer(a_pos), eye_depth(a_pos));\n"
+    "    vec3 c = shade(m, a_pos, a_nrm, vp, zp);\n"
     "    v_color = CLAMP == 1 ? clamp(c, 0.0, 1.0) : c;\n"
+    "    if (TWOSIDED == 1) {\n"
+    "      vec3 b = shade(m, a_pos, -a_nrm, vp, zp);\n"
+    "      v_back = CLAMP == 1 ? clamp(b, 0.0, 1.0) : b;\n"
+    "    }\n"
     "  }\n"
     "  gl_Position = u_proj * (u_view * vec4(a_pos, 1.0));\n"
     "}\n";
@@ -256,21 +272,29 @@ static const char *fs_fmt =
     "%s%s"
     "flat in int v_mat;\n"
     "flat in vec3 v_flat;\n"
+    "flat in vec3 v_flat_back;\n"
     "flat in vec3 v_facet;\n"
     "%s in vec3 v_color;\n"
+    "%s in vec3 v_back;\n"
     "%s in vec3 v_pos;\n"
     "%s in vec3 v_nrm;\n"
     "layout(location = 0) out vec4 o_color;\n"
     "void main() {\n"
     "  vec3 c;\n"
-    "  if (SHADING == 0) c = v_flat;\n"
-    "  else if (SHADING == 1) c = v_color;\n"
+    "  // Two-sided lighting: GL's facing (window-space winding, glFrontFace(GL_CCW)).\n"
+    "  bool back = TWOSIDED == 1 && !gl_FrontFacing;\n"
+    "  if (SHADING == 0) c = back ? v_flat_back : v_flat;\n"
+    "  else if (SHADING == 1) c = back ? v_back : v_color;\n"
     "  else {\n"
     "    if (PLAIN == 1) {\n"
     "      c = shade_plain(v_pos, normalize(v_nrm), normalize(u_eye - v_pos), eye_depth(v_pos));\n"
     "    } else {\n"
-    "      vec3 n = unit_normal_or(v_nrm, v_facet);\n"
-    "      c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), eye_depth(v_pos));\n"
+    "      // vertex.rs phong_normal: renormalised (or as interpolated), the facet if degenerate.\n"
+    "      float len2 = dot(v_nrm, v_nrm);\n"
+    "      bool ok = !isinf(len2) && len2 > 1e-30;\n"
+    "      vec3 n = ok ? (RENORM == 1 ? v_nrm / sqrt(len2) : v_nrm) : v_facet;\n"
+    "      if (back) n = -n;\n"
+    "      c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), cue_distance(v_pos));\n"
     "    }\n"
     "  }\n"
     "  o_color = vec4(c, PRIM_ALPHA == 1 ? float(gl_PrimitiveID + 1) : 1.0);\n"
@@ -373,6 +397,9 @@ int main(int argc, char **argv) {
     int clamp_colors = (int)integer(0, 1);
     expect("blinn");
     int blinn = (int)integer(0, 1);
+    expect("rules");
+    int renorm = (int)integer(0, 1), specall = (int)integer(0, 1), radial = (int)integer(0, 1);
+    int twosided = (int)integer(0, 1), ambod = (int)integer(0, 1);
     expect("ambient");
     float ambient[3];
     nums(ambient, 3);
@@ -448,7 +475,8 @@ int main(int argc, char **argv) {
 
     /* ---- program --------------------------------------------------------------------- */
     const char *q = affine ? "noperspective" : "smooth";
-    int plain = plain_asked && shading == 2 && !blinn && !ortho && !affine && dc && nmat == 1;
+    int plain = plain_asked && shading == 2 && !blinn && !ortho && !affine && dc && nmat == 1 &&
+                renorm && !specall && !radial && !twosided && ambod;
     for (int k = 0; k < nlights; k++) plain = plain && lkind[k] == 0 && !lclamp[k];
     if (plain_asked) fprintf(stderr, "glref: --plain %s\n", plain ? "on" : "not applicable: reference shader");
     /* The draw list's switches as GLSL constants (see glsl_model); unused slots of the light
@@ -457,8 +485,10 @@ int main(int argc, char **argv) {
     int dn = snprintf(defines, sizeof defines,
                       "#define SHADING %d\n#define CLAMP %d\n#define BLINN %d\n#define ORTHO %d\n"
                       "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n"
-                      "#define PRIM_ALPHA %d\n#define PLAIN %d\n",
-                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8, plain);
+                      "#define PRIM_ALPHA %d\n#define PLAIN %d\n#define RENORM %d\n"
+                      "#define SPECALL %d\n#define RADIAL %d\n#define TWOSIDED %d\n#define AMBOD %d\n",
+                      shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8, plain, renorm,
+                      specall, radial, twosided, ambod);
     const char *arrays[2] = {"LKIND", "LCLAMP"};
     const int *values[2] = {lkind, lclamp};
     for (int a = 0; a < 2; a++) {
@@ -470,8 +500,8 @@ int main(int argc, char **argv) {
     if (dn >= (int)sizeof defines) die(3, "shader constants do not fit in %zu bytes", sizeof defines);
     size_t cap = strlen(defines) + strlen(glsl_model) + strlen(vs_fmt) + strlen(fs_fmt) + 256;
     char *vs = malloc(cap), *fs = malloc(cap);
-    snprintf(vs, cap, vs_fmt, defines, glsl_model, q, q, q);
-    snprintf(fs, cap, fs_fmt, defines, glsl_model, q, q, q);
+    snprintf(vs, cap, vs_fmt, defines, glsl_model, q, q, q, q);
+    snprintf(fs, cap, fs_fmt, defines, glsl_model, q, q, q, q);
     GLuint prog = glCreateProgram();
     glAttachShader(prog, compile(GL_VERTEX_SHADER, vs));
     glAttachShader(prog, compile(GL_FRAGMENT_SHADER, fs));

@@ -272,6 +272,69 @@ pub struct Lighting {
     pub depth_cue: Option<DepthCue>,
 }
 
+/// What the ambient term multiplies (docs/model.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AmbientTerm {
+    /// `I_a k_a O_d`: the ambient light reflected in the object's colour. The default.
+    #[default]
+    WithObjectColor,
+    /// `I_a k_a`: the object colour left out (a common slip; shadows come out grey).
+    WithoutObjectColor,
+}
+
+/// Where the specular term is added (docs/model.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SpecularGate {
+    /// Only where N·L > 0: a surface turned away from the light has no highlight. The default.
+    #[default]
+    LitOnly,
+    /// Everywhere, N·L ≤ 0 included (`k_s max(0, R·V)^n` without the N·L test).
+    Always,
+}
+
+/// What distance the depth cue's scale is a function of (docs/model.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DepthCueDistance {
+    /// Eye-space depth along the view axis, `(p − eye)·forward` (OpenGL's fog coordinate). The
+    /// default.
+    #[default]
+    EyeDepth,
+    /// The radial distance `|p − eye|` (larger off the view axis).
+    Radial,
+}
+
+/// The conventions of the model that renderers differ on, beyond the reflection model and the
+/// attenuation clamp (which are the scene's: [`Lighting::specular`], [`Attenuation::clamp`]).
+/// The default is the lecture's model, docs/model.md §1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct ModelRules {
+    /// What the ambient term multiplies.
+    pub ambient: AmbientTerm,
+    /// Where the specular term is added.
+    pub specular_gate: SpecularGate,
+    /// The depth cue's distance.
+    pub depth_cue_distance: DepthCueDistance,
+}
+
+impl ModelRules {
+    /// The lecture's model (every field its default).
+    pub const DEFAULT: Self = Self {
+        ambient: AmbientTerm::WithObjectColor,
+        specular_gate: SpecularGate::LitOnly,
+        depth_cue_distance: DepthCueDistance::EyeDepth,
+    };
+
+    /// The ambient term of ambient light `ia` on `m` under these rules: `I_a k_a O_d` or
+    /// `I_a k_a` (multiplied in that order, as every path does).
+    #[inline]
+    pub fn ambient_term(&self, ia: Vec3, m: &Material) -> Vec3 {
+        match self.ambient {
+            AmbientTerm::WithObjectColor => ia * m.ka * m.od,
+            AmbientTerm::WithoutObjectColor => ia * m.ka,
+        }
+    }
+}
+
 /// Mirror of `l` about `n`: `R = 2 (N·L) N − L` (Foley eq. 16.16).
 #[inline]
 pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
@@ -290,8 +353,22 @@ fn spec_pow(x: f32, n: f32) -> f32 {
 /// `n`, `l` and `v` are unit vectors. The specular term is 0 wherever N·L ≤ 0.
 #[inline]
 pub fn light_term(m: &Material, specular: Specular, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
+    light_term_with(m, specular, SpecularGate::LitOnly, n, l, v)
+}
+
+/// [`light_term`] with the specular gate `gate`: under [`SpecularGate::Always`] the specular
+/// term is added where N·L ≤ 0 too (the diffuse term stays `max(0, N·L)`).
+#[inline]
+pub fn light_term_with(
+    m: &Material,
+    specular: Specular,
+    gate: SpecularGate,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+) -> Vec3 {
     let n_dot_l = n.dot(l);
-    if n_dot_l <= 0.0 {
+    if n_dot_l <= 0.0 && gate == SpecularGate::LitOnly {
         return Vec3::ZERO;
     }
     let spec = match specular {
@@ -301,7 +378,9 @@ pub fn light_term(m: &Material, specular: Specular, n: Vec3, l: Vec3, v: Vec3) -
             None => 0.0,
         },
     };
-    m.kd * m.od * n_dot_l + m.ks * spec
+    // max(0, N·L), NaN kept (as before the gate existed).
+    let diffuse = if n_dot_l <= 0.0 { 0.0 } else { n_dot_l };
+    m.kd * m.od * diffuse + m.ks * spec
 }
 
 /// Contribution of light `light` at point `p`: `f_att I_p [diffuse + specular]`.
@@ -314,27 +393,68 @@ pub fn light_contribution(
     n: Vec3,
     v: Vec3,
 ) -> Vec3 {
+    light_contribution_with(light, m, specular, SpecularGate::LitOnly, p, n, v)
+}
+
+/// [`light_contribution`] with the specular gate `gate` ([`light_term_with`]).
+#[inline]
+pub fn light_contribution_with(
+    light: &Light,
+    m: &Material,
+    specular: Specular,
+    gate: SpecularGate,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec3 {
     let (l, att) = light.l_and_att(p);
     if att == 0.0 {
         return Vec3::ZERO;
     }
-    att * light.intensity * light_term(m, specular, n, l, v)
+    att * light.intensity * light_term_with(m, specular, gate, n, l, v)
 }
 
 impl Lighting {
     /// The model before depth cueing: ambient plus the sum over lights. HDR, unclamped.
     /// `n` and `v` must be unit vectors.
     pub fn illuminate(&self, m: &Material, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
-        let mut i = self.ambient * m.ka * m.od;
+        self.illuminate_with(&ModelRules::DEFAULT, m, p, n, v)
+    }
+
+    /// [`Lighting::illuminate`] under `rules` (the ambient term and the specular gate; `n` need
+    /// not be a unit vector, e.g. for interpolated normals not renormalised).
+    pub fn illuminate_with(
+        &self,
+        rules: &ModelRules,
+        m: &Material,
+        p: Vec3,
+        n: Vec3,
+        v: Vec3,
+    ) -> Vec3 {
+        let mut i = rules.ambient_term(self.ambient, m);
         for light in &self.lights {
-            i += light_contribution(light, m, self.specular, p, n, v);
+            i += light_contribution_with(light, m, self.specular, rules.specular_gate, p, n, v);
         }
         i
     }
 
     /// The full model at a point with eye-space depth `z0`: illumination, then depth cue.
     pub fn shade(&self, m: &Material, p: Vec3, n: Vec3, v: Vec3, z0: f32) -> Vec3 {
-        let i = self.illuminate(m, p, n, v);
+        self.shade_with(&ModelRules::DEFAULT, m, p, n, v, z0)
+    }
+
+    /// [`Lighting::shade`] under `rules`; `z0` is the depth cue's distance as
+    /// `rules.depth_cue_distance` measures it (the caller's: [`crate::vertex::shade_seen_with`]).
+    pub fn shade_with(
+        &self,
+        rules: &ModelRules,
+        m: &Material,
+        p: Vec3,
+        n: Vec3,
+        v: Vec3,
+        z0: f32,
+    ) -> Vec3 {
+        let i = self.illuminate_with(rules, m, p, n, v);
         match &self.depth_cue {
             Some(dc) => dc.apply(i, z0),
             None => i,

@@ -27,12 +27,14 @@ pub use arch::SimdPath;
 pub use buffers::{Framebuffer, NO_PRIM, Outputs};
 pub use camera::{Camera, CameraError, Projection};
 pub use illum::{
-    Attenuation, AttenuationClamp, DepthCue, Light, LightKind, Lighting, Material, Specular,
+    AmbientTerm, Attenuation, AttenuationClamp, DepthCue, DepthCueDistance, Light, LightKind,
+    Lighting, Material, ModelRules, Specular, SpecularGate,
 };
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    ClampVertexColors, FlatMode, Interpolation, PhongKernel, PolygonMode, Primitive, RenderError,
-    RenderOptions, RenderOutput, Renderer, Shading, render, render_into,
+    ClampVertexColors, Diagonal, FlatMode, Interpolation, NormalMatrix, PhongKernel, PhongNormals,
+    PixelCentre, PolygonMode, Primitive, RenderError, RenderOptions, RenderOutput, Renderer,
+    Shading, TwoSided, render, render_into,
 };
 pub use scene::{
     CameraInside, INSIDE_WINDING, Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform,

@@ -7,8 +7,11 @@
 //! Invariant: [`VertexStage`] gives, vertex for vertex, the bits the renderer's vertex stage gives
 //! (the same operations in the same order).
 
-use crate::illum::unit_normal;
-use crate::{Camera, ClampVertexColors, Instance, Lighting, Material, Mesh, Scene};
+use crate::illum::{DepthCueDistance, ModelRules, unit_normal};
+use crate::{
+    Camera, ClampVertexColors, Instance, Lighting, Material, Mesh, NormalMatrix, PhongNormals,
+    Scene,
+};
 use glam::Vec3;
 use std::borrow::Cow;
 
@@ -55,6 +58,40 @@ pub fn world_normal(inst: &Instance, n: Vec3) -> Vec3 {
     unit_normal(inst.normal_matrix * n).unwrap_or(FALLBACK_NORMAL)
 }
 
+/// [`world_normal`] by the matrix `how` names: the normal matrix, or the upper 3×3 of
+/// `world_from_object` itself ([`NormalMatrix::ModelMatrix`]), renormalised either way.
+#[inline]
+pub fn world_normal_by(inst: &Instance, how: NormalMatrix, n: Vec3) -> Vec3 {
+    match how {
+        NormalMatrix::InverseTranspose => world_normal(inst, n),
+        NormalMatrix::ModelMatrix => {
+            unit_normal(inst.world_from_object.transform_vector3(n)).unwrap_or(FALLBACK_NORMAL)
+        }
+    }
+}
+
+/// The normal Phong shading lights a pixel with (docs/model.md §2), from the interpolated
+/// vertex normals `n`: renormalised (or, under [`PhongNormals::Unnormalized`], as it is), and
+/// `fallback` (the facet normal) where `n` is too short to normalise.
+#[inline]
+pub fn phong_normal(n: Vec3, fallback: Vec3, how: PhongNormals) -> Vec3 {
+    match (unit_normal(n), how) {
+        (Some(u), PhongNormals::Renormalized) => u,
+        (Some(_), PhongNormals::Unnormalized) => n,
+        (None, _) => fallback,
+    }
+}
+
+/// The distance the depth cue is a function of at world point `p`, as `rules` measure it:
+/// eye depth (`Camera::eye_depth`) or radial distance `|p − eye|`.
+#[inline]
+pub fn depth_cue_distance(rules: &ModelRules, camera: &Camera, p: Vec3) -> f32 {
+    match rules.depth_cue_distance {
+        DepthCueDistance::EyeDepth => camera.eye_depth(p),
+        DepthCueDistance::Radial => (p - camera.eye).length(),
+    }
+}
+
 /// The lighting model (docs/model.md §1) at world point `p` with unit normal `n`, seen by
 /// `camera`: its V (`Camera::to_viewer`) and eye depth for the depth cue. Flat, Gouraud and the
 /// scalar Phong path all evaluate the model this way.
@@ -69,6 +106,21 @@ pub fn shade_seen(
     lighting.shade(material, p, n, camera.to_viewer(p), camera.eye_depth(p))
 }
 
+/// [`shade_seen`] under the model's conventions `rules` (ambient term, specular gate, depth-cue
+/// distance); the same bits as [`shade_seen`] under [`ModelRules::DEFAULT`].
+#[inline]
+pub fn shade_seen_with(
+    lighting: &Lighting,
+    rules: &ModelRules,
+    camera: &Camera,
+    material: &Material,
+    p: Vec3,
+    n: Vec3,
+) -> Vec3 {
+    let z0 = depth_cue_distance(rules, camera, p);
+    lighting.shade_with(rules, material, p, n, camera.to_viewer(p), z0)
+}
+
 /// Gouraud's vertex colour (docs/model.md §2): [`shade_seen`] at the vertex's world position and
 /// unit world normal, clamped to [0, 1] per channel unless `clamp` is
 /// [`ClampVertexColors::Unclamped`].
@@ -81,7 +133,29 @@ pub fn gouraud_color(
     p: Vec3,
     n: Vec3,
 ) -> Vec3 {
-    let c = shade_seen(lighting, camera, material, p, n);
+    gouraud_color_with(
+        lighting,
+        &ModelRules::DEFAULT,
+        camera,
+        material,
+        clamp,
+        p,
+        n,
+    )
+}
+
+/// [`gouraud_color`] under the model's conventions `rules` ([`shade_seen_with`]).
+#[inline]
+pub fn gouraud_color_with(
+    lighting: &Lighting,
+    rules: &ModelRules,
+    camera: &Camera,
+    material: &Material,
+    clamp: ClampVertexColors,
+    p: Vec3,
+    n: Vec3,
+) -> Vec3 {
+    let c = shade_seen_with(lighting, rules, camera, material, p, n);
     match clamp {
         ClampVertexColors::Clamp => c.clamp(Vec3::ZERO, Vec3::ONE),
         ClampVertexColors::Unclamped => c,

@@ -8,9 +8,10 @@ pub mod input;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use shadelab_core::{
-    Attenuation, AttenuationClamp, Camera, ClampVertexColors, DepthCue, FlatMode, Interpolation,
-    Light, LightKind, Lighting, Material, Mesh, Node, PolygonMode, Projection, RenderOptions,
-    Scene, SceneGraph, Shading, Specular, Transform,
+    AmbientTerm, Attenuation, AttenuationClamp, Camera, ClampVertexColors, DepthCue,
+    DepthCueDistance, Diagonal, FlatMode, Interpolation, Light, LightKind, Lighting, Material,
+    Mesh, Node, NormalMatrix, PhongNormals, PixelCentre, PolygonMode, Projection, RenderOptions,
+    Scene, SceneGraph, Shading, Specular, SpecularGate, Transform, TwoSided,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -196,6 +197,46 @@ struct FileShading {
     flat: Option<String>,
     #[serde(default)]
     clamp_vertex_colors: Option<bool>,
+    #[serde(default)]
+    normal_matrix: Option<String>,
+    #[serde(default)]
+    phong_normals: Option<String>,
+    #[serde(default)]
+    two_sided: Option<bool>,
+    #[serde(default)]
+    pixel_centre: Option<String>,
+    #[serde(default)]
+    diagonal: Option<String>,
+    #[serde(default)]
+    ambient: Option<String>,
+    #[serde(default)]
+    specular_gate: Option<String>,
+    #[serde(default)]
+    depth_cue_distance: Option<String>,
+}
+
+/// The value of the optional string key `shading.<key>` among `choices` (the first is the
+/// default), or an error naming the key and the choices.
+fn choice<T: Copy>(
+    ctx: &Ctx<'_>,
+    key: &str,
+    value: Option<&str>,
+    choices: &[(&str, T)],
+) -> Result<T, SceneFileError> {
+    let Some(v) = value else {
+        return Ok(choices[0].1);
+    };
+    choices
+        .iter()
+        .find(|(name, _)| *name == v)
+        .map(|&(_, t)| t)
+        .ok_or_else(|| {
+            let names: Vec<String> = choices.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+            ctx.err(format!(
+                "key `shading.{key}`: expected {}, got \"{v}\"",
+                names.join(" or ")
+            ))
+        })
 }
 
 #[derive(Debug, Deserialize)]
@@ -484,18 +525,82 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
             )));
         }
     };
-    options.flat = match sh.flat.as_deref() {
-        None | Some("polygon") => FlatMode::Polygon,
-        Some("triangle") => FlatMode::Triangle,
-        Some(o) => {
-            return Err(ctx.err(format!(
-                "key `shading.flat`: expected \"polygon\" or \"triangle\", got \"{o}\""
-            )));
-        }
-    };
+    options.flat = choice(
+        &ctx,
+        "flat",
+        sh.flat.as_deref(),
+        &[
+            ("polygon", FlatMode::Polygon),
+            ("triangle", FlatMode::Triangle),
+            ("provoking-vertex", FlatMode::ProvokingVertex),
+        ],
+    )?;
     if sh.clamp_vertex_colors == Some(false) {
         options.clamp_vertex_colors = ClampVertexColors::Unclamped;
     }
+    options.normal_matrix = choice(
+        &ctx,
+        "normal_matrix",
+        sh.normal_matrix.as_deref(),
+        &[
+            ("inverse-transpose", NormalMatrix::InverseTranspose),
+            ("model", NormalMatrix::ModelMatrix),
+        ],
+    )?;
+    options.phong_normals = choice(
+        &ctx,
+        "phong_normals",
+        sh.phong_normals.as_deref(),
+        &[
+            ("renormalized", PhongNormals::Renormalized),
+            ("unnormalized", PhongNormals::Unnormalized),
+        ],
+    )?;
+    if sh.two_sided == Some(true) {
+        options.two_sided = TwoSided::On;
+    }
+    options.pixel_centre = choice(
+        &ctx,
+        "pixel_centre",
+        sh.pixel_centre.as_deref(),
+        &[
+            ("half", PixelCentre::Half),
+            ("integer", PixelCentre::Integer),
+        ],
+    )?;
+    options.diagonal = choice(
+        &ctx,
+        "diagonal",
+        sh.diagonal.as_deref(),
+        &[("first", Diagonal::First), ("second", Diagonal::Second)],
+    )?;
+    options.rules.ambient = choice(
+        &ctx,
+        "ambient",
+        sh.ambient.as_deref(),
+        &[
+            ("with-object-color", AmbientTerm::WithObjectColor),
+            ("without-object-color", AmbientTerm::WithoutObjectColor),
+        ],
+    )?;
+    options.rules.specular_gate = choice(
+        &ctx,
+        "specular_gate",
+        sh.specular_gate.as_deref(),
+        &[
+            ("lit-only", SpecularGate::LitOnly),
+            ("always", SpecularGate::Always),
+        ],
+    )?;
+    options.rules.depth_cue_distance = choice(
+        &ctx,
+        "depth_cue_distance",
+        sh.depth_cue_distance.as_deref(),
+        &[
+            ("eye-depth", DepthCueDistance::EyeDepth),
+            ("radial", DepthCueDistance::Radial),
+        ],
+    )?;
 
     // Lights.
     let ambient = match &file.ambient {

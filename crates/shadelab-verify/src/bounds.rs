@@ -4,10 +4,10 @@
 
 use crate::{Error, Precision};
 use glam::{DVec2, Vec3, Vec4};
-use shadelab_core::illum::unit_normal;
 use shadelab_core::raster::{self, PointSample, Viewport};
 use shadelab_core::vertex::{
-    gouraud_color, shade_seen, vertex_normals, world_normal, world_position,
+    gouraud_color_with, phong_normal, shade_seen_with, vertex_normals, world_normal_by,
+    world_position,
 };
 use shadelab_core::{NO_PRIM, PhongKernel, RenderOptions, RenderOutput, Scene, Shading, render};
 
@@ -78,17 +78,19 @@ pub struct Reference<'a> {
     normal: Vec<Vec3>,
     clip: Vec<Vec4>,
     color: Vec<Vec3>,
+    /// Gouraud colours with the normal negated (back faces under two-sided lighting).
+    back_color: Vec<Vec3>,
     /// Primitives whose screen box (widened by [`BIN_MARGIN_PX`]) meets each tile of
     /// [`BIN_PX`]² pixels, row-major, with the boxes.
     bins: Vec<Vec<u32>>,
     boxes: Vec<[f64; 4]>,
     tiles_x: u32,
-    /// Where in its pixel the other renderer samples (0.5: the centre, docs/model.md §3).
-    centre: f64,
-    /// Flat colours from each triangle's last vertex (GL_FLAT's provoking vertex) instead of
-    /// the polygon's centroid and facet normal.
-    provoking: bool,
 }
+
+/// Where the reference samples pixel (x, y): its centre (x + ½, y + ½) in the screen of the
+/// options' clip matrix ([`shadelab_core::PixelCentre::clip_from_world`] shifts the scene for
+/// integer pixel centres instead).
+const CENTRE: f64 = 0.5;
 
 /// Side of the square tiles primitives are binned to (px).
 const BIN_PX: u32 = 8;
@@ -101,16 +103,6 @@ impl<'a> Reference<'a> {
     /// Render `scene` with `options` (Phong per pixel by the exact scalar model) and prepare
     /// the vertex data of every instance. Fails when the scene cannot be rendered or bounded.
     pub fn new(scene: &'a Scene, options: &RenderOptions) -> Result<Self, Error> {
-        Self::with_pixel_centre(scene, options, 0.5)
-    }
-
-    /// As [`Reference::new`], for a renderer that samples pixel (x, y) at (x + `centre`,
-    /// y + `centre`) (0 for one that puts pixel centres at integer coordinates).
-    pub fn with_pixel_centre(
-        scene: &'a Scene,
-        options: &RenderOptions,
-        centre: f64,
-    ) -> Result<Self, Error> {
         let pixels = scene.width as u64 * scene.height as u64;
         if pixels > MAX_VERIFY_PIXELS {
             return Err(Error::Unbounded {
@@ -127,7 +119,9 @@ impl<'a> Reference<'a> {
         };
         let out = render(scene, &options).map_err(Error::Render)?;
         let cam = &scene.camera;
-        let clip_from_world = cam.clip_from_world(scene.width, scene.height);
+        let clip_from_world = options
+            .pixel_centre
+            .clip_from_world(cam, scene.width, scene.height);
         let mut r = Reference {
             scene,
             options,
@@ -140,11 +134,10 @@ impl<'a> Reference<'a> {
             normal: Vec::new(),
             clip: Vec::new(),
             color: Vec::new(),
+            back_color: Vec::new(),
             bins: Vec::new(),
             boxes: Vec::new(),
             tiles_x: scene.width.div_ceil(BIN_PX),
-            centre,
-            provoking: false,
             out,
         };
         for (ii, inst) in r.out.instances.iter().enumerate() {
@@ -154,16 +147,22 @@ impl<'a> Reference<'a> {
             let normals = vertex_normals(mesh);
             for (v, &p) in mesh.positions.iter().enumerate() {
                 let pw = world_position(inst, p);
-                let nw = world_normal(inst, normals[v]);
-                let c = gouraud_color(
-                    &scene.lighting,
-                    cam,
-                    mat,
-                    options.clamp_vertex_colors,
-                    pw,
-                    nw,
-                );
-                if options.shading == Shading::Gouraud && !c.is_finite() {
+                let nw = world_normal_by(inst, options.normal_matrix, normals[v]);
+                let gouraud = |n| {
+                    gouraud_color_with(
+                        &scene.lighting,
+                        &options.rules,
+                        cam,
+                        mat,
+                        options.clamp_vertex_colors,
+                        pw,
+                        n,
+                    )
+                };
+                let c = gouraud(nw);
+                let two_sided = options.two_sided == shadelab_core::TwoSided::On;
+                let back = if two_sided { gouraud(-nw) } else { c };
+                if options.shading == Shading::Gouraud && !(c.is_finite() && back.is_finite()) {
                     return Err(Error::Unbounded {
                         part: format!("instance {ii} (mesh {}), vertex {v}", inst.mesh),
                         why: format!(
@@ -176,6 +175,7 @@ impl<'a> Reference<'a> {
                 r.normal.push(nw);
                 r.clip.push(clip_from_world * pw.extend(1.0));
                 r.color.push(c);
+                r.back_color.push(back);
             }
         }
         r.bin();
@@ -191,13 +191,6 @@ impl<'a> Reference<'a> {
             });
         }
         Ok(r)
-    }
-
-    /// Evaluate flat shading as OpenGL's `GL_FLAT` does with its default provoking vertex: the
-    /// model at each triangle's last vertex with that vertex's normal (unclamped, as flat
-    /// colours are), instead of at the polygon's centroid with its facet normal.
-    pub fn use_provoking_vertex(&mut self) {
-        self.provoking = true;
     }
 
     /// The pool vertices of primitive `id` (a scanline polygon's whole face).
@@ -277,29 +270,37 @@ impl<'a> Reference<'a> {
     }
 
     /// The value primitive `id` gives at a sample: its flat colour, the interpolated vertex
-    /// colours, or the model at the interpolated position and renormalised normal
-    /// (docs/model.md §2).
+    /// colours (the back ones for a back face under two-sided lighting), or the model at the
+    /// interpolated position and normal (negated for such a back face; renormalised unless the
+    /// options say not; docs/model.md §2), under the options' model rules.
     fn value(&self, id: u32, s: &PointSample, ids: &[usize; 4]) -> Vec3 {
         let pr = &self.out.primitives[id as usize];
         let lerp = |a: &[Vec3]| -> Vec3 {
             (0..4).fold(Vec3::ZERO, |acc, k| acc + s.weights[k] * a[ids[k]])
         };
-        match self.options.shading {
-            Shading::Flat if self.provoking => {
-                let inst = &self.out.instances[pr.instance as usize];
-                let mat = &self.scene.materials[inst.material];
-                let last = self.base[pr.instance as usize] + pr.corners[2] as usize;
-                let (p, n) = (self.world[last], self.normal[last]);
-                shade_seen(&self.scene.lighting, &self.scene.camera, mat, p, n)
-            }
+        let o = &self.options;
+        let side = if pr.back_facing { -1.0 } else { 1.0 };
+        match o.shading {
             Shading::Flat => pr.flat_color,
+            Shading::Gouraud if pr.back_facing => lerp(&self.back_color),
             Shading::Gouraud => lerp(&self.color),
             Shading::Phong => {
                 let inst = &self.out.instances[pr.instance as usize];
                 let mat = &self.scene.materials[inst.material];
                 let p = lerp(&self.world);
-                let n = unit_normal(lerp(&self.normal)).unwrap_or(pr.facet_normal);
-                shade_seen(&self.scene.lighting, &self.scene.camera, mat, p, n)
+                let n = phong_normal(
+                    side * lerp(&self.normal),
+                    side * pr.facet_normal,
+                    o.phong_normals,
+                );
+                shade_seen_with(
+                    &self.scene.lighting,
+                    &o.rules,
+                    &self.scene.camera,
+                    mat,
+                    p,
+                    n,
+                )
             }
         }
     }
@@ -330,14 +331,14 @@ impl<'a> Reference<'a> {
     /// The candidates of pixel (x, y) with their samples at the centre.
     fn pixel(&self, x: u32, y: u32, p: &Precision) -> Vec<(Candidate, Option<PointSample>)> {
         let fb = &self.out.fb;
-        let c = DVec2::new(x as f64 + self.centre, y as f64 + self.centre);
+        let c = DVec2::new(x as f64 + CENTRE, y as f64 + CENTRE);
         let tile = &self.bins[((y / BIN_PX) * self.tiles_x + x / BIN_PX) as usize];
         let ids = tile.iter().copied().filter(|&id| {
             let b = &self.boxes[id as usize];
             b[0] <= c.x && c.x <= b[2] && b[1] <= c.y && c.y <= b[3]
         });
-        // The render's owner and value hold at the render's sample point only.
-        let owner = (self.centre == 0.5 && !self.provoking).then(|| fb.prim[fb.index(x, y)]);
+        // The render's owner and value (sampled at the same point).
+        let owner = Some(fb.prim[fb.index(x, y)]);
         // Which primitives pass within edge_px of the centre, and which surely cover it.
         let near: Vec<(u32, PointSample)> = ids
             .filter_map(|id| self.sample(id, c).map(|(s, _)| (id, s)))
@@ -423,7 +424,7 @@ impl<'a> Reference<'a> {
                     };
                 }
                 let pr = &self.out.primitives[cand.prim as usize];
-                let c = DVec2::new(x as f64 + self.centre, y as f64 + self.centre);
+                let c = DVec2::new(x as f64 + CENTRE, y as f64 + CENTRE);
                 let base = self.base[pr.instance as usize];
                 let mut vertices = Vec::new();
                 if let Some((s, ids)) = self.sample(cand.prim, c) {

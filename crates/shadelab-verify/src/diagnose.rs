@@ -4,10 +4,10 @@
 use crate::{Error, Image, Precision, Reference, Verdict, excess};
 use glam::{Mat3, Vec3};
 use serde::Serialize;
-use shadelab_core::vertex::vertex_normals;
 use shadelab_core::{
-    AttenuationClamp, ClampVertexColors, FlatMode, Interpolation, LightKind, PolygonMode,
-    Projection, RenderOptions, Scene, Shading, Specular,
+    AmbientTerm, AttenuationClamp, ClampVertexColors, DepthCueDistance, Diagonal, FlatMode,
+    Interpolation, LightKind, NormalMatrix, PhongNormals, PixelCentre, PolygonMode, Projection,
+    RenderOptions, Scene, Shading, Specular, SpecularGate, TwoSided,
 };
 
 /// A named variation of the conventions, each relative to what the scene asks for (a toggle).
@@ -30,28 +30,38 @@ pub enum Variation {
     Encoding,
     /// The image stored bottom row first.
     RowOrder,
-    /// The ambient term without the object colour, I_a k_a instead of I_a k_a O_d. Emulated in
-    /// the scene's data: k_a / O_d per channel in every material (exact where O_d > 0).
+    /// The ambient term without the object colour, I_a k_a instead of I_a k_a O_d, or the
+    /// reverse ([`AmbientTerm`]).
     AmbientWithoutOd,
-    /// Vertex normals transformed by the model matrix M instead of its inverse transpose.
-    /// Emulated in the scene's data: object-space normals Mᵀ M n, which the normal matrix
-    /// takes to M n (each mesh drawn by one instance).
+    /// Vertex normals transformed by the model matrix M instead of its inverse transpose, or
+    /// the reverse ([`NormalMatrix`]).
     ModelMatrixNormals,
-    /// Quads split along the other diagonal (v1–v3 instead of v0–v2). Emulated in the scene's
-    /// data: each quad's corners listed from its second one.
+    /// Quads split along the other diagonal (v1–v3 instead of v0–v2), or the reverse
+    /// ([`Diagonal`]).
     OtherDiagonal,
-    /// Pixel (x, y) sampled at (x, y) instead of its centre (x + ½, y + ½): the image is the
-    /// scene shifted by half a pixel. Verified with the candidates at (x, y).
+    /// Pixel (x, y) sampled at (x, y) instead of its centre (x + ½, y + ½), or the reverse
+    /// ([`PixelCentre`]).
     PixelCentres,
     /// Flat colour from each triangle's last vertex (OpenGL's `GL_FLAT` provoking vertex)
-    /// instead of the polygon's centroid and facet normal. Verified by evaluating the flat
-    /// candidates so.
+    /// instead of the polygon's centroid and facet normal ([`FlatMode::ProvokingVertex`]), or
+    /// the reverse (per polygon).
     ProvokingVertex,
+    /// Phong shading's interpolated normals used without renormalising, or the reverse
+    /// ([`PhongNormals`]).
+    UnnormalizedNormals,
+    /// The specular term added where N·L ≤ 0 too, or the reverse ([`SpecularGate`]).
+    SpecularUnlit,
+    /// The depth cue on the radial distance instead of the eye depth, or the reverse
+    /// ([`DepthCueDistance`]).
+    RadialDepthCue,
+    /// Two-sided lighting (back faces lit with the flipped normal), or the reverse
+    /// ([`TwoSided`]).
+    TwoSidedLighting,
 }
 
 impl Variation {
     /// Every variation, in the order they are tried.
-    pub const ALL: [Variation; 13] = [
+    pub const ALL: [Variation; 17] = [
         Variation::Interpolation,
         Variation::Specular,
         Variation::AttenuationClamp,
@@ -65,6 +75,10 @@ impl Variation {
         Variation::OtherDiagonal,
         Variation::PixelCentres,
         Variation::ProvokingVertex,
+        Variation::UnnormalizedNormals,
+        Variation::SpecularUnlit,
+        Variation::RadialDepthCue,
+        Variation::TwoSidedLighting,
     ];
 
     /// Whether the variation can change anything in this scene and image.
@@ -78,10 +92,13 @@ impl Variation {
                 matches!(scene.camera.projection, Projection::Perspective { .. })
                     && o.shading != Shading::Flat
             }
-            Variation::Specular => {
+            Variation::Specular | Variation::SpecularUnlit => {
                 !scene.lighting.lights.is_empty()
                     && scene.materials.iter().any(|m| m.ks.max_element() > 0.0)
             }
+            Variation::UnnormalizedNormals => o.shading == Shading::Phong,
+            Variation::RadialDepthCue => scene.lighting.depth_cue.is_some(),
+            Variation::TwoSidedLighting => !scene.lighting.lights.is_empty(),
             Variation::AttenuationClamp => scene.lighting.lights.iter().any(|l| {
                 matches!(l.kind, LightKind::Point { .. }) && l.attenuation.c != [1.0, 0.0, 0.0]
             }),
@@ -93,21 +110,15 @@ impl Variation {
             Variation::AmbientWithoutOd => {
                 scene.lighting.ambient.max_element() > 0.0
                     && scene.materials.iter().any(|m| m.od != Vec3::ONE)
-                    && scene
-                        .materials
-                        .iter()
-                        .all(|m| (0..3).all(|c| m.od[c] > 0.0 || m.ka[c] == 0.0))
             }
             Variation::ModelMatrixNormals => {
-                o.shading != Shading::Flat && model_normals(scene).is_some()
+                (o.shading != Shading::Flat || o.flat == FlatMode::ProvokingVertex) && skewed(scene)
             }
             Variation::PixelCentres => true,
-            Variation::ProvokingVertex => {
-                o.shading == Shading::Flat && o.polygon_mode == PolygonMode::Triangulate
-            }
+            Variation::ProvokingVertex => o.shading == Shading::Flat,
             Variation::OtherDiagonal => {
                 o.polygon_mode == PolygonMode::Triangulate
-                    && (o.shading != Shading::Flat || o.flat == FlatMode::Triangle)
+                    && (o.shading != Shading::Flat || o.flat != FlatMode::Polygon)
                     && scene
                         .meshes
                         .iter()
@@ -148,7 +159,13 @@ impl Variation {
             Variation::FlatPerTriangle => {
                 o.flat = match o.flat {
                     FlatMode::Polygon => FlatMode::Triangle,
-                    FlatMode::Triangle => FlatMode::Polygon,
+                    FlatMode::Triangle | FlatMode::ProvokingVertex => FlatMode::Polygon,
+                }
+            }
+            Variation::ProvokingVertex => {
+                o.flat = match o.flat {
+                    FlatMode::ProvokingVertex => FlatMode::Polygon,
+                    FlatMode::Polygon | FlatMode::Triangle => FlatMode::ProvokingVertex,
                 }
             }
             Variation::ScanlinePolygons => {
@@ -161,33 +178,51 @@ impl Variation {
             Variation::Encoding => *image = image.other_encoding(),
             Variation::RowOrder => *image = image.flipped(),
             Variation::AmbientWithoutOd => {
-                for m in &mut scene.materials {
-                    for c in 0..3 {
-                        if m.od[c] > 0.0 {
-                            m.ka[c] /= m.od[c];
-                        }
-                    }
+                o.rules.ambient = match o.rules.ambient {
+                    AmbientTerm::WithObjectColor => AmbientTerm::WithoutObjectColor,
+                    AmbientTerm::WithoutObjectColor => AmbientTerm::WithObjectColor,
                 }
             }
             Variation::ModelMatrixNormals => {
-                if let Some(normals) = model_normals(scene) {
-                    for (mesh, n) in scene.meshes.iter_mut().zip(normals) {
-                        if let Some(n) = n {
-                            mesh.normals = n;
-                        }
-                    }
+                o.normal_matrix = match o.normal_matrix {
+                    NormalMatrix::InverseTranspose => NormalMatrix::ModelMatrix,
+                    NormalMatrix::ModelMatrix => NormalMatrix::InverseTranspose,
                 }
             }
-            // Not a change of the scene: `score` samples at the pixels' corners instead.
-            Variation::PixelCentres | Variation::ProvokingVertex => {}
+            Variation::PixelCentres => {
+                o.pixel_centre = match o.pixel_centre {
+                    PixelCentre::Half => PixelCentre::Integer,
+                    PixelCentre::Integer => PixelCentre::Half,
+                }
+            }
             Variation::OtherDiagonal => {
-                for mesh in &mut scene.meshes {
-                    for f in 0..mesh.face_count() {
-                        let (a, b) = (mesh.offsets[f] as usize, mesh.offsets[f + 1] as usize);
-                        if b - a == 4 {
-                            mesh.indices[a..b].rotate_left(1);
-                        }
-                    }
+                o.diagonal = match o.diagonal {
+                    Diagonal::First => Diagonal::Second,
+                    Diagonal::Second => Diagonal::First,
+                }
+            }
+            Variation::UnnormalizedNormals => {
+                o.phong_normals = match o.phong_normals {
+                    PhongNormals::Renormalized => PhongNormals::Unnormalized,
+                    PhongNormals::Unnormalized => PhongNormals::Renormalized,
+                }
+            }
+            Variation::SpecularUnlit => {
+                o.rules.specular_gate = match o.rules.specular_gate {
+                    SpecularGate::LitOnly => SpecularGate::Always,
+                    SpecularGate::Always => SpecularGate::LitOnly,
+                }
+            }
+            Variation::RadialDepthCue => {
+                o.rules.depth_cue_distance = match o.rules.depth_cue_distance {
+                    DepthCueDistance::EyeDepth => DepthCueDistance::Radial,
+                    DepthCueDistance::Radial => DepthCueDistance::EyeDepth,
+                }
+            }
+            Variation::TwoSidedLighting => {
+                o.two_sided = match o.two_sided {
+                    TwoSided::Off => TwoSided::On,
+                    TwoSided::On => TwoSided::Off,
                 }
             }
         }
@@ -222,7 +257,7 @@ impl Variation {
             },
             Variation::FlatPerTriangle => match o.flat {
                 FlatMode::Polygon => "flat shading per triangle",
-                FlatMode::Triangle => "flat shading per polygon",
+                FlatMode::Triangle | FlatMode::ProvokingVertex => "flat shading per polygon",
             },
             Variation::ScanlinePolygons => match o.polygon_mode {
                 PolygonMode::Triangulate => "scanline polygons",
@@ -230,11 +265,44 @@ impl Variation {
             },
             Variation::Encoding => "other 8-bit encoding (sRGB vs linear)",
             Variation::RowOrder => "bottom row first",
-            Variation::AmbientWithoutOd => "ambient without the object colour",
-            Variation::ModelMatrixNormals => "normals by the model matrix",
-            Variation::OtherDiagonal => "quads split along the other diagonal",
-            Variation::PixelCentres => "pixel centres at integer coordinates",
-            Variation::ProvokingVertex => "flat colour from the last vertex (GL_FLAT)",
+            Variation::AmbientWithoutOd => match o.rules.ambient {
+                AmbientTerm::WithObjectColor => "ambient without the object colour",
+                AmbientTerm::WithoutObjectColor => "ambient with the object colour",
+            },
+            Variation::ModelMatrixNormals => match o.normal_matrix {
+                NormalMatrix::InverseTranspose => "normals by the model matrix",
+                NormalMatrix::ModelMatrix => "normals by the inverse transpose",
+            },
+            Variation::OtherDiagonal => match o.diagonal {
+                Diagonal::First => "quads split along the other diagonal",
+                Diagonal::Second => "quads split along the first diagonal",
+            },
+            Variation::PixelCentres => match o.pixel_centre {
+                PixelCentre::Half => "pixel centres at integer coordinates",
+                PixelCentre::Integer => "pixel centres at half-integer coordinates",
+            },
+            Variation::ProvokingVertex => match o.flat {
+                FlatMode::ProvokingVertex => "flat colour from the centroid",
+                FlatMode::Polygon | FlatMode::Triangle => {
+                    "flat colour from the last vertex (GL_FLAT)"
+                }
+            },
+            Variation::UnnormalizedNormals => match o.phong_normals {
+                PhongNormals::Renormalized => "interpolated normals not renormalised",
+                PhongNormals::Unnormalized => "interpolated normals renormalised",
+            },
+            Variation::SpecularUnlit => match o.rules.specular_gate {
+                SpecularGate::LitOnly => "specular where N·L ≤ 0",
+                SpecularGate::Always => "no specular where N·L ≤ 0",
+            },
+            Variation::RadialDepthCue => match o.rules.depth_cue_distance {
+                DepthCueDistance::EyeDepth => "depth cue on the radial distance",
+                DepthCueDistance::Radial => "depth cue on the eye depth",
+            },
+            Variation::TwoSidedLighting => match o.two_sided {
+                TwoSided::Off => "two-sided lighting",
+                TwoSided::On => "one-sided lighting",
+            },
         }
     }
 
@@ -296,24 +364,79 @@ impl Variation {
                  where linear is expected (or the reverse); check the --encoding flag or your \
                  writer's gamma."
             }
-            (Variation::AmbientWithoutOd, _) => {
+            (Variation::AmbientWithoutOd, "ambient without the object colour") => {
                 "Your ambient term is I_a k_a: it leaves out the object colour O_d, so shadows \
                  come out grey instead of a dark shade of the object's colour; use I_a k_a O_d."
+            }
+            (Variation::AmbientWithoutOd, _) => {
+                "Your ambient term multiplies by the object colour O_d where the scene asks for \
+                 I_a k_a alone."
+            }
+            (Variation::ModelMatrixNormals, "normals by the inverse transpose") => {
+                "Your renderer transforms normals with the inverse transpose of the model \
+                 matrix where the scene asks for the model matrix itself."
+            }
+            (Variation::UnnormalizedNormals, "interpolated normals not renormalised") => {
+                "Your Phong shading uses the interpolated normal as it is: between two vertex \
+                 normals it is shorter than 1, so the middle of every triangle comes out too \
+                 dark and highlights too dim; normalise it at every pixel."
+            }
+            (Variation::UnnormalizedNormals, _) => {
+                "Your Phong shading renormalises the interpolated normal where the scene asks \
+                 for it as interpolated."
+            }
+            (Variation::SpecularUnlit, "specular where N·L ≤ 0") => {
+                "Your renderer adds the specular term on the side turned away from the light \
+                 (N·L ≤ 0), where a mirror direction still points at the viewer: highlights \
+                 appear on unlit surfaces; add k_s (R·V)^n only where N·L > 0."
+            }
+            (Variation::SpecularUnlit, _) => {
+                "Your renderer drops the specular term where N·L ≤ 0; the scene asks for it \
+                 everywhere."
+            }
+            (Variation::RadialDepthCue, "depth cue on the radial distance") => {
+                "Your depth cue is a function of the distance from the eye, |p − eye|; the model \
+                 uses the eye-space depth along the view axis, so your image fades too early \
+                 towards its edges."
+            }
+            (Variation::RadialDepthCue, _) => {
+                "Your depth cue uses the eye-space depth where the scene asks for the radial \
+                 distance from the eye."
+            }
+            (Variation::TwoSidedLighting, "two-sided lighting") => {
+                "Your renderer lights back faces with the flipped normal (two-sided lighting, \
+                 GL_LIGHT_MODEL_TWO_SIDE); the scene lights every face with its own normal, so \
+                 the inside of an open surface is lit as its outside."
+            }
+            (Variation::TwoSidedLighting, _) => {
+                "Your renderer lights back faces with their own normals where the scene asks \
+                 for two-sided lighting (the flipped normal on back faces)."
             }
             (Variation::ModelMatrixNormals, _) => {
                 "Your renderer transforms normals with the model matrix; under a non-uniform \
                  scale they are then no longer perpendicular to the surface. Use the inverse \
                  transpose of its upper 3×3 (the normal matrix) and renormalise."
             }
+            (Variation::OtherDiagonal, "quads split along the first diagonal") => {
+                "Your renderer splits quads along v0–v2 where the scene asks for v1–v3."
+            }
             (Variation::OtherDiagonal, _) => {
                 "Your renderer splits each quad along its other diagonal (v1–v3 instead of \
                  v0–v2): interpolated values differ inside the quad, the more so the less \
                  planar or the less evenly lit it is; fan polygons from their first vertex."
             }
+            (Variation::PixelCentres, "pixel centres at half-integer coordinates") => {
+                "Your renderer samples pixel centres at (x + 0.5, y + 0.5) where the scene asks \
+                 for (x, y)."
+            }
             (Variation::PixelCentres, _) => {
                 "Your renderer samples pixel (x, y) at (x, y), its corner, instead of its centre \
                  (x + 0.5, y + 0.5): the whole image is shifted by half a pixel; add 0.5 to \
                  both coordinates before testing coverage and interpolating."
+            }
+            (Variation::ProvokingVertex, "flat colour from the centroid") => {
+                "Your flat shading lights each polygon at its centroid with its facet normal; \
+                 the scene asks for GL_FLAT's colour of the last vertex."
             }
             (Variation::ProvokingVertex, _) => {
                 "Your flat shading takes each triangle's colour from its last vertex, as \
@@ -328,36 +451,26 @@ impl Variation {
     }
 }
 
-/// Object-space normals that the normal matrix takes to M n (`Mᵀ M n`), per mesh (`None` for a
-/// mesh no instance draws); `None` when no instance has a non-uniform scale or shear (the
-/// variation changes nothing) or a mesh is drawn by several instances (one set of normals cannot
-/// serve them all).
-fn model_normals(scene: &Scene) -> Option<Vec<Option<Vec<Vec3>>>> {
-    let instances = scene.graph.instances(MAX_INSTANCES_EMULATED).ok()?;
-    let mut out: Vec<Option<Vec<Vec3>>> = vec![None; scene.meshes.len()];
-    let mut skewed = false;
-    for inst in &instances {
-        if out[inst.mesh].is_some() {
-            return None;
-        }
+/// Whether some instance's transform is not a rotation times a uniform scale (where M n and
+/// the normal matrix agree after renormalising), so that normals by the model matrix differ.
+fn skewed(scene: &Scene) -> bool {
+    let Ok(instances) = scene.graph.instances(MAX_INSTANCES_CHECKED) else {
+        return true;
+    };
+    instances.iter().any(|inst| {
         let m = Mat3::from_mat4(inst.world_from_object);
         let mtm = m.transpose() * m;
         let s = mtm.x_axis.x.max(mtm.y_axis.y).max(mtm.z_axis.z);
         let iso = Mat3::from_diagonal(Vec3::splat(s));
-        skewed |= !(mtm - iso).abs_diff_eq(Mat3::ZERO, SCALE_REL_TOL * s);
-        let normals = vertex_normals(&scene.meshes[inst.mesh]);
-        out[inst.mesh] = Some(normals.iter().map(|&n| mtm * n).collect());
-    }
-    skewed.then_some(out)
+        !(mtm - iso).abs_diff_eq(Mat3::ZERO, SCALE_REL_TOL * s)
+    })
 }
 
-/// Instances expanded for [`Variation::ModelMatrixNormals`]: one set of normals per mesh is
-/// only exact when each mesh is drawn once, so larger graphs are not emulated.
-const MAX_INSTANCES_EMULATED: usize = 4096;
+/// Instances looked at by [`skewed`]; a larger graph is assumed to have a skewed one.
+const MAX_INSTANCES_CHECKED: usize = 1 << 20;
 
 /// Relative difference of MᵀM from a multiple of the identity below which a transform counts as
-/// a uniform scale (where M n and the normal matrix agree after renormalising): f32 products of
-/// a rotation are ~1e-7 off.
+/// a uniform scale: f32 products of a rotation are ~1e-7 off.
 const SCALE_REL_TOL: f32 = 1e-4;
 
 /// How well one variation (or a pair) explains the failing pixels.
@@ -416,15 +529,7 @@ fn score(
     for v in &vars {
         v.apply(&mut s, &mut o, &mut img);
     }
-    let centre = if vars.contains(&Variation::PixelCentres) {
-        0.0
-    } else {
-        0.5
-    };
-    let mut r = Reference::with_pixel_centre(&s, &o, centre)?;
-    if vars.contains(&Variation::ProvokingVertex) {
-        r.use_provoking_vertex();
-    }
+    let r = Reference::new(&s, &o)?;
     let mut ex = excess(&r.bounds(p), &img, p);
     if vars.contains(&Variation::RowOrder) {
         // Back to the image's own rows, so pixel i is the same pixel as in `base`.

@@ -5,10 +5,12 @@
 
 use super::vertex::Pool;
 use super::{
-    FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading, in_parts, join,
+    Diagonal, FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading, TwoSided,
+    in_parts, join,
 };
 use crate::illum::unit_normal;
 use crate::scene::{Instance, Scene};
+use crate::vertex::shade_seen_with;
 use glam::Vec3;
 
 /// The primitives of a range of faces, with the end of each one's vertex list in `verts`.
@@ -71,26 +73,38 @@ pub(super) fn assemble(
                 let flat_shading = opts.shading == Shading::Flat;
                 let evaluate = |facet: Vec3, at: Vec3| {
                     if flat_shading {
-                        light.shade(mat, at, facet, cam.to_viewer(at), cam.eye_depth(at))
+                        shade_seen_with(light, &opts.rules, cam, mat, at, facet)
                     } else {
                         Vec3::ZERO
                     }
                 };
+                // Which side the eye sees (docs/model.md §2), only under two-sided lighting.
+                let two_sided = opts.two_sided == TwoSided::On;
+                let back = |corners: &[u32]| two_sided && is_back_facing(cam, corners, world);
+                let provoking = opts.flat == FlatMode::ProvokingVertex;
                 let scanline = face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline;
                 // One evaluation for the whole source polygon (docs/model.md §2): a scanline
                 // polygon always, a triangulated one unless per-triangle flat shading is asked.
                 // A triangle's own evaluation is the same thing, so it takes the per-triangle
                 // path.
-                let polygon_flat = if face.len() > 3 && (scanline || opts.flat == FlatMode::Polygon)
-                {
-                    let Some(facet) = unit_normal(inst.normal_matrix * obj_n) else {
-                        continue;
+                // Under two-sided lighting a back face is evaluated with its normals negated;
+                // the polygon's side is its first fan triangle's (planar convex polygons have
+                // one), each triangle's own otherwise.
+                let polygon_back = back(face);
+                let polygon_flat =
+                    if face.len() > 3 && !provoking && (scanline || opts.flat == FlatMode::Polygon)
+                    {
+                        let Some(facet) = unit_normal(inst.normal_matrix * obj_n) else {
+                            continue;
+                        };
+                        let lit = if polygon_back { -facet } else { facet };
+                        Some((facet, evaluate(lit, area_centroid(face, facet, world))))
+                    } else {
+                        None
                     };
-                    Some((facet, evaluate(facet, area_centroid(face, facet, world))))
-                } else {
-                    None
-                };
                 let mut push = |corners: &[u32], polygon: bool| -> bool {
+                    let back_facing = if polygon { polygon_back } else { back(corners) };
+                    let sign = if back_facing { -1.0 } else { 1.0 };
                     let (facet, flat) = match polygon_flat {
                         Some(pf) => pf,
                         None => {
@@ -99,9 +113,18 @@ pub(super) fn assemble(
                             let Some(facet) = unit_normal(inst.normal_matrix * n_obj) else {
                                 return false;
                             };
-                            let centroid = corners.iter().map(|&c| world(c)).sum::<Vec3>()
-                                / corners.len() as f32;
-                            (facet, evaluate(facet, centroid))
+                            let flat = if provoking {
+                                // GL_FLAT: the provoking vertex's colour, with its own normal
+                                // (the last vertex of a triangle, the first of a polygon).
+                                let c = if polygon { corners[0] } else { corners[2] };
+                                let n = pool.normal[(b + c) as usize];
+                                evaluate(sign * n, world(c))
+                            } else {
+                                let centroid = corners.iter().map(|&c| world(c)).sum::<Vec3>()
+                                    / corners.len() as f32;
+                                evaluate(sign * facet, centroid)
+                            };
+                            (facet, flat)
                         }
                     };
                     part.prims.push(Primitive {
@@ -111,6 +134,7 @@ pub(super) fn assemble(
                         polygon,
                         flat_color: flat,
                         facet_normal: facet,
+                        back_facing,
                     });
                     part.verts.extend(corners.iter().map(|&c| b + c));
                     part.ends.push(part.verts.len());
@@ -135,8 +159,15 @@ pub(super) fn assemble(
                             triangle(t.map(|k| face[k as usize]));
                         }
                     } else {
+                        // The fan from the first corner, or from the second (the other
+                        // diagonal of a quad).
+                        let s = match opts.diagonal {
+                            Diagonal::First => 0,
+                            Diagonal::Second => 1 % face.len(),
+                        };
+                        let at = |k: usize| face[(s + k) % face.len()];
                         for k in 1..face.len() - 1 {
-                            triangle([face[0], face[k], face[k + 1]]);
+                            triangle([at(0), at(k), at(k + 1)]);
                         }
                     }
                 }
@@ -180,5 +211,27 @@ fn area_centroid(face: &[u32], n: Vec3, world: impl Fn(u32) -> Vec3) -> Vec3 {
         o + sum / (3.0 * area)
     } else {
         face.iter().map(|&c| world(c)).sum::<Vec3>() / face.len() as f32
+    }
+}
+
+/// Whether the polygon (or triangle) with world corners `corners` (by `world`) shows its back to
+/// `cam`: its winding normal (the fan's summed cross products) points away from the eye, i.e. it
+/// is clockwise on screen, as GL decides facing with its default `glFrontFace(GL_CCW)`. The eye
+/// lies on one side of the polygon's plane, so one test holds for all of it, parts behind the
+/// eye included.
+pub(crate) fn is_back_facing(
+    cam: &crate::Camera,
+    corners: &[u32],
+    world: impl Fn(u32) -> Vec3,
+) -> bool {
+    let o = world(corners[0]);
+    let mut n = Vec3::ZERO;
+    for k in 1..corners.len() - 1 {
+        n += (world(corners[k]) - o).cross(world(corners[k + 1]) - o);
+    }
+    if cam.is_orthographic() {
+        n.dot(cam.forward()) > 0.0
+    } else {
+        n.dot(o - cam.eye) > 0.0
     }
 }

@@ -46,6 +46,9 @@ pub struct Primitive {
     pub flat_color: Vec3,
     /// Unit world-space facet normal.
     pub facet_normal: Vec3,
+    /// Whether it is lit as a back face: under [`TwoSided::On`], its winding normal points
+    /// away from the eye (clockwise on screen); always `false` under [`TwoSided::Off`].
+    pub back_facing: bool,
 }
 
 /// Counters of a render.
@@ -163,8 +166,7 @@ impl Renderer {
         })?;
         let (instances, triangles) = expand(scene, opts)?;
         let cam = &scene.camera;
-        let clip_from_world =
-            cam.clip_from_view(width as f32 / height as f32) * cam.view_from_world();
+        let clip_from_world = opts.pixel_centre.clip_from_world(cam, width, height);
         let threads = opts.threads.clamp(1, 64);
         let (pool, base) = vertex::vertex_stage(scene, opts, &instances, clip_from_world, threads);
         // A new table (not `out`'s): on error `out` must stay as it was.
@@ -203,7 +205,6 @@ impl Renderer {
             polys: &set.polys,
             bin_start: &bins.start,
             bin_items: &bins.items,
-            light: &scene.lighting,
             cam,
             isa,
             forward: cam.forward(),
@@ -211,6 +212,11 @@ impl Renderer {
             interp: opts.interpolation,
             shading: opts.shading,
             kernel: opts.kernel,
+            model: crate::shade::Model {
+                lighting: &scene.lighting,
+                rules: opts.rules,
+                normals: opts.phong_normals,
+            },
         };
         prims.stats.fragments = tile::draw_tiles(&frame, &mut out.fb, threads, scene.background);
         out.primitives = prims.prims;

@@ -41,6 +41,86 @@ pub enum FlatMode {
     /// quad lit by a near light shows its diagonal. Scanline polygons have no triangles and
     /// keep one colour.
     Triangle,
+    /// OpenGL's `GL_FLAT`: each triangle takes the colour of its provoking (last) vertex, the
+    /// model there with that vertex's own normal, unclamped. A scanline polygon (GL's
+    /// `GL_POLYGON`) takes its first vertex's.
+    ProvokingVertex,
+}
+
+/// How vertex normals are taken to world space (docs/model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NormalMatrix {
+    /// The inverse transpose of the model matrix's upper 3×3, so normals stay perpendicular to
+    /// the surface under any linear map. The default.
+    #[default]
+    InverseTranspose,
+    /// The model matrix itself (right only for rotations and uniform scales).
+    ModelMatrix,
+}
+
+/// What Phong shading does with the interpolated normal (docs/model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PhongNormals {
+    /// Renormalised at every pixel. The default.
+    #[default]
+    Renormalized,
+    /// Used as interpolated, shorter than 1 inside a primitive (a shader without `normalize`).
+    Unnormalized,
+}
+
+/// Whether back faces are lit with the flipped normal (docs/model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TwoSided {
+    /// One-sided: every primitive is lit with its own normals, so a back face seen from the
+    /// viewer's side is lit as the other side would be. The default.
+    #[default]
+    Off,
+    /// Two-sided (GL's `GL_LIGHT_MODEL_TWO_SIDE`): a primitive whose screen winding is
+    /// clockwise (its winding normal pointing away from the eye) is lit with every normal
+    /// negated.
+    On,
+}
+
+/// Where pixel (x, y) is sampled (docs/model.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PixelCentre {
+    /// At its centre (x + ½, y + ½), as GL does. The default.
+    #[default]
+    Half,
+    /// At its corner (x, y): the image of the scene shifted by half a pixel right and down.
+    Integer,
+}
+
+impl PixelCentre {
+    /// The clip-from-world matrix of `cam` for a `width × height` image sampled so: the camera's
+    /// own for [`PixelCentre::Half`]; for [`PixelCentre::Integer`] followed by a shift of +½ px
+    /// in x and y (x_ndc + 1/W, y_ndc − 1/H, times w), which makes the centre sample see what a
+    /// corner sample sees.
+    pub fn clip_from_world(self, cam: &crate::Camera, width: u32, height: u32) -> glam::Mat4 {
+        let m = cam.clip_from_view(width as f32 / height as f32) * cam.view_from_world();
+        match self {
+            PixelCentre::Half => m,
+            PixelCentre::Integer => {
+                let shift = glam::Mat4::from_cols(
+                    glam::Vec4::X,
+                    glam::Vec4::Y,
+                    glam::Vec4::Z,
+                    glam::Vec4::new(1.0 / width as f32, -1.0 / height as f32, 0.0, 1.0),
+                );
+                shift * m
+            }
+        }
+    }
+}
+
+/// Along which diagonal a convex quad is split (docs/model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Diagonal {
+    /// The fan from the first vertex: v0–v2 for a quad. The default.
+    #[default]
+    First,
+    /// The fan from the second vertex: v1–v3 for a quad (every convex polygon fanned from v1).
+    Second,
 }
 
 /// Whether Gouraud vertex colours are clamped to [0, 1] before interpolation.
@@ -94,6 +174,18 @@ pub struct RenderOptions {
     pub flat: FlatMode,
     /// Gouraud vertex colour clamping.
     pub clamp_vertex_colors: ClampVertexColors,
+    /// How normals reach world space.
+    pub normal_matrix: NormalMatrix,
+    /// Whether Phong shading renormalises the interpolated normal.
+    pub phong_normals: PhongNormals,
+    /// Whether back faces are lit with the flipped normal.
+    pub two_sided: TwoSided,
+    /// Where pixels are sampled.
+    pub pixel_centre: PixelCentre,
+    /// Which diagonal convex polygons are fanned along.
+    pub diagonal: Diagonal,
+    /// The model's conventions (ambient term, specular gate, depth-cue distance).
+    pub rules: crate::illum::ModelRules,
     /// Worker threads (1 or more); the output does not depend on it.
     pub threads: usize,
     /// Cap on width × height.
@@ -119,6 +211,12 @@ impl RenderOptions {
         polygon_mode: PolygonMode::Triangulate,
         flat: FlatMode::Polygon,
         clamp_vertex_colors: ClampVertexColors::Clamp,
+        normal_matrix: NormalMatrix::InverseTranspose,
+        phong_normals: PhongNormals::Renormalized,
+        two_sided: TwoSided::Off,
+        pixel_centre: PixelCentre::Half,
+        diagonal: Diagonal::First,
+        rules: crate::illum::ModelRules::DEFAULT,
         threads: 1,
         max_pixels: DEFAULT_MAX_PIXELS,
         max_instances: DEFAULT_MAX_INSTANCES,

@@ -88,7 +88,7 @@ impl PhongBatch {
     #[inline(always)]
     fn flush(
         &mut self,
-        light: &crate::Lighting,
+        model: crate::shade::Model<'_>,
         cam: &crate::Camera,
         kernel: PhongKernel,
         isa: Isa,
@@ -106,7 +106,7 @@ impl PhongBatch {
                 let [r, g, b] = &mut self.out;
                 crate::shade::shade_isa(
                     isa,
-                    light,
+                    model,
                     &m,
                     crate::shade::Viewer::of(cam),
                     crate::shade::GBuf {
@@ -122,8 +122,16 @@ impl PhongBatch {
             PhongKernel::Scalar => {
                 for k in 0..n {
                     let p = Vec3::new(c[0][k], c[1][k], c[2][k]);
-                    let nn = unit_normal(Vec3::new(c[3][k], c[4][k], c[5][k])).unwrap_or(Vec3::Z);
-                    let v = light.shade(&m, p, nn, cam.to_viewer(p), cam.eye_depth(p));
+                    let n = Vec3::new(c[3][k], c[4][k], c[5][k]);
+                    let nn = crate::vertex::phong_normal(n, Vec3::Z, model.normals);
+                    let v = crate::vertex::shade_seen_with(
+                        model.lighting,
+                        &model.rules,
+                        cam,
+                        &m,
+                        p,
+                        nn,
+                    );
                     (self.out[0][k], self.out[1][k], self.out[2][k]) = (v.x, v.y, v.z);
                 }
             }
@@ -167,7 +175,6 @@ pub(super) struct Frame<'a> {
     /// Bin of tile t: `bin_items[bin_start[t]..bin_start[t + 1]]`, in primitive order.
     pub(super) bin_start: &'a [u32],
     pub(super) bin_items: &'a [u32],
-    pub(super) light: &'a crate::Lighting,
     pub(super) cam: &'a crate::Camera,
     pub(super) isa: Isa,
     pub(super) forward: Vec3,
@@ -175,6 +182,8 @@ pub(super) struct Frame<'a> {
     pub(super) interp: Interpolation,
     pub(super) shading: Shading,
     pub(super) kernel: PhongKernel,
+    /// The lighting under the render's conventions, as the Phong kernel takes it.
+    pub(super) model: crate::shade::Model<'a>,
 }
 
 /// The framebuffer rows of one tile, and its fragment count once drawn.
@@ -513,14 +522,16 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
                 }
                 match f.shading {
                     Shading::Flat => put(tile.color, tile.rgb8, k, pr.flat_color),
-                    Shading::Gouraud => put(
-                        tile.color,
-                        tile.rgb8,
-                        k,
-                        lerp4(v.weights, v.verts.map(|q| pool.color[q as usize])),
-                    ),
+                    Shading::Gouraud => {
+                        let colors = vertex_colors(pool, pr);
+                        let c = lerp4(v.weights, v.verts.map(|q| colors[q as usize]));
+                        put(tile.color, tile.rgb8, k, c)
+                    }
                     Shading::Phong => {
                         let n = lerp4(v.weights, v.verts.map(|q| pool.normal[q as usize]));
+                        // A back face under two-sided lighting: every normal negated (exact, so
+                        // the same as interpolating the negated normals).
+                        let n = if pr.back_facing { -n } else { n };
                         phong_push(f, &mut scratch.batch, tile, pr, k, pw, n);
                     }
                 }
@@ -531,7 +542,7 @@ fn shade_tile(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) {
         j = end;
     }
     scratch.batch.flush(
-        f.light,
+        f.model,
         f.cam,
         f.kernel,
         f.isa,
@@ -569,11 +580,11 @@ fn phong_push(
     mut n: Vec3,
 ) {
     if unit_normal(n).is_none() {
-        n = pr.facet_normal;
+        n = facet_of(pr);
     }
     let material = &f.materials[f.instances[pr.instance as usize].material];
     if !batch.accepts(material) || batch.len >= PHONG_BATCH {
-        batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
+        batch.flush(f.model, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
         batch.material = Some(*material);
     }
     batch.push(k, pw, n);
@@ -632,7 +643,8 @@ fn shade_run(
     match f.shading {
         Shading::Flat => put_fill(tile.color, tile.rgb8, j, end, pr.flat_color),
         Shading::Gouraud => {
-            let c = vv.map(|q| pool.color[q]);
+            let colors = vertex_colors(pool, pr);
+            let c = vv.map(|q| colors[q]);
             if !tile.color.is_empty() {
                 for (t, col) in tile.color[j..end].iter_mut().enumerate() {
                     *col = lerp3([w0[t], w1[t], w2[t]], c);
@@ -651,12 +663,15 @@ fn shade_run(
         }
         Shading::Phong => {
             let nn = vv.map(|q| pool.normal[q]);
+            // A back face under two-sided lighting: the vertex normals negated once per run
+            // (exact), nothing per pixel.
+            let nn = if pr.back_facing { nn.map(|n| -n) } else { nn };
             let material = &f.materials[f.instances[pr.instance as usize].material];
             if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
-                batch.flush(f.light, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
+                batch.flush(f.model, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
                 batch.material = Some(*material);
             }
-            let facet = pr.facet_normal;
+            let facet = facet_of(pr);
             let [px, py, pz, nx, ny, nz] = batch.extend(j, n);
             for t in 0..n {
                 let wt = [w0[t], w1[t], w2[t]];
@@ -679,5 +694,27 @@ fn shade_run(
                 }
             }
         }
+    }
+}
+
+/// The Gouraud vertex colours primitive `pr` interpolates: the back colours for a back face
+/// under two-sided lighting ([`Primitive::back_facing`]), else the front ones.
+#[inline(always)]
+fn vertex_colors<'p>(pool: &'p Pool, pr: &Primitive) -> &'p [Vec3] {
+    if pr.back_facing {
+        &pool.back_color
+    } else {
+        &pool.color
+    }
+}
+
+/// The normal a Phong pixel of `pr` falls back to: its facet normal, negated for a back face
+/// under two-sided lighting.
+#[inline(always)]
+fn facet_of(pr: &Primitive) -> Vec3 {
+    if pr.back_facing {
+        -pr.facet_normal
+    } else {
+        pr.facet_normal
     }
 }

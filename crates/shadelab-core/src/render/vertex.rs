@@ -3,9 +3,9 @@
 //! pool for the frame. The per-vertex rules themselves are [`crate::vertex`]'s, which the
 //! analyzers call too.
 
-use super::{RenderOptions, Shading, in_parts, join};
+use super::{RenderOptions, Shading, TwoSided, in_parts, join};
 use crate::scene::{Instance, Scene};
-use crate::vertex::{fallback_normals, gouraud_color, world_normal, world_position};
+use crate::vertex::{fallback_normals, gouraud_color_with, world_normal_by, world_position};
 use glam::{Mat4, Vec3, Vec4};
 
 /// Transformed vertex data of all instances, indexed by pool vertex.
@@ -14,6 +14,9 @@ pub(super) struct Pool {
     pub(super) normal: Vec<Vec3>,
     pub(super) clip: Vec<Vec4>,
     pub(super) color: Vec<Vec3>,
+    /// Gouraud colours with the normal negated, for back faces under [`TwoSided::On`] (empty
+    /// otherwise).
+    pub(super) back_color: Vec<Vec3>,
     pub(super) scalar: Vec<f32>,
     pub(super) has_scalar: Vec<bool>,
 }
@@ -34,6 +37,7 @@ pub(super) fn vertex_stage(
         normal: Vec::new(),
         clip: Vec::new(),
         color: Vec::new(),
+        back_color: Vec::new(),
         scalar: Vec::new(),
         has_scalar: Vec::with_capacity(instances.len()),
     };
@@ -50,18 +54,20 @@ pub(super) fn vertex_stage(
         };
         pool.has_scalar.push(!mesh.scalars.is_empty());
         let gouraud = opts.shading == Shading::Gouraud;
+        let back = gouraud && opts.two_sided == TwoSided::On;
         let vertex_range = |range: std::ops::Range<usize>| {
             let mut part = Pool {
                 world: Vec::with_capacity(range.len()),
                 normal: Vec::with_capacity(range.len()),
                 clip: Vec::with_capacity(range.len()),
                 color: Vec::with_capacity(if gouraud { range.len() } else { 0 }),
+                back_color: Vec::with_capacity(if back { range.len() } else { 0 }),
                 scalar: Vec::with_capacity(range.len()),
                 has_scalar: Vec::new(),
             };
             for v in range {
                 let pw = world_position(inst, mesh.positions[v]);
-                let nw = world_normal(inst, normals[v]);
+                let nw = world_normal_by(inst, opts.normal_matrix, normals[v]);
                 part.world.push(pw);
                 part.normal.push(nw);
                 part.clip.push(clip_from_world * pw.extend(1.0));
@@ -69,8 +75,13 @@ pub(super) fn vertex_stage(
                     .push(mesh.scalars.get(v).copied().unwrap_or(f32::NAN));
                 if gouraud {
                     let clamp = opts.clamp_vertex_colors;
+                    let rules = &opts.rules;
                     part.color
-                        .push(gouraud_color(light, cam, mat, clamp, pw, nw));
+                        .push(gouraud_color_with(light, rules, cam, mat, clamp, pw, nw));
+                    if back {
+                        part.back_color
+                            .push(gouraud_color_with(light, rules, cam, mat, clamp, pw, -nw));
+                    }
                 }
             }
             part
@@ -80,6 +91,7 @@ pub(super) fn vertex_stage(
             join(&mut pool.normal, part.normal);
             join(&mut pool.clip, part.clip);
             join(&mut pool.color, part.color);
+            join(&mut pool.back_color, part.back_color);
             join(&mut pool.scalar, part.scalar);
         }
     }

@@ -13,8 +13,12 @@
 //! polynomials — skipped for chunks with no lane lit or above the specular floor (2^−24:
 //! `SPEC_FLOOR_LOG2`). See benches/README.md for the measured throughput.
 
+use crate::PhongNormals;
 use crate::arch::{Isa, SimdPath};
-use crate::illum::{AttenuationClamp, LightKind, Lighting, Material, Specular};
+use crate::illum::{
+    AttenuationClamp, DepthCueDistance, LightKind, Lighting, Material, ModelRules, Specular,
+    SpecularGate,
+};
 use glam::Vec3;
 
 mod lanes;
@@ -64,6 +68,28 @@ impl Viewer {
     }
 }
 
+/// The model the kernel evaluates: the scene's lighting under the render's conventions.
+#[derive(Clone, Copy, Debug)]
+pub struct Model<'a> {
+    /// Ambient light, lights, specular model and depth cue.
+    pub lighting: &'a Lighting,
+    /// Ambient term, specular gate and depth-cue distance.
+    pub rules: ModelRules,
+    /// Whether the interpolated normal is renormalised.
+    pub normals: PhongNormals,
+}
+
+impl<'a> Model<'a> {
+    /// `lighting` under the lecture's conventions ([`ModelRules::DEFAULT`], renormalised normals).
+    pub fn of(lighting: &'a Lighting) -> Self {
+        Self {
+            lighting,
+            rules: ModelRules::DEFAULT,
+            normals: PhongNormals::Renormalized,
+        }
+    }
+}
+
 /// What [`unit_nv`] needs of the viewer and the renderer.
 #[derive(Clone, Copy, Debug)]
 struct ChunkView {
@@ -75,11 +101,12 @@ struct ChunkView {
     fallback: [f32; 3],
 }
 
-/// N ← N/|N| where |N|² > [`MIN_LEN2`], else `view.fallback`; V ← `view.v_at_infinity` if
-/// given, else (eye − p)/|eye − p| (|eye − p|² clamped to at least [`MIN_LEN2`]). Exact square
-/// roots and divisions, as [`crate::illum::unit_normal`] computes them.
+/// N ← N/|N| where |N|² > [`MIN_LEN2`] (N unchanged when not `RENORM`), else
+/// `view.fallback`; V ← `view.v_at_infinity` if given, else (eye − p)/|eye − p| (|eye − p|²
+/// clamped to at least [`MIN_LEN2`]). Exact square roots and divisions, as
+/// [`crate::illum::unit_normal`] computes them.
 #[inline(always)]
-fn unit_nv(ch: &mut Chunk, view: ChunkView) {
+fn unit_nv<const RENORM: bool>(ch: &mut Chunk, view: ChunkView) {
     let (eye, fallback) = (view.eye, view.fallback);
     for i in 0..LANES {
         let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
@@ -99,7 +126,8 @@ fn unit_nv(ch: &mut Chunk, view: ChunkView) {
             }
         };
         for c in 0..3 {
-            ch.n[c][i] = if ok { n[c] * inv } else { fallback[c] };
+            let kept = if RENORM { n[c] * inv } else { n[c] };
+            ch.n[c][i] = if ok { kept } else { fallback[c] };
             ch.v[c][i] = v[c];
         }
     }
@@ -137,6 +165,8 @@ struct K {
     c: [f32; 3],
     /// Whether f_att is clamped to at most 1.
     clamp: bool,
+    /// Whether the specular term is added where N·L ≤ 0 too ([`SpecularGate::Always`]).
+    spec_always: bool,
     /// The light's intensity times the material's diffuse (k_d·O_d) and specular (k_s) colours.
     kd_i: [f32; 3],
     ks_i: [f32; 3],
@@ -157,6 +187,21 @@ pub fn shade(
         .unwrap_or_else(|| unreachable!("Widest always resolves"))
 }
 
+/// [`shade_on`] for `model` (the lighting under the render's conventions): the same bits as
+/// [`shade_on`] for [`Model::of`]`(lighting)`.
+pub fn shade_model_on(
+    path: SimdPath,
+    model: Model<'_>,
+    m: &Material,
+    viewer: Viewer,
+    g: GBuf<'_>,
+    fallback: Vec3,
+    out: Out<'_>,
+) -> Option<()> {
+    shade_isa(Isa::new(path)?, model, m, viewer, g, fallback, out);
+    Some(())
+}
+
 /// [`shade`] on the code path `path`; `None` (nothing shaded) where this CPU lacks it. Every
 /// path gives the same bits.
 pub fn shade_on(
@@ -168,14 +213,13 @@ pub fn shade_on(
     fallback: Vec3,
     out: Out<'_>,
 ) -> Option<()> {
-    shade_isa(Isa::new(path)?, lighting, m, viewer, g, fallback, out);
-    Some(())
+    shade_model_on(path, Model::of(lighting), m, viewer, g, fallback, out)
 }
 
 /// [`shade`] on a detected code path.
 pub(crate) fn shade_isa(
     isa: Isa,
-    lighting: &Lighting,
+    model: Model<'_>,
     m: &Material,
     viewer: Viewer,
     g: GBuf<'_>,
@@ -185,7 +229,7 @@ pub(crate) fn shade_isa(
     crate::arch::dispatch(
         isa,
         Job {
-            lighting,
+            model,
             m,
             viewer,
             g,
@@ -205,7 +249,7 @@ impl crate::arch::Multiversioned for Job<'_> {
 
 /// The arguments of [`shade`], passed as one value through the per-CPU dispatch.
 struct Job<'a> {
-    lighting: &'a Lighting,
+    model: Model<'a>,
     m: &'a Material,
     viewer: Viewer,
     g: GBuf<'a>,
@@ -266,12 +310,13 @@ fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chu
         cosine[i] = x;
         att[i] = a;
         // x > 0 as well: x^n is 0 for x ≤ 0 (this also drops NaN).
-        keep[i] = lit & (x >= s.x_cut) & (x > 0.0);
+        // (Or, under `SpecularGate::Always`, unlit too.)
+        keep[i] = (lit | k.spec_always) & (x >= s.x_cut) & (x > 0.0);
         // A non-finite attenuation must reach the colour (∞·0 = NaN) as in the scalar model.
         any_lit |= lit | !a.is_finite();
         any_spec |= keep[i];
     }
-    if !any_lit {
+    if !any_lit && !any_spec {
         return;
     }
     let spec = if any_spec {
@@ -293,13 +338,15 @@ fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chu
 #[inline(always)]
 fn shade_generic(job: Job<'_>) {
     let Job {
-        lighting,
+        model,
         m,
         viewer,
         g,
         fallback,
         out,
     } = job;
+    let lighting = model.lighting;
+    let spec_always = model.rules.specular_gate == SpecularGate::Always;
     let n_pix = g.p[0].len();
     let kd = m.kd * m.od;
     let lights: Vec<K> = lighting
@@ -320,12 +367,15 @@ fn shade_generic(job: Job<'_>) {
                 pos,
                 c,
                 clamp,
+                spec_always,
                 kd_i: (l.intensity * kd).to_array(),
                 ks_i: (l.intensity * m.ks).to_array(),
             }
         })
         .collect();
-    let ambient = (lighting.ambient * m.ka * m.od).to_array();
+    let ambient = model.rules.ambient_term(lighting.ambient, m).to_array();
+    let renorm = model.normals == PhongNormals::Renormalized;
+    let radial = model.rules.depth_cue_distance == DepthCueDistance::Radial;
     let surf = Surf {
         n: m.n,
         n_int: squaring_exponent(m.n),
@@ -359,8 +409,12 @@ fn shade_generic(job: Job<'_>) {
             v: [[0.0; LANES]; 3],
             c: ambient.map(|a| [a; LANES]),
         };
-        // Renormalise N; V toward the viewer.
-        unit_nv(&mut ch, view);
+        // Renormalise N (unless asked not to: decided per chunk); V toward the viewer.
+        if renorm {
+            unit_nv::<true>(&mut ch, view);
+        } else {
+            unit_nv::<false>(&mut ch, view);
+        }
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
             match (k.point, blinn) {
@@ -373,15 +427,27 @@ fn shade_generic(job: Job<'_>) {
         if let Some(dc) = dc {
             let inv_range = 1.0 / (dc.z_back - dc.z_front);
             let color = dc.color.to_array();
+            // The cue's distance: eye depth, or the radial distance (decided per chunk).
+            let mut z = [0.0f32; LANES];
+            let d = |i: usize| {
+                [
+                    ch.p[0][i] - viewer.eye.x,
+                    ch.p[1][i] - viewer.eye.y,
+                    ch.p[2][i] - viewer.eye.z,
+                ]
+            };
+            if radial {
+                for (i, z) in z.iter_mut().enumerate() {
+                    let d = d(i);
+                    *z = dot3(d, d).sqrt();
+                }
+            } else {
+                for (i, z) in z.iter_mut().enumerate() {
+                    *z = dot3(d(i), viewer.forward.to_array());
+                }
+            }
             for i in 0..LANES {
-                let z0 = dot3(
-                    [
-                        ch.p[0][i] - viewer.eye.x,
-                        ch.p[1][i] - viewer.eye.y,
-                        ch.p[2][i] - viewer.eye.z,
-                    ],
-                    viewer.forward.to_array(),
-                );
+                let z0 = z[i];
                 let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
                 let s0 = madd(t, dc.s_back - dc.s_front, dc.s_front);
                 for c in 0..3 {
@@ -431,7 +497,23 @@ mod prop {
             blinn in any::<bool>(),
             ortho in any::<bool>(),
             cue in any::<bool>(),
+            conventions in (any::<bool>(), any::<bool>(), any::<bool>(), any::<bool>()),
         ) {
+            let (unnormalized, always, radial, no_od) = conventions;
+            // Interpolated unit normals are at most 1 long: so are the unnormalised ones here.
+            let pts: Vec<(Vec3, Vec3)> = pts
+                .iter()
+                .map(|&(p, n)| (p, if unnormalized { n / n.length().max(1.0) } else { n }))
+                .collect();
+            let model = Model {
+                lighting: &Lighting::default(),
+                rules: ModelRules {
+                    ambient: if no_od { crate::AmbientTerm::WithoutObjectColor } else { crate::AmbientTerm::WithObjectColor },
+                    specular_gate: if always { SpecularGate::Always } else { SpecularGate::LitOnly },
+                    depth_cue_distance: if radial { DepthCueDistance::Radial } else { DepthCueDistance::EyeDepth },
+                },
+                normals: if unnormalized { PhongNormals::Unnormalized } else { PhongNormals::Renormalized },
+            };
             let lights: Vec<Light> = lights.iter().map(|&(p, i, point, c2, c3)| {
                 let i = i.abs();
                 if point {
@@ -452,10 +534,11 @@ mod prop {
             let fallback = Vec3::Z;
             let cols: [Vec<f32>; 6] = [0, 1, 2, 3, 4, 5].map(|k| pts.iter().map(|(p, nn)| if k < 3 { p[k] } else { nn[k - 3] }).collect());
             let (mut r, mut g, mut b) = (vec![0.0; pts.len()], vec![0.0; pts.len()], vec![0.0; pts.len()]);
-            shade(&lighting, &m, Viewer::of(&cam), GBuf { p: [&cols[0], &cols[1], &cols[2]], n: [&cols[3], &cols[4], &cols[5]] }, fallback, Out { c: [&mut r, &mut g, &mut b] });
+            let model = Model { lighting: &lighting, ..model };
+            shade_model_on(SimdPath::Widest, model, &m, Viewer::of(&cam), GBuf { p: [&cols[0], &cols[1], &cols[2]], n: [&cols[3], &cols[4], &cols[5]] }, fallback, Out { c: [&mut r, &mut g, &mut b] }).expect("widest");
             for (i, (p, nn)) in pts.iter().enumerate() {
-                let nn = crate::illum::unit_normal(*nn).unwrap_or(fallback);
-                let want = lighting.shade(&m, *p, nn, cam.to_viewer(*p), cam.eye_depth(*p));
+                let nn = crate::vertex::phong_normal(*nn, fallback, model.normals);
+                let want = crate::vertex::shade_seen_with(&lighting, &model.rules, &cam, &m, *p, nn);
                 let got = Vec3::new(r[i], g[i], b[i]);
                 prop_assert!((got - want).abs().max_element() <= KERNEL_TOLERANCE, "pixel {i}: {got} vs {want}");
             }
