@@ -27,11 +27,6 @@ impl From<EncodingArg> for Encoding {
     }
 }
 
-/// Full scale of the `--diff` heat map (8-bit steps beyond the allowed values): brighter up to
-/// here, the brightest colour beyond. Failing pixels start a quarter of the way up the scale,
-/// so that a pixel failing by a fraction of a step stands out from the passing ones.
-const DIFF_FULL_SCALE_STEPS: f32 = 16.0;
-
 pub const LONG_ABOUT: &str = "\
 Check whether IMAGE is a correct rendering of SCENE under shadelab's model, and if it is not, \
 say which convention your renderer followed instead.
@@ -187,17 +182,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let held = Deferred::begin();
     if let Some(p) = &a.diff {
-        let map: Vec<f32> = verdict
-            .excess
-            .iter()
-            .map(|&e| {
-                if e > 0.0 {
-                    0.25 + 0.75 * (e / DIFF_FULL_SCALE_STEPS).min(1.0)
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let map = verdict.error_map();
         shadelab_report::compare::write_flip_png(p, verdict.width, verdict.height, &map)?;
         note!("wrote {}", p.display());
     }

@@ -391,7 +391,27 @@ impl Verdict {
     pub fn correct(&self) -> bool {
         self.failing == 0
     }
+    /// The error map as the `--diff` heat map shows it, one value in `[0, 1]` per pixel: 0 where
+    /// the pixel passes; a failing pixel from ¼ (a fraction of a step over) up to 1 at
+    /// [`ERROR_MAP_FULL_SCALE_STEPS`] or more.
+    pub fn error_map(&self) -> Vec<f32> {
+        self.excess
+            .iter()
+            .map(|&e| {
+                if e > 0.0 {
+                    0.25 + 0.75 * (e / ERROR_MAP_FULL_SCALE_STEPS).min(1.0)
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
 }
+
+/// Full scale of the error map (8-bit steps beyond the allowed values): brighter up to here,
+/// the brightest colour beyond. Failing pixels start a quarter of the way up the scale, so that a
+/// pixel failing by a fraction of a step stands out from the passing ones.
+pub const ERROR_MAP_FULL_SCALE_STEPS: f32 = 16.0;
 
 /// How many failing pixels a verdict describes in detail.
 pub const WORST_PIXELS: usize = 10;

@@ -165,8 +165,6 @@ struct K {
     c: [f32; 3],
     /// Whether f_att is clamped to at most 1.
     clamp: bool,
-    /// Whether the specular term is added where N·L ≤ 0 too ([`SpecularGate::Always`]).
-    spec_always: bool,
     /// The light's intensity times the material's diffuse (k_d·O_d) and specular (k_s) colours.
     kd_i: [f32; 3],
     ks_i: [f32; 3],
@@ -272,9 +270,14 @@ struct Chunk {
 /// [`SPEC_FLOOR_LOG2`]). Both skips give the same bits as not skipping: an unlit lane with finite
 /// attenuation adds +0. Chunks are neighbouring pixels in a frame, so most chunks skip the power
 /// (highlights are small). `POINT` and `BLINN` pick the light kind and the specular model at
-/// compile time.
+/// compile time, and `ALWAYS` the specular gate ([`SpecularGate::Always`]: the specular term
+/// where N·L ≤ 0 too).
 #[inline(always)]
-fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chunk) {
+fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
+    k: &K,
+    s: Surf,
+    ch: &mut Chunk,
+) {
     let mut diffuse = [0.0f32; LANES];
     let mut cosine = [0.0f32; LANES];
     let mut att = [0.0f32; LANES];
@@ -311,12 +314,12 @@ fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chu
         att[i] = a;
         // x > 0 as well: x^n is 0 for x ≤ 0 (this also drops NaN).
         // (Or, under `SpecularGate::Always`, unlit too.)
-        keep[i] = (lit | k.spec_always) & (x >= s.x_cut) & (x > 0.0);
+        keep[i] = (lit | ALWAYS) & (x >= s.x_cut) & (x > 0.0);
         // A non-finite attenuation must reach the colour (∞·0 = NaN) as in the scalar model.
         any_lit |= lit | !a.is_finite();
         any_spec |= keep[i];
     }
-    if !any_lit && !any_spec {
+    if !any_lit && !(ALWAYS && any_spec) {
         return;
     }
     let spec = if any_spec {
@@ -329,6 +332,35 @@ fn light_pass<const POINT: bool, const BLINN: bool>(k: &K, s: Surf, ch: &mut Chu
         let (ad, as_) = (att[i] * diffuse[i], att[i] * spec[i]);
         for c in 0..3 {
             ch.c[c][i] = madd(ad, k.kd_i[c], madd(as_, k.ks_i[c], ch.c[c][i]));
+        }
+    }
+}
+
+/// Depth cueing of a chunk: `s0` from the eye depth `(p − eye)·forward`, or from the radial
+/// distance `|p − eye|` when `RADIAL`, then `I' = s0 (I − I_dc) + I_dc` per channel.
+#[inline(always)]
+fn depth_cue_pass<const RADIAL: bool>(
+    ch: &mut Chunk,
+    dc: crate::illum::DepthCue,
+    inv_range: f32,
+    color: [f32; 3],
+    viewer: Viewer,
+) {
+    for i in 0..LANES {
+        let d = [
+            ch.p[0][i] - viewer.eye.x,
+            ch.p[1][i] - viewer.eye.y,
+            ch.p[2][i] - viewer.eye.z,
+        ];
+        let z0 = if RADIAL {
+            dot3(d, d).sqrt()
+        } else {
+            dot3(d, viewer.forward.to_array())
+        };
+        let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
+        let s0 = madd(t, dc.s_back - dc.s_front, dc.s_front);
+        for c in 0..3 {
+            ch.c[c][i] = madd(s0, ch.c[c][i] - color[c], color[c]);
         }
     }
 }
@@ -367,7 +399,6 @@ fn shade_generic(job: Job<'_>) {
                 pos,
                 c,
                 clamp,
-                spec_always,
                 kd_i: (l.intensity * kd).to_array(),
                 ks_i: (l.intensity * m.ks).to_array(),
             }
@@ -417,42 +448,24 @@ fn shade_generic(job: Job<'_>) {
         }
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
-            match (k.point, blinn) {
-                (true, false) => light_pass::<true, false>(k, surf, &mut ch),
-                (true, true) => light_pass::<true, true>(k, surf, &mut ch),
-                (false, false) => light_pass::<false, false>(k, surf, &mut ch),
-                (false, true) => light_pass::<false, true>(k, surf, &mut ch),
+            match (k.point, blinn, spec_always) {
+                (true, false, false) => light_pass::<true, false, false>(k, surf, &mut ch),
+                (true, true, false) => light_pass::<true, true, false>(k, surf, &mut ch),
+                (false, false, false) => light_pass::<false, false, false>(k, surf, &mut ch),
+                (false, true, false) => light_pass::<false, true, false>(k, surf, &mut ch),
+                (true, false, true) => light_pass::<true, false, true>(k, surf, &mut ch),
+                (true, true, true) => light_pass::<true, true, true>(k, surf, &mut ch),
+                (false, false, true) => light_pass::<false, false, true>(k, surf, &mut ch),
+                (false, true, true) => light_pass::<false, true, true>(k, surf, &mut ch),
             }
         }
         if let Some(dc) = dc {
             let inv_range = 1.0 / (dc.z_back - dc.z_front);
             let color = dc.color.to_array();
-            // The cue's distance: eye depth, or the radial distance (decided per chunk).
-            let mut z = [0.0f32; LANES];
-            let d = |i: usize| {
-                [
-                    ch.p[0][i] - viewer.eye.x,
-                    ch.p[1][i] - viewer.eye.y,
-                    ch.p[2][i] - viewer.eye.z,
-                ]
-            };
             if radial {
-                for (i, z) in z.iter_mut().enumerate() {
-                    let d = d(i);
-                    *z = dot3(d, d).sqrt();
-                }
+                depth_cue_pass::<true>(&mut ch, dc, inv_range, color, viewer);
             } else {
-                for (i, z) in z.iter_mut().enumerate() {
-                    *z = dot3(d(i), viewer.forward.to_array());
-                }
-            }
-            for i in 0..LANES {
-                let z0 = z[i];
-                let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
-                let s0 = madd(t, dc.s_back - dc.s_front, dc.s_front);
-                for c in 0..3 {
-                    ch.c[c][i] = madd(s0, ch.c[c][i] - color[c], color[c]);
-                }
+                depth_cue_pass::<false>(&mut ch, dc, inv_range, color, viewer);
             }
         }
         for (dst, src) in [
