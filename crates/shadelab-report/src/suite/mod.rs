@@ -20,6 +20,7 @@ mod shading;
 mod shared;
 mod silhouette;
 mod user;
+mod verify;
 
 pub use common::{Ctx, MeshSource, Settings, SourceKind};
 
@@ -136,6 +137,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         highlights::job(),
         advice::job(),
         matrix::job(),
+        verify::job(),
     ];
     v.extend(user::jobs(plan));
     v
