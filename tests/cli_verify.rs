@@ -206,3 +206,121 @@ fn help_explains_interval_verification() {
         assert!(text.contains(want), "--help lacks '{want}'");
     }
 }
+
+/// Every named convention of `render` (docs/model.md §1–3): its flag and its scene key give the
+/// same PNG, and where the phong-sphere fixture shows it, `verify` against the unchanged scene
+/// fails (exit 1) and names it.
+#[test]
+fn convention_flags_match_their_scene_keys_and_are_diagnosed() {
+    let dir = scratch("conventions");
+    let fixture_text = std::fs::read_to_string(fixture("phong-sphere.toml")).unwrap();
+    let meshes = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/meshes/");
+    let fixture_text = fixture_text.replace("\"../meshes/", &format!("\"{}", meshes.display()));
+    // (flag, value, scene key line, diagnosis expected on this scene)
+    let cases: &[(&str, &str, &str, Option<&str>)] = &[
+        (
+            "--phong-normals",
+            "unnormalized",
+            "phong_normals = \"unnormalized\"",
+            Some("interpolated normals not renormalised"),
+        ),
+        (
+            "--pixel-centre",
+            "integer",
+            "pixel_centre = \"integer\"",
+            Some("pixel centres at integer coordinates"),
+        ),
+        (
+            "--ambient",
+            "without-object-color",
+            "ambient = \"without-object-color\"",
+            Some("ambient without the object colour"),
+        ),
+        (
+            "--specular-gate",
+            "always",
+            "specular_gate = \"always\"",
+            None,
+        ),
+        (
+            "--depth-cue-distance",
+            "radial",
+            "depth_cue_distance = \"radial\"",
+            None,
+        ),
+        ("--two-sided", "on", "two_sided = true", None),
+        (
+            "--normal-matrix",
+            "model",
+            "normal_matrix = \"model\"",
+            None,
+        ),
+        ("--diagonal", "second", "diagonal = \"second\"", None),
+        (
+            "--flat",
+            "provoking-vertex",
+            "flat = \"provoking-vertex\"",
+            None,
+        ),
+    ];
+    let base = dir.join("base.toml");
+    std::fs::write(&base, &fixture_text).unwrap();
+    for &(flag, value, key, diagnosis) in cases {
+        let name = flag.trim_start_matches("--");
+        let keyed = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &keyed,
+            fixture_text.replace("model = \"phong\"", &format!("model = \"phong\"\n{key}")),
+        )
+        .unwrap();
+        let (by_flag, by_key) = (
+            dir.join(format!("{name}-flag.png")),
+            dir.join(format!("{name}-key.png")),
+        );
+        for (scene, out, extra) in [
+            (&base, &by_flag, vec![flag, value]),
+            (&keyed, &by_key, vec![]),
+        ] {
+            let o = bin()
+                .arg("render")
+                .arg(scene)
+                .arg("-o")
+                .arg(out)
+                .args(&extra)
+                .arg("-q")
+                .output()
+                .unwrap();
+            assert!(
+                o.status.success(),
+                "{flag}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        assert_eq!(
+            std::fs::read(&by_flag).unwrap(),
+            std::fs::read(&by_key).unwrap(),
+            "{flag} {value} and `{key}` give different images"
+        );
+        let Some(want) = diagnosis else { continue };
+        let o = bin()
+            .arg("verify")
+            .arg(&by_flag)
+            .arg("--scene")
+            .arg(&base)
+            .args(["--json", "-", "-q"])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{flag}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        assert_eq!(
+            v["diagnosis"]["best"]["name"], want,
+            "{flag}: {}",
+            v["diagnosis"]["sentence"]
+        );
+    }
+}

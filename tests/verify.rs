@@ -523,6 +523,14 @@ fn case_scene(base: &Scene, change: MesaChange) -> Scene {
     s
 }
 
+/// Failing pixels of `img`, without the worst pixel's report.
+fn failing_quiet(scene: &Scene, o: &RenderOptions, img: &Image) -> u64 {
+    verify(scene, o, img, &Precision::default())
+        .expect("verify")
+        .1
+        .failing
+}
+
 /// Least share of the failing pixels the introduced variation must explain.
 const MIN_EXPLAINED: f64 = 0.9;
 /// Least lead of its share over the runner-up's.
@@ -707,6 +715,26 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
                     "{shading:?}: correct Mesa render has {failing} failing pixels"
                 ));
             }
+            // At PNG precision too: Mesa's values quantised to 8 bits (linear and sRGB).
+            let Pixels::Exr(values) = &img.pixels else {
+                unreachable!("mesa() reads floats")
+            };
+            for enc in [Encoding::Linear, Encoding::Srgb] {
+                let png = Image::from_colors(scene.width, scene.height, values, Some(enc));
+                let f = failing_quiet(&scene, &o, &png);
+                table.push(format!(
+                    "{:<10} {:<24} {:>8} {:<46}",
+                    format!("{shading:?}"),
+                    format!("None, as {enc:?} PNG"),
+                    f,
+                    if f == 0 { "correct" } else { "-" }
+                ));
+                if f != 0 {
+                    failures.push(format!(
+                        "{shading:?}: correct Mesa render as a {enc:?} PNG has {f} failing pixels"
+                    ));
+                }
+            }
             continue;
         }
         if failing == 0 {
@@ -781,4 +809,43 @@ fn srgb_png_read_as_linear_is_diagnosed() {
     let best = d.best.expect("diagnosed");
     assert_eq!(best.variations, vec![shadelab_verify::Variation::Encoding]);
     assert!(best.share >= MIN_EXPLAINED, "{}", d.sentence);
+}
+
+/// The README's worked example: Mesa's llvmpipe renders fixtures/scenes/phong-sphere.toml with
+/// `noperspective` (affine) interpolation; the 8-bit linear PNG of it is written to
+/// `target/tmp/mesa-affine-phong-sphere.png` (for `shadelab verify` to read) and is diagnosed as
+/// affine interpolation.
+#[test]
+fn mesa_affine_render_for_the_readme() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let (scene, o) = fixture("phong-sphere.toml");
+    let img = match mesa(&exe, "readme", &scene, &o, MesaChange::Affine) {
+        Ok(i) => i,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let Pixels::Exr(values) = &img.pixels else {
+        unreachable!("mesa() reads floats")
+    };
+    let png = Image::from_colors(scene.width, scene.height, values, Some(Encoding::Linear));
+    let Pixels::Png8 { codes, .. } = &png.pixels else {
+        unreachable!()
+    };
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("mesa-affine-phong-sphere.png");
+    let rgb: Vec<u8> = codes.iter().flatten().copied().collect();
+    shadelab_report::images::write_png_rgb8(&path, scene.width, scene.height, &rgb)
+        .expect("write the PNG");
+    say(&format!(
+        "verify: wrote Mesa's affine render to {}",
+        path.display()
+    ));
+    let (failing, best, runner, sentence) = judge(&scene, &o, &png);
+    let (name, share) = best.expect("diagnosed");
+    say(&format!(
+        "verify: Mesa affine phong-sphere PNG: {failing} failing, '{name}' {share:.3}, runner-up {runner:.3}: {sentence}"
+    ));
+    assert_eq!(name, "affine interpolation");
+    assert!(share >= MIN_EXPLAINED && share - runner >= MIN_MARGIN);
 }

@@ -46,8 +46,9 @@ If pixels fail, `verify` renders the scene again under each named variation of t
 attenuation, unclamped Gouraud vertex colours, flat shading per triangle, scanline polygons, \
 sRGB instead of linear 8-bit values, the image stored bottom row first, the ambient term without \
 the object colour, normals transformed by the model matrix, quads split along the other \
-diagonal, pixel centres at integer coordinates, flat colour from the last vertex as GL_FLAT) and \
-pairs of them, and \
+diagonal, pixel centres at integer coordinates, flat colour from the last vertex as GL_FLAT, \
+interpolated normals not renormalised, the specular term where N·L ≤ 0, the depth cue on the \
+radial distance instead of the eye depth, two-sided lighting) and pairs of them, and \
 reports the one that makes the most failing pixels pass, with the share it explains and a \
 sentence on what to fix; \"unexplained\" if none explains most of them.
 
