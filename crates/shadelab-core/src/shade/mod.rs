@@ -319,7 +319,7 @@ fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
         any_lit |= lit | !a.is_finite();
         any_spec |= keep[i];
     }
-    if !any_lit && !(ALWAYS && any_spec) {
+    if !(any_lit || (ALWAYS && any_spec)) {
         return;
     }
     let spec = if any_spec {
