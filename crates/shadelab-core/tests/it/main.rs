@@ -7,6 +7,7 @@
 
 mod attenuation;
 mod common;
+mod conventions;
 mod coverage;
 mod depth_cue;
 mod flat;
