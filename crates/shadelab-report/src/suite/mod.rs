@@ -21,6 +21,7 @@ mod shading;
 mod shared;
 mod silhouette;
 mod user;
+mod verify;
 
 pub use common::{Ctx, MeshSource, Settings, SourceKind};
 
@@ -138,6 +139,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         edges::job(),
         advice::job(),
         matrix::job(),
+        verify::job(),
     ];
     v.extend(user::jobs(plan));
     v
