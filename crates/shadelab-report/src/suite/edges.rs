@@ -62,6 +62,60 @@ fn agreement(r: &Report) -> Agreement {
     a
 }
 
+/// One edge's compared crossings (those with a prediction and at least
+/// [`COMPARE_MIN_SIDE_PX`] fitted pixels per side): every column of the per-edge table is taken
+/// over the same crossings, so a mean measured slope never sits beside a difference taken over
+/// other crossings.
+struct EdgeRow {
+    edge: usize,
+    count: usize,
+    measured_mean: f64,
+    predicted_mean: f64,
+    diff_max: f64,
+    ratio_max: f64,
+}
+
+/// The edges with compared crossings, largest |mean measured C1| first (ties by vertex ids).
+fn compared_per_edge(r: &Report) -> Vec<EdgeRow> {
+    let b = |x: f64| (PREDICTION_REL_TOL * x.abs()).max(PREDICTION_ABS_FLOOR);
+    let mut sums: Vec<Option<EdgeRow>> = (0..r.edges.len()).map(|_| None).collect();
+    for c in &r.crossings {
+        let Some(p1) = c.predicted_c1 else { continue };
+        if c.fit_used.iter().any(|&n| n < COMPARE_MIN_SIDE_PX) {
+            continue;
+        }
+        let row = sums[c.edge].get_or_insert(EdgeRow {
+            edge: c.edge,
+            count: 0,
+            measured_mean: 0.0,
+            predicted_mean: 0.0,
+            diff_max: 0.0,
+            ratio_max: 0.0,
+        });
+        row.count += 1;
+        row.measured_mean += c.c1;
+        row.predicted_mean += p1;
+        row.diff_max = row.diff_max.max((c.c1 - p1).abs());
+        row.ratio_max = row.ratio_max.max((c.c1 - p1).abs() / b(p1));
+    }
+    let mut rows: Vec<EdgeRow> = sums
+        .into_iter()
+        .flatten()
+        .map(|mut e| {
+            e.measured_mean /= e.count as f64;
+            e.predicted_mean /= e.count as f64;
+            e
+        })
+        .collect();
+    rows.sort_by(|x, y| {
+        y.measured_mean
+            .abs()
+            .total_cmp(&x.measured_mean.abs())
+            .then(r.edges[x.edge].vertices.cmp(&r.edges[y.edge].vertices))
+    });
+    rows
+}
+
 fn agreement_sentence(name: &str, a: &Agreement) -> String {
     format!(
         "{name}: {} of {} compared crossings within the bound; worst difference {} × the bound.",
@@ -131,13 +185,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         let a = agreement(&r);
         let sentence = agreement_sentence(name, &a);
         sentences.push(sentence.clone());
-        let mut edges: Vec<&analyze_mach_bands::EdgeRecord> =
-            r.edges.iter().filter(|e| e.compared_count > 0).collect();
-        edges.sort_by(|x, y| {
-            y.c1_abs_max
-                .total_cmp(&x.c1_abs_max)
-                .then(x.vertices.cmp(&y.vertices))
-        });
+        let rows = compared_per_edge(&r);
         let mut table = Table::new([
             "edge (vertices)",
             "crossings compared",
@@ -147,28 +195,30 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             "largest difference / bound",
         ]);
         let mut listed = Vec::new();
-        for e in edges.iter().take(LISTED) {
+        for e in rows.iter().take(LISTED) {
+            let v = r.edges[e.edge].vertices;
             table.row([
-                format!("{}–{}", e.vertices[0], e.vertices[1]),
-                e.compared_count.to_string(),
-                num(e.c1_mean),
-                e.predicted_c1_mean.map_or("–".into(), num),
-                e.c1_diff_max.map_or("–".into(), num),
-                e.c1_diff_rel_max.map_or("–".into(), num),
+                format!("{}–{}", v[0], v[1]),
+                e.count.to_string(),
+                num(e.measured_mean),
+                num(e.predicted_mean),
+                num(e.diff_max),
+                num(e.ratio_max),
             ]);
             listed.push(json!({
-                "vertices": e.vertices,
-                "compared": e.compared_count,
-                "c1_mean": e.c1_mean,
-                "predicted_c1_mean": e.predicted_c1_mean,
-                "c1_diff_max": e.c1_diff_max,
-                "c1_diff_rel_max": e.c1_diff_rel_max,
+                "vertices": v,
+                "compared": e.count,
+                "c1_mean": e.measured_mean,
+                "predicted_c1_mean": e.predicted_mean,
+                "c1_diff_max": e.diff_max,
+                "c1_diff_rel_max": e.ratio_max,
             }));
         }
         sec.push(Block::Para(format!(
-            "{} shading at {} px, the {} edges with the largest slope jumps among those with \
-             crossings of at least {COMPARE_MIN_SIDE_PX} fitted pixels per side; the bound is \
-             the larger of {} % and {} of the predicted jump.",
+            "{} shading at {} px, the {} edges with the largest mean slope jumps over their \
+             compared crossings (those fitted over at least {COMPARE_MIN_SIDE_PX} pixels on each \
+             side); every column is taken over those crossings, and the bound is the larger of \
+             {} % and {} of the predicted jump.",
             if shading == Shading::Gouraud {
                 "Gouraud"
             } else {
@@ -381,6 +431,15 @@ mod tests {
             let worst = s["worst_ratio"].as_f64().unwrap();
             for e in s["listed"].as_array().unwrap() {
                 assert!(e["c1_diff_rel_max"].as_f64().unwrap() <= worst * (1.0 + 1e-12));
+                // The means and the difference are over the same crossings, so the means can
+                // differ by no more than the largest difference.
+                let gap = (e["c1_mean"].as_f64().unwrap()
+                    - e["predicted_c1_mean"].as_f64().unwrap())
+                .abs();
+                assert!(
+                    gap <= e["c1_diff_max"].as_f64().unwrap() * (1.0 + 1e-9) + 1e-15,
+                    "{name}: {e}"
+                );
             }
         }
         // Gouraud's profile is piecewise rational: every compared crossing is within the bound.
