@@ -28,6 +28,7 @@ use crate::raster::{self, Viewport};
 use crate::scene::{Instance, Scene};
 use glam::Vec3;
 use setup::{Geometry, KeptTables, SetUp, SetupTables};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One rasterized primitive: a triangle of a fan, or a whole polygon in scanline mode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -152,6 +153,21 @@ impl Renderer {
         opts: &RenderOptions,
         out: &mut RenderOutput,
     ) -> Result<(), RenderError> {
+        self.render_into_cancellable(scene, opts, out, &AtomicBool::new(false))
+    }
+
+    /// [`Renderer::render_into`] that gives up when `cancel` becomes true: it is read before
+    /// the setup and between tiles (a tile in progress is finished), and a cancelled frame
+    /// returns [`RenderError::Cancelled`] with `out`'s buffers holding a partial image (they are
+    /// still the right size for the next frame). A frame that is not cancelled is the same bits
+    /// as `render_into`'s.
+    pub fn render_into_cancellable(
+        &mut self,
+        scene: &Scene,
+        opts: &RenderOptions,
+        out: &mut RenderOutput,
+        cancel: &AtomicBool,
+    ) -> Result<(), RenderError> {
         let (width, height) = check_size(scene, opts)?;
         let isa = Isa::new(opts.simd).ok_or_else(|| RenderError::SimdUnavailable {
             requested: opts.simd,
@@ -186,6 +202,10 @@ impl Renderer {
             })?;
         prims.stats.culled += set.culled;
         let bins = setup::bin(&set.items, height);
+        if cancel.load(Ordering::Relaxed) {
+            self.kept = KeptTables::default();
+            return Err(RenderError::Cancelled);
+        }
         Framebuffer::check_room(Some(&out.fb), width, height, self.outputs).map_err(|bytes| {
             RenderError::OutOfMemory {
                 width,
@@ -212,7 +232,9 @@ impl Renderer {
             shading: opts.shading,
             kernel: opts.kernel,
         };
-        prims.stats.fragments = tile::draw_tiles(&frame, &mut out.fb, threads, scene.background);
+        prims.stats.fragments =
+            tile::draw_tiles(&frame, &mut out.fb, threads, scene.background, cancel);
+        let cancelled = cancel.load(Ordering::Relaxed);
         out.primitives = prims.prims;
         out.instances = instances;
         out.stats = prims.stats;
@@ -228,6 +250,9 @@ impl Renderer {
             first: SetupTables { pieces, items },
             rest: spent,
         };
+        if cancelled {
+            return Err(RenderError::Cancelled);
+        }
         Ok(())
     }
 }
@@ -481,5 +506,24 @@ mod tests {
                 assert_eq!(fingerprint(&one), fingerprint(&many));
             }
         }
+    }
+
+    /// A cancelled frame reports `Cancelled`; the same renderer's next, uncancelled frame (into
+    /// the partial buffers) is the same bits as a fresh render, and an unset flag changes nothing.
+    #[test]
+    fn cancelled_render_reports_and_leaves_the_next_frame_exact() {
+        let (s, o) = grid_scene(60, 1);
+        let fresh = fingerprint(&render(&s, &o).expect("renders"));
+        let mut r = Renderer::new();
+        let mut out = r.render(&s, &o).expect("renders");
+        let set = AtomicBool::new(true);
+        assert_eq!(
+            r.render_into_cancellable(&s, &o, &mut out, &set),
+            Err(RenderError::Cancelled)
+        );
+        let unset = AtomicBool::new(false);
+        r.render_into_cancellable(&s, &o, &mut out, &unset)
+            .expect("renders");
+        assert_eq!(fingerprint(&out), fresh);
     }
 }

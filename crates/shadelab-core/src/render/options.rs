@@ -203,6 +203,9 @@ pub enum RenderError {
         /// the cap
         limit: u64,
     },
+    /// The caller cancelled the frame ([`super::Renderer::render_into_cancellable`]).
+    #[error("the render was cancelled")]
+    Cancelled,
     /// Too many triangles after instancing.
     #[error(
         "scene expands to {triangles} triangles, over the limit of {limit}; reduce instancing or \

@@ -250,6 +250,7 @@ pub(super) fn draw_tiles(
     fb: &mut Framebuffer,
     threads: usize,
     background: Vec3,
+    cancel: &std::sync::atomic::AtomicBool,
 ) -> u64 {
     let w = frame.vp.width as usize;
     let tiles = frame.bin_start.len() - 1;
@@ -282,7 +283,8 @@ pub(super) fn draw_tiles(
     let work = |queue: &std::sync::Mutex<std::vec::IntoIter<Tile<'_>>>| -> u64 {
         let mut scratch = Scratch::new(w, tile_px, has_polys, background);
         let mut fragments = 0;
-        loop {
+        // A cancelled frame stops between tiles (the caller reports it).
+        while !cancel.load(std::sync::atomic::Ordering::Relaxed) {
             let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
             let Some(mut tile) = next else { break };
             crate::arch::dispatch(
