@@ -47,6 +47,16 @@ pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Resul
     })
 }
 
+/// The bytes [`write_png_rgb8`] writes for these pixels, in memory (the same encoder and
+/// settings; for `shadelab serve`).
+pub fn encode_png_rgb8(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>> {
+    let mut bytes = Vec::with_capacity(rgb.len() / 2 + 1024);
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image_checked(rgb, width, height)
+        .context("encoding PNG")?;
+    Ok(bytes)
+}
+
 trait WriteChecked {
     fn write_image_checked(self, rgb: &[u8], w: u32, h: u32) -> Result<()>;
 }

@@ -1,0 +1,682 @@
+//! One view of the explorer: the meshes it may show ([`Catalog`]), the scene and render options
+//! for a request's [`Settings`], the scene file that reproduces them ([`View::export`]), the
+//! image (the bytes `shadelab render -o` writes) and the measures (the values
+//! `shadelab analyze … --json` gives for the exported scene). Every number comes from the same
+//! library call the CLI makes; nothing here re-derives a rule of the renderer or an analyzer.
+
+use crate::params::{
+    BadRequest, MeshChoice, Settings, interpolation_name, polygons_name, specular_name,
+};
+use glam::{Quat, Vec3};
+use serde_json::{Map, Value, json};
+use shadelab_core::{
+    Camera, Light, Lighting, Material, Mesh, Node, Outputs, Projection, RenderError, RenderOptions,
+    RenderOutput, Renderer, Scene, SceneGraph, Shading, Transform,
+};
+use shadelab_mesh::generate::{self, AnalyticSurface};
+use shadelab_scene::input::{ViewSpec, bounding_sphere, frame_camera};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Largest serialized object kept in a measure's summary (bytes): the summary carries the
+/// report's scalar fields and its small objects (peaks, map summaries), not its per-edge or
+/// per-pixel lists.
+const MAX_SUMMARY_OBJECT_BYTES: usize = 2048;
+
+/// Ambient intensity of a mesh view (the CLI's bare-mesh default).
+const AMBIENT: f32 = ViewSpec::DEFAULT.ambient;
+
+/// A file named on the command line, loaded at start-up.
+#[derive(Clone, Debug)]
+pub enum Entry {
+    /// An OBJ mesh, shown with the page's camera and light.
+    Mesh {
+        /// The file's name, for the page.
+        name: String,
+        /// The file, absolute (the exported scene names it).
+        path: PathBuf,
+        /// The mesh as read.
+        mesh: Mesh,
+    },
+    /// A scene file, shown with its own camera, lights and materials; the page's shading,
+    /// interpolation, polygon mode and size apply.
+    Scene {
+        /// The file's name, for the page.
+        name: String,
+        /// The loaded scene.
+        loaded: Box<shadelab_scene::LoadedScene>,
+    },
+}
+
+impl Entry {
+    /// The file's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Entry::Mesh { name, .. } | Entry::Scene { name, .. } => name,
+        }
+    }
+}
+
+/// The meshes a server may show: the generators and the files named on its command line. No
+/// other file is ever read.
+#[derive(Debug, Default)]
+pub struct Catalog {
+    /// The files named on the command line, in order (`mesh=fileK` picks the k-th).
+    pub entries: Vec<Entry>,
+    /// The last generator mesh built (name, mesh as read back from its OBJ, surface).
+    last: Mutex<Option<Arc<(String, Mesh, Option<AnalyticSurface>, String)>>>,
+}
+
+impl Catalog {
+    /// Load every file now (OBJ meshes and scene files, with the meshes those scenes name); an
+    /// error names the file.
+    pub fn load(paths: &[PathBuf]) -> anyhow::Result<Self> {
+        use anyhow::Context;
+        let mut entries = Vec::new();
+        for p in paths {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| p.display().to_string());
+            let ext = p
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase);
+            let entry = match ext.as_deref() {
+                Some("toml") => Entry::Scene {
+                    name,
+                    loaded: Box::new(shadelab_scene::load_scene(p)?),
+                },
+                Some("obj") => {
+                    let path = std::fs::canonicalize(p)
+                        .with_context(|| format!("{}: cannot resolve the path", p.display()))?;
+                    let loaded = shadelab_mesh::obj::load_obj(&path)
+                        .with_context(|| format!("{}: cannot load the mesh", p.display()))?;
+                    Entry::Mesh {
+                        name,
+                        path,
+                        mesh: loaded.mesh,
+                    }
+                }
+                _ => anyhow::bail!(
+                    "{}: expected a mesh (.obj) or a scene file (.toml)",
+                    p.display()
+                ),
+            };
+            entries.push(entry);
+        }
+        Ok(Self {
+            entries,
+            last: Mutex::new(None),
+        })
+    }
+
+    /// The generator `name`'s mesh as the CLI reads it back from the exported OBJ (the same
+    /// writer and reader), its analytic surface and that OBJ text.
+    fn generator(
+        &self,
+        name: &str,
+    ) -> Result<Arc<(String, Mesh, Option<AnalyticSurface>, String)>, BadRequest> {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(g) = last.as_ref().filter(|g| g.0 == name) {
+            return Ok(g.clone());
+        }
+        let g = generate::generate(name).map_err(|e| {
+            BadRequest(format!(
+                "parameter `mesh`: '{name}' is neither a generator ({}) nor fileK: {e}",
+                generate::NAME_FORMS
+            ))
+        })?;
+        let obj = shadelab_mesh::obj::obj_to_string(&g.mesh);
+        let file = format!("{}.obj", g.name);
+        let read = shadelab_mesh::obj::parse_obj(obj.as_bytes(), Path::new(&file))
+            .map_err(|e| BadRequest(format!("generator '{name}': {e}")))?;
+        let built = Arc::new((g.name.clone(), read.mesh, g.surface, obj));
+        *last = Some(built.clone());
+        Ok(built)
+    }
+}
+
+/// A request's view: the scene, its options, and what the measures and the export need.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The mesh's name (a generator's canonical name, or the file's).
+    pub name: String,
+    /// The scene, as [`View::export`]'s file loads.
+    pub scene: Scene,
+    /// The render options, as that file gives them.
+    pub options: RenderOptions,
+    /// The generator's exact surface, for the silhouette.
+    pub surface: Option<AnalyticSurface>,
+    /// The exported scene file and the mesh it names, when the view is of a mesh.
+    pub export: Option<Export>,
+}
+
+/// A scene file reproducing a view, with the mesh it names.
+#[derive(Clone, Debug)]
+pub struct Export {
+    /// The scene file's text.
+    pub toml: String,
+    /// The file name the scene gives for its mesh (relative: a generator's OBJ, to be written
+    /// beside the scene), or the absolute path of a file named on the command line.
+    pub mesh_file: String,
+    /// The generator's OBJ text (`None` for a file named on the command line).
+    pub obj: Option<String>,
+}
+
+/// Shortest decimal that reads back as the same `f32` (through TOML's f64).
+fn num(x: f32) -> String {
+    format!("{:?}", x as f64)
+}
+
+fn vec3(v: Vec3) -> String {
+    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
+}
+
+/// A TOML basic string.
+fn toml_str(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// The scene-file word for a shading model.
+pub fn shading_name(s: Shading) -> &'static str {
+    match s {
+        Shading::Flat => "flat",
+        Shading::Gouraud => "gouraud",
+        Shading::Phong => "phong",
+    }
+}
+
+impl View {
+    /// The view `s` asks for; a mesh that cannot be built or framed is a [`BadRequest`].
+    pub fn build(catalog: &Catalog, s: &Settings) -> Result<Self, BadRequest> {
+        let (name, mesh, surface, mesh_file, obj) = match &s.mesh {
+            MeshChoice::Generator(g) => {
+                let g = catalog.generator(g)?;
+                (
+                    g.0.clone(),
+                    g.1.clone(),
+                    g.2,
+                    format!("{}.obj", g.0),
+                    Some(g.3.clone()),
+                )
+            }
+            MeshChoice::File(k) => match catalog.entries.get(*k) {
+                None => {
+                    return Err(BadRequest(format!(
+                        "parameter `mesh`: file{k}, but {} file(s) were named on the command line",
+                        catalog.entries.len()
+                    )));
+                }
+                Some(Entry::Scene { name, loaded }) => {
+                    let mut scene = loaded.scene.clone();
+                    scene.width = s.width;
+                    scene.height = s.height;
+                    let mut options = loaded.options;
+                    options.shading = s.shading;
+                    options.interpolation = s.interpolation;
+                    options.polygon_mode = s.polygons;
+                    return Ok(Self {
+                        name: name.clone(),
+                        scene,
+                        options,
+                        surface: None,
+                        export: None,
+                    });
+                }
+                Some(Entry::Mesh { name, path, mesh }) => (
+                    name.clone(),
+                    mesh.clone(),
+                    None,
+                    path.display().to_string(),
+                    None,
+                ),
+            },
+        };
+        let view = ViewSpec {
+            width: s.width,
+            height: s.height,
+            fovy_deg: s.fovy_deg,
+            ..ViewSpec::DEFAULT
+        };
+        let (centre, radius) = bounding_sphere(&mesh);
+        let camera = frame_camera(centre, radius, &view)
+            .map_err(|e| BadRequest(format!("cannot frame {name}: {e}")))?;
+        let to_light = Vec3::from(s.light);
+        let light = Light::directional(to_light, Vec3::ONE)
+            .ok_or_else(|| BadRequest("parameter `light`: the zero vector".into()))?;
+        let lighting = Lighting {
+            ambient: Vec3::splat(AMBIENT),
+            lights: vec![light],
+            specular: s.specular,
+            ..Lighting::default()
+        };
+        let material = Material {
+            n: s.shininess,
+            ..Material::PLASTIC
+        };
+        // A turn about the vertical axis through the bounding sphere's centre: T · R with
+        // T = c − R c.
+        let angle = s.rotation_deg.to_radians();
+        let translate = centre - Quat::from_axis_angle(Vec3::Y, angle) * centre;
+        let transform = Transform::Trs {
+            translate,
+            axis: Vec3::Y,
+            angle,
+            scale: Vec3::ONE,
+        };
+        let scene = Scene {
+            width: s.width,
+            height: s.height,
+            background: Vec3::ZERO,
+            camera,
+            lighting,
+            materials: vec![material],
+            meshes: vec![mesh],
+            graph: SceneGraph {
+                nodes: vec![Node {
+                    name: "mesh".into(),
+                    transform,
+                    children: vec![],
+                    mesh: Some((0, 0)),
+                }],
+            },
+        };
+        let options = RenderOptions {
+            shading: s.shading,
+            interpolation: s.interpolation,
+            polygon_mode: s.polygons,
+            ..RenderOptions::default()
+        };
+        let toml = scene_file(&name, &scene, &options, s, &camera, translate, &mesh_file);
+        Ok(Self {
+            name,
+            scene,
+            options,
+            surface,
+            export: Some(Export {
+                toml,
+                mesh_file,
+                obj,
+            }),
+        })
+    }
+}
+
+/// The scene file of a mesh view: every number written so that the scene reader gives back the
+/// same `f32` (checked by this crate's tests against `shadelab_scene::parse_scene`).
+fn scene_file(
+    name: &str,
+    scene: &Scene,
+    options: &RenderOptions,
+    s: &Settings,
+    camera: &Camera,
+    translate: Vec3,
+    mesh_file: &str,
+) -> String {
+    let m = &scene.materials[0];
+    let projection = match camera.projection {
+        Projection::Perspective { .. } => format!(
+            "projection = \"perspective\"\nfovy_deg = {}",
+            num(s.fovy_deg.unwrap_or(0.0))
+        ),
+        Projection::Orthographic { height } => {
+            format!(
+                "projection = \"orthographic\"\northo_height = {}",
+                num(height)
+            )
+        }
+    };
+    let [lx, ly, lz] = s.light;
+    format!(
+        "# {name} as `shadelab serve` showed it (query: {query}).\n\
+         # shadelab render THIS.toml -o view.png gives the page's image; shadelab analyze \
+         mach-bands THIS.toml --ppd {ppd} --json - its Mach-band numbers.\n\
+         [image]\nwidth = {w}\nheight = {h}\nbackground = [0.0, 0.0, 0.0]\n\n\
+         [camera]\n{projection}\neye = {eye}\ntarget = {target}\nup = {up}\nnear = {near}\nfar = {far}\n\n\
+         [shading]\nmodel = \"{model}\"\ninterpolation = \"{interp}\"\npolygons = \"{polys}\"\nspecular = \"{spec}\"\n\n\
+         [ambient]\nintensity = {ambient}\n\n\
+         [[lights]]\ntype = \"directional\"\nto_light = [{lx}, {ly}, {lz}]\nintensity = 1.0\n\n\
+         [materials.plastic]\nka = {ka}\nkd = {kd}\nks = {ks}\nod = {od}\nn = {n}\n\n\
+         [[nodes]]\nname = \"mesh\"\nmesh = {mesh}\nmaterial = \"plastic\"\ntranslate = {translate}\n\
+         rotate = {{ axis = [0.0, 1.0, 0.0], angle_deg = {angle} }}\n",
+        query = s.to_query(),
+        ppd = s.ppd,
+        w = scene.width,
+        h = scene.height,
+        eye = vec3(camera.eye),
+        target = vec3(camera.target),
+        up = vec3(camera.up),
+        near = num(camera.near),
+        far = num(camera.far),
+        model = shading_name(options.shading),
+        interp = interpolation_name(options.interpolation),
+        polys = polygons_name(options.polygon_mode),
+        spec = specular_name(scene.lighting.specular),
+        ambient = num(AMBIENT),
+        lx = num(lx),
+        ly = num(ly),
+        lz = num(lz),
+        ka = vec3(m.ka),
+        kd = vec3(m.kd),
+        ks = vec3(m.ks),
+        od = vec3(m.od),
+        n = num(m.n),
+        mesh = toml_str(mesh_file),
+        translate = vec3(translate),
+        angle = num(s.rotation_deg),
+    )
+}
+
+/// The frame was superseded by a newer request.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Superseded;
+
+/// Why a view could not be answered.
+#[derive(Debug)]
+pub enum ViewError {
+    /// A bad parameter (status 400).
+    Bad(BadRequest),
+    /// A newer request took over (status 409).
+    Superseded,
+    /// The render refused the scene (status 400: a limit, an empty view).
+    Render(RenderError),
+    /// Encoding failed (status 500).
+    Internal(String),
+}
+
+impl From<BadRequest> for ViewError {
+    fn from(e: BadRequest) -> Self {
+        ViewError::Bad(e)
+    }
+}
+
+/// Renders views, keeping the renderer's tables and buffers between frames.
+pub struct Frames {
+    renderer: Renderer,
+    out: Option<RenderOutput>,
+}
+
+impl Default for Frames {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for Frames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Frames").finish_non_exhaustive()
+    }
+}
+
+impl Frames {
+    /// A renderer of the 8-bit image only (what `shadelab render -o OUT.png` asks for).
+    pub fn new() -> Self {
+        Self {
+            renderer: Renderer::with_outputs(Outputs {
+                color: false,
+                rgb8: true,
+                aux: false,
+            }),
+            out: None,
+        }
+    }
+
+    /// The PNG `shadelab render SCENE -o OUT.png` writes for `view`'s scene (cancelled between
+    /// tiles when `cancel` is set).
+    pub fn png(&mut self, view: &View, cancel: &AtomicBool) -> Result<Vec<u8>, ViewError> {
+        let result = match self.out.as_mut() {
+            Some(out) => {
+                self.renderer
+                    .render_into_cancellable(&view.scene, &view.options, out, cancel)
+            }
+            None => self
+                .renderer
+                .render(&view.scene, &view.options)
+                .map(|o| self.out = Some(o)),
+        };
+        match result {
+            Ok(()) => {}
+            Err(RenderError::Cancelled) => return Err(ViewError::Superseded),
+            Err(e) => return Err(ViewError::Render(e)),
+        }
+        let fb = &self.out.as_ref().expect("rendered").fb;
+        shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &fb.rgb8)
+            .map_err(|e| ViewError::Internal(format!("{e:#}")))
+    }
+}
+
+/// A report's summary: its scalar fields and small objects (per-edge, per-pixel and other lists
+/// dropped), exactly as its JSON has them.
+fn summary<T: serde::Serialize>(report: &T) -> Value {
+    let Ok(Value::Object(all)) = serde_json::to_value(report) else {
+        return Value::Null;
+    };
+    let mut kept = Map::new();
+    for (k, v) in all {
+        let keep = match &v {
+            Value::Array(_) => false,
+            Value::Object(_) => v.to_string().len() <= MAX_SUMMARY_OBJECT_BYTES,
+            _ => true,
+        };
+        if keep {
+            kept.insert(k, v);
+        }
+    }
+    Value::Object(kept)
+}
+
+fn check(cancel: &AtomicBool) -> Result<(), ViewError> {
+    if cancel.load(Ordering::Relaxed) {
+        Err(ViewError::Superseded)
+    } else {
+        Ok(())
+    }
+}
+
+/// The silhouette of `view` against the generator's exact outline, without the sweep (the
+/// values `shadelab analyze silhouette GENERATOR --no-sweep --json` gives in the same view).
+pub fn silhouette(view: &View) -> Value {
+    let input = analyze_silhouette::Input {
+        name: view.name.clone(),
+        scene: view.scene.clone(),
+        options: view.options,
+        surface: view.surface,
+        reference: None,
+    };
+    let config = analyze_silhouette::Config {
+        sweep_n: Vec::new(),
+        target_eps_px: None,
+    };
+    match analyze_silhouette::analyze(&input, &config) {
+        Ok(r) => summary(&r),
+        Err(e) => json!({ "error": e.to_string() }),
+    }
+}
+
+/// The per-view measures: Mach bands (with the worst edge and the profile along `s.row`),
+/// highlight loss, perspective error, shared vertices and the silhouette, each the summary of
+/// the analyzer's report for `view`'s scene (or `{"error": …}`).
+pub fn measures(view: &View, s: &Settings, cancel: &AtomicBool) -> Result<Value, ViewError> {
+    let mut m = Map::new();
+    let cfg = analyze_mach_bands::Config {
+        ppd: s.ppd,
+        ..analyze_mach_bands::Config::DEFAULT
+    };
+    let mb = analyze_mach_bands::analyze(
+        &analyze_mach_bands::Input {
+            scene: view.scene.clone(),
+            options: view.options,
+        },
+        &cfg,
+    );
+    m.insert(
+        "mach_bands".into(),
+        match &mb {
+            Ok(r) => {
+                let mut v = summary(r);
+                let worst = r
+                    .edges
+                    .iter()
+                    .filter(|e| e.c0_abs_max.is_finite())
+                    .max_by(|a, b| a.c0_abs_max.total_cmp(&b.c0_abs_max));
+                v["worst_edge"] = serde_json::to_value(worst).unwrap_or(Value::Null);
+                v
+            }
+            Err(e) => json!({ "error": e.to_string() }),
+        },
+    );
+    m.insert(
+        "profile".into(),
+        match &mb {
+            Ok(r) => profile(r, s.row),
+            Err(_) => Value::Null,
+        },
+    );
+    check(cancel)?;
+    let hl = analyze_highlights::analyze(
+        &analyze_highlights::Input {
+            scene: view.scene.clone(),
+            options: view.options,
+        },
+        &analyze_highlights::Config::DEFAULT,
+    );
+    m.insert(
+        "highlights".into(),
+        match hl {
+            Ok(r) => summary(&r),
+            Err(e) => json!({ "error": e.to_string() }),
+        },
+    );
+    check(cancel)?;
+    let pe = analyze_perspective::analyze(
+        &analyze_perspective::Input {
+            name: view.name.clone(),
+            scene: view.scene.clone(),
+            options: view.options,
+        },
+        &analyze_perspective::Config::DEFAULT,
+    );
+    m.insert(
+        "perspective".into(),
+        match pe {
+            Ok(r) => summary(&r),
+            Err(e) => json!({ "error": e.to_string() }),
+        },
+    );
+    check(cancel)?;
+    let sv = analyze_shared_vertices::analyze(
+        &analyze_shared_vertices::Input {
+            scene: view.scene.clone(),
+            options: view.options,
+        },
+        &analyze_shared_vertices::Config::DEFAULT,
+    );
+    m.insert(
+        "shared_vertices".into(),
+        match sv {
+            Ok(r) => summary(&r),
+            Err(e) => json!({ "error": e.to_string() }),
+        },
+    );
+    check(cancel)?;
+    m.insert("silhouette".into(), silhouette(view));
+    Ok(Value::Object(m))
+}
+
+/// The luminance profile along image row `row` (the analysed signal and the perceived one,
+/// signal + band of the analyzer's maps), or the analyzer's own profile when `row` is `None`.
+fn profile(r: &analyze_mach_bands::Report, row: Option<u32>) -> Value {
+    match row {
+        None => json!({
+            "axis": r.profile.axis,
+            "line": r.profile.line,
+            "actual": r.profile.actual,
+            "perceived": r.profile.perceived,
+            "edges": r.profile.edges,
+        }),
+        Some(y) => {
+            let w = r.width as usize;
+            let at = |v: &[f32]| -> Vec<f32> {
+                v.get(y as usize * w..(y as usize + 1) * w)
+                    .map(<[f32]>::to_vec)
+                    .unwrap_or_default()
+            };
+            let actual = at(&r.maps.signal);
+            let band = at(&r.maps.band);
+            let perceived: Vec<f32> = actual.iter().zip(&band).map(|(a, b)| a + b).collect();
+            let edges: Vec<(f64, f64, f64)> = r
+                .crossings
+                .iter()
+                .filter(|c| c.axis == analyze_mach_bands::Axis::Row && c.line == y)
+                .map(|c| (c.position, c.c0, c.c1))
+                .collect();
+            json!({
+                "axis": analyze_mach_bands::Axis::Row,
+                "line": y,
+                "actual": actual,
+                "perceived": perceived,
+                "edges": edges,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shadelab_core::Interpolation;
+
+    /// The exported scene file, read by the CLI's scene reader with its mesh beside it, is the
+    /// very scene and options the server renders and measures (every `f32` equal), over
+    /// projections, rotations, lights, models and generators.
+    #[test]
+    fn the_exported_scene_reads_back_as_the_served_scene() {
+        let dir =
+            std::env::temp_dir().join(format!("shadelab-serve-export-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let catalog = Catalog::default();
+        let mut cases = Vec::new();
+        for (mesh, rot, fov, light) in [
+            ("uv-sphere-64x32", 0.0, Some(40.0), [-0.4, 0.5, 0.768]),
+            ("uv-sphere-17x9", 33.3, None, [0.1, -0.7, 0.3]),
+            ("torus-24x12", -170.0, Some(25.5), [1.0, 1.0, 1.0]),
+            ("plane-8x8", 12.0, Some(60.0), [0.0, 0.0, 1.0]),
+            ("t-junction-patch", 1e-3, Some(40.0), [0.3, 0.2, 0.9]),
+            ("cone-16-capped", 90.0, None, [-1.0, 0.0, 0.2]),
+        ] {
+            let mut s = Settings::initial();
+            s.mesh = MeshChoice::Generator(mesh.into());
+            s.rotation_deg = rot;
+            s.fovy_deg = fov;
+            s.light = light;
+            s.shading = Shading::Phong;
+            s.interpolation = Interpolation::Affine;
+            s.shininess = 7.25;
+            s.specular = shadelab_core::Specular::BlinnPhong;
+            cases.push(s);
+        }
+        cases.push(Settings::initial());
+        for s in cases {
+            let view = View::build(&catalog, &s).expect("builds");
+            let export = view.export.as_ref().expect("a mesh view exports");
+            std::fs::write(dir.join(&export.mesh_file), export.obj.as_ref().unwrap()).unwrap();
+            let loaded = shadelab_scene::parse_scene(&export.toml, &dir.join("view.toml"))
+                .unwrap_or_else(|e| panic!("{e}\n{}", export.toml));
+            assert_eq!(loaded.scene, view.scene, "{}", export.toml);
+            assert_eq!(loaded.options, view.options, "{}", export.toml);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
