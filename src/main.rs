@@ -46,6 +46,8 @@ enum Command {
     Normals(cmd::normals::Args),
     /// Run every mesh-level check (T-junctions, degenerate faces, topology, normals, faceting) as diagnostics.
     Lint(cmd::lint::Args),
+    /// The explorer: a local web page that renders and measures the view as you move its controls.
+    Serve(cmd::serve::Args),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::MeshInfo(a) => cmd::mesh_info::run(a),
         Command::Normals(a) => cmd::normals::run(a),
         Command::Lint(a) => cmd::lint::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
     });
     match result {
         Ok(code) => code,

@@ -13,6 +13,7 @@ pub mod mesh_info;
 pub mod normals;
 pub mod render;
 pub mod report;
+pub mod serve;
 pub mod verify;
 
 /// The code path `SHADELAB_SIMD=baseline|avx2|avx512` asks for (the widest the CPU has when

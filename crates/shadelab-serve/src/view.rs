@@ -460,7 +460,7 @@ impl Frames {
 /// A report's summary: its scalar fields and small objects (per-edge, per-pixel and other lists
 /// dropped), exactly as its JSON has them.
 fn summary<T: serde::Serialize>(report: &T) -> Value {
-    let Ok(Value::Object(all)) = serde_json::to_value(report) else {
+    let Value::Object(all) = as_json(report) else {
         return Value::Null;
     };
     let mut kept = Map::new();
@@ -475,6 +475,18 @@ fn summary<T: serde::Serialize>(report: &T) -> Value {
         }
     }
     Value::Object(kept)
+}
+
+/// `v` as the CLI's JSON has it: through JSON text, so that an `f32` is the decimal `serde_json`
+/// writes for it (its shortest `f32` form) read back, as a reader of the CLI's file gets it, not
+/// the `f64` widening `serde_json::to_value` would keep. The crate turns on `serde_json`'s
+/// `float_roundtrip`, so reading a number back is exact (the default reader may miss by an ulp,
+/// and the page's JSON would then differ from the CLI's file as a browser reads them).
+fn as_json<T: serde::Serialize + ?Sized>(v: &T) -> Value {
+    serde_json::to_string(v)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Value::Null)
 }
 
 fn check(cancel: &AtomicBool) -> Result<(), ViewError> {
@@ -531,7 +543,7 @@ pub fn measures(view: &View, s: &Settings, cancel: &AtomicBool) -> Result<Value,
                     .iter()
                     .filter(|e| e.c0_abs_max.is_finite())
                     .max_by(|a, b| a.c0_abs_max.total_cmp(&b.c0_abs_max));
-                v["worst_edge"] = serde_json::to_value(worst).unwrap_or(Value::Null);
+                v["worst_edge"] = as_json(&worst);
                 v
             }
             Err(e) => json!({ "error": e.to_string() }),
@@ -602,8 +614,8 @@ fn profile(r: &analyze_mach_bands::Report, row: Option<u32>) -> Value {
         None => json!({
             "axis": r.profile.axis,
             "line": r.profile.line,
-            "actual": r.profile.actual,
-            "perceived": r.profile.perceived,
+            "actual": as_json(&r.profile.actual),
+            "perceived": as_json(&r.profile.perceived),
             "edges": r.profile.edges,
         }),
         Some(y) => {
@@ -625,8 +637,8 @@ fn profile(r: &analyze_mach_bands::Report, row: Option<u32>) -> Value {
             json!({
                 "axis": analyze_mach_bands::Axis::Row,
                 "line": y,
-                "actual": actual,
-                "perceived": perceived,
+                "actual": as_json(&actual),
+                "perceived": as_json(&perceived),
                 "edges": edges,
             })
         }

@@ -1,0 +1,132 @@
+//! The explorer's answers are the CLI's: for views over generators, shading models,
+//! interpolations, rotations, lights and projections, the page's image (from `/api/view`) is the
+//! bytes `shadelab render` writes for the exported scene (`/api/scene.toml` with its
+//! `/api/mesh.obj`), and every number of its measures is the value `shadelab analyze … --json`
+//! gives for that scene. The silhouette, which a scene file cannot carry the exact surface for, is
+//! compared with `analyze silhouette GENERATOR` in the view both share.
+
+mod serve_common;
+
+use serde_json::Value;
+use serve_common::{assert_page_equals_cli, assert_summary, cli_truth, scratch, unbase64};
+use shadelab_serve::view::Catalog;
+use shadelab_serve::{App, Request};
+
+const HOST: &str = "127.0.0.1:8017";
+
+fn app() -> App {
+    let mut app = App::new(Catalog::default());
+    app.allow_address(HOST.parse().unwrap());
+    app
+}
+
+fn get(app: &App, target: &str) -> (u16, Vec<u8>) {
+    let r = app.handle(&Request::get(target, HOST));
+    (r.status, r.body)
+}
+
+fn view(app: &App, query: &str) -> Value {
+    let (status, body) = get(app, &format!("/api/view?{query}"));
+    assert_eq!(status, 200, "{query}: {}", String::from_utf8_lossy(&body));
+    serde_json::from_slice(&body).expect("JSON")
+}
+
+#[test]
+fn the_page_shows_what_the_cli_gives_for_the_exported_scene() {
+    let app = app();
+    for (k, q) in [
+        "",
+        "mesh=uv-sphere-48x24&shading=phong&rot=20&light=0.3,0.4,0.87",
+        "mesh=uv-sphere-24x12&shading=flat&fov=0&row=200&ppd=30",
+        "mesh=plane-8x8&interp=affine&fov=70&rot=-35&light=0,1,0.2&w=320&h=240",
+        "mesh=t-junction-patch&shading=gouraud&w=300&h=200",
+        "mesh=cylinder-16-capped&polygons=scanline&specular=blinn-phong&n=80&rot=45",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let v = view(&app, q);
+        let (status, toml) = get(&app, &format!("/api/scene.toml?{q}"));
+        assert_eq!(status, 200);
+        let (status, obj) = get(&app, &format!("/api/mesh.obj?{q}"));
+        assert_eq!(status, 200);
+        let toml = String::from_utf8(toml).unwrap();
+        let mesh_file = format!("{}.obj", v["mesh"].as_str().unwrap());
+        let ppd = v["query"]
+            .as_str()
+            .unwrap()
+            .split('&')
+            .find_map(|p| p.strip_prefix("ppd="))
+            .unwrap()
+            .parse::<f64>()
+            .unwrap();
+        let truth = cli_truth(
+            &scratch(&format!("cli-{k}")),
+            &toml,
+            Some((&mesh_file, std::str::from_utf8(&obj).unwrap())),
+            ppd,
+        );
+        let png = unbase64(v["png"].as_str().unwrap());
+        assert_page_equals_cli(&v["measures"], &png, &truth);
+    }
+}
+
+#[test]
+fn the_silhouette_is_the_cli_silhouette_in_the_shared_view() {
+    let app = app();
+    for (q, args) in [
+        (
+            "mesh=uv-sphere-64x32&fov=40",
+            vec!["--width", "640", "--height", "480", "--fovy-deg", "40"],
+        ),
+        (
+            "mesh=uv-sphere-12x6&fov=0&w=400&h=300",
+            vec!["--width", "400", "--height", "300"],
+        ),
+    ] {
+        let v = view(&app, q);
+        let name = v["mesh"].as_str().unwrap().to_string();
+        let mut all = vec![
+            "-q",
+            "analyze",
+            "silhouette",
+            &name,
+            "--no-sweep",
+            "--json",
+            "-",
+        ];
+        all.extend(args);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .args(&all)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let cli: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_summary("silhouette", &v["measures"]["silhouette"], &cli, &[]);
+        // A sweep point gives the same silhouette without the image.
+        let point = view(&app, &format!("{q}&only=silhouette"));
+        assert_eq!(point["silhouette"], v["measures"]["silhouette"]);
+        assert!(point.get("png").is_none());
+    }
+}
+
+#[test]
+fn measures_change_with_the_controls() {
+    let app = app();
+    let base = view(&app, "shading=gouraud");
+    let phong = view(&app, "shading=phong");
+    assert_ne!(base["png"], phong["png"]);
+    let fine = view(&app, "mesh=uv-sphere-128x64&only=silhouette");
+    let coarse = view(&app, "mesh=uv-sphere-16x8&only=silhouette");
+    let dev = |v: &Value| v["silhouette"]["max_deviation_px"].as_f64().unwrap();
+    assert!(
+        dev(&coarse) > 4.0 * dev(&fine),
+        "{} {}",
+        dev(&coarse),
+        dev(&fine)
+    );
+    let lit = view(&app, "light=0.6,0.2,0.77");
+    assert_ne!(base["png"], lit["png"]);
+    let turned = view(&app, "rot=3");
+    assert_ne!(base["png"], turned["png"]);
+}
