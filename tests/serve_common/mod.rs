@@ -1,3 +1,6 @@
+// Each test crate that includes this module uses part of it.
+#![allow(dead_code)]
+
 //! What the CLI gives for a scene the explorer exported, and the comparison of the page's
 //! answer with it (shared by `tests/serve_cli.rs` and `tests/browser_serve.rs`): the image must
 //! be the bytes `shadelab render` writes, every number of a measure's summary the value

@@ -33,5 +33,9 @@ fn handler(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, handler);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = handler
+}
 criterion_main!(benches);

@@ -67,47 +67,155 @@ fn hostile_requests_are_refused_and_the_server_stays_up() {
     let big = "9".repeat(40);
     let cases: Vec<(String, u16, &str)> = vec![
         // Paths never reach the file system: traversal is just an unknown page.
-        ("GET /../../etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(), 404, "no such page"),
-        ("GET /%2e%2e/%2e%2e/etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(), 404, "no such page"),
-        ("GET /api/view?mesh=../../etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "not allowed"),
-        ("GET /api/view?mesh=%2Fetc%2Fpasswd HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "not allowed"),
-        ("GET /api/view?mesh=passwd.obj HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "neither a generator"),
-        ("GET /api/view?mesh=file0 HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "0 file(s)"),
+        (
+            "GET /../../etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            404,
+            "no such page",
+        ),
+        (
+            "GET /%2e%2e/%2e%2e/etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            404,
+            "no such page",
+        ),
+        (
+            "GET /api/view?mesh=../../etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "not allowed",
+        ),
+        (
+            "GET /api/view?mesh=%2Fetc%2Fpasswd HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "not allowed",
+        ),
+        (
+            "GET /api/view?mesh=passwd.obj HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "neither a generator",
+        ),
+        (
+            "GET /api/view?mesh=file0 HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "0 file(s)",
+        ),
         // Oversized parameters: the CLI's limits.
-        (format!("GET /api/view?w={big} HTTP/1.1\r\nHost: H\r\n\r\n"), 400, "`w`"),
-        ("GET /api/view?w=32768&h=32768 HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "exceeds the limit"),
-        ("GET /api/view?mesh=uv-sphere-99999x99999 HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "limit"),
-        ("GET /api/view?n=1e30 HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "`n`"),
-        (format!("GET /api/view?mesh={} HTTP/1.1\r\nHost: H\r\n\r\n", "a".repeat(5000)), 400, "at most 64"),
-        (format!("GET /?{} HTTP/1.1\r\nHost: H\r\n\r\n", "x".repeat(MAX_HEAD_BYTES + 10)), 431, "too large"),
+        (
+            format!("GET /api/view?w={big} HTTP/1.1\r\nHost: H\r\n\r\n"),
+            400,
+            "`w`",
+        ),
+        (
+            "GET /api/view?w=32768&h=32768 HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "exceeds the limit",
+        ),
+        (
+            "GET /api/view?mesh=uv-sphere-99999x99999 HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "limit",
+        ),
+        (
+            "GET /api/view?n=1e30 HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "`n`",
+        ),
+        (
+            format!(
+                "GET /api/view?mesh={} HTTP/1.1\r\nHost: H\r\n\r\n",
+                "a".repeat(5000)
+            ),
+            400,
+            "at most 64",
+        ),
+        (
+            format!(
+                "GET /?{} HTTP/1.1\r\nHost: H\r\n\r\n",
+                "x".repeat(MAX_HEAD_BYTES + 10)
+            ),
+            431,
+            "too large",
+        ),
         // Foreign Host and Origin (DNS rebinding; a page elsewhere).
-        ("GET / HTTP/1.1\r\nHost: evil.example:80\r\n\r\n".into(), 403, "not this server"),
-        (format!("GET / HTTP/1.1\r\nHost: evil.example:{port}\r\n\r\n"), 403, "not this server"),
+        (
+            "GET / HTTP/1.1\r\nHost: evil.example:80\r\n\r\n".into(),
+            403,
+            "not this server",
+        ),
+        (
+            format!("GET / HTTP/1.1\r\nHost: evil.example:{port}\r\n\r\n"),
+            403,
+            "not this server",
+        ),
         ("GET / HTTP/1.1\r\n\r\n".into(), 400, "no Host"),
-        ("GET / HTTP/1.1\r\nHost: H\r\nHost: H\r\n\r\n".into(), 400, "more than one Host"),
-        ("GET /api/view HTTP/1.1\r\nHost: H\r\nOrigin: http://evil.example\r\n\r\n".into(), 403, "another origin"),
-        ("GET /api/view HTTP/1.1\r\nHost: H\r\nOrigin: null\r\n\r\n".into(), 403, "another origin"),
-        ("GET /api/view HTTP/1.1\r\nHost: H\r\nSec-Fetch-Site: cross-site\r\n\r\n".into(), 403, "cross-site"),
+        (
+            "GET / HTTP/1.1\r\nHost: H\r\nHost: H\r\n\r\n".into(),
+            400,
+            "more than one Host",
+        ),
+        (
+            "GET /api/view HTTP/1.1\r\nHost: H\r\nOrigin: http://evil.example\r\n\r\n".into(),
+            403,
+            "another origin",
+        ),
+        (
+            "GET /api/view HTTP/1.1\r\nHost: H\r\nOrigin: null\r\n\r\n".into(),
+            403,
+            "another origin",
+        ),
+        (
+            "GET /api/view HTTP/1.1\r\nHost: H\r\nSec-Fetch-Site: cross-site\r\n\r\n".into(),
+            403,
+            "cross-site",
+        ),
         // Methods and bodies.
-        ("POST /api/view HTTP/1.1\r\nHost: H\r\nContent-Length: 5\r\n\r\nhello".into(), 413, "bodies"),
-        ("PUT / HTTP/1.1\r\nHost: H\r\n\r\n".into(), 405, "GET and HEAD"),
-        ("GET / HTTP/1.1\r\nHost: H\r\nTransfer-Encoding: chunked\r\n\r\n".into(), 501, "bodies"),
+        (
+            "POST /api/view HTTP/1.1\r\nHost: H\r\nContent-Length: 5\r\n\r\nhello".into(),
+            413,
+            "bodies",
+        ),
+        (
+            "PUT / HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            405,
+            "GET and HEAD",
+        ),
+        (
+            "GET / HTTP/1.1\r\nHost: H\r\nTransfer-Encoding: chunked\r\n\r\n".into(),
+            501,
+            "bodies",
+        ),
         // Garbage.
         ("\u{1}\u{2}\u{3}garbage\r\n\r\n".into(), 400, "request line"),
-        ("GET / HTTP/9.9\r\nHost: H\r\n\r\n".into(), 505, "HTTP/1.0 or HTTP/1.1"),
-        ("GET / HTTP/1.1\r\nno colon here\r\n\r\n".into(), 400, "header line"),
-        ("GET  / HTTP/1.1\r\nHost: H\r\n\r\n".into(), 400, "request line"),
+        (
+            "GET / HTTP/9.9\r\nHost: H\r\n\r\n".into(),
+            505,
+            "HTTP/1.0 or HTTP/1.1",
+        ),
+        (
+            "GET / HTTP/1.1\r\nno colon here\r\n\r\n".into(),
+            400,
+            "header line",
+        ),
+        (
+            "GET  / HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "request line",
+        ),
     ];
     for (req, status, why) in &cases {
         let req = req.replace("Host: H\r\n", &format!("Host: 127.0.0.1:{port}\r\n"));
         let (got, text) = send(addr, req.as_bytes());
         assert_eq!(got, *status, "{:?}: {text}", &req[..req.len().min(80)]);
-        assert!(text.contains(why), "{:?}: {text}", &req[..req.len().min(80)]);
+        assert!(
+            text.contains(why),
+            "{:?}: {text}",
+            &req[..req.len().min(80)]
+        );
     }
     // Not UTF-8, and random bytes with no end of head (closed at the deadline).
     let (got, _) = send(addr, b"GET /\xff\xfe HTTP/1.1\r\nHost: x\r\n\r\n");
     assert_eq!(got, 400);
-    let noise: Vec<u8> = (0..3000u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+    let noise: Vec<u8> = (0..3000u32)
+        .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+        .collect();
     let (got, _) = send(addr, &noise);
     assert!(matches!(got, 0 | 400 | 408 | 431), "{got}");
     assert_alive(addr);
@@ -137,7 +245,10 @@ fn many_idle_connections_are_bounded_and_then_closed() {
     let mut slow = TcpStream::connect(addr).unwrap();
     let t = std::time::Instant::now();
     let mut closed = false;
-    for b in b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Pad: ".iter().cycle() {
+    for b in b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Pad: "
+        .iter()
+        .cycle()
+    {
         if slow.write_all(&[*b]).is_err() {
             closed = true;
             break;
