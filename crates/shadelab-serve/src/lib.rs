@@ -99,7 +99,7 @@ impl Response {
 pub struct App {
     catalog: Catalog,
     hosts: Vec<String>,
-    frames: Mutex<Frames>,
+    frames: Mutex<(Frames, Frames)>,
     current: Mutex<Option<Arc<AtomicBool>>>,
 }
 
@@ -110,7 +110,14 @@ impl App {
         Self {
             catalog,
             hosts: Vec::new(),
-            frames: Mutex::new(Frames::new()),
+            frames: Mutex::new((
+                Frames::new(),
+                Frames::with_outputs(shadelab_core::Outputs {
+                    color: false,
+                    rgb8: false,
+                    aux: true,
+                }),
+            )),
             current: Mutex::new(None),
         }
     }
@@ -251,7 +258,12 @@ impl App {
         if cancel.load(Ordering::Relaxed) {
             return Err(ViewError::Superseded);
         }
-        let png = frames.png(&view, &cancel)?;
+        let png = frames.0.png(&view, &cancel)?;
+        let stripes = if settings.stripes {
+            Some(base64(&view::stripes_png(&mut frames.1, &view, &cancel)?))
+        } else {
+            None
+        };
         let measures = view::measures(&view, settings, &cancel)?;
         Ok(json!({
             "query": settings.to_query(),
@@ -260,6 +272,7 @@ impl App {
             "height": view.scene.height,
             "exportable": view.export.is_some(),
             "png": base64(&png),
+            "stripes": stripes,
             "measures": measures,
         }))
     }

@@ -74,6 +74,8 @@ pub struct Settings {
     pub row: Option<u32>,
     /// Only the silhouette measure (the sweep's points), no image.
     pub silhouette_only: bool,
+    /// Also the stripes overlay: an object-space attribute interpolated like the shading.
+    pub stripes: bool,
 }
 
 impl Settings {
@@ -95,6 +97,7 @@ impl Settings {
             ppd: analyze_mach_bands::Config::DEFAULT.ppd,
             row: None,
             silhouette_only: false,
+            stripes: false,
         }
     }
 
@@ -306,6 +309,17 @@ impl Settings {
                     }
                 }
             }
+            "stripes" => {
+                self.stripes = match v {
+                    "1" => true,
+                    "0" => false,
+                    _ => {
+                        return Err(bad(format!(
+                            "parameter `stripes`: expected 0 or 1, got {v:?}"
+                        )));
+                    }
+                }
+            }
             // A cache-busting counter the page may add; ignored.
             "t" => {}
             _ => return Err(bad(format!("unknown parameter `{}`", clip(key)))),
@@ -321,7 +335,7 @@ impl Settings {
         };
         let [x, y, z] = self.light;
         format!(
-            "mesh={mesh}&w={}&h={}&shading={}&interp={}&polygons={}&specular={}&n={}&light={x},{y},{z}&rot={}&fov={}&ppd={}&row={}",
+            "mesh={mesh}&w={}&h={}&shading={}&interp={}&polygons={}&specular={}&n={}&light={x},{y},{z}&rot={}&fov={}&ppd={}&row={}&stripes={}",
             self.width,
             self.height,
             crate::view::shading_name(self.shading),
@@ -332,7 +346,8 @@ impl Settings {
             self.rotation_deg,
             self.fovy_deg.unwrap_or(0.0),
             self.ppd,
-            self.row.map_or("auto".to_string(), |r| r.to_string())
+            self.row.map_or("auto".to_string(), |r| r.to_string()),
+            u8::from(self.stripes)
         )
     }
 }
@@ -385,6 +400,7 @@ mod tests {
         s.row = Some(100);
         s.fovy_deg = None;
         s.mesh = MeshChoice::File(1);
+        s.stripes = true;
         assert_eq!(Settings::from_query(&s.to_query()), Ok(s));
         assert_eq!(Settings::from_query(""), Ok(Settings::initial()));
         for (q, word) in [
@@ -400,6 +416,7 @@ mod tests {
             ("fov=180", "`fov`"),
             ("ppd=0", "`ppd`"),
             ("row=480", "`row`"),
+            ("stripes=yes", "`stripes`"),
             ("mesh=../../etc/passwd", "not allowed"),
             ("mesh=%2e%2e", "not allowed"),
             ("bogus=1", "unknown parameter"),

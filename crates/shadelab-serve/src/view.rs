@@ -433,28 +433,97 @@ impl Frames {
         }
     }
 
+    /// A renderer of the buffers `outputs` asks for.
+    pub fn with_outputs(outputs: Outputs) -> Self {
+        Self {
+            renderer: Renderer::with_outputs(outputs),
+            out: None,
+        }
+    }
+
+    /// Render `scene` into the kept buffers (cancelled between tiles when `cancel` is set).
+    fn frame(
+        &mut self,
+        scene: &Scene,
+        options: &RenderOptions,
+        cancel: &AtomicBool,
+    ) -> Result<&shadelab_core::Framebuffer, ViewError> {
+        let result = match self.out.as_mut() {
+            Some(out) => self
+                .renderer
+                .render_into_cancellable(scene, options, out, cancel),
+            None => {
+                check(cancel)?;
+                self.renderer
+                    .render(scene, options)
+                    .map(|o| self.out = Some(o))
+            }
+        };
+        match result {
+            Ok(()) => Ok(&self.out.as_ref().expect("rendered").fb),
+            Err(RenderError::Cancelled) => Err(ViewError::Superseded),
+            Err(e) => Err(ViewError::Render(e)),
+        }
+    }
+
     /// The PNG `shadelab render SCENE -o OUT.png` writes for `view`'s scene (cancelled between
     /// tiles when `cancel` is set).
     pub fn png(&mut self, view: &View, cancel: &AtomicBool) -> Result<Vec<u8>, ViewError> {
-        let result = match self.out.as_mut() {
-            Some(out) => {
-                self.renderer
-                    .render_into_cancellable(&view.scene, &view.options, out, cancel)
-            }
-            None => self
-                .renderer
-                .render(&view.scene, &view.options)
-                .map(|o| self.out = Some(o)),
-        };
-        match result {
-            Ok(()) => {}
-            Err(RenderError::Cancelled) => return Err(ViewError::Superseded),
-            Err(e) => return Err(ViewError::Render(e)),
-        }
-        let fb = &self.out.as_ref().expect("rendered").fb;
+        let fb = self.frame(&view.scene, &view.options, cancel)?;
         shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &fb.rgb8)
             .map_err(|e| ViewError::Internal(format!("{e:#}")))
     }
+}
+
+/// Stripes across an attribute's range [0, 1] in the overlay.
+const STRIPES: f32 = 12.0;
+
+/// The stripes overlay of `view`: every mesh's vertices given a scalar attribute linear in
+/// object space (the coordinate along the axis of the mesh's largest extent, 0 to 1 over its
+/// bounds), rendered with the view's options, so the attribute is interpolated as the shading
+/// is (perspective-correct or affine); the pixels in its even bands are yellow, the others
+/// black, as an RGB PNG to lay over the image. The view's own scene and measures are untouched.
+/// `frames` must fill the scalar buffer (`Outputs::aux`).
+pub fn stripes_png(
+    frames: &mut Frames,
+    view: &View,
+    cancel: &AtomicBool,
+) -> Result<Vec<u8>, ViewError> {
+    let mut scene = view.scene.clone();
+    for m in &mut scene.meshes {
+        let Some((lo, hi)) = m.bounds() else { continue };
+        let ext = hi - lo;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let span = ext[axis].max(f32::MIN_POSITIVE);
+        let scalars = m
+            .positions
+            .iter()
+            .map(|p| (p[axis] - lo[axis]) / span)
+            .collect();
+        *m = std::mem::take(m)
+            .with_scalars(scalars)
+            .map_err(|e| ViewError::Internal(e.to_string()))?;
+    }
+    let fb = frames.frame(&scene, &view.options, cancel)?;
+    let rgb: Vec<u8> = fb
+        .scalar
+        .iter()
+        .flat_map(|&a| {
+            if a.is_finite() && (a * STRIPES).floor() as i64 % 2 == 0 {
+                [255, 210, 0]
+            } else {
+                [0, 0, 0]
+            }
+        })
+        .collect();
+    shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &rgb)
+        .map_err(|e| ViewError::Internal(format!("{e:#}")))
 }
 
 /// A report's summary: its scalar fields and small objects (per-edge, per-pixel and other lists
