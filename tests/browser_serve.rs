@@ -172,12 +172,10 @@ fn the_explorer_in_chromium_shows_the_cli_values_for_its_exported_scene() {
     std::fs::create_dir_all(&profile).unwrap();
     // Chromium's pipe is its descriptors 3 (commands in) and 4 (messages out): the shell maps
     // them onto our stdin and stdout.
-    let cmd = format!(
-        "exec \"$0\" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+    let cmd = "exec \"$0\" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
          --disable-background-networking --disable-component-update --disable-sync \
          --disable-extensions --window-size=1400,900 --user-data-dir=\"$1\" \
-         --remote-debugging-pipe about:blank 3<&0 4>&1 0</dev/null 1>/dev/null"
-    );
+         --remote-debugging-pipe about:blank 3<&0 4>&1 0</dev/null 1>/dev/null";
     let mut chrome = Killed(
         Command::new("sh")
             .arg("-c")

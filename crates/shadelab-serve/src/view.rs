@@ -65,8 +65,12 @@ pub struct Catalog {
     /// The files named on the command line, in order (`mesh=fileK` picks the k-th).
     pub entries: Vec<Entry>,
     /// The last generator mesh built (name, mesh as read back from its OBJ, surface).
-    last: Mutex<Option<Arc<(String, Mesh, Option<AnalyticSurface>, String)>>>,
+    last: Mutex<Option<Arc<Built>>>,
 }
+
+/// A generator mesh as served: canonical name, the mesh as read back from its OBJ, its exact
+/// surface, the OBJ text.
+type Built = (String, Mesh, Option<AnalyticSurface>, String);
 
 impl Catalog {
     /// Load every file now (OBJ meshes and scene files, with the meshes those scenes name); an
@@ -114,10 +118,7 @@ impl Catalog {
 
     /// The generator `name`'s mesh as the CLI reads it back from the exported OBJ (the same
     /// writer and reader), its analytic surface and that OBJ text.
-    fn generator(
-        &self,
-        name: &str,
-    ) -> Result<Arc<(String, Mesh, Option<AnalyticSurface>, String)>, BadRequest> {
+    fn generator(&self, name: &str) -> Result<Arc<Built>, BadRequest> {
         let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(g) = last.as_ref().filter(|g| g.0 == name) {
             return Ok(g.clone());
