@@ -136,6 +136,11 @@ impl App {
         }
     }
 
+    /// Whether a view or sweep point is being worked on now.
+    pub fn busy(&self) -> bool {
+        self.frames.try_lock().is_err()
+    }
+
     /// The `Host` values answered.
     pub fn hosts(&self) -> &[String] {
         &self.hosts
