@@ -130,3 +130,43 @@ fn measures_change_with_the_controls() {
     let turned = view(&app, "rot=3");
     assert_ne!(base["png"], turned["png"]);
 }
+
+/// Files named on the command line: an OBJ is shown with the page's camera and light and its
+/// exported scene names the file itself (the CLI reads it there); a scene file is shown with its
+/// own camera and lights under the page's shading, and is its own export.
+#[test]
+fn files_named_on_the_command_line_are_served_and_the_obj_exports() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let catalog = Catalog::load(&[
+        root.join("tests/scenes/icosphere1.obj"),
+        root.join("tests/scenes/sphere.toml"),
+    ])
+    .expect("loads");
+    let mut app = App::new(catalog);
+    app.allow_address(HOST.parse().unwrap());
+    let q = "mesh=file0&shading=phong&rot=30&w=320&h=240";
+    let v = view(&app, q);
+    assert_eq!(v["mesh"], "icosphere1.obj");
+    let (status, toml) = get(&app, &format!("/api/scene.toml?{q}"));
+    assert_eq!(status, 200);
+    let toml = String::from_utf8(toml).unwrap();
+    assert!(toml.contains("icosphere1.obj"), "{toml}");
+    assert_eq!(get(&app, &format!("/api/mesh.obj?{q}")).0, 404);
+    let truth = cli_truth(&scratch("cli-file"), &toml, None, 60.0);
+    assert_page_equals_cli(
+        &v["measures"],
+        &unbase64(v["png"].as_str().unwrap()),
+        &truth,
+    );
+    let scene = view(&app, "mesh=file1&shading=flat&w=200&h=150");
+    assert_eq!(scene["mesh"], "sphere.toml");
+    assert_eq!(
+        (scene["width"].as_u64(), scene["height"].as_u64()),
+        (Some(200), Some(150))
+    );
+    assert_eq!(get(&app, "/api/scene.toml?mesh=file1").0, 404);
+    let (status, body) = get(&app, "/api/view?mesh=file2");
+    assert_eq!(status, 400, "{}", String::from_utf8_lossy(&body));
+    let e = Catalog::load(&[root.join("tests/scenes/missing.obj")]).unwrap_err();
+    assert!(format!("{e:#}").contains("missing.obj"), "{e:#}");
+}
