@@ -1,7 +1,8 @@
 //! The report page in a real browser: headless Chromium loads `index.html` from disk (no server)
 //! and the page's own check script counts images that failed to load and in-page links with no
 //! target; every relative file link is checked on disk. Skips, saying so, when no Chromium is
-//! installed (tools/browser/install.sh installs Debian's).
+//! installed (tools/browser/install.sh installs Debian's), unless `SHADELAB_REQUIRE_BROWSER=1`
+//! (CI), when a missing Chromium fails.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -74,6 +75,10 @@ fn relative_links(html: &str) -> Vec<String> {
 #[test]
 fn cli_report_page_loads_every_image_in_headless_chromium() {
     let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("SHADELAB_REQUIRE_BROWSER").is_none_or(|v| v != "1"),
+            "SHADELAB_REQUIRE_BROWSER=1 but no Chromium is installed (bash tools/browser/install.sh)"
+        );
         eprintln!(
             "SKIPPED cli_report_page_loads_every_image_in_headless_chromium: no Chromium found \
              (run tools/browser/install.sh, or set SHADELAB_CHROMIUM)"
