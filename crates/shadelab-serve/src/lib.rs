@@ -343,6 +343,26 @@ pub fn base64(bytes: &[u8]) -> String {
 mod tests {
     use super::*;
 
+    /// The page loads nothing from elsewhere: every `src`/`href` is this server's or inline, no
+    /// stylesheet imports or CSS `url(…)`, and the only absolute URL is the SVG namespace name.
+    #[test]
+    fn the_page_has_no_external_assets() {
+        for key in ["src=\"", "href=\""] {
+            for (i, _) in PAGE.match_indices(key) {
+                let v = &PAGE[i + key.len()..];
+                assert!(
+                    v.starts_with('/') || v.starts_with("data:") || v.starts_with('"'),
+                    "{}",
+                    &v[..40.min(v.len())]
+                );
+            }
+        }
+        assert!(!PAGE.contains("@import") && !PAGE.contains("url("));
+        let absolute: Vec<_> = PAGE.match_indices("://").collect();
+        assert_eq!(absolute.len(), 1);
+        assert!(PAGE.contains("\"http://www.w3.org/2000/svg\""));
+    }
+
     #[test]
     fn base64_matches_rfc_4648_vectors() {
         for (i, o) in [
