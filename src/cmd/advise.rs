@@ -1,6 +1,6 @@
 //! `shadelab advise`: the tessellation a sphere needs at a projected size, shininess and
-//! viewing distance, predicted by closed forms and verified by rendering at N/2, N and 2N
-//! (see `shadelab_advise` for the formulas).
+//! viewing distance, each criterion predicted in its worst case and verified by rendering at
+//! N/2, N, 2N and the recommended N (see `shadelab_advise` for the formulas and conditions).
 
 use super::io::{JsonOut, finding_status};
 use anyhow::{Context, Result, bail};
@@ -101,13 +101,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 c.formula,
                 c.threshold
             );
+            outln!("      conditions: {}", c.conditions);
             for k in &c.checks {
                 outln!(
-                    "      N = {:<4} predicted {:<10.5} measured {:<10.5} {}",
+                    "      N = {:<4} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders)",
                     k.n,
                     k.predicted,
                     k.measured,
-                    if k.within { "within" } else { "above" }
+                    if k.within { "within" } else { "above" },
+                    if k.agrees {
+                        "agrees"
+                    } else {
+                        "DISAGREES with the prediction"
+                    },
+                    k.renders
                 );
             }
         }
@@ -124,18 +131,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
     }
-    // The advice is verified when every criterion is within its threshold at the largest N it
-    // rendered that does not exceed the advised N (the closest render to the advice from
-    // below); one that is not is a failed verification, the command's finding (status 1).
-    let failed: Vec<String> = adv
+    // The advice is verified when every criterion is within its threshold at the advised N
+    // (every criterion is rendered there) and every prediction agrees with its measurement;
+    // anything else is a failed verification, the command's finding (status 1).
+    let mut failed: Vec<String> = adv
         .criteria
         .iter()
         .filter_map(|c| {
-            let k = c
-                .checks
-                .iter()
-                .filter(|k| k.n <= adv.n_recommended)
-                .max_by_key(|k| k.n)?;
+            let k = c.checks.iter().find(|k| k.n == adv.n_recommended)?;
             (!k.within).then(|| format!("{} (measured {} at N = {})", c.name, k.measured, k.n))
         })
         .collect();
@@ -144,6 +147,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "verification failed: above the threshold at the advised N for {}",
             failed.join(", ")
         );
+    }
+    if !adv.disagreements.is_empty() {
+        eprintln!(
+            "verification failed: the measurement disagrees with the prediction (beyond 10 % + \
+             1e-4) for {}",
+            adv.disagreements.join(", ")
+        );
+        failed.extend(adv.disagreements.iter().cloned());
     }
     Ok(finding_status(!failed.is_empty()))
 }

@@ -1,44 +1,49 @@
-//! `shadelab advise`: the tessellation a UV sphere (or a cylinder) needs at a projected size,
-//! shininess and viewing distance, from four closed forms, each verified by rendering at N/2, N
-//! and 2N with the analyzers' own measurements.
+//! `shadelab advise`: the tessellation a UV sphere needs at a projected size, shininess and
+//! viewing distance, one criterion per artifact, each predicted from the mesh and verified by
+//! rendering at N/2, N, 2N and the recommended N, in the worst case the criterion names.
 //!
-//! With r the projected radius in pixels and N the segments around the axis (angular step
-//! Δθ = 2π/N):
-//! - silhouette deviation r(1 − cos(π/N)) ≤ ε px ⇔ N ≥ π / acos(1 − ε/r) (docs/model.md §4;
-//!   measured by analyze-silhouette on the sphere seen along its axis);
-//! - Gouraud highlight loss 1 − cos^n(2δ) with δ = π/N (highlight midway between two equator
-//!   vertices, light at the viewer) ≤ ε ⇔ N ≥ 2π / acos((1 − ε)^(1/n)) (measured by
-//!   analyze-highlights on its designed scene);
-//! - Mach band of a Gouraud slope jump: the jump of dI/dx at a vertex is ≈ |I''| Δθ / r per
-//!   pixel (docs/model.md §4, I'' per radian; r converts to pixels at the view centre), and the
-//!   difference-of-Gaussians model of analyze-mach-bands, `(1 + s) G_c − s G_s`, turns a slope
-//!   kink Δs into a band of amplitude Δs |s σ_s − (1 + s) σ_c| / √(2π) (the kernel applied to
-//!   a ramp x·H(x) at its kink). For Lambertian shading |I''| = I, so the band relative to the
-//!   local intensity is κ Δθ / (r cos³ θ) at angle θ from the view axis, with
-//!   κ = |s σ_s − (1 + s) σ_c| / √(2π) px; over the region within r/2 of the view centre
-//!   (θ ≤ 30°) it is below the Weber fraction w (1 %: Foley & van Dam §13.1, intensities 1 %
-//!   apart are just told apart) when N ≥ 2π κ / (r w cos³ 30°). The model treats each kink
-//!   alone (no neighbouring kinks within the surround, no crossing of row and column kinks). Measured as the excess of the Gouraud render's perceived − actual
-//!   over the Phong render's (which holds the curvature and silhouette terms) at the pixels of
-//!   edge crossings within r/2 of the view centre;
-//! - affine interpolation error: an attribute changing by ΔI along an edge whose ends' depths
-//!   are in ratio ρ is off by at most ΔI (√ρ − 1)/(√ρ + 1) (docs/model.md §4); the prediction
-//!   is the largest of these over the front-facing edges of the mesh under the perspective
-//!   camera (Gouraud luminance of the vertex colours), and N is the smallest of a ladder of
-//!   tessellations where it is ≤ 1/255; measured as the largest |affine − perspective|
-//!   luminance of the Gouraud renders on pixels both draw with the same primitive.
+//! With r the projected radius in pixels, N the segments around the axis and R = 2⌊(N + 2)/4⌋
+//! the rings (an even count: a ring of vertices on the equator):
+//! - **silhouette**: the worst outline deviation over every view, r(1 − d_min) px, with d_min the
+//!   distance of the nearest face plane from the centre ([`worst`]: for N ≥ 8
+//!   d_min = cos(Δθ/2)/√(1 + cos²(Δθ/2) tan²(Δφ/2)), ≈ cos²(π/N), about twice the
+//!   r(1 − cos(π/N)) seen along the axis). Verified by analyze-silhouette from the view that lies
+//!   in that face's plane, from the view along the axis and from [`SPREAD_VIEWS`] views spread
+//!   over the sphere; the measured value is the largest over them.
+//! - **highlight**: the worst Gouraud loss over where the highlight falls, 1 − cos^n(2δ) with
+//!   cos δ = d_min (the highlight at the circumcentre of the nearest face, δ from its four
+//!   corners; light at the viewer, specular term only, orthographic). Verified by
+//!   analyze-highlights with the highlight there (the camera aimed so that the Phong peak is a
+//!   pixel centre) and midway between two equator vertices (the old δ = π/N placement); the
+//!   measured value is the larger.
+//! - **mach_band**: the band Gouraud's slope jumps add to the smooth sphere's along the equator
+//!   row, relative to the intensity, below the Weber fraction ([`equator`]: predicted by evaluating
+//!   both interpolations from the mesh, measured on the rendered rows, worst over four turns of
+//!   the view through a segment).
+//! - **affine**: an attribute changing by ΔI along an edge whose ends' depths are in ratio ρ is
+//!   off by at most ΔI (√ρ − 1)/(√ρ + 1) (docs/model.md §4); the prediction is the largest of
+//!   these over the front-facing edges of the mesh under the perspective camera (Gouraud
+//!   luminance of the vertex colours), and N is the smallest of a ladder of tessellations where
+//!   it is ≤ 1/255; measured as the largest |affine − perspective| luminance of the Gouraud
+//!   renders on pixels both draw with the same primitive.
+//!
+//! Every check records whether the measurement agrees with the prediction (within
+//! [`AGREE_REL`] of it plus [`AGREE_ABS`]); a criterion whose prediction is not its worst case
+//! shows as a disagreement, which the advice lists.
 //!
 //! Invariant: every render is deterministic and single-threaded per scene; `threads` only runs
 //! the checks side by side.
 
+pub mod equator;
+pub mod worst;
+
 use anyhow::{Context, Result, bail};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use serde::Serialize;
 use shadelab_core::{
     Camera, Interpolation, Light, Lighting, Material, NO_PRIM, Projection, RenderOptions, Scene,
     Shading, Specular, render,
 };
-use std::f64::consts::PI;
 
 /// One 8-bit step: the affine criterion's threshold.
 pub const EIGHT_BIT_STEP: f64 = 1.0 / 255.0;
@@ -50,6 +55,18 @@ pub const WEBER_FRACTION: f64 = 0.01;
 pub const AFFINE_LADDER: [u32; 16] = [
     4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768,
 ];
+
+/// A prediction agrees with its measurement when they differ by at most this fraction of the
+/// prediction plus [`AGREE_ABS`] (the bound every criterion is held to).
+pub const AGREE_REL: f64 = 0.1;
+
+/// The absolute part of the agreement bound (a quarter of an 8-bit step: measurements of a few
+/// 1e-4 are at the resolution of the renders).
+pub const AGREE_ABS: f64 = 1e-4;
+
+/// Views spread over the sphere (golden-angle spiral) from which the silhouette is also
+/// measured, besides the worst view and the view along the axis.
+pub const SPREAD_VIEWS: usize = 12;
 
 /// What to advise on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -112,15 +129,33 @@ impl Request {
 pub struct Check {
     /// Segments N.
     pub n: u32,
-    /// The closed form's value at N.
+    /// The prediction's value at N (its worst case).
     pub predicted: f64,
-    /// The measured value at N.
+    /// The measured value at N: the largest over the views or placements rendered.
     pub measured: f64,
     /// Whether the measured value is within the threshold.
     pub within: bool,
+    /// Whether the measurement agrees with the prediction (within [`AGREE_REL`] of it plus
+    /// [`AGREE_ABS`]).
+    pub agrees: bool,
+    /// How many views or placements were rendered for the measurement.
+    pub renders: usize,
 }
 
-/// One criterion: its threshold, the N it asks for, and the checks at N/2, N and 2N.
+impl Check {
+    fn new(n: u32, predicted: f64, measured: f64, threshold: f64, renders: usize) -> Self {
+        Self {
+            n,
+            predicted,
+            measured,
+            within: measured <= threshold,
+            agrees: (measured - predicted).abs() <= AGREE_REL * predicted.abs() + AGREE_ABS,
+            renders,
+        }
+    }
+}
+
+/// One criterion: its threshold, the N it asks for, and its checks.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Criterion {
     /// Key (`silhouette`, `highlight`, `mach_band`, `affine`).
@@ -133,7 +168,9 @@ pub struct Criterion {
     pub n_needed: u32,
     /// The formula used.
     pub formula: &'static str,
-    /// Renders at N/2, N, 2N.
+    /// Where the formula holds and where the verification puts the worst case.
+    pub conditions: &'static str,
+    /// Renders at N/2 (if at least 3), N, 2N and the recommended N, in increasing N.
     pub checks: Vec<Check>,
 }
 
@@ -150,35 +187,44 @@ pub struct Advice {
     pub mesh: String,
     /// Per criterion.
     pub criteria: Vec<Criterion>,
+    /// Whether every criterion's measurement at the recommended N is within its threshold.
+    pub verified: bool,
+    /// Every check whose measurement disagrees with its prediction, as `criterion at N`.
+    pub disagreements: Vec<String>,
 }
 
 fn rings_for(n: u32) -> u32 {
-    analyze_highlights::sweep::rings_for(n)
+    worst::rings_for(n)
 }
 
 fn sphere(n: u32) -> Result<shadelab_mesh::generate::Generated> {
     shadelab_mesh::generate::uv_sphere(n, rings_for(n)).map_err(anyhow::Error::msg)
 }
 
-/// Image side for a sphere of radius `r` px with a margin.
+/// Image side for a sphere of radius `r` px with a margin (odd: the centre is a pixel centre).
 fn side(r: f64) -> u32 {
     ((2.0 * r).ceil() as u32 + 16) | 1
 }
 
-/// Orthographic view of the unit sphere from `dir` with radius `r` px.
+/// An up vector not parallel to `dir`.
+fn up_for(dir: Vec3) -> Vec3 {
+    if dir.y.abs() > 0.9 { Vec3::Z } else { Vec3::Y }
+}
+
+/// Orthographic view of the unit sphere `mesh` from `dir`, aimed at `target`, with radius `r` px.
 fn ortho_scene(
-    n: u32,
+    mesh: shadelab_core::Mesh,
     r: f64,
     dir: Vec3,
-    up: Vec3,
+    target: Vec3,
     material: Material,
     to_light: Vec3,
 ) -> Result<Scene> {
     let w = side(r);
     let camera = Camera::new(
-        4.0 * dir,
-        Vec3::ZERO,
-        up,
+        target + 4.0 * dir,
+        target,
+        up_for(dir),
         Projection::Orthographic {
             height: (w as f64 / r) as f32,
         },
@@ -191,33 +237,82 @@ fn ortho_scene(
         specular: Specular::Phong,
         depth_cue: None,
     };
-    Ok(Scene::single(
-        sphere(n)?.mesh,
-        material,
-        camera,
-        lighting,
-        w,
-        w,
-    ))
+    Ok(Scene::single(mesh, material, camera, lighting, w, w))
 }
 
-/// Segments of the checks around `n`: N/2 (if at least 3), N and 2N.
-fn around(n: u32) -> Vec<u32> {
+/// Segments of the checks: N/2 (if at least 3), N, 2N and `also`, sorted, without repeats.
+fn around(n: u32, also: u32) -> Vec<u32> {
     let n = n.max(3);
-    let mut v = vec![n / 2, n, 2 * n];
+    let mut v = vec![n / 2, n, 2 * n, also];
     v.retain(|&k| k >= 3);
+    v.sort_unstable();
+    v.dedup();
     v
 }
 
 /// Largest N for which the renders stay affordable.
 pub const MAX_N: u32 = 1024;
 
-fn silhouette(req: &Request, r: f64) -> Result<Criterion> {
-    let n_needed = analyze_silhouette::n_needed(r, req.eps_silhouette_px).min(MAX_N);
-    let mut checks = Vec::new();
-    for n in around(n_needed) {
-        let scene = ortho_scene(n, r, Vec3::Y, Vec3::Z, Material::LAMBERT, Vec3::Y)?;
-        let g = sphere(n)?;
+/// The smallest N in [3, [`MAX_N`]] with `value(N) ≤ eps` for every N' from N to 2N (so that
+/// a tessellation a little finer than the advice is not worse), or [`MAX_N`].
+fn smallest_n(eps: f64, value: impl Fn(u32) -> f64) -> u32 {
+    let mut cache = std::collections::HashMap::new();
+    let mut v = |n: u32| *cache.entry(n).or_insert_with(|| value(n));
+    'n: for n in 3..=MAX_N {
+        for k in n..=(2 * n).min(MAX_N) {
+            if v(k) > eps {
+                continue 'n;
+            }
+        }
+        return n;
+    }
+    MAX_N
+}
+
+/// d_min of `uv-sphere-N×R`: the closed form for N ≥ [`worst::CLOSED_FORM_MIN_N`], the mesh's own
+/// nearest face plane below.
+pub fn nearest_plane_cos(n: u32) -> Result<f64> {
+    if n >= worst::CLOSED_FORM_MIN_N {
+        Ok(worst::closed_form_cos(n))
+    } else {
+        Ok(worst::nearest_face(&sphere(n)?.mesh).2)
+    }
+}
+
+/// Worst silhouette deviation over every view, r(1 − d_min) px.
+pub fn silhouette_prediction(r: f64, n: u32) -> Result<f64> {
+    Ok(r * (1.0 - nearest_plane_cos(n)?))
+}
+
+/// Worst Gouraud highlight loss over every placement, 1 − cos^n(2 acos d_min).
+pub fn highlight_prediction(shininess: f64, n: u32) -> Result<f64> {
+    let delta = nearest_plane_cos(n)?.clamp(-1.0, 1.0).acos();
+    Ok(analyze_highlights::predicted_loss(
+        Specular::Phong,
+        delta,
+        shininess,
+    ))
+}
+
+fn silhouette_needed(req: &Request, r: f64) -> u32 {
+    smallest_n(req.eps_silhouette_px, |n| {
+        silhouette_prediction(r, n).unwrap_or(f64::INFINITY)
+    })
+}
+
+/// The silhouette of `uv-sphere-N` from the worst view, the view along the axis and the views
+/// spread over the sphere; the largest deviation measured.
+fn silhouette_check(req: &Request, r: f64, n: u32) -> Result<Check> {
+    let g = sphere(n)?;
+    let (_, normal, _) = worst::nearest_face(&g.mesh);
+    // A view in the nearest face's plane: the outline then runs along that plane.
+    let in_plane = normal.cross(DVec3::Y).normalize_or(DVec3::X);
+    let mut views = vec![in_plane, DVec3::Y];
+    views.extend(worst::spread_directions(SPREAD_VIEWS));
+    let mut worst_px: f64 = 0.0;
+    for v in &views {
+        let dir = v.as_vec3();
+        let scene = ortho_scene(g.mesh.clone(), r, dir, Vec3::ZERO, Material::LAMBERT, dir)?;
         let rep = analyze_silhouette::analyze(
             &analyze_silhouette::Input {
                 name: g.name.clone(),
@@ -228,139 +323,147 @@ fn silhouette(req: &Request, r: f64) -> Result<Criterion> {
             },
             &analyze_silhouette::Config::single(),
         )
-        .with_context(|| format!("silhouette of {}", g.name))?;
-        checks.push(Check {
-            n,
-            predicted: analyze_silhouette::closed_form(r, n),
-            measured: rep.max_deviation_px,
-            within: rep.max_deviation_px <= req.eps_silhouette_px,
-        });
+        .with_context(|| format!("silhouette of {} from {v}", g.name))?;
+        worst_px = worst_px.max(rep.max_deviation_px);
     }
-    Ok(Criterion {
-        name: "silhouette",
-        quantity: "largest distance of the outline from the true circle (px)",
-        threshold: req.eps_silhouette_px,
-        n_needed,
-        formula: "N >= pi / acos(1 - eps/r)",
-        checks,
+    Ok(Check::new(
+        n,
+        silhouette_prediction(r, n)?,
+        worst_px,
+        req.eps_silhouette_px,
+        views.len(),
+    ))
+}
+
+fn highlight_needed(req: &Request, _r: f64) -> u32 {
+    smallest_n(req.eps_highlight, |n| {
+        highlight_prediction(req.shininess, n).unwrap_or(f64::INFINITY)
     })
 }
 
-fn highlight(req: &Request, r: f64) -> Result<Criterion> {
-    let c = (1.0 - req.eps_highlight).powf(1.0 / req.shininess).acos();
-    let n_needed = ((2.0 * PI / c).ceil() as u32).clamp(3, MAX_N);
-    let size = side(r.min(200.0));
-    let cfg = analyze_highlights::Config::DEFAULT;
-    let mut checks = Vec::new();
-    for n in around(n_needed) {
-        let s = analyze_highlights::sweep::scene(
-            analyze_highlights::sweep::Placement::EdgeMidpoint,
-            n,
-            req.shininess as f32,
-            size,
-        )?;
-        let m = analyze_highlights::compare_scene(&s, &RenderOptions::DEFAULT, &cfg)?;
-        let predicted =
-            analyze_highlights::predicted_loss(Specular::Phong, PI / n as f64, req.shininess);
-        checks.push(Check {
-            n,
-            predicted,
-            measured: m.peak_loss,
-            within: m.peak_loss <= req.eps_highlight,
-        });
-    }
-    Ok(Criterion {
-        name: "highlight",
-        quantity: "relative loss of the Gouraud specular peak, 1 - G/P",
-        threshold: req.eps_highlight,
-        n_needed,
-        formula: "N >= 2 pi / acos((1 - eps)^(1/n))",
-        checks,
-    })
-}
-
-/// cos θ at the edge of the region the Mach criterion is measured in (within r/2 of the view
-/// centre: sin θ = ½). The slope jump relative to I = cos θ grows as Δθ / (r cos³ θ) (x = r sin θ,
-/// d²I/dx² = −1/(r² cos³ θ), vertex spacing r cos θ Δθ), so the prediction takes that edge.
-pub const MACH_REGION_COS: f64 = 0.866_025_403_784_438_6;
-
-/// κ = |s σ_s − (1 + s) σ_c| / √(2π), pixels, of the default inhibition model at `ppd`.
-pub fn mach_kappa_px(ppd: f64) -> f64 {
-    let m = analyze_mach_bands::Inhibition::DEFAULT;
-    let (sc, ss) = m.sigmas_px(ppd);
-    (m.strength * ss - (1.0 + m.strength) * sc).abs() / (2.0 * PI).sqrt()
-}
-
-fn mach(req: &Request, r: f64) -> Result<Criterion> {
-    let kappa = mach_kappa_px(req.ppd);
-    let c3 = MACH_REGION_COS.powi(3);
-    let n_needed = ((2.0 * PI * kappa / (r * c3 * WEBER_FRACTION)).ceil() as u32).clamp(3, MAX_N);
-    let cfg = analyze_mach_bands::Config {
-        ppd: req.ppd,
-        ..analyze_mach_bands::Config::DEFAULT
-    };
-    let mut checks = Vec::new();
-    for n in around(n_needed) {
-        // Light at the viewer, Lambertian, seen from the equator: I = cos(angle from the view).
-        let scene = ortho_scene(n, r, Vec3::Z, Vec3::Y, Material::LAMBERT, Vec3::Z)?;
-        let g = analyze_mach_bands::analyze(
-            &analyze_mach_bands::Input {
-                scene: scene.clone(),
-                options: RenderOptions::DEFAULT.with_shading(Shading::Gouraud),
-            },
-            &cfg,
-        )?;
-        // The smooth reference: Phong shading of the same mesh. Its perceived − actual holds
-        // what the model does to the curvature and the silhouette; the excess of Gouraud's over
-        // it is the band the slope jumps add.
-        let p = analyze_mach_bands::analyze(
-            &analyze_mach_bands::Input {
-                scene: scene.clone(),
-                options: RenderOptions::DEFAULT.with_shading(Shading::Phong),
-            },
-            &cfg,
-        )?;
-        let w = scene.width as usize;
-        let c = scene.width as f64 / 2.0;
-        let mut worst: f64 = 0.0;
-        for x in &g.crossings {
-            let (px, py) = match x.axis {
-                analyze_mach_bands::Axis::Row => (x.position, x.line as f64 + 0.5),
-                analyze_mach_bands::Axis::Column => (x.line as f64 + 0.5, x.position),
-            };
-            if ((px - c).powi(2) + (py - c).powi(2)).sqrt() > r / 2.0 {
-                continue;
-            }
-            // The two pixels either side of the crossing.
-            let (ix, iy) = (px.floor() as usize, py.floor() as usize);
-            let around_px = match x.axis {
-                analyze_mach_bands::Axis::Row => [iy * w + ix.saturating_sub(1), iy * w + ix],
-                analyze_mach_bands::Axis::Column => [iy.saturating_sub(1) * w + ix, iy * w + ix],
-            };
-            for i in around_px {
-                let signal = g.maps.signal.get(i).copied().unwrap_or(0.0) as f64;
-                if signal > 0.05 {
-                    let excess = (g.maps.band[i] - p.maps.band[i]).abs() as f64;
-                    worst = worst.max(excess / signal);
-                }
-            }
+/// Where on `face` the screen-linear mix of its vertex normals points along `v` (the Phong
+/// peak when the light is at the viewer), searched over the face's fan triangles; the centroid if
+/// none holds it.
+fn phong_peak_point(mesh: &shadelab_core::Mesh, face: &[u32], v: DVec3) -> Vec3 {
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    let nn = |i: u32| mesh.normals[i as usize].as_dvec3();
+    let e1 = v.any_orthonormal_vector();
+    let e2 = v.cross(e1);
+    for k in 1..face.len() - 1 {
+        let (a, b, c) = (face[0], face[k], face[k + 1]);
+        let (n0, d1, d2) = (nn(a), nn(b) - nn(a), nn(c) - nn(a));
+        // (n0 + w1 d1 + w2 d2) · e = 0 for e = e1, e2.
+        let (m11, m12, m21, m22) = (d1.dot(e1), d2.dot(e1), d1.dot(e2), d2.dot(e2));
+        let det = m11 * m22 - m12 * m21;
+        if det.abs() < 1e-18 {
+            continue;
         }
-        let predicted = kappa * (2.0 * PI / n as f64) / (r * c3);
-        checks.push(Check {
-            n,
-            predicted,
-            measured: worst,
-            within: worst <= WEBER_FRACTION,
-        });
+        let (r1, r2) = (-n0.dot(e1), -n0.dot(e2));
+        let w1 = (r1 * m22 - m12 * r2) / det;
+        let w2 = (m11 * r2 - m21 * r1) / det;
+        const SLACK: f64 = 1e-9;
+        if w1 >= -SLACK && w2 >= -SLACK && w1 + w2 <= 1.0 + SLACK {
+            return (p(a) + w1 * (p(b) - p(a)) + w2 * (p(c) - p(a))).as_vec3();
+        }
     }
-    Ok(Criterion {
-        name: "mach_band",
-        quantity: "excess of Gouraud's perceived band over Phong's, relative to the intensity, at edges within r/2 of the centre",
-        threshold: WEBER_FRACTION,
-        n_needed,
-        formula: "N >= 2 pi kappa / (r w cos^3 30deg), kappa = |s sigma_s - (1+s) sigma_c| / sqrt(2 pi)",
-        checks,
+    (face.iter().map(|&i| p(i)).sum::<DVec3>() / face.len() as f64).as_vec3()
+}
+
+/// The Gouraud highlight loss of `uv-sphere-N` with the highlight at the circumcentre of the
+/// nearest face and midway between two equator vertices; the larger.
+fn highlight_check(req: &Request, r: f64, n: u32) -> Result<Check> {
+    let g = sphere(n)?;
+    let (f, normal, _) = worst::nearest_face(&g.mesh);
+    let face: Vec<u32> = g.mesh.faces().nth(f).expect("face index").to_vec();
+    let centre = phong_peak_point(&g.mesh, &face, normal);
+    let material = Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ks: Vec3::ONE,
+        od: Vec3::ONE,
+        n: req.shininess as f32,
+    };
+    let cfg = analyze_highlights::Config {
+        component: analyze_highlights::Component::Specular,
+        ..analyze_highlights::Config::DEFAULT
+    };
+    let r_img = r.min(200.0);
+    let dir = normal.as_vec3();
+    let at_centre = ortho_scene(g.mesh.clone(), r_img, dir, centre, material, dir)?;
+    let m1 = analyze_highlights::compare_scene(&at_centre, &RenderOptions::DEFAULT, &cfg)?;
+    let midpoint = analyze_highlights::sweep::scene(
+        analyze_highlights::sweep::Placement::EdgeMidpoint,
+        n,
+        req.shininess as f32,
+        side(r_img),
+    )?;
+    let m2 = analyze_highlights::compare_scene(&midpoint, &RenderOptions::DEFAULT, &cfg)?;
+    Ok(Check::new(
+        n,
+        highlight_prediction(req.shininess, n)?,
+        m1.peak_loss.max(m2.peak_loss),
+        req.eps_highlight,
+        2,
+    ))
+}
+
+/// The view directions of the Mach-band criterion: in the equatorial plane, at longitude 90°
+/// turned by each of [`equator::TURNS`] of a segment.
+fn mach_views(n: u32) -> Vec<Vec3> {
+    equator::TURNS
+        .iter()
+        .map(|t| {
+            let a = std::f64::consts::FRAC_PI_2 + t * std::f64::consts::TAU / n as f64;
+            Vec3::new(a.cos() as f32, 0.0, a.sin() as f32)
+        })
+        .collect()
+}
+
+fn mach_scene(mesh: shadelab_core::Mesh, r: f64, dir: Vec3) -> Result<Scene> {
+    ortho_scene(mesh, r, dir, Vec3::ZERO, Material::LAMBERT, dir)
+}
+
+/// The Mach-band criterion predicted from the mesh: the worst over the turns of the view.
+pub fn mach_prediction(req: &Request, r: f64, n: u32) -> Result<f64> {
+    let g = sphere(n)?;
+    let model = analyze_mach_bands::Inhibition::DEFAULT;
+    let mut worst: f64 = 0.0;
+    for dir in mach_views(n) {
+        let s = mach_scene(g.mesh.clone(), r, dir)?;
+        let gr = equator::predict_row(&s.meshes[0], &s.camera, dir, s.width);
+        worst = worst.max(equator::relative_excess(&gr, r, &model, req.ppd));
+    }
+    Ok(worst)
+}
+
+fn mach_needed(req: &Request, r: f64) -> u32 {
+    smallest_n(WEBER_FRACTION, |n| {
+        mach_prediction(req, r, n).unwrap_or(f64::INFINITY)
     })
+}
+
+fn mach_check(req: &Request, r: f64, n: u32) -> Result<Check> {
+    let g = sphere(n)?;
+    let model = analyze_mach_bands::Inhibition::DEFAULT;
+    let mut worst: f64 = 0.0;
+    let views = mach_views(n);
+    for &dir in &views {
+        let s = mach_scene(g.mesh.clone(), r, dir)?;
+        let w = s.width as usize;
+        let out = render(&s, &RenderOptions::DEFAULT.with_shading(Shading::Gouraud))?;
+        let y = (s.height as usize - 1) / 2;
+        let gr: Vec<f64> = (0..w)
+            .map(|x| shadelab_core::buffers::luminance(out.fb.color[y * w + x]) as f64)
+            .collect();
+        worst = worst.max(equator::relative_excess(&gr, r, &model, req.ppd));
+    }
+    Ok(Check::new(
+        n,
+        mach_prediction(req, r, n)?,
+        worst,
+        WEBER_FRACTION,
+        views.len(),
+    ))
 }
 
 /// The perspective scene of the affine check: the sphere with a projected diameter of about
@@ -429,50 +532,72 @@ pub fn affine_bound(scene: &Scene) -> f64 {
     worst
 }
 
-fn affine(req: &Request, r: f64) -> Result<Criterion> {
-    let mut n_needed = *AFFINE_LADDER.last().expect("non-empty");
+fn affine_needed(req: &Request, r: f64) -> Result<u32> {
     for n in AFFINE_LADDER {
         if affine_bound(&perspective_scene(n, r, req.fovy_deg)?) <= EIGHT_BIT_STEP {
-            n_needed = n;
-            break;
+            return Ok(n);
         }
     }
-    let mut checks = Vec::new();
-    for n in around(n_needed) {
-        let s = perspective_scene(n, r, req.fovy_deg)?;
-        let predicted = affine_bound(&s);
-        let perspective = RenderOptions::DEFAULT.with_shading(Shading::Gouraud);
-        let affine = RenderOptions {
-            interpolation: Interpolation::Affine,
-            ..perspective
-        };
-        let (p, q) = (render(&s, &perspective)?, render(&s, &affine)?);
-        let mut worst: f64 = 0.0;
-        for i in 0..p.fb.prim.len() {
-            if p.fb.prim[i] != NO_PRIM && p.fb.prim[i] == q.fb.prim[i] {
-                let d = shadelab_core::buffers::luminance(p.fb.color[i])
-                    - shadelab_core::buffers::luminance(q.fb.color[i]);
-                worst = worst.max(d.abs() as f64);
-            }
-        }
-        checks.push(Check {
-            n,
-            predicted,
-            measured: worst,
-            within: worst <= EIGHT_BIT_STEP,
-        });
-    }
-    Ok(Criterion {
-        name: "affine",
-        quantity: "largest |affine - perspective| Gouraud luminance",
-        threshold: EIGHT_BIT_STEP,
-        n_needed,
-        formula: "max over edges of dI (sqrt(rho) - 1) / (sqrt(rho) + 1) <= 1/255",
-        checks,
-    })
+    Ok(*AFFINE_LADDER.last().expect("non-empty"))
 }
 
-/// Predict and verify every criterion (the four run side by side on `threads` workers).
+fn affine_check(req: &Request, r: f64, n: u32) -> Result<Check> {
+    let s = perspective_scene(n, r, req.fovy_deg)?;
+    let predicted = affine_bound(&s);
+    let perspective = RenderOptions::DEFAULT.with_shading(Shading::Gouraud);
+    let affine = RenderOptions {
+        interpolation: Interpolation::Affine,
+        ..perspective
+    };
+    let (p, q) = (render(&s, &perspective)?, render(&s, &affine)?);
+    let mut worst: f64 = 0.0;
+    for i in 0..p.fb.prim.len() {
+        if p.fb.prim[i] != NO_PRIM && p.fb.prim[i] == q.fb.prim[i] {
+            let d = shadelab_core::buffers::luminance(p.fb.color[i])
+                - shadelab_core::buffers::luminance(q.fb.color[i]);
+            worst = worst.max(d.abs() as f64);
+        }
+    }
+    Ok(Check::new(n, predicted, worst, EIGHT_BIT_STEP, 2))
+}
+
+/// The fixed description of each criterion.
+struct Spec {
+    name: &'static str,
+    quantity: &'static str,
+    formula: &'static str,
+    conditions: &'static str,
+}
+
+const SPECS: [Spec; 4] = [
+    Spec {
+        name: "silhouette",
+        quantity: "largest distance of the outline from the true circle over the views (px)",
+        formula: "r (1 - d_min), d_min = cos(dth/2) / sqrt(1 + cos^2(dth/2) tan^2(dph/2)) ~ cos^2(pi/N)",
+        conditions: "orthographic; worst over every view (the view in the plane of an equator quad); measured from that view, along the axis and from 12 views spread over the sphere",
+    },
+    Spec {
+        name: "highlight",
+        quantity: "relative loss of the Gouraud specular peak, 1 - G/P, worst placement",
+        formula: "1 - cos^n(2 delta), cos delta = d_min (highlight at an equator quad's circumcentre)",
+        conditions: "light at the viewer, specular term only, orthographic; measured with the highlight at the quad's circumcentre and midway between two equator vertices",
+    },
+    Spec {
+        name: "mach_band",
+        quantity: "band Gouraud's slope jumps add to the smooth sphere's along the equator row, relative to the intensity, within r/2 of the centre",
+        formula: "max |(P(G) - G) - (P(S) - S)| / G, G Gouraud evaluated from the mesh, S = sqrt(1 - u^2) the exact sphere, P the 1-D difference of Gaussians",
+        conditions: "Lambertian, light at the viewer, orthographic view from the equatorial plane, 1-D across the meridian edges; worst over 4 turns of the view through a segment",
+    },
+    Spec {
+        name: "affine",
+        quantity: "largest |affine - perspective| Gouraud luminance",
+        formula: "max over edges of dI (sqrt(rho) - 1) / (sqrt(rho) + 1) <= 1/255",
+        conditions: "perspective camera of --fovy-deg, plastic lit from the upper left; an upper bound (the measurement may fall below it)",
+    },
+];
+
+/// Predict every criterion, then verify each at N/2, N, 2N and the recommended N (the checks
+/// run side by side on `threads` workers).
 pub fn advise(req: &Request, threads: usize) -> Result<Advice> {
     req.validate()?;
     let r = req.size_px / 2.0;
@@ -480,20 +605,78 @@ pub fn advise(req: &Request, threads: usize) -> Result<Advice> {
         .num_threads(threads.max(1))
         .build()
         .context("starting worker threads")?;
-    type Step = fn(&Request, f64) -> Result<Criterion>;
-    let steps: [Step; 4] = [silhouette, highlight, mach, affine];
-    let results: Vec<Result<Criterion>> = pool.install(|| {
-        use rayon::prelude::*;
-        steps.par_iter().map(|f| f(req, r)).collect()
+    use rayon::prelude::*;
+    let needed: Vec<u32> = pool.install(|| {
+        (0..4usize)
+            .into_par_iter()
+            .map(|i| match i {
+                0 => Ok(silhouette_needed(req, r)),
+                1 => Ok(highlight_needed(req, r)),
+                2 => Ok(mach_needed(req, r)),
+                _ => affine_needed(req, r),
+            })
+            .collect::<Result<Vec<u32>>>()
+    })?;
+    let n_rec = needed.iter().copied().max().unwrap_or(3);
+    let jobs: Vec<(usize, u32)> = needed
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &n)| around(n, n_rec).into_iter().map(move |k| (i, k)))
+        .collect();
+    let checks: Vec<Check> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(i, n)| match i {
+                0 => silhouette_check(req, r, n),
+                1 => highlight_check(req, r, n),
+                2 => mach_check(req, r, n),
+                _ => affine_check(req, r, n),
+            })
+            .collect::<Result<Vec<Check>>>()
+    })?;
+    let mut criteria: Vec<Criterion> = SPECS
+        .iter()
+        .zip(&needed)
+        .map(|(s, &n)| Criterion {
+            name: s.name,
+            quantity: s.quantity,
+            threshold: match s.name {
+                "silhouette" => req.eps_silhouette_px,
+                "highlight" => req.eps_highlight,
+                "mach_band" => WEBER_FRACTION,
+                _ => EIGHT_BIT_STEP,
+            },
+            n_needed: n,
+            formula: s.formula,
+            conditions: s.conditions,
+            checks: Vec::new(),
+        })
+        .collect();
+    for (&(i, _), c) in jobs.iter().zip(checks) {
+        criteria[i].checks.push(c);
+    }
+    let verified = criteria.iter().all(|c| {
+        c.checks
+            .iter()
+            .find(|k| k.n == n_rec)
+            .is_some_and(|k| k.within)
     });
-    let criteria = results.into_iter().collect::<Result<Vec<_>>>()?;
-    let n = criteria.iter().map(|c| c.n_needed).max().unwrap_or(3);
+    let disagreements = criteria
+        .iter()
+        .flat_map(|c| {
+            c.checks
+                .iter()
+                .filter(|k| !k.agrees)
+                .map(move |k| format!("{} at N = {}", c.name, k.n))
+        })
+        .collect();
     Ok(Advice {
         request: req.clone(),
         radius_px: r,
-        n_recommended: n,
-        mesh: format!("uv-sphere-{n}x{}", rings_for(n)),
+        n_recommended: n_rec,
+        mesh: format!("uv-sphere-{n_rec}x{}", rings_for(n_rec)),
         criteria,
+        verified,
+        disagreements,
     })
 }
 
@@ -528,9 +711,51 @@ mod tests {
     }
 
     #[test]
-    fn checks_are_at_half_the_n_and_double_it() {
-        assert_eq!(around(45), vec![22, 45, 90]);
-        assert_eq!(around(3), vec![3, 6]);
+    fn checks_are_at_half_the_n_double_it_and_the_recommended_n() {
+        assert_eq!(around(45, 45), vec![22, 45, 90]);
+        assert_eq!(around(3, 10), vec![3, 6, 10]);
+        assert_eq!(around(36, 139), vec![18, 36, 72, 139]);
+    }
+
+    #[test]
+    fn silhouette_worst_view_deviates_twice_the_axial_sagitta() {
+        // N = 36 at r = 128 px: the view along the axis shows r(1 − cos(π/N)) = 0.487 px, the
+        // worst view about twice that; the verification must find the worst one.
+        let req = request();
+        let k = silhouette_check(&req, 128.0, 36).unwrap();
+        let axial = analyze_silhouette::closed_form(128.0, 36);
+        assert!(k.measured > 1.9 * axial, "{k:?} vs axial {axial}");
+        assert!(k.agrees && !k.within, "{k:?}");
+    }
+
+    #[test]
+    fn highlight_worst_placement_loses_more_than_the_edge_midpoint() {
+        let req = Request {
+            shininess: 50.0,
+            ..request()
+        };
+        let k = highlight_check(&req, 128.0, 139).unwrap();
+        let midpoint =
+            analyze_highlights::predicted_loss(Specular::Phong, std::f64::consts::PI / 139.0, 50.0);
+        assert!(k.measured > 1.8 * midpoint, "{k:?} vs midpoint {midpoint}");
+        assert!(k.agrees, "{k:?}");
+    }
+
+    #[test]
+    fn mach_prediction_agrees_with_its_renders() {
+        let req = request();
+        for n in [4u32, 6, 12] {
+            let k = mach_check(&req, 64.0, n).unwrap();
+            assert!(k.agrees, "{k:?}");
+            assert!(k.predicted > 0.0);
+        }
+    }
+
+    #[test]
+    fn smallest_n_needs_the_whole_octave_below_the_threshold() {
+        // Values dip below the threshold at N = 5 and rise above it at N = 7: 5 is not taken.
+        let v = |n: u32| if n == 5 || n >= 8 { 0.0 } else { 1.0 };
+        assert_eq!(smallest_n(0.5, v), 8);
     }
 
     #[test]
