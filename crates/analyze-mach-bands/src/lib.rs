@@ -23,8 +23,12 @@
 //! measured, and nearly parallel scanlines, which see few pixels per side, are not used.
 //!
 //! The perceived image is the [`perception`] model applied to the same signal; at each crossing
-//! the band overshoot and undershoot are the largest positive and negative `perceived − actual`
-//! within `band_window_sigmas` surround σ of the crossing, on the two faces of the edge. For
+//! the bands are the Mach-signed extremes of `perceived − actual` within `band_window_sigmas`
+//! surround σ of the crossing ([`SideBands`]): the overshoot is the largest on the higher face of
+//! the edge, the undershoot the largest `actual − perceived` on the lower face (the centre
+//! Gaussian's blur of a step, of the opposite signs right at the edge, is not a Mach band).
+//! Crossings within the model's reach of the background are flagged and the report's
+//! [`Interior`] figures leave them out. For
 //! those per-edge bands the model is applied with the background filled from the nearest surface
 //! pixel ([`fill_from_nearest`]), so that the step at a silhouette, a band of its own, does not
 //! spill onto Mach edges near the outline; the profile and the band map show the image as seen.
@@ -35,7 +39,7 @@
 pub mod fit;
 pub mod perception;
 
-pub use perception::{Inhibition, fill_from_nearest, perceive_1d, perceive_2d};
+pub use perception::{Inhibition, SideBands, fill_from_nearest, perceive_1d, perceive_2d};
 
 use fit::Line;
 use glam::{DVec2, Vec3};
@@ -58,6 +62,23 @@ use thiserror::Error;
 fn screen(camera: &Camera, p_world: Vec3, width: u32, height: u32) -> Option<DVec2> {
     let s = camera.screen_from_world(p_world, width, height)?;
     Some(DVec2::new(s.x as f64, s.y as f64))
+}
+
+/// The Mach-band figures over the interior crossings: those no pixel of which is within the
+/// model's reach of the background (`perception::reach_px`), so that the surround sees only
+/// the surface.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Interior {
+    /// Interior crossings.
+    pub crossings: usize,
+    /// Largest |C1| (per px) over them.
+    pub c1_jump_max: f64,
+    /// Largest band (over- or undershoot) over them.
+    pub perceived_band_max: f64,
+    /// Largest bright band over them.
+    pub perceived_overshoot_max: f64,
+    /// Largest dark band over them.
+    pub perceived_undershoot_max: f64,
 }
 
 /// What is measured: a scene, rendered as its options say.
@@ -208,10 +229,15 @@ pub struct Crossing {
     pub c0: f64,
     /// Slope jump across the edge, per pixel along the edge normal (positive: bends upward).
     pub c1: f64,
-    /// Largest `perceived − actual` near the crossing (≥ 0): a bright band.
+    /// The bright band at the crossing (≥ 0): `bands.high` if positive.
     pub overshoot: f64,
-    /// Largest `actual − perceived` near the crossing (≥ 0): a dark band.
+    /// The dark band at the crossing (≥ 0): `−bands.low` if positive.
     pub undershoot: f64,
+    /// The signed Mach bands on the higher and the lower side of the edge.
+    pub bands: SideBands,
+    /// Whether a pixel of the crossing is within the model's reach
+    /// (`perception::reach_px`) of the background: its surround then sees the outline.
+    pub near_outline: bool,
     /// Pixels fitted before and after the crossing.
     pub fit_pixels: [usize; 2],
 }
@@ -324,6 +350,8 @@ pub struct Report {
     pub perceived_overshoot_max: f64,
     /// Largest undershoot (dark band) at any crossing.
     pub perceived_undershoot_max: f64,
+    /// The same over the crossings beyond the model's reach of the background.
+    pub interior: Interior,
     /// Shading model of the render ("flat", "gouraud", "phong").
     pub shading: &'static str,
     /// Image size.
@@ -445,6 +473,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     };
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
     let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;
+    // Crossings whose surround reaches the background are reported apart.
+    let reach = perception::reach_px(&cfg.inhibition, cfg.ppd);
+    let outline_dist = perception::distance_to_uncovered(&covered, w, h);
 
     let mut topo: Vec<Option<FaceEdges>> = vec![None; scene.meshes.len()];
     for inst in instances.iter() {
@@ -600,14 +631,16 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
             let (va, vb) = (la.at(pos), lb.at(pos));
             let c0 = if qa.face < qb.face { vb - va } else { va - vb };
             let c1 = (lb.slope - la.slope) / cos;
-            // Bands: extremes of perceived − actual within the window, on the edge's two faces.
-            let (mut over, mut under) = (0.0f64, 0.0f64);
-            for (start, step, face) in
+            // Bands: perceived − actual within the window on each of the edge's two faces, the
+            // Mach-signed extreme of each side (perception::SideBands).
+            let mut sides: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+            for (side, (start, step, face)) in
                 [(i as isize, -1isize, qa.face), (i as isize + 1, 1, qb.face)]
+                    .into_iter()
+                    .enumerate()
             {
                 let mut j = start;
-                let mut taken = 0;
-                while taken < window && j >= 0 && (j as usize) < scan.n {
+                while sides[side].len() < window && j >= 0 && (j as usize) < scan.n {
                     let k = scan.pix(j as usize);
                     let p = fb.prim[k];
                     if p == NO_PRIM
@@ -616,13 +649,17 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                     {
                         break;
                     }
-                    let d = band_at_edges[k] as f64;
-                    over = over.max(d);
-                    under = under.max(-d);
-                    taken += 1;
+                    sides[side].push(band_at_edges[k] as f64);
                     j += step;
                 }
             }
+            let bands = if va >= vb {
+                SideBands::new(&sides[0], &sides[1])
+            } else {
+                SideBands::new(&sides[1], &sides[0])
+            };
+            let (over, under) = (bands.overshoot(), bands.undershoot());
+            let near_outline = outline_dist[ia].min(outline_dist[ib]) as usize <= reach;
             let (f_lo, f_hi) = (qa.face.min(qb.face), qa.face.max(qb.face));
             let next = edge_keys.len();
             let ei = *edge_index.entry((inst, f_lo, f_hi, edge)).or_insert(next);
@@ -649,6 +686,8 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 c1,
                 overshoot: over,
                 undershoot: under,
+                bands,
+                near_outline,
                 fit_pixels: [sa.len(), sb.len()],
             });
         }
@@ -701,6 +740,10 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     let abs1 = summarize(crossings.iter().map(|c| c.c1.abs()));
     let over_max = crossings.iter().map(|c| c.overshoot).fold(0.0, f64::max);
     let under_max = crossings.iter().map(|c| c.undershoot).fold(0.0, f64::max);
+    let interior = crossings.iter().filter(|c| !c.near_outline);
+    let interior_over = interior.clone().map(|c| c.overshoot).fold(0.0, f64::max);
+    let interior_under = interior.clone().map(|c| c.undershoot).fold(0.0, f64::max);
+    let interior_c1 = interior.map(|c| c.c1.abs()).fold(0.0, f64::max);
 
     let profile = pick_profile(&crossings, fb.width, fb.height, |axis, line| {
         let scan = match axis {
@@ -753,6 +796,13 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
         perceived_band_max: over_max.max(under_max),
         perceived_overshoot_max: over_max,
         perceived_undershoot_max: under_max,
+        interior: Interior {
+            crossings: crossings.iter().filter(|c| !c.near_outline).count(),
+            c1_jump_max: interior_c1,
+            perceived_band_max: interior_over.max(interior_under),
+            perceived_overshoot_max: interior_over,
+            perceived_undershoot_max: interior_under,
+        },
         shading: shading_name(input.options.shading),
         width: fb.width,
         height: fb.height,

@@ -206,3 +206,155 @@ pub fn fill_from_nearest(values: &[f32], known: &[bool], width: usize, height: u
     }
     out
 }
+
+/// How far the model's kernel reaches, pixels: a pixel this close to another feels it (the
+/// kernel's half-width, ⌈4σ_s⌉).
+pub fn reach_px(model: &Inhibition, ppd: f64) -> usize {
+    kernel(model, ppd).len() / 2
+}
+
+/// The Mach bands at an edge, signed, one per side: on the side whose value at the edge is higher
+/// the band is the largest `perceived − actual` there (positive: a bright band beyond the actual
+/// profile), on the lower side the smallest (negative: a dark band). A step blurred by the centre
+/// Gaussian gives the opposite signs right next to the edge (the high side looks darker than it
+/// is, the low side brighter); those are not Mach bands, and taking the extreme of the Mach sign
+/// on each side leaves them out. At a pure slope jump (no step) the band has the same sign on
+/// both sides, and whichever side is called higher finds it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SideBands {
+    /// Largest `perceived − actual` on the higher side (> 0: a bright band).
+    pub high: f64,
+    /// Smallest `perceived − actual` on the lower side (< 0: a dark band).
+    pub low: f64,
+}
+
+impl SideBands {
+    /// From the `perceived − actual` samples of the higher and of the lower side (empty sides
+    /// give 0).
+    pub fn new(high_side: &[f64], low_side: &[f64]) -> Self {
+        Self {
+            high: if high_side.is_empty() {
+                0.0
+            } else {
+                high_side.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            },
+            low: if low_side.is_empty() {
+                0.0
+            } else {
+                low_side.iter().copied().fold(f64::INFINITY, f64::min)
+            },
+        }
+    }
+
+    /// The bright band, ≥ 0.
+    pub fn overshoot(&self) -> f64 {
+        self.high.max(0.0)
+    }
+
+    /// The dark band, ≥ 0.
+    pub fn undershoot(&self) -> f64 {
+        (-self.low).max(0.0)
+    }
+}
+
+/// Chessboard distance (pixels) from every pixel to the nearest pixel where `covered` is false
+/// (`u32::MAX` when every pixel is covered), by breadth-first search from all uncovered pixels.
+pub fn distance_to_uncovered(covered: &[bool], width: usize, height: usize) -> Vec<u32> {
+    let mut dist = vec![u32::MAX; width * height];
+    let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    for (i, &c) in covered.iter().enumerate() {
+        if !c {
+            dist[i] = 0;
+            queue.push_back(i);
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        let (x, y) = ((i % width) as i64, (i / width) as i64);
+        for dy in -1..=1i64 {
+            for dx in -1..=1i64 {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= width as i64 || ny >= height as i64 {
+                    continue;
+                }
+                let j = ny as usize * width + nx as usize;
+                if dist[j] == u32::MAX {
+                    dist[j] = dist[i] + 1;
+                    queue.push_back(j);
+                }
+            }
+        }
+    }
+    dist
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A step from `lo` to `hi` at pixel `at` of `n`, perceived, as (perceived − actual) on the
+    /// low side (pixels before `at`, nearest first) and on the high side (from `at` on).
+    fn step_sides(lo: f64, hi: f64, at: usize, n: usize, ppd: f64) -> (Vec<f64>, Vec<f64>) {
+        let a: Vec<f64> = (0..n).map(|i| if i < at { lo } else { hi }).collect();
+        let p = perceive_1d(&a, &Inhibition::DEFAULT, ppd);
+        let d: Vec<f64> = p.iter().zip(&a).map(|(p, a)| p - a).collect();
+        let low: Vec<f64> = (0..at).rev().map(|i| d[i]).collect();
+        let high: Vec<f64> = (at..n).map(|i| d[i]).collect();
+        (low, high)
+    }
+
+    #[test]
+    fn step_bands_have_the_mach_sign_and_leave_the_blur_out() {
+        let (low, high) = step_sides(0.2, 0.8, 100, 200, 60.0);
+        let b = SideBands::new(&high, &low);
+        // Bright band on the high side, dark on the low, equal by the kernel's symmetry.
+        assert!(b.high > 0.0 && b.low < 0.0, "{b:?}");
+        assert!((b.high + b.low).abs() < 1e-12, "{b:?}");
+        // Right at the edge the blur has the opposite signs, and is larger than the band: the
+        // old measure (largest |perceived − actual| on either side) took it.
+        assert!(high[0] < 0.0 && low[0] > 0.0);
+        let either = high.iter().chain(&low).fold(0.0f64, |m, d| m.max(d.abs()));
+        assert!(either > b.overshoot(), "{either} vs {}", b.overshoot());
+        // The band peaks beyond the first pixel.
+        let at = high
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap()
+            .0;
+        assert!(at >= 1, "peak at {at}");
+        assert!(b.overshoot() > 0.0 && b.undershoot() > 0.0);
+    }
+
+    #[test]
+    fn a_convex_knee_makes_a_bright_band_on_both_sides() {
+        // Ramp up to pixel 100, flat after: a concave-down knee, one bright band. The sides are
+        // the analyzer's window, 3 surround σ (18 px at 60 px/°), away from the array's ends.
+        let a: Vec<f64> = (0..200).map(|i| (i.min(100) as f64) * 0.004).collect();
+        let p = perceive_1d(&a, &Inhibition::DEFAULT, 60.0);
+        let d: Vec<f64> = p.iter().zip(&a).map(|(p, a)| p - a).collect();
+        let before: Vec<f64> = (82..100).rev().map(|i| d[i]).collect();
+        let after: Vec<f64> = (100..118).map(|i| d[i]).collect();
+        let b = SideBands::new(&after, &before);
+        assert!(b.overshoot() > 0.0);
+        assert!(b.overshoot() > 5.0 * b.undershoot(), "{b:?}");
+    }
+
+    #[test]
+    fn distance_to_uncovered_is_the_chessboard_distance() {
+        let (w, h) = (7usize, 5usize);
+        let covered: Vec<bool> = (0..w * h).map(|i| i != 2 * w + 3).collect();
+        let d = distance_to_uncovered(&covered, w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let e = (x as i64 - 3).abs().max((y as i64 - 2).abs()) as u32;
+                assert_eq!(d[y * w + x], e, "({x}, {y})");
+            }
+        }
+        assert!(distance_to_uncovered(&[true; 4], 2, 2).iter().all(|&v| v == u32::MAX));
+    }
+
+    #[test]
+    fn reach_is_four_surround_sigmas() {
+        assert_eq!(reach_px(&Inhibition::DEFAULT, 60.0), 24);
+    }
+}
