@@ -350,7 +350,11 @@ mod tests {
                 assert_eq!(d[y * w + x], e, "({x}, {y})");
             }
         }
-        assert!(distance_to_uncovered(&[true; 4], 2, 2).iter().all(|&v| v == u32::MAX));
+        assert!(
+            distance_to_uncovered(&[true; 4], 2, 2)
+                .iter()
+                .all(|&v| v == u32::MAX)
+        );
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The tessellation advice (`shadelab advise`) for one sphere size, with its verification by
-//! rendering at N/2, N and 2N. Invariant: writes no files (a table only).
+//! rendering at N/2, N, 2N and the recommended N, each in its worst case. Invariant: writes no
+//! files (a table only).
 
 use super::common::pruned;
 use super::{Ctx, Job, SectionOut};
@@ -28,19 +29,41 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     };
     let a = advise(&req, 1)?;
     let mut sec = Section::new("advice", "How finely to tessellate: predicted and verified");
+    let rendered: Vec<String> = {
+        let mut ns: Vec<u32> = a
+            .criteria
+            .iter()
+            .flat_map(|c| c.checks.iter().map(|k| k.n))
+            .collect();
+        ns.sort_unstable();
+        ns.dedup();
+        ns.iter().map(|n| n.to_string()).collect()
+    };
     sec.para(format!(
-        "`shadelab advise` turns the closed forms above into a tessellation: for a UV sphere \
-         of {} px projected diameter, shininess n = {}, seen at {} px/°, the segments N needed \
-         so that the silhouette deviates by at most {} px, the Gouraud highlight loses at most \
-         {} of its peak, the perceived Mach band of Gouraud's slope jumps stays below the 1 % \
-         Weber fraction, and affine interpolation stays within one 8-bit step. Each prediction \
-         is then checked by rendering at N/2, N and 2N and measuring with the analyzers. \
-         Recommended: N = {} (`{}`).",
+        "`shadelab advise` turns the artifacts above into a tessellation: for a UV sphere of {} \
+         px projected diameter, shininess n = {}, seen at {} px/°, the segments N needed so \
+         that, in the worst case each criterion names, the silhouette deviates by at most {} px, \
+         the Gouraud highlight loses at most {} of its peak, the Mach band of Gouraud's slope \
+         jumps stays below the 1 % Weber fraction, and affine interpolation stays within one \
+         8-bit step. The worst cases are not those of the sections above: from a general view \
+         the outline runs along the plane of an equator quad, r(1 − d_min) with \
+         d_min ≈ cos²(π/N), about twice the r(1 − cos(π/N)) seen along the axis; and the \
+         highlight is worst at a quad's circumcentre, δ ≈ √2·π/N from its corners, not at an \
+         edge midpoint (δ = π/N). Each criterion is then rendered at N/2 (where that is at \
+         least 3), N, 2N and the recommended N, in its worst case (the silhouette from the \
+         view in the quad's plane, along the axis and from {} views spread over the sphere; the \
+         highlight at the quad's circumcentre and at an edge midpoint; the Mach band from four \
+         turns of the view through a segment), here at N = {}. A row agrees when the measurement \
+         is within {} % of the prediction plus {}. Recommended: N = {} (`{}`).",
         num(req.size_px),
         num(req.shininess),
         num(req.ppd),
         num(req.eps_silhouette_px),
         num(req.eps_highlight),
+        shadelab_advise::SPREAD_VIEWS,
+        rendered.join(", "),
+        num(shadelab_advise::AGREE_REL * 100.0),
+        num(shadelab_advise::AGREE_ABS),
         a.n_recommended,
         a.mesh
     ));
@@ -49,8 +72,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         "threshold",
         "N needed",
         "N rendered",
-        "predicted",
-        "measured",
+        "renders",
+        "predicted (worst case)",
+        "measured (worst render)",
+        "agrees",
         "within threshold",
     ]);
     for c in &a.criteria {
@@ -60,17 +85,65 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
                 num(c.threshold),
                 c.n_needed.to_string(),
                 k.n.to_string(),
+                k.renders.to_string(),
                 num(k.predicted),
                 num(k.measured),
+                if k.agrees { "yes" } else { "no" }.to_string(),
                 if k.within { "yes" } else { "no" }.to_string(),
             ]);
         }
     }
     sec.push(Block::Table(t));
+    let above: Vec<String> = a
+        .criteria
+        .iter()
+        .flat_map(|c| {
+            c.checks
+                .iter()
+                .filter(|k| !k.within)
+                .map(move |k| format!("{} at N = {}", c.name, k.n))
+        })
+        .collect();
+    sec.para(format!(
+        "{} {} {}",
+        if a.disagreements.is_empty() {
+            "Every measurement agrees with its prediction.".to_string()
+        } else {
+            format!(
+                "These rows fail their check (the measurement disagrees with the prediction): {}.",
+                a.disagreements.join(", ")
+            )
+        },
+        if above.is_empty() {
+            "No render is above its threshold.".to_string()
+        } else {
+            format!(
+                "Above the threshold (coarser tessellations the prediction rules out): {}.",
+                above.join(", ")
+            )
+        },
+        if a.verified {
+            format!(
+                "At the recommended N = {} every criterion is within its threshold.",
+                a.n_recommended
+            )
+        } else {
+            format!(
+                "At the recommended N = {} some criterion is above its threshold: the advice \
+                 is not verified.",
+                a.n_recommended
+            )
+        }
+    ));
     sec.push(Block::List(
         a.criteria
             .iter()
-            .map(|c| format!("{}: {} (`{}`)", c.name, c.quantity, c.formula))
+            .map(|c| {
+                format!(
+                    "{}: {} (`{}`). Conditions: {}.",
+                    c.name, c.quantity, c.formula, c.conditions
+                )
+            })
             .collect(),
     ));
     Ok(SectionOut {

@@ -53,6 +53,40 @@ fn flat_value(j: u32) -> f64 {
         .max(0.0) as f64
 }
 
+/// cos of the angle between the vertex normal at longitude j and the light (negative behind the
+/// terminator).
+fn vertex_value_signed(j: u32) -> f64 {
+    on_circle(TAU * (j % FACETS) as f32 / FACETS as f32).dot(to_light().normalize()) as f64
+}
+
+/// |cos| below this: the vertex normal is perpendicular to the light (f32 directions).
+const TERMINATOR_COS: f64 = 1e-6;
+
+/// Whether column j faces the viewer (+z) in the section's view.
+fn visible(j: u32) -> bool {
+    on_circle(TAU * (j % FACETS) as f32 / FACETS as f32).z > 0.0
+}
+
+/// Whether every crossing of the side edge at column j in `r` is within the model's reach of
+/// the outline (`None` if the edge was not crossed).
+fn near_outline(r: &Report, j: u32) -> Option<bool> {
+    let mut it = r
+        .crossings
+        .iter()
+        .filter(|c| r.edges[c.edge].vertices == [2 * j, 2 * j + 1])
+        .peekable();
+    it.peek()?;
+    Some(it.all(|c| c.near_outline))
+}
+
+fn reported_apart(r: &Report, j: u32) -> &'static str {
+    match near_outline(r, j) {
+        Some(true) => "within the model's reach of the outline, so it is reported apart",
+        Some(false) => "not near the outline, so it counts among the interior edges",
+        None => "not crossed by the analyzer",
+    }
+}
+
 /// Gouraud vertex value at longitude j (vertex normal = the analytic normal): max(0, n·L).
 fn vertex_value(j: u32) -> f64 {
     on_circle(TAU * (j % FACETS) as f32 / FACETS as f32)
@@ -94,13 +128,26 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     }
     sec.push(Block::Figures(figs));
     let (flat, gouraud, phong) = (&reports[0], &reports[1], &reports[2]);
+    let reach =
+        analyze_mach_bands::perception::reach_px(&Config::DEFAULT.inhibition, Config::DEFAULT.ppd);
+    sec.para(format!(
+        "The band at an edge is measured the way the eye reports it: on the brighter side of \
+         the edge the largest amount by which the perceived profile rises above the rendered \
+         one (a bright band), on the darker side the largest amount by which it falls below (a \
+         dark band). Right at a step the model's centre Gaussian blurs it, so the pixel next to \
+         the edge looks darker on the bright side and brighter on the dark side; that is not a \
+         Mach band and is left out. Edges within the model's reach ({reach} px, 4 surround σ) \
+         of the outline are reported apart: there the surround sees the background."
+    ));
     let mut summary = Table::new([
         "shading",
         "max |C0|",
         "mean |C0|",
-        "max |C1| (per px)",
-        "max perceived band",
-        "crossings",
+        "max |C1| (px⁻¹), all edges",
+        "max |C1| (px⁻¹), interior",
+        "bright band, interior",
+        "dark band, interior",
+        "interior / all crossings",
     ]);
     for r in &reports {
         summary.row([
@@ -108,11 +155,59 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             num(r.c0_jump_max),
             num(r.c0_jump_mean),
             num(r.c1_jump_max),
-            num(r.perceived_band_max),
-            r.counts.crossings.to_string(),
+            num(r.interior.c1_jump_max),
+            num(r.interior.perceived_overshoot_max),
+            num(r.interior.perceived_undershoot_max),
+            format!("{} / {}", r.interior.crossings, r.counts.crossings),
         ]);
     }
     sec.push(Block::Table(summary));
+    // The terminator (N·L = 0) and where Phong's largest slope jump is.
+    let phong_worst = phong
+        .edges
+        .iter()
+        .filter(|e| e.vertices[0] % 2 == 0 && e.vertices[1] == e.vertices[0] + 1)
+        .max_by(|a, b| a.c1_abs_max.total_cmp(&b.c1_abs_max))
+        .map(|e| (e.vertices[0] / 2, e.c1_abs_max));
+    let terminator: Vec<u32> = (0..FACETS)
+        .filter(|&j| vertex_value_signed(j).abs() < TERMINATOR_COS && visible(j))
+        .collect();
+    let (g_band, p_band) = (
+        gouraud.interior.perceived_band_max,
+        phong.interior.perceived_band_max,
+    );
+    sec.para(format!(
+        "On the interior edges Gouraud's slope jumps (largest |C1| {}) make a band of {} where \
+         Phong's ({}) make {}{}. The light is 30° from the view, so the terminator, where N·L \
+         reaches 0, falls on the vertex column{} {} (longitude 30°): there every model bends \
+         from the lit cosine to the unlit 0 (the clamp max(0, N·L)), a slope jump of the \
+         lighting, not of interpolation, which a finer tessellation would not remove; it is \
+         {}. Phong's largest |C1| over all edges, {} at column {}, is {}.",
+        num(gouraud.interior.c1_jump_max),
+        num(g_band),
+        num(phong.interior.c1_jump_max),
+        num(p_band),
+        if g_band > p_band {
+            format!(
+                ": Gouraud's band is {}× Phong's",
+                num(g_band / p_band.max(1e-12))
+            )
+        } else {
+            ": Phong's band is not smaller here".to_string()
+        },
+        if terminator.len() == 1 { "" } else { "s" },
+        terminator
+            .iter()
+            .map(|j| j.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        terminator
+            .first()
+            .map_or("not on an edge", |&j| reported_apart(phong, j)),
+        phong_worst.map_or("–".into(), |w| num(w.1)),
+        phong_worst.map_or("–".into(), |w| w.0.to_string()),
+        phong_worst.map_or("–", |w| reported_apart(phong, w.0)),
+    ));
 
     // Per edge: measured against the closed forms.
     let (s, _) = scene(size, Shading::Gouraud)?;

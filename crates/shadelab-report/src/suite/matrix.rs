@@ -16,8 +16,8 @@ pub const HEADER: [&str; 9] = [
     "mesh",
     "flat max |C0|",
     "Gouraud max |C1| (px⁻¹)",
-    "highlight loss (closed form)",
-    "silhouette dev. px (r(1 − cos π/N))",
+    "highlight loss (closed form, light at the viewer)",
+    "silhouette dev. px (r(1 − cos π/N), UV sphere seen along its axis or square to a meridian)",
     "affine error / range (bound)",
     "rotation range, scanline",
     "T-vertices (max jump)",
@@ -77,11 +77,33 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
     ) {
         Ok(h) => {
             let pred = h.comparison.prediction.as_ref().map(|p| p.predicted_loss);
-            cells.push(format!(
-                "{} ({})",
-                num(h.peak_loss),
-                pred.map_or("–".into(), num)
-            ));
+            // 1 − cos^n(2δ) is exact only with the light at the viewer (R·V = cos 2α) and
+            // normals of the analytic surface at the vertices: anywhere else it is not shown.
+            let off = light_off_view_deg(&scene);
+            let inside = off.is_some_and(|d| d < AT_VIEWER_DEG) && m.input.surface.is_some();
+            cells.push(match (inside, pred) {
+                (true, Some(p)) => format!("{} ({})", num(h.peak_loss), num(p)),
+                _ => num(h.peak_loss),
+            });
+            if pred.is_some() && !inside {
+                note(
+                    "highlight closed form not shown",
+                    format!(
+                        "1 − cos^n(2δ) holds with the light at the viewer and analytic vertex \
+                         normals; {}{}",
+                        match off {
+                            Some(d) =>
+                                format!("here the light is {}° from the view direction", num(d)),
+                            None => "here the light is not a single directional light".into(),
+                        },
+                        if m.input.surface.is_none() {
+                            " and the normals are not those of an analytic surface"
+                        } else {
+                            ""
+                        }
+                    ),
+                );
+            }
             json.insert(
                 "highlights".into(),
                 json!({ "peak_loss": h.peak_loss, "predicted_loss": pred }),
@@ -104,11 +126,37 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
         &analyze_silhouette::Config::single(),
     ) {
         Ok(s) => {
-            cells.push(format!(
-                "{} ({})",
-                num(s.max_deviation_px),
-                s.closed_form_px.map_or("–".into(), num)
-            ));
+            // r(1 − cos(π/N)) holds where the outline is a regular N-gon inscribed in the
+            // circle (`uv_outline_is_regular`). Other surfaces and views are outside it.
+            let axis = scene
+                .camera
+                .to_viewer(glam::Vec3::ZERO)
+                .dot(glam::Vec3::Y)
+                .abs();
+            let inside = scene.camera.is_orthographic()
+                && uv_outline_is_regular(&m.name, scene.camera.to_viewer(glam::Vec3::ZERO));
+            cells.push(match (inside, s.closed_form_px) {
+                (true, Some(c)) => format!("{} ({})", num(s.max_deviation_px), num(c)),
+                _ => num(s.max_deviation_px),
+            });
+            if s.closed_form_px.is_some() && !inside {
+                note(
+                    "silhouette closed form not shown",
+                    format!(
+                        "r(1 − cos(π/N)) is the outline of a UV sphere seen along its axis (the \
+                         equator's N-gon) or, with R = N/2 rings, from its equatorial plane \
+                         square to a meridian of vertices (the meridian's 2R-gon); this is {} \
+                         seen {}° from {}",
+                        m.name,
+                        num(axis.clamp(-1.0, 1.0).acos().to_degrees() as f64),
+                        if m.name.starts_with("uv-sphere-") {
+                            "its axis"
+                        } else {
+                            "the Y axis, and not a UV sphere (its outline is no regular N-gon)"
+                        }
+                    ),
+                );
+            }
             json.insert(
                 "silhouette".into(),
                 json!({ "max_deviation_px": s.max_deviation_px, "closed_form_px": s.closed_form_px }),
@@ -188,6 +236,58 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
     Ok((cells, Value::Object(json), notes))
 }
 
+/// A light within this angle of the view direction counts as at the viewer (the highlight
+/// closed form's condition; f32 directions are unit to ~1e-7).
+const AT_VIEWER_DEG: f64 = 1e-3;
+
+/// Angle (°) between the scene's one directional light and the direction toward an orthographic
+/// viewer; `None` for any other lighting.
+fn light_off_view_deg(scene: &shadelab_core::Scene) -> Option<f64> {
+    let [light] = scene.lighting.lights.as_slice() else {
+        return None;
+    };
+    let shadelab_core::LightKind::Directional { to_light } = light.kind else {
+        return None;
+    };
+    if !scene.camera.is_orthographic() {
+        return None;
+    }
+    let v = scene
+        .camera
+        .to_viewer(glam::Vec3::ZERO)
+        .as_dvec3()
+        .normalize();
+    let l = to_light.as_dvec3().normalize();
+    Some(v.cross(l).length().atan2(v.dot(l)).to_degrees())
+}
+
+/// Whether the orthographic outline of the generator `name` seen from `to_eye` is a regular
+/// N-gon inscribed in the circle, so that r(1 − cos(π/N)) is its deviation: a UV sphere seen
+/// along its axis (the equator), or with R = N/2 rings seen from the equatorial plane at 90° to
+/// a meridian of vertices (that meridian's 2R = N edges).
+fn uv_outline_is_regular(name: &str, to_eye: glam::Vec3) -> bool {
+    const TOL: f64 = 1e-5;
+    let Some((n, r)) = name
+        .strip_prefix("uv-sphere-")
+        .and_then(|s| s.split_once('x'))
+        .and_then(|(a, b)| Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?)))
+    else {
+        return false;
+    };
+    let v = to_eye.as_dvec3().normalize();
+    if v.y.abs() > 1.0 - TOL {
+        return true;
+    }
+    if v.y.abs() > TOL || 2 * r != n {
+        return false;
+    }
+    // The meridian square to the view lies at the view's longitude ± 90°.
+    let step = std::f64::consts::TAU / n as f64;
+    let lon = v.z.atan2(v.x) + std::f64::consts::FRAC_PI_2;
+    let k = lon / step;
+    (k - k.round()).abs() * step < TOL
+}
+
 /// The job of the fixture table.
 pub fn job() -> Job {
     Job {
@@ -202,9 +302,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     sec.para(
         "Each fixture in its default scene (orthographic, one directional light, white \
          plastic; a 40° perspective camera for the affine check) through every analyzer, \
-         with the closed form in brackets where the analyzer has one for that scene. The \
-         sections above use designed scenes where the closed forms are exact; here the \
-         numbers show how large each artifact is on ordinary meshes.",
+         with the closed form in brackets only where the scene meets its conditions (named in \
+         the column header); where it does not, the number stands alone and the list below \
+         says which condition the scene leaves. The sections above use designed scenes where \
+         the closed forms are exact; here the numbers show how large each artifact is on \
+         ordinary meshes. The affine bound is an upper bound under any perspective camera.",
     );
     let mut table = Table::new(HEADER);
     let mut metrics = Map::new();
@@ -223,7 +325,9 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     }
     sec.push(Block::Table(table));
     if !notes.is_empty() {
-        sec.push(Block::Heading("Where an analyzer does not apply".into()));
+        sec.push(Block::Heading(
+            "Where an analyzer or a closed form does not apply".into(),
+        ));
         sec.push(Block::List(notes));
     }
     Ok(SectionOut {

@@ -129,44 +129,89 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         }
         per_mesh.insert(name.to_string(), pruned(&r)?);
     }
+    // The cube with shared, averaged corner normals: a vertex normal that is no face's.
+    let cube_shared = shadelab_mesh::generate::generate("cube")?;
+    let cube_scene = super::common::scene_of(&super::common::MeshSource::generator("cube")?, size)?;
+    let ct = ctx.triplet(
+        "normals/cube-shared",
+        &cube_scene,
+        "cube, shared corner normals",
+    )?;
+    let (c_gouraud, _) = super::common::compare_renders(&ct.outputs[0].fb, &ct.outputs[1].fb)?;
+    let (c_phong, _) = super::common::compare_renders(&ct.outputs[0].fb, &ct.outputs[2].fb)?;
+    sec.push(Block::Heading("The cube with shared corner normals".into()));
+    sec.para(format!(
+        "The cube generator gives each of its {} corners one normal, the average of its three \
+         faces' (the diagonal): a normal no face has. Gouraud and Phong shading then draw a \
+         rounded blob, and only flat shading, which uses the facet normals, is faithful; the \
+         overview above shows the cube with split normals instead. Against the flat render \
+         (the cube's true shading) the blob's FLIP error is {} (mean) for Gouraud and {} for \
+         Phong: with unrepresentative normals the per-pixel model does not help.",
+        cube_shared.mesh.positions.len(),
+        num(c_gouraud.flip_ldr.mean),
+        num(c_phong.flip_ldr.mean)
+    ));
+    sec.push(Block::Figures(ct.figures.clone()));
     sec.push(Block::Heading(
         "Weighting schemes against the analytic normal".into(),
     ));
     sec.push(Block::Table(schemes));
-    // Closed form: at a corner of a triangulated cube the angle-weighted normal is (1,1,1)/√3.
+    // Closed form: at a corner of a triangulated cube the angle-weighted normal is the corner's
+    // diagonal, whatever the triangulation (each face meets the corner in a right angle); the
+    // uniform and area weights count a face once per triangle there, so they lean toward the
+    // faces split at that corner. The corner shown is the one the fan splits most unevenly.
     let cube = shadelab_mesh::generate::generate("cube")?;
     let tri = shadelab_mesh::triangulate::triangulate(
         &cube.mesh,
         shadelab_mesh::triangulate::Triangulation::Fan,
     )
     .mesh;
-    let mut corner = Table::new([
-        "weighting",
-        "normal at the corner (1, 1, 1)",
-        "angle to (1,1,1)/√3 (°)",
-    ]);
-    let target = Vec3::ONE.normalize();
+    let uniform = vertex_normals(&tri, Weighting::Uniform).normals;
+    let corner_index = (0..tri.positions.len())
+        .filter(|&i| tri.positions[i].abs().distance(Vec3::ONE) < 1e-6)
+        .max_by(|&a, &b| {
+            let err = |i: usize| angle_deg(uniform[i], tri.positions[i]);
+            err(a).total_cmp(&err(b))
+        });
     let mut corner_metrics = serde_json::Map::new();
-    if let Some(i) = tri
-        .positions
-        .iter()
-        .position(|p| p.distance(Vec3::ONE) < 1e-6)
-    {
+    if let Some(i) = corner_index {
+        let p = tri.positions[i];
+        let triangles = tri.faces().filter(|f| f.contains(&(i as u32))).count();
+        let mut corner = Table::new([
+            "weighting".to_string(),
+            format!("normal at the corner ({}, {}, {})", p.x, p.y, p.z),
+            "angle to the diagonal (°)".to_string(),
+        ]);
         for w in Weighting::ALL {
             let n = vertex_normals(&tri, w).normals[i];
-            let ang = n.dot(target).clamp(-1.0, 1.0).acos().to_degrees() as f64;
+            let ang = angle_deg(n, p);
             corner.row([
                 w.name().to_string(),
                 format!("({:.4}, {:.4}, {:.4})", n.x, n.y, n.z),
-                num(ang),
+                if ang < F32_ANGLE_FLOOR_DEG {
+                    format!("below f32 resolution (< {})", num(F32_ANGLE_FLOOR_DEG))
+                } else {
+                    num(ang)
+                },
             ]);
             corner_metrics.insert(
                 w.name().to_string(),
-                json!({ "normal": [n.x, n.y, n.z], "angle_deg": ang }),
+                json!({ "normal": [n.x, n.y, n.z], "angle_deg": ang, "below_f32_resolution": ang < F32_ANGLE_FLOOR_DEG }),
             );
         }
         sec.push(Block::Heading(
-            "Cube corner, triangulated: the closed form (1, 1, 1)/√3 for angle weights".into(),
+            "Cube corner, triangulated: angle weights give the diagonal".into(),
+        ));
+        sec.para(format!(
+            "The fan triangulation meets the corner ({}, {}, {}) with {triangles} triangles from \
+             three faces, so the faces are not counted alike: uniform and area weights lean \
+             toward the faces split there, while angle weights (each face contributes its 90° \
+             corner, however it is split) give the diagonal exactly. Angles are computed in f64 \
+             from the f32 normals; below {}° the normal is the diagonal to f32 resolution.",
+            p.x,
+            p.y,
+            p.z,
+            num(F32_ANGLE_FLOOR_DEG)
         ));
         sec.push(Block::Table(corner));
     }
@@ -181,4 +226,15 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             "cube_corner": serde_json::Value::Object(corner_metrics),
         }),
     })
+}
+
+/// Angles below this are the f32 rounding of a unit normal (components rounded to 2⁻²⁴
+/// relative turn it by a few 1e-6 °), not an error of the weighting.
+const F32_ANGLE_FLOOR_DEG: f64 = 1e-4;
+
+/// Angle between `n` and the direction of `d`, degrees, in f64 (atan2 of the cross and dot
+/// products, accurate for small angles where acos of a dot product near 1 is not).
+fn angle_deg(n: Vec3, d: Vec3) -> f64 {
+    let (a, b) = (n.as_dvec3().normalize(), d.as_dvec3().normalize());
+    a.cross(b).length().atan2(a.dot(b)).to_degrees()
 }

@@ -29,11 +29,16 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          'often appears dull, chalky' because a highlight can only be as bright as its \
          brightest vertex; Phong keeps the highlight. The table gives each render's numbers \
          and its FLIP error (NVIDIA's perceptual difference, 0 = identical) against the Phong \
-         render of the same mesh.",
+         render of the same mesh. Phong is a faithful reference only where the vertex normals \
+         are those of the surface: the cube is therefore shown with its normals split at the \
+         90° edges (each face its own normal), and the cube with shared, averaged corner \
+         normals appears under unrepresentative vertex normals, where it belongs.",
     );
     let mut metrics = Map::new();
     let mut first_profile = None;
     for m in &ctx.plan.fixtures {
+        let shown = faithful(m);
+        let m = &shown;
         let slug = m.slug();
         let scene = scene_of(m, ctx.settings.size)?;
         let t = ctx.triplet(&format!("shading/{slug}"), &scene, &m.name)?;
@@ -123,4 +128,28 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         section: sec,
         metrics: Value::Object(metrics),
     })
+}
+
+/// Crease angle at which the cube's normals are split: its edges are 90°, every other fixture
+/// keeps its generator's normals.
+const CUBE_CREASE_DEG: f64 = 30.0;
+
+/// The fixture as the overview shows it: the cube with its normals split at its edges (its true
+/// normals, so that Phong shading is a faithful reference), every other fixture as loaded.
+pub fn faithful(m: &super::common::MeshSource) -> super::common::MeshSource {
+    if m.name != "cube" {
+        return m.clone();
+    }
+    let (mesh, _) = shadelab_mesh::normals::with_crease(
+        &m.input.mesh,
+        shadelab_mesh::normals::Weighting::Angle,
+        CUBE_CREASE_DEG.to_radians(),
+    );
+    let mut out = m.clone();
+    out.input.mesh = mesh;
+    out.input.normals_note = format!(
+        "normals split at edges sharper than {CUBE_CREASE_DEG}°: each face has its own normal, \
+         the cube's true one"
+    );
+    out
 }

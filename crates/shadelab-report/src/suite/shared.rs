@@ -33,8 +33,13 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          along AB from A and B only, the small faces use C's own value, so Gouraud shading \
          jumps there by I(C) − [(1 − t) I(A) + t I(B)], t = |AC|/|AB| (docs/model.md §4); once \
          positions are snapped, C also falls off the line AB and the rasterizer can leave \
-         cracks. A point light just above C makes I(C) differ from its neighbours; Phong \
-         shading interpolates normals and positions, which are the same on both sides.",
+         cracks. A point light just above C makes I(C) differ from its neighbours. Phong \
+         shading shows no jump here only because the patch is flat: every vertex normal is the \
+         same, so the interpolated normals agree on both sides of C whatever the weights, and \
+         positions interpolate exactly on a plane. On a curved patch C's normal differs from \
+         the mix of A's and B's, and Phong shading jumps at the T-vertex too (by the lighting \
+         of that normal difference), as positions off the plane would make it jump under a \
+         point light.",
     );
     let g = shadelab_mesh::generate::generate(MESH)?;
     let mut v = view_for(MESH, size);
