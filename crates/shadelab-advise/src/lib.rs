@@ -1,6 +1,7 @@
 //! `shadelab advise`: the tessellation a UV sphere needs at a projected size, shininess and
 //! viewing distance, one criterion per artifact, each predicted from the mesh and verified by
-//! rendering at N/2, N, 2N and the recommended N, in the worst case the criterion names.
+//! rendering at N/2, N, 2N and the recommended N, in the worst case the criterion names
+//! (docs/model.md §4.8).
 //!
 //! With r the projected radius in pixels, N the segments around the axis and R = 2⌊(N + 2)/4⌋
 //! the rings (an even count: a ring of vertices on the equator):
