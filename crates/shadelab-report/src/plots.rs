@@ -45,6 +45,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawing style.
     pub mark: Mark,
+    /// Palette index of its colour (`None`: the series' position in the chart); series that
+    /// show one quantity two ways (measured and closed form) share one.
+    pub color: Option<usize>,
 }
 
 impl Series {
@@ -54,8 +57,29 @@ impl Series {
             name: name.into(),
             points,
             mark,
+            color: None,
         }
     }
+
+    /// The same series drawn in palette colour `i`.
+    pub fn with_color(mut self, i: usize) -> Self {
+        self.color = Some(i);
+        self
+    }
+}
+
+/// Where the legend goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LegendAt {
+    /// Inside the plot, upper right.
+    #[default]
+    UpperRight,
+    /// Inside the plot, lower left.
+    LowerLeft,
+    /// Inside the plot, upper left.
+    UpperLeft,
+    /// Inside the plot, lower right.
+    LowerRight,
 }
 
 /// A chart of one or more series.
@@ -75,9 +99,16 @@ pub struct LineChart {
     pub log_x: bool,
     /// Logarithmic y axis.
     pub log_y: bool,
+    /// Ticks on a logarithmic x axis (with a logarithmic y axis) at these values; empty: the
+    /// plotting library's own.
+    pub x_ticks: Vec<f64>,
+    /// Where the legend goes.
+    pub legend: LegendAt,
 }
 
-const PALETTE: [RGBColor; 8] = [
+/// Ten distinguishable colours (Tableau 10): a chart with more series reuses them, so charts
+/// give series of one quantity one colour ([`Series::with_color`]).
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -86,7 +117,19 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
+
+/// A tick label: the value with no trailing zeros (`8`, `0.5`, `1e-3`).
+pub fn tick_label(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+        return format!("{v:e}");
+    }
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
 
 /// Size of every chart, in pixels.
 pub const CHART_SIZE: (u32, u32) = (800, 500);
@@ -140,6 +183,8 @@ where
                 .x_desc(c.x_label.as_str())
                 .y_desc(c.y_label.as_str())
                 .label_style(("sans-serif", 13))
+                .x_label_formatter(&|v| tick_label(*v))
+                .y_label_formatter(&|v| tick_label(*v))
                 .draw()
                 .map_err(err)?;
             for &x in &c.vlines {
@@ -151,7 +196,7 @@ where
                     .map_err(err)?;
             }
             for (i, s) in c.series.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
+                let color = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
                 let pts: Vec<(f64, f64)> = s
                     .points
                     .iter()
@@ -176,13 +221,21 @@ where
                             .map_err(err)?
                     }
                 };
-                drawn.label(s.name.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], legend_color.stroke_width(3))
-                });
+                if !s.name.is_empty() {
+                    drawn.label(s.name.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], legend_color.stroke_width(3))
+                    });
+                }
             }
             if c.series.iter().any(|s| !s.name.is_empty()) {
                 chart
                     .configure_series_labels()
+                    .position(match c.legend {
+                        LegendAt::UpperRight => SeriesLabelPosition::UpperRight,
+                        LegendAt::LowerLeft => SeriesLabelPosition::LowerLeft,
+                        LegendAt::UpperLeft => SeriesLabelPosition::UpperLeft,
+                        LegendAt::LowerRight => SeriesLabelPosition::LowerRight,
+                    })
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
                     .label_font(("sans-serif", 13))
@@ -191,7 +244,16 @@ where
             }
         }};
     }
+    let ticks = c.x_ticks.clone();
     match (c.log_x, c.log_y) {
+        (true, true) if !ticks.is_empty() => body!(
+            builder
+                .build_cartesian_2d(
+                    (x0..x1).log_scale().with_key_points(ticks),
+                    (y0..y1).log_scale()
+                )
+                .map_err(err)?
+        ),
         (false, false) => body!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
         (true, false) => body!(
             builder
@@ -444,4 +506,154 @@ pub fn heatmap_png(
     }
     write_png_rgb8_atomic(path, w, h, &rgb)?;
     Ok((lo, hi))
+}
+
+/// Map t in [−1, 1] to a diverging colour: blue (−1) through white (0) to red (+1), the
+/// ColorBrewer RdBu end points, linear in between.
+pub fn diverging(t: f32) -> [u8; 3] {
+    const NEG: [f32; 3] = [33.0, 102.0, 172.0];
+    const POS: [f32; 3] = [178.0, 24.0, 43.0];
+    let t = if t.is_finite() {
+        t.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let end = if t < 0.0 { NEG } else { POS };
+    let a = t.abs();
+    [0, 1, 2].map(|k| (255.0 + a * (end[k] - 255.0)).round() as u8)
+}
+
+/// A map of a signed per-pixel quantity for a reader without help.
+#[derive(Clone, Debug)]
+pub struct SignedMap<'a> {
+    /// Title above the map.
+    pub title: String,
+    /// What the colour means, with its unit (the colour bar's label).
+    pub quantity: String,
+    /// Image width and height, pixels.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Row-major values, row 0 at the top (NaN = no data, grey).
+    pub values: &'a [f32],
+}
+
+/// Write `m` as a PNG chart: the map on pixel axes (x right, y down, in image pixels) in a
+/// diverging colour map symmetric about 0 (±the largest |value|), with a colour bar. Returns the
+/// half-range used.
+pub fn signed_map_png(path: &Path, m: &SignedMap<'_>) -> Result<f32> {
+    register_fonts();
+    let span = m
+        .values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, |a, v| a.max(v.abs()))
+        .max(1e-12);
+    let (cw, ch) = (760u32, 640u32);
+    let mut buf = vec![0u8; (cw * ch * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (cw, ch)).into_drawing_area();
+        let err = |e: DrawingAreaErrorKind<_>| anyhow!("drawing {}: {e:?}", m.title);
+        root.fill(&WHITE).map_err(err)?;
+        let (left, right) = root.split_horizontally(640);
+        let (w, h) = (m.width as f64, m.height as f64);
+        let mut chart = ChartBuilder::on(&left)
+            .caption(&m.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..w, h..0.0)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (pixels)")
+            .y_desc("y (pixels, row 0 at the top)")
+            .label_style(("sans-serif", 13))
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series((0..m.height).flat_map(|y| {
+                (0..m.width).map(move |x| {
+                    let v = m.values[(y * m.width + x) as usize];
+                    let c = if v.is_finite() {
+                        let [r, g, b] = diverging(v / span);
+                        RGBColor(r, g, b)
+                    } else {
+                        RGBColor(160, 160, 160)
+                    };
+                    Rectangle::new(
+                        [(x as f64, y as f64), (x as f64 + 1.0, y as f64 + 1.0)],
+                        c.filled(),
+                    )
+                })
+            }))
+            .map_err(err)?;
+        let span64 = span as f64;
+        let mut bar = ChartBuilder::on(&right)
+            .margin_top(40)
+            .margin_bottom(52)
+            .margin_right(10)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..1.0, -span64..span64)
+            .map_err(err)?;
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(m.quantity.as_str())
+            .label_style(("sans-serif", 12))
+            .y_label_formatter(&|v| {
+                let t = format!("{v:.3}");
+                if t == "-0.000" { "0.000".into() } else { t }
+            })
+            .draw()
+            .map_err(err)?;
+        const STEPS: usize = 200;
+        bar.draw_series((0..STEPS).map(|i| {
+            let a = -span64 + 2.0 * span64 * i as f64 / STEPS as f64;
+            let b = -span64 + 2.0 * span64 * (i + 1) as f64 / STEPS as f64;
+            let [r, g, bl] = diverging((0.5 * (a + b) / span64) as f32);
+            Rectangle::new([(0.0, a), (1.0, b)], RGBColor(r, g, bl).filled())
+        }))
+        .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    write_png_rgb8_atomic(path, cw, ch, &buf)?;
+    Ok(span)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_have_a_decimal_point_and_no_trailing_zeros() {
+        assert_eq!(tick_label(8.0), "8");
+        assert_eq!(tick_label(0.5), "0.5");
+        assert_eq!(tick_label(128.0), "128");
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(2.5e-4), "2.5e-4");
+    }
+
+    #[test]
+    fn diverging_map_is_white_at_zero_and_tells_the_signs_apart() {
+        assert_eq!(diverging(0.0), [255, 255, 255]);
+        let (neg, pos) = (diverging(-1.0), diverging(1.0));
+        assert!(neg[2] > neg[0] && pos[0] > pos[2], "{neg:?} {pos:?}");
+        // Equal magnitudes are equally far from white.
+        let dist = |c: [u8; 3]| c.iter().map(|&v| 255 - v as i32).sum::<i32>();
+        assert!((dist(diverging(-0.5)) - dist(diverging(-1.0)) / 2).abs() <= 2);
+        assert!((dist(diverging(0.5)) - dist(diverging(1.0)) / 2).abs() <= 2);
+    }
+
+    #[test]
+    fn palette_colours_are_distinct() {
+        for (i, a) in PALETTE.iter().enumerate() {
+            for b in &PALETTE[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+    }
 }

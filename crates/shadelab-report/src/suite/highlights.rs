@@ -128,24 +128,35 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     ));
     sec.push(Block::Table(sweep_table));
     let mut series = Vec::new();
-    for &n in &shininess {
+    for (k, &n) in shininess.iter().enumerate() {
         let pts: Vec<&sweep::SweepPoint> =
             r.sweep.iter().filter(|p| p.shininess as f32 == n).collect();
-        series.push(Series::new(
-            format!("measured, n = {n}"),
-            pts.iter()
-                .map(|p| (p.segments as f64, p.measured_loss))
-                .collect(),
-            Mark::Points,
-        ));
-        series.push(Series::new(
-            format!("closed form, n = {n}"),
-            pts.iter()
-                .map(|p| (p.segments as f64, p.predicted_loss))
-                .collect(),
-            Mark::Line,
-        ));
+        // One colour per n: the closed form as a line (named in the legend), the
+        // measurements as dots on it.
+        series.push(
+            Series::new(
+                format!("n = {n}"),
+                pts.iter()
+                    .map(|p| (p.segments as f64, p.predicted_loss))
+                    .collect(),
+                Mark::Line,
+            )
+            .with_color(k),
+        );
+        series.push(
+            Series::new(
+                "",
+                pts.iter()
+                    .map(|p| (p.segments as f64, p.measured_loss))
+                    .collect(),
+                Mark::Points,
+            )
+            .with_color(k),
+        );
     }
+    let mut ticks: Vec<f64> = r.sweep.iter().map(|p| p.segments as f64).collect();
+    ticks.sort_by(f64::total_cmp);
+    ticks.dedup();
     let stem = "highlights/plots/loss-vs-n";
     plots::line_chart(
         &ctx.path(stem),
@@ -156,13 +167,15 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             series,
             log_x: true,
             log_y: true,
+            x_ticks: ticks,
+            legend: plots::LegendAt::LowerLeft,
             ..Default::default()
         },
     )?;
     sec.push(Block::Figures(vec![
         Figure::new(
             format!("{stem}.png"),
-            "loss against N, measured and closed form",
+            "loss against N: lines the closed form 1 − cos^n(2π/N), dots measured, one colour per n",
         )
         .with_link("SVG", format!("{stem}.svg")),
         Figure::new(heat, "FLIP error, Gouraud vs Phong (magma)"),

@@ -341,13 +341,23 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     );
     sec.push(Block::Figures(plot_figs));
     let band = "mach-bands/plots/perceived-band-flat.png";
-    let (lo, hi) = plots::heatmap_png(&ctx.path(band), size, size, &flat.maps.band, None)?;
+    let span = plots::signed_map_png(
+        &ctx.path(band),
+        &plots::SignedMap {
+            title: "flat shading: perceived − rendered luminance".into(),
+            quantity: "perceived − rendered (linear luminance)".into(),
+            width: size,
+            height: size,
+            values: &flat.maps.band,
+        },
+    )?;
     sec.push(Block::Figures(vec![Figure::new(
         band,
         format!(
-            "perceived − rendered, flat shading (viridis from {} to {})",
-            num(lo as f64),
-            num(hi as f64)
+            "perceived − rendered, flat shading: red where the eye sees it brighter, blue darker, \
+             white unchanged (±{}); the thin band of the opposite colour right at each edge is \
+             the centre's blur of the step, the wider one beyond it the Mach band",
+            num(span as f64)
         ),
     )]));
     for r in &reports {

@@ -33,6 +33,9 @@ fn value_at(values: &[f64], angles: &[f64], deg: f64) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// Frames of the fine sampling for the plot (every 2° over the full turn).
+const FINE_FRAMES: usize = 180;
+
 fn run(ctx: &Ctx) -> Result<SectionOut> {
     let size = ctx.settings.size;
     let mut sec = Section::new("rotation", "Orientation dependence (temporal aliasing)");
@@ -131,22 +134,52 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     )));
     if let Some(p) = centre {
         let stem = "rotation/plots/centre-value-vs-angle";
-        let series = r
-            .modes
-            .iter()
-            .zip(&p.tracks)
-            .map(|(m, tr)| {
+        // The same turn sampled every 2° for the curves (the frames above are 15° apart,
+        // too coarse to show the shape between them); the frames as dots on them.
+        let fine = analyze(
+            &Input {
+                name: MESH.into(),
+                scene: scene_with(&g.mesh, &v)?,
+                options: v.render_options(),
+                points: None,
+            },
+            &Config {
+                angles: FINE_FRAMES,
+                ..Config::DEFAULT
+            },
+        )
+        .context("rotation analysis, fine sampling")?;
+        let mut series = Vec::new();
+        if let Some(fp) = fine.points.first() {
+            for (i, (m, tr)) in fine.modes.iter().zip(&fp.tracks).enumerate() {
+                series.push(
+                    Series::new(
+                        m.mode,
+                        fine.angles_deg
+                            .iter()
+                            .copied()
+                            .zip(tr.values.iter().copied())
+                            .collect(),
+                        Mark::Line,
+                    )
+                    .with_color(i),
+                );
+            }
+        }
+        for (i, tr) in p.tracks.iter().enumerate() {
+            series.push(
                 Series::new(
-                    m.mode,
+                    "",
                     r.angles_deg
                         .iter()
                         .copied()
                         .zip(tr.values.iter().copied())
                         .collect(),
-                    Mark::LinePoints,
+                    Mark::Points,
                 )
-            })
-            .collect();
+                .with_color(i),
+            );
+        }
         plots::line_chart(
             &ctx.path(stem),
             &LineChart {
@@ -158,8 +191,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             },
         )?;
         sec.push(Block::Figures(vec![
-            Figure::new(format!("{stem}.png"), "centre value per frame, each mode")
-                .with_link("SVG", format!("{stem}.svg")),
+            Figure::new(
+                format!("{stem}.png"),
+                "centre value as the square turns: lines every 2°, dots the 15° frames",
+            )
+            .with_link("SVG", format!("{stem}.svg")),
         ]));
     }
     for w in &r.warnings {

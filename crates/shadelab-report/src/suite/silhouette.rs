@@ -140,6 +140,12 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             ],
             log_x: true,
             log_y: true,
+            x_ticks: {
+                let mut t: Vec<f64> = r.sweep.iter().map(|s| s.n as f64).collect();
+                t.sort_by(f64::total_cmp);
+                t.dedup();
+                t
+            },
             ..Default::default()
         },
     )?;
