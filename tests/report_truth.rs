@@ -230,3 +230,16 @@ fn report_cube_is_shown_with_its_true_normals_and_the_blob_as_the_bad_example() 
     assert!(normals.contains("normals/cube-shared-phong.png"));
     assert!(normals.contains("The cube with shared corner normals"));
 }
+
+#[test]
+fn report_normal_matrix_is_wrong_without_the_inverse_transpose_and_right_with_it() {
+    let m = metrics();
+    let nm = &m["sections"]["normal-matrix"];
+    assert_eq!(nm["scale"], serde_json::json!([4.0, 1.0, 1.0]));
+    assert!(f(&nm["wrong_normals_deg"]["mean"]) > 10.0, "{nm}");
+    assert!(f(&nm["right_normals_deg"]["max"]) < 1e-3, "{nm}");
+    // The renderer's own normal matrix shades like the right normals.
+    assert!(f(&nm["max_luminance_diff_graph"]) <= 1e-3, "{nm}");
+    assert!(f(&nm["max_luminance_diff_wrong"]) > 0.1, "{nm}");
+    assert!(section(&page(), "normal-matrix").contains("scale (4,1,1)"));
+}

@@ -13,6 +13,7 @@ mod common;
 mod highlights;
 mod mach;
 mod matrix;
+mod normal_matrix;
 mod normals;
 mod perspective;
 mod rotation;
@@ -133,6 +134,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
         rotation::job(),
         shared::job(),
         normals::job(),
+        normal_matrix::job(),
         highlights::job(),
         advice::job(),
         matrix::job(),
