@@ -243,3 +243,20 @@ fn report_normal_matrix_is_wrong_without_the_inverse_transpose_and_right_with_it
     assert!(f(&nm["max_luminance_diff_wrong"]) > 0.1, "{nm}");
     assert!(section(&page(), "normal-matrix").contains("scale (4,1,1)"));
 }
+
+#[test]
+fn report_cost_counts_one_evaluation_per_face_vertex_and_covered_pixel() {
+    let m = metrics();
+    let cost = m["sections"]["cost"].as_object().unwrap();
+    let shading = &m["sections"]["shading"];
+    assert!(cost.len() >= 5);
+    for (mesh, c) in cost {
+        let e = &c["model_evaluations"];
+        assert_eq!(e["flat"], c["faces"], "{mesh}");
+        assert_eq!(e["gouraud"], c["vertices"], "{mesh}");
+        // Phong evaluates at every covered pixel: the overview's coverage of the same render.
+        assert_eq!(e["phong"], shading[mesh]["phong"]["covered_pixels"], "{mesh}");
+        assert!(e["phong"].as_u64() > e["flat"].as_u64(), "{mesh}");
+    }
+    assert!(section(&page(), "cost").contains("cargo bench -p shadelab-core --bench frame"));
+}

@@ -10,6 +10,7 @@
 
 mod advice;
 mod common;
+mod cost;
 mod highlights;
 mod mach;
 mod matrix;
@@ -128,6 +129,7 @@ pub fn fixture_set(quick: bool, fixture_dir: Option<&Path>) -> Result<Vec<MeshSo
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut v = vec![
         shading::job(),
+        cost::job(),
         mach::job(),
         silhouette::job(),
         perspective::job(),
