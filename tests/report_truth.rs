@@ -255,7 +255,10 @@ fn report_cost_counts_one_evaluation_per_face_vertex_and_covered_pixel() {
         assert_eq!(e["flat"], c["faces"], "{mesh}");
         assert_eq!(e["gouraud"], c["vertices"], "{mesh}");
         // Phong evaluates at every covered pixel: the overview's coverage of the same render.
-        assert_eq!(e["phong"], shading[mesh]["phong"]["covered_pixels"], "{mesh}");
+        assert_eq!(
+            e["phong"], shading[mesh]["phong"]["covered_pixels"],
+            "{mesh}"
+        );
         assert!(e["phong"].as_u64() > e["flat"].as_u64(), "{mesh}");
     }
     assert!(section(&page(), "cost").contains("cargo bench -p shadelab-core --bench frame"));

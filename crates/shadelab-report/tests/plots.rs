@@ -24,11 +24,43 @@ fn plots_write_png_and_svg() {
         vlines: vec![10.0],
         log_x: true,
         log_y: true,
+        x_ticks: vec![3.0, 5.0, 10.0, 20.0, 39.0],
+        legend: plots::LegendAt::LowerLeft,
     };
     let written = plots::line_chart(&dir.join("sweep"), &chart).unwrap();
     assert_eq!(written.len(), 2);
     let svg = std::fs::read_to_string(&written[1]).unwrap();
     assert!(svg.contains("closed form"), "legend text in the SVG");
+    // Ticks where the data are, labelled without trailing zeros.
+    for tick in ["3", "5", "39"] {
+        assert!(
+            svg.contains(&format!(">\n{tick}\n<")) || svg.contains(&format!(">{tick}<")),
+            "tick {tick}"
+        );
+    }
+    assert!(!svg.contains("10.0"), "no trailing zeros");
+    let map = plots::SignedMap {
+        title: "signed".into(),
+        quantity: "value".into(),
+        width: 4,
+        height: 3,
+        values: &[
+            -1.0,
+            0.0,
+            0.5,
+            f32::NAN,
+            1.0,
+            -0.5,
+            0.0,
+            0.25,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+    };
+    let span = plots::signed_map_png(&dir.join("signed.png"), &map).unwrap();
+    assert_eq!(span, 1.0);
     let h = Histogram {
         title: "spread".into(),
         x_label: "deg".into(),
