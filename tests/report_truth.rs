@@ -263,3 +263,37 @@ fn report_cost_counts_one_evaluation_per_face_vertex_and_covered_pixel() {
     }
     assert!(section(&page(), "cost").contains("cargo bench -p shadelab-core --bench frame"));
 }
+
+#[test]
+fn report_charts_are_shown_as_vectors_with_real_decimal_points() {
+    let page = page();
+    // Every chart on the page is shown as its SVG (the PNG copy is linked): text stays text.
+    // An image shown as PNG has no vector version (renders and heat maps).
+    let images: Vec<&str> = page
+        .split("![")
+        .skip(1)
+        .filter_map(|s| s.split_once("](").and_then(|(_, r)| r.split(')').next()))
+        .collect();
+    assert!(images.iter().any(|p| p.ends_with(".svg")));
+    for p in &images {
+        if let Some(stem) = p.strip_suffix(".png") {
+            assert!(
+                !sample().join(format!("{stem}.svg")).exists(),
+                "{p} is shown as PNG though its SVG exists"
+            );
+        }
+    }
+    let svg = std::fs::read_to_string(sample().join("highlights/plots/loss-vs-n.svg")).unwrap();
+    assert!(
+        svg.contains(">\n0.1\n<"),
+        "a tick label with a decimal point"
+    );
+    assert!(!svg.contains("10.0\n"), "no trailing zeros on N");
+    // One legend entry per shininess, ticks at the N of the sweep.
+    for n in ["n = 10", "n = 200"] {
+        assert!(svg.contains(n), "{n}");
+    }
+    for tick in ["8", "12", "128"] {
+        assert!(svg.contains(&format!(">\n{tick}\n<")), "tick {tick}");
+    }
+}

@@ -174,10 +174,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     )?;
     sec.push(Block::Figures(vec![
         Figure::new(
-            format!("{stem}.png"),
+            format!("{stem}.svg"),
             "loss against N: lines the closed form 1 − cos^n(2π/N), dots measured, one colour per n",
         )
-        .with_link("SVG", format!("{stem}.svg")),
+        .with_link("PNG", format!("{stem}.png")),
         Figure::new(heat, "FLIP error, Gouraud vs Phong (magma)"),
     ]));
     if let Some(w) = r.sweep_worst_relative_error {

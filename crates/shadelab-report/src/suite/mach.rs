@@ -307,10 +307,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         )?;
         plot_figs.push(
             Figure::new(
-                format!("{stem}.png"),
+                format!("{stem}.svg"),
                 format!("{} profile (grey lines: mesh edges)", r.shading),
             )
-            .with_link("SVG", format!("{stem}.svg")),
+            .with_link("PNG", format!("{stem}.png")),
         );
     }
     let stem = "mach-bands/plots/c0-vs-closed-form";
@@ -336,8 +336,8 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         },
     )?;
     plot_figs.push(
-        Figure::new(format!("{stem}.png"), "C0 per edge against the closed form")
-            .with_link("SVG", format!("{stem}.svg")),
+        Figure::new(format!("{stem}.svg"), "C0 per edge against the closed form")
+            .with_link("PNG", format!("{stem}.png")),
     );
     sec.push(Block::Figures(plot_figs));
     let band = "mach-bands/plots/perceived-band-flat.png";

@@ -165,8 +165,8 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     let heat = "perspective/plots/gouraud-error.png";
     let (lo, hi) = plots::heatmap_png(&ctx.path(heat), r.width, r.height, &r.maps.gouraud, None)?;
     sec.push(Block::Figures(vec![
-        Figure::new(format!("{stem}.png"), "per-triangle error against ρ")
-            .with_link("SVG", format!("{stem}.svg")),
+        Figure::new(format!("{stem}.svg"), "per-triangle error against ρ")
+            .with_link("PNG", format!("{stem}.png")),
         Figure::new(
             heat,
             format!(

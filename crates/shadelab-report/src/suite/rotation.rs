@@ -192,10 +192,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         )?;
         sec.push(Block::Figures(vec![
             Figure::new(
-                format!("{stem}.png"),
+                format!("{stem}.svg"),
                 "centre value as the square turns: lines every 2°, dots the 15° frames",
             )
-            .with_link("SVG", format!("{stem}.svg")),
+            .with_link("PNG", format!("{stem}.png")),
         ]));
     }
     for w in &r.warnings {

@@ -112,14 +112,14 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
                 },
             )?;
             sec.push(Block::Figures(vec![
-                Figure::new(format!("{stem}.png"), format!("luminance along row {y}"))
-                    .with_link("SVG", format!("{stem}.svg")),
+                Figure::new(format!("{stem}.svg"), format!("luminance along row {y}"))
+                    .with_link("PNG", format!("{stem}.png")),
                 Figure::new(
                     heat,
                     "FLIP error map, Gouraud vs Phong (magma: black = 0, yellow = 1)",
                 ),
-                Figure::new(format!("{hist}.png"), "histogram of the FLIP error")
-                    .with_link("SVG", format!("{hist}.svg")),
+                Figure::new(format!("{hist}.svg"), "histogram of the FLIP error")
+                    .with_link("PNG", format!("{hist}.png")),
             ]));
         }
         metrics.insert(m.name.clone(), Value::Object(per));

@@ -128,10 +128,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         )?;
         sec.push(Block::Figures(vec![
             Figure::new(
-                format!("{stem}.png"),
+                format!("{stem}.svg"),
                 "the jump along the edge, zero at A and B",
             )
-            .with_link("SVG", format!("{stem}.svg")),
+            .with_link("PNG", format!("{stem}.png")),
         ]));
     }
     for w in &r.warnings {

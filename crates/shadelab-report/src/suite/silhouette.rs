@@ -151,10 +151,10 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     )?;
     let mut figs = vec![
         Figure::new(
-            format!("{stem}.png"),
+            format!("{stem}.svg"),
             "measured deviation and the closed form",
         )
-        .with_link("SVG", format!("{stem}.svg")),
+        .with_link("PNG", format!("{stem}.png")),
     ];
     if !r.detail.measured.is_empty() {
         let stem = "silhouette/plots/deviation-around-outline";
@@ -180,8 +180,8 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             },
         )?;
         figs.push(
-            Figure::new(format!("{stem}.png"), "deviation around the outline")
-                .with_link("SVG", format!("{stem}.svg")),
+            Figure::new(format!("{stem}.svg"), "deviation around the outline")
+                .with_link("PNG", format!("{stem}.png")),
         );
     }
     sec.push(Block::Figures(figs));
