@@ -104,6 +104,8 @@ pub struct LineChart {
     pub x_ticks: Vec<f64>,
     /// Where the legend goes.
     pub legend: LegendAt,
+    /// The y range shown (`None`: the data's, padded by 5 %); room for the legend above the data.
+    pub y_range: Option<(f64, f64)>,
 }
 
 /// Ten distinguishable colours (Tableau 10): a chart with more series reuses them, so charts
@@ -168,7 +170,7 @@ where
         .chain(c.vlines.iter().copied());
     let ys = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
     let (x0, x1) = range_of(xs, c.log_x);
-    let (y0, y1) = range_of(ys, c.log_y);
+    let (y0, y1) = c.y_range.unwrap_or_else(|| range_of(ys, c.log_y));
     let mut builder = ChartBuilder::on(&root);
     builder
         .caption(&c.title, ("sans-serif", 20))

@@ -26,6 +26,7 @@ fn plots_write_png_and_svg() {
         log_y: true,
         x_ticks: vec![3.0, 5.0, 10.0, 20.0, 39.0],
         legend: plots::LegendAt::LowerLeft,
+        y_range: None,
     };
     let written = plots::line_chart(&dir.join("sweep"), &chart).unwrap();
     assert_eq!(written.len(), 2);

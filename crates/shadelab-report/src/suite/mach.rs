@@ -320,17 +320,20 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             title: "flat shading: jump at each edge".into(),
             x_label: "vertex column j".into(),
             y_label: "C0 = I(right face) − I(left face)".into(),
+            // The closed form first, so that the measured dots are drawn over its line.
             series: vec![
-                Series::new(
-                    "measured",
-                    c0_points.iter().map(|p| (p.0, p.1)).collect(),
-                    Mark::Points,
-                ),
                 Series::new(
                     "closed form",
                     c0_points.iter().map(|p| (p.0, p.2)).collect(),
-                    Mark::LinePoints,
-                ),
+                    Mark::Line,
+                )
+                .with_color(1),
+                Series::new(
+                    "measured (dots)",
+                    c0_points.iter().map(|p| (p.0, p.1)).collect(),
+                    Mark::Points,
+                )
+                .with_color(0),
             ],
             ..Default::default()
         },

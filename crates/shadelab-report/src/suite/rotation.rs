@@ -187,6 +187,8 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
                 x_label: "rotation (°)".into(),
                 y_label: "interpolated value".into(),
                 series,
+                // Room above the values (0 to 1) for the legend, so that it covers no curve.
+                y_range: Some((-0.08, 1.4)),
                 ..Default::default()
             },
         )?;

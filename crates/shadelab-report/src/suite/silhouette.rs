@@ -127,21 +127,26 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             title: "silhouette deviation against N".into(),
             x_label: "segments N".into(),
             y_label: "max deviation (px)".into(),
+            // The closed form first, so that the measured dots are drawn over its line.
             series: vec![
+                Series::new("r(1 − cos(π/N))", dense, Mark::Line).with_color(1),
                 Series::new(
-                    "measured",
+                    "measured (dots)",
                     r.sweep
                         .iter()
                         .map(|s| (s.n as f64, s.max_deviation_px))
                         .collect(),
                     Mark::Points,
-                ),
-                Series::new("r(1 − cos(π/N))", dense, Mark::Line),
+                )
+                .with_color(0),
             ],
             log_x: true,
             log_y: true,
             x_ticks: {
-                let mut t: Vec<f64> = r.sweep.iter().map(|s| s.n as f64).collect();
+                // The closed-form curve starts at N = 3.
+                let mut t: Vec<f64> = std::iter::once(3.0)
+                    .chain(r.sweep.iter().map(|s| s.n as f64))
+                    .collect();
                 t.sort_by(f64::total_cmp);
                 t.dedup();
                 t
