@@ -154,7 +154,9 @@ fn intro(plan: &Plan, s: &Settings) -> Vec<Block> {
              vertices, unrepresentative vertex normals, missed highlights, and the Mach bands \
              that flat and Gouraud shading show), renders it with flat, Gouraud and Phong \
              shading side by side, and sets the measured numbers beside the closed forms of \
-             docs/model.md §4."
+             docs/model.md §4, each inside the conditions it names. Two sections cover what the \
+             lecture sets beside the artifacts: what each shading model costs, and the normal \
+             matrix a non-uniform scale needs."
                 .into(),
         ),
         Block::Para(format!(
