@@ -1,4 +1,4 @@
-//! Error attributed to edges and vertices (docs/model.md §4.9): which features of a mesh carry
+//! Error attributed to edges and vertices (docs/model.md §4.10): which features of a mesh carry
 //! the visible error of interpolated shading.
 //!
 //! The scene is rendered with flat and with Gouraud shading and compared, by FLIP at the

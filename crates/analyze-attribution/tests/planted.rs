@@ -1,5 +1,5 @@
 //! Planted defects: the attribution must rank the features that carry them first
-//! (docs/model.md §4.9).
+//! (docs/model.md §4.10).
 //!
 //! - One coarse region: a cylinder whose facets are 7.5° wide except two of 30°. Gouraud and
 //!   flat shading depart from per-pixel Phong by the facets' width (Gouraud's chord against the

@@ -1,7 +1,7 @@
 //! `shadelab analyze attribution INPUT`: the visible error of flat and Gouraud shading (FLIP
 //! against per-pixel Phong) attributed to the mesh's edges and vertices and ranked: which edges
 //! carry most of it. For a generator family the Phong reference is, by default, a four times
-//! finer tessellation of the same surface under the same camera and lights (docs/model.md §4.9).
+//! finer tessellation of the same surface under the same camera and lights (docs/model.md §4.10).
 //! Plots: a heat map of the mesh coloured by attributed error, and the FLIP map, per shading.
 
 use super::mach_bands::bare_view;

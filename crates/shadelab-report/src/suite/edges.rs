@@ -152,7 +152,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
          beside the jumps predicted from the mesh, the view and the model alone (each side's \
          interpolant evaluated exactly at the crossing). Then the visible error of flat and \
          Gouraud shading against per-pixel Phong, by FLIP, given to the edge or corner vertex \
-         each pixel lies nearest (docs/model.md §4.9), and ranked.",
+         each pixel lies nearest (docs/model.md §4.10), and ranked.",
     );
     let Some(m) = ctx.plan.fixtures.iter().find(|m| m.name.ends_with(MESH)) else {
         sec.push(Block::Note(format!(

@@ -10,10 +10,12 @@
 
 mod advice;
 mod common;
+mod cost;
 mod edges;
 mod highlights;
 mod mach;
 mod matrix;
+mod normal_matrix;
 mod normals;
 mod perspective;
 mod rotation;
@@ -129,12 +131,14 @@ pub fn fixture_set(quick: bool, fixture_dir: Option<&Path>) -> Result<Vec<MeshSo
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut v = vec![
         shading::job(),
+        cost::job(),
         mach::job(),
         silhouette::job(),
         perspective::job(),
         rotation::job(),
         shared::job(),
         normals::job(),
+        normal_matrix::job(),
         highlights::job(),
         edges::job(),
         advice::job(),
@@ -154,7 +158,9 @@ fn intro(plan: &Plan, s: &Settings) -> Vec<Block> {
              vertices, unrepresentative vertex normals, missed highlights, and the Mach bands \
              that flat and Gouraud shading show), renders it with flat, Gouraud and Phong \
              shading side by side, and sets the measured numbers beside the closed forms of \
-             docs/model.md §4."
+             docs/model.md §4, each inside the conditions it names. Two sections cover what the \
+             lecture sets beside the artifacts: what each shading model costs, and the normal \
+             matrix a non-uniform scale needs."
                 .into(),
         ),
         Block::Para(format!(

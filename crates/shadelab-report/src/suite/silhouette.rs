@@ -127,28 +127,39 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             title: "silhouette deviation against N".into(),
             x_label: "segments N".into(),
             y_label: "max deviation (px)".into(),
+            // The closed form first, so that the measured dots are drawn over its line.
             series: vec![
+                Series::new("r(1 − cos(π/N))", dense, Mark::Line).with_color(1),
                 Series::new(
-                    "measured",
+                    "measured (dots)",
                     r.sweep
                         .iter()
                         .map(|s| (s.n as f64, s.max_deviation_px))
                         .collect(),
                     Mark::Points,
-                ),
-                Series::new("r(1 − cos(π/N))", dense, Mark::Line),
+                )
+                .with_color(0),
             ],
             log_x: true,
             log_y: true,
+            x_ticks: {
+                // The closed-form curve starts at N = 3.
+                let mut t: Vec<f64> = std::iter::once(3.0)
+                    .chain(r.sweep.iter().map(|s| s.n as f64))
+                    .collect();
+                t.sort_by(f64::total_cmp);
+                t.dedup();
+                t
+            },
             ..Default::default()
         },
     )?;
     let mut figs = vec![
         Figure::new(
-            format!("{stem}.png"),
+            format!("{stem}.svg"),
             "measured deviation and the closed form",
         )
-        .with_link("SVG", format!("{stem}.svg")),
+        .with_link("PNG", format!("{stem}.png")),
     ];
     if !r.detail.measured.is_empty() {
         let stem = "silhouette/plots/deviation-around-outline";
@@ -174,8 +185,8 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             },
         )?;
         figs.push(
-            Figure::new(format!("{stem}.png"), "deviation around the outline")
-                .with_link("SVG", format!("{stem}.svg")),
+            Figure::new(format!("{stem}.svg"), "deviation around the outline")
+                .with_link("PNG", format!("{stem}.png")),
         );
     }
     sec.push(Block::Figures(figs));
