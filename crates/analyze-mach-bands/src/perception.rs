@@ -141,35 +141,59 @@ pub fn perceive_2d(
     ppd: f64,
 ) -> Vec<f32> {
     let (sc, ss) = model.sigmas_px(ppd);
-    let blur = |sigma: f64| -> Vec<f64> {
-        let g = gaussian(sigma);
-        let mut rows = vec![0.0f64; width * height];
-        for y in 0..height {
-            let base = y * width;
-            convolve(
-                width,
-                &g,
-                |x| luminance[base + x] as f64,
-                |x, v| rows[base + x] = v,
-            );
-        }
-        let mut out = vec![0.0f64; width * height];
-        for x in 0..width {
-            convolve(
-                height,
-                &g,
-                |y| rows[y * width + x],
-                |y, v| out[y * width + x] = v,
-            );
-        }
-        out
-    };
+    let blur = |sigma: f64| separable_blur(luminance, width, height, &gaussian(sigma));
     let c = blur(sc);
     let s = blur(ss);
     c.iter()
         .zip(&s)
         .map(|(c, s)| ((1.0 + model.strength) * c - model.strength * s) as f32)
         .collect()
+}
+
+/// `luminance` blurred by the separable kernel `g` along rows, then along columns (ends
+/// clamped as in `convolve`).
+fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> Vec<f64> {
+    // The row pass: pixels whose taps all fall inside the row are summed straight from a slice,
+    // the few at the ends by `convolve`'s clamped reads; both add the same products in the same
+    // order (j ascending), so the values are those of `convolve` over the whole row.
+    let r = g.len() / 2;
+    let mut rows = vec![0.0f64; width * height];
+    let mut line = vec![0.0f64; width];
+    for y in 0..height {
+        let base = y * width;
+        for (d, v) in line.iter_mut().zip(&luminance[base..base + width]) {
+            *d = *v as f64;
+        }
+        for (x, o) in rows[base..base + width].iter_mut().enumerate() {
+            let mut acc = 0.0;
+            if x >= r && x + r < width {
+                for (w, v) in g.iter().zip(&line[x - r..=x + r]) {
+                    acc += w * v;
+                }
+            } else {
+                for (j, w) in g.iter().enumerate() {
+                    acc += w * line[(x + j).saturating_sub(r).min(width - 1)];
+                }
+            }
+            *o = acc;
+        }
+    }
+    // The column pass runs over whole rows: output row y accumulates the kernel's taps in
+    // the order `convolve` takes them (j ascending, ends clamped), so every value is the
+    // same sum in the same order as a column-by-column pass, read without a row stride.
+    let mut out = vec![0.0f64; width * height];
+    let r = r as i64;
+    for y in 0..height {
+        let acc = &mut out[y * width..(y + 1) * width];
+        for (j, w) in g.iter().enumerate() {
+            let s = (y as i64 + j as i64 - r).clamp(0, height as i64 - 1) as usize;
+            let src = &rows[s * width..(s + 1) * width];
+            for (a, v) in acc.iter_mut().zip(src) {
+                *a += w * v;
+            }
+        }
+    }
+    out
 }
 
 /// `values` with every pixel where `known` is false replaced by the value of the nearest known
@@ -290,6 +314,48 @@ pub fn distance_to_uncovered(covered: &[bool], width: usize, height: usize) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The row-wise column pass of `separable_blur` gives the same bits as blurring each column
+    /// on its own with `convolve` (the same taps summed in the same order), on an image with edges,
+    /// a gradient and borders the kernels reach past.
+    #[test]
+    fn the_blur_equals_the_column_by_column_blur_bit_for_bit() {
+        let (w, h) = (97, 29);
+        let lum: Vec<f32> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                if x < 11.0 {
+                    0.2
+                } else {
+                    0.7 - 0.013 * y + 0.004 * x * (y % 3.0)
+                }
+            })
+            .collect();
+        let model = Inhibition::DEFAULT;
+        let ppd = 30.0;
+        let (sc, ss) = model.sigmas_px(ppd);
+        let blur = |sigma: f64| -> Vec<f64> {
+            let g = gaussian(sigma);
+            let mut rows = vec![0.0f64; w * h];
+            for y in 0..h {
+                convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
+            }
+            let mut out = vec![0.0f64; w * h];
+            for x in 0..w {
+                convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
+            }
+            out
+        };
+        for sigma in [sc, ss] {
+            let g = gaussian(sigma);
+            let want: Vec<u64> = blur(sigma).iter().map(|v| v.to_bits()).collect();
+            let got: Vec<u64> = separable_blur(&lum, w, h, &g)
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            assert_eq!(got, want, "sigma {sigma}");
+        }
+    }
 
     /// A step from `lo` to `hi` at pixel `at` of `n`, perceived, as (perceived − actual) on the
     /// low side (pixels before `at`, nearest first) and on the high side (from `at` on).
