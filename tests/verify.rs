@@ -811,6 +811,39 @@ fn srgb_png_read_as_linear_is_diagnosed() {
     assert!(best.share >= MIN_EXPLAINED, "{}", d.sentence);
 }
 
+/// Mesa's correct render stored as an sRGB-encoded PNG but verified as linear (the default):
+/// diagnosed as the encoding, from a renderer nobody here wrote.
+#[test]
+fn mesa_srgb_png_read_as_linear_is_diagnosed() {
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let scene = mesa_scene();
+    let o = RenderOptions {
+        shading: Shading::Phong,
+        ..RenderOptions::DEFAULT
+    };
+    let img = match mesa(&exe, "srgb", &scene, &o, MesaChange::None) {
+        Ok(i) => i,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let Pixels::Exr(values) = &img.pixels else {
+        unreachable!("mesa() reads floats")
+    };
+    let srgb = Image::from_colors(scene.width, scene.height, values, Some(Encoding::Srgb));
+    assert_eq!(failing_quiet(&scene, &o, &srgb), 0, "as sRGB it passes");
+    let (failing, best, runner, _) = judge(&scene, &o, &srgb.other_encoding());
+    let (name, share) = best.expect("diagnosed");
+    say(&format!(
+        "verify: Mesa Phong as an sRGB PNG read as linear: {failing} failing, '{name}' \
+         {share:.3}, runner-up {runner:.3}"
+    ));
+    assert!(failing > 0);
+    assert_eq!(name, "other 8-bit encoding (sRGB vs linear)");
+    assert!(share >= MIN_EXPLAINED && share - runner >= MIN_MARGIN);
+}
+
 /// The README's worked example: Mesa's llvmpipe renders fixtures/scenes/phong-sphere.toml with
 /// `noperspective` (affine) interpolation; the 8-bit linear PNG of it is written to
 /// `target/tmp/mesa-affine-phong-sphere.png` (for `shadelab verify` to read) and is diagnosed as
