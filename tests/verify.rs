@@ -750,20 +750,26 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-#[test]
-fn mesa_upside_down_and_unrelated_images() {
-    let exe = match harness::build() {
-        Ok(e) => e,
-        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
-    };
+/// Mesa's correct Phong render of [`mesa_scene`] (tagged `tag` in its file names), with the
+/// reference executable for further renders; `None` after `skip_or_fail` when Mesa is missing.
+fn mesa_phong_ball(tag: &str) -> Option<(std::path::PathBuf, Scene, RenderOptions, Image)> {
+    let unavailable = |harness::Unavailable(why)| skip_or_fail(&why);
+    let exe = harness::build().map_err(unavailable).ok()?;
     let scene = mesa_scene();
     let o = RenderOptions {
         shading: Shading::Phong,
         ..RenderOptions::DEFAULT
     };
-    let img = match mesa(&exe, "flipped", &scene, &o, MesaChange::None) {
-        Ok(i) => i,
-        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    let img = mesa(&exe, tag, &scene, &o, MesaChange::None)
+        .map_err(unavailable)
+        .ok()?;
+    Some((exe, scene, o, img))
+}
+
+#[test]
+fn mesa_upside_down_and_unrelated_images() {
+    let Some((exe, scene, o, img)) = mesa_phong_ball("flipped") else {
+        return;
     };
     // Stored bottom row first, as glReadPixels returns it.
     let (failing, best, runner, _) = judge(&scene, &o, &img.flipped());
@@ -815,18 +821,8 @@ fn srgb_png_read_as_linear_is_diagnosed() {
 /// diagnosed as the encoding, from a renderer nobody here wrote.
 #[test]
 fn mesa_srgb_png_read_as_linear_is_diagnosed() {
-    let exe = match harness::build() {
-        Ok(e) => e,
-        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
-    };
-    let scene = mesa_scene();
-    let o = RenderOptions {
-        shading: Shading::Phong,
-        ..RenderOptions::DEFAULT
-    };
-    let img = match mesa(&exe, "srgb", &scene, &o, MesaChange::None) {
-        Ok(i) => i,
-        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    let Some((_, scene, o, img)) = mesa_phong_ball("srgb") else {
+        return;
     };
     let Pixels::Exr(values) = &img.pixels else {
         unreachable!("mesa() reads floats")

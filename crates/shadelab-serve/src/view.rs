@@ -10,8 +10,8 @@ use crate::params::{
 use glam::{Quat, Vec3};
 use serde_json::{Map, Value, json};
 use shadelab_core::{
-    Camera, Light, Lighting, Material, Mesh, Node, Outputs, Projection, RenderError, RenderOptions,
-    RenderOutput, Renderer, Scene, SceneGraph, Shading, Transform,
+    Camera, Light, Lighting, Material, Mesh, Outputs, Projection, RenderError, RenderOptions,
+    RenderOutput, Renderer, Scene, Shading, Transform,
 };
 use shadelab_mesh::generate::{self, AnalyticSurface};
 use shadelab_scene::input::{ViewSpec, bounding_sphere, frame_camera};
@@ -277,23 +277,8 @@ impl View {
             angle,
             scale: Vec3::ONE,
         };
-        let scene = Scene {
-            width: s.width,
-            height: s.height,
-            background: Vec3::ZERO,
-            camera,
-            lighting,
-            materials: vec![material],
-            meshes: vec![mesh],
-            graph: SceneGraph {
-                nodes: vec![Node {
-                    name: "mesh".into(),
-                    transform,
-                    children: vec![],
-                    mesh: Some((0, 0)),
-                }],
-            },
-        };
+        let mut scene = Scene::single(mesh, material, camera, lighting, s.width, s.height);
+        scene.graph.nodes[0].transform = transform;
         let options = RenderOptions {
             shading: s.shading,
             interpolation: s.interpolation,
