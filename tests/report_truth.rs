@@ -212,6 +212,15 @@ fn report_bracketed_closed_forms_are_inside_their_conditions() {
             "{mesh}"
         );
     }
+    // Each note names its mesh and its analyzer once ("cube: highlights: …", never
+    // "highlights: highlights: …").
+    for line in text.lines().filter(|l| l.starts_with("- ")) {
+        let parts: Vec<&str> = line[2..].splitn(4, ": ").collect();
+        assert!(
+            parts.len() < 3 || parts[1] != parts[2],
+            "a note repeats its analyzer's name: {line}"
+        );
+    }
 }
 
 #[test]

@@ -32,7 +32,12 @@ pub fn analyze_all(ctx: &Ctx, m: &MeshSource) -> Result<(Vec<String>, Value, Vec
     let mut notes = Vec::new();
     let mut json = Map::new();
     let mut cells = vec![m.name.clone()];
-    let mut note = |what: &str, e: String| notes.push(format!("{}: {what}: {e}", m.name));
+    // An analyzer's error may already begin with its name ("highlights: no visible pixel …"):
+    // the note names it once.
+    let mut note = |what: &str, e: String| {
+        let e = e.strip_prefix(&format!("{what}: ")).unwrap_or(&e);
+        notes.push(format!("{}: {what}: {e}", m.name))
+    };
 
     // Mach bands on the flat and Gouraud renders.
     let mach = |shading| {
