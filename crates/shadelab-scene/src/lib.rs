@@ -898,7 +898,12 @@ mod warning_tests {
     const BASE: &str = "[image]\nwidth = 8\nheight = 8\n[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nNEARFAR\n[materials.m]\nkd = 0.5\n[[nodes]]\nname = \"n\"\nmesh = \"MESH\"\nmaterial = \"m\"\nTRANSFORM\n";
 
     fn scene(nearfar: &str, transform: &str) -> Result<LoadedScene, SceneFileError> {
-        let dir = std::env::temp_dir().join(format!("shadelab-scene-warn-{}", std::process::id()));
+        // A folder per call: the tests run in parallel threads of one process, and a shared
+        // tri.obj being rewritten by one test reads as empty in another.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("shadelab-scene-warn-{}-{call}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(
             dir.join("tri.obj"),
