@@ -74,17 +74,7 @@ fn input(c: Case) -> Input {
         n: SHININESS,
     };
     let camera = if c.perspective_camera {
-        Camera::new(
-            Vec3::new(0.0, 0.0, EYE_Z as f32),
-            Vec3::ZERO,
-            Vec3::Y,
-            Projection::Perspective {
-                fovy: FOVY_DEG.to_radians() as f32,
-            },
-            0.5,
-            10.0,
-        )
-        .expect("camera")
+        perspective_camera()
     } else {
         ortho_camera(ORTHO_HEIGHT)
     };
@@ -302,17 +292,7 @@ fn perspective_plane_scalar_slope_jumps_equal_the_closed_form() {
         .expect("mesh");
     let g = 1.0 / (0.5 * FOVY_DEG.to_radians()).tan();
     for interpolation in [Interpolation::Perspective, Interpolation::Affine] {
-        let camera = Camera::new(
-            Vec3::new(0.0, 0.0, EYE_Z as f32),
-            Vec3::ZERO,
-            Vec3::Y,
-            Projection::Perspective {
-                fovy: FOVY_DEG.to_radians() as f32,
-            },
-            0.5,
-            10.0,
-        )
-        .expect("camera");
+        let camera = perspective_camera();
         let mut i = scene(
             mesh.clone(),
             Material::LAMBERT,
@@ -365,4 +345,20 @@ fn perspective_plane_scalar_slope_jumps_equal_the_closed_form() {
             );
         }
     }
+}
+
+/// The perspective camera of the closed forms: at z = `EYE_Z` looking at the origin, vertical
+/// field of view `FOVY_DEG`.
+fn perspective_camera() -> Camera {
+    Camera::new(
+        Vec3::new(0.0, 0.0, EYE_Z as f32),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective {
+            fovy: FOVY_DEG.to_radians() as f32,
+        },
+        0.5,
+        10.0,
+    )
+    .expect("camera")
 }
