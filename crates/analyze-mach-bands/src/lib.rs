@@ -336,6 +336,22 @@ pub const PREDICTION_ABS_FLOOR: f64 = 1e-5;
 /// line through 2 or 3 pixels, whose slope is biased by the curvature, as before the cubic fits.
 pub const COMPARE_MIN_SIDE_PX: usize = 6;
 
+/// The bound a measured jump is held to against its prediction `predicted`:
+/// max([`PREDICTION_REL_TOL`] |predicted|, [`PREDICTION_ABS_FLOOR`]).
+pub fn prediction_bound(predicted: f64) -> f64 {
+    (PREDICTION_REL_TOL * predicted.abs()).max(PREDICTION_ABS_FLOOR)
+}
+
+impl Crossing {
+    /// The predicted (C0, C1) of a crossing whose measurement is held to [`prediction_bound`]:
+    /// one with a prediction and fits of at least [`COMPARE_MIN_SIDE_PX`] pixels on each side;
+    /// `None` otherwise.
+    pub fn compared_prediction(&self) -> Option<(f64, f64)> {
+        let fitted = self.fit_used.iter().all(|&n| n >= COMPARE_MIN_SIDE_PX);
+        self.predicted_c0.zip(self.predicted_c1).filter(|_| fitted)
+    }
+}
+
 /// How the pixel pairs with a primitive change were classified.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 pub struct Counts {
@@ -842,10 +858,9 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
                 predicted_c1_mean: mean(a.predicted.iter().map(|p| p[1])),
                 c0_diff_max: max(compared().map(|p| (p[2] - p[0]).abs())),
                 c1_diff_max: max(compared().map(|p| (p[3] - p[1]).abs())),
-                c1_diff_rel_max: max(compared().map(|p| {
-                    (p[3] - p[1]).abs()
-                        / (PREDICTION_REL_TOL * p[1].abs()).max(PREDICTION_ABS_FLOOR)
-                })),
+                c1_diff_rel_max: max(
+                    compared().map(|p| (p[3] - p[1]).abs() / prediction_bound(p[1]))
+                ),
             }
         })
         .collect();

@@ -9,7 +9,9 @@ use super::{Ctx, Job, SectionOut};
 use crate::page::{Block, Figure, Section, Table, num};
 use crate::plots::heatmap_png;
 use analyze_attribution::ShadingAttribution;
-use analyze_mach_bands::{COMPARE_MIN_SIDE_PX, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, Report};
+use analyze_mach_bands::{
+    COMPARE_MIN_SIDE_PX, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, Report, prediction_bound,
+};
 use anyhow::{Context, Result};
 use serde_json::{Value, json};
 use shadelab_core::Shading;
@@ -39,20 +41,17 @@ struct Agreement {
 }
 
 fn agreement(r: &Report) -> Agreement {
-    let b = |x: f64| (PREDICTION_REL_TOL * x.abs()).max(PREDICTION_ABS_FLOOR);
     let mut a = Agreement {
         compared: 0,
         within: 0,
         worst_ratio: 0.0,
     };
     for c in &r.crossings {
-        let (Some(p0), Some(p1)) = (c.predicted_c0, c.predicted_c1) else {
+        let Some((p0, p1)) = c.compared_prediction() else {
             continue;
         };
-        if c.fit_used.iter().any(|&n| n < COMPARE_MIN_SIDE_PX) {
-            continue;
-        }
-        let ratio = ((c.c0 - p0).abs() / b(p0)).max((c.c1 - p1).abs() / b(p1));
+        let ratio = ((c.c0 - p0).abs() / prediction_bound(p0))
+            .max((c.c1 - p1).abs() / prediction_bound(p1));
         a.compared += 1;
         if ratio <= 1.0 {
             a.within += 1;
@@ -77,13 +76,11 @@ struct EdgeRow {
 
 /// The edges with compared crossings, largest |mean measured C1| first (ties by vertex ids).
 fn compared_per_edge(r: &Report) -> Vec<EdgeRow> {
-    let b = |x: f64| (PREDICTION_REL_TOL * x.abs()).max(PREDICTION_ABS_FLOOR);
     let mut sums: Vec<Option<EdgeRow>> = (0..r.edges.len()).map(|_| None).collect();
     for c in &r.crossings {
-        let Some(p1) = c.predicted_c1 else { continue };
-        if c.fit_used.iter().any(|&n| n < COMPARE_MIN_SIDE_PX) {
+        let Some((_, p1)) = c.compared_prediction() else {
             continue;
-        }
+        };
         let row = sums[c.edge].get_or_insert(EdgeRow {
             edge: c.edge,
             count: 0,
@@ -96,7 +93,7 @@ fn compared_per_edge(r: &Report) -> Vec<EdgeRow> {
         row.measured_mean += c.c1;
         row.predicted_mean += p1;
         row.diff_max = row.diff_max.max((c.c1 - p1).abs());
-        row.ratio_max = row.ratio_max.max((c.c1 - p1).abs() / b(p1));
+        row.ratio_max = row.ratio_max.max((c.c1 - p1).abs() / prediction_bound(p1));
     }
     let mut rows: Vec<EdgeRow> = sums
         .into_iter()
