@@ -75,6 +75,21 @@ const SUB: f64 = raster::SUBPIXELS_PER_PX;
 /// are evaluated in f64, the weights rounded to f32 and divided by an interpolated 1/w).
 const WEIGHT_SUM_TOL: f32 = 1e-4;
 
+/// Rounding of the weights themselves, relative to their size: each weight is rounded to f32 once
+/// (half an ulp, 2⁻²⁴ of it) and the four are summed in f32 (three more roundings), so the sum of
+/// weights w can miss 1 by up to 4 · 2⁻²⁴ · Σ|w| beyond [`WEIGHT_SUM_TOL`]. This matters only for
+/// affine (screen-linear) weights of a triangle clipped where its clipped edge is nearly a point
+/// on screen: GL's noperspective rule extrapolates them to magnitudes of 10⁵ and more (docs/model.md
+/// §2, clipping), exactly in f64 but not in f32.
+const WEIGHT_ROUNDING_REL: f32 = 2.0 * f32::EPSILON;
+
+/// Whether a fragment's weights sum to 1 within what f32 can hold of them.
+fn weights_sum_to_one(weights: &[f32; 4]) -> bool {
+    let sum: f32 = weights.iter().sum();
+    let size: f32 = weights.iter().map(|w| w.abs()).sum();
+    (sum - 1.0).abs() <= WEIGHT_SUM_TOL + WEIGHT_ROUNDING_REL * size
+}
+
 fn config() -> Config {
     Config {
         cases: cases(),
@@ -1089,7 +1104,7 @@ proptest! {
 
     /// `raster::triangle` on arbitrary clip coordinates (w ≤ 0, w = ±0, huge, ±∞, NaN) inside a
     /// random band of the image: every fragment lies in the band, has a finite depth and finite
-    /// weights that sum to 1 within WEIGHT_SUM_TOL.
+    /// weights that sum to 1 within WEIGHT_SUM_TOL and their own f32 rounding.
     #[test]
     fn prop_raster_triangle_fragments_are_finite(
         c in prop::array::uniform3(prop::array::uniform4(clip_coord())),
@@ -1102,11 +1117,10 @@ proptest! {
         let mut bad = None;
         let stats = raster::triangle(clip, vp, rect, interp, |fr| {
             let inside = fr.x >= rect.x0 && fr.x < rect.x1 && fr.y >= rect.y0 && fr.y < rect.y1;
-            let sum: f32 = fr.weights.iter().sum();
             let ok = inside
                 && fr.z.is_finite()
                 && fr.weights.iter().all(|w| w.is_finite())
-                && (sum - 1.0).abs() <= WEIGHT_SUM_TOL;
+                && weights_sum_to_one(&fr.weights);
             if !ok && bad.is_none() {
                 bad = Some(fr);
             }
@@ -1266,5 +1280,56 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// A case the random search found: an edge from far behind the eye (w = −10⁶) to far in front
+/// (w = 10³⁰) projects to nearly one screen point, so GL's noperspective rule gives its clipped
+/// vertex a screen parameter far outside [0, 1] and the affine weights of the row reach 2·10⁵.
+/// They must stay finite, screen-linear along the row, and sum to 1 within their f32 rounding.
+#[test]
+fn affine_weights_of_an_edge_seen_end_on_are_finite_and_sum_to_one() {
+    let clip = [
+        Vec4::new(-2.2665746, 0.0, 0.0, -1e6),
+        Vec4::new(0.0, 0.0, 0.0, 1e30),
+        Vec4::new(0.0, 3.916055, -0.013275985, -0.023271639),
+    ];
+    let vp = Viewport {
+        width: W,
+        height: H,
+    };
+    let rect = Rect {
+        x0: 0,
+        y0: 0,
+        x1: W,
+        y1: 1,
+    };
+    let mut frags = Vec::new();
+    raster::triangle(clip, vp, rect, Interpolation::Affine, |fr| frags.push(fr));
+    assert!(
+        !frags.is_empty(),
+        "the clipped triangle covers part of row 0"
+    );
+    let largest = frags
+        .iter()
+        .flat_map(|f| f.weights)
+        .map(f32::abs)
+        .fold(0.0, f32::max);
+    assert!(
+        largest > 1e4,
+        "the case exercises huge weights (largest {largest})"
+    );
+    for f in &frags {
+        assert!(f.weights.iter().all(|w| w.is_finite()), "{f:?}");
+        assert!(weights_sum_to_one(&f.weights), "{f:?}");
+    }
+    // Screen-linear: equal steps from pixel to pixel along the row, to the weights' rounding.
+    for pair in frags.windows(3) {
+        let (a, b, c) = (pair[0].weights[0], pair[1].weights[0], pair[2].weights[0]);
+        let step_change = ((c - b) - (b - a)).abs();
+        assert!(
+            step_change <= 4.0 * WEIGHT_ROUNDING_REL * a.abs().max(c.abs()),
+            "{pair:?}"
+        );
     }
 }
