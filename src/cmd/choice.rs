@@ -103,6 +103,19 @@ value_enum! {
 }
 
 value_enum! {
+    /// `--cull`: which faces are not drawn.
+    CullArg => shadelab_core::Cull {
+        /// Every face is drawn (the default).
+        None => None,
+        /// Back faces (clockwise on screen) are not drawn: the same image of a closed mesh seen
+        /// from outside, about half the rasterizer's work.
+        Back => Back,
+        /// Front faces (counter-clockwise on screen) are not drawn.
+        Front => Front,
+    }
+}
+
+value_enum! {
     /// `--two-sided`: whether back faces are lit with the flipped normal.
     TwoSidedArg => shadelab_core::TwoSided {
         /// One-sided lighting (the default).

@@ -1,8 +1,8 @@
 //! `shadelab render SCENE`: render a scene file to images, optionally repeatedly for timing.
 
 use super::choice::{
-    AmbientArg, DepthCueDistanceArg, DiagonalArg, FlatArg, InterpolationArg, NormalMatrixArg,
-    PhongNormalsArg, PixelCentreArg, ShadingArg, SpecularGateArg, TwoSidedArg,
+    AmbientArg, CullArg, DepthCueDistanceArg, DiagonalArg, FlatArg, InterpolationArg,
+    NormalMatrixArg, PhongNormalsArg, PixelCentreArg, ShadingArg, SpecularGateArg, TwoSidedArg,
 };
 use super::io::JsonOut;
 use anyhow::{Result, bail};
@@ -49,6 +49,9 @@ pub struct Args {
     /// Override two-sided lighting (scene key `shading.two_sided`).
     #[arg(long, value_enum)]
     pub two_sided: Option<TwoSidedArg>,
+    /// Override which faces are not drawn (scene key `shading.cull`).
+    #[arg(long, value_enum)]
+    pub cull: Option<CullArg>,
     /// Override where pixels are sampled (scene key `shading.pixel_centre`).
     #[arg(long, value_enum)]
     pub pixel_centre: Option<PixelCentreArg>,
@@ -145,6 +148,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     if let Some(v) = a.two_sided {
         opts.two_sided = v.into();
+    }
+    if let Some(v) = a.cull {
+        opts.cull = v.into();
     }
     if let Some(v) = a.pixel_centre {
         opts.pixel_centre = v.into();
@@ -265,6 +271,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "scanline_polygons": out.stats.scanline_polygons,
             "zero_area_faces": out.stats.zero_area_faces,
             "culled": out.stats.culled,
+            "facing_culled": out.stats.facing_culled,
             "fragments": out.stats.fragments,
         });
         let mut json = JsonOut::new(Some(p), 1);

@@ -32,9 +32,9 @@ pub use illum::{
 };
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    ClampVertexColors, Diagonal, FlatMode, Interpolation, NormalMatrix, PhongKernel, PhongNormals,
-    PixelCentre, PolygonMode, Primitive, RenderError, RenderOptions, RenderOutput, Renderer,
-    Shading, TwoSided, render, render_into,
+    ClampVertexColors, Cull, Diagonal, FlatMode, Interpolation, NormalMatrix, PhongKernel,
+    PhongNormals, PixelCentre, PolygonMode, Primitive, RenderError, RenderOptions, RenderOutput,
+    Renderer, Shading, TwoSided, render, render_into,
 };
 pub use scene::{
     CameraInside, INSIDE_WINDING, Instance, Node, NodeId, Scene, SceneError, SceneGraph, Transform,

@@ -8,7 +8,7 @@ pub mod input;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use shadelab_core::{
-    AmbientTerm, Attenuation, AttenuationClamp, Camera, ClampVertexColors, DepthCue,
+    AmbientTerm, Attenuation, AttenuationClamp, Camera, ClampVertexColors, Cull, DepthCue,
     DepthCueDistance, Diagonal, FlatMode, Interpolation, Light, LightKind, Lighting, Material,
     Mesh, Node, NormalMatrix, PhongNormals, PixelCentre, PolygonMode, Projection, RenderOptions,
     Scene, SceneGraph, Shading, Specular, SpecularGate, Transform, TwoSided,
@@ -203,6 +203,8 @@ struct FileShading {
     phong_normals: Option<String>,
     #[serde(default)]
     two_sided: Option<bool>,
+    #[serde(default)]
+    cull: Option<String>,
     #[serde(default)]
     pixel_centre: Option<String>,
     #[serde(default)]
@@ -559,6 +561,16 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
     if sh.two_sided == Some(true) {
         options.two_sided = TwoSided::On;
     }
+    options.cull = choice(
+        &ctx,
+        "cull",
+        sh.cull.as_deref(),
+        &[
+            ("none", Cull::None),
+            ("back", Cull::Back),
+            ("front", Cull::Front),
+        ],
+    )?;
     options.pixel_centre = choice(
         &ctx,
         "pixel_centre",

@@ -5,8 +5,8 @@
 
 use super::vertex::Pool;
 use super::{
-    Diagonal, FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading, TwoSided,
-    in_parts, join,
+    Cull, Diagonal, FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading,
+    TwoSided, in_parts, join,
 };
 use crate::illum::unit_normal;
 use crate::scene::{Instance, Scene};
@@ -81,8 +81,20 @@ pub(super) fn assemble(
                 // Which side the eye sees (docs/model.md §2), only under two-sided lighting.
                 let two_sided = opts.two_sided == TwoSided::On;
                 let back = |corners: &[u32]| two_sided && is_back_facing(cam, corners, world);
+                // Whether a primitive is culled for the side it shows (GL culls each triangle
+                // by its own winding, a polygon by its whole).
+                let culled = |corners: &[u32]| match opts.cull {
+                    Cull::None => false,
+                    Cull::Back => is_back_facing(cam, corners, world),
+                    Cull::Front => !is_back_facing(cam, corners, world),
+                };
                 let provoking = opts.flat == FlatMode::ProvokingVertex;
                 let scanline = face.len() > 3 && opts.polygon_mode == PolygonMode::Scanline;
+                if scanline && culled(face) {
+                    part.stats.scanline_polygons += 1;
+                    part.stats.facing_culled += 1;
+                    continue;
+                }
                 // One evaluation for the whole source polygon (docs/model.md §2): a scanline
                 // polygon always, a triangulated one unless per-triangle flat shading is asked.
                 // A triangle's own evaluation is the same thing, so it takes the per-triangle
@@ -148,6 +160,9 @@ pub(super) fn assemble(
                         let p = tri.map(|c| mesh.positions[c as usize]);
                         if unit_normal((p[1] - p[0]).cross(p[2] - p[0])).is_none() {
                             part.stats.zero_area_faces += 1;
+                        } else if culled(&tri) {
+                            part.stats.triangles += 1;
+                            part.stats.facing_culled += 1;
                         } else if push(&tri, false) {
                             part.stats.triangles += 1;
                         }
@@ -182,6 +197,7 @@ pub(super) fn assemble(
             stats.zero_area_faces += part.stats.zero_area_faces;
             stats.scanline_polygons += part.stats.scanline_polygons;
             stats.triangles += part.stats.triangles;
+            stats.facing_culled += part.stats.facing_culled;
         }
     }
     Primitives {

@@ -63,6 +63,9 @@ pub struct RenderStats {
     pub zero_area_faces: u64,
     /// Primitives culled: zero area on screen after snapping, or wholly clipped.
     pub culled: u64,
+    /// Primitives not drawn because of the side they show the eye ([`Cull`]); counted in
+    /// `triangles` or `scanline_polygons` too, as submitted.
+    pub facing_culled: u64,
     /// Fragments generated before the depth test.
     pub fragments: u64,
 }

@@ -81,6 +81,21 @@ pub enum TwoSided {
     On,
 }
 
+/// Which primitives are discarded by the side they show the eye (docs/model.md §2), as GL's
+/// `glCullFace` does when `GL_CULL_FACE` is enabled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Cull {
+    /// Every primitive is drawn. The default.
+    #[default]
+    None,
+    /// Back faces (clockwise on screen: the winding normal points away from the eye) are not
+    /// drawn. On a closed mesh seen from outside they are all hidden anyway, so the image is the
+    /// same and the rasterizer does about half the work.
+    Back,
+    /// Front faces (counter-clockwise on screen) are not drawn.
+    Front,
+}
+
 /// Where pixel (x, y) is sampled (docs/model.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PixelCentre {
@@ -180,6 +195,8 @@ pub struct RenderOptions {
     pub phong_normals: PhongNormals,
     /// Whether back faces are lit with the flipped normal.
     pub two_sided: TwoSided,
+    /// Which faces are not drawn.
+    pub cull: Cull,
     /// Where pixels are sampled.
     pub pixel_centre: PixelCentre,
     /// Which diagonal convex polygons are fanned along.
@@ -214,6 +231,7 @@ impl RenderOptions {
         normal_matrix: NormalMatrix::InverseTranspose,
         phong_normals: PhongNormals::Renormalized,
         two_sided: TwoSided::Off,
+        cull: Cull::None,
         pixel_centre: PixelCentre::Half,
         diagonal: Diagonal::First,
         rules: crate::illum::ModelRules::DEFAULT,
