@@ -22,8 +22,8 @@
 
 use super::{lighting, ortho_camera, scene};
 use analyze_mach_bands::{
-    COMPARE_MIN_SIDE_PX, Config, Crossing, Input, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, Report,
-    Signal, analyze,
+    COMPARE_MIN_SIDE_PX, Config, Crossing, Input, PREDICTION_ABS_FLOOR, Report, Signal, analyze,
+    prediction_bound,
 };
 use glam::Vec3;
 use shadelab_core::{Camera, Interpolation, Material, Projection, Shading};
@@ -43,10 +43,6 @@ const SHININESS: f32 = 8.0;
 /// Perspective camera: eye at (0, 0, EYE_Z), this vertical field of view.
 const EYE_Z: f64 = 4.0;
 const FOVY_DEG: f64 = 40.0;
-
-fn bound(exact: f64) -> f64 {
-    (PREDICTION_REL_TOL * exact.abs()).max(PREDICTION_ABS_FLOOR)
-}
 
 /// Crossings with enough pixels on each side to be held to the bound (the others, next to a
 /// triangle's corner, are fitted by lines through two or three pixels).
@@ -186,13 +182,17 @@ fn check(c: Case, label: &str) -> (f64, Report) {
             let err1 = (x.c1 - exact).abs();
             let err0 = x.c0.abs();
             assert!(
-                err1 <= bound(exact),
+                err1 <= prediction_bound(exact),
                 "{label}: edge at {angle:.0}° from the view axis: C1 {} vs exact {exact} \
                  ({x:?})",
                 x.c1
             );
-            assert!(err0 <= bound(0.0), "{label}: C0 {} vs exact 0 {x:?}", x.c0);
-            worst = worst.max(err1 / bound(exact));
+            assert!(
+                err0 <= prediction_bound(0.0),
+                "{label}: C0 {} vs exact 0 {x:?}",
+                x.c0
+            );
+            worst = worst.max(err1 / prediction_bound(exact));
         }
         if n > 0 {
             measured += 1;
@@ -332,11 +332,11 @@ fn perspective_plane_scalar_slope_jumps_equal_the_closed_form() {
                 .filter(|x| r.edges[x.edge] == *e && full(x))
             {
                 assert!(
-                    (x.c1 - exact).abs() <= bound(exact),
+                    (x.c1 - exact).abs() <= prediction_bound(exact),
                     "{interpolation:?} column {j}: C1 {} vs exact {exact} ({x:?})",
                     x.c1
                 );
-                assert!(x.c0.abs() <= bound(0.0), "C0 {} {x:?}", x.c0);
+                assert!(x.c0.abs() <= prediction_bound(0.0), "C0 {} {x:?}", x.c0);
             }
             println!(
                 "plane {interpolation:?} column {j}: C1 mean {:.6} [{:.6}, {:.6}], exact \

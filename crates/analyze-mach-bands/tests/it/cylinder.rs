@@ -5,9 +5,7 @@
 //! geometry, see `gouraud_slope`).
 
 use super::{lighting, ortho_camera, scene};
-use analyze_mach_bands::{
-    Axis, COMPARE_MIN_SIDE_PX, Config, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, Report, analyze,
-};
+use analyze_mach_bands::{Axis, COMPARE_MIN_SIDE_PX, Config, Report, analyze, prediction_bound};
 use glam::Vec3;
 use shadelab_core::{Material, Shading};
 use shadelab_mesh::generate::cylinder;
@@ -244,7 +242,7 @@ fn analytic_phong_slope_jumps_are_smaller_than_gouraud() {
         for c in full {
             n += 1;
             assert!(
-                (c.c1 - cp).abs() <= (PREDICTION_REL_TOL * cp.abs()).max(PREDICTION_ABS_FLOOR),
+                (c.c1 - cp).abs() <= prediction_bound(cp),
                 "edge {j}: phong C1 {} vs closed form {cp} ({c:?})",
                 c.c1
             );

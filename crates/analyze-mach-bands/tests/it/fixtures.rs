@@ -4,9 +4,7 @@
 //! `COMPARE_MIN_SIDE_PX` pixels on each side (fits used), for Gouraud and flat, orthographic and
 //! perspective; for Phong on a share of them (see `PHONG_WITHIN_SHARE`) (docs/model.md §4.1).
 
-use analyze_mach_bands::{
-    COMPARE_MIN_SIDE_PX, Config, Input, PREDICTION_ABS_FLOOR, PREDICTION_REL_TOL, analyze,
-};
+use analyze_mach_bands::{COMPARE_MIN_SIDE_PX, Config, Input, analyze, prediction_bound};
 use shadelab_core::{Mesh, Shading};
 use shadelab_mesh::generate::{cone, icosphere, uv_sphere};
 use shadelab_scene::input::{ViewSpec, scene_for_mesh};
@@ -70,9 +68,9 @@ fn predicted_jumps_agree_with_measured_on_the_fixture_meshes() {
                             c.predicted_c0.expect("a prediction"),
                             c.predicted_c1.expect("a prediction"),
                         );
-                        let b = |x: f64| (PREDICTION_REL_TOL * x.abs()).max(PREDICTION_ABS_FLOOR);
                         compared += 1;
-                        let ratio = ((c.c0 - p0).abs() / b(p0)).max((c.c1 - p1).abs() / b(p1));
+                        let ratio = ((c.c0 - p0).abs() / prediction_bound(p0))
+                            .max((c.c1 - p1).abs() / prediction_bound(p1));
                         if ratio <= 1.0 {
                             within += 1;
                         }
