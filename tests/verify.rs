@@ -17,8 +17,8 @@ mod scenes;
 
 use shadelab_core::glam::{Vec3, vec3};
 use shadelab_core::{
-    Camera, FlatMode, Light, Lighting, Material, Mesh, Projection, RenderOptions, Scene, Shading,
-    render,
+    Camera, FlatMode, Light, Lighting, Material, Mesh, PolygonMode, Projection, RenderOptions,
+    Scene, Shading, render,
 };
 use shadelab_verify::{Encoding, Image, Pixels, Precision, diagnose, verify};
 use std::io::Write as _;
@@ -361,8 +361,24 @@ enum MesaChange {
     /// The projection followed by a shift of +½ px right and down: Mesa's centre sample then
     /// sees what a renderer sampling at integer coordinates sees.
     IntegerPixelCentres,
-    /// Each triangle's flat point and normal its last vertex's (GL_FLAT's provoking vertex).
+    /// Each triangle's flat point and normal its last vertex's (GL_FLAT's provoking vertex); a
+    /// scanline polygon's its first vertex's (GL_POLYGON's).
     ProvokingVertex,
+    /// Quads filled by the scanline walk, emulated in tools/glref's fragment shader (draw list
+    /// `polygons 1`), where the scene asks for them triangulated.
+    ScanlinePolygons,
+    /// Quads drawn as their two triangles where the scene asks for the scanline walk.
+    Triangulated,
+    /// Phong (R·V) specular where the scene asks for Blinn-Phong (`blinn 0`).
+    PhongSpecular,
+    /// Attenuation not clamped where the scene clamps it to 1.
+    AttenuationUnclamped,
+    /// Gouraud vertex colours clamped (`clamp 1`) where the scene asks for them unclamped.
+    VertexColorsClamped,
+    /// Mesa's correct image stored bottom row first (as `glReadPixels` returns it).
+    BottomRowFirst,
+    /// Mesa's correct image as an sRGB-encoded 8-bit PNG, verified as linear (the default).
+    SrgbPng,
 }
 
 /// Mesa's render of `scene` drawn with `o`, with `change` introduced through the draw list's
@@ -377,7 +393,16 @@ fn mesa(
     use shadelab_core::{AttenuationClamp, ClampVertexColors, Interpolation, Specular};
     let (mut s, mut go) = (scene.clone(), *o);
     match change {
-        MesaChange::None => {}
+        MesaChange::None | MesaChange::BottomRowFirst | MesaChange::SrgbPng => {}
+        MesaChange::ScanlinePolygons => go.polygon_mode = PolygonMode::Scanline,
+        MesaChange::Triangulated => go.polygon_mode = PolygonMode::Triangulate,
+        MesaChange::PhongSpecular => s.lighting.specular = Specular::Phong,
+        MesaChange::AttenuationUnclamped => {
+            for l in &mut s.lighting.lights {
+                l.attenuation.clamp = AttenuationClamp::None;
+            }
+        }
+        MesaChange::VertexColorsClamped => go.clamp_vertex_colors = ClampVertexColors::Clamp,
         MesaChange::Affine => go.interpolation = Interpolation::Affine,
         MesaChange::Blinn => s.lighting.specular = Specular::BlinnPhong,
         MesaChange::VertexColorsUnclamped => go.clamp_vertex_colors = ClampVertexColors::Unclamped,
@@ -428,15 +453,25 @@ fn mesa(
     } else {
         scene
     };
-    let out = render(drawn, o).expect("render");
+    // The core's triangles (of every polygon, also where it fills the polygon by the scanline
+    // walk: GL draws those triangles and emulates the walk over them in the fragment shader).
+    let triangulated = RenderOptions {
+        polygon_mode: PolygonMode::Triangulate,
+        ..*o
+    };
+    let out = render(drawn, &triangulated).expect("render");
     let mut tris = harness::world_triangles_with(drawn, &out.instances, go.flat);
     assert!(
         harness::same_order(&tris, &out.primitives),
         "draw list order"
     );
+    harness::attach_scanline_polygons(drawn, &out.instances, &go, &mut tris);
     if change == MesaChange::ProvokingVertex {
         for t in &mut tris {
-            (t.centroid, t.facet) = (t.p[2], t.n[2]);
+            (t.centroid, t.facet) = match &t.polygon {
+                Some(c) => (c.p[0], c.n[0]),
+                None => (t.p[2], t.n[2]),
+            };
         }
     }
     if change == MesaChange::ModelMatrixNormals {
@@ -518,6 +553,20 @@ fn case_scene(base: &Scene, change: MesaChange) -> Scene {
                 *angle = std::f32::consts::FRAC_PI_2;
             }
         }
+        MesaChange::ScanlinePolygons | MesaChange::Triangulated => {
+            // A coarse ball (8 × 6): quads of 45° × 30° whose corners' normals differ widely, so
+            // the walk's mix of four corners and the two triangles' mixes of three differ in
+            // colour (Gouraud) and in normal (Phong) over many pixels.
+            s.meshes[1] = shadelab_mesh::generate::uv_sphere(8, 6)
+                .expect("sphere")
+                .mesh;
+        }
+        MesaChange::PhongSpecular => s.lighting.specular = shadelab_core::Specular::BlinnPhong,
+        MesaChange::AttenuationUnclamped => {
+            for l in &mut s.lighting.lights {
+                l.attenuation.clamp = shadelab_core::AttenuationClamp::AtMostOne;
+            }
+        }
         _ => {}
     }
     s
@@ -558,6 +607,20 @@ fn judge(
     (v.failing, best, runner, d.sentence)
 }
 
+/// The options a case's scene asks for: `shading`, polygons triangulated or filled by the
+/// scanline walk, and unclamped vertex colours where Mesa's change is to clamp them.
+fn case_options(shading: Shading, polygons: PolygonMode, change: MesaChange) -> RenderOptions {
+    let mut o = RenderOptions {
+        shading,
+        polygon_mode: polygons,
+        ..RenderOptions::DEFAULT
+    };
+    if change == MesaChange::VertexColorsClamped {
+        o.clamp_vertex_colors = shadelab_core::ClampVertexColors::Unclamped;
+    }
+    o
+}
+
 #[test]
 fn mesa_renders_pass_and_their_variations_are_diagnosed() {
     let exe = match harness::build() {
@@ -569,136 +632,196 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
     if let shadelab_core::Transform::Trs { scale, .. } = &mut scene.graph.nodes[1].transform {
         *scale = vec3(0.7, 0.45, 0.6);
     }
-    let cases: &[(Shading, MesaChange, &str)] = &[
-        (Shading::Flat, MesaChange::None, ""),
-        (Shading::Gouraud, MesaChange::None, ""),
-        (Shading::Phong, MesaChange::None, ""),
-        (Shading::Gouraud, MesaChange::Affine, "affine interpolation"),
-        (Shading::Phong, MesaChange::Affine, "affine interpolation"),
-        (Shading::Phong, MesaChange::Blinn, "Blinn-Phong specular"),
+    use MesaChange as C;
+    use PolygonMode::{Scanline as SCAN, Triangulate as TRI};
+    use Shading::{Flat, Gouraud, Phong};
+    let cases: &[(Shading, PolygonMode, MesaChange, &str)] = &[
+        (Flat, TRI, C::None, ""),
+        (Gouraud, TRI, C::None, ""),
+        (Phong, TRI, C::None, ""),
+        (Flat, SCAN, C::None, ""),
+        (Gouraud, SCAN, C::None, ""),
+        (Phong, SCAN, C::None, ""),
+        (Gouraud, TRI, C::Affine, "affine interpolation"),
+        (Phong, TRI, C::Affine, "affine interpolation"),
+        (Phong, TRI, C::Blinn, "Blinn-Phong specular"),
+        (Phong, TRI, C::PhongSpecular, "Phong specular"),
         (
-            Shading::Gouraud,
-            MesaChange::VertexColorsUnclamped,
+            Gouraud,
+            TRI,
+            C::VertexColorsUnclamped,
             "vertex colours not clamped",
         ),
         (
-            Shading::Phong,
-            MesaChange::AttenuationClamped,
+            Gouraud,
+            TRI,
+            C::VertexColorsClamped,
+            "vertex colours clamped",
+        ),
+        (
+            Phong,
+            TRI,
+            C::AttenuationClamped,
             "attenuation clamped to 1",
         ),
         (
-            Shading::Flat,
-            MesaChange::FlatPerTriangle,
-            "flat shading per triangle",
+            Phong,
+            TRI,
+            C::AttenuationUnclamped,
+            "attenuation not clamped",
         ),
+        (Flat, TRI, C::FlatPerTriangle, "flat shading per triangle"),
         (
-            Shading::Phong,
-            MesaChange::ModelMatrixNormals,
+            Phong,
+            TRI,
+            C::ModelMatrixNormals,
             "normals by the model matrix",
         ),
         (
-            Shading::Gouraud,
-            MesaChange::ModelMatrixNormals,
+            Gouraud,
+            TRI,
+            C::ModelMatrixNormals,
             "normals by the model matrix",
         ),
         (
-            Shading::Phong,
-            MesaChange::AmbientWithoutOd,
+            Phong,
+            TRI,
+            C::AmbientWithoutOd,
             "ambient without the object colour",
         ),
         (
-            Shading::Gouraud,
-            MesaChange::OtherDiagonal,
+            Gouraud,
+            TRI,
+            C::OtherDiagonal,
             "quads split along the other diagonal",
         ),
+        (Gouraud, TRI, C::ScanlinePolygons, "scanline polygons"),
+        (Phong, TRI, C::ScanlinePolygons, "scanline polygons"),
+        (Gouraud, SCAN, C::Triangulated, "triangulated polygons"),
+        (Phong, SCAN, C::Triangulated, "triangulated polygons"),
         (
-            Shading::Flat,
-            MesaChange::ProvokingVertex,
+            Flat,
+            TRI,
+            C::ProvokingVertex,
             "flat colour from the last vertex (GL_FLAT)",
         ),
         (
-            Shading::Phong,
-            MesaChange::IntegerPixelCentres,
+            Flat,
+            SCAN,
+            C::ProvokingVertex,
+            "flat colour from the last vertex (GL_FLAT)",
+        ),
+        (
+            Phong,
+            TRI,
+            C::IntegerPixelCentres,
             "pixel centres at integer coordinates",
         ),
         (
-            Shading::Phong,
-            MesaChange::UnnormalizedNormals,
+            Phong,
+            TRI,
+            C::UnnormalizedNormals,
             "interpolated normals not renormalised",
         ),
+        (Phong, TRI, C::SpecularUnlit, "specular where N·L ≤ 0"),
+        (Gouraud, TRI, C::SpecularUnlit, "specular where N·L ≤ 0"),
         (
-            Shading::Phong,
-            MesaChange::SpecularUnlit,
-            "specular where N·L ≤ 0",
-        ),
-        (
-            Shading::Gouraud,
-            MesaChange::SpecularUnlit,
-            "specular where N·L ≤ 0",
-        ),
-        (
-            Shading::Phong,
-            MesaChange::RadialDepthCue,
+            Phong,
+            TRI,
+            C::RadialDepthCue,
             "depth cue on the radial distance",
         ),
         (
-            Shading::Gouraud,
-            MesaChange::RadialDepthCue,
+            Gouraud,
+            TRI,
+            C::RadialDepthCue,
             "depth cue on the radial distance",
         ),
-        (Shading::Phong, MesaChange::TwoSided, "two-sided lighting"),
-        (Shading::Gouraud, MesaChange::TwoSided, "two-sided lighting"),
-        (Shading::Flat, MesaChange::TwoSided, "two-sided lighting"),
+        (Phong, TRI, C::TwoSided, "two-sided lighting"),
+        (Gouraud, TRI, C::TwoSided, "two-sided lighting"),
+        (Flat, TRI, C::TwoSided, "two-sided lighting"),
+        (Phong, SCAN, C::TwoSided, "two-sided lighting"),
+        (Gouraud, SCAN, C::TwoSided, "two-sided lighting"),
+        (Phong, TRI, C::BottomRowFirst, "bottom row first"),
         (
-            Shading::Phong,
-            MesaChange::AffineAndBlinn,
+            Phong,
+            TRI,
+            C::SrgbPng,
+            "other 8-bit encoding (sRGB vs linear)",
+        ),
+        (
+            Phong,
+            TRI,
+            C::AffineAndBlinn,
             "affine interpolation + Blinn-Phong specular",
         ),
     ];
     let mut table = vec![format!(
-        "{:<10} {:<24} {:>8} {:<46} {:>7} {:>9}",
-        "shading", "introduced in Mesa", "failing", "diagnosis", "share", "runner-up"
+        "{:<18} {:<28} {:>8} {:<46} {:>7} {:>9}",
+        "shading/polygons", "introduced in Mesa", "failing", "diagnosis", "share", "runner-up"
     )];
     let mut failures = Vec::new();
-    for &(shading, change, want) in cases {
-        let o = RenderOptions {
-            shading,
-            ..RenderOptions::DEFAULT
-        };
+    for &(shading, polygons, change, want) in cases {
+        let o = case_options(shading, polygons, change);
         let scene = case_scene(&scene, change);
-        // The scenes changed for a case also render correctly in Mesa.
+        let what = format!(
+            "{shading:?}/{}",
+            match polygons {
+                TRI => "triangles",
+                SCAN => "scanline",
+            }
+        );
+        // The scenes (and options) changed for a case also render correctly in Mesa.
         if matches!(
             change,
-            MesaChange::SpecularUnlit | MesaChange::RadialDepthCue | MesaChange::TwoSided
+            C::SpecularUnlit
+                | C::ScanlinePolygons
+                | C::Triangulated
+                | C::RadialDepthCue
+                | C::TwoSided
+                | C::PhongSpecular
+                | C::AttenuationUnclamped
+                | C::VertexColorsClamped
         ) {
-            let tag = format!("base-{change:?}");
-            let img = match mesa(&exe, &tag, &scene, &o, MesaChange::None) {
+            let tag = format!("base-{polygons:?}-{change:?}");
+            let img = match mesa(&exe, &tag, &scene, &o, C::None) {
                 Ok(i) => i,
                 Err(harness::Unavailable(why)) => return skip_or_fail(&why),
             };
             let (failing, ..) = judge(&scene, &o, &img);
             table.push(format!(
-                "{:<10} {:<24} {:>8} {:<46}",
-                format!("{shading:?}"),
+                "{what:<18} {:<28} {:>8} {:<46}",
                 format!("None ({change:?} scene)"),
                 failing,
                 if failing == 0 { "correct" } else { "-" }
             ));
             if failing != 0 {
                 failures.push(format!(
-                    "{shading:?}: correct Mesa render of the {change:?} scene has {failing} failing pixels"
+                    "{what}: correct Mesa render of the {change:?} scene has {failing} failing pixels"
                 ));
             }
         }
-        let img = match mesa(&exe, "cases", &scene, &o, change) {
+        let tag = format!("cases-{polygons:?}");
+        let mut img = match mesa(&exe, &tag, &scene, &o, change) {
             Ok(i) => i,
             Err(harness::Unavailable(why)) => return skip_or_fail(&why),
         };
+        match change {
+            C::BottomRowFirst => img = img.flipped(),
+            C::SrgbPng => {
+                let Pixels::Exr(values) = &img.pixels else {
+                    unreachable!("mesa() reads floats")
+                };
+                let srgb =
+                    Image::from_colors(scene.width, scene.height, values, Some(Encoding::Srgb));
+                img = srgb.other_encoding();
+            }
+            _ => {}
+        }
         let (failing, best, runner, sentence) = judge(&scene, &o, &img);
         let (name, share) = best.clone().unwrap_or(("-".into(), 0.0));
         table.push(format!(
-            "{:<10} {:<24} {:>8} {:<46} {:>7.3} {:>9.3}",
-            format!("{shading:?}"),
+            "{what:<18} {:<28} {:>8} {:<46} {:>7.3} {:>9.3}",
             format!("{change:?}"),
             failing,
             if failing == 0 {
@@ -709,10 +832,10 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             share,
             runner
         ));
-        if change == MesaChange::None {
+        if change == C::None {
             if failing != 0 {
                 failures.push(format!(
-                    "{shading:?}: correct Mesa render has {failing} failing pixels"
+                    "{what}: correct Mesa render has {failing} failing pixels"
                 ));
             }
             // At PNG precision too: Mesa's values quantised to 8 bits (linear and sRGB).
@@ -723,25 +846,24 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
                 let png = Image::from_colors(scene.width, scene.height, values, Some(enc));
                 let f = failing_quiet(&scene, &o, &png);
                 table.push(format!(
-                    "{:<10} {:<24} {:>8} {:<46}",
-                    format!("{shading:?}"),
+                    "{what:<18} {:<28} {:>8} {:<46}",
                     format!("None, as {enc:?} PNG"),
                     f,
                     if f == 0 { "correct" } else { "-" }
                 ));
                 if f != 0 {
                     failures.push(format!(
-                        "{shading:?}: correct Mesa render as a {enc:?} PNG has {f} failing pixels"
+                        "{what}: correct Mesa render as a {enc:?} PNG has {f} failing pixels"
                     ));
                 }
             }
             continue;
         }
         if failing == 0 {
-            failures.push(format!("{shading:?} {change:?}: passed, should fail"));
+            failures.push(format!("{what} {change:?}: passed, should fail"));
         } else if name != want || share < MIN_EXPLAINED || share - runner < MIN_MARGIN {
             failures.push(format!(
-                "{shading:?} {change:?}: diagnosed '{name}' share {share:.3} (runner-up \
+                "{what} {change:?}: diagnosed '{name}' share {share:.3} (runner-up \
                  {runner:.3}), want '{want}' ≥ {MIN_EXPLAINED} with margin {MIN_MARGIN}: {sentence}"
             ));
         }

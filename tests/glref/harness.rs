@@ -7,9 +7,10 @@
 
 use shadelab_core::glam::{Mat4, Vec3, Vec4};
 use shadelab_core::illum::unit_normal;
+use shadelab_core::raster::{Viewport, scanline_rows};
 use shadelab_core::{
     AmbientTerm, ClampVertexColors, DepthCueDistance, FlatMode, Instance, Interpolation,
-    PhongNormals, RenderOptions, Shading, SpecularGate, TwoSided,
+    PhongNormals, PolygonMode, RenderOptions, Shading, SpecularGate, TwoSided,
 };
 use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
 use std::fmt::Write as _;
@@ -31,6 +32,24 @@ pub struct WorldTri {
     pub centroid: Vec3,
     /// Which instance, face and mesh corners it came from (to check the order against the core).
     pub origin: (u32, u32, [u32; 3]),
+    /// The source polygon, where the core fills it by the scanline walk (set by
+    /// [`attach_scanline_polygons`]); GL then emulates the walk over it in the fragment shader.
+    pub polygon: Option<PolygonCorners>,
+}
+
+/// Most corners of a polygon tools/glref's scanline emulation takes (its vertex attributes).
+pub const MAX_POLYGON_CORNERS: usize = 4;
+
+/// A source polygon's corners in face order: world positions and unit world normals (as
+/// [`WorldTri::p`] and [`WorldTri::n`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PolygonCorners {
+    /// Number of corners (3 to [`MAX_POLYGON_CORNERS`]).
+    pub len: usize,
+    /// World positions.
+    pub p: [Vec3; MAX_POLYGON_CORNERS],
+    /// Unit world normals.
+    pub n: [Vec3; MAX_POLYGON_CORNERS],
 }
 
 /// [`world_triangles_with`] under the default flat rule (once per source polygon).
@@ -106,11 +125,67 @@ pub fn world_triangles_with(
                     facet,
                     centroid,
                     origin: (ii as u32, f as u32, corners),
+                    polygon: None,
                 });
             }
         }
     }
     out
+}
+
+/// Under `o.polygon_mode == PolygonMode::Scanline`, give every triangle of `tris` (from
+/// [`world_triangles_with`]) whose source face the core fills by the scanline walk its polygon:
+/// faces with more than three corners that lie wholly inside the near, far and guard-band planes
+/// (`raster::scanline_rows`; others the core draws as their fan, and so does GL). Panics on a
+/// polygon with more than [`MAX_POLYGON_CORNERS`] corners, which the emulation cannot take.
+pub fn attach_scanline_polygons(
+    scene: &Scene,
+    instances: &[Instance],
+    o: &RenderOptions,
+    tris: &mut [WorldTri],
+) {
+    if o.polygon_mode != PolygonMode::Scanline {
+        return;
+    }
+    let (w, h) = (scene.width, scene.height);
+    let clip_from_world = o.pixel_centre.clip_from_world(&scene.camera, w, h);
+    let vp = Viewport {
+        width: w,
+        height: h,
+    };
+    for t in tris {
+        let (ii, f, _) = t.origin;
+        let inst = &instances[ii as usize];
+        let mesh = &scene.meshes[inst.mesh];
+        let face = mesh.face(f as usize);
+        if face.len() <= 3 {
+            continue;
+        }
+        assert!(
+            face.len() <= MAX_POLYGON_CORNERS,
+            "glref's scanline emulation takes polygons of at most {MAX_POLYGON_CORNERS} corners, \
+             face {f} has {}",
+            face.len()
+        );
+        let mut c = PolygonCorners {
+            len: face.len(),
+            p: [Vec3::ZERO; MAX_POLYGON_CORNERS],
+            n: [Vec3::ZERO; MAX_POLYGON_CORNERS],
+        };
+        for (k, &v) in face.iter().enumerate() {
+            c.p[k] = inst
+                .world_from_object
+                .transform_point3(mesh.positions[v as usize]);
+            c.n[k] = unit_normal(inst.normal_matrix * mesh.normals[v as usize]).unwrap_or(Vec3::Z);
+        }
+        let clip: Vec<Vec4> = c.p[..c.len]
+            .iter()
+            .map(|&p| clip_from_world * p.extend(1.0))
+            .collect();
+        if scanline_rows(&clip, vp).is_some() {
+            t.polygon = Some(c);
+        }
+    }
 }
 
 /// The area centroid of a planar polygon in f64: the sum of its boundary's contributions
@@ -183,14 +258,16 @@ pub fn draw_list(scene: &Scene, o: &RenderOptions, tris: &[WorldTri]) -> String 
         (l.specular == Specular::BlinnPhong) as u8,
     )
     .unwrap();
+    let scanline = o.polygon_mode == PolygonMode::Scanline;
     writeln!(
         s,
-        "rules {} {} {} {} {}",
+        "rules {} {} {} {} {}\npolygons {}",
         (o.phong_normals == PhongNormals::Renormalized) as u8,
         (o.rules.specular_gate == SpecularGate::Always) as u8,
         (o.rules.depth_cue_distance == DepthCueDistance::Radial) as u8,
         (o.two_sided == TwoSided::On) as u8,
         (o.rules.ambient == AmbientTerm::WithObjectColor) as u8,
+        scanline as u8,
     )
     .unwrap();
     s.push_str("ambient");
@@ -241,6 +318,18 @@ pub fn draw_list(scene: &Scene, o: &RenderOptions, tris: &[WorldTri]) -> String 
         }
         v3(&mut s, t.centroid);
         v3(&mut s, t.facet);
+        if scanline {
+            match &t.polygon {
+                None => s.push_str(" 0"),
+                Some(c) => {
+                    write!(s, " {}", c.len).unwrap();
+                    for k in 0..c.len {
+                        v3(&mut s, c.p[k]);
+                        v3(&mut s, c.n[k]);
+                    }
+                }
+            }
+        }
         s.push('\n');
     }
     s

@@ -5,7 +5,10 @@
  * Phong). It exists so tests/glref.rs can check the core against an independent renderer.
  *
  * Usage: glref DRAWLIST OUT.f32 [--repeat K | --serve] [--format rgba32f|rgba8]
- *   DRAWLIST  text file written by tests/glref.rs (format: tools/glref/README.md)
+ *   DRAWLIST  text file written by tests/glref.rs (format: tools/glref/README.md); with
+ *             `polygons 1` each triangle also carries its source polygon's corners, and the
+ *             fragment shader fills the polygon by the core's scanline walk (raster.rs ScanPoly)
+ *             instead of interpolating over the triangle (docs/model.md §2, `PolygonMode::Scanline`)
  *   OUT.f32   width*height*4 little-endian f32 (RGBA), rows bottom-up as GL stores them;
  *             RGB = the model, A = gl_PrimitiveID + 1 (0 where nothing covers the pixel centre).
  *   --repeat K  timing mode (benches/llvmpipe.rs): after setup and one untimed warm-up frame,
@@ -125,7 +128,8 @@ static const char *glsl_model =
     "// NLIGHTS, LKIND[k] (0 point, 1 directional), LCLAMP[k] (1: min(1, f_att)), BLINN,\n"
     "// DEPTHCUE, ORTHO, SHADING (0 flat, 1 Gouraud, 2 Phong), CLAMP, NMAT: constants;\n"
     "// the conventions RENORM (Phong normals renormalised), SPECALL (specular where N.L <= 0),\n"
-    "// RADIAL (depth cue on |p - eye|), TWOSIDED (back faces lit with -N), AMBOD (I_a k_a O_d).\n"
+    "// RADIAL (depth cue on |p - eye|), TWOSIDED (back faces lit with -N), AMBOD (I_a k_a O_d);\n"
+    "// SCANPOLY (polygons filled by the scanline walk, emulated per fragment), AFFINE.\n"
     "uniform vec3 u_lvec[8];      // position or unit direction toward the light\n"
     "uniform vec3 u_lint[8];      // I_p\n"
     "uniform vec3 u_latt[8];      // c1, c2, c3\n"
@@ -134,6 +138,7 @@ static const char *glsl_model =
     "uniform vec3 u_dccol;\n"
     "uniform vec3 u_eye;\n"
     "uniform vec3 u_forward;\n"
+    "uniform vec2 u_size;         // viewport width, height in pixels\n"
     "\n"
     "// The model as a GL application writes it (--plain): no guards, constants folded.\n"
     "vec3 shade_plain(vec3 p, vec3 n, vec3 v, float z0) {\n"
@@ -232,6 +237,17 @@ static const char *vs_fmt =
     "layout(location = 2) in vec3 a_centroid;  // triangle centroid (same on all three vertices)\n"
     "layout(location = 3) in vec3 a_facet;     // unit facet normal (same on all three vertices)\n"
     "layout(location = 4) in float a_mat;\n"
+    "#if SCANPOLY == 1\n"
+    "// The triangle's source polygon (the same on all its vertices): its corner count (0: not a\n"
+    "// polygon the scanline walk draws) and its corners' world positions and unit world normals.\n"
+    "layout(location = 5) in float a_nc;\n"
+    "layout(location = 6) in vec3 a_cp[4];\n"
+    "layout(location = 10) in vec3 a_cn[4];\n"
+    "flat out int v_nc;\n"
+    "flat out vec4 v_sw[4];  // corner k: snapped window x, y (sub-pixels, y down), 0, 1/w\n"
+    "flat out vec3 v_ca[4];  // Gouraud: the corner's colour; Phong: its world position\n"
+    "flat out vec3 v_cb[4];  // Gouraud: its back colour (two-sided); Phong: its world normal\n"
+    "#endif\n"
     "flat out int v_mat;\n"
     "flat out vec3 v_flat;\n"
     "flat out vec3 v_flat_back;\n"
@@ -264,6 +280,37 @@ static const char *vs_fmt =
     "      v_back = CLAMP == 1 ? clamp(b, 0.0, 1.0) : b;\n"
     "    }\n"
     "  }\n"
+    "#if SCANPOLY == 1\n"
+    "  // The polygon's corners as raster.rs ScanPoly::new sees them: Viewport::to_screen (y down)\n"
+    "  // snapped to 1/256 px (snap_to_subpixel: half away from zero), 1/w (1 when affine); and\n"
+    "  // the attributes the walk interpolates.\n"
+    "  v_nc = int(a_nc);\n"
+    "  for (int k = 0; k < 4; k++) {\n"
+    "    v_sw[k] = vec4(0.0);\n"
+    "    v_ca[k] = vec3(0.0);\n"
+    "    v_cb[k] = vec3(0.0);\n"
+    "    if (k >= v_nc) continue;\n"
+    "    vec3 cp = a_cp[k], cn = a_cn[k];\n"
+    "    vec4 c = u_proj * (u_view * vec4(cp, 1.0));\n"
+    "    float iw = 1.0 / c.w;\n"
+    "    vec2 s = vec2((c.x * iw + 1.0) * 0.5 * u_size.x, (1.0 - c.y * iw) * 0.5 * u_size.y);\n"
+    "    vec2 q = s * 256.0;\n"
+    "    v_sw[k] = vec4(sign(q) * floor(abs(q) + 0.5), 0.0, AFFINE == 1 ? 1.0 : iw);\n"
+    "    if (SHADING == 1) {\n"
+    "      vec3 vk = to_viewer(cp);\n"
+    "      float zk = cue_distance(cp);\n"
+    "      vec3 f = shade(m, cp, cn, vk, zk);\n"
+    "      v_ca[k] = CLAMP == 1 ? clamp(f, 0.0, 1.0) : f;\n"
+    "      if (TWOSIDED == 1) {\n"
+    "        vec3 b = shade(m, cp, -cn, vk, zk);\n"
+    "        v_cb[k] = CLAMP == 1 ? clamp(b, 0.0, 1.0) : b;\n"
+    "      }\n"
+    "    } else {\n"
+    "      v_ca[k] = cp;\n"
+    "      v_cb[k] = cn;\n"
+    "    }\n"
+    "  }\n"
+    "#endif\n"
     "  gl_Position = u_proj * (u_view * vec4(a_pos, 1.0));\n"
     "}\n";
 
@@ -279,22 +326,93 @@ static const char *fs_fmt =
     "%s in vec3 v_pos;\n"
     "%s in vec3 v_nrm;\n"
     "layout(location = 0) out vec4 o_color;\n"
+    "#if SCANPOLY == 1\n"
+    "flat in int v_nc;\n"
+    "flat in vec4 v_sw[4];\n"
+    "flat in vec3 v_ca[4];\n"
+    "flat in vec3 v_cb[4];\n"
+    "// raster.rs ScanPoly (crossings, span_u, at) at this fragment's centre: the row through it\n"
+    "// crosses the polygon's edges (each taken top to bottom, rows half-open: y_top <= y <\n"
+    "// y_bottom, horizontal edges never) at parameter t along each; crossings sorted by x pair\n"
+    "// even-odd into spans; in the span holding x (or the nearest, its parameter clamped) the\n"
+    "// parameter u runs from the left crossing to the right one. Corner weights: along each\n"
+    "// crossed edge, then along the span, divided by w at the corners (perspective) or not\n"
+    "// (affine, v_sw[k].w = 1). False where no edge crosses the row (a centre GL's triangles\n"
+    "// cover but the walk's half-open rows leave out): the triangle's own interpolation then.\n"
+    "bool scan_weights(out int idx[4], out float w[4]) {\n"
+    "  float cy = (u_size.y - gl_FragCoord.y) * 256.0;\n"
+    "  float cx = gl_FragCoord.x * 256.0;\n"
+    "  vec4 sw[4] = v_sw;\n"
+    "  int nc = v_nc;\n"
+    "  float xs[4], ts[4];\n"
+    "  int ea[4], eb[4];\n"
+    "  int n = 0;\n"
+    "  for (int i = 0; i < 4; i++) {\n"
+    "    if (i >= nc) break;\n"
+    "    int a = i, b = (i + 1) %% nc;\n"
+    "    if (sw[a].y > sw[b].y || (sw[a].y == sw[b].y && sw[a].x > sw[b].x)) { int t = a; a = b; b = t; }\n"
+    "    if (!(sw[a].y <= cy && cy < sw[b].y)) continue;\n"
+    "    float t = (cy - sw[a].y) / (sw[b].y - sw[a].y);\n"
+    "    float x = sw[a].x + t * (sw[b].x - sw[a].x);\n"
+    "    int j = n;\n"
+    "    while (j > 0 && xs[j - 1] > x) {\n"
+    "      xs[j] = xs[j - 1]; ts[j] = ts[j - 1]; ea[j] = ea[j - 1]; eb[j] = eb[j - 1];\n"
+    "      j--;\n"
+    "    }\n"
+    "    xs[j] = x; ts[j] = t; ea[j] = a; eb[j] = b;\n"
+    "    n++;\n"
+    "  }\n"
+    "  if (n < 2) return false;\n"
+    "  int l = 0;\n"
+    "  float best = -3.0e38;\n"
+    "  for (int p = 0; p + 1 < n; p += 2) {\n"
+    "    float d = min(cx - xs[p], xs[p + 1] - cx);\n"
+    "    if (d >= best) { best = d; l = p; }\n"
+    "  }\n"
+    "  int r = l + 1;\n"
+    "  float u = xs[r] > xs[l] ? clamp((cx - xs[l]) / (xs[r] - xs[l]), 0.0, 1.0) : 0.0;\n"
+    "  float tl = ts[l], tr = ts[r];\n"
+    "  idx[0] = ea[l]; idx[1] = eb[l]; idx[2] = ea[r]; idx[3] = eb[r];\n"
+    "  w[0] = (1.0 - u) * (1.0 - tl) * sw[ea[l]].w;\n"
+    "  w[1] = (1.0 - u) * tl * sw[eb[l]].w;\n"
+    "  w[2] = u * (1.0 - tr) * sw[ea[r]].w;\n"
+    "  w[3] = u * tr * sw[eb[r]].w;\n"
+    "  float den = w[0] + w[1] + w[2] + w[3];\n"
+    "  for (int k = 0; k < 4; k++) w[k] /= den;\n"
+    "  return true;\n"
+    "}\n"
+    "#endif\n"
     "void main() {\n"
     "  vec3 c;\n"
+    "  // The attributes the fragment interpolates: GL's, or the scanline walk's over the polygon.\n"
+    "  vec3 color = v_color, back_color = v_back, pos = v_pos, nrm = v_nrm;\n"
+    "#if SCANPOLY == 1\n"
+    "  int idx[4];\n"
+    "  float w[4];\n"
+    "  if (v_nc > 0 && scan_weights(idx, w)) {\n"
+    "    vec3 a = vec3(0.0), b = vec3(0.0);\n"
+    "    for (int k = 0; k < 4; k++) {\n"
+    "      a += w[k] * v_ca[idx[k]];\n"
+    "      b += w[k] * v_cb[idx[k]];\n"
+    "    }\n"
+    "    if (SHADING == 1) { color = a; back_color = b; }\n"
+    "    else { pos = a; nrm = b; }\n"
+    "  }\n"
+    "#endif\n"
     "  // Two-sided lighting: GL's facing (window-space winding, glFrontFace(GL_CCW)).\n"
     "  bool back = TWOSIDED == 1 && !gl_FrontFacing;\n"
     "  if (SHADING == 0) c = back ? v_flat_back : v_flat;\n"
-    "  else if (SHADING == 1) c = back ? v_back : v_color;\n"
+    "  else if (SHADING == 1) c = back ? back_color : color;\n"
     "  else {\n"
     "    if (PLAIN == 1) {\n"
     "      c = shade_plain(v_pos, normalize(v_nrm), normalize(u_eye - v_pos), eye_depth(v_pos));\n"
     "    } else {\n"
     "      // vertex.rs phong_normal: renormalised (or as interpolated), the facet if degenerate.\n"
-    "      float len2 = dot(v_nrm, v_nrm);\n"
+    "      float len2 = dot(nrm, nrm);\n"
     "      bool ok = !isinf(len2) && len2 > 1e-30;\n"
-    "      vec3 n = ok ? (RENORM == 1 ? v_nrm / sqrt(len2) : v_nrm) : v_facet;\n"
+    "      vec3 n = ok ? (RENORM == 1 ? nrm / sqrt(len2) : nrm) : v_facet;\n"
     "      if (back) n = -n;\n"
-    "      c = shade(NMAT == 1 ? 0 : v_mat, v_pos, n, to_viewer(v_pos), cue_distance(v_pos));\n"
+    "      c = shade(NMAT == 1 ? 0 : v_mat, pos, n, to_viewer(pos), cue_distance(pos));\n"
     "    }\n"
     "  }\n"
     "  o_color = vec4(c, PRIM_ALPHA == 1 ? float(gl_PrimitiveID + 1) : 1.0);\n"
@@ -400,6 +518,8 @@ int main(int argc, char **argv) {
     expect("rules");
     int renorm = (int)integer(0, 1), specall = (int)integer(0, 1), radial = (int)integer(0, 1);
     int twosided = (int)integer(0, 1), ambod = (int)integer(0, 1);
+    expect("polygons");
+    int scanpoly = (int)integer(0, 1);
     expect("ambient");
     float ambient[3];
     nums(ambient, 3);
@@ -430,20 +550,38 @@ int main(int argc, char **argv) {
     for (int m = 0; m < nmat; m++) nums(mat[m], 13);
     expect("triangles");
     long ntri = integer(1, 1 << 22);
-    /* Per vertex: pos 3, normal 3, centroid 3, facet 3, material 1. */
-    enum { STRIDE = 13 };
-    float *verts = malloc(sizeof(float) * STRIDE * 3 * (size_t)ntri);
+    /* Per vertex: pos 3, normal 3, centroid 3, facet 3, material 1; with `polygons 1` also the
+     * source polygon's corner count 1, its corners' positions 4 x 3 and normals 4 x 3. */
+    enum { BASE = 13, MAX_CORNERS = 4 };
+    const int stride = scanpoly ? BASE + 1 + 6 * MAX_CORNERS : BASE;
+    float *verts = calloc((size_t)stride * 3 * (size_t)ntri, sizeof(float));
     if (!verts) die(2, "out of memory for %ld triangles", ntri);
     for (long t = 0; t < ntri; t++) {
         float m = (float)integer(0, nmat - 1);
-        float pn[18], cf[6];
+        float pn[18], cf[6], corners[6 * MAX_CORNERS] = {0};
         nums(pn, 18);
         nums(cf, 6);
+        long nc = 0;
+        if (scanpoly) {
+            nc = integer(0, MAX_CORNERS);
+            if (nc == 1 || nc == 2)
+                die(2, "%s:%d: a polygon has 0 (none) or 3 to %d corners, found %ld", in_name,
+                    in_line, MAX_CORNERS, nc);
+            nums(corners, 6 * (int)nc);
+        }
         for (int k = 0; k < 3; k++) {
-            float *v = verts + STRIDE * (3 * t + k);
+            float *v = verts + (size_t)stride * (3 * t + k);
             memcpy(v, pn + 6 * k, 6 * sizeof(float));
             memcpy(v + 6, cf, 6 * sizeof(float));
             v[12] = m;
+            if (scanpoly) {
+                v[BASE] = (float)nc;
+                for (int c = 0; c < nc; c++) {
+                    memcpy(v + BASE + 1 + 3 * c, corners + 6 * c, 3 * sizeof(float));
+                    memcpy(v + BASE + 1 + 3 * (MAX_CORNERS + c), corners + 6 * c + 3,
+                           3 * sizeof(float));
+                }
+            }
         }
     }
     fclose(in_file);
@@ -476,7 +614,7 @@ int main(int argc, char **argv) {
     /* ---- program --------------------------------------------------------------------- */
     const char *q = affine ? "noperspective" : "smooth";
     int plain = plain_asked && shading == 2 && !blinn && !ortho && !affine && dc && nmat == 1 &&
-                renorm && !specall && !radial && !twosided && ambod;
+                renorm && !specall && !radial && !twosided && ambod && !scanpoly;
     for (int k = 0; k < nlights; k++) plain = plain && lkind[k] == 0 && !lclamp[k];
     if (plain_asked) fprintf(stderr, "glref: --plain %s\n", plain ? "on" : "not applicable: reference shader");
     /* The draw list's switches as GLSL constants (see glsl_model); unused slots of the light
@@ -486,9 +624,10 @@ int main(int argc, char **argv) {
                       "#define SHADING %d\n#define CLAMP %d\n#define BLINN %d\n#define ORTHO %d\n"
                       "#define DEPTHCUE %d\n#define NMAT %d\n#define NLIGHTS %d\n"
                       "#define PRIM_ALPHA %d\n#define PLAIN %d\n#define RENORM %d\n"
-                      "#define SPECALL %d\n#define RADIAL %d\n#define TWOSIDED %d\n#define AMBOD %d\n",
+                      "#define SPECALL %d\n#define RADIAL %d\n#define TWOSIDED %d\n#define AMBOD %d\n"
+                      "#define SCANPOLY %d\n#define AFFINE %d\n",
                       shading, clamp_colors, blinn, ortho, dc, nmat, nlights, !rgba8, plain, renorm,
-                      specall, radial, twosided, ambod);
+                      specall, radial, twosided, ambod, scanpoly, affine);
     const char *arrays[2] = {"LKIND", "LCLAMP"};
     const int *values[2] = {lkind, lclamp};
     for (int a = 0; a < 2; a++) {
@@ -518,6 +657,7 @@ int main(int argc, char **argv) {
     glUniformMatrix4fv(loc(prog, "u_proj"), 1, GL_FALSE, proj);
     glUniform3fv(loc(prog, "u_eye"), 1, eye);
     glUniform3fv(loc(prog, "u_forward"), 1, forward);
+    glUniform2f(loc(prog, "u_size"), (float)width, (float)height);
     glUniform3fv(loc(prog, "u_ambient"), 1, ambient);
     glUniform4fv(loc(prog, "u_dcp"), 1, dcp);
     glUniform3fv(loc(prog, "u_dccol"), 1, dccol);
@@ -543,12 +683,19 @@ int main(int argc, char **argv) {
     glBindVertexArray(vao);
     glGenBuffers(1, &vbo);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * STRIDE * 3 * ntri), verts,
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * stride * 3 * ntri), verts,
                  GL_STATIC_DRAW);
-    const int offs[5] = {0, 3, 6, 9, 12}, sizes[5] = {3, 3, 3, 3, 1};
-    for (int a = 0; a < 5; a++) {
+    /* Locations 0-4; with `polygons 1` also 5 (corner count), 6-9 (corner positions) and 10-13
+     * (corner normals). */
+    int offs[14] = {0, 3, 6, 9, 12, BASE}, sizes[14] = {3, 3, 3, 3, 1, 1};
+    for (int c = 0; c < 2 * MAX_CORNERS; c++) {
+        offs[6 + c] = BASE + 1 + 3 * c;
+        sizes[6 + c] = 3;
+    }
+    int nattr = scanpoly ? 6 + 2 * MAX_CORNERS : 5;
+    for (int a = 0; a < nattr; a++) {
         glEnableVertexAttribArray(a);
-        glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, STRIDE * sizeof(float),
+        glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, stride * (GLsizei)sizeof(float),
                               (const void *)(sizeof(float) * offs[a]));
     }
 
