@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use shadelab_report::compare::{self, CompareConfig};
 use shadelab_report::images::read_image;
 use shadelab_report::output::{Deferred, guard_inputs};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `shadelab compare`.
@@ -33,6 +33,26 @@ pub struct Args {
     pub force: bool,
 }
 
+/// The output checks of the image commands (`compare`, `verify`), made before anything is read:
+/// `--json` and `--diff` name different files and standard output at most once (the text summary
+/// then goes to standard error), and neither overwrites one of `inputs` unless `force`.
+pub(super) fn check_outputs(
+    json: Option<&Path>,
+    diff: Option<&Path>,
+    inputs: &[&Path],
+    force: bool,
+) -> Result<()> {
+    let outputs: Vec<(&str, &Path)> = [("--json", json), ("--diff", diff)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.map(|p| (flag, p)))
+        .collect();
+    super::io::plan_outputs(&outputs)?;
+    for (_, out) in &outputs {
+        guard_inputs(out, inputs, force)?;
+    }
+    Ok(())
+}
+
 /// Run `shadelab compare`.
 pub fn run(a: Args) -> Result<ExitCode> {
     if !(a.ppd.is_finite() && a.ppd > 0.0) {
@@ -41,18 +61,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             a.ppd
         );
     }
-    let inputs = [a.a.as_path(), a.b.as_path()];
-    let mut outputs: Vec<(&str, &std::path::Path)> = Vec::new();
-    if let Some(j) = &a.json {
-        outputs.push(("--json", j));
-    }
-    if let Some(d) = &a.diff {
-        outputs.push(("--diff", d));
-    }
-    super::io::plan_outputs(&outputs)?;
-    for (_, out) in &outputs {
-        guard_inputs(out, &inputs, a.force)?;
-    }
+    check_outputs(
+        a.json.as_deref(),
+        a.diff.as_deref(),
+        &[a.a.as_path(), a.b.as_path()],
+        a.force,
+    )?;
     let img_a = read_image(&a.a).with_context(|| format!("reading A: {}", a.a.display()))?;
     let img_b = read_image(&a.b).with_context(|| format!("reading B: {}", a.b.display()))?;
     let (c, maps) = compare::compare(&img_a, &img_b, &CompareConfig { ppd: a.ppd })

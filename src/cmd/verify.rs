@@ -4,7 +4,7 @@
 
 use super::io::JsonOut;
 use anyhow::{Context, Result, bail};
-use shadelab_report::output::{Deferred, guard_inputs};
+use shadelab_report::output::Deferred;
 use shadelab_verify::{Encoding, Image, Pixels, Precision};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -151,17 +151,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     opts.simd = super::simd_from_env()?;
     let mut inputs = vec![a.image.as_path(), a.scene.as_path()];
     inputs.extend(loaded.mesh_sources.iter().map(|s| s.path.as_path()));
-    let mut outputs: Vec<(&str, &Path)> = Vec::new();
-    if let Some(j) = &a.json {
-        outputs.push(("--json", j));
-    }
-    if let Some(d) = &a.diff {
-        outputs.push(("--diff", d));
-    }
-    super::io::plan_outputs(&outputs)?;
-    for (_, out) in &outputs {
-        guard_inputs(out, &inputs, a.force)?;
-    }
+    super::compare::check_outputs(a.json.as_deref(), a.diff.as_deref(), &inputs, a.force)?;
     let image = read(&a.image, a.encoding.into())
         .with_context(|| format!("reading {}", a.image.display()))?;
     let ctx = || {

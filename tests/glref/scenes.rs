@@ -493,30 +493,9 @@ fn near_cut_lighting(point: Vec3) -> Lighting {
     }
 }
 
-/// One-mesh scene seen by `camera` (the mesh at the root, material `m`).
+/// One-mesh scene seen by `camera` (the mesh at the root, material `m`), 200 × 150.
 fn single_mesh_scene(camera: Camera, lighting: Lighting, mesh: Mesh, m: Material) -> Scene {
-    Scene {
-        width: 200,
-        height: 150,
-        background: Vec3::ZERO,
-        camera,
-        lighting,
-        materials: vec![m],
-        meshes: vec![mesh],
-        graph: SceneGraph {
-            nodes: vec![Node {
-                name: "mesh".into(),
-                transform: Transform::Trs {
-                    translate: Vec3::ZERO,
-                    axis: Vec3::Y,
-                    angle: 0.0,
-                    scale: Vec3::ONE,
-                },
-                children: vec![],
-                mesh: Some((0, 0)),
-            }],
-        },
-    }
+    Scene::single(mesh, m, camera, lighting, 200, 150)
 }
 
 /// Scenes the near plane cuts, unlike [`random_scene`]'s: a floor grid running from behind the
