@@ -1,6 +1,6 @@
 //! The verifier's own rules: quantisation bounds of each format, the precision checks, the image
-//! transforms of the diagnosis, and the variations that only the core can render (scanline
-//! polygons, flat per triangle on quads) diagnosed from the core's own renders.
+//! transforms of the diagnosis, and scanline polygons and flat per triangle on quads diagnosed
+//! from the core's own renders (tests/verify.rs diagnoses them from Mesa's too).
 
 use shadelab_core::glam::{Vec3, vec3};
 use shadelab_core::{
