@@ -189,6 +189,19 @@ fn bad_inputs_exit_2_and_write_nothing() {
     let mut b = base(&small);
     b.extend(["--encoding".into(), "gamma".into()]);
     call(b, "linear");
+    // The outputs' checks (shared with `compare`): --diff over an input, or on --json's file.
+    let before = std::fs::read(&small).unwrap();
+    let mut b = base(&small);
+    b.extend(["--diff".into(), small.clone().into()]);
+    call(b, "refusing to overwrite the input");
+    assert_eq!(
+        std::fs::read(&small).unwrap(),
+        before,
+        "the input is untouched"
+    );
+    let mut b = base(&small);
+    b.extend(["--diff".into(), json.clone().into()]);
+    call(b, "give each output its own path");
 }
 
 #[test]

@@ -138,6 +138,8 @@ pub fn world_triangles_with(
 /// faces with more than three corners that lie wholly inside the near, far and guard-band planes
 /// (`raster::scanline_rows`; others the core draws as their fan, and so does GL). Panics on a
 /// polygon with more than [`MAX_POLYGON_CORNERS`] corners, which the emulation cannot take.
+// Used by tests/verify.rs; tests/glref.rs compares triangulated renders only.
+#[allow(dead_code)]
 pub fn attach_scanline_polygons(
     scene: &Scene,
     instances: &[Instance],
