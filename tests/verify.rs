@@ -644,6 +644,8 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
         (Phong, SCAN, C::None, ""),
         (Gouraud, TRI, C::Affine, "affine interpolation"),
         (Phong, TRI, C::Affine, "affine interpolation"),
+        (Gouraud, SCAN, C::Affine, "affine interpolation"),
+        (Phong, SCAN, C::Affine, "affine interpolation"),
         (Phong, TRI, C::Blinn, "Blinn-Phong specular"),
         (Phong, TRI, C::PhongSpecular, "Phong specular"),
         (
