@@ -125,6 +125,16 @@ fn check_scene(
             VALUE_TOL,
             EDGE_TOL_PX,
         );
+        judge(&label, &f, failures);
+        per_mode[mi].add(&f);
+    }
+    Ok(())
+}
+
+/// What must hold of one comparison (the module's tolerances); each failure is added to
+/// `failures`.
+fn judge(label: &str, f: &Figures, failures: &mut Vec<String>) {
+    {
         if f.both == 0 {
             failures.push(format!("{label}: no pixel covered by both renderers"));
         }
@@ -153,9 +163,7 @@ fn check_scene(
                 f.tri_far
             ));
         }
-        per_mode[mi].add(&f);
     }
-    Ok(())
 }
 
 /// Print the figures of every mode and fail with the list of failures, if any.
@@ -393,4 +401,118 @@ fn analytic_depth_tie_distance() {
     let parallel =
         compare::depth_tie_distance(DVec2::new(1.0, 7.0), &plane(1.0, 0.0), &plane(1.0, 1.0));
     assert!(parallel.is_infinite());
+}
+
+/// Fewest pixels whose owner culling must change in each culled render of the open cylinder, so
+/// that the comparison cannot pass with culling ignored by both renderers.
+const MIN_CULL_CHANGED_PX: usize = 100;
+
+/// Face culling (`Cull`, docs/model.md §2) against GL's `GL_CULL_FACE`: an open cylinder seen
+/// into, so that back faces show, rendered with back and with front faces culled. GL gets every
+/// triangle and culls by its own window winding; the core's primitive table lacks the culled ones,
+/// so its pixels are mapped back to the draw list's triangles before comparing.
+#[test]
+fn reference_gl_culls_the_faces_the_core_culls() {
+    use shadelab_core::glam::Vec3;
+    use shadelab_core::{Camera, Cull, Light, Lighting, Material, NO_PRIM, Projection, Scene};
+    let exe = match harness::build() {
+        Ok(e) => e,
+        Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+    };
+    let dir = exe.parent().expect("harness in a directory");
+    let mesh = shadelab_mesh::generate::generate("cylinder-12")
+        .expect("generator")
+        .mesh;
+    let cam = Camera::new(
+        Vec3::new(0.5, 4.0, 2.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective { fovy: 0.8 },
+        0.1,
+        50.0,
+    )
+    .expect("camera");
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.1),
+        lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
+        ..Default::default()
+    };
+    let scene = Scene::single(mesh, Material::PLASTIC, cam, lighting, 96, 72);
+    let clip_from_world = scene.camera.clip_from_view(96.0 / 72.0) * scene.camera.view_from_world();
+    let mut failures = Vec::new();
+    for cull in [Cull::Back, Cull::Front] {
+        for shading in [Shading::Gouraud, Shading::Phong] {
+            let label = format!("open cylinder {shading:?} cull {cull:?}");
+            let opts = RenderOptions {
+                shading,
+                cull,
+                ..scenes::OPTIONS
+            };
+            let uncut = render(
+                &scene,
+                &RenderOptions {
+                    cull: Cull::None,
+                    ..opts
+                },
+            )
+            .expect("render");
+            let mut out = render(&scene, &opts).expect("render");
+            let tris = harness::world_triangles_with(&scene, &uncut.instances, opts.flat);
+            assert!(
+                harness::same_order(&tris, &uncut.primitives),
+                "{label}: draw list order"
+            );
+            // Core primitive → draw-list triangle (the draw list holds every triangle).
+            let index: std::collections::HashMap<_, u32> = tris
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (t.origin, i as u32))
+                .collect();
+            let to_tri: Vec<u32> = out
+                .primitives
+                .iter()
+                .map(|p| index[&(p.instance, p.face, p.corners)])
+                .collect();
+            for p in &mut out.fb.prim {
+                if *p != NO_PRIM {
+                    *p = to_tri[*p as usize];
+                }
+            }
+            let changed = out
+                .fb
+                .prim
+                .iter()
+                .zip(&uncut.fb.prim)
+                .filter(|(a, b)| a != b)
+                .count();
+            if changed < MIN_CULL_CHANGED_PX {
+                failures.push(format!(
+                    "{label}: culling changed only {changed} pixels' owner"
+                ));
+            }
+            let list = harness::draw_list(&scene, &opts, &tris);
+            let file = format!("cull_{cull:?}_{shading:?}");
+            let gl = match harness::run(&exe, dir, &file, &list, 96, 72) {
+                Ok(g) => g,
+                Err(harness::Unavailable(why)) => return skip_or_fail(&why),
+            };
+            let screen = compare::screen_triangles(&tris, clip_from_world, 96, 72);
+            let excluded = vec![false; tris.len()];
+            let f = compare::compare(
+                &label,
+                &out,
+                &gl,
+                &screen,
+                &excluded,
+                VALUE_TOL,
+                EDGE_TOL_PX,
+            );
+            say(&format!(
+                "glref: {label}: {} px both, max |core − GL| {:.2e}, {changed} px changed by culling",
+                f.both, f.max_abs
+            ));
+            judge(&label, &f, &mut failures);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -9,7 +9,7 @@ use shadelab_core::glam::{Mat4, Vec3, Vec4};
 use shadelab_core::illum::unit_normal;
 use shadelab_core::raster::{Viewport, scanline_rows};
 use shadelab_core::{
-    AmbientTerm, ClampVertexColors, DepthCueDistance, FlatMode, Instance, Interpolation,
+    AmbientTerm, ClampVertexColors, Cull, DepthCueDistance, FlatMode, Instance, Interpolation,
     PhongNormals, PolygonMode, RenderOptions, Shading, SpecularGate, TwoSided,
 };
 use shadelab_core::{AttenuationClamp, LightKind, Primitive, Projection, Scene, Specular};
@@ -263,13 +263,18 @@ pub fn draw_list(scene: &Scene, o: &RenderOptions, tris: &[WorldTri]) -> String 
     let scanline = o.polygon_mode == PolygonMode::Scanline;
     writeln!(
         s,
-        "rules {} {} {} {} {}\npolygons {}",
+        "rules {} {} {} {} {}\npolygons {}\ncull {}",
         (o.phong_normals == PhongNormals::Renormalized) as u8,
         (o.rules.specular_gate == SpecularGate::Always) as u8,
         (o.rules.depth_cue_distance == DepthCueDistance::Radial) as u8,
         (o.two_sided == TwoSided::On) as u8,
         (o.rules.ambient == AmbientTerm::WithObjectColor) as u8,
         scanline as u8,
+        match o.cull {
+            Cull::None => 0,
+            Cull::Back => 1,
+            Cull::Front => 2,
+        },
     )
     .unwrap();
     s.push_str("ambient");

@@ -520,6 +520,8 @@ int main(int argc, char **argv) {
     int twosided = (int)integer(0, 1), ambod = (int)integer(0, 1);
     expect("polygons");
     int scanpoly = (int)integer(0, 1);
+    expect("cull");
+    int cull = (int)integer(0, 2); /* 0 none, 1 back faces, 2 front faces (Cull in the core) */
     expect("ambient");
     float ambient[3];
     nums(ambient, 3);
@@ -704,7 +706,13 @@ int main(int argc, char **argv) {
     glDepthRange(0.0, 1.0);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
-    glDisable(GL_CULL_FACE);
+    if (cull) {
+        /* GL_CULL_FACE with the default glFrontFace(GL_CCW), the facing two-sided lighting reads. */
+        glEnable(GL_CULL_FACE);
+        glCullFace(cull == 1 ? GL_BACK : GL_FRONT);
+    } else {
+        glDisable(GL_CULL_FACE);
+    }
     glDisable(GL_BLEND);
     glDisable(GL_DITHER);
     glDisable(GL_MULTISAMPLE);
