@@ -1,5 +1,7 @@
 //! `shadelab advise` end to end: the predicted N per criterion equals the closed form, each
-//! prediction is verified by rendering at N/2, N and 2N, and bad flags fail with a message.
+//! prediction is verified by rendering at N/2, N and 2N, every other family returns a verified
+//! answer with every criterion within 10 % (+1e-4) of its renders, a mesh file gets its ranked
+//! edges and regions, and bad flags fail with a message.
 
 use std::process::Command;
 
@@ -93,6 +95,8 @@ fn cli_advise_bad_flags_name_the_problem() {
         (vec!["--shininess=-3"], "--shininess"),
         (vec!["--eps-highlight", "1.5"], "--eps-highlight"),
         (vec!["cube"], "UV sphere"),
+        (vec!["torus-32"], "torus-SxR"),
+        (vec!["cylinder-x"], "cylinder-N"),
         (vec!["uv-sphere-banana"], "uv-sphere-SxR"),
         (vec!["--threads", "0"], "--threads"),
     ] {
@@ -104,4 +108,175 @@ fn cli_advise_bad_flags_name_the_problem() {
             "{args:?}: {e}"
         );
     }
+}
+
+/// The family's advice as JSON; the run must succeed (status 0: verified, no disagreement).
+fn family(args: &[&str]) -> serde_json::Value {
+    let mut all = args.to_vec();
+    all.extend(["--json", "-", "--threads", "2"]);
+    let o = advise(&all);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// Every check agrees with its prediction within 10 % + 1e-4, the advised mesh is within every
+/// threshold, and each criterion is missed below the count it needs (where that was rendered).
+fn assert_verified(v: &serde_json::Value, names: &[&str]) {
+    let crit = v["criteria"].as_array().unwrap();
+    let got: Vec<&str> = crit.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(got, names);
+    let rec = v["mesh"].as_str().unwrap();
+    for c in crit {
+        let checks = c["checks"].as_array().unwrap();
+        assert!(checks.len() >= 2, "{}: {checks:?}", c["name"]);
+        for k in checks {
+            let (m, p) = (
+                k["measured"].as_f64().unwrap(),
+                k["predicted"].as_f64().unwrap(),
+            );
+            assert!((m - p).abs() <= 0.1 * p.abs() + 1e-4, "{}: {k}", c["name"]);
+            assert_eq!(k["agrees"], true, "{}: {k}", c["name"]);
+        }
+        let at = checks.iter().find(|k| k["mesh"] == rec).unwrap();
+        assert_eq!(at["within"], true, "{} at {rec}: {at}", c["name"]);
+        let n = c["n_needed"].as_u64().unwrap();
+        if let Some(below) = checks.iter().find(|k| k["n"].as_u64().unwrap() < n) {
+            assert_eq!(below["within"], false, "{} below N: {below}", c["name"]);
+        }
+    }
+    assert_eq!(v["verified"], true);
+    assert!(v["disagreements"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn cli_advise_icosphere_is_verified_and_k_follows_the_nearest_face_form() {
+    let v = family(&["icosphere", "--size", "128"]);
+    assert_verified(&v, &["silhouette", "highlight", "mach_band"]);
+    // d_K = 1/√(1 + (3 − √5)²/4^K); s = 64 px per unit; ε = 0.5 px.
+    let d = |k: i32| 1.0 / (1.0 + ((3.0 - 5f64.sqrt()) / 2f64.powi(k)).powi(2)).sqrt();
+    let k_sil = (0..).find(|&k| 64.0 * (1.0 - d(k)) <= 0.5).unwrap() as u64;
+    let sil = &v["criteria"][0];
+    assert_eq!(sil["n_needed"].as_u64(), Some(k_sil));
+    let hi = (0..)
+        .find(|&k| 1.0 - (2.0 * d(k).acos()).cos().powi(32) <= 0.05)
+        .unwrap() as u64;
+    assert_eq!(v["criteria"][1]["n_needed"].as_u64(), Some(hi));
+    assert_eq!(
+        v["mesh"],
+        format!(
+            "icosphere-{}",
+            k_sil
+                .max(hi)
+                .max(v["criteria"][2]["n_needed"].as_u64().unwrap())
+        )
+    );
+}
+
+#[test]
+fn cli_advise_cylinder_and_cone_are_verified() {
+    for f in ["cylinder", "cone"] {
+        let v = family(&[f, "--size", "128"]);
+        assert_verified(&v, &["silhouette", "highlight", "mach_band"]);
+        // s (1 − cos(π/N)) ≤ 0.5 with s = 64 px per unit.
+        let first = |ok: &dyn Fn(u64) -> bool| (3u64..).find(|&n| (n..=2 * n).all(ok)).unwrap();
+        let n_sil = first(&|n| 64.0 * (1.0 - (std::f64::consts::PI / n as f64).cos()) <= 0.5);
+        assert_eq!(v["criteria"][0]["n_needed"].as_u64(), Some(n_sil), "{f}");
+    }
+}
+
+#[test]
+fn cli_advise_torus_is_verified_with_both_counts() {
+    // A request whose renders all lie above the silhouette analyzer's floor on the side view
+    // (about 0.016 px: the tube's top and bottom circles are seen edge-on there): at the
+    // default n = 32 and 5 % the highlight asks for torus-158x158, where the tube's predicted
+    // 0.0025 px is below that floor and the run reports the disagreement.
+    let v = family(&[
+        "torus",
+        "--size",
+        "128",
+        "--shininess",
+        "8",
+        "--eps-highlight",
+        "0.3",
+    ]);
+    assert_verified(
+        &v,
+        &[
+            "silhouette",
+            "silhouette_tube",
+            "highlight",
+            "mach_band",
+            "mach_band_tube",
+        ],
+    );
+    let counts = v["counts"].as_array().unwrap();
+    assert_eq!(counts.len(), 2);
+    let (s, r) = (counts[0].as_u64().unwrap(), counts[1].as_u64().unwrap());
+    assert_eq!(v["mesh"], format!("torus-{s}x{r}"));
+    assert!(s % 2 == 0 && r % 2 == 0, "{s}x{r}");
+    // The counts are the largest each criterion on S (or R) asks for.
+    let need = |name: &str| {
+        v["criteria"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap()["n_needed"]
+            .as_u64()
+            .unwrap()
+    };
+    assert_eq!(
+        s,
+        need("silhouette")
+            .max(need("mach_band"))
+            .max(need("highlight"))
+    );
+    assert_eq!(
+        r,
+        need("silhouette_tube")
+            .max(need("mach_band_tube"))
+            .max(need("highlight"))
+    );
+}
+
+#[test]
+fn cli_advise_mesh_file_ranks_edges_and_regions() {
+    let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/meshes/bunny.obj");
+    let o = advise(&[obj, "--size", "160", "--json", "-"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let shadings = v["shadings"].as_array().unwrap();
+    assert_eq!(shadings.len(), 2);
+    for s in shadings {
+        let edges = s["edges"].as_array().unwrap();
+        assert!(!edges.is_empty(), "{s}");
+        let err: Vec<f64> = edges.iter().map(|e| e["error"].as_f64().unwrap()).collect();
+        assert!(err.windows(2).all(|w| w[0] >= w[1]), "ranked: {err:?}");
+        // The listed edges carry the attribution's share (80 %) of the edges' error.
+        let regions = s["regions"].as_array().unwrap();
+        let in_regions: usize = regions
+            .iter()
+            .map(|r| r["edges"].as_array().unwrap().len())
+            .sum();
+        assert_eq!(in_regions, edges.len());
+        let rerr: Vec<f64> = regions
+            .iter()
+            .map(|r| r["error"].as_f64().unwrap())
+            .collect();
+        assert!(
+            rerr.windows(2).all(|w| w[0] >= w[1]),
+            "regions ranked: {rerr:?}"
+        );
+        let total: f64 = rerr.iter().sum();
+        assert!((total - err.iter().sum::<f64>()).abs() <= 1e-9 * total.max(1.0));
+    }
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        text.contains("cannot be re-tessellated") && text.contains("region"),
+        "{text}"
+    );
 }

@@ -1,18 +1,24 @@
-//! `shadelab advise`: the tessellation a sphere needs at a projected size, shininess and
-//! viewing distance, each criterion predicted in its worst case and verified by rendering at
-//! N/2, N, 2N and the recommended N (see `shadelab_advise` for the formulas and conditions).
+//! `shadelab advise`: the tessellation a generator family needs at a projected size, shininess
+//! and viewing distance, each criterion predicted in its worst case and verified by rendering
+//! around the needed count and at the recommended one (see `shadelab_advise` and
+//! `shadelab_advise::family` for the formulas and conditions); for a mesh file, which cannot be
+//! re-tessellated, the edges and regions to refine from the attribution of the visible error
+//! (`shadelab_advise::mesh`).
 
 use super::io::{JsonOut, finding_status};
 use anyhow::{Context, Result, bail};
+use shadelab_advise::family::{Family, FamilyAdvice, advise_family};
 use shadelab_advise::{Request, advise};
+use shadelab_core::RenderOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `shadelab advise`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The surface: `sphere` or a UV-sphere generator name (uv-sphere-SxR: its N is shown
-    /// against the advice).
+    /// The surface: `sphere`, `icosphere`, `cylinder`, `cone` or `torus`; a generator name of
+    /// one of them (uv-sphere-SxR, icosphere-K, cylinder-N, cone-N, torus-SxR: its counts are
+    /// shown against the advice); or a mesh file (`.obj`): the edges and regions to refine.
     #[arg(default_value = "sphere")]
     pub surface: String,
     /// Projected diameter of the surface, pixels.
@@ -47,27 +53,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.threads == 0 {
         bail!("--threads must be at least 1");
     }
-    let yours = if a.surface == "sphere" {
-        None
-    } else if let Some(rest) = a.surface.strip_prefix("uv-sphere-") {
-        let n = rest
-            .split_once('x')
-            .and_then(|(s, _)| s.parse::<u32>().ok())
-            .with_context(|| {
-                format!(
-                    "surface '{}': expected uv-sphere-SxR, e.g. uv-sphere-32x16",
-                    a.surface
-                )
-            })?;
-        shadelab_mesh::generate::generate(&a.surface).map_err(anyhow::Error::msg)?;
-        Some(n)
-    } else {
-        bail!(
-            "surface '{}': advise covers the UV sphere family; give `sphere` or a generator \
-             name uv-sphere-SxR (mesh files cannot be re-tessellated)",
-            a.surface
-        );
-    };
     let req = Request {
         size_px: a.size,
         shininess: a.shininess,
@@ -79,6 +64,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(j) = &a.json {
         super::io::plan_outputs(&[("--json", j)])?;
     }
+    let yours = match surface(&a.surface)? {
+        Surface::Sphere(yours) => yours,
+        Surface::Family(f, yours) => return run_family(&a, &req, f, yours),
+        Surface::Mesh => return run_mesh(&a, &req),
+    };
     let adv = advise(&req, a.threads)?;
     let mut json = JsonOut::new(a.json.as_deref(), 1);
     json.emit(&adv)?;
@@ -157,4 +147,242 @@ pub fn run(a: Args) -> Result<ExitCode> {
         failed.extend(adv.disagreements.iter().cloned());
     }
     Ok(finding_status(!failed.is_empty()))
+}
+
+/// What `advise` was given.
+enum Surface {
+    /// The UV sphere, with the N of a named one.
+    Sphere(Option<u32>),
+    /// Another family, with the counts of a named member.
+    Family(Family, Option<Vec<u32>>),
+    /// A mesh file.
+    Mesh,
+}
+
+fn surface(arg: &str) -> Result<Surface> {
+    if arg == "sphere" {
+        return Ok(Surface::Sphere(None));
+    }
+    if let Some(f) = Family::parse(arg) {
+        return Ok(Surface::Family(f, None));
+    }
+    let lower = arg.to_ascii_lowercase();
+    if lower.ends_with(".obj") {
+        return Ok(Surface::Mesh);
+    }
+    let expect = |form: &str| {
+        format!(
+            "surface '{arg}': expected {form} (advise covers sphere, icosphere, cylinder, cone \
+             and torus, their generator names, and mesh files .obj)"
+        )
+    };
+    let counts = |rest: &str, form: &str| -> Result<Vec<u32>> {
+        rest.split('x')
+            .map(|c| c.parse::<u32>().ok())
+            .collect::<Option<Vec<u32>>>()
+            .with_context(|| expect(form))
+    };
+    let named = || -> Result<()> {
+        shadelab_mesh::generate::generate(arg).map_err(anyhow::Error::msg)?;
+        Ok(())
+    };
+    if let Some(rest) = arg.strip_prefix("uv-sphere-") {
+        let c = counts(rest, "uv-sphere-SxR, e.g. uv-sphere-32x16")?;
+        if c.len() != 2 {
+            bail!("{}", expect("uv-sphere-SxR, e.g. uv-sphere-32x16"));
+        }
+        named()?;
+        return Ok(Surface::Sphere(Some(c[0])));
+    }
+    for (prefix, f, form, len) in [
+        (
+            "icosphere-",
+            Family::Icosphere,
+            "icosphere-K, e.g. icosphere-3",
+            1,
+        ),
+        (
+            "cylinder-",
+            Family::Cylinder,
+            "cylinder-N, e.g. cylinder-16",
+            1,
+        ),
+        ("cone-", Family::Cone, "cone-N, e.g. cone-16", 1),
+        ("torus-", Family::Torus, "torus-SxR, e.g. torus-32x16", 2),
+    ] {
+        if let Some(rest) = arg.strip_prefix(prefix) {
+            let c = counts(rest, form)?;
+            if c.len() != len {
+                bail!("{}", expect(form));
+            }
+            named()?;
+            return Ok(Surface::Family(f, Some(c)));
+        }
+    }
+    bail!(
+        "surface '{arg}': advise covers the UV sphere, icosphere, cylinder, cone and torus \
+         families (give a family or a generator name of one) and mesh files (.obj); other \
+         generators have no tessellation count to advise"
+    )
+}
+
+/// The family advice: print, write the JSON, and the status of its verification.
+fn run_family(a: &Args, req: &Request, f: Family, yours: Option<Vec<u32>>) -> Result<ExitCode> {
+    let adv = advise_family(f, req, a.threads)?;
+    let mut json = JsonOut::new(a.json.as_deref(), 1);
+    json.emit(&adv)?;
+    json.finish()?;
+    print_family(&a.surface, &adv, yours.as_deref())?;
+    let rec = &adv.mesh;
+    let mut failed: Vec<String> = adv
+        .criteria
+        .iter()
+        .filter_map(|c| {
+            let k = c.checks.iter().find(|k| &k.mesh == rec)?;
+            (!k.within).then(|| format!("{} (measured {} at {})", c.name, k.measured, k.mesh))
+        })
+        .collect();
+    if !failed.is_empty() {
+        eprintln!(
+            "verification failed: above the threshold at the advised {rec} for {}",
+            failed.join(", ")
+        );
+    }
+    if !adv.disagreements.is_empty() {
+        eprintln!(
+            "verification failed: the measurement disagrees with the prediction (beyond 10 % + \
+             1e-4) for {}",
+            adv.disagreements.join(", ")
+        );
+        failed.extend(adv.disagreements.iter().cloned());
+    }
+    Ok(finding_status(!failed.is_empty()))
+}
+
+fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<()> {
+    let r = &adv.request;
+    outln!(
+        "{} of {} px diameter ({:.3} px per unit), n = {}, {} px/deg: use {}",
+        adv.family.name(),
+        r.size_px,
+        adv.scale_px,
+        r.shininess,
+        r.ppd,
+        adv.mesh
+    );
+    for c in &adv.criteria {
+        outln!(
+            "  {:<15} needs {} >= {:<4} ({}; threshold {:.4})",
+            c.name,
+            c.count,
+            c.n_needed,
+            c.formula,
+            c.threshold
+        );
+        outln!("      conditions: {}", c.conditions);
+        for k in &c.checks {
+            outln!(
+                "      {:<16} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders)",
+                k.mesh,
+                k.predicted,
+                k.measured,
+                if k.within { "within" } else { "above" },
+                if k.agrees {
+                    "agrees"
+                } else {
+                    "DISAGREES with the prediction"
+                },
+                k.renders
+            );
+        }
+    }
+    if let Some(c) = yours {
+        let ok = c.iter().zip(&adv.counts).all(|(y, n)| y >= n);
+        outln!(
+            "{arg}: {} the advised {}",
+            if ok { "at least" } else { "below" },
+            adv.mesh
+        );
+    }
+    Ok(())
+}
+
+/// Edges listed per shading in the text (the JSON has every edge of the share).
+const LISTED_EDGES: usize = 10;
+
+/// The mesh advice: the attribution's ranked edges and regions (status 0: a ranking, not a
+/// verification).
+fn run_mesh(a: &Args, req: &Request) -> Result<ExitCode> {
+    let m = match shadelab_scene::input::load_input(&a.surface).map_err(anyhow::Error::msg)? {
+        shadelab_scene::input::Input::Mesh(m) => m,
+        shadelab_scene::input::Input::Scene(_) => bail!("{}: expected a mesh file", a.surface),
+    };
+    if !(req.size_px.is_finite() && (16.0..=2048.0).contains(&req.size_px)) {
+        bail!(
+            "--size must be between 16 and 2048 pixels, got {}",
+            req.size_px
+        );
+    }
+    if !(req.ppd.is_finite() && req.ppd > 0.0) {
+        bail!("--ppd must be a positive number, got {}", req.ppd);
+    }
+    let side = req.size_px.round() as u32;
+    let view = shadelab_scene::input::ViewSpec {
+        width: side,
+        height: side,
+        ..shadelab_scene::input::ViewSpec::DEFAULT
+    };
+    let scene = shadelab_scene::input::scene_for_mesh(m.mesh, &view)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", a.surface))?;
+    let cfg = shadelab_advise::mesh::Config {
+        ppd: req.ppd,
+        ..shadelab_advise::mesh::Config::DEFAULT
+    };
+    let adv = shadelab_advise::mesh::advise_mesh(&m.name, scene, RenderOptions::DEFAULT, &cfg)?;
+    let mut json = JsonOut::new(a.json.as_deref(), 1);
+    json.emit(&adv)?;
+    json.finish()?;
+    outln!(
+        "{}: cannot be re-tessellated; refine where flat and Gouraud lose most against Phong \
+         ({}×{} px, FLIP at {} ppd)",
+        adv.input,
+        adv.width,
+        adv.height,
+        adv.config.ppd
+    );
+    for s in &adv.shadings {
+        outln!("  {}", s.summary);
+        for e in s.edges.iter().take(LISTED_EDGES) {
+            outln!(
+                "    edge {:>3}: vertices {:?} at ({:.4}, {:.4}, {:.4}): {:.1} ({:.1} %, {} px)",
+                e.rank,
+                e.vertices,
+                e.midpoint[0],
+                e.midpoint[1],
+                e.midpoint[2],
+                e.error,
+                100.0 * e.share,
+                e.pixels
+            );
+        }
+        for r in s.regions.iter().take(LISTED_EDGES) {
+            outln!(
+                "    region {:>3}: {} edges, {} vertices around ({:.4}, {:.4}, {:.4}) within {:.4}: \
+                 {:.1} ({:.1} %)",
+                r.rank,
+                r.edges.len(),
+                r.vertices.len(),
+                r.centre[0],
+                r.centre[1],
+                r.centre[2],
+                r.radius,
+                r.error,
+                100.0 * r.share
+            );
+        }
+    }
+    for w in &adv.warnings {
+        outln!("  warning: {w}");
+    }
+    Ok(ExitCode::SUCCESS)
 }

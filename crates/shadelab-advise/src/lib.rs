@@ -32,10 +32,17 @@
 //! [`AGREE_REL`] of it plus [`AGREE_ABS`]); a criterion whose prediction is not its worst case
 //! shows as a disagreement, which the advice lists.
 //!
+//! The other generator families (icosphere, cylinder, cone, torus) are advised by
+//! [`family::advise_family`], a mesh file's edges and regions to refine by
+//! [`mesh::advise_mesh`].
+//!
 //! Invariant: every render is deterministic and single-threaded per scene; `threads` only runs
 //! the checks side by side.
 
 pub mod equator;
+pub mod family;
+pub mod mesh;
+pub mod row;
 pub mod worst;
 
 use anyhow::{Context, Result, bail};
