@@ -1,6 +1,6 @@
 //! The tessellation advice (`shadelab advise`) for one sphere size, with its verification by
-//! rendering at N/2, N, 2N and the recommended N, each in its worst case. Invariant: writes no
-//! files (a table only).
+//! rendering at N/2, N, 2N and the recommended N, each in its worst case, and the other families'
+//! advice (icosphere, cylinder, cone, torus) beside it. Invariant: writes no files (tables only).
 
 use super::common::pruned;
 use super::{Ctx, Job, SectionOut};
@@ -146,8 +146,113 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             })
             .collect(),
     ));
+    let families = families(ctx, &req, &mut sec)?;
+    let mut fam_metrics = Vec::new();
+    for f in &families {
+        fam_metrics.push(pruned(f)?);
+    }
     Ok(SectionOut {
         section: sec,
-        metrics: json!({ "advice": pruned(&a)? }),
+        metrics: json!({ "advice": pruned(&a)?, "families": fam_metrics }),
     })
+}
+
+/// The other families' advice (`shadelab advise icosphere|cylinder|cone|torus`) at the same
+/// request, one table, with the disagreements named.
+fn families(
+    ctx: &Ctx,
+    req: &Request,
+    sec: &mut Section,
+) -> Result<Vec<shadelab_advise::family::FamilyAdvice>> {
+    use shadelab_advise::family::{Family, advise_family};
+    let req = Request {
+        size_px: if ctx.plan.quick { 96.0 } else { 128.0 },
+        ..req.clone()
+    };
+    let mut out = Vec::new();
+    for f in [
+        Family::Icosphere,
+        Family::Cylinder,
+        Family::Cone,
+        Family::Torus,
+    ] {
+        out.push(advise_family(f, &req, 1)?);
+    }
+    sec.para(format!(
+        "The other families at {} px diameter, the same shininess, viewing distance and \
+         thresholds (docs/model.md §4.8): `icosphere-K` (silhouette s(1 − d_K), \
+         d_K = 1/√(1 + (3 − √5)²/4^K)), `cylinder-N` and `cone-N` seen from the side \
+         (s(1 − cos(π/N)), measured along the axis), `torus-SxR` with both counts (from above \
+         on S, from the side on R; the highlight on S = R), each checked at the count before, at \
+         and after the one it needs and at the recommended mesh. Recommended: {}.",
+        num(req.size_px),
+        out.iter()
+            .map(|a| format!("`{}`", a.mesh))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    let mut t = Table::new([
+        "family",
+        "criterion",
+        "count needed",
+        "mesh rendered",
+        "renders",
+        "predicted (worst case)",
+        "measured (worst render)",
+        "agrees",
+        "within threshold",
+    ]);
+    for a in &out {
+        for c in &a.criteria {
+            for k in &c.checks {
+                t.row([
+                    a.family.name().to_string(),
+                    c.name.to_string(),
+                    format!("{} = {}", c.count, c.n_needed),
+                    k.mesh.clone(),
+                    k.renders.to_string(),
+                    num(k.predicted),
+                    num(k.measured),
+                    if k.agrees { "yes" } else { "no" }.to_string(),
+                    if k.within { "yes" } else { "no" }.to_string(),
+                ]);
+            }
+        }
+    }
+    sec.push(Block::Table(t));
+    let dis: Vec<String> = out
+        .iter()
+        .flat_map(|a| {
+            a.disagreements
+                .iter()
+                .map(move |d| format!("{} {d}", a.family.name()))
+        })
+        .collect();
+    let unverified: Vec<&str> = out
+        .iter()
+        .filter(|a| !a.verified)
+        .map(|a| a.family.name())
+        .collect();
+    sec.para(format!(
+        "{} {}",
+        if dis.is_empty() {
+            "Every family's measurement agrees with its prediction.".to_string()
+        } else {
+            format!(
+                "These rows disagree: {} (a prediction below about 0.016 px is under the \
+                 silhouette analyzer's floor on the torus's side view, whose top and bottom \
+                 circles are seen edge-on).",
+                dis.join(", ")
+            )
+        },
+        if unverified.is_empty() {
+            "At every recommended mesh every criterion is within its threshold.".to_string()
+        } else {
+            format!(
+                "Not within every threshold at the recommended mesh: {}.",
+                unverified.join(", ")
+            )
+        }
+    ));
+    Ok(out)
 }
