@@ -153,29 +153,29 @@ pub fn perceive_2d(
 /// `luminance` blurred by the separable kernel `g` along rows, then along columns (ends
 /// clamped as in `convolve`).
 fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> Vec<f64> {
-    // The row pass: pixels whose taps all fall inside the row are summed straight from a slice,
-    // the few at the ends by `convolve`'s clamped reads; both add the same products in the same
-    // order (j ascending), so the values are those of `convolve` over the whole row.
+    // The row pass: each row is copied into a line padded by the kernel's radius on both sides
+    // with its end values (the clamped reads of `convolve`), then every tap j (ascending) is
+    // added to all of the row's outputs at once. Each output is the same products summed in the
+    // same order as `convolve` takes them, so the values are bit for bit those of a pixel-by-pixel
+    // pass; the additions of one tap across the row are independent, so they run in vector lanes
+    // instead of waiting on one another.
+    if width == 0 || height == 0 {
+        return Vec::new();
+    }
     let r = g.len() / 2;
     let mut rows = vec![0.0f64; width * height];
-    let mut line = vec![0.0f64; width];
+    let mut line = vec![0.0f64; width + 2 * r];
     for y in 0..height {
         let base = y * width;
-        for (d, v) in line.iter_mut().zip(&luminance[base..base + width]) {
-            *d = *v as f64;
+        let src = &luminance[base..base + width];
+        for (i, d) in line.iter_mut().enumerate() {
+            *d = src[i.saturating_sub(r).min(width - 1)] as f64;
         }
-        for (x, o) in rows[base..base + width].iter_mut().enumerate() {
-            let mut acc = 0.0;
-            if x >= r && x + r < width {
-                for (w, v) in g.iter().zip(&line[x - r..=x + r]) {
-                    acc += w * v;
-                }
-            } else {
-                for (j, w) in g.iter().enumerate() {
-                    acc += w * line[(x + j).saturating_sub(r).min(width - 1)];
-                }
+        let acc = &mut rows[base..base + width];
+        for (j, w) in g.iter().enumerate() {
+            for (a, v) in acc.iter_mut().zip(&line[j..j + width]) {
+                *a += w * v;
             }
-            *o = acc;
         }
     }
     // The column pass runs over whole rows: output row y accumulates the kernel's taps in
@@ -282,30 +282,50 @@ impl SideBands {
 }
 
 /// Chessboard distance (pixels) from every pixel to the nearest pixel where `covered` is false
-/// (`u32::MAX` when every pixel is covered), by breadth-first search from all uncovered pixels.
+/// (`u32::MAX` when every pixel is covered), by the two raster passes of the 3×3 unit mask (the
+/// four neighbours before a pixel forward, the four after it backward): the sequential distance
+/// transform of Rosenfeld and Pfaltz (1966), exact for the chessboard distance, and the same
+/// values as a breadth-first search over the eight neighbours from every uncovered pixel.
 pub fn distance_to_uncovered(covered: &[bool], width: usize, height: usize) -> Vec<u32> {
-    let mut dist = vec![u32::MAX; width * height];
-    let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-    for (i, &c) in covered.iter().enumerate() {
-        if !c {
-            dist[i] = 0;
-            queue.push_back(i);
-        }
-    }
-    while let Some(i) = queue.pop_front() {
-        let (x, y) = ((i % width) as i64, (i / width) as i64);
-        for dy in -1..=1i64 {
-            for dx in -1..=1i64 {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= width as i64 || ny >= height as i64 {
-                    continue;
+    let mut dist: Vec<u32> = covered
+        .iter()
+        .map(|&c| if c { u32::MAX } else { 0 })
+        .collect();
+    let at = |d: &[u32], x: usize, y: usize| d[y * width + x].saturating_add(1);
+    for y in 0..height {
+        for x in 0..width {
+            let mut m = dist[y * width + x];
+            if x > 0 {
+                m = m.min(at(&dist, x - 1, y));
+            }
+            if y > 0 {
+                m = m.min(at(&dist, x, y - 1));
+                if x > 0 {
+                    m = m.min(at(&dist, x - 1, y - 1));
                 }
-                let j = ny as usize * width + nx as usize;
-                if dist[j] == u32::MAX {
-                    dist[j] = dist[i] + 1;
-                    queue.push_back(j);
+                if x + 1 < width {
+                    m = m.min(at(&dist, x + 1, y - 1));
                 }
             }
+            dist[y * width + x] = m;
+        }
+    }
+    for y in (0..height).rev() {
+        for x in (0..width).rev() {
+            let mut m = dist[y * width + x];
+            if x + 1 < width {
+                m = m.min(at(&dist, x + 1, y));
+            }
+            if y + 1 < height {
+                m = m.min(at(&dist, x, y + 1));
+                if x + 1 < width {
+                    m = m.min(at(&dist, x + 1, y + 1));
+                }
+                if x > 0 {
+                    m = m.min(at(&dist, x - 1, y + 1));
+                }
+            }
+            dist[y * width + x] = m;
         }
     }
     dist
@@ -315,45 +335,48 @@ pub fn distance_to_uncovered(covered: &[bool], width: usize, height: usize) -> V
 mod tests {
     use super::*;
 
-    /// The row-wise column pass of `separable_blur` gives the same bits as blurring each column
-    /// on its own with `convolve` (the same taps summed in the same order), on an image with edges,
-    /// a gradient and borders the kernels reach past.
+    /// The tap-by-tap row pass and the row-wise column pass of `separable_blur` give the same
+    /// bits as blurring each row and then each column on its own with `convolve` (the same taps
+    /// summed in the same order), on an image with edges, a gradient and borders the kernels
+    /// reach past (on both sides at once in the small image).
     #[test]
     fn the_blur_equals_the_column_by_column_blur_bit_for_bit() {
-        let (w, h) = (97, 29);
-        let lum: Vec<f32> = (0..w * h)
-            .map(|i| {
-                let (x, y) = ((i % w) as f32, (i / w) as f32);
-                if x < 11.0 {
-                    0.2
-                } else {
-                    0.7 - 0.013 * y + 0.004 * x * (y % 3.0)
-                }
-            })
-            .collect();
-        let model = Inhibition::DEFAULT;
-        let ppd = 30.0;
-        let (sc, ss) = model.sigmas_px(ppd);
-        let blur = |sigma: f64| -> Vec<f64> {
-            let g = gaussian(sigma);
-            let mut rows = vec![0.0f64; w * h];
-            for y in 0..h {
-                convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
-            }
-            let mut out = vec![0.0f64; w * h];
-            for x in 0..w {
-                convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
-            }
-            out
-        };
-        for sigma in [sc, ss] {
-            let g = gaussian(sigma);
-            let want: Vec<u64> = blur(sigma).iter().map(|v| v.to_bits()).collect();
-            let got: Vec<u64> = separable_blur(&lum, w, h, &g)
-                .iter()
-                .map(|v| v.to_bits())
+        // The second image is narrower and shorter than the surround kernel's radius.
+        for (w, h) in [(97, 29), (7, 5)] {
+            let lum: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    let (x, y) = ((i % w) as f32, (i / w) as f32);
+                    if x < 11.0 {
+                        0.2
+                    } else {
+                        0.7 - 0.013 * y + 0.004 * x * (y % 3.0)
+                    }
+                })
                 .collect();
-            assert_eq!(got, want, "sigma {sigma}");
+            let model = Inhibition::DEFAULT;
+            let ppd = 30.0;
+            let (sc, ss) = model.sigmas_px(ppd);
+            let blur = |sigma: f64| -> Vec<f64> {
+                let g = gaussian(sigma);
+                let mut rows = vec![0.0f64; w * h];
+                for y in 0..h {
+                    convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
+                }
+                let mut out = vec![0.0f64; w * h];
+                for x in 0..w {
+                    convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
+                }
+                out
+            };
+            for sigma in [sc, ss] {
+                let g = gaussian(sigma);
+                let want: Vec<u64> = blur(sigma).iter().map(|v| v.to_bits()).collect();
+                let got: Vec<u64> = separable_blur(&lum, w, h, &g)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                assert_eq!(got, want, "{w}×{h}, sigma {sigma}");
+            }
         }
     }
 
@@ -421,6 +444,26 @@ mod tests {
                 .iter()
                 .all(|&v| v == u32::MAX)
         );
+        // Scattered holes and a blob, against the minimum over every uncovered pixel.
+        let (w, h) = (23usize, 17usize);
+        let mut state = 12345u32;
+        let covered: Vec<bool> = (0..w * h)
+            .map(|i| {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                let (x, y) = (i % w, i / w);
+                !((state >> 16) % 29 == 0 || (x > 14 && y > 10 && x + y < 30))
+            })
+            .collect();
+        let d = distance_to_uncovered(&covered, w, h);
+        for i in 0..w * h {
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            let e = (0..w * h)
+                .filter(|&j| !covered[j])
+                .map(|j| ((j % w) as i64 - x).abs().max(((j / w) as i64 - y).abs()))
+                .min()
+                .unwrap() as u32;
+            assert_eq!(d[i], e, "({x}, {y})");
+        }
     }
 
     #[test]
