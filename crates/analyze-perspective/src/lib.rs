@@ -392,6 +392,10 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         normal_deg: nan,
     };
     let mut per_prim: Vec<(usize, f64)> = vec![(0, 0.0); gp.primitives.len()];
+    // Each primitive's set-up pieces under affine and perspective interpolation, made at its
+    // first pixel: the renderer's weights at a pixel are those of the first piece whose span
+    // holds it (`raster::weights_at_pixel`, which sets the triangle up again at every call).
+    let mut pieces: Vec<Option<[Vec<raster::TriSetup>; 2]>> = vec![None; gp.primitives.len()];
     let mut mismatched = 0usize;
     let wu = w as usize;
     for i in 0..n_pix {
@@ -416,10 +420,22 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         if let Some(g) = geom {
             // The weights the renderer gives this pixel under each interpolation.
             let (x, y) = ((i % wu) as u32, (i / wu) as u32);
-            let at = |interp| raster::weights_at_pixel(g.clip, vp, interp, x, y);
-            if let (Some(wa), Some(wp)) =
-                (at(Interpolation::Affine), at(Interpolation::Perspective))
-            {
+            let [affine, persp] = pieces[pid as usize].get_or_insert_with(|| {
+                [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
+                    let mut v = Vec::new();
+                    raster::setup_triangle(g.clip, vp, interp, |s| v.push(s));
+                    v
+                })
+            });
+            let at = |set: &[raster::TriSetup]| {
+                set.iter()
+                    .find(|s| {
+                        (s.y0..=s.y1).contains(&y)
+                            && s.span(y).is_some_and(|(a, b)| (a..=b).contains(&x))
+                    })
+                    .map(|s| s.weights_at(x, y))
+            };
+            if let (Some(wa), Some(wp)) = (at(affine), at(persp)) {
                 let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
                 for k in 0..3 {
                     na += wa[k] as f64 * g.n[k];
