@@ -451,7 +451,7 @@ mod tests {
             .map(|i| {
                 state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
                 let (x, y) = (i % w, i / w);
-                !((state >> 16) % 29 == 0 || (x > 14 && y > 10 && x + y < 30))
+                !((state >> 16).is_multiple_of(29) || (x > 14 && y > 10 && x + y < 30))
             })
             .collect();
         let d = distance_to_uncovered(&covered, w, h);
