@@ -3,7 +3,9 @@
 //! descriptors 3 and 4, NUL-terminated) loads the page, changes the shading, tessellation,
 //! light and rotation controls through the page's own DOM (the light by dragging on the image
 //! with mouse events), and the page's image and numbers must then be the bytes and values the
-//! CLI gives for the scene the page exports. Skips, saying so, without Chromium, unless
+//! CLI gives for the scene the page exports; then it runs the rotation-range sweep with the
+//! page's button, follows its progress bar to the end, and compares the sweep's table with
+//! `shadelab analyze rotation` on the same scene. Skips, saying so, without Chromium, unless
 //! `SHADELAB_REQUIRE_BROWSER=1` (CI), when a missing Chromium fails. With
 //! `SHADELAB_SERVE_SCREENSHOT=PATH` it also writes the page's screenshot there (the README's
 //! `docs/serve.png`).
@@ -335,5 +337,76 @@ fn the_explorer_in_chromium_shows_the_cli_values_for_its_exported_scene() {
         }
     }
     assert!(compared >= 15, "only {compared} numbers compared");
+
+    // The rotation range, on request: the button starts the server's sweep of this view, the
+    // progress bar follows it to its last frame, and the table's numbers are those of
+    // `shadelab analyze rotation` on the same exported scene.
+    cdp.eval("document.getElementById('rotation-sweep').click()");
+    let t = Instant::now();
+    let mut progressed = 0.0f64;
+    loop {
+        let state = cdp.eval(
+            "[document.body.dataset.rotation, document.getElementById('rotation-progress').value,              document.getElementById('rotation-progress').max,              document.getElementById('rotation-status').textContent]",
+        );
+        progressed = progressed.max(state[1].as_f64().unwrap_or(0.0));
+        if state[0] == json!("done") {
+            assert_eq!(state[1], state[2], "the progress bar ends full");
+            break;
+        }
+        assert_ne!(
+            state[0],
+            json!("stopped"),
+            "the sweep stopped: {}",
+            state[3]
+        );
+        assert!(
+            t.elapsed() < TIMEOUT,
+            "the rotation sweep did not end: {state}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let frames = 3 * analyze_rotation::Config::DEFAULT.angles;
+    assert_eq!(
+        progressed, frames as f64,
+        "the progress bar reached every frame"
+    );
+    let cells = cdp.eval(
+        "Object.fromEntries([...document.querySelectorAll('#rotation-table td[data-value]')]\
+         .map((c) => [c.id, c.dataset.value]))",
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["-q", "analyze", "rotation"])
+        .arg(dir.join("view.toml"))
+        .args(["--json", "-"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cli: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut compared = 0;
+    for (id, shown) in cells.as_object().expect("the rotation table") {
+        let shown: Value = serde_json::from_str(shown.as_str().unwrap()).unwrap();
+        let want = if id == "rot-split_disagreement" {
+            &cli["split_disagreement"]
+        } else {
+            let (mode, field) = id
+                .strip_prefix("rot-")
+                .and_then(|r| r.split_once('-'))
+                .expect("rot-MODE-FIELD");
+            let m = cli["modes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| m["mode"] == json!(mode))
+                .unwrap_or_else(|| panic!("mode {mode} in the CLI's report"));
+            &m[field]
+        };
+        assert_eq!(
+            shown.as_f64(),
+            want.as_f64(),
+            "{id}: the page against the CLI"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 3 * 3 + 1, "the rotation table's numbers");
     drop(cdp);
 }

@@ -170,3 +170,99 @@ fn files_named_on_the_command_line_are_served_and_the_obj_exports() {
     let e = Catalog::load(&[root.join("tests/scenes/missing.obj")]).unwrap_err();
     assert!(format!("{e:#}").contains("missing.obj"), "{e:#}");
 }
+
+/// The rotation sweep (`/api/rotation`) is the report `shadelab analyze rotation SCENE --json`
+/// gives for the exported scene: every summary field, the per-mode figures and the warnings, at
+/// full precision; its progress ends at every frame of the three modes.
+#[test]
+fn the_rotation_sweep_is_the_cli_rotation_range_of_the_exported_scene() {
+    let app = app();
+    for (k, q) in [
+        "mesh=plane-4x4&w=160&h=120&rot=20&light=0.2,0.3,0.9",
+        "mesh=uv-sphere-12x6&w=200&h=150&fov=0&shading=phong",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (status, body) = get(&app, &format!("/api/rotation?{q}"));
+        assert_eq!(status, 200, "{q}: {}", String::from_utf8_lossy(&body));
+        let v: Value = serde_json::from_slice(&body).unwrap();
+        let progress = app.rotation_progress();
+        assert_eq!(progress["running"], false);
+        assert_eq!(progress["done"], progress["total"]);
+        assert_eq!(
+            progress["total"].as_u64(),
+            Some(3 * analyze_rotation::Config::DEFAULT.angles as u64)
+        );
+        let (_, toml) = get(&app, &format!("/api/scene.toml?{q}"));
+        let (_, obj) = get(&app, &format!("/api/mesh.obj?{q}"));
+        let dir = scratch(&format!("rotation-{k}"));
+        std::fs::write(dir.join("view.toml"), toml).unwrap();
+        std::fs::write(
+            dir.join(format!("{}.obj", v["mesh"].as_str().unwrap())),
+            obj,
+        )
+        .unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .args(["-q", "analyze", "rotation"])
+            .arg(dir.join("view.toml"))
+            .args(["--json", "-"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let cli: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let page = &v["rotation"];
+        assert!(
+            page["modes"].as_array().is_some_and(|m| m.len() == 3),
+            "{page}"
+        );
+        assert_summary("rotation", page, &cli, &["input"]);
+    }
+}
+
+/// A rotation sweep in progress stops (409) when the page's cancel button asks, and when a newer
+/// sweep starts, which then runs to its end.
+#[test]
+fn a_rotation_sweep_is_stopped_by_cancel_and_by_a_newer_sweep() {
+    // Large enough that a sweep takes seconds in a test build: it is still running when stopped.
+    const LONG: &str = "/api/rotation?mesh=uv-sphere-64x32&w=960&h=720";
+    let app = std::sync::Arc::new(app());
+    let started = |app: &std::sync::Arc<App>| {
+        let a = app.clone();
+        let run = std::thread::spawn(move || get(&a, LONG));
+        // Wait until it has rendered its first frame.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
+        loop {
+            let p = app.rotation_progress();
+            if p["running"] == true && p["done"].as_u64() >= Some(1) {
+                break;
+            }
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the sweep never started"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        run
+    };
+    let first = started(&app);
+    let (status, body) = get(&app, "/api/rotation/cancel");
+    assert_eq!(status, 200);
+    let cancelled: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(cancelled["cancelled"], true);
+    let (status, body) = first.join().unwrap();
+    assert_eq!(status, 409, "{}", String::from_utf8_lossy(&body));
+    let p = app.rotation_progress();
+    assert_eq!(p["running"], false);
+    assert!(p["done"].as_u64() < p["total"].as_u64(), "{p}");
+
+    let first = started(&app);
+    let (status, body) = get(&app, "/api/rotation?mesh=plane-2x2&w=64&h=48");
+    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
+    assert_eq!(first.join().unwrap().0, 409);
+    let p = app.rotation_progress();
+    assert_eq!(
+        (p["running"].clone(), p["done"].clone()),
+        (Value::Bool(false), p["total"].clone())
+    );
+}

@@ -220,6 +220,10 @@ pub enum Error {
     /// The render failed.
     #[error("mach-bands: rendering the scene: {0}")]
     Render(#[from] RenderError),
+    /// A frame given to [`analyze_rendered`] is not a render of the scene with the buffers the
+    /// analysis reads.
+    #[error("mach-bands: the frame given is {0}")]
+    Frame(String),
 }
 
 /// The direction of a scanline.
@@ -504,29 +508,63 @@ impl Scan {
     }
 }
 
+/// The options [`analyze`] renders `input.scene` with: `options` with Phong shading through the
+/// scalar model, not the lane kernel (the fits read slopes of ~1e-5 per pixel from differences
+/// of neighbouring values, and the kernel's whole powers carry up to ~n ulp, 3e-6 at a highlight
+/// with n = 32, where the scalar model rounds to 1–2 ulp). Every other option is the scene's.
+pub fn render_options(options: &RenderOptions) -> RenderOptions {
+    RenderOptions {
+        kernel: PhongKernel::Scalar,
+        ..*options
+    }
+}
+
 /// Render `input.scene` and measure every crossing of a mesh edge (see the crate docs).
 pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
+    check_input(input, cfg)?;
+    let out = render(&input.scene, &render_options(&input.options))?;
+    analyze_rendered(input, cfg, &out)
+}
+
+fn check_input(input: &Input, cfg: &Config) -> Result<(), Error> {
     cfg.validate()?;
-    let scene = &input.scene;
-    if cfg.signal == Signal::Luminance && scene.lighting.lights.is_empty() {
+    if cfg.signal == Signal::Luminance && input.scene.lighting.lights.is_empty() {
         return Err(Error::NoLights);
     }
-    // Phong is rendered with the scalar model, not the lane kernel: the fits read slopes of
-    // ~1e-5 per pixel from differences of neighbouring values, and the kernel's whole powers
-    // carry up to ~n ulp (3e-6 at a highlight with n = 32) where the scalar model rounds to
-    // 1–2 ulp. Every other option is the scene's.
-    let options = RenderOptions {
-        kernel: PhongKernel::Scalar,
-        ..input.options
-    };
-    let out = render(scene, &options)?;
+    Ok(())
+}
+
+/// Measure every crossing of a mesh edge in `out`, a render of `input.scene` with
+/// [`render_options`]`(&input.options)` that fills the colour and auxiliary buffers (primitive
+/// ids, scalars) and the primitive and instance tables: what [`analyze`] does after its render,
+/// for a caller that has rendered that frame already (the explorer, which shows it).
+pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Result<Report, Error> {
+    check_input(input, cfg)?;
+    let scene = &input.scene;
     let RenderOutput {
         fb,
         primitives,
         instances,
         ..
-    } = &out;
+    } = out;
     let (w, h) = (fb.width as usize, fb.height as usize);
+    let read = match cfg.signal {
+        Signal::Luminance => ("colour", fb.color.len()),
+        Signal::Scalar => ("scalar", fb.scalar.len()),
+    };
+    if (fb.width, fb.height) != (scene.width, scene.height) {
+        return Err(Error::Frame(format!(
+            "{}×{}, the scene {}×{}",
+            fb.width, fb.height, scene.width, scene.height
+        )));
+    }
+    if fb.prim.len() != w * h || read.1 != w * h {
+        return Err(Error::Frame(format!(
+            "without its primitive-id or {} buffer (render with the colour and auxiliary \
+             outputs)",
+            read.0
+        )));
+    }
     let raw: Vec<f32> = match cfg.signal {
         Signal::Luminance => fb.luminance(),
         Signal::Scalar => fb.scalar.clone(),

@@ -162,6 +162,14 @@ pub enum Error {
         /// why
         source: RenderError,
     },
+    /// The caller's progress callback asked [`analyze_with_progress`] to stop.
+    #[error("rotation analysis stopped after {done} of {total} frames")]
+    Stopped {
+        /// frames rendered and evaluated
+        done: usize,
+        /// frames in the whole analysis (modes × angles)
+        total: usize,
+    },
 }
 
 /// One mode's figures.
@@ -335,6 +343,17 @@ fn track(values: Vec<f64>, pixel: Vec<f64>, cyclic: bool) -> Track {
 
 /// Measure `input` (see the crate docs).
 pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    analyze_with_progress(input, config, &mut |_, _| true)
+}
+
+/// [`analyze`], calling `progress(done, total)` as each of its `total` frames (the three modes
+/// × `config.angles`) is rendered: a caller shows how far it is, and stops it ([`Error::Stopped`]) by
+/// returning `false`. The report does not depend on the callback.
+pub fn analyze_with_progress(
+    input: &Input,
+    config: &Config,
+    progress: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Report, Error> {
     if config.angles < 2 {
         return Err(Error::TooFewAngles(config.angles));
     }
@@ -483,6 +502,10 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                 mode: mode.name(),
                 source,
             })?;
+            let (done, total) = (mi * k_frames + k + 1, Mode::ALL.len() * k_frames);
+            if !progress(done, total) {
+                return Err(Error::Stopped { done, total });
+            }
             let clip_from_world = cam.clip_from_world(w, h);
             for (pi, &(p, f)) in points.iter().enumerate() {
                 let face = mesh.face(f);

@@ -511,6 +511,26 @@ fn projection_name(scene: &Scene) -> String {
 
 /// Measure the silhouette of `input` (see the crate docs).
 pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    analyze_frame(input, config, None)
+}
+
+/// [`analyze`] with `out`, a render of `input.scene` with `input.options` (its primitive ids are
+/// what the outline is extracted from), in place of the render it would make: for a caller that
+/// has rendered that frame already (the explorer, which shows it). The reference mesh and the
+/// sweep, when asked for, are rendered as in [`analyze`].
+pub fn analyze_rendered(
+    input: &Input,
+    config: &Config,
+    out: &shadelab_core::RenderOutput,
+) -> Result<Report, Error> {
+    analyze_frame(input, config, Some(out))
+}
+
+fn analyze_frame(
+    input: &Input,
+    config: &Config,
+    frame: Option<&shadelab_core::RenderOutput>,
+) -> Result<Report, Error> {
     let (scene, opts) = (&input.scene, &input.options);
     if scene.meshes.len() != 1 {
         return Err(Error::MultipleMeshes(scene.meshes.len()));
@@ -547,7 +567,14 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         ));
     }
 
-    let out = render_named(scene, opts, &input.name)?;
+    let rendered;
+    let out = match frame {
+        Some(f) => f,
+        None => {
+            rendered = render_named(scene, opts, &input.name)?;
+            &rendered
+        }
+    };
     let measured = extract::extract(scene, opts.max_instances, &out.fb);
     if measured.covered_count == 0 {
         return Err(Error::NothingVisible {

@@ -23,7 +23,7 @@ use serde_json::json;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use view::{Catalog, Frames, View, ViewError};
+use view::{Catalog, Frames, SweepProgress, View, ViewError};
 
 /// The page, with its script and styles (no external assets).
 pub const PAGE: &str = include_str!("page.html");
@@ -101,6 +101,10 @@ pub struct App {
     hosts: Vec<String>,
     frames: Mutex<(Frames, Frames)>,
     current: Mutex<Option<Arc<AtomicBool>>>,
+    /// The latest rotation sweep (running or ended), for its progress and to stop it.
+    rotation: Mutex<Option<Arc<SweepProgress>>>,
+    /// Held while a rotation sweep runs: one at a time.
+    rotation_work: Mutex<()>,
 }
 
 impl App {
@@ -111,7 +115,7 @@ impl App {
             catalog,
             hosts: Vec::new(),
             frames: Mutex::new((
-                Frames::new(),
+                Frames::for_views(),
                 Frames::with_outputs(shadelab_core::Outputs {
                     color: false,
                     rgb8: false,
@@ -119,6 +123,8 @@ impl App {
                 }),
             )),
             current: Mutex::new(None),
+            rotation: Mutex::new(None),
+            rotation_work: Mutex::new(()),
         }
     }
 
@@ -198,6 +204,20 @@ impl App {
             },
             "/api/catalog" => Response::json(200, &self.catalog_json()),
             "/api/view" => self.view(query),
+            "/api/rotation" => self.rotation(query),
+            "/api/rotation/progress" => Response::json(200, &self.rotation_progress()),
+            "/api/rotation/cancel" => {
+                let sweep = self
+                    .rotation
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .clone();
+                let running = sweep.is_some_and(|s| {
+                    s.stop.store(true, Ordering::Relaxed);
+                    !s.ended.load(Ordering::Relaxed)
+                });
+                Response::json(200, &json!({ "cancelled": running }))
+            }
             "/api/scene.toml" | "/api/mesh.obj" => self.export(path, query),
             _ => Response::text(404, "no such page (the explorer is at /)"),
         }
@@ -229,15 +249,80 @@ impl App {
             Ok(s) => s,
             Err(e) => return Response::text(400, e.0),
         };
-        match self.answer(&settings) {
-            Ok(v) => Response::json(200, &v),
-            Err(ViewError::Bad(e)) => Response::text(400, e.0),
-            Err(ViewError::Render(e)) => Response::text(400, e.to_string()),
-            Err(ViewError::Superseded) => Response::json(409, &json!({ "superseded": true })),
-            Err(ViewError::Internal(e)) => Response::text(500, e),
+        answer_response(self.answer(&settings))
+    }
+
+    fn rotation(&self, query: &str) -> Response {
+        let settings = match Settings::from_query(query) {
+            Ok(s) => s,
+            Err(e) => return Response::text(400, e.0),
+        };
+        answer_response(self.rotation_sweep(&settings))
+    }
+
+    /// The latest rotation sweep's progress: `{"running", "done", "total"}` (all zero before
+    /// the first).
+    pub fn rotation_progress(&self) -> serde_json::Value {
+        let sweep = self
+            .rotation
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        match sweep {
+            None => json!({ "running": false, "done": 0, "total": 0 }),
+            Some(s) => json!({
+                "running": !s.ended.load(Ordering::Relaxed),
+                "done": s.done.load(Ordering::Relaxed),
+                "total": s.total.load(Ordering::Relaxed),
+            }),
         }
     }
 
+    /// The rotation sweep of the view `settings` give (the values `shadelab analyze rotation`
+    /// gives for its exported scene). It stops the sweep in progress, if any, and runs once that
+    /// one has stopped (at its next frame); it is itself stopped (`Superseded`) by a newer sweep
+    /// or `/api/rotation/cancel`. Views are answered meanwhile: the sweep renders with its own
+    /// renderer.
+    pub fn rotation_sweep(&self, settings: &Settings) -> Result<serde_json::Value, ViewError> {
+        let view = View::build(&self.catalog, settings)?;
+        let sweep = Arc::new(SweepProgress::default());
+        if let Some(prev) = self
+            .rotation
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .replace(sweep.clone())
+        {
+            prev.stop.store(true, Ordering::Relaxed);
+        }
+        let result = {
+            let _work = self.rotation_work.lock().unwrap_or_else(|e| e.into_inner());
+            if sweep.stop.load(Ordering::Relaxed) {
+                Err(ViewError::Superseded)
+            } else {
+                view::rotation(&view, &sweep)
+            }
+        };
+        sweep.ended.store(true, Ordering::Relaxed);
+        Ok(json!({
+            "query": settings.to_query(),
+            "mesh": view.name,
+            "rotation": result?,
+        }))
+    }
+}
+
+/// The HTTP answer for a view's or a sweep's result.
+fn answer_response(result: Result<serde_json::Value, ViewError>) -> Response {
+    match result {
+        Ok(v) => Response::json(200, &v),
+        Err(ViewError::Bad(e)) => Response::text(400, e.0),
+        Err(ViewError::Render(e)) => Response::text(400, e.to_string()),
+        Err(ViewError::Superseded) => Response::json(409, &json!({ "superseded": true })),
+        Err(ViewError::Internal(e)) => Response::text(500, e),
+    }
+}
+
+impl App {
     /// The page's answer for `settings`: the image (base64 PNG) and the measures; a sweep point
     /// (`only=silhouette`) has the silhouette alone and does not supersede the view.
     pub fn answer(&self, settings: &Settings) -> Result<serde_json::Value, ViewError> {
@@ -263,13 +348,16 @@ impl App {
         if cancel.load(Ordering::Relaxed) {
             return Err(ViewError::Superseded);
         }
-        let png = frames.0.png(&view, &cancel)?;
+        let (shown, overlay) = &mut *frames;
         let stripes = if settings.stripes {
-            Some(base64(&view::stripes_png(&mut frames.1, &view, &cancel)?))
+            Some(base64(&view::stripes_png(overlay, &view, &cancel)?))
         } else {
             None
         };
-        let measures = view::measures(&view, settings, &cancel)?;
+        // One render of the view: the page's image and the measures that read that render.
+        let frame = shown.frame(&view.scene, &view.options, &cancel)?;
+        let png = view::png_of(frame)?;
+        let measures = view::measures(&view, settings, frame, &cancel)?;
         Ok(json!({
             "query": settings.to_query(),
             "mesh": view.name,

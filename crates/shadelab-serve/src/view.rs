@@ -16,7 +16,7 @@ use shadelab_core::{
 use shadelab_mesh::generate::{self, AnalyticSurface};
 use shadelab_scene::input::{ViewSpec, bounding_sphere, frame_camera};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Largest serialized object kept in a measure's summary (bytes): the summary carries the
@@ -428,12 +428,12 @@ impl Frames {
     }
 
     /// Render `scene` into the kept buffers (cancelled between tiles when `cancel` is set).
-    fn frame(
+    pub fn frame(
         &mut self,
         scene: &Scene,
         options: &RenderOptions,
         cancel: &AtomicBool,
-    ) -> Result<&shadelab_core::Framebuffer, ViewError> {
+    ) -> Result<&RenderOutput, ViewError> {
         let result = match self.out.as_mut() {
             Some(out) => self
                 .renderer
@@ -446,7 +446,7 @@ impl Frames {
             }
         };
         match result {
-            Ok(()) => Ok(&self.out.as_ref().expect("rendered").fb),
+            Ok(()) => Ok(self.out.as_ref().expect("rendered")),
             Err(RenderError::Cancelled) => Err(ViewError::Superseded),
             Err(e) => Err(ViewError::Render(e)),
         }
@@ -455,9 +455,30 @@ impl Frames {
     /// The PNG `shadelab render SCENE -o OUT.png` writes for `view`'s scene (cancelled between
     /// tiles when `cancel` is set).
     pub fn png(&mut self, view: &View, cancel: &AtomicBool) -> Result<Vec<u8>, ViewError> {
-        let fb = self.frame(&view.scene, &view.options, cancel)?;
-        shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &fb.rgb8)
-            .map_err(|e| ViewError::Internal(format!("{e:#}")))
+        let out = self.frame(&view.scene, &view.options, cancel)?;
+        png_of(out)
+    }
+}
+
+/// The PNG of a frame's 8-bit image (what `shadelab render -o OUT.png` writes for it).
+pub fn png_of(out: &RenderOutput) -> Result<Vec<u8>, ViewError> {
+    let fb = &out.fb;
+    shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &fb.rgb8)
+        .map_err(|e| ViewError::Internal(format!("{e:#}")))
+}
+
+/// The buffers of the frame a view is shown and measured from: the 8-bit image for the page, the
+/// colour and auxiliary buffers for the analyzers that measure that same render.
+pub const VIEW_OUTPUTS: Outputs = Outputs {
+    color: true,
+    rgb8: true,
+    aux: true,
+};
+
+impl Frames {
+    /// A renderer of [`VIEW_OUTPUTS`].
+    pub fn for_views() -> Self {
+        Self::with_outputs(VIEW_OUTPUTS)
     }
 }
 
@@ -496,7 +517,7 @@ pub fn stripes_png(
             .with_scalars(scalars)
             .map_err(|e| ViewError::Internal(e.to_string()))?;
     }
-    let fb = frames.frame(&scene, &view.options, cancel)?;
+    let fb = &frames.frame(&scene, &view.options, cancel)?.fb;
     let rgb: Vec<u8> = fb
         .scalar
         .iter()
@@ -513,19 +534,26 @@ pub fn stripes_png(
 }
 
 /// A report's summary: its scalar fields and small objects (per-edge, per-pixel and other lists
-/// dropped), exactly as its JSON has them.
+/// dropped), exactly as its JSON has them. The report is written as the CLI writes it, and only
+/// the kept fields are read back (the lists, which are most of the text, are skipped unread).
 fn summary<T: serde::Serialize>(report: &T) -> Value {
-    let Value::Object(all) = as_json(report) else {
+    let Ok(text) = serde_json::to_string(report) else {
+        return Value::Null;
+    };
+    let Ok(fields) = serde_json::from_str::<
+        std::collections::BTreeMap<String, &serde_json::value::RawValue>,
+    >(&text) else {
         return Value::Null;
     };
     let mut kept = Map::new();
-    for (k, v) in all {
-        let keep = match &v {
-            Value::Array(_) => false,
-            Value::Object(_) => v.to_string().len() <= MAX_SUMMARY_OBJECT_BYTES,
+    for (k, raw) in fields {
+        let r = raw.get();
+        let keep = match r.as_bytes().first() {
+            Some(b'[') => false,
+            Some(b'{') => r.len() <= MAX_SUMMARY_OBJECT_BYTES,
             _ => true,
         };
-        if keep {
+        if keep && let Ok(v) = serde_json::from_str(r) {
             kept.insert(k, v);
         }
     }
@@ -555,6 +583,11 @@ fn check(cancel: &AtomicBool) -> Result<(), ViewError> {
 /// The silhouette of `view` against the generator's exact outline, without the sweep (the
 /// values `shadelab analyze silhouette GENERATOR --no-sweep --json` gives in the same view).
 pub fn silhouette(view: &View) -> Value {
+    silhouette_of(view, None)
+}
+
+/// [`silhouette`] from `frame`, the view's render (with `view.options`), when given.
+fn silhouette_of(view: &View, frame: Option<&RenderOutput>) -> Value {
     let input = analyze_silhouette::Input {
         name: view.name.clone(),
         scene: view.scene.clone(),
@@ -566,28 +599,58 @@ pub fn silhouette(view: &View) -> Value {
         sweep_n: Vec::new(),
         target_eps_px: None,
     };
-    match analyze_silhouette::analyze(&input, &config) {
+    let report = match frame {
+        Some(out) => analyze_silhouette::analyze_rendered(&input, &config, out),
+        None => analyze_silhouette::analyze(&input, &config),
+    };
+    match report {
         Ok(r) => summary(&r),
         Err(e) => json!({ "error": e.to_string() }),
     }
 }
 
+/// Whether a render with options `a` has the bits of one with `b`: equal options, or options
+/// that differ only in the Phong kernel of a view that is not Phong-shaded (the kernel is how
+/// Phong shading evaluates the model per pixel, and nothing else).
+fn same_render(a: &RenderOptions, b: &RenderOptions) -> bool {
+    a == b
+        || (a.shading != Shading::Phong
+            && a.shading == b.shading
+            && RenderOptions {
+                kernel: b.kernel,
+                ..*a
+            } == *b)
+}
+
 /// The per-view measures: Mach bands (with the worst edge and the profile along `s.row`),
 /// highlight loss, perspective error, shared vertices and the silhouette, each the summary of
-/// the analyzer's report for `view`'s scene (or `{"error": …}`).
-pub fn measures(view: &View, s: &Settings, cancel: &AtomicBool) -> Result<Value, ViewError> {
+/// the analyzer's report for `view`'s scene (or `{"error": …}`). `frame` is the view's render
+/// (`view.options`, [`VIEW_OUTPUTS`]): the silhouette is extracted from it, and the Mach bands
+/// are measured on it when their render would have the same bits; the other analyzers render
+/// the variants they compare (other shading models, interpolations, a repaired mesh).
+pub fn measures(
+    view: &View,
+    s: &Settings,
+    frame: &RenderOutput,
+    cancel: &AtomicBool,
+) -> Result<Value, ViewError> {
     let mut m = Map::new();
     let cfg = analyze_mach_bands::Config {
         ppd: s.ppd,
         ..analyze_mach_bands::Config::DEFAULT
     };
-    let mb = analyze_mach_bands::analyze(
-        &analyze_mach_bands::Input {
-            scene: view.scene.clone(),
-            options: view.options,
-        },
-        &cfg,
-    );
+    let mb_input = analyze_mach_bands::Input {
+        scene: view.scene.clone(),
+        options: view.options,
+    };
+    let mb = if same_render(
+        &analyze_mach_bands::render_options(&view.options),
+        &view.options,
+    ) {
+        analyze_mach_bands::analyze_rendered(&mb_input, &cfg, frame)
+    } else {
+        analyze_mach_bands::analyze(&mb_input, &cfg)
+    };
     m.insert(
         "mach_bands".into(),
         match &mb {
@@ -658,8 +721,54 @@ pub fn measures(view: &View, s: &Settings, cancel: &AtomicBool) -> Result<Value,
         },
     );
     check(cancel)?;
-    m.insert("silhouette".into(), silhouette(view));
+    m.insert("silhouette".into(), silhouette_of(view, Some(frame)));
     Ok(Value::Object(m))
+}
+
+/// A rotation sweep as it runs: frames done out of the total, whether it has ended, and the flag
+/// that stops it (set by a newer sweep or the page's cancel button).
+#[derive(Debug, Default)]
+pub struct SweepProgress {
+    /// Frames rendered so far.
+    pub done: AtomicUsize,
+    /// Frames in the sweep (0 until the first is rendered).
+    pub total: AtomicUsize,
+    /// The sweep has ended (answered, stopped or failed).
+    pub ended: AtomicBool,
+    /// Stop at the next frame.
+    pub stop: AtomicBool,
+}
+
+/// The rotation range of `view`: the summary of the report `shadelab analyze rotation SCENE
+/// --json` gives for the exported scene (default frames and points, as the CLI's defaults), with
+/// the per-mode figures (`modes`) and the warnings; progress is reported into `progress`, and the
+/// sweep stops (`Superseded`) when its `stop` is set.
+pub fn rotation(view: &View, progress: &SweepProgress) -> Result<Value, ViewError> {
+    let input = analyze_rotation::Input {
+        name: view.name.clone(),
+        scene: view.scene.clone(),
+        options: view.options,
+        points: None,
+    };
+    let report = analyze_rotation::analyze_with_progress(
+        &input,
+        &analyze_rotation::Config::DEFAULT,
+        &mut |done, total| {
+            progress.total.store(total, Ordering::Relaxed);
+            progress.done.store(done, Ordering::Relaxed);
+            !progress.stop.load(Ordering::Relaxed)
+        },
+    );
+    match report {
+        Ok(r) => {
+            let mut v = summary(&r);
+            v["modes"] = as_json(&r.modes);
+            v["warnings"] = as_json(&r.warnings);
+            Ok(v)
+        }
+        Err(analyze_rotation::Error::Stopped { .. }) => Err(ViewError::Superseded),
+        Err(e) => Ok(json!({ "error": e.to_string() })),
+    }
 }
 
 /// The luminance profile along image row `row` (the analysed signal and the perceived one,

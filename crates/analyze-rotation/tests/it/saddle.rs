@@ -139,3 +139,38 @@ fn analytic_triangles_are_invariant_on_any_mesh() {
         r.modes
     );
 }
+
+/// `analyze_with_progress` reports every frame once, in order, out of modes × angles, gives the
+/// report `analyze` gives, and stops where its callback says.
+#[test]
+fn progress_counts_every_frame_and_stops_on_request() {
+    let input = Input {
+        name: "saddle-quad".into(),
+        scene: scene("saddle-quad", true),
+        options: RenderOptions::DEFAULT,
+        points: None,
+    };
+    let config = Config {
+        angles: 6,
+        ..Config::DEFAULT
+    };
+    let mut seen = Vec::new();
+    let r = analyze_rotation::analyze_with_progress(&input, &config, &mut |done, total| {
+        seen.push((done, total));
+        true
+    })
+    .unwrap();
+    let total = 3 * config.angles;
+    assert_eq!(seen, (1..=total).map(|d| (d, total)).collect::<Vec<_>>());
+    // Compared as Debug text: the pixel tracks hold NaN where a frame's pixel shows another face.
+    assert_eq!(
+        format!("{r:?}"),
+        format!("{:?}", analyze(&input, &config).unwrap())
+    );
+    let e = analyze_rotation::analyze_with_progress(&input, &config, &mut |done, _| done < 4)
+        .unwrap_err();
+    assert!(
+        matches!(e, analyze_rotation::Error::Stopped { done: 4, total: t } if t == total),
+        "{e}"
+    );
+}
