@@ -166,6 +166,23 @@ fn hostile_requests_are_refused_and_the_server_stays_up() {
             403,
             "cross-site",
         ),
+        // The rotation sweep's routes: the same validation, the same origin checks.
+        (
+            "GET /api/rotation?mesh=../../etc/passwd HTTP/1.1\r\nHost: H\r\n\r\n".into(),
+            400,
+            "not allowed",
+        ),
+        (
+            format!("GET /api/rotation?w={big} HTTP/1.1\r\nHost: H\r\n\r\n"),
+            400,
+            "`w`",
+        ),
+        (
+            "GET /api/rotation/cancel HTTP/1.1\r\nHost: H\r\nOrigin: http://evil.example\r\n\r\n"
+                .into(),
+            403,
+            "another origin",
+        ),
         // Methods and bodies.
         (
             "POST /api/view HTTP/1.1\r\nHost: H\r\nContent-Length: 5\r\n\r\nhello".into(),
