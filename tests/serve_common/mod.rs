@@ -142,9 +142,20 @@ pub fn assert_page_equals_cli(measures: &Value, png: &[u8], truth: &Truth) {
             Some(b) if b["c0_abs_max"].as_f64() > e["c0_abs_max"].as_f64() => Some(b),
             _ => Some(e),
         });
+    // The CLI adds the mesh file's ids (`KEY_in_file`) beside the internal ones; the page's
+    // record is compared on the analyzer's own fields.
+    let own = |v: &Value| match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .filter(|(k, _)| !k.ends_with("_in_file"))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect(),
+        ),
+        v => v.clone(),
+    };
     assert_eq!(
-        Some(&measures["mach_bands"]["worst_edge"]),
-        worst.or(Some(&Value::Null)),
+        own(&measures["mach_bands"]["worst_edge"]),
+        own(worst.unwrap_or(&Value::Null)),
         "the worst edge"
     );
     let profile = &measures["profile"];

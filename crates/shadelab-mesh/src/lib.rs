@@ -5,10 +5,12 @@
 //! - [`triangulate`]: fan or chosen-diagonal triangulation on demand;
 //! - [`normals`]: vertex normals (uniform, area, angle, Max weightings), crease splitting, welding;
 //! - [`topology`]: edge adjacency, boundary / non-manifold edges, duplicates, T-junctions;
-//! - [`obj`]: OBJ input (its own reader of the exporters' dialects) and output, with line-numbered errors.
+//! - [`obj`]: OBJ input (its own reader of the exporters' dialects) and output, with line-numbered errors;
+//! - [`ids`]: where a loaded mesh's vertices and faces are in its file (record numbers, lines).
 
 mod fxhash;
 pub mod generate;
+pub mod ids;
 pub mod normals;
 pub mod obj;
 pub mod repair;

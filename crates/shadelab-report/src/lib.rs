@@ -4,6 +4,7 @@
 //! destination, and a report folder is replaced only by a complete one.
 
 pub mod compare;
+pub mod file_ids;
 pub mod hash;
 pub mod images;
 pub mod output;

@@ -23,6 +23,8 @@ pub struct MeshInput {
     pub path: Option<PathBuf>,
     /// How its normals were obtained.
     pub normals_note: String,
+    /// Where its vertices and faces are in its file (`None` for a generator).
+    pub file_ids: Option<shadelab_mesh::ids::FileIds>,
 }
 
 /// An analyzer's input argument, classified.
@@ -77,6 +79,7 @@ pub fn load_mesh_input(arg: &str) -> Result<MeshInput, String> {
     if is_obj || p.exists() {
         let loaded = shadelab_mesh::obj::load_obj(p).map_err(|e| e.to_string())?;
         let note = normals_note(&loaded);
+        let file_ids = Some(shadelab_mesh::ids::FileIds::of_obj(&loaded));
         return Ok(MeshInput {
             name: p
                 .file_name()
@@ -86,6 +89,7 @@ pub fn load_mesh_input(arg: &str) -> Result<MeshInput, String> {
             surface: None,
             path: Some(p.to_owned()),
             normals_note: note,
+            file_ids,
         });
     }
     let g = generate::generate(arg).map_err(|e| {
@@ -97,6 +101,7 @@ pub fn load_mesh_input(arg: &str) -> Result<MeshInput, String> {
         surface: g.surface,
         path: None,
         normals_note: "analytic normals of the generator".into(),
+        file_ids: None,
     })
 }
 

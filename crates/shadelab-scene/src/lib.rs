@@ -34,6 +34,8 @@ pub struct MeshSource {
     pub path: PathBuf,
     /// Human-readable note on the normals ("from the file", "computed: …").
     pub normals_note: String,
+    /// Where the mesh's vertices and faces are in the file.
+    pub file_ids: shadelab_mesh::ids::FileIds,
 }
 
 /// A loaded scene and where its meshes came from.
@@ -843,10 +845,12 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<LoadedScene, SceneFileErro
                         })?;
                         let note = crate::input::normals_note(&loaded);
                         mesh_notes.push(loaded.warnings.clone());
+                        let file_ids = shadelab_mesh::ids::FileIds::of_obj(&loaded);
                         meshes.push(loaded.mesh);
                         mesh_sources.push(MeshSource {
                             path: full.clone(),
                             normals_note: note,
+                            file_ids,
                         });
                         mesh_ids.insert(full, meshes.len() - 1);
                         meshes.len() - 1

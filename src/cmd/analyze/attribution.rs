@@ -10,6 +10,7 @@ use analyze_attribution::{Config, Input as AtInput, Report, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_core::Scene;
+use shadelab_report::file_ids;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::heatmap_png;
 use shadelab_scene::input::{Input, load_input};
@@ -127,7 +128,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         _ => None,
     };
     let reference_arg = a.reference.clone();
-    let (name, scene, options) = a.common.scene(
+    let (name, scene, options, origins) = a.common.scene(
         input,
         || Ok(bare_view(a.view_from, a.light_from)),
         &[
@@ -165,7 +166,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &cfg,
     )?;
     print_summary(&name, &report)?;
-    a.common.write_json(&report)?;
+    a.common
+        .write_json(&report, file_ids::ATTRIBUTION, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
     }

@@ -9,6 +9,7 @@ use crate::cmd::choice::{ComponentArg, PlacementArg};
 use analyze_highlights::{Component, Config, Input as HlInput, Placement, Report, Sweep, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
+use shadelab_report::file_ids;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 
@@ -105,7 +106,7 @@ fn config(a: &Args) -> Result<Config> {
 /// Run `shadelab analyze highlights`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = config(&a)?;
-    let (name, mut scene, options) = a.common.scene(
+    let (name, mut scene, options, origins) = a.common.scene(
         a.common.load()?,
         || Ok(bare_view(a.view_from, a.light_from)),
         &[
@@ -123,7 +124,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let report = analyze(&HlInput { scene, options }, &cfg)?;
     print_summary(&name, &report)?;
-    a.common.write_json(&report)?;
+    a.common
+        .write_json(&report, file_ids::HIGHLIGHTS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
     }

@@ -9,6 +9,7 @@ use analyze_mach_bands::{Axis, Config, Inhibition, Input as MbInput, Report, Sig
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_core::Shading;
+use shadelab_report::file_ids;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 use shadelab_scene::input::ViewSpec;
@@ -127,7 +128,7 @@ fn config(a: &Args) -> Result<Config> {
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = config(&a)?;
     let shading: Option<Shading> = a.shading.map(Into::into);
-    let (name, scene, mut options) = a.common.scene(
+    let (name, scene, mut options, origins) = a.common.scene(
         a.common.load()?,
         || {
             Ok(ViewSpec {
@@ -149,7 +150,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let report = analyze(&MbInput { scene, options }, &cfg)?;
     print_summary(&name, &report)?;
-    a.common.write_json(&report)?;
+    a.common
+        .write_json(&report, file_ids::MACH_BANDS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
     }

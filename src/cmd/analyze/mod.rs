@@ -14,6 +14,7 @@ pub mod silhouette;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_core::{RenderOptions, Scene};
+use shadelab_report::file_ids::{MeshOrigin, Origins, Rule, with_file_ids};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -113,7 +114,8 @@ impl Common {
         input: Input,
         bare: impl FnOnce() -> Result<ViewSpec>,
         mesh_only: &[(&str, bool)],
-    ) -> Result<(String, Scene, RenderOptions)> {
+    ) -> Result<(String, Scene, RenderOptions, Origins)> {
+        let (origin_list, name_meshes) = mesh_origins(&input);
         let (name, scene, mut opts) = match input {
             Input::Mesh(m) => {
                 let view = self.view(bare()?);
@@ -137,13 +139,25 @@ impl Common {
             }
         };
         opts.threads = self.threads;
-        Ok((name, scene, opts))
+        let origins = Origins::new(origin_list, &scene, opts.max_instances, name_meshes);
+        Ok((name, scene, opts, origins))
     }
 
-    /// Write `report` as pretty JSON to `--json`, if given (`-`: standard output).
-    pub fn write_json<T: serde::Serialize>(&self, report: &T) -> Result<()> {
+    /// Write `report` as pretty JSON to `--json`, if given (`-`: standard output), with the
+    /// input file's ids beside the internal ones where `rules` place them
+    /// ([`shadelab_report::file_ids`]).
+    pub fn write_json<T: serde::Serialize>(
+        &self,
+        report: &T,
+        rules: &[Rule],
+        origins: &Origins,
+    ) -> Result<()> {
+        if self.json.is_none() {
+            return Ok(());
+        }
+        let mapped = with_file_ids(report, rules, origins).context("writing the JSON report")?;
         let mut json = super::io::JsonOut::new(self.json.as_deref(), 1);
-        json.emit(report)?;
+        json.emit(&mapped)?;
         json.finish()
     }
 
@@ -156,6 +170,35 @@ impl Common {
             }
             None => Ok(None),
         }
+    }
+}
+
+/// Where the meshes of `input` come from (one per mesh of the scene it makes), and whether ids
+/// should name their mesh file (a scene file's meshes: the input is not the mesh file).
+pub fn mesh_origins(input: &Input) -> (Vec<MeshOrigin>, bool) {
+    match input {
+        Input::Mesh(m) => (vec![mesh_origin(m)], false),
+        Input::Scene(s) => (
+            s.mesh_sources
+                .iter()
+                .map(|src| MeshOrigin::File {
+                    path: src.path.display().to_string(),
+                    ids: src.file_ids.clone(),
+                })
+                .collect(),
+            true,
+        ),
+    }
+}
+
+/// Where a bare mesh comes from: its file, or a generator.
+pub fn mesh_origin(m: &shadelab_scene::input::MeshInput) -> MeshOrigin {
+    match (&m.path, &m.file_ids) {
+        (Some(p), Some(ids)) => MeshOrigin::File {
+            path: p.display().to_string(),
+            ids: ids.clone(),
+        },
+        _ => MeshOrigin::Generated,
     }
 }
 

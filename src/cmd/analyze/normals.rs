@@ -14,12 +14,12 @@ use glam::Vec3;
 use shadelab_core::{Mesh, RenderOptions, Scene, Shading, render};
 use shadelab_mesh::normals::{self, DEFAULT_WELD_REL_TOL, Weighting};
 use shadelab_mesh::triangulate::{Triangulation, triangulate};
+use shadelab_report::file_ids::{self, MeshOrigin, Origins};
 use shadelab_report::images::{Encoding8, to_u8, write_png_rgb8};
 use shadelab_report::output::{guard_inputs, write_atomic};
 use shadelab_report::plots::{Histogram, bar_chart, histogram};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -140,6 +140,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let view = view_of(a.view_from, a.up)?;
     let loaded = a.common.load()?;
+    // The one mesh measured, numbered as its file (or generator) has it.
+    let origins = {
+        let (mut meshes, name_mesh) = super::mesh_origins(&loaded);
+        let one = if a.mesh_index < meshes.len() {
+            meshes.swap_remove(a.mesh_index)
+        } else {
+            MeshOrigin::Generated
+        };
+        Origins::single(one, name_mesh)
+    };
     let (input, scene, note) = match loaded {
         Input::Mesh(m) => (
             NormalsInput {
@@ -198,9 +208,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 "given where the file has vn, computed (area-weighted) elsewhere";
         }
     }
-    // A closed stdout (`| head`) is not an error of the analysis.
-    let _ = std::io::stdout().write_all(summary(&report, a.list).as_bytes());
-    a.common.write_json(&report)?;
+    // Standard error when the JSON goes to standard output.
+    out!("{}", summary(&report, a.list));
+    a.common.write_json(&report, file_ids::NORMALS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
         let (scene, options, mesh_index) = match scene {

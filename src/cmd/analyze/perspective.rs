@@ -9,6 +9,7 @@ use analyze_perspective::{Config, Input as PInput, QuadView, Report, receding_qu
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_core::RenderOptions;
+use shadelab_report::file_ids::{self, MeshOrigin, Origins};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 
@@ -46,7 +47,7 @@ fn parse_fixture(s: &str) -> Option<Result<(f32, QuadView)>> {
 
 /// Run `shadelab analyze perspective`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let (name, scene, mut options) = match parse_fixture(&a.common.input) {
+    let (name, scene, mut options, origins) = match parse_fixture(&a.common.input) {
         Some(fx) => {
             let (rho, view) = fx?;
             if a.view_from.is_some() || a.up.is_some() || a.common.fovy_deg.is_some() {
@@ -62,7 +63,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 bail!("--width and --height must be at least 1");
             }
             let scene = receding_quad(rho, view, w, h).map_err(anyhow::Error::msg)?;
-            (a.common.input.clone(), scene, RenderOptions::DEFAULT)
+            let origins = Origins::single(MeshOrigin::Generated, false);
+            (
+                a.common.input.clone(),
+                scene,
+                RenderOptions::DEFAULT,
+                origins,
+            )
         }
         None => a.common.scene(
             a.common.load()?,
@@ -88,7 +95,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let report =
         analyze_perspective::analyze(&input, &Config::DEFAULT).context("perspective analysis")?;
     print_summary(&report)?;
-    a.common.write_json(&report)?;
+    a.common
+        .write_json(&report, file_ids::PERSPECTIVE, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         let n = plots(dir, &report)?;
         note!("wrote {n} plot files to {}", dir.display());

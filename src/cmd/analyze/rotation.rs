@@ -7,6 +7,7 @@ use crate::cmd::choice::QuantityArg;
 use analyze_rotation::{Config, Input as RInput, Quantity, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
+use shadelab_report::file_ids;
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
 
@@ -57,7 +58,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         QuantityArg::Scalar => Quantity::Scalar,
         QuantityArg::Gouraud => Quantity::GouraudLuminance,
     };
-    let (name, scene, options) = a.common.scene(
+    let (name, scene, options, origins) = a.common.scene(
         a.common.load()?,
         || view_with(a.view_from, a.up),
         &[
@@ -81,7 +82,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let report = analyze_rotation::analyze(&input, &config).context("rotation analysis")?;
     print_summary(&report)?;
-    a.common.write_json(&report)?;
+    a.common.write_json(&report, file_ids::ROTATION, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         let n = plots(dir, &report)?;
         note!("wrote {n} plot files to {}", dir.display());

@@ -8,6 +8,7 @@ use anyhow::{Result, bail};
 use shadelab_core::Shading;
 use shadelab_mesh::obj::obj_to_string;
 use shadelab_mesh::repair::split_t_junctions;
+use shadelab_report::file_ids;
 use shadelab_report::output::{guard_inputs, write_atomic};
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 use shadelab_scene::input::ViewSpec;
@@ -88,7 +89,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for out in a.common.json.iter().chain(&a.fix) {
         guard_inputs(out, &[input_path], a.force && Some(out) == a.fix.as_ref())?;
     }
-    let (name, scene, mut options) = a.common.scene(
+    let (name, scene, mut options, origins) = a.common.scene(
         a.common.load()?,
         || {
             Ok(ViewSpec {
@@ -110,7 +111,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let fix_mesh = a.fix.as_ref().map(|_| scene.meshes[0].clone());
     let report = analyze(&SvInput { scene, options }, &cfg)?;
     print_summary(&name, &report)?;
-    a.common.write_json(&report)?;
+    a.common
+        .write_json(&report, file_ids::SHARED_VERTICES, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
     }

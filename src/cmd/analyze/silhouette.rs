@@ -6,6 +6,7 @@ use super::parse_vec3;
 use analyze_silhouette::{Config, Input as SilInput, ReferenceMesh, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
+use shadelab_report::file_ids::{self, MeshOrigin, Origins};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
@@ -126,7 +127,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let report = analyze_silhouette::analyze(&input, &config)?;
     print_summary(&report)?;
-    a.common.write_json(&report)?;
+    // The report names no mesh vertex or face: nothing to map.
+    let origins = Origins::single(MeshOrigin::Generated, false);
+    a.common
+        .write_json(&report, file_ids::SILHOUETTE, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         let written = plots(dir, &report)?;
         note!("wrote {} plot files to {}", written, dir.display());
