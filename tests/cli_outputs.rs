@@ -84,6 +84,36 @@ fn cli_outputs_a_symlink_is_written_through_and_stays_a_link() {
 }
 
 #[test]
+fn cli_outputs_a_replaced_file_keeps_its_owner_group_and_mode() {
+    use std::os::unix::fs::MetadataExt;
+    let d = fresh("owner");
+    let f = d.join("shared.png");
+    std::fs::write(&f, "old").unwrap();
+    if std::fs::metadata(&f).unwrap().uid() != 0 {
+        eprintln!("skipped: only root can give a file another owner to replace");
+        return;
+    }
+    // Another user's file in a folder this user may write (as a shared render folder).
+    let (uid, gid) = (4242, 4343);
+    std::os::unix::fs::chown(&f, Some(uid), Some(gid)).unwrap();
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o640)).unwrap();
+    let o = run(&small(&["-o", s(&f)]));
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let meta = std::fs::metadata(&f).unwrap();
+    assert_eq!(
+        (meta.uid(), meta.gid()),
+        (uid, gid),
+        "the owner and group stay"
+    );
+    assert_eq!(meta.permissions().mode() & 0o7777, 0o640, "the mode stays");
+    assert!(
+        std::fs::read(&f).unwrap().starts_with(PNG_MAGIC),
+        "the new image"
+    );
+    assert_eq!(names(&d), ["shared.png"], "no temporary left");
+}
+
+#[test]
 fn cli_outputs_a_fifo_is_streamed_and_stays_a_fifo() {
     let d = fresh("fifo");
     let fifo = d.join("out.png");
@@ -242,8 +272,7 @@ fn cli_outputs_a_closed_pipe_ends_quietly_with_status_0() {
 
 #[test]
 fn cli_outputs_a_frame_too_large_for_the_memory_limit_is_an_error() {
-    if Command::new("prlimit").arg("--version").output().is_err() {
-        eprintln!("skipped: prlimit (util-linux) is not installed");
+    if !have_prlimit() {
         return;
     }
     let d = fresh("rlimit");
@@ -274,6 +303,77 @@ fn cli_outputs_a_frame_too_large_for_the_memory_limit_is_an_error() {
         "{err}"
     );
     assert!(names(&d).is_empty());
+}
+
+/// Whether `prlimit` (util-linux) can cap the address space here.
+fn have_prlimit() -> bool {
+    let ok = Command::new("prlimit").arg("--version").output().is_ok();
+    if !ok {
+        eprintln!("skipped: prlimit (util-linux) is not installed");
+    }
+    ok
+}
+
+#[test]
+fn cli_outputs_a_copy_of_the_frame_too_large_for_the_memory_limit_is_an_error() {
+    if !have_prlimit() {
+        return;
+    }
+    let d = fresh("rlimit-copy");
+    let out = d.join("big.png");
+    // 10000 × 10000 pixels: 1.6 GB of frame buffers (colour and primitive ids) fit under the cap
+    // of 1700 MiB; the 300 MB 8-bit sRGB copy the PNG is encoded from does not (measured: the
+    // frame renders from about 1560 MiB on, the PNG is written from about 1880 MiB on; before
+    // the copy was fallible the process aborted here).
+    let o = Command::new("prlimit")
+        .arg(format!("--as={}", 1700u64 << 20))
+        .arg(env!("CARGO_BIN_EXE_shadelab"))
+        .args([
+            "render",
+            s(&scene()),
+            "--width",
+            "10000",
+            "--height",
+            "10000",
+        ])
+        .args(["--max-pixels", "400000000", "--srgb", "-o", s(&out)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("cannot be allocated") && err.contains("big.png"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("panicked") && !err.contains("memory allocation of"),
+        "{err}"
+    );
+    assert!(names(&d).is_empty(), "nothing written: {:?}", names(&d));
+}
+
+#[test]
+fn cli_outputs_an_exr_is_encoded_from_the_frame_without_a_copy() {
+    if !have_prlimit() {
+        return;
+    }
+    let d = fresh("rlimit-exr");
+    let out = d.join("big.exr");
+    // 3000 × 3000 pixels: 144 MB of frame buffers under a 240 MiB cap. The EXR encoder reads the
+    // frame as it goes; the RGBA copy it was given before (another 144 MB) made the process
+    // abort under this cap (measured from 200 MiB to 280 MiB).
+    let o = Command::new("prlimit")
+        .arg(format!("--as={}", 240u64 << 20))
+        .arg(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["render", s(&scene()), "--width", "3000", "--height", "3000"])
+        .args(["--max-pixels", "400000000", "--exr", s(&out)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]), "an EXR file");
+    assert_eq!(names(&d), ["big.exr"]);
 }
 
 #[test]

@@ -38,6 +38,21 @@ pub fn to_u8(x: f32, enc: Encoding8) -> u8 {
     (x * 255.0 + 0.5) as u8
 }
 
+/// `len` bytes made by `fill` (called once per element), allocated fallibly: a frame whose buffers
+/// fit but whose converted copy does not is an error naming the size, not an abort.
+fn fallible_vec<T>(what: &str, len: usize, fill: impl Iterator<Item = T>) -> Result<Vec<T>> {
+    let mut v: Vec<T> = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        anyhow::anyhow!(
+            "the {what} ({} bytes) cannot be allocated (the process's memory limit, or the \
+             machine's); render a smaller image",
+            len.saturating_mul(std::mem::size_of::<T>())
+        )
+    })?;
+    v.extend(fill.take(len));
+    Ok(v)
+}
+
 /// Encode RGB8 pixels as PNG and write them atomically.
 pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
     write_atomic_with(path, |w| {
@@ -50,11 +65,11 @@ pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Resul
 /// The bytes [`write_png_rgb8`] writes for these pixels, in memory (the same encoder and
 /// settings; for `shadelab serve`).
 pub fn encode_png_rgb8(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>> {
-    let mut bytes = Vec::with_capacity(rgb.len() / 2 + 1024);
+    let mut bytes = crate::output::FallibleBuffer::default();
     image::codecs::png::PngEncoder::new(&mut bytes)
         .write_image_checked(rgb, width, height)
         .context("encoding PNG")?;
-    Ok(bytes)
+    Ok(bytes.into_inner())
 }
 
 trait WriteChecked {
@@ -71,20 +86,34 @@ impl<W: std::io::Write> WriteChecked for image::codecs::png::PngEncoder<W> {
 
 /// Colour buffer as clamped 8-bit PNG.
 pub fn write_color_png(path: &Path, fb: &Framebuffer, enc: Encoding8) -> Result<()> {
-    let rgb: Vec<u8> = fb
-        .color
-        .iter()
-        .flat_map(|c| c.to_array().map(|x| to_u8(x, enc)))
-        .collect();
+    let rgb = fallible_vec(
+        "8-bit copy of the image",
+        fb.color.len() * 3,
+        fb.color
+            .iter()
+            .flat_map(|c| c.to_array().map(|x| to_u8(x, enc))),
+    )
+    .with_context(|| format!("writing {}", path.display()))?;
     write_png_rgb8(path, fb.width, fb.height, &rgb)
 }
 
 /// Float RGBA scanline EXR of linear HDR values (alpha = coverage). Scanline, not tiled: common
 /// readers (tinyexr) crash on tiled files.
 pub fn write_rgba_exr(path: &Path, width: u32, height: u32, rgba: &[[f32; 4]]) -> Result<()> {
+    let w = width as usize;
+    write_exr_of(path, width, height, |x, y| rgba[y * w + x])
+}
+
+/// Float RGBA scanline EXR of `px(x, y)` (row 0 at the top), read as the encoder goes: no copy
+/// of the image is made.
+fn write_exr_of(
+    path: &Path,
+    width: u32,
+    height: u32,
+    px: impl Fn(usize, usize) -> [f32; 4] + Sync,
+) -> Result<()> {
     use exr::prelude::*;
     let (w, h) = (width as usize, height as usize);
-    let px = |x: usize, y: usize| rgba[y * w + x];
     let channels = SpecificChannels::rgba(|Vec2(x, y)| {
         let p = px(x, y);
         (p[0], p[1], p[2], p[3])
@@ -100,13 +129,12 @@ pub fn write_rgba_exr(path: &Path, width: u32, height: u32, rgba: &[[f32; 4]]) -
 
 /// The colour buffer as an EXR with coverage in alpha.
 pub fn write_color_exr(path: &Path, fb: &Framebuffer) -> Result<()> {
-    let rgba: Vec<[f32; 4]> = fb
-        .color
-        .iter()
-        .zip(&fb.prim)
-        .map(|(c, &p)| [c.x, c.y, c.z, if p == NO_PRIM { 0.0 } else { 1.0 }])
-        .collect();
-    write_rgba_exr(path, fb.width, fb.height, &rgba)
+    let w = fb.width as usize;
+    write_exr_of(path, fb.width, fb.height, |x, y| {
+        let k = y * w + x;
+        let c = fb.color[k];
+        [c.x, c.y, c.z, if fb.prim[k] == NO_PRIM { 0.0 } else { 1.0 }]
+    })
 }
 
 /// The files [`write_aux`] writes into its folder.
@@ -115,24 +143,25 @@ pub const AUX_FILES: [&str; 3] = ["depth_eye_prim.exr", "prim_id.png", "depth.pn
 /// Depth (EXR, window depth in R, eye depth in G) and primitive id (PNG, a colour per id, and
 /// EXR with the id as a float) into `dir`.
 pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
-    let rgba: Vec<[f32; 4]> = fb
-        .depth
-        .iter()
-        .zip(&fb.eye_depth)
-        .zip(&fb.prim)
-        .map(|((&d, &e), &p)| {
-            let id = if p == NO_PRIM { -1.0 } else { p as f32 };
-            [
-                d,
-                if e.is_finite() { e } else { -1.0 },
-                id,
-                if p == NO_PRIM { 0.0 } else { 1.0 },
-            ]
-        })
-        .collect();
-    write_rgba_exr(&dir.join(AUX_FILES[0]), fb.width, fb.height, &rgba)?;
-    let rgb: Vec<u8> = fb.prim.iter().flat_map(|&p| id_color(p)).collect();
+    let w = fb.width as usize;
+    write_exr_of(&dir.join(AUX_FILES[0]), fb.width, fb.height, |x, y| {
+        let k = y * w + x;
+        let (d, e, p) = (fb.depth[k], fb.eye_depth[k], fb.prim[k]);
+        let id = if p == NO_PRIM { -1.0 } else { p as f32 };
+        [
+            d,
+            if e.is_finite() { e } else { -1.0 },
+            id,
+            if p == NO_PRIM { 0.0 } else { 1.0 },
+        ]
+    })?;
+    let rgb = fallible_vec(
+        "primitive id image",
+        fb.prim.len() * 3,
+        fb.prim.iter().flat_map(|&p| id_color(p)),
+    )?;
     write_png_rgb8(&dir.join(AUX_FILES[1]), fb.width, fb.height, &rgb)?;
+    drop(rgb);
     let dmax = fb
         .depth
         .iter()
@@ -141,18 +170,18 @@ pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
         .fold(0.0f32, f32::max);
     let dmin = fb.depth.iter().copied().fold(1.0f32, f32::min);
     let span = (dmax - dmin).max(1e-12);
-    let grey: Vec<u8> = fb
-        .depth
-        .iter()
-        .flat_map(|&d| {
+    let grey = fallible_vec(
+        "depth image",
+        fb.depth.len() * 3,
+        fb.depth.iter().flat_map(|&d| {
             let v = if d >= 1.0 {
                 0
             } else {
                 to_u8(1.0 - (d - dmin) / span * 0.9, Encoding8::Linear)
             };
             [v, v, v]
-        })
-        .collect();
+        }),
+    )?;
     write_png_rgb8(&dir.join(AUX_FILES[2]), fb.width, fb.height, &grey)
 }
 

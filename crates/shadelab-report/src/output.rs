@@ -7,8 +7,9 @@
 //! - a block device or a folder is refused;
 //! - a symlink is written through: its final target is replaced, the link stays;
 //! - a regular file (or a new one) is written to an exclusively created temporary sibling with an
-//!   unpredictable name (`tempfile`), given the replaced file's permissions (a new file gets
-//!   `0666` less the umask, as `File::create` would), synced, renamed over the target, and the
+//!   unpredictable name (`tempfile`), given the replaced file's owner and group (as far as the
+//!   process may set them: root, or the owner for a group of its own) and permissions (a new file
+//!   gets `0666` less the umask, as `File::create` would), synced, renamed over the target, and the
 //!   folder is synced. A failed or interrupted run never truncates an existing file.
 //!
 //! [`check_distinct`] refuses two outputs of one command that lead to the same file, and
@@ -196,15 +197,71 @@ pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
     Ok(())
 }
 
+/// Bytes in memory whose growth is fallible: a write that cannot get the memory fails with
+/// [`std::io::ErrorKind::OutOfMemory`] (naming the size) instead of aborting the process.
+#[derive(Debug, Default)]
+pub struct FallibleBuffer(Cursor<Vec<u8>>);
+
+impl FallibleBuffer {
+    /// The bytes written.
+    pub fn into_inner(self) -> Vec<u8> {
+        self.0.into_inner()
+    }
+
+    /// The bytes written, borrowed.
+    pub fn get_ref(&self) -> &[u8] {
+        self.0.get_ref()
+    }
+
+    fn make_room(&mut self, more: usize) -> std::io::Result<()> {
+        let end = (self.0.position() as usize).saturating_add(more);
+        let v = self.0.get_mut();
+        if end > v.len() {
+            v.try_reserve(end - v.len()).map_err(|_| {
+                std::io::Error::new(
+                    std::io::ErrorKind::OutOfMemory,
+                    format!(
+                        "the encoded output ({end} bytes so far) cannot be held in memory for \
+                         the stream (the process's memory limit, or the machine's); write it to \
+                         a regular file, or render a smaller image"
+                    ),
+                )
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl Write for FallibleBuffer {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.make_room(buf.len())?;
+        self.0.write(buf)
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.make_room(buf.len())?;
+        self.0.write_all(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for FallibleBuffer {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
 /// Where [`write_atomic_with`]'s `fill` writes: the temporary file of a regular output, or a
 /// memory buffer for a stream or standard output (copied out when complete, since encoders such
-/// as EXR's seek back over what they wrote).
+/// as EXR's seek back over what they wrote; its growth is fallible, so an output too large for
+/// memory is an error).
 #[derive(Debug)]
 pub enum Sink {
     /// A temporary sibling of the destination file.
     File(std::io::BufWriter<tempfile::NamedTempFile>),
     /// Bytes for a stream, written to it when complete.
-    Memory(Cursor<Vec<u8>>),
+    Memory(FallibleBuffer),
 }
 
 impl Write for Sink {
@@ -318,7 +375,7 @@ fn write_stream(mut w: impl Write, bytes: &[u8]) -> std::io::Result<()> {
 fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Result<()> {
     match resolve(dest)? {
         Target::Stdout => {
-            let mut sink = Sink::Memory(Cursor::new(Vec::new()));
+            let mut sink = Sink::Memory(FallibleBuffer::default());
             fill(&mut sink)?;
             let Sink::Memory(c) = sink else {
                 unreachable!("a memory sink stays one")
@@ -327,7 +384,7 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
             Ok(())
         }
         Target::Stream(p) => {
-            let mut sink = Sink::Memory(Cursor::new(Vec::new()));
+            let mut sink = Sink::Memory(FallibleBuffer::default());
             fill(&mut sink)?;
             let Sink::Memory(c) = sink else {
                 unreachable!("a memory sink stays one")
@@ -358,7 +415,7 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
             };
             std::fs::create_dir_all(&parent)
                 .with_context(|| format!("creating folder {}", parent.display()))?;
-            let existing = std::fs::metadata(&p).ok().map(|m| m.permissions());
+            let existing = std::fs::metadata(&p).ok();
             let name = p
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -373,9 +430,11 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
                     .tempfile_in(&parent)
                     .with_context(|| format!("creating a temporary file in {}", parent.display()))?
             };
-            if let Some(perm) = existing {
+            if let Some(old) = existing {
+                keep_owner(tmp.as_file(), &old);
+                // After the owner: changing it clears set-user-id and set-group-id bits.
                 tmp.as_file()
-                    .set_permissions(perm)
+                    .set_permissions(old.permissions())
                     .context("giving the temporary file the replaced file's permissions")?;
             }
             let mut sink = Sink::File(std::io::BufWriter::new(tmp));
@@ -402,6 +461,22 @@ fn write_target(dest: &Path, fill: impl FnOnce(&mut Sink) -> Result<()>) -> Resu
                 None => Ok(()),
             }
         }
+    }
+}
+
+/// Give `file` (the replacement) the owner and group of the replaced file `old`, as far as this
+/// process may: root sets both; an owner may set a group it belongs to; otherwise the
+/// replacement stays this process's, as any new file is.
+fn keep_owner(file: &std::fs::File, old: &std::fs::Metadata) {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(new) = file.metadata() else {
+        return;
+    };
+    if (new.uid(), new.gid()) == (old.uid(), old.gid()) {
+        return;
+    }
+    if std::os::unix::fs::fchown(file, Some(old.uid()), Some(old.gid())).is_err() {
+        let _ = std::os::unix::fs::fchown(file, None, Some(old.gid()));
     }
 }
 
