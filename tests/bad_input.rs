@@ -307,6 +307,17 @@ fn cases() -> Vec<Case> {
             env: vec![("SHADELAB_MAX_INPUT_BYTES", "100".into())],
             expect: Reject(&["scene.toml", "over the limit of 100 bytes"]),
         },
+        // A projective transform is not silently taken as affine.
+        scene_case(
+            "scene value",
+            "a `matrix` whose bottom row is not 0 0 0 1",
+            scene_with(
+                "material = \"plastic\"\n",
+                "material = \"plastic\"\nmatrix = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], \
+                 [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.5, 1.0]]\n",
+            ),
+            &["scene.toml", "matrix", "bottom row"],
+        ),
         // TOML.
         scene_case(
             "malformed TOML",
@@ -862,4 +873,48 @@ fn cli_unreadable_scene_file() {
         "{err}"
     );
     assert!(!dir.join("out.png").exists());
+}
+
+/// A scene that renders but not as meant warns on standard error, naming the file and key, and
+/// still writes its image (status 0): depth precision exhausted by near/far, nothing in view.
+#[test]
+fn cli_scene_warnings_for_depth_precision_and_nothing_drawn() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("bad_input")
+        .join("warnings");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("mesh.obj"), MESH_OBJ).unwrap();
+    for (name, scene, needles) in [
+        (
+            "deep.toml",
+            scene_with("fovy_deg = 40.0", "fovy_deg = 40.0\nnear = 1e-7\nfar = 1e7"),
+            &["deep.toml", "camera.near", "warning"][..],
+        ),
+        (
+            "away.toml",
+            scene_with(
+                "material = \"plastic\"\n",
+                "material = \"plastic\"\ntranslate = [0.0, 0.0, 50.0]\n",
+            ),
+            &["away.toml", "nothing is drawn", "warning"][..],
+        ),
+    ] {
+        std::fs::write(dir.join(name), scene).unwrap();
+        let png = format!("{name}.png");
+        let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .current_dir(&dir)
+            .args(["render", name, "-o", &png])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{name}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: no {n:?} in {err}");
+        }
+        assert!(
+            dir.join(&png).exists(),
+            "{name}: the image is still written"
+        );
+    }
 }

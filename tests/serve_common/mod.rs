@@ -85,6 +85,21 @@ pub fn cli_truth(dir: &Path, toml: &str, mesh: Option<(&str, &str)>, ppd: f64) -
     }
 }
 
+/// `v` without the mesh file's ids the CLI adds beside the internal ones (`KEY_in_file`, at
+/// any depth): the page is compared on the analyzers' own fields.
+pub fn own(v: &Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .filter(|(k, _)| !k.ends_with("_in_file"))
+                .map(|(k, v)| (k.clone(), own(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(own).collect()),
+        v => v.clone(),
+    }
+}
+
 /// Every field of the page's summary `page` equals the CLI report's, but `skip` (labels that
 /// name the input differently: a path for the CLI, the mesh's name for the page).
 pub fn assert_summary(group: &str, page: &Value, cli: &Value, skip: &[&str]) {
@@ -97,7 +112,11 @@ pub fn assert_summary(group: &str, page: &Value, cli: &Value, skip: &[&str]) {
         if skip.contains(&k.as_str()) || k == "worst_edge" {
             continue;
         }
-        assert_eq!(Some(v), cli.get(k), "{group}.{k}: the page against the CLI");
+        assert_eq!(
+            Some(own(v)),
+            cli.get(k).map(own),
+            "{group}.{k}: the page against the CLI"
+        );
         compared += 1;
     }
     assert!(compared >= 5, "{group}: only {compared} fields compared");
@@ -142,17 +161,6 @@ pub fn assert_page_equals_cli(measures: &Value, png: &[u8], truth: &Truth) {
             Some(b) if b["c0_abs_max"].as_f64() > e["c0_abs_max"].as_f64() => Some(b),
             _ => Some(e),
         });
-    // The CLI adds the mesh file's ids (`KEY_in_file`) beside the internal ones; the page's
-    // record is compared on the analyzer's own fields.
-    let own = |v: &Value| match v {
-        Value::Object(m) => Value::Object(
-            m.iter()
-                .filter(|(k, _)| !k.ends_with("_in_file"))
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect(),
-        ),
-        v => v.clone(),
-    };
     assert_eq!(
         own(&measures["mach_bands"]["worst_edge"]),
         own(worst.unwrap_or(&Value::Null)),
