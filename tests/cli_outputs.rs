@@ -407,13 +407,25 @@ fn cli_outputs_inputs_from_standard_input_and_a_fifo() {
 
 #[test]
 fn cli_outputs_a_character_device_input_is_refused_before_reading() {
-    let t = std::time::Instant::now();
     let o = shadelab(&["lint", "/dev/zero"]);
     let out = text(&o);
-    assert_ne!(o.status.code(), Some(0), "{out}");
+    let status = o.status.code();
+    assert_ne!(status, Some(0), "{out}");
     assert!(out.contains("is a device, not a file"), "{out}");
-    // Reading the 1 GiB limit of zeros takes seconds; refusing takes milliseconds.
-    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
+    // Before reading, not after: with the address space capped far below the 1 GiB input limit,
+    // a reader that took the zeros first would run out of memory instead of naming the device.
+    if have_prlimit() {
+        let o = Command::new("prlimit")
+            .arg(format!("--as={}", 256u64 << 20))
+            .arg(env!("CARGO_BIN_EXE_shadelab"))
+            .args(["lint", "/dev/zero"])
+            .output()
+            .unwrap();
+        let out = text(&o);
+        assert_eq!(o.status.code(), status, "{out}");
+        assert!(out.contains("is a device, not a file"), "{out}");
+        assert!(!out.contains("memory allocation of"), "{out}");
+    }
 }
 
 /// A folder of meshes: two clean ones in a subfolder, one with a T-junction, one broken.
