@@ -705,13 +705,13 @@ fn mesa_renders_pass_and_their_variations_are_diagnosed() {
             Flat,
             TRI,
             C::ProvokingVertex,
-            "flat colour from the last vertex (GL_FLAT)",
+            "flat colour from the provoking vertex (GL_FLAT)",
         ),
         (
             Flat,
             SCAN,
             C::ProvokingVertex,
-            "flat colour from the last vertex (GL_FLAT)",
+            "flat colour from the provoking vertex (GL_FLAT)",
         ),
         (
             Phong,

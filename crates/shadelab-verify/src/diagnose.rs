@@ -42,9 +42,9 @@ pub enum Variation {
     /// Pixel (x, y) sampled at (x, y) instead of its centre (x + ½, y + ½), or the reverse
     /// ([`PixelCentre`]).
     PixelCentres,
-    /// Flat colour from each triangle's last vertex (OpenGL's `GL_FLAT` provoking vertex)
-    /// instead of the polygon's centroid and facet normal ([`FlatMode::ProvokingVertex`]), or
-    /// the reverse (per polygon).
+    /// Flat colour from each triangle's last vertex, a polygon's first (OpenGL's `GL_FLAT`
+    /// provoking vertex) instead of the polygon's centroid and facet normal
+    /// ([`FlatMode::ProvokingVertex`]), or the reverse (per polygon).
     ProvokingVertex,
     /// Phong shading's interpolated normals used without renormalising, or the reverse
     /// ([`PhongNormals`]).
@@ -284,7 +284,7 @@ impl Variation {
             Variation::ProvokingVertex => match o.flat {
                 FlatMode::ProvokingVertex => "flat colour from the centroid",
                 FlatMode::Polygon | FlatMode::Triangle => {
-                    "flat colour from the last vertex (GL_FLAT)"
+                    "flat colour from the provoking vertex (GL_FLAT)"
                 }
             },
             Variation::UnnormalizedNormals => match o.phong_normals {
@@ -436,12 +436,13 @@ impl Variation {
             }
             (Variation::ProvokingVertex, "flat colour from the centroid") => {
                 "Your flat shading lights each polygon at its centroid with its facet normal; \
-                 the scene asks for GL_FLAT's colour of the last vertex."
+                 the scene asks for GL_FLAT's colour of the provoking vertex (a triangle's \
+                 last, a polygon's first)."
             }
             (Variation::ProvokingVertex, _) => {
-                "Your flat shading takes each triangle's colour from its last vertex, as \
-                 OpenGL's GL_FLAT does; the model lights a polygon once, at its centroid with its \
-                 facet normal."
+                "Your flat shading takes each triangle's colour from its last vertex (a \
+                 polygon's from its first), as OpenGL's GL_FLAT does; the model lights a polygon \
+                 once, at its centroid with its facet normal."
             }
             (Variation::RowOrder, _) => {
                 "Your image is upside down: it stores the bottom row first (as glReadPixels \
