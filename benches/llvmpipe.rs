@@ -1,7 +1,9 @@
 //! shadelab and Mesa llvmpipe side by side, in one run, on the benches' frame (benches/README.md,
 //! "Reproducing"): 1920×1080, a UV sphere covering ~80 % of the frame, per-pixel Phong with m
 //! point lights with attenuation and a linear depth cue (flat and Gouraud too), with the 64×32
-//! sphere (3 968 triangles) and with the 1024×512 sphere (1 046 528 triangles).
+//! sphere (3 968 triangles) and with the 1024×512 sphere (1 046 528 triangles); the Phong m = 1
+//! frames also with back faces culled by both renderers (`_cull`: `Cull::Back` against
+//! `GL_CULL_FACE`, the same image of the closed sphere).
 //!
 //! Each renderer is timed in the configuration a user would pick for the output asked: for a PNG,
 //! ours produces only the 8-bit image (`Outputs::PNG`) and llvmpipe draws into an RGBA8 target;
@@ -33,7 +35,9 @@ mod harness;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use shadelab_core::{NO_PRIM, Outputs, RenderOptions, RenderOutput, Renderer, Scene, Shading};
+use shadelab_core::{
+    Cull, NO_PRIM, Outputs, RenderOptions, RenderOutput, Renderer, Scene, Shading,
+};
 use std::hint::black_box;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -52,13 +56,16 @@ const VALUE_TOL: f32 = 1e-4;
 /// Largest relative difference of the covered pixel counts.
 const COVER_TOL: f64 = 1e-3;
 
-/// A compared frame: shading, lights m, sphere segments × rings.
+/// A compared frame: shading, lights m, sphere segments × rings, and whether both renderers
+/// cull back faces (`Cull::Back` and `GL_CULL_FACE`: the same image of the closed sphere, the
+/// configuration a user drawing a closed mesh would pick).
 #[derive(Clone, Copy)]
 struct Case {
     shading: Shading,
     lights: usize,
     seg: u32,
     rings: u32,
+    cull: bool,
 }
 
 const fn case(shading: Shading, lights: usize, seg: u32, rings: u32) -> Case {
@@ -67,16 +74,23 @@ const fn case(shading: Shading, lights: usize, seg: u32, rings: u32) -> Case {
         lights,
         seg,
         rings,
+        cull: false,
     }
 }
 
-const CASES: [Case; 6] = [
+const fn culled(c: Case) -> Case {
+    Case { cull: true, ..c }
+}
+
+const CASES: [Case; 8] = [
     case(Shading::Flat, 1, 64, 32),
     case(Shading::Gouraud, 1, 64, 32),
     case(Shading::Phong, 1, 64, 32),
     case(Shading::Phong, 4, 64, 32),
     case(Shading::Phong, 8, 64, 32),
     case(Shading::Phong, 1, 1024, 512),
+    culled(case(Shading::Phong, 1, 64, 32)),
+    culled(case(Shading::Phong, 1, 1024, 512)),
 ];
 
 /// The output a user asks for, and the matching llvmpipe target.
@@ -113,7 +127,8 @@ fn lp_threads(ours: usize) -> usize {
 
 fn scene(c: Case, threads: usize) -> (Scene, RenderOptions) {
     let (s, o) = perf_scene::scene(WIDTH, HEIGHT, c.seg, c.rings, c.lights, c.shading);
-    (s, RenderOptions { threads, ..o })
+    let cull = if c.cull { Cull::Back } else { Cull::None };
+    (s, RenderOptions { threads, cull, ..o })
 }
 
 fn case_name(c: Case) -> String {
@@ -122,11 +137,12 @@ fn case_name(c: Case) -> String {
         format!("{:?}", c.shading).to_lowercase(),
         c.lights
     );
-    if (c.seg, c.rings) == (64, 32) {
+    let base = if (c.seg, c.rings) == (64, 32) {
         base
     } else {
         format!("{base}_sphere{}x{}", c.seg, c.rings)
-    }
+    };
+    if c.cull { format!("{base}_cull") } else { base }
 }
 
 /// How the two images of one case compare.
@@ -265,14 +281,37 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
     for c in CASES {
         let (s, o) = scene(c, 2);
         let name = case_name(c);
-        let ours = Renderer::new()
-            .render(&s, &o)
+        // The draw list holds every triangle (GL culls for itself), in the order of the
+        // unculled primitive table; a culled render's pixels are mapped back to it.
+        let all = RenderOptions {
+            cull: Cull::None,
+            ..o
+        };
+        let every = Renderer::new()
+            .render(&s, &all)
             .expect("rendering the benchmark scene");
-        let tris = harness::world_triangles(&s, &ours.instances);
+        let tris = harness::world_triangles(&s, &every.instances);
         assert!(
-            harness::same_order(&tris, &ours.primitives),
+            harness::same_order(&tris, &every.primitives),
             "{name}: the draw list's triangles are not the core's primitive table"
         );
+        let mut ours = Renderer::new()
+            .render(&s, &o)
+            .expect("rendering the benchmark scene");
+        let index: std::collections::HashMap<_, u32> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (t.origin, i as u32))
+            .collect();
+        let to_tri: Vec<u32> = (ours.primitives.iter())
+            .map(|p| index[&(p.instance, p.face, p.corners)])
+            .collect();
+        for p in &mut ours.fb.prim {
+            if *p != NO_PRIM {
+                *p = to_tri[*p as usize];
+            }
+        }
+        drop(every);
         let list = harness::draw_list(&s, &o, &tris);
         let (list_path, out_path) = harness::write_list(&dir, &format!("llvmpipe_{name}"), &list);
         drop(list);
