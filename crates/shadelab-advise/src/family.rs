@@ -715,18 +715,7 @@ pub fn normal_plane(mesh: &Mesh, face: &[u32]) -> (DVec3, f64) {
         .iter()
         .map(|&i| mesh.normals[i as usize].as_dvec3())
         .collect();
-    let mut n = DVec3::ZERO;
-    for k in 0..p.len() {
-        let (a, b) = (p[k], p[(k + 1) % p.len()]);
-        n += DVec3::new(
-            (a.y - b.y) * (a.z + b.z),
-            (a.z - b.z) * (a.x + b.x),
-            (a.x - b.x) * (a.y + b.y),
-        );
-    }
-    let n = n.normalize_or_zero();
-    let d = p.iter().map(|q| q.dot(n)).sum::<f64>() / p.len() as f64;
-    if d < 0.0 { (-n, -d) } else { (n, d) }
+    crate::worst::outward_plane(&p).unwrap_or((DVec3::ZERO, 0.0))
 }
 
 /// Predict every criterion of `family`, then verify each around the count it needs and at the

@@ -60,26 +60,34 @@ pub fn nearest_face(mesh: &shadelab_core::Mesh) -> (usize, DVec3, f64) {
             .iter()
             .map(|&i| mesh.positions[i as usize].as_dvec3())
             .collect();
-        let mut n = DVec3::ZERO;
-        for k in 0..p.len() {
-            let (a, b) = (p[k], p[(k + 1) % p.len()]);
-            n += DVec3::new(
-                (a.y - b.y) * (a.z + b.z),
-                (a.z - b.z) * (a.x + b.x),
-                (a.x - b.x) * (a.y + b.y),
-            );
-        }
-        let n = n.normalize_or_zero();
-        if n == DVec3::ZERO {
+        let Some((n, d)) = outward_plane(&p) else {
             continue;
-        }
-        let d = p.iter().map(|q| q.dot(n)).sum::<f64>() / p.len() as f64;
-        let (n, d) = if d < 0.0 { (-n, -d) } else { (n, d) };
+        };
         if d < best.2 {
             best = (f, n, d);
         }
     }
     best
+}
+
+/// The plane through the points `p` (Newell's normal), turned to face away from the origin: its
+/// unit normal and the points' mean distance along it; `None` when the points span no area.
+pub fn outward_plane(p: &[DVec3]) -> Option<(DVec3, f64)> {
+    let mut n = DVec3::ZERO;
+    for k in 0..p.len() {
+        let (a, b) = (p[k], p[(k + 1) % p.len()]);
+        n += DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    let n = n.normalize_or_zero();
+    if n == DVec3::ZERO {
+        return None;
+    }
+    let d = p.iter().map(|q| q.dot(n)).sum::<f64>() / p.len() as f64;
+    Some(if d < 0.0 { (-n, -d) } else { (n, d) })
 }
 
 /// `k` view directions spread evenly over the sphere (the golden-angle spiral).
