@@ -298,19 +298,7 @@ fn set_up_llvmpipe() -> Result<Gl, String> {
         let mut ours = Renderer::new()
             .render(&s, &o)
             .expect("rendering the benchmark scene");
-        let index: std::collections::HashMap<_, u32> = tris
-            .iter()
-            .enumerate()
-            .map(|(i, t)| (t.origin, i as u32))
-            .collect();
-        let to_tri: Vec<u32> = (ours.primitives.iter())
-            .map(|p| index[&(p.instance, p.face, p.corners)])
-            .collect();
-        for p in &mut ours.fb.prim {
-            if *p != NO_PRIM {
-                *p = to_tri[*p as usize];
-            }
-        }
+        harness::prims_as_draw_list(&mut ours, &tris);
         drop(every);
         let list = harness::draw_list(&s, &o, &tris);
         let (list_path, out_path) = harness::write_list(&dir, &format!("llvmpipe_{name}"), &list);

@@ -414,7 +414,7 @@ const MIN_CULL_CHANGED_PX: usize = 100;
 #[test]
 fn reference_gl_culls_the_faces_the_core_culls() {
     use shadelab_core::glam::Vec3;
-    use shadelab_core::{Camera, Cull, Light, Lighting, Material, NO_PRIM, Projection, Scene};
+    use shadelab_core::{Camera, Cull, Light, Lighting, Material, Projection, Scene};
     let exe = match harness::build() {
         Ok(e) => e,
         Err(harness::Unavailable(why)) => return skip_or_fail(&why),
@@ -462,22 +462,7 @@ fn reference_gl_culls_the_faces_the_core_culls() {
                 harness::same_order(&tris, &uncut.primitives),
                 "{label}: draw list order"
             );
-            // Core primitive → draw-list triangle (the draw list holds every triangle).
-            let index: std::collections::HashMap<_, u32> = tris
-                .iter()
-                .enumerate()
-                .map(|(i, t)| (t.origin, i as u32))
-                .collect();
-            let to_tri: Vec<u32> = out
-                .primitives
-                .iter()
-                .map(|p| index[&(p.instance, p.face, p.corners)])
-                .collect();
-            for p in &mut out.fb.prim {
-                if *p != NO_PRIM {
-                    *p = to_tri[*p as usize];
-                }
-            }
+            harness::prims_as_draw_list(&mut out, &tris);
             let changed = out
                 .fb
                 .prim

@@ -216,6 +216,27 @@ pub fn same_order(tris: &[WorldTri], prims: &[Primitive]) -> bool {
             .all(|(t, p)| t.origin == (p.instance, p.face, p.corners) && !p.polygon)
 }
 
+/// Renumber the framebuffer's primitive ids of a render with culled faces (`out`, whose table
+/// lacks them) as the indices of `tris`, the draw list of every triangle, so that it compares
+/// with GL's `gl_PrimitiveID`.
+// Not every crate including the harness culls.
+#[allow(dead_code)]
+pub fn prims_as_draw_list(out: &mut shadelab_core::RenderOutput, tris: &[WorldTri]) {
+    let index: std::collections::HashMap<_, u32> = tris
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t.origin, i as u32))
+        .collect();
+    let to_tri: Vec<u32> = (out.primitives.iter())
+        .map(|p| index[&(p.instance, p.face, p.corners)])
+        .collect();
+    for p in &mut out.fb.prim {
+        if *p != shadelab_core::NO_PRIM {
+            *p = to_tri[*p as usize];
+        }
+    }
+}
+
 fn v3(s: &mut String, v: Vec3) {
     // `{:e}` prints the shortest decimal that round-trips to the same f32; strtof reads it back
     // exactly, so both renderers see bit-identical inputs.
