@@ -315,41 +315,55 @@ fn have_prlimit() -> bool {
 }
 
 #[test]
-fn cli_outputs_a_copy_of_the_frame_too_large_for_the_memory_limit_is_an_error() {
+fn cli_outputs_a_png_is_encoded_from_the_frame_as_it_goes_under_any_memory_limit() {
     if !have_prlimit() {
         return;
     }
-    let d = fresh("rlimit-copy");
-    let out = d.join("big.png");
-    // 10000 × 10000 pixels: 1.6 GB of frame buffers (colour and primitive ids) fit under the cap
-    // of 1700 MiB; the 300 MB 8-bit sRGB copy the PNG is encoded from does not (measured: the
-    // frame renders from about 1560 MiB on, the PNG is written from about 1880 MiB on; before
-    // the copy was fallible the process aborted here).
-    let o = Command::new("prlimit")
-        .arg(format!("--as={}", 1700u64 << 20))
-        .arg(env!("CARGO_BIN_EXE_shadelab"))
-        .args([
-            "render",
-            s(&scene()),
-            "--width",
-            "10000",
-            "--height",
-            "10000",
-        ])
-        .args(["--max-pixels", "400000000", "--srgb", "-o", s(&out)])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("cannot be allocated") && err.contains("big.png"),
-        "{err}"
-    );
-    assert!(
-        !err.contains("panicked") && !err.contains("memory allocation of"),
-        "{err}"
-    );
-    assert!(names(&d).is_empty(), "nothing written: {:?}", names(&d));
+    let d = fresh("rlimit-png");
+    // 5000 × 5000 pixels, sRGB-encoded: ~400 MB of frame buffers. The address-space caps step
+    // across the size where the frame fits (measured: refused up to 380 MiB, rendered from
+    // 420 MiB). Whatever the cap, the command either refuses with a message before writing or
+    // writes the whole PNG: the encoder quantises and compresses row by row, so once the frame is
+    // rendered nothing the size of the image is allocated (an 8-bit copy of the frame, 75 MB,
+    // made the command fail after rendering at 420 and 460 MiB, and the PNG encoder's own
+    // buffer of the compressed image could abort the process).
+    let (mut refused, mut written) = (0, 0);
+    for cap_mib in (300u64..=500).step_by(40) {
+        let out = d.join(format!("big-{cap_mib}.png"));
+        let o = Command::new("prlimit")
+            .arg(format!("--as={}", cap_mib << 20))
+            .arg(env!("CARGO_BIN_EXE_shadelab"))
+            .args(["render", s(&scene()), "--width", "5000", "--height", "5000"])
+            .args(["--max-pixels", "400000000", "--srgb", "-o", s(&out)])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !err.contains("panicked") && !err.contains("memory allocation of"),
+            "{cap_mib} MiB: {err}"
+        );
+        if o.status.success() {
+            let png = std::fs::read(&out).unwrap();
+            assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "a PNG file");
+            assert_eq!(
+                &png[16..24],
+                &[0, 0, 0x13, 0x88, 0, 0, 0x13, 0x88],
+                "5000 × 5000"
+            );
+            assert!(png.ends_with(b"IEND\xae\x42\x60\x82"), "complete");
+            written += 1;
+        } else {
+            // Refused before rendering: only the frame itself may not fit.
+            assert_eq!(o.status.code(), Some(2), "{cap_mib} MiB: {err}");
+            assert!(
+                err.contains("bytes of frame buffers, which cannot be allocated"),
+                "{cap_mib} MiB: {err}"
+            );
+            assert!(!out.exists(), "nothing written at {cap_mib} MiB");
+            refused += 1;
+        }
+    }
+    assert!(refused > 0 && written > 0, "the caps span the frame's size");
 }
 
 #[test]

@@ -38,63 +38,90 @@ pub fn to_u8(x: f32, enc: Encoding8) -> u8 {
     (x * 255.0 + 0.5) as u8
 }
 
-/// `len` bytes made by `fill` (called once per element), allocated fallibly: a frame whose buffers
-/// fit but whose converted copy does not is an error naming the size, not an abort.
-fn fallible_vec<T>(what: &str, len: usize, fill: impl Iterator<Item = T>) -> Result<Vec<T>> {
-    let mut v: Vec<T> = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| {
-        anyhow::anyhow!(
-            "the {what} ({} bytes) cannot be allocated (the process's memory limit, or the \
-             machine's); render a smaller image",
-            len.saturating_mul(std::mem::size_of::<T>())
-        )
-    })?;
-    v.extend(fill.take(len));
-    Ok(v)
+/// Rows of the chunk the PNG stream writer fills before it writes an `IDAT` chunk: large enough
+/// that a report's image is one or a few chunks, small enough to cost nothing beside a frame.
+const PNG_IDAT_BYTES: usize = 1 << 20;
+
+/// Encode an RGB8 PNG of `width` × `height` into `out`, asking `row(y, buf)` for each row's
+/// `3 · width` bytes in turn (row 0 at the top). Streamed: the encoder holds a row, its filtered
+/// copy, the deflate state and one `IDAT` chunk, never the whole image or its compressed form,
+/// so a frame that fits in memory is written whatever its size. Balanced deflate and adaptive
+/// row filters (the `image` crate's defaults).
+fn encode_png_rows<W: std::io::Write>(
+    out: W,
+    width: u32,
+    height: u32,
+    mut row: impl FnMut(usize, &mut [u8]),
+) -> Result<()> {
+    let mut encoder = png::Encoder::new(out, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header()?;
+    {
+        let mut stream = writer.stream_writer_with_size(PNG_IDAT_BYTES)?;
+        let mut buf = vec![0u8; width as usize * 3];
+        for y in 0..height as usize {
+            row(y, &mut buf);
+            std::io::Write::write_all(&mut stream, &buf)?;
+        }
+        stream.finish()?;
+    }
+    writer.finish()?;
+    Ok(())
 }
 
 /// Encode RGB8 pixels as PNG and write them atomically.
 pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    write_png_rows(path, width, height, |y, buf| {
+        let n = buf.len();
+        buf.copy_from_slice(&rgb[y * n..][..n]);
+    })
+}
+
+/// Write the PNG whose rows `row(y, buf)` fills (see [`encode_png_rows`]) atomically to `path`.
+fn write_png_rows(
+    path: &Path,
+    width: u32,
+    height: u32,
+    row: impl FnMut(usize, &mut [u8]),
+) -> Result<()> {
     write_atomic_with(path, |w| {
-        image::codecs::png::PngEncoder::new(w)
-            .write_image_checked(rgb, width, height)
+        encode_png_rows(w, width, height, row)
             .with_context(|| format!("encoding PNG {}", path.display()))
     })
 }
 
 /// The bytes [`write_png_rgb8`] writes for these pixels, in memory (the same encoder and
-/// settings; for `shadelab serve`).
+/// settings; for `shadelab serve`). The buffer grows fallibly: an image too large for memory is
+/// an error.
 pub fn encode_png_rgb8(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>> {
     let mut bytes = crate::output::FallibleBuffer::default();
-    image::codecs::png::PngEncoder::new(&mut bytes)
-        .write_image_checked(rgb, width, height)
-        .context("encoding PNG")?;
+    encode_png_rows(&mut bytes, width, height, |y, buf| {
+        let n = buf.len();
+        buf.copy_from_slice(&rgb[y * n..][..n]);
+    })
+    .context("encoding PNG")?;
     Ok(bytes.into_inner())
 }
 
-trait WriteChecked {
-    fn write_image_checked(self, rgb: &[u8], w: u32, h: u32) -> Result<()>;
-}
-
-impl<W: std::io::Write> WriteChecked for image::codecs::png::PngEncoder<W> {
-    fn write_image_checked(self, rgb: &[u8], w: u32, h: u32) -> Result<()> {
-        use image::ImageEncoder;
-        self.write_image(rgb, w, h, image::ExtendedColorType::Rgb8)?;
-        Ok(())
+/// `buf` (one row of RGB8) filled from `row.len()` pixels by `px`.
+fn fill_rgb8_row<T: Copy>(buf: &mut [u8], row: &[T], px: impl Fn(T) -> [u8; 3]) {
+    for (out, &p) in buf.chunks_exact_mut(3).zip(row) {
+        out.copy_from_slice(&px(p));
     }
 }
 
-/// Colour buffer as clamped 8-bit PNG.
+/// Colour buffer as clamped 8-bit PNG, quantised row by row as the encoder asks (no 8-bit copy
+/// of the frame is made).
 pub fn write_color_png(path: &Path, fb: &Framebuffer, enc: Encoding8) -> Result<()> {
-    let rgb = fallible_vec(
-        "8-bit copy of the image",
-        fb.color.len() * 3,
-        fb.color
-            .iter()
-            .flat_map(|c| c.to_array().map(|x| to_u8(x, enc))),
-    )
-    .with_context(|| format!("writing {}", path.display()))?;
-    write_png_rgb8(path, fb.width, fb.height, &rgb)
+    let w = fb.width as usize;
+    write_png_rows(path, fb.width, fb.height, |y, buf| {
+        fill_rgb8_row(buf, &fb.color[y * w..][..w], |c| {
+            c.to_array().map(|x| to_u8(x, enc))
+        })
+    })
 }
 
 /// Float RGBA scanline EXR of linear HDR values (alpha = coverage). Scanline, not tiled: common
@@ -155,13 +182,9 @@ pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
             if p == NO_PRIM { 0.0 } else { 1.0 },
         ]
     })?;
-    let rgb = fallible_vec(
-        "primitive id image",
-        fb.prim.len() * 3,
-        fb.prim.iter().flat_map(|&p| id_color(p)),
-    )?;
-    write_png_rgb8(&dir.join(AUX_FILES[1]), fb.width, fb.height, &rgb)?;
-    drop(rgb);
+    write_png_rows(&dir.join(AUX_FILES[1]), fb.width, fb.height, |y, buf| {
+        fill_rgb8_row(buf, &fb.prim[y * w..][..w], id_color)
+    })?;
     let dmax = fb
         .depth
         .iter()
@@ -170,19 +193,16 @@ pub fn write_aux(dir: &Path, fb: &Framebuffer) -> Result<()> {
         .fold(0.0f32, f32::max);
     let dmin = fb.depth.iter().copied().fold(1.0f32, f32::min);
     let span = (dmax - dmin).max(1e-12);
-    let grey = fallible_vec(
-        "depth image",
-        fb.depth.len() * 3,
-        fb.depth.iter().flat_map(|&d| {
+    write_png_rows(&dir.join(AUX_FILES[2]), fb.width, fb.height, |y, buf| {
+        fill_rgb8_row(buf, &fb.depth[y * w..][..w], |d| {
             let v = if d >= 1.0 {
                 0
             } else {
                 to_u8(1.0 - (d - dmin) / span * 0.9, Encoding8::Linear)
             };
             [v, v, v]
-        }),
-    )?;
-    write_png_rgb8(&dir.join(AUX_FILES[2]), fb.width, fb.height, &grey)
+        })
+    })
 }
 
 /// A stable pseudo-random colour for a primitive id (black for none).
