@@ -13,7 +13,7 @@
 mod serve_common;
 
 use serde_json::{Value, json};
-use serve_common::{cli_truth, scratch, unbase64};
+use serve_common::{cli_truth, scratch, unbase64, worst_edge};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -316,6 +316,17 @@ fn the_explorer_in_chromium_shows_the_cli_values_for_its_exported_scene() {
         png.len(),
         truth.png.len()
     );
+    // The worst edge, named as the exported mesh file numbers its records.
+    let shown = cdp.eval("document.getElementById('m-mach_bands-worst_edge').textContent");
+    let (_, mb) = truth.reports.iter().find(|r| r.0 == "mach_bands").unwrap();
+    let worst = worst_edge(mb.as_ref().unwrap()).expect("a Mach-band edge");
+    let want: Vec<String> = worst["vertices_in_file"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| format!("v{}", r["v"]))
+        .collect();
+    assert_eq!(shown, json!(want.join(" – ")), "the worst edge's records");
     let cells = cells.as_object().expect("the measures table");
     let mut compared = 0;
     for (key, cli) in &truth.reports {

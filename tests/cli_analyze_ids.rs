@@ -460,3 +460,118 @@ fn cli_ids_a_generator_numbers_its_own_records_from_one() {
         serde_json::json!({"face": t["face"].as_u64().unwrap() + 1})
     );
 }
+
+/// The text summary of `args` (no JSON).
+fn summary(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// Every `vN` and `fN` the JSON's `_in_file` ids name.
+fn json_names(json: &Value) -> std::collections::HashSet<String> {
+    let mut out = Vec::new();
+    mapped(json, &mut out);
+    let mut names = std::collections::HashSet::new();
+    fn walk(v: &Value, names: &mut std::collections::HashSet<String>) {
+        match v {
+            Value::Array(a) => a.iter().for_each(|x| walk(x, names)),
+            Value::Object(o) => {
+                for (k, n) in [("v", "v"), ("face", "f")] {
+                    if let Some(n2) = o.get(k).and_then(Value::as_u64) {
+                        names.insert(format!("{n}{n2}"));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    for (_, _, m) in out {
+        walk(m, &mut names);
+    }
+    names
+}
+
+/// The `vN` / `fN` words of a text (record names as the summaries print them).
+fn text_names(text: &str) -> Vec<String> {
+    text.split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| {
+            w.len() > 1
+                && (w.starts_with('v') || w.starts_with('f'))
+                && w[1..].bytes().all(|b| b.is_ascii_digit())
+        })
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn cli_ids_text_summaries_name_the_records_the_json_names() {
+    let d = fresh("text");
+    let (sphere, _) = write_scrambled(&d, "uv-sphere-32x16.obj");
+    let (patch, _) = write_scrambled(&d, "t-junction-patch.obj");
+    let cases: Vec<Vec<&str>> = vec![
+        [&["analyze", "highlights", &sphere][..], &SMALL].concat(),
+        [&["analyze", "mach-bands", &sphere][..], &SMALL].concat(),
+        [
+            &["analyze", "attribution", &sphere, "--reference", "same"][..],
+            &SMALL,
+        ]
+        .concat(),
+        [
+            &["analyze", "rotation", &sphere, "--angles", "3"][..],
+            &SMALL,
+        ]
+        .concat(),
+        vec!["analyze", "shared-vertices", &patch],
+    ];
+    for args in &cases {
+        let text = summary(args);
+        let json = shadelab(args);
+        let (said, named) = (text_names(&text), json_names(&json));
+        assert!(!said.is_empty(), "{args:?} names no record:\n{text}");
+        for n in &said {
+            assert!(
+                named.contains(n),
+                "{args:?}: the text's {n} is not in the JSON:\n{text}"
+            );
+        }
+    }
+    // The first highlight triangle is the JSON's first, corner by corner.
+    let args = [&["analyze", "highlights", &sphere][..], &SMALL].concat();
+    let t = &shadelab(&args)["triangles"][0];
+    let names: Vec<String> = t["corners_in_file"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| format!("v{}", c["v"]))
+        .collect();
+    let want = format!(
+        "triangle {} (f{})",
+        names.join(" "),
+        t["face_in_file"]["face"]
+    );
+    assert!(summary(&args).contains(&want), "{want}");
+    // mesh-info's T-junction list names the patch's records, in text and JSON.
+    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["mesh-info", &patch, "--json", "-"])
+        .output()
+        .unwrap();
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = &j["t_junction_list"][0];
+    let name = |v: &Value| format!("v{}", v["v"]);
+    let want = format!(
+        "T-vertex {} on edge {}–{}",
+        name(&t["vertex_in_file"]),
+        name(&t["edge_in_file"][0]),
+        name(&t["edge_in_file"][1])
+    );
+    assert!(summary(&["mesh-info", &patch]).contains(&want), "{want}");
+    let _ = std::fs::remove_dir_all(&d);
+}

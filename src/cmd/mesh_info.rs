@@ -6,6 +6,7 @@ use super::batch::{self, Shard};
 use super::io::{ERROR, JsonOut, SUCCESS};
 use anyhow::{Context, Result};
 use serde_json::json;
+use shadelab_mesh::ids::FileIds;
 use shadelab_mesh::obj::{NormalsSource, load_obj};
 use shadelab_mesh::topology::{TopologyOptions, topology};
 use std::fmt::Write as _;
@@ -113,12 +114,25 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         NormalsSource::ComputedAreaWeighted => "computed (area-weighted)",
     };
     let listed = &r.t_junctions[..r.t_junctions.len().min(MAX_LISTED_T_JUNCTIONS)];
+    let ids = FileIds::of_obj(&loaded);
+    let in_file = |v: u32| {
+        ids.vertex(v).map_or(
+            serde_json::Value::Null,
+            |x| json!({"v": x.v, "line": x.line}),
+        )
+    };
+    let name = |v: u32| {
+        ids.vertex(v)
+            .map_or(format!("#{v}"), |x| format!("v{}", x.v))
+    };
     let tj: Vec<_> = listed
         .iter()
         .map(|t| {
             json!({
                 "vertex": t.vertex,
+                "vertex_in_file": in_file(t.vertex),
                 "edge": [t.edge.0, t.edge.1],
+                "edge_in_file": [in_file(t.edge.0), in_file(t.edge.1)],
                 "t": t.t,
                 "position": t.position.to_array(),
             })
@@ -139,7 +153,7 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         "t_junctions": r.t_junctions.len(),
         "t_junction_list": tj,
         "t_junction_list_truncated": listed.len() < r.t_junctions.len(),
-        "t_junction_indices": "0-based vertex indices of the loaded mesh: index k − 1 is the file's v record k (copies of a record that carries several normals come after the last record)",
+        "t_junction_indices": "vertex and edge: 0-based indices of the loaded mesh; vertex_in_file and edge_in_file: the file's 1-based v records and their lines",
         "bounds": { "min": lo.to_array(), "max": hi.to_array() },
         "normals": normals,
         "weld_rel_tol": a.weld_tol,
@@ -163,17 +177,12 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
     w!("  T-junctions         {}", r.t_junctions.len());
     w!("  bounds              {lo} .. {hi}");
     w!("  normals             {normals}");
-    if !listed.is_empty() {
-        w!(
-            "  (vertex indices: 0-based; index k − 1 is v record k, copies of a record with several normals come last)"
-        );
-    }
     for t in listed {
         w!(
-            "    T-vertex {} on edge ({}, {}) at t = {} {}",
-            t.vertex,
-            t.edge.0,
-            t.edge.1,
+            "    T-vertex {} on edge {}–{} at t = {} {}",
+            name(t.vertex),
+            name(t.edge.0),
+            name(t.edge.1),
             t.t,
             t.position
         );

@@ -85,14 +85,34 @@ pub fn cli_truth(dir: &Path, toml: &str, mesh: Option<(&str, &str)>, ppd: f64) -
     }
 }
 
-/// `v` without the mesh file's ids the CLI adds beside the internal ones (`KEY_in_file`, at
-/// any depth): the page is compared on the analyzers' own fields.
+/// `v` as the page and the CLI can both give it: each input-file id (`KEY_in_file`, at any
+/// depth) reduced to its record number (`v`, `face`). The CLI reads the exported scene, so its
+/// ids also name where that scene's mesh file was saved and the file's lines, which the page
+/// (numbering a generator's mesh as its OBJ does) cannot know.
 pub fn own(v: &Value) -> Value {
+    fn numbers(v: &Value) -> Value {
+        match v {
+            Value::Object(m) => Value::Object(
+                m.iter()
+                    .filter(|(k, _)| *k == "v" || *k == "face")
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect(),
+            ),
+            Value::Array(a) => Value::Array(a.iter().map(numbers).collect()),
+            v => v.clone(),
+        }
+    }
     match v {
         Value::Object(m) => Value::Object(
             m.iter()
-                .filter(|(k, _)| !k.ends_with("_in_file"))
-                .map(|(k, v)| (k.clone(), own(v)))
+                .map(|(k, v)| {
+                    let v = if k.ends_with("_in_file") {
+                        numbers(v)
+                    } else {
+                        own(v)
+                    };
+                    (k.clone(), v)
+                })
                 .collect(),
         ),
         Value::Array(a) => Value::Array(a.iter().map(own).collect()),
@@ -120,6 +140,20 @@ pub fn assert_summary(group: &str, page: &Value, cli: &Value, skip: &[&str]) {
         compared += 1;
     }
     assert!(compared >= 5, "{group}: only {compared} fields compared");
+}
+
+/// The edge of largest |C0| in the CLI's Mach-band report (the last of equal maxima, as
+/// `Iterator::max_by` picks): the page's worst edge.
+pub fn worst_edge(mb: &Value) -> Option<&Value> {
+    mb["edges"]
+        .as_array()
+        .expect("edges")
+        .iter()
+        .filter(|e| e["c0_abs_max"].is_number())
+        .fold(None::<&Value>, |best, e| match best {
+            Some(b) if b["c0_abs_max"].as_f64() > e["c0_abs_max"].as_f64() => Some(b),
+            _ => Some(e),
+        })
 }
 
 /// The page's answer (`measures` of `/api/view`, the PNG's bytes) against the CLI's.
@@ -151,21 +185,19 @@ pub fn assert_page_equals_cli(measures: &Value, png: &[u8], truth: &Truth) {
     let Some((_, Ok(mb))) = truth.reports.iter().find(|r| r.0 == "mach_bands") else {
         return;
     };
-    // The edge of largest |C0| (the last of equal maxima, as `Iterator::max_by` picks).
-    let worst = mb["edges"]
-        .as_array()
-        .expect("edges")
-        .iter()
-        .filter(|e| e["c0_abs_max"].is_number())
-        .fold(None::<&Value>, |best, e| match best {
-            Some(b) if b["c0_abs_max"].as_f64() > e["c0_abs_max"].as_f64() => Some(b),
-            _ => Some(e),
-        });
+    let worst = worst_edge(mb);
     assert_eq!(
         own(&measures["mach_bands"]["worst_edge"]),
         own(worst.unwrap_or(&Value::Null)),
         "the worst edge"
     );
+    if worst.is_some() {
+        let named = &measures["mach_bands"]["worst_edge"]["vertices_in_file"][0];
+        assert!(
+            named["v"].is_u64(),
+            "the worst edge names the file's records: {named}"
+        );
+    }
     let profile = &measures["profile"];
     if profile["line"] == mb["profile"]["line"] && profile["axis"] == mb["profile"]["axis"] {
         for k in ["actual", "perceived", "edges"] {

@@ -256,6 +256,17 @@ pub const SHARED_VERTICES: &[Rule] = &[
 /// `analyze silhouette`: no mesh ids (outline samples and sweep members only).
 pub const SILHOUETTE: &[Rule] = &[];
 
+/// Which mesh a text summary's id belongs to (see [`Origins::vertex_name`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum At {
+    /// The mesh drawn by this instance of the render.
+    Instance(u32),
+    /// This scene mesh.
+    Mesh(usize),
+    /// The first instance's (an analysis of one mesh).
+    First,
+}
+
 /// Where one mesh of the analysed scene came from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshOrigin {
@@ -268,6 +279,18 @@ pub enum MeshOrigin {
     },
     /// Built by a generator (or a fixture): numbered as its OBJ output is.
     Generated,
+}
+
+/// Where a scene file's meshes come from: each its file (the scene's `mesh` key joined to the
+/// scene's folder) and records.
+pub fn scene_mesh_origins(sources: &[shadelab_scene::MeshSource]) -> Vec<MeshOrigin> {
+    sources
+        .iter()
+        .map(|src| MeshOrigin::File {
+            path: src.path.display().to_string(),
+            ids: src.file_ids.clone(),
+        })
+        .collect()
 }
 
 /// The meshes and instances of an analysed scene, for [`annotate`].
@@ -305,6 +328,51 @@ impl Origins {
             meshes: vec![mesh],
             instances: vec![0],
             name_meshes: name_mesh,
+        }
+    }
+
+    /// How a text summary names vertex `v` of the mesh `at` locates: `v26`, the file's 1-based
+    /// `v` record (or the generator's own 1-based numbering), what the file's `f` records write;
+    /// `PATH:v26` for a scene's mesh file; `#v` (the internal index) for a vertex with no record
+    /// (one an analysis added). The JSON has both, as `KEY` and `KEY_in_file`.
+    pub fn vertex_name(&self, at: At, v: u32) -> String {
+        self.name(at, Id::Vertex, v)
+    }
+
+    /// How a text summary names face `f` of the mesh `at` locates: `f12`, the file's 1-based `f`
+    /// record (the generator's numbering for its meshes), as [`Origins::vertex_name`] does.
+    pub fn face_name(&self, at: At, f: u32) -> String {
+        self.name(at, Id::Face, f)
+    }
+
+    /// An edge's two vertices named as [`Origins::vertex_name`] does, joined by an en dash.
+    pub fn edge_name(&self, at: At, ends: [u32; 2]) -> String {
+        format!(
+            "{}–{}",
+            self.vertex_name(at, ends[0]),
+            self.vertex_name(at, ends[1])
+        )
+    }
+
+    fn name(&self, at: At, id: Id, n: u32) -> String {
+        let mesh = match at {
+            At::Instance(i) => self.mesh_of_instance(i),
+            At::Mesh(m) => Some(m),
+            At::First => self.instances.first().copied(),
+        };
+        let (letter, number) = match (mesh.and_then(|m| self.meshes.get(m)), id) {
+            (Some(MeshOrigin::File { ids, .. }), Id::Face) => ("f", ids.face(n).map(|f| f.face)),
+            (Some(MeshOrigin::File { ids, .. }), _) => ("v", ids.vertex(n).map(|v| v.v)),
+            (Some(MeshOrigin::Generated), Id::Face) => ("f", Some(n + 1)),
+            (Some(MeshOrigin::Generated), _) => ("v", Some(n + 1)),
+            (None, _) => ("", None),
+        };
+        let Some(number) = number else {
+            return format!("#{n}");
+        };
+        match (self.name_meshes, mesh.and_then(|m| self.meshes.get(m))) {
+            (true, Some(MeshOrigin::File { path, .. })) => format!("{path}:{letter}{number}"),
+            _ => format!("{letter}{number}"),
         }
     }
 
@@ -495,6 +563,24 @@ mod tests {
             v["comparison"]["prediction"]["nearest_vertex_in_file"],
             serde_json::json!({"v": 7})
         );
+    }
+
+    #[test]
+    fn text_names_are_the_records_of_the_file() {
+        let o = origins(false);
+        assert_eq!(o.vertex_name(At::First, 0), "v2");
+        assert_eq!(o.edge_name(At::Instance(0), [1, 3]), "v3–v5");
+        assert_eq!(o.face_name(At::Mesh(0), 0), "f1");
+        assert_eq!(
+            o.vertex_name(At::First, 40),
+            "#40",
+            "no record: the internal index"
+        );
+        assert_eq!(o.vertex_name(At::Instance(7), 1), "#1", "no such instance");
+        assert_eq!(origins(true).face_name(At::First, 0), "q.obj:f1");
+        let g = Origins::single(MeshOrigin::Generated, false);
+        assert_eq!(g.vertex_name(At::First, 6), "v7");
+        assert_eq!(g.face_name(At::First, 4), "f5");
     }
 
     #[test]

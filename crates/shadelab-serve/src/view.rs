@@ -14,6 +14,8 @@ use shadelab_core::{
     RenderOutput, Renderer, Scene, Shading, Transform,
 };
 use shadelab_mesh::generate::{self, AnalyticSurface};
+use shadelab_mesh::ids::FileIds;
+use shadelab_report::file_ids::{self, MeshOrigin, Origins, Rule};
 use shadelab_scene::input::{ViewSpec, bounding_sphere, frame_camera};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -38,6 +40,8 @@ pub enum Entry {
         path: PathBuf,
         /// The mesh as read.
         mesh: Mesh,
+        /// Where its vertices and faces are in the file.
+        ids: Box<FileIds>,
     },
     /// A scene file, shown with its own camera, lights and materials; the page's shading,
     /// interpolation, polygon mode and size apply.
@@ -100,6 +104,7 @@ impl Catalog {
                     Entry::Mesh {
                         name,
                         path,
+                        ids: Box::new(FileIds::of_obj(&loaded)),
                         mesh: loaded.mesh,
                     }
                 }
@@ -152,6 +157,9 @@ pub struct View {
     pub surface: Option<AnalyticSurface>,
     /// The exported scene file and the mesh it names, when the view is of a mesh.
     pub export: Option<Export>,
+    /// Where the scene's meshes come from: the measures name vertices and faces as those files
+    /// (or the generator's OBJ) number them, beside the internal ids, as the CLI's JSON does.
+    pub origins: Origins,
 }
 
 /// A scene file reproducing a view, with the mesh it names.
@@ -202,7 +210,7 @@ pub fn shading_name(s: Shading) -> &'static str {
 impl View {
     /// The view `s` asks for; a mesh that cannot be built or framed is a [`BadRequest`].
     pub fn build(catalog: &Catalog, s: &Settings) -> Result<Self, BadRequest> {
-        let (name, mesh, surface, mesh_file, obj) = match &s.mesh {
+        let (name, mesh, surface, mesh_file, obj, origin) = match &s.mesh {
             MeshChoice::Generator(g) => {
                 let g = catalog.generator(g)?;
                 (
@@ -211,6 +219,7 @@ impl View {
                     g.2,
                     format!("{}.obj", g.0),
                     Some(g.3.clone()),
+                    MeshOrigin::Generated,
                 )
             }
             MeshChoice::File(k) => match catalog.entries.get(*k) {
@@ -228,20 +237,36 @@ impl View {
                     options.shading = s.shading;
                     options.interpolation = s.interpolation;
                     options.polygon_mode = s.polygons;
+                    let origins = Origins::new(
+                        file_ids::scene_mesh_origins(&loaded.mesh_sources),
+                        &scene,
+                        options.max_instances,
+                        true,
+                    );
                     return Ok(Self {
                         name: name.clone(),
                         scene,
                         options,
                         surface: None,
                         export: None,
+                        origins,
                     });
                 }
-                Some(Entry::Mesh { name, path, mesh }) => (
+                Some(Entry::Mesh {
+                    name,
+                    path,
+                    mesh,
+                    ids,
+                }) => (
                     name.clone(),
                     mesh.clone(),
                     None,
                     path.display().to_string(),
                     None,
+                    MeshOrigin::File {
+                        path: path.display().to_string(),
+                        ids: FileIds::clone(ids),
+                    },
                 ),
             },
         };
@@ -296,6 +321,7 @@ impl View {
                 mesh_file,
                 obj,
             }),
+            origins: Origins::single(origin, false),
         })
     }
 }
@@ -722,7 +748,32 @@ pub fn measures(
     );
     check(cancel)?;
     m.insert("silhouette".into(), silhouette_of(view, Some(frame)));
+    add_file_ids(&mut m, &view.origins);
     Ok(Value::Object(m))
+}
+
+/// The Mach-band summary's id keys: its worst edge's, as the report's edges have them.
+const MACH_BANDS_SUMMARY: &[Rule] = &[Rule {
+    at: "worst_edge",
+    ..file_ids::MACH_BANDS[0]
+}];
+
+/// Beside every internal vertex and face id the measures keep, the input file's
+/// (`KEY_in_file`), by the rules the CLI's `--json` follows for the same reports.
+fn add_file_ids(m: &mut Map<String, Value>, origins: &Origins) {
+    for (key, rules) in [
+        ("mach_bands", MACH_BANDS_SUMMARY),
+        ("highlights", file_ids::HIGHLIGHTS),
+        ("perspective", file_ids::PERSPECTIVE),
+        ("shared_vertices", file_ids::SHARED_VERTICES),
+    ] {
+        let Some(v) = m.get_mut(key) else { continue };
+        if let Ok(mapped) = file_ids::with_file_ids(&*v, rules, origins)
+            && let Ok(back) = serde_json::to_value(&mapped)
+        {
+            *v = back;
+        }
+    }
 }
 
 /// A rotation sweep as it runs: frames done out of the total, whether it has ended, and the flag

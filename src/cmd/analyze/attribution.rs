@@ -10,7 +10,7 @@ use analyze_attribution::{Config, Input as AtInput, Report, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_core::Scene;
-use shadelab_report::file_ids;
+use shadelab_report::file_ids::{self, At};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::heatmap_png;
 use shadelab_scene::input::{Input, load_input};
@@ -165,7 +165,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         },
         &cfg,
     )?;
-    print_summary(&name, &report)?;
+    print_summary(&name, &report, &origins)?;
     a.common
         .write_json(&report, file_ids::ATTRIBUTION, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
@@ -174,7 +174,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(name: &str, r: &Report) -> Result<()> {
+fn print_summary(name: &str, r: &Report, ids: &file_ids::Origins) -> Result<()> {
     outln!(
         "attribution {name}: {}×{} px, FLIP at {} ppd against Phong of the {}",
         r.width,
@@ -186,8 +186,8 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
         outln!("  {}", s.sentence(&r.config));
         for e in s.edges.iter().take(r.config.top.min(LISTED)) {
             outln!(
-                "    edge {:?}: {:.1} ({:.1} %, {} px)",
-                e.vertices,
+                "    edge {}: {:.1} ({:.1} %, {} px)",
+                ids.edge_name(At::Instance(e.instance), e.vertices),
                 e.error,
                 100.0 * e.share,
                 e.pixels
@@ -196,7 +196,7 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
         if let Some(v) = s.vertices.first() {
             outln!(
                 "    top vertex {}: {:.1} ({:.1} %, {} px)",
-                v.vertices[0],
+                ids.vertex_name(At::Instance(v.instance), v.vertices[0]),
                 v.error,
                 100.0 * v.share,
                 v.pixels

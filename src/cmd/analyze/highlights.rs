@@ -9,7 +9,7 @@ use crate::cmd::choice::{ComponentArg, PlacementArg};
 use analyze_highlights::{Component, Config, Input as HlInput, Placement, Report, Sweep, analyze};
 use anyhow::{Result, bail};
 use glam::Vec3;
-use shadelab_report::file_ids;
+use shadelab_report::file_ids::{self, At};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 
@@ -123,7 +123,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         guard_inputs(j, &[Path::new(&a.common.input)], false)?;
     }
     let report = analyze(&HlInput { scene, options }, &cfg)?;
-    print_summary(&name, &report)?;
+    print_summary(&name, &report, &origins)?;
     a.common
         .write_json(&report, file_ids::HIGHLIGHTS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
@@ -135,7 +135,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
 /// Triangles listed in the text summary (most missed first; JSON has them all).
 const TRIANGLES_LISTED: usize = 3;
 
-fn print_summary(name: &str, r: &Report) -> Result<()> {
+fn print_summary(name: &str, r: &Report, ids: &file_ids::Origins) -> Result<()> {
     let c = &r.comparison;
     outln!(
         "highlights {name}: Gouraud against Phong, {:?} component, {}×{} px",
@@ -185,10 +185,12 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     for t in r.triangles.iter().take(TRIANGLES_LISTED) {
         let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.4}"));
         outln!(
-            "    triangle {:?} (face {}): missed {:.4}, predicted {} (Phong max {:.4} / {}, \
+            "    triangle {} ({}): missed {:.4}, predicted {} (Phong max {:.4} / {}, \
              Gouraud max {:.4} / {})",
-            t.corners,
-            t.face,
+            t.corners
+                .map(|c| ids.vertex_name(At::Instance(t.instance), c))
+                .join(" "),
+            ids.face_name(At::Instance(t.instance), t.face),
             t.missed,
             opt(t.predicted_missed),
             t.phong_max,

@@ -9,7 +9,7 @@ use analyze_mach_bands::{Axis, Config, Inhibition, Input as MbInput, Report, Sig
 use anyhow::{Result, bail};
 use glam::Vec3;
 use shadelab_core::Shading;
-use shadelab_report::file_ids;
+use shadelab_report::file_ids::{self, At};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 use shadelab_scene::input::ViewSpec;
@@ -149,7 +149,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         guard_inputs(j, &[input_path], false)?;
     }
     let report = analyze(&MbInput { scene, options }, &cfg)?;
-    print_summary(&name, &report)?;
+    print_summary(&name, &report, &origins)?;
     a.common
         .write_json(&report, file_ids::MACH_BANDS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
@@ -161,7 +161,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
 /// Edges listed in the text summary (largest |C1| first); JSON has them all.
 const EDGES_LISTED: usize = 5;
 
-fn print_summary(name: &str, r: &Report) -> Result<()> {
+fn print_summary(name: &str, r: &Report, ids: &file_ids::Origins) -> Result<()> {
     outln!(
         "mach-bands {name}: {} shading, {}×{} px, {:?} signal",
         r.shading,
@@ -210,9 +210,9 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     worst.sort_by(|a, b| b.c1_abs_max.total_cmp(&a.c1_abs_max));
     for e in worst.iter().take(EDGES_LISTED) {
         outln!(
-            "    edge {:?}: C1 measured {:.6}/px predicted {}/px (worst difference {}), C0 \
+            "    edge {}: C1 measured {:.6}/px predicted {}/px (worst difference {}), C0 \
              measured {:.6} predicted {}",
-            e.vertices,
+            ids.edge_name(At::Instance(e.instance), e.vertices),
             e.c1_mean,
             opt(e.predicted_c1_mean),
             opt(e.c1_diff_max),

@@ -14,7 +14,7 @@ pub mod silhouette;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use shadelab_core::{RenderOptions, Scene};
-use shadelab_report::file_ids::{MeshOrigin, Origins, Rule, with_file_ids};
+use shadelab_report::file_ids::{self, MeshOrigin, Origins, Rule, with_file_ids};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -178,16 +178,7 @@ impl Common {
 pub fn mesh_origins(input: &Input) -> (Vec<MeshOrigin>, bool) {
     match input {
         Input::Mesh(m) => (vec![mesh_origin(m)], false),
-        Input::Scene(s) => (
-            s.mesh_sources
-                .iter()
-                .map(|src| MeshOrigin::File {
-                    path: src.path.display().to_string(),
-                    ids: src.file_ids.clone(),
-                })
-                .collect(),
-            true,
-        ),
+        Input::Scene(s) => (file_ids::scene_mesh_origins(&s.mesh_sources), true),
     }
 }
 

@@ -14,7 +14,7 @@ use glam::Vec3;
 use shadelab_core::{Mesh, RenderOptions, Scene, Shading, render};
 use shadelab_mesh::normals::{self, DEFAULT_WELD_REL_TOL, Weighting};
 use shadelab_mesh::triangulate::{Triangulation, triangulate};
-use shadelab_report::file_ids::{self, MeshOrigin, Origins};
+use shadelab_report::file_ids::{self, At, MeshOrigin, Origins};
 use shadelab_report::images::{Encoding8, to_u8, write_png_rgb8};
 use shadelab_report::output::{guard_inputs, write_atomic};
 use shadelab_report::plots::{Histogram, bar_chart, histogram};
@@ -209,7 +209,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     }
     // Standard error when the JSON goes to standard output.
-    out!("{}", summary(&report, a.list));
+    out!("{}", summary(&report, a.list, &origins));
     a.common.write_json(&report, file_ids::NORMALS, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         plots(dir, &report)?;
@@ -242,7 +242,7 @@ fn deg(x: f64) -> f64 {
 }
 
 /// The human summary (stdout).
-fn summary(r: &Report, list: usize) -> String {
+fn summary(r: &Report, list: usize, ids: &Origins) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -262,14 +262,14 @@ fn summary(r: &Report, list: usize) -> String {
     if r.flagged_vertices > 0 && list > 0 {
         let _ = writeln!(
             t,
-            "      index   position                          F°       G°   score°"
+            "     vertex   position                          F°       G°   score°"
         );
         for f in r.flagged.iter().take(list) {
             let p = f.position;
             let _ = writeln!(
                 t,
-                "    {:7}   ({:9.4}, {:9.4}, {:9.4})   {:6.2}   {:6.2}   {:6.2}",
-                f.index,
+                "    {:>7}   ({:9.4}, {:9.4}, {:9.4})   {:6.2}   {:6.2}   {:6.2}",
+                ids.vertex_name(At::First, f.index),
                 p[0],
                 p[1],
                 p[2],

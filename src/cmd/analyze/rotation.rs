@@ -7,7 +7,7 @@ use crate::cmd::choice::QuantityArg;
 use analyze_rotation::{Config, Input as RInput, Quantity, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use shadelab_report::file_ids;
+use shadelab_report::file_ids::{self, At};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
 
@@ -81,7 +81,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         quantity,
     };
     let report = analyze_rotation::analyze(&input, &config).context("rotation analysis")?;
-    print_summary(&report)?;
+    print_summary(&report, &origins)?;
     a.common.write_json(&report, file_ids::ROTATION, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
         let n = plots(dir, &report)?;
@@ -90,7 +90,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(r: &Report) -> Result<()> {
+fn print_summary(r: &Report, ids: &file_ids::Origins) -> Result<()> {
     outln!(
         "rotation dependence of {} ({}×{}, {}), {} frames over {:.0}°",
         r.input,
@@ -130,7 +130,7 @@ fn print_summary(r: &Report) -> Result<()> {
             p.object[0],
             p.object[1],
             p.object[2],
-            p.face,
+            ids.face_name(At::First, p.face as u32),
             vals.join(" "),
             if s.len() > 8 { " …" } else { "" }
         );

@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use shadelab_core::Shading;
 use shadelab_mesh::obj::obj_to_string;
 use shadelab_mesh::repair::split_t_junctions;
-use shadelab_report::file_ids;
+use shadelab_report::file_ids::{self, At};
 use shadelab_report::output::{guard_inputs, write_atomic};
 use shadelab_report::plots::{LineChart, Mark, Series, heatmap_png, line_chart};
 use shadelab_scene::input::ViewSpec;
@@ -110,11 +110,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let fix_mesh = a.fix.as_ref().map(|_| scene.meshes[0].clone());
     let report = analyze(&SvInput { scene, options }, &cfg)?;
-    print_summary(&name, &report)?;
+    print_summary(&name, &report, &origins)?;
     a.common
         .write_json(&report, file_ids::SHARED_VERTICES, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
-        plots(dir, &report)?;
+        plots(dir, &report, &origins)?;
     }
     if let (Some(out), Some(mesh)) = (&a.fix, fix_mesh) {
         let r = split_t_junctions(&mesh, &cfg.topology());
@@ -136,7 +136,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn print_summary(name: &str, r: &Report) -> Result<()> {
+fn print_summary(name: &str, r: &Report, ids: &file_ids::Origins) -> Result<()> {
     let model = match r.jump_model {
         JumpModel::Gouraud => "Gouraud colour",
         JumpModel::Phong => "Phong (normal interpolation)",
@@ -155,13 +155,13 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
         outln!("  unattributed px    {}", r.unattributed_pixels);
     }
     if !r.vertices.is_empty() {
-        outln!("  vertex  face  edge         t        jump        normal°   cracks  doubles");
+        outln!("  vertex  face    edge           t        jump        normal°   cracks  doubles");
         for v in r.vertices.iter().take(MAX_PRINTED) {
             outln!(
-                "  {:<6}  {:<4}  {:<11}  {:<7.4}  {:>+10.6}  {:>8.4}  {:>6}  {:>7}",
-                v.vertex,
-                v.face,
-                format!("{}–{}", v.edge[0], v.edge[1]),
+                "  {:<6}  {:<6}  {:<13}  {:<7.4}  {:>+10.6}  {:>8.4}  {:>6}  {:>7}",
+                ids.vertex_name(At::Mesh(v.mesh), v.vertex),
+                ids.face_name(At::Mesh(v.mesh), v.face),
+                ids.edge_name(At::Mesh(v.mesh), v.edge),
                 v.t,
                 v.jump,
                 v.normal_jump_deg,
@@ -183,7 +183,7 @@ fn print_summary(name: &str, r: &Report) -> Result<()> {
     Ok(())
 }
 
-fn plots(dir: &Path, r: &Report) -> Result<()> {
+fn plots(dir: &Path, r: &Report, ids: &file_ids::Origins) -> Result<()> {
     let mut written = Vec::new();
     for (k, e) in r.edges.iter().take(MAX_PLOTTED_EDGES).enumerate() {
         let px = e.screen_length_px.unwrap_or(1.0);
@@ -200,10 +200,15 @@ fn plots(dir: &Path, r: &Report) -> Result<()> {
             .collect();
         let chart = LineChart {
             title: format!(
-                "T-edge {}–{} of face {} (instance {})",
-                e.edge[0], e.edge[1], e.face, e.instance
+                "T-edge {} of face {} (instance {})",
+                ids.edge_name(At::Mesh(e.mesh), e.edge),
+                ids.face_name(At::Mesh(e.mesh), e.face),
+                e.instance
             ),
-            x_label: format!("distance from vertex {} ({unit})", e.edge[0]),
+            x_label: format!(
+                "distance from vertex {} ({unit})",
+                ids.vertex_name(At::Mesh(e.mesh), e.edge[0])
+            ),
             y_label: "jump (luminance)".into(),
             series: vec![
                 Series::new("closed form: T side − large face", profile, Mark::Line),
