@@ -122,9 +122,28 @@ fn print_summary(r: &Report, ids: &file_ids::Origins) -> Result<()> {
         "  split disagreement (V0V2 vs V1V3): {:.5}",
         r.split_disagreement
     );
-    for (i, p) in r.points.iter().take(4).enumerate() {
+    // Points seen in some frame first: one off its face in every frame tells nothing.
+    let seen = |p: &&analyze_rotation::PointReport| p.tracks[0].values.iter().any(|v| !v.is_nan());
+    let listed = r
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| seen(p))
+        .chain(r.points.iter().enumerate().filter(|(_, p)| !seen(p)));
+    for (i, p) in listed.take(4) {
         let s = &p.tracks[0].values;
-        let vals: Vec<String> = s.iter().take(8).map(|v| format!("{v:.3}")).collect();
+        // A frame where the point is off its face on screen (hidden or edge-on) has no value.
+        let vals: Vec<String> = s
+            .iter()
+            .take(8)
+            .map(|v| {
+                if v.is_nan() {
+                    "–".to_string()
+                } else {
+                    format!("{v:.3}")
+                }
+            })
+            .collect();
         outln!(
             "  point {i} ({:.3}, {:.3}, {:.3}) face {}: scanline values {}{}",
             p.object[0],
