@@ -5,29 +5,16 @@
 
 use shadelab_core::glam::Vec3;
 use shadelab_core::{
-    Camera, Cull, Light, Lighting, Material, NO_PRIM, PolygonMode, Projection, RenderOptions,
-    RenderOutput, Scene, Shading, render,
+    Cull, NO_PRIM, PolygonMode, RenderOptions, RenderOutput, Scene, Shading, render,
 };
 use shadelab_mesh::generate::generate;
 
-/// A perspective view from outside, lit by a point light and the ambient term.
+#[path = "support/outside_view.rs"]
+mod outside_view;
+
+/// A perspective view of generator `mesh` from outside, lit by a point light and the ambient term.
 fn scene(mesh: &str, eye: Vec3) -> Scene {
-    let cam = Camera::new(
-        eye,
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective { fovy: 0.8 },
-        0.1,
-        50.0,
-    )
-    .expect("camera");
-    let lighting = Lighting {
-        ambient: Vec3::splat(0.1),
-        lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
-        ..Default::default()
-    };
-    let mesh = generate(mesh).expect("generator").mesh;
-    Scene::single(mesh, Material::PLASTIC, cam, lighting, 96, 72)
+    outside_view::outside_view(generate(mesh).expect("generator").mesh, eye)
 }
 
 fn draw(s: &Scene, shading: Shading, polygons: PolygonMode, cull: Cull) -> RenderOutput {

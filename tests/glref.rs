@@ -12,6 +12,8 @@
 mod compare;
 #[path = "glref/harness.rs"]
 mod harness;
+#[path = "support/outside_view.rs"]
+mod outside_view;
 #[path = "glref/scenes.rs"]
 mod scenes;
 
@@ -413,8 +415,8 @@ const MIN_CULL_CHANGED_PX: usize = 100;
 /// so its pixels are mapped back to the draw list's triangles before comparing.
 #[test]
 fn reference_gl_culls_the_faces_the_core_culls() {
+    use shadelab_core::Cull;
     use shadelab_core::glam::Vec3;
-    use shadelab_core::{Camera, Cull, Light, Lighting, Material, Projection, Scene};
     let exe = match harness::build() {
         Ok(e) => e,
         Err(harness::Unavailable(why)) => return skip_or_fail(&why),
@@ -423,22 +425,11 @@ fn reference_gl_culls_the_faces_the_core_culls() {
     let mesh = shadelab_mesh::generate::generate("cylinder-12")
         .expect("generator")
         .mesh;
-    let cam = Camera::new(
-        Vec3::new(0.5, 4.0, 2.0),
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective { fovy: 0.8 },
-        0.1,
-        50.0,
-    )
-    .expect("camera");
-    let lighting = Lighting {
-        ambient: Vec3::splat(0.1),
-        lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
-        ..Default::default()
-    };
-    let scene = Scene::single(mesh, Material::PLASTIC, cam, lighting, 96, 72);
-    let clip_from_world = scene.camera.clip_from_view(96.0 / 72.0) * scene.camera.view_from_world();
+    let scene = outside_view::outside_view(mesh, Vec3::new(0.5, 4.0, 2.0));
+    let clip_from_world = scene
+        .camera
+        .clip_from_view(scene.width as f32 / scene.height as f32)
+        * scene.camera.view_from_world();
     let mut failures = Vec::new();
     for cull in [Cull::Back, Cull::Front] {
         for shading in [Shading::Gouraud, Shading::Phong] {
@@ -477,11 +468,12 @@ fn reference_gl_culls_the_faces_the_core_culls() {
             }
             let list = harness::draw_list(&scene, &opts, &tris);
             let file = format!("cull_{cull:?}_{shading:?}");
-            let gl = match harness::run(&exe, dir, &file, &list, 96, 72) {
+            let gl = match harness::run(&exe, dir, &file, &list, scene.width, scene.height) {
                 Ok(g) => g,
                 Err(harness::Unavailable(why)) => return skip_or_fail(&why),
             };
-            let screen = compare::screen_triangles(&tris, clip_from_world, 96, 72);
+            let screen =
+                compare::screen_triangles(&tris, clip_from_world, scene.width, scene.height);
             let excluded = vec![false; tris.len()];
             let f = compare::compare(
                 &label,
