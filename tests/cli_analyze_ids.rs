@@ -152,11 +152,10 @@ fn records(path: &Path) -> Records {
     Records { v, f }
 }
 
-fn shadelab(args: &[&str]) -> Value {
+/// The standard output of `shadelab ARGS`, which must succeed.
+fn stdout_of(args: &[&str]) -> Vec<u8> {
     let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .arg("-q")
         .args(args)
-        .args(["--json", "-"])
         .output()
         .unwrap();
     assert!(
@@ -164,7 +163,13 @@ fn shadelab(args: &[&str]) -> Value {
         "{args:?}: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    serde_json::from_slice(&o.stdout).unwrap()
+    o.stdout
+}
+
+/// The JSON of `shadelab -q ARGS --json -`.
+fn shadelab(args: &[&str]) -> Value {
+    let all = [&["-q"][..], args, &["--json", "-"]].concat();
+    serde_json::from_slice(&stdout_of(&all)).unwrap()
 }
 
 /// A mapped vertex: its record, after checking that `line` is that record's line.
@@ -463,16 +468,7 @@ fn cli_ids_a_generator_numbers_its_own_records_from_one() {
 
 /// The text summary of `args` (no JSON).
 fn summary(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
+    String::from_utf8(stdout_of(args)).unwrap()
 }
 
 /// Every `vN` and `fN` the JSON's `_in_file` ids name.
@@ -559,11 +555,8 @@ fn cli_ids_text_summaries_name_the_records_the_json_names() {
     );
     assert!(summary(&args).contains(&want), "{want}");
     // mesh-info's T-junction list names the patch's records, in text and JSON.
-    let o = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(["mesh-info", &patch, "--json", "-"])
-        .output()
-        .unwrap();
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let j: Value =
+        serde_json::from_slice(&stdout_of(&["mesh-info", &patch, "--json", "-"])).unwrap();
     let t = &j["t_junction_list"][0];
     let name = |v: &Value| format!("v{}", v["v"]);
     let want = format!(
