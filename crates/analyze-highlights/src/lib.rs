@@ -32,8 +32,8 @@ use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::vertex::{self, vertex_normals};
 use shadelab_core::{
-    ClampVertexColors, LightKind, NO_PRIM, RenderError, RenderOptions, RenderOutput, Scene,
-    Shading, render,
+    ClampVertexColors, LightKind, NO_PRIM, Outputs, RenderError, RenderOptions, RenderOutput,
+    Renderer, Scene, Shading,
 };
 use std::borrow::Cow;
 use std::collections::HashSet;
@@ -375,8 +375,11 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         clamp_vertex_colors: ClampVertexColors::Unclamped,
         ..*opts
     };
-    let phong = render(&s, &opts.with_shading(Shading::Phong))?;
-    let gouraud = render(&s, &opts.with_shading(Shading::Gouraud))?;
+    // Read for their colours and primitive ids only (the same bits as a render of every buffer).
+    let render =
+        |shading| Renderer::with_outputs(Outputs::EXR).render(&s, &opts.with_shading(shading));
+    let phong = render(Shading::Phong)?;
+    let gouraud = render(Shading::Gouraud)?;
     let mut warnings = Vec::new();
     let fb = &phong.fb;
     let (w, h) = (fb.width as usize, fb.height as usize);

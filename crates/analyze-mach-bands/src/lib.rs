@@ -598,7 +598,11 @@ pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Resu
     let band_at_edges: Vec<f32> = if filled == signal {
         band.clone()
     } else {
-        let p = perceive_2d(&filled, w, h, &cfg.inhibition, cfg.ppd);
+        // Read only at covered pixels (the sides of crossings), so blurred only within their
+        // bounding box: the same values there, NaN beyond.
+        let surface = perception::bounding_window(w, h, |i| fb.prim[i] != NO_PRIM)
+            .unwrap_or(perception::Window::EMPTY);
+        let p = perception::perceive_2d_within(&filled, w, h, &cfg.inhibition, cfg.ppd, surface);
         p.iter().zip(&filled).map(|(p, s)| p - s).collect()
     };
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
@@ -782,7 +786,7 @@ pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Resu
                 });
             // Bands: perceived − actual within the window on each of the edge's two faces, the
             // Mach-signed extreme of each side (perception::SideBands).
-            let mut sides: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+            let mut sides: [Vec<f64>; 2] = [Vec::with_capacity(window), Vec::with_capacity(window)];
             for (side, (start, step, face)) in
                 [(i as isize, -1isize, qa.face), (i as isize + 1, 1, qb.face)]
                     .into_iter()

@@ -133,6 +133,11 @@ pub fn perceive_1d(luminance: &[f64], model: &Inhibition, ppd: f64) -> Vec<f64> 
 /// Perceived brightness of a `width × height` luminance image (row 0 first). Separable: the
 /// model's kernel is a sum of two separable Gaussians, so each is applied along rows, then
 /// columns, and the two results combined.
+///
+/// Where the image is one value `v` (the value of its first pixel) beyond the kernel's reach of
+/// every other value, each blur is the same sum of `v`s at every pixel, so it is computed once
+/// and copied: the result is bit for bit the blur of every pixel (the background around a mesh
+/// costs nothing).
 pub fn perceive_2d(
     luminance: &[f32],
     width: usize,
@@ -140,60 +145,233 @@ pub fn perceive_2d(
     model: &Inhibition,
     ppd: f64,
 ) -> Vec<f32> {
+    let varying = luminance
+        .first()
+        .and_then(|v| bounding_window(width, height, |i| luminance[i].to_bits() != v.to_bits()));
     let (sc, ss) = model.sigmas_px(ppd);
-    let blur = |sigma: f64| separable_blur(luminance, width, height, &gaussian(sigma));
-    let c = blur(sc);
-    let s = blur(ss);
+    let blur = |sigma: f64| {
+        let g = gaussian(sigma);
+        let r = g.len() / 2;
+        let v = luminance.first().map_or(0.0, |&v| v as f64);
+        let outside = constant_blur(v, &g);
+        let win = varying.map_or(Window::EMPTY, |b| b.grown(r, width, height));
+        blur_window(luminance, width, height, &g, win, outside)
+    };
+    combine(&blur(sc), &blur(ss), model)
+}
+
+/// [`perceive_2d`] at the pixels of `win` only (bit for bit the same values there); NaN
+/// elsewhere. For a caller that reads the perceived image only inside a window (the surface's
+/// bounding box), so the blurs skip what lies beyond it.
+pub fn perceive_2d_within(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    model: &Inhibition,
+    ppd: f64,
+    win: Window,
+) -> Vec<f32> {
+    let (sc, ss) = model.sigmas_px(ppd);
+    let blur = |sigma: f64| blur_window(luminance, width, height, &gaussian(sigma), win, f64::NAN);
+    combine(&blur(sc), &blur(ss), model)
+}
+
+/// `(1 + s) · centre − s · surround`, per pixel.
+fn combine(c: &[f64], s: &[f64], model: &Inhibition) -> Vec<f32> {
     c.iter()
-        .zip(&s)
+        .zip(s)
         .map(|(c, s)| ((1.0 + model.strength) * c - model.strength * s) as f32)
         .collect()
 }
 
+/// A rectangle of pixels, columns `x0..x1` of rows `y0..y1` (ends exclusive).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    /// First column.
+    pub x0: usize,
+    /// One past the last column.
+    pub x1: usize,
+    /// First row.
+    pub y0: usize,
+    /// One past the last row.
+    pub y1: usize,
+}
+
+impl Window {
+    /// No pixel.
+    pub const EMPTY: Self = Self {
+        x0: 0,
+        x1: 0,
+        y0: 0,
+        y1: 0,
+    };
+
+    /// Whether the window holds no pixel.
+    pub fn is_empty(&self) -> bool {
+        self.x0 >= self.x1 || self.y0 >= self.y1
+    }
+
+    /// The window grown by `r` pixels on every side, within a `width × height` image.
+    pub fn grown(&self, r: usize, width: usize, height: usize) -> Self {
+        Self {
+            x0: self.x0.saturating_sub(r),
+            x1: (self.x1 + r).min(width),
+            y0: self.y0.saturating_sub(r),
+            y1: (self.y1 + r).min(height),
+        }
+    }
+}
+
+/// The smallest window holding every pixel `i` (row-major in a `width × height` image) for
+/// which `pick(i)` holds; `None` when there is none.
+pub fn bounding_window(
+    width: usize,
+    height: usize,
+    pick: impl Fn(usize) -> bool,
+) -> Option<Window> {
+    let mut win: Option<Window> = None;
+    for y in 0..height {
+        let row = y * width;
+        let Some(first) = (0..width).find(|&x| pick(row + x)) else {
+            continue;
+        };
+        let last = (first..width)
+            .rev()
+            .find(|&x| pick(row + x))
+            .unwrap_or(first);
+        let w = win.get_or_insert(Window {
+            x0: first,
+            x1: last + 1,
+            y0: y,
+            y1: y + 1,
+        });
+        w.x0 = w.x0.min(first);
+        w.x1 = w.x1.max(last + 1);
+        w.y1 = y + 1;
+    }
+    win
+}
+
+/// The separable blur by `g` of an image that is `v` everywhere: the row pass's sum of the taps
+/// times `v` (j ascending, from 0), then the column pass's sum of the taps times that.
+fn constant_blur(v: f64, g: &[f64]) -> f64 {
+    let row = g.iter().fold(0.0, |acc, w| acc + w * v);
+    g.iter().fold(0.0, |acc, w| acc + w * row)
+}
+
+/// Outputs computed together by the blur passes, each sum kept in a register across the taps.
+const BLOCK: usize = 8;
+
+/// `out[i] = Σ_j g[j] · line[at + i + j]` (j ascending, from 0.0) for every `i` of `out`: a
+/// block of [`BLOCK`] outputs at a time.
+#[inline]
+fn taps_along(line: &[f64], at: usize, g: &[f64], out: &mut [f64]) {
+    let mut chunks = out.chunks_exact_mut(BLOCK);
+    let mut i = at;
+    for chunk in &mut chunks {
+        let mut a = [0.0f64; BLOCK];
+        for (j, &w) in g.iter().enumerate() {
+            let src: &[f64; BLOCK] = line[i + j..i + j + BLOCK].try_into().expect("a block");
+            for k in 0..BLOCK {
+                a[k] += w * src[k];
+            }
+        }
+        chunk.copy_from_slice(&a);
+        i += BLOCK;
+    }
+    for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
+        let mut a = 0.0f64;
+        for (j, &w) in g.iter().enumerate() {
+            a += w * line[i + k + j];
+        }
+        *o = a;
+    }
+}
+
 /// `luminance` blurred by the separable kernel `g` along rows, then along columns (ends
-/// clamped as in `convolve`).
-fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> Vec<f64> {
-    // The row pass: each row is copied into a line padded by the kernel's radius on both sides
-    // with its end values (the clamped reads of `convolve`), then every tap j (ascending) is
-    // added to all of the row's outputs at once. Each output is the same products summed in the
-    // same order as `convolve` takes them, so the values are bit for bit those of a pixel-by-pixel
-    // pass; the additions of one tap across the row are independent, so they run in vector lanes
-    // instead of waiting on one another.
-    if width == 0 || height == 0 {
-        return Vec::new();
+/// clamped as in `convolve`), at the pixels of `win`; `outside` everywhere else.
+///
+/// Every output is the sum `convolve` forms, tap by tap in the same order (j ascending, from
+/// 0.0), so the values are bit for bit those of a pixel-by-pixel pass; only the order in which
+/// independent sums advance differs. The row pass copies each row into a line padded by the
+/// kernel's radius with its end values (the clamped reads of `convolve`), for the rows the
+/// window's column sums read (`win` grown by the radius, clamped) and its columns only; the
+/// column pass sums those rows for each output row. Both keep [`BLOCK`] neighbouring sums in
+/// registers across the taps instead of reading and writing them at every tap.
+fn blur_window(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    g: &[f64],
+    win: Window,
+    outside: f64,
+) -> Vec<f64> {
+    let mut out = vec![outside; width * height];
+    let win = Window {
+        x1: win.x1.min(width),
+        y1: win.y1.min(height),
+        ..win
+    };
+    if win.is_empty() {
+        return out;
     }
     let r = g.len() / 2;
-    let mut rows = vec![0.0f64; width * height];
+    let ww = win.x1 - win.x0;
+    let (ry0, ry1) = (win.y0.saturating_sub(r), (win.y1 + r).min(height));
+    let mut rows = vec![0.0f64; ww * (ry1 - ry0)];
     let mut line = vec![0.0f64; width + 2 * r];
-    for y in 0..height {
-        let base = y * width;
-        let src = &luminance[base..base + width];
+    for y in ry0..ry1 {
+        let src = &luminance[y * width..(y + 1) * width];
         for (i, d) in line.iter_mut().enumerate() {
             *d = src[i.saturating_sub(r).min(width - 1)] as f64;
         }
-        let acc = &mut rows[base..base + width];
-        for (j, w) in g.iter().enumerate() {
-            for (a, v) in acc.iter_mut().zip(&line[j..j + width]) {
-                *a += w * v;
-            }
-        }
+        let acc = &mut rows[(y - ry0) * ww..(y - ry0 + 1) * ww];
+        taps_along(&line, win.x0, g, acc);
     }
-    // The column pass runs over whole rows: output row y accumulates the kernel's taps in
-    // the order `convolve` takes them (j ascending, ends clamped), so every value is the
-    // same sum in the same order as a column-by-column pass, read without a row stride.
-    let mut out = vec![0.0f64; width * height];
     let r = r as i64;
-    for y in 0..height {
-        let acc = &mut out[y * width..(y + 1) * width];
-        for (j, w) in g.iter().enumerate() {
-            let s = (y as i64 + j as i64 - r).clamp(0, height as i64 - 1) as usize;
-            let src = &rows[s * width..(s + 1) * width];
-            for (a, v) in acc.iter_mut().zip(src) {
-                *a += w * v;
-            }
+    let mut col = vec![0.0f64; ww];
+    // Tap j of output row y reads the row-pass row `at[j]` (clamped), as (weight, offset).
+    let mut taps: Vec<(f64, usize)> = vec![(0.0, 0); g.len()];
+    for y in win.y0..win.y1 {
+        for (j, (t, &w)) in taps.iter_mut().zip(g).enumerate() {
+            let s = (y as i64 + j as i64 - r).clamp(0, height as i64 - 1) as usize - ry0;
+            *t = (w, s * ww);
         }
+        let mut chunks = col.chunks_exact_mut(BLOCK);
+        let mut x = 0;
+        for chunk in &mut chunks {
+            let mut a = [0.0f64; BLOCK];
+            for &(w, at) in &taps {
+                let src: &[f64; BLOCK] = rows[at + x..at + x + BLOCK].try_into().expect("a block");
+                for k in 0..BLOCK {
+                    a[k] += w * src[k];
+                }
+            }
+            chunk.copy_from_slice(&a);
+            x += BLOCK;
+        }
+        for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
+            let mut a = 0.0f64;
+            for &(w, at) in &taps {
+                a += w * rows[at + x + k];
+            }
+            *o = a;
+        }
+        out[y * width + win.x0..y * width + win.x1].copy_from_slice(&col);
     }
     out
+}
+
+/// `luminance` blurred by `g` at every pixel (see [`blur_window`]).
+#[cfg(test)]
+fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> Vec<f64> {
+    let all = Window {
+        x0: 0,
+        x1: width,
+        y0: 0,
+        y1: height,
+    };
+    blur_window(luminance, width, height, g, all, f64::NAN)
 }
 
 /// `values` with every pixel where `known` is false replaced by the value of the nearest known
@@ -376,6 +554,85 @@ mod tests {
                     .map(|v| v.to_bits())
                     .collect();
                 assert_eq!(got, want, "{w}×{h}, sigma {sigma}");
+            }
+        }
+    }
+
+    /// The perceived image as the model defines it, pixel by pixel: each Gaussian along every
+    /// row, then every column, with `convolve`.
+    fn perceive_by_pixels(
+        lum: &[f32],
+        w: usize,
+        h: usize,
+        model: &Inhibition,
+        ppd: f64,
+    ) -> Vec<f32> {
+        let blur = |sigma: f64| -> Vec<f64> {
+            let g = gaussian(sigma);
+            let mut rows = vec![0.0f64; w * h];
+            for y in 0..h {
+                convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
+            }
+            let mut out = vec![0.0f64; w * h];
+            for x in 0..w {
+                convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
+            }
+            out
+        };
+        let (sc, ss) = model.sigmas_px(ppd);
+        combine(&blur(sc), &blur(ss), model)
+    }
+
+    /// `perceive_2d` (which computes the blurs only near the pixels that differ from the
+    /// first, and copies one sum elsewhere) and `perceive_2d_within` (inside its window) give
+    /// the bits of the pixel-by-pixel perception: on a disc on a uniform background far from
+    /// the border, one touching the border, one filling the image, a uniform image, and an
+    /// image smaller than the surround's reach.
+    #[test]
+    fn the_perception_skips_the_uniform_background_with_the_same_bits() {
+        let model = Inhibition::DEFAULT;
+        let ppd = 60.0;
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        for (w, h, cx, cy, rad, bg) in [
+            (160, 120, 80.0, 60.0, 20.0, 0.0f32),
+            (160, 120, 150.0, 10.0, 30.0, 0.25),
+            (60, 50, 30.0, 25.0, 100.0, 0.1),
+            (40, 30, 0.0, 0.0, -1.0, 0.6),
+            (9, 7, 4.0, 3.0, 2.0, 0.0),
+        ] {
+            let lum: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    let (x, y) = ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                    let d = ((x - cx).powi(2) + (y - cy).powi(2)).sqrt();
+                    if d < rad {
+                        0.3 + 0.004 * x - 0.002 * y
+                    } else {
+                        bg
+                    }
+                })
+                .collect();
+            let want = perceive_by_pixels(&lum, w, h, &model, ppd);
+            assert_eq!(
+                bits(&perceive_2d(&lum, w, h, &model, ppd)),
+                bits(&want),
+                "{w}×{h}"
+            );
+            let win = Window {
+                x0: w / 4,
+                x1: w - w / 5,
+                y0: h / 3,
+                y1: h - 1,
+            };
+            let within = perceive_2d_within(&lum, w, h, &model, ppd, win);
+            for y in 0..h {
+                for x in 0..w {
+                    let i = y * w + x;
+                    if (win.x0..win.x1).contains(&x) && (win.y0..win.y1).contains(&y) {
+                        assert_eq!(within[i].to_bits(), want[i].to_bits(), "({x}, {y})");
+                    } else {
+                        assert!(within[i].is_nan(), "({x}, {y})");
+                    }
+                }
             }
         }
     }

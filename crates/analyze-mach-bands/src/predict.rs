@@ -17,6 +17,7 @@ use shadelab_core::vertex::VertexStage;
 use shadelab_core::{Interpolation, Primitive, RenderOptions, Scene, Shading};
 
 use crate::Signal;
+use std::cell::OnceCell;
 
 /// Step of the central difference, pixels. Phong's shading runs in f32 (relative rounding
 /// ~6e-8), so a difference over ±h carries ~6e-8 / h of rounding: at h = 1/4 px that is ~2.5e-7
@@ -49,6 +50,8 @@ pub struct Predictor<'a> {
     primitives: &'a [Primitive],
     stages: Vec<VertexStage<'a>>,
     clip: DMat4,
+    /// Each primitive's corners, made at its first use (a primitive borders many crossings).
+    corners: Vec<OnceCell<Option<[Corner; 3]>>>,
 }
 
 impl<'a> Predictor<'a> {
@@ -74,10 +77,16 @@ impl<'a> Predictor<'a> {
             primitives,
             stages,
             clip,
+            corners: (0..primitives.len()).map(|_| OnceCell::new()).collect(),
         }
     }
 
+    /// Primitive `prim`'s corners ([`Self::make_corners`], once).
     fn corners(&self, prim: u32) -> Option<[Corner; 3]> {
+        *self.corners[prim as usize].get_or_init(|| self.make_corners(prim))
+    }
+
+    fn make_corners(&self, prim: u32) -> Option<[Corner; 3]> {
         let q = &self.primitives[prim as usize];
         if q.polygon {
             return None;

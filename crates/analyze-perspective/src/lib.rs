@@ -24,8 +24,8 @@ use shadelab_core::buffers::luminance;
 use shadelab_core::raster::{self, Viewport};
 use shadelab_core::vertex::{self, vertex_normals};
 use shadelab_core::{
-    Interpolation, NO_PRIM, Projection, RenderError, RenderOptions, RenderOutput, Scene, Shading,
-    render,
+    Interpolation, NO_PRIM, Outputs, Projection, RenderError, RenderOptions, RenderOutput,
+    Renderer, Scene, Shading,
 };
 use thiserror::Error;
 
@@ -197,11 +197,14 @@ pub struct Report {
     pub maps: Maps,
 }
 
+/// A render of `scene` with `shading` and `interpolation` filling `outputs` (each buffer it
+/// fills has the bits of a render of every buffer).
 fn render_with(
     scene: &Scene,
     opts: &RenderOptions,
     shading: Shading,
     interpolation: Interpolation,
+    outputs: Outputs,
     what: &'static str,
 ) -> Result<RenderOutput, Error> {
     let opts = RenderOptions {
@@ -209,7 +212,9 @@ fn render_with(
         interpolation,
         ..*opts
     };
-    render(scene, &opts).map_err(|source| Error::Render { what, source })
+    Renderer::with_outputs(outputs)
+        .render(scene, &opts)
+        .map_err(|source| Error::Render { what, source })
 }
 
 /// Give every mesh without scalars the eye depth of its vertices (under its first instance),
@@ -273,11 +278,14 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         warnings.push(inside.warning());
     }
 
+    // The Gouraud renders give the attribute (the scalar buffer) and the Gouraud colours; the
+    // Phong renders are read for their colours and primitive ids only.
     let gp = render_with(
         &scene,
         opts,
         Shading::Gouraud,
         Interpolation::Perspective,
+        Outputs::ALL,
         "Gouraud, perspective-correct",
     )?;
     let ga = render_with(
@@ -285,6 +293,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         opts,
         Shading::Gouraud,
         Interpolation::Affine,
+        Outputs::ALL,
         "Gouraud, affine",
     )?;
     let pp = render_with(
@@ -292,6 +301,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         opts,
         Shading::Phong,
         Interpolation::Perspective,
+        Outputs::EXR,
         "Phong, perspective-correct",
     )?;
     let pa = render_with(
@@ -299,6 +309,7 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
         opts,
         Shading::Phong,
         Interpolation::Affine,
+        Outputs::EXR,
         "Phong, affine",
     )?;
     let n_pix = gp.fb.prim.len();
