@@ -526,6 +526,14 @@ pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     analyze_rendered(input, cfg, &out)
 }
 
+/// [`analyze`] with the band map on `rows` and the profile's line only (see
+/// [`analyze_rendered_rows`]).
+pub fn analyze_rows(input: &Input, cfg: &Config, rows: &[u32]) -> Result<Report, Error> {
+    check_input(input, cfg)?;
+    let out = render(&input.scene, &render_options(&input.options))?;
+    analyze_rendered_rows(input, cfg, &out, rows)
+}
+
 fn check_input(input: &Input, cfg: &Config) -> Result<(), Error> {
     cfg.validate()?;
     if cfg.signal == Signal::Luminance && input.scene.lighting.lights.is_empty() {
@@ -539,6 +547,31 @@ fn check_input(input: &Input, cfg: &Config) -> Result<(), Error> {
 /// ids, scalars) and the primitive and instance tables: what [`analyze`] does after its render,
 /// for a caller that has rendered that frame already (the explorer, which shows it).
 pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Result<Report, Error> {
+    analyze_frame(input, cfg, out, None)
+}
+
+/// [`analyze_rendered`] for a caller that reads the band map ([`Maps::band`]) only along some
+/// image rows: the map is computed on `rows` and on the profile's line, and NaN elsewhere;
+/// every other field is the same bits as [`analyze_rendered`]'s (the perception is the same sum
+/// at every pixel it computes, `perception::perceive_2d_within`). The explorer, which draws the
+/// profile of the row the user picks, asks for that row.
+pub fn analyze_rendered_rows(
+    input: &Input,
+    cfg: &Config,
+    out: &RenderOutput,
+    rows: &[u32],
+) -> Result<Report, Error> {
+    analyze_frame(input, cfg, out, Some(rows))
+}
+
+/// [`analyze_rendered`], with the band map on `band_rows` and the profile's line only when
+/// given.
+fn analyze_frame(
+    input: &Input,
+    cfg: &Config,
+    out: &RenderOutput,
+    band_rows: Option<&[u32]>,
+) -> Result<Report, Error> {
     check_input(input, cfg)?;
     let scene = &input.scene;
     let RenderOutput {
@@ -590,13 +623,15 @@ pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Resu
         Signal::Luminance => raw.clone(),
         Signal::Scalar => filled.clone(),
     };
-    let perceived = perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd);
-    let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    // The whole perceived image, unless only some rows of it are asked for and the crossings'
+    // bands below do not read it.
+    let perceived: Option<Vec<f32>> = (band_rows.is_none() || filled == signal)
+        .then(|| perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd));
     // The bands at a Mach edge are measured without the silhouettes: on the surface with the
     // background filled from the nearest surface pixel, so a step to the background does not
     // add its own band to edges near the outline.
-    let band_at_edges: Vec<f32> = if filled == signal {
-        band.clone()
+    let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled == signal) {
+        p.iter().zip(&signal).map(|(p, s)| p - s).collect()
     } else {
         // Read only at covered pixels (the sides of crossings), so blurred only within their
         // bounding box: the same values there, NaN beyond.
@@ -919,7 +954,37 @@ pub fn analyze_rendered(input: &Input, cfg: &Config, out: &RenderOutput) -> Resu
     let interior_under = interior.clone().map(|c| c.undershoot).fold(0.0, f64::max);
     let interior_c1 = interior.map(|c| c.c1.abs()).fold(0.0, f64::max);
 
-    let profile = pick_profile(&crossings, fb.width, fb.height, |axis, line| {
+    let line = profile_line(&crossings, fb.width, fb.height);
+    // The perceived image: all of it, or (for `band_rows`) the profile's line and those rows.
+    let perceived = match perceived {
+        Some(p) => p,
+        None => {
+            let whole = |x0, x1, y0, y1| perception::Window { x0, x1, y0, y1 };
+            let mut windows: Vec<perception::Window> = band_rows
+                .unwrap_or_default()
+                .iter()
+                .map(|&y| y as usize)
+                .filter(|&y| y < h)
+                .map(|y| whole(0, w, y, y + 1))
+                .collect();
+            windows.push(match line {
+                (Axis::Row, y) => whole(0, w, y as usize, y as usize + 1),
+                (Axis::Column, x) => whole(x as usize, x as usize + 1, 0, h),
+            });
+            let mut p = vec![f32::NAN; w * h];
+            for win in windows {
+                let part =
+                    perception::perceive_2d_within(&signal, w, h, &cfg.inhibition, cfg.ppd, win);
+                for y in win.y0..win.y1 {
+                    let r = y * w + win.x0..y * w + win.x1;
+                    p[r.clone()].copy_from_slice(&part[r]);
+                }
+            }
+            p
+        }
+    };
+    let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    let profile = pick_profile(&crossings, line, |axis, line| {
         let scan = match axis {
             Axis::Row => Scan {
                 axis,
@@ -1019,12 +1084,7 @@ type ProfileData = (Vec<f32>, Vec<f32>, Vec<bool>);
 
 /// The row with the most crossings (nearest the centre among ties); a column if no row has any
 /// and some column does; the centre row if there are none at all.
-fn pick_profile(
-    crossings: &[Crossing],
-    width: u32,
-    height: u32,
-    data: impl Fn(Axis, u32) -> ProfileData,
-) -> Profile {
+fn profile_line(crossings: &[Crossing], width: u32, height: u32) -> (Axis, u32) {
     let best = |axis: Axis, n: u32| -> Option<(u32, usize)> {
         let mut count = vec![0usize; n as usize];
         for c in crossings.iter().filter(|c| c.axis == axis) {
@@ -1042,11 +1102,19 @@ fn pick_profile(
             })
             .map(|l| (l, count[l as usize]))
     };
-    let (axis, line) = match (best(Axis::Row, height), best(Axis::Column, width)) {
+    match (best(Axis::Row, height), best(Axis::Column, width)) {
         (Some((r, _)), _) => (Axis::Row, r),
         (None, Some((c, _))) => (Axis::Column, c),
         (None, None) => (Axis::Row, height / 2),
-    };
+    }
+}
+
+/// The profile along `line` ([`profile_line`]), its data read by `data`.
+fn pick_profile(
+    crossings: &[Crossing],
+    (axis, line): (Axis, u32),
+    data: impl Fn(Axis, u32) -> ProfileData,
+) -> Profile {
     let (actual, perceived, covered) = data(axis, line);
     let mut edges: Vec<(f64, f64, f64)> = crossings
         .iter()

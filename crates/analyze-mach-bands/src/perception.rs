@@ -382,15 +382,18 @@ fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> 
 pub fn fill_from_nearest(values: &[f32], known: &[bool], width: usize, height: usize) -> Vec<f32> {
     let mut out = values.to_vec();
     let mut done = known.to_vec();
-    let mut queue: std::collections::VecDeque<usize> =
-        (0..width * height).filter(|&i| known[i]).collect();
-    while let Some(i) = queue.pop_front() {
+    // First in, first out: every pixel enters once, so a vector read from the front serves.
+    let mut queue: Vec<usize> = Vec::with_capacity(width * height);
+    queue.extend((0..width * height).filter(|&i| known[i]));
+    let mut head = 0;
+    while let Some(&i) = queue.get(head) {
+        head += 1;
         let (x, y) = (i % width, i / width);
         let mut visit = |j: usize| {
             if !done[j] {
                 done[j] = true;
                 out[j] = out[i];
-                queue.push_back(j);
+                queue.push(j);
             }
         };
         if x > 0 {

@@ -643,13 +643,15 @@ pub fn measures(
         scene: view.scene.clone(),
         options: view.options,
     };
+    // The page reads the band map along the row the user picked only (`profile`).
+    let rows: Vec<u32> = s.row.into_iter().collect();
     let mb = if same_render(
         &analyze_mach_bands::render_options(&view.options),
         &view.options,
     ) {
-        analyze_mach_bands::analyze_rendered(&mb_input, &cfg, frame)
+        analyze_mach_bands::analyze_rendered_rows(&mb_input, &cfg, frame, &rows)
     } else {
-        analyze_mach_bands::analyze(&mb_input, &cfg)
+        analyze_mach_bands::analyze_rows(&mb_input, &cfg, &rows)
     };
     m.insert(
         "mach_bands".into(),
