@@ -248,17 +248,29 @@ impl Renderer {
         out.instances = instances;
         out.stats = prims.stats;
         let SetUp {
-            mut pieces,
+            pieces,
             mut items,
-            spent,
+            spent_items,
             ..
         } = set;
-        pieces.clear();
         items.clear();
-        self.kept = KeptTables {
-            first: SetupTables { pieces, items },
-            rest: spent,
+        // Every part's tables, emptied, for the next frame's parts.
+        let mut piece_tables = pieces.parts.into_iter().map(|mut p| {
+            p.clear();
+            p
+        });
+        let first = SetupTables {
+            pieces: piece_tables.next().unwrap_or_default(),
+            items,
         };
+        let mut spent_items = spent_items.into_iter();
+        let rest = piece_tables
+            .map(|pieces| SetupTables {
+                pieces,
+                items: spent_items.next().unwrap_or_default(),
+            })
+            .collect();
+        self.kept = KeptTables { first, rest };
         if cancelled {
             return Err(RenderError::Cancelled);
         }

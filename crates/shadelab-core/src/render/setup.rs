@@ -141,15 +141,36 @@ impl Geometry<'_> {
     }
 }
 
-/// Every primitive set up, joined in primitive order: pieces, polygons and bin entries
-/// (item, first row, last row) with global indices; `spent` holds the later parts' emptied
-/// tables for the next frame.
+/// Every primitive set up, in primitive order: the parts' pieces (each part's own table, not
+/// copied into one: at a million triangles the copy is ~0.1 GB written by one thread), polygons
+/// and bin entries (item, first row, last row) with global indices; `spent_items` holds the
+/// later parts' emptied entry tables for the next frame.
 pub(super) struct SetUp {
-    pub(super) pieces: Vec<Piece>,
+    pub(super) pieces: PieceParts,
     pub(super) polys: Vec<Poly>,
     pub(super) items: Vec<(u32, u32, u32)>,
     pub(super) culled: u64,
-    pub(super) spent: Vec<SetupTables>,
+    pub(super) spent_items: Vec<Vec<(u32, u32, u32)>>,
+}
+
+/// The set-up pieces of every part, in order: global piece index `i` is entry
+/// `i - base[k]` of part k, the last part with `base[k] <= i`.
+#[derive(Debug, Default)]
+pub(super) struct PieceParts {
+    pub(super) parts: Vec<Vec<Piece>>,
+    pub(super) base: Vec<u32>,
+}
+
+impl PieceParts {
+    /// The piece of global index `i` (which must exist).
+    #[inline(always)]
+    pub(super) fn get(&self, i: u32) -> &Piece {
+        let mut k = self.base.len() - 1;
+        while self.base[k] > i {
+            k -= 1;
+        }
+        &self.parts[k][(i - self.base[k]) as usize]
+    }
 }
 
 /// Set up every primitive of `geometry` (a polygon the scanline walk cannot draw becomes its
@@ -161,7 +182,8 @@ pub(super) fn setup_all(
     kept: KeptTables,
 ) -> Option<SetUp> {
     // The parts fill tables the last frame left (emptied first: only their capacity matters):
-    // the first part the joined ones, which the others then join within their capacity.
+    // the first part the first part's (whose entry table the others then join within its
+    // capacity), the others the others'.
     let KeptTables { first, rest } = kept;
     let spare = std::sync::Mutex::new((Some(first), rest));
     let parts = in_parts(threads, geometry.prims.len(), |r| {
@@ -184,19 +206,22 @@ pub(super) fn setup_all(
         return None;
     }
     let mut culled = 0;
-    let mut pieces: Vec<Piece> = Vec::new();
+    let mut pieces = PieceParts {
+        parts: Vec::with_capacity(parts.len()),
+        base: Vec::with_capacity(parts.len()),
+    };
     let mut polys: Vec<Poly> = Vec::new();
     // Bin entries in primitive order, with their rows; binned to tiles below.
     let mut items: Vec<(u32, u32, u32)> = Vec::new();
-    // The later parts' tables, emptied into the first part's and kept for the next frame.
-    let mut spent: Vec<SetupTables> = Vec::with_capacity(parts.len());
+    // The later parts' entry tables, emptied into the first part's and kept for the next frame.
+    let mut spent_items = Vec::with_capacity(parts.len());
+    let mut piece_base = 0u32;
     for mut part in parts {
-        let (piece_base, poly_base) = (pieces.len() as u32, polys.len() as u32);
+        let poly_base = polys.len() as u32;
         if items.is_empty() {
             // No earlier part set anything up (every piece and polygon has one entry): this
             // part's local indices are already global.
             items = part.items;
-            pieces = part.pieces;
         } else {
             items.extend(part.items.drain(..).map(|(item, y0, y1)| {
                 let item = if item & POLY_BIT != 0 {
@@ -206,12 +231,11 @@ pub(super) fn setup_all(
                 };
                 (item, y0, y1)
             }));
-            pieces.append(&mut part.pieces);
-            spent.push(SetupTables {
-                pieces: part.pieces,
-                items: part.items,
-            });
+            spent_items.push(part.items);
         }
+        pieces.base.push(piece_base);
+        piece_base += part.pieces.len() as u32;
+        pieces.parts.push(part.pieces);
         join(&mut polys, part.polys);
         culled += part.culled;
     }
@@ -220,7 +244,7 @@ pub(super) fn setup_all(
         polys,
         items,
         culled,
-        spent,
+        spent_items,
     })
 }
 

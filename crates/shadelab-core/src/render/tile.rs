@@ -3,7 +3,7 @@
 //! run by run along a row (flat / Gouraud colour, or Phong batches for the lane kernel;
 //! docs/model.md §2). The loops are compiled per vector unit ([`crate::arch::dispatch`]).
 
-use super::setup::{POLY_BIT, Piece, Poly, TILE_ROWS};
+use super::setup::{POLY_BIT, PieceParts, Poly, TILE_ROWS};
 use super::vertex::Pool;
 use super::{Interpolation, PhongKernel, Primitive, Shading};
 use crate::arch::Isa;
@@ -170,7 +170,7 @@ pub(super) struct Frame<'a> {
     pub(super) prims: &'a [Primitive],
     pub(super) instances: &'a [Instance],
     pub(super) materials: &'a [crate::Material],
-    pub(super) pieces: &'a [Piece],
+    pub(super) pieces: &'a PieceParts,
     pub(super) polys: &'a [Poly],
     /// Bin of tile t: `bin_items[bin_start[t]..bin_start[t + 1]]`, in primitive order.
     pub(super) bin_start: &'a [u32],
@@ -209,6 +209,8 @@ pub(super) struct Scratch {
     /// The tile's depth buffer when the framebuffer keeps none.
     depth: Vec<f32>,
     z: Vec<f32>,
+    /// A row's depths after the depth test.
+    new_depth: Vec<f32>,
     w: [Vec<f32>; 3],
     /// One row of Gouraud colours, channel by channel, for the 8-bit stores.
     rgb: [Vec<f32>; 3],
@@ -225,6 +227,7 @@ impl Scratch {
                 .collect(),
             depth: Vec::with_capacity(tile_pixels),
             z: vec![0.0; width],
+            new_depth: vec![0.0; width],
             w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             rgb: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
@@ -418,27 +421,35 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
             fragments += poly_visibility(f, poly, tile.y0, vis, &mut scratch.poly_vis);
             continue;
         }
-        let s = &f.pieces[item as usize].setup;
+        let s = &f.pieces.get(item).setup;
         for y in s.y0.max(ty0)..=s.y1.min(ty1 - 1) {
             let Some((a, b)) = s.span(y) else { continue };
             let n = (b - a + 1) as usize;
-            let z = &mut scratch.z[..n];
-            s.depth_row(a, y, z);
             let i0 = (y - ty0) as usize * w + a as usize;
-            let d = &mut depth[i0..i0 + n];
-            let p = &mut tile.prim[i0..i0 + n];
+            fragments += n as u64;
             if counting {
                 for c in &mut tile.coverage[i0..i0 + n] {
                     *c = c.saturating_add(1);
                 }
             }
+            let d = &mut depth[i0..i0 + n];
+            let z = &mut scratch.z[..n];
+            s.depth_row(a, y, z);
+            let nd = &mut scratch.new_depth[..n];
+            let p = &mut tile.prim[i0..i0 + n];
             for t in 0..n {
-                // Less-than depth test on window depth; GL clips outside [0, 1].
-                let pass = z[t] < d[t] && (0.0..=1.0).contains(&z[t]);
-                d[t] = if pass { z[t] } else { d[t] };
-                p[t] = if pass { item } else { p[t] };
+                // Less-than depth test on window depth; GL clips outside [0, 1]. Every operand
+                // is loaded, the tests are combined without short-circuiting and the new depth
+                // goes to another buffer (copied to `d` after), so the loop compiles to plain
+                // vector loads, blends and stores: storing a location's own value where a test
+                // fails (`d` or `z`), or loading `p` only there, compiles to masked stores and
+                // loads, which are slow on some CPUs (AMD Zen).
+                let (zt, dt, pt) = (z[t], d[t], p[t]);
+                let pass = (zt < dt) & (zt >= 0.0) & (zt <= 1.0);
+                nd[t] = if pass { zt } else { dt };
+                p[t] = if pass { item } else { pt };
             }
-            fragments += n as u64;
+            d.copy_from_slice(nd);
         }
     }
     scratch.depth = own_depth;
@@ -604,7 +615,7 @@ fn shade_run(
 ) {
     let w = f.vp.width as usize;
     let pool = f.pool;
-    let piece = &f.pieces[id as usize];
+    let piece = f.pieces.get(id);
     let pr = &f.prims[piece.prim as usize];
     let n = end - j;
     let x = (j % w) as u32;
