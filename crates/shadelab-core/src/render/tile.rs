@@ -445,6 +445,8 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
                 // fails (`d` or `z`), or loading `p` only there, compiles to masked stores and
                 // loads, which are slow on some CPUs (AMD Zen).
                 let (zt, dt, pt) = (z[t], d[t], p[t]);
+                // Not `contains`: its `&&` is the short-circuit this loop avoids.
+                #[allow(clippy::manual_range_contains)]
                 let pass = (zt < dt) & (zt >= 0.0) & (zt <= 1.0);
                 nd[t] = if pass { zt } else { dt };
                 p[t] = if pass { item } else { pt };
