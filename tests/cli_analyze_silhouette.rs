@@ -197,3 +197,78 @@ fn cli_camera_inside_the_mesh_is_refused() {
         &["camera is inside the mesh"],
     );
 }
+
+/// The per-edge list names each contour edge as the file does: its two `v` records and the `f`
+/// records of its faces, each of which lists both vertices (the OBJ is prefixed with two
+/// lines, so a record's line is not its number).
+#[test]
+fn cli_per_edge_list_names_the_files_records() {
+    let m = shadelab_mesh::generate::generate("uv-sphere-16x8")
+        .unwrap()
+        .mesh;
+    let text = format!(
+        "# exported\no sphere\n{}",
+        shadelab_mesh::obj::obj_to_string(&m)
+    );
+    let path = tmp("edges-16x8.obj");
+    std::fs::write(&path, &text).unwrap();
+    let reference = obj("edges-ref-64x32.obj", "uv-sphere-64x32", 0.0);
+    let v = json_of(
+        &[
+            path.to_str().unwrap(),
+            "--reference",
+            reference.to_str().unwrap(),
+            "--view-from",
+            "0,1,0",
+            "--no-sweep",
+        ],
+        "edges.json",
+    );
+    let lines: Vec<&str> = text.lines().collect();
+    let edges = v["edges"].as_array().unwrap();
+    assert_eq!(edges.len(), 16, "the equator's chords");
+    assert_eq!(v["edge_summary"]["compared"], 16);
+    for e in edges {
+        let verts: Vec<u64> = e["vertices_in_file"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| {
+                let line = x["line"].as_u64().unwrap() as usize;
+                assert!(lines[line - 1].starts_with("v "), "{x}");
+                x["v"].as_u64().unwrap()
+            })
+            .collect();
+        assert_eq!(verts.len(), 2);
+        for f in e["faces_in_file"].as_array().unwrap() {
+            let line = lines[f["line"].as_u64().unwrap() as usize - 1];
+            let refs: Vec<u64> = line
+                .split_whitespace()
+                .skip(1)
+                .map(|t| t.split('/').next().unwrap().parse().unwrap())
+                .collect();
+            assert!(line.starts_with("f "), "{line}");
+            assert!(
+                verts.iter().all(|n| refs.contains(n)),
+                "{line} vs {verts:?}"
+            );
+        }
+        let (p, m) = (
+            e["predicted_px"].as_f64().unwrap(),
+            e["measured_px"].as_f64().unwrap(),
+        );
+        assert!((p - m).abs() <= 1e-3, "{e}");
+    }
+    let o = shadelab(&[
+        "analyze",
+        "silhouette",
+        path.to_str().unwrap(),
+        "--reference",
+        reference.to_str().unwrap(),
+        "--view-from",
+        "0,1,0",
+        "--no-sweep",
+    ]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("contour edges on the outline: 16"), "{s}");
+}

@@ -9,7 +9,7 @@
 
 use crate::geom::{Projector, SegmentIndex, point_segment_distance, segment_crossing};
 use glam::{DVec2, DVec3};
-use shadelab_core::{Camera, Framebuffer, NO_PRIM, Scene};
+use shadelab_core::{Camera, NO_PRIM, RenderOutput, Scene};
 use std::collections::HashMap;
 
 /// A piece of a contour edge is snapped to the edge's end when its outermost crack crossing is
@@ -41,6 +41,31 @@ pub struct Piece {
     pub b: DVec2,
 }
 
+/// Why a mesh edge is a contour edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContourKind {
+    /// One face facing the viewer and one facing away (a fold of the surface seen edge-on).
+    Fold,
+    /// An edge of one face only (an open mesh's border).
+    Boundary,
+    /// An edge of a face seen exactly edge-on (its plane contains the view ray).
+    EdgeOn,
+}
+
+/// The mesh edge behind a contour segment on screen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContourEdge {
+    /// The instance drawn (index into the scene's instance list).
+    pub instance: u32,
+    /// Its two mesh vertices (ascending).
+    pub vertices: [u32; 2],
+    /// The mesh faces it borders (ascending, each once).
+    pub faces: Vec<u32>,
+    /// Why it is a contour edge.
+    pub kind: ContourKind,
+}
+
 /// An outline vertex where two outline edges meet, with the turning angle between them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Corner {
@@ -55,6 +80,20 @@ pub struct Corner {
 pub struct Outline {
     /// Outline pieces of contour edges (sub-pixel geometry).
     pub pieces: Vec<Piece>,
+    /// Per piece, the contour edge it lies on (index into `edges`).
+    pub piece_edge: Vec<usize>,
+    /// The contour edges on screen.
+    pub edges: Vec<ContourEdge>,
+    /// Their projected segments (px), in the same order.
+    pub segments: Vec<[DVec2; 2]>,
+    /// Per contour edge, the cracks located on it.
+    pub edge_cracks: Vec<u32>,
+    /// The sub-pixel outline points of those cracks, with their contour edge: where the
+    /// coverage ends, located on the edge.
+    pub crack_points: Vec<(usize, DVec2)>,
+    /// Per contour edge, those of its cracks whose covered pixel shows one of the edge's own
+    /// faces (the render's primitive ids): the attribution agrees with the raster.
+    pub edge_cracks_on_faces: Vec<u32>,
     /// Crack midpoints with no contour edge crossing them (pixel-level geometry).
     pub pixel_points: Vec<DVec2>,
     /// Chords joining consecutive outline points (along the coverage boundary) that lie on
@@ -95,19 +134,21 @@ pub fn to_viewer(camera: &Camera, p: DVec3) -> DVec3 {
 }
 
 /// Screen segments of the contour edges of every drawn instance, merged where two coincide on
-/// screen, and the number of edges skipped for being behind the eye.
+/// screen (the first one's mesh edge is kept), the mesh edge of each, and the number of edges
+/// skipped for being behind the eye.
 pub fn contour_edges(
     scene: &Scene,
     max_instances: usize,
     proj: &Projector,
-) -> (Vec<[DVec2; 2]>, usize) {
+) -> (Vec<[DVec2; 2]>, Vec<ContourEdge>, usize) {
     let Ok(instances) = scene.graph.instances(max_instances) else {
-        return (Vec::new(), 0);
+        return (Vec::new(), Vec::new(), 0);
     };
     let mut segs = Vec::new();
+    let mut info = Vec::new();
     let mut seen: HashMap<[(i64, i64); 2], ()> = HashMap::new();
     let mut behind = 0usize;
-    for inst in &instances {
+    for (ii, inst) in instances.iter().enumerate() {
         let mesh = &scene.meshes[inst.mesh];
         // World positions exactly as the renderer computes them (f32), then widened.
         let world: Vec<DVec3> = mesh
@@ -115,9 +156,10 @@ pub fn contour_edges(
             .iter()
             .map(|&p| inst.world_from_object.transform_point3(p).as_dvec3())
             .collect();
-        // Per undirected edge: (triangles, facing the viewer, facing away).
-        let mut edges: HashMap<(u32, u32), (u32, u32, u32)> = HashMap::new();
-        for face in mesh.faces() {
+        // Per undirected edge: (triangles, facing the viewer, facing away, faces).
+        type Tally = (u32, u32, u32, Vec<u32>);
+        let mut edges: HashMap<(u32, u32), Tally> = HashMap::new();
+        for (fi, face) in mesh.faces().enumerate() {
             // The renderer's fan; its interior diagonals are ordinary edges between two
             // triangles of one (planar) face, so they never become contour edges.
             for k in 1..face.len() - 1 {
@@ -131,6 +173,9 @@ pub fn contour_edges(
                 for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
                     let e = edges.entry((u.min(v), u.max(v))).or_default();
                     e.0 += 1;
+                    if !e.3.contains(&(fi as u32)) {
+                        e.3.push(fi as u32);
+                    }
                     if s > 0.0 {
                         e.1 += 1;
                     } else if s < 0.0 {
@@ -141,7 +186,7 @@ pub fn contour_edges(
         }
         let mut keys: Vec<_> = edges.into_iter().collect();
         keys.sort_unstable_by_key(|(k, _)| *k);
-        for ((u, v), (n, front, back)) in keys {
+        for ((u, v), (n, front, back, mut faces)) in keys {
             let boundary = n == 1;
             let fold = front > 0 && back > 0;
             let edge_on = front + back < n;
@@ -162,16 +207,31 @@ pub fn contour_edges(
             let k = if ka < kb { [ka, kb] } else { [kb, ka] };
             if seen.insert(k, ()).is_none() {
                 segs.push([a, b]);
+                faces.sort_unstable();
+                info.push(ContourEdge {
+                    instance: ii as u32,
+                    vertices: [u, v],
+                    faces,
+                    kind: if fold {
+                        ContourKind::Fold
+                    } else if boundary {
+                        ContourKind::Boundary
+                    } else {
+                        ContourKind::EdgeOn
+                    },
+                });
             }
         }
     }
-    (segs, behind)
+    (segs, info, behind)
 }
 
-/// Extract the outline of `fb`, rendered from `scene`.
-pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline {
+/// Extract the outline of `out`, rendered from `scene`.
+pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outline {
+    let (fb, prims) = (&out.fb, &out.primitives);
     let proj = Projector::new(&scene.camera, fb.width, fb.height);
-    let (segs, behind) = contour_edges(scene, max_instances, &proj);
+    let (segs, info, behind) = contour_edges(scene, max_instances, &proj);
+    let n_edges = segs.len();
     let (w, h) = (fb.width as usize, fb.height as usize);
     let lo = DVec2::splat(-2.0);
     let hi = DVec2::new(w as f64 + 2.0, h as f64 + 2.0);
@@ -184,7 +244,15 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         covered_count,
         edges_behind_eye: behind,
         contour_edges: index.segments().len(),
+        edge_cracks: vec![0; n_edges],
+        edge_cracks_on_faces: vec![0; n_edges],
         ..Default::default()
+    };
+    // Whether the covered pixel `i` shows a face of contour edge `s`.
+    let on_faces = |i: usize, s: usize| {
+        prims.get(fb.prim[i] as usize).is_some_and(|p| {
+            p.instance == info[s].instance && info[s].faces.binary_search(&p.face).is_ok()
+        })
     };
     // Per contour edge: the parameter range of crack crossings on it.
     let mut range: Vec<Option<(f64, f64)>> = vec![None; index.segments().len()];
@@ -211,6 +279,11 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         match best {
             Some((tc, s, t)) => {
                 out.subpixel_cracks += 1;
+                out.edge_cracks[s] += 1;
+                out.crack_points.push((s, c_in.lerp(c_out, tc)));
+                if on_faces(inside, s) {
+                    out.edge_cracks_on_faces[s] += 1;
+                }
                 let r = range[s].get_or_insert((t, t));
                 r.0 = r.0.min(t);
                 r.1 = r.1.max(t);
@@ -274,6 +347,7 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
             extend(t1, t1 + ext)
         };
         piece_of[s] = Some(out.pieces.len());
+        out.piece_edge.push(s);
         out.pieces.push(Piece {
             a: a.lerp(b, t0),
             b: a.lerp(b, t1),
@@ -352,5 +426,7 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         }
     }
     out.covered = covered;
+    out.edges = info;
+    out.segments = index.segments().to_vec();
     out
 }

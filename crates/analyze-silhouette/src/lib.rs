@@ -299,6 +299,154 @@ fn search_target<E>(
     Ok((Some(hi), rows))
 }
 
+/// A contour edge's rendered stretch must be at least this long (px) for its measured deviation
+/// to be held to [`EDGE_AGREEMENT_PX`]: a stretch of a few pixels may be an occluded remnant
+/// or a corner where the outline switches edges within a pixel.
+pub const MIN_STRETCH_PX: f64 = 8.0;
+
+/// ... and cover at least this fraction of the projected edge: the prediction is over the whole
+/// edge, the measurement over the part the coverage shows on the outline, so they are compared
+/// only where those are the same part (the extraction snaps a stretch to its edge's end within
+/// 2 px of it).
+pub const MIN_STRETCH_COVER: f64 = 0.9;
+
+/// How close a compared edge's measured deviation must be to its prediction (px). Both take the
+/// largest distance to the same analytic outline over points 0.25 px apart (the predicted over
+/// the projected edge, the measured over the rendered stretch, with its own start), so they
+/// differ by how far the sampled maximum lies from the true one: at most ~4 d δ² / L² for a
+/// chord of sagitta d and length L sampled δ = 0.125 px off its peak, far below 1e-3 px; plus
+/// the analytic outline's own chords (7e-5 px at a radius of 1000 px).
+pub const EDGE_AGREEMENT_PX: f64 = 1e-3;
+
+/// One contour edge of the mesh on the rendered outline: its deviation from the smooth
+/// surface's outline predicted from the geometry beside the one measured on its rendered
+/// stretch.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EdgeRecord {
+    /// The instance drawn.
+    pub instance: u32,
+    /// Its two mesh vertices.
+    pub vertices: [u32; 2],
+    /// The mesh faces it borders.
+    pub faces: Vec<u32>,
+    /// Why it is a contour edge.
+    pub kind: extract::ContourKind,
+    /// Projected ends (px).
+    pub from: [f64; 2],
+    /// Projected ends (px).
+    pub to: [f64; 2],
+    /// Projected length (px).
+    pub length_px: f64,
+    /// Length (px) of the rendered outline's stretch on it.
+    pub stretch_px: f64,
+    /// Outline cracks (covered/uncovered pixel pairs) located on it.
+    pub cracks: u32,
+    /// Of those, the ones whose covered pixel shows one of its faces (primitive ids).
+    pub cracks_on_faces: u32,
+    /// Largest distance (px) from the projected edge to the reference outline: from the mesh,
+    /// the camera and the surface only (a reference mesh's outline is extracted from its own
+    /// render) (docs/model.md §4.2, "Per edge").
+    pub predicted_px: f64,
+    /// Largest distance (px) from its stretch of the rendered outline to the reference outline.
+    pub measured_px: f64,
+    /// `measured_px − predicted_px`.
+    pub difference_px: f64,
+    /// Largest distance (px) from the outline points of its cracks alone (where the coverage
+    /// ends, located on the edge, about a pixel apart) to the reference outline: at most
+    /// `measured_px`, below it by how far the nearest crack lies from the peak (docs/model.md
+    /// §4.2).
+    pub at_cracks_px: f64,
+    /// The stretch spans at least [`MIN_STRETCH_PX`] and [`MIN_STRETCH_COVER`] of the edge, so
+    /// the two are held to [`EDGE_AGREEMENT_PX`].
+    pub compared: bool,
+}
+
+/// Summary of the per-edge comparison.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EdgeSummary {
+    /// Contour edges with a stretch on the outline (listed in `edges`).
+    pub on_outline: usize,
+    /// Contour edges on screen with no stretch on the outline (hidden, or inside the coverage).
+    pub off_outline: usize,
+    /// Listed edges that are compared.
+    pub compared: usize,
+    /// Largest |difference| over the compared edges (px).
+    pub max_abs_difference_px: f64,
+    /// [`EDGE_AGREEMENT_PX`].
+    pub bound_px: f64,
+    /// Largest predicted deviation over the listed edges (px).
+    pub max_predicted_px: f64,
+    /// Largest measured deviation over the listed edges (px).
+    pub max_measured_px: f64,
+}
+
+/// The per-edge records of `o` against the reference outline `reference`.
+fn edge_records(
+    o: &Outline,
+    reference: &Geometry,
+    frame: &Frame,
+) -> (Vec<EdgeRecord>, EdgeSummary) {
+    let max_dist = |pts: &[DVec2]| {
+        pts.iter()
+            .map(|&p| reference.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+            .fold(0.0, f64::max)
+    };
+    let mut at_cracks = vec![0.0f64; o.edges.len()];
+    for &(s, p) in &o.crack_points {
+        if frame.keeps(p) {
+            at_cracks[s] = at_cracks[s].max(max_dist(&[p]));
+        }
+    }
+    let mut recs = Vec::new();
+    let mut buf = Vec::new();
+    for (piece, &s) in o.pieces.iter().zip(&o.piece_edge) {
+        let e = &o.edges[s];
+        let [a, b] = o.segments[s];
+        buf.clear();
+        sample_segment(a, b, SAMPLE_STEP_PX, &mut buf);
+        let predicted = max_dist(&buf);
+        buf.clear();
+        sample_segment(piece.a, piece.b, SAMPLE_STEP_PX, &mut buf);
+        buf.retain(|&p| frame.keeps(p));
+        if buf.is_empty() {
+            continue;
+        }
+        let measured = max_dist(&buf);
+        let (length, stretch) = ((b - a).length(), (piece.b - piece.a).length());
+        recs.push(EdgeRecord {
+            instance: e.instance,
+            vertices: e.vertices,
+            faces: e.faces.clone(),
+            kind: e.kind,
+            from: [a.x, a.y],
+            to: [b.x, b.y],
+            length_px: length,
+            stretch_px: stretch,
+            cracks: o.edge_cracks[s],
+            cracks_on_faces: o.edge_cracks_on_faces[s],
+            predicted_px: predicted,
+            measured_px: measured,
+            difference_px: measured - predicted,
+            at_cracks_px: at_cracks[s],
+            compared: stretch >= MIN_STRETCH_PX && stretch >= MIN_STRETCH_COVER * length,
+        });
+    }
+    let compared: Vec<&EdgeRecord> = recs.iter().filter(|r| r.compared).collect();
+    let summary = EdgeSummary {
+        on_outline: recs.len(),
+        off_outline: o.edges.len() - recs.len(),
+        compared: compared.len(),
+        max_abs_difference_px: compared
+            .iter()
+            .map(|r| r.difference_px.abs())
+            .fold(0.0, f64::max),
+        bound_px: EDGE_AGREEMENT_PX,
+        max_predicted_px: recs.iter().map(|r| r.predicted_px).fold(0.0, f64::max),
+        max_measured_px: recs.iter().map(|r| r.measured_px).fold(0.0, f64::max),
+    };
+    (recs, summary)
+}
+
 /// Per-sample detail for plots (not serialised: large).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Detail {
@@ -348,6 +496,11 @@ pub struct Report {
     pub turning: TurningSummary,
     /// Outline vertices, sorted by polar angle.
     pub corners: Vec<CornerRecord>,
+    /// The per-edge comparison.
+    pub edge_summary: Option<EdgeSummary>,
+    /// The contour edges on the outline, predicted beside measured, in the order of their
+    /// vertex ids.
+    pub edges: Vec<EdgeRecord>,
     /// The sweep over N.
     pub sweep: Vec<SweepRow>,
     /// N for a target ε.
@@ -575,7 +728,7 @@ fn analyze_frame(
             &rendered
         }
     };
-    let measured = extract::extract(scene, opts.max_instances, &out.fb);
+    let measured = extract::extract(scene, opts.max_instances, out);
     if measured.covered_count == 0 {
         return Err(Error::NothingVisible {
             width: w,
@@ -620,7 +773,7 @@ fn analyze_frame(
                 });
             }
             let ro = render_named(&rs, opts, &r.name)?;
-            let ref_outline = extract::extract(&rs, opts.max_instances, &ro.fb);
+            let ref_outline = extract::extract(&rs, opts.max_instances, &ro);
             if ref_outline.covered_count == 0 {
                 return Err(Error::ReferenceNotVisible(format!("mesh {}", r.name)));
             }
@@ -698,6 +851,10 @@ fn analyze_frame(
         .fold(0.0, f64::max);
 
     let input_geom = outline_geometry(&measured, &frame);
+    // Against a reference mesh too: its outline is then a render's (of the finer mesh), but the
+    // prediction still reads no render of the input.
+    let (edges, edge_summary) = edge_records(&measured, &ref_geom, &frame);
+    let edge_summary = Some(edge_summary);
     let cmp = compare(&input_geom, &ref_geom);
     let (to_ref, from_ref) = (direction(&cmp.to_ref), direction(&cmp.from_ref));
 
@@ -738,7 +895,7 @@ fn analyze_frame(
         let mut s = scene.clone();
         s.meshes[0] = mesh;
         let o = render(&s, opts).map_err(|e| e.to_string())?;
-        let m = extract::extract(&s, opts.max_instances, &o.fb);
+        let m = extract::extract(&s, opts.max_instances, &o);
         // Compared where the input's outline is comparable (the reference's frame).
         let c = compare(&outline_geometry(&m, &frame), &ref_geom);
         Ok(SweepRow {
@@ -852,6 +1009,8 @@ fn analyze_frame(
         },
         turning,
         corners,
+        edge_summary,
+        edges,
         sweep,
         target,
         warnings,

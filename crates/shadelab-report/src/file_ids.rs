@@ -253,8 +253,12 @@ pub const SHARED_VERTICES: &[Rule] = &[
     },
 ];
 
-/// `analyze silhouette`: no mesh ids (outline samples and sweep members only).
-pub const SILHOUETTE: &[Rule] = &[];
+/// `analyze silhouette`: each contour edge's two vertices and the faces it borders.
+pub const SILHOUETTE: &[Rule] = &[Rule {
+    at: "edges[]",
+    mesh: MeshOf::Instance,
+    ids: &[("vertices", Id::Vertex), ("faces", Id::Face)],
+}];
 
 /// Where one mesh of the analysed scene came from.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,7 +6,7 @@ use super::parse_vec3;
 use analyze_silhouette::{Config, Input as SilInput, ReferenceMesh, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use shadelab_report::file_ids::{self, MeshOrigin, Origins};
+use shadelab_report::file_ids::{self, Origins};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
@@ -75,6 +75,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         bail!("--sweep: every N must be at least 3, got {bad}");
     }
     let loaded = a.common.load()?;
+    let (origin_list, name_meshes) = super::mesh_origins(&loaded);
     let (name, scene, surface, mut options) = match loaded {
         Input::Mesh(m) => {
             let view = a.common.view(view_with(a.view_from, a.up)?);
@@ -127,8 +128,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let report = analyze_silhouette::analyze(&input, &config)?;
     print_summary(&report)?;
-    // The report names no mesh vertex or face: nothing to map.
-    let origins = Origins::single(MeshOrigin::Generated, false);
+    let origins = Origins::new(
+        origin_list,
+        &input.scene,
+        input.options.max_instances,
+        name_meshes,
+    );
     a.common
         .write_json(&report, file_ids::SILHOUETTE, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
@@ -137,6 +142,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// Contour edges listed in the text summary (the JSON has every one).
+const WORST_EDGES_SHOWN: usize = 5;
 
 fn print_summary(r: &Report) -> Result<()> {
     outln!(
@@ -190,6 +198,44 @@ fn print_summary(r: &Report) -> Result<()> {
                 s.max_deviation_px,
                 s.closed_form_px,
                 s.mean_deviation_px
+            );
+        }
+    }
+    if let Some(es) = &r.edge_summary {
+        outln!(
+            "  contour edges on the outline: {} ({} off it); largest deviation predicted {:.4} px, \
+             measured {:.4} px; {} compared (stretch ≥ {} px and ≥ {:.0} % of the edge): \
+             max |measured − predicted| {:.2e} px (bound {:.0e})",
+            es.on_outline,
+            es.off_outline,
+            es.max_predicted_px,
+            es.max_measured_px,
+            es.compared,
+            analyze_silhouette::MIN_STRETCH_PX,
+            100.0 * analyze_silhouette::MIN_STRETCH_COVER,
+            es.max_abs_difference_px,
+            es.bound_px
+        );
+        let mut worst: Vec<&analyze_silhouette::EdgeRecord> = r.edges.iter().collect();
+        worst.sort_by(|a, b| b.measured_px.total_cmp(&a.measured_px));
+        if !worst.is_empty() {
+            outln!(
+                "    worst edges:  vertices        kind      length px  stretch px  predicted px  \
+                 measured px  difference px"
+            );
+        }
+        for e in worst.iter().take(WORST_EDGES_SHOWN) {
+            outln!(
+                "    {:>12}  {:>14}  {:<8}  {:9.2}  {:10.2}  {:12.5}  {:11.5}  {:13.2e}{}",
+                format!("instance {}", e.instance),
+                format!("{}–{}", e.vertices[0], e.vertices[1]),
+                format!("{:?}", e.kind).to_lowercase(),
+                e.length_px,
+                e.stretch_px,
+                e.predicted_px,
+                e.measured_px,
+                e.difference_px,
+                if e.compared { "" } else { " (not compared)" }
             );
         }
     }

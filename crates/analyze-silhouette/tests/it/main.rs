@@ -3,4 +3,5 @@
 
 mod bad_input;
 mod closed_form;
+mod edges;
 mod scenes;

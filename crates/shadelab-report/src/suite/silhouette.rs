@@ -117,6 +117,24 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
                 .unwrap_or_default()
         )));
     }
+    if let Some(es) = &r.edge_summary {
+        sec.push(Block::Para(format!(
+            "Per contour edge (docs/model.md §4.2, \"Per edge\"): each edge's deviation is \
+             predicted from the projected edge and the analytic outline alone, and measured on \
+             the edge's stretch of the rendered outline. From the pole the {} equator chords are \
+             the outline; the {} compared (stretch at least {} px and {} % of the edge) agree \
+             with their predictions within {} px (largest |difference| {} px), each being the \
+             sagitta r(1 − cos(π/N)) = {} px.",
+            es.on_outline,
+            es.compared,
+            num(analyze_silhouette::MIN_STRETCH_PX),
+            (100.0 * analyze_silhouette::MIN_STRETCH_COVER).round(),
+            num(es.bound_px),
+            num(es.max_abs_difference_px),
+            num(cf),
+        )));
+    }
+    edge_table(&mut sec, &g, &v)?;
     let stem = "silhouette/plots/deviation-vs-n";
     let dense: Vec<(f64, f64)> = (3..=r.sweep.iter().map(|s| s.n).max().unwrap_or(64))
         .map(|n| (n as f64, closed_form(r.radius_px, n)))
@@ -197,4 +215,81 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         section: sec,
         metrics: json!({ "mesh": MESH, "report": pruned(&r)? }),
     })
+}
+
+/// Rows of the per-edge table (the worst by measured deviation).
+const EDGE_ROWS: usize = 12;
+
+/// The per-edge table for the sphere seen obliquely, where the outline edges differ.
+fn edge_table(
+    sec: &mut Section,
+    g: &shadelab_mesh::generate::Generated,
+    pole: &shadelab_scene::input::ViewSpec,
+) -> Result<()> {
+    let mut v = *pole;
+    v.to_eye = Vec3::new(1.0, 2.0, 3.0).normalize();
+    v.up = Vec3::Y;
+    let r = analyze(
+        &Input {
+            name: MESH.into(),
+            scene: scene_with(&g.mesh, &v)?,
+            options: v.render_options(),
+            surface: g.surface,
+            reference: None,
+        },
+        &Config::single(),
+    )
+    .context("silhouette analysis, oblique view")?;
+    let Some(es) = &r.edge_summary else {
+        return Ok(());
+    };
+    sec.push(Block::Para(format!(
+        "Seen from (1, 2, 3), the outline runs along {} contour edges ({} other contour edges \
+         are hidden or inside the coverage). Where an edge's stretch is its whole length the \
+         measured deviation is the predicted one; where the raster shows only part of it (\
+         another edge takes over within a pixel) the measured is the part's. {} edges are \
+         compared, largest |difference| {} px. \"at cracks\" is the distance at the crack \
+         points alone (where the coverage ends, about a pixel apart), and \"cracks (on its \
+         faces)\" counts the cracks attributed to the edge and those whose covered pixel shows \
+         one of its own faces (primitive ids). The {} largest measured:",
+        es.on_outline,
+        es.off_outline,
+        es.compared,
+        num(es.max_abs_difference_px),
+        EDGE_ROWS.min(r.edges.len()),
+    )));
+    let mut et = Table::new([
+        "edge (vertices)",
+        "length (px)",
+        "stretch (px)",
+        "cracks (on its faces)",
+        "predicted (px)",
+        "measured (px)",
+        "difference (px)",
+        "at cracks (px)",
+    ]);
+    let mut rows: Vec<&analyze_silhouette::EdgeRecord> = r.edges.iter().collect();
+    rows.sort_by(|a, b| {
+        b.measured_px
+            .total_cmp(&a.measured_px)
+            .then(a.vertices.cmp(&b.vertices))
+    });
+    for e in rows.into_iter().take(EDGE_ROWS) {
+        et.row([
+            format!("{}–{}", e.vertices[0], e.vertices[1]),
+            num(e.length_px),
+            num(e.stretch_px),
+            format!("{} ({})", e.cracks, e.cracks_on_faces),
+            num(e.predicted_px),
+            num(e.measured_px),
+            if e.difference_px == 0.0 {
+                "0".into()
+            } else {
+                format!("{:.2e}", e.difference_px)
+            },
+            num(e.at_cracks_px),
+        ]);
+    }
+    sec.push(Block::Table(et));
+    Ok(())
 }

@@ -1,0 +1,245 @@
+//! Per-edge silhouette deviation (docs/model.md §4.2, "Per edge"): each contour edge's predicted deviation
+//! against closed forms derived from the mesh's own vertices, and its measured deviation on the
+//! rendered outline against the prediction.
+
+use crate::scenes::{ORTHO_HEIGHT, R_PX, SIDE, input, pole_view};
+use analyze_silhouette::{
+    Config, EDGE_AGREEMENT_PX, EdgeRecord, Input, Report, analyze, extract::ContourKind,
+};
+use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
+
+/// How close a predicted deviation must be to its closed form (px): the prediction takes the
+/// largest distance over points 0.25 px apart to the analytic outline (8192 chords a curve), so
+/// it misses the peak by ~4 d δ²/L² (δ = 0.125 px: under 1e-4 px here) and the curve's chords
+/// by 7e-5 px; the vertices are f32 (≈1e-5 px at these sizes).
+const CLOSED_FORM_TOL_PX: f64 = 1e-3;
+
+fn edges(r: &Report) -> Vec<&EdgeRecord> {
+    r.edges.iter().filter(|e| e.compared).collect()
+}
+
+fn position(i: &Input, v: u32) -> DVec3 {
+    i.scene.meshes[0].positions[v as usize].as_dvec3()
+}
+
+/// Every compared edge: measured within the bound of its prediction, and the crack points
+/// (about a pixel apart) no farther below it than a peak missed by √2/2 px. Against a smooth
+/// outline (`smooth`) the deviation along a chord is d(1 − (2x/L)²), which costs d (2δ/L)² =
+/// 2d/L², plus the bound; against a polygon the distance has corners, and only the 1-Lipschitz
+/// bound √2/2 px holds.
+fn check_measured(r: &Report, smooth: bool) {
+    let s = r
+        .edge_summary
+        .expect("an analytic reference gives the per-edge summary");
+    assert!(s.compared > 0, "{s:?}");
+    assert!(s.max_abs_difference_px <= EDGE_AGREEMENT_PX, "{s:?}");
+    for e in edges(r) {
+        assert!(
+            (e.measured_px - e.predicted_px).abs() <= EDGE_AGREEMENT_PX,
+            "{e:?}"
+        );
+        let slack = if smooth {
+            2.0 * e.predicted_px / (e.length_px * e.length_px) + EDGE_AGREEMENT_PX
+        } else {
+            std::f64::consts::FRAC_1_SQRT_2
+        };
+        assert!(
+            e.at_cracks_px <= e.measured_px + EDGE_AGREEMENT_PX
+                && e.at_cracks_px >= e.measured_px - slack,
+            "{e:?}"
+        );
+    }
+}
+
+/// Orthographic, along the pole: the outline edges are the equator's chords, each deviating by
+/// its sagitta r(1 − cos(π/N)) at its middle.
+#[test]
+fn sphere_pole_view_each_equator_chord_deviates_by_its_sagitta() {
+    for (name, n) in [("uv-sphere-16x8", 16u32), ("uv-sphere-48x24", 48)] {
+        let i = pole_view(name);
+        let r = analyze(&i, &Config::single()).unwrap();
+        let es = edges(&r);
+        assert_eq!(
+            es.len(),
+            n as usize,
+            "{name}: every equator chord is compared"
+        );
+        let sagitta = R_PX * (1.0 - (PI / n as f64).cos());
+        for e in es {
+            assert_eq!(e.kind, ContourKind::Fold, "{e:?}");
+            for v in e.vertices {
+                assert!(
+                    position(&i, v).y.abs() < 1e-6,
+                    "{name}: an equator vertex {e:?}"
+                );
+            }
+            assert!(
+                (e.predicted_px - sagitta).abs() <= CLOSED_FORM_TOL_PX,
+                "{name}: {} vs {sagitta}",
+                e.predicted_px
+            );
+        }
+        check_measured(&r, true);
+    }
+}
+
+/// Perspective, eye on the pole axis at distance D from the centre of the unit sphere: the limb
+/// projects to a circle of radius f R/√(D² − R²) (f the focal length in px). The contour edges
+/// are chords of a latitude ring at height z and radius ρ, which projects to a circle of radius
+/// f ρ/(D − z) (its plane is perpendicular to the view axis, so the projection is a similarity);
+/// the chord's middle lies at f ρ cos(π/N)/(D − z) from the centre, so the edge deviates by
+/// f R/√(D² − R²) − f ρ cos(π/N)/(D − z): the sagitta on the limb circle, plus the ring's own
+/// offset from the limb.
+#[test]
+fn sphere_perspective_axis_view_each_ring_chord_deviates_by_its_sagitta_on_the_limb() {
+    let (d, fovy_deg, n) = (4.0f64, 40.0f64, 32u32);
+    let i = input(
+        "uv-sphere-32x16",
+        Vec3::Y * d as f32,
+        Some(fovy_deg as f32),
+        ORTHO_HEIGHT,
+    );
+    let r = analyze(&i, &Config::single()).unwrap();
+    let f = 0.5 * SIDE as f64 / (0.5 * fovy_deg.to_radians()).tan();
+    let limb = f / (d * d - 1.0).sqrt();
+    assert!(
+        (r.radius_px - limb).abs() < 1e-2,
+        "{} vs {limb}",
+        r.radius_px
+    );
+    let es = edges(&r);
+    assert_eq!(es.len(), n as usize);
+    for e in es {
+        let p = position(&i, e.vertices[0]);
+        let q = position(&i, e.vertices[1]);
+        assert!((p.y - q.y).abs() < 1e-6, "a ring chord {e:?}");
+        let rho = (p.x * p.x + p.z * p.z).sqrt();
+        let expected = limb - f * rho * (PI / n as f64).cos() / (d - p.y);
+        assert!(
+            (e.predicted_px - expected).abs() <= CLOSED_FORM_TOL_PX,
+            "{} vs {expected} ({e:?})",
+            e.predicted_px
+        );
+    }
+    check_measured(&r, true);
+}
+
+/// The side view's horizontal direction on screen for an eye at `eye` (y up).
+fn across(eye: DVec3) -> DVec3 {
+    DVec3::Y.cross(eye).normalize()
+}
+
+/// An eye on the horizon at an angle that puts no vertex of an N-gon exactly on the limb.
+fn side_eye(n: u32) -> Vec3 {
+    let psi = 0.3 * std::f32::consts::TAU / n as f32;
+    Vec3::new(psi.cos(), 0.0, psi.sin()) * 4.0
+}
+
+/// Orthographic, side-on: the outline's long edges are the side edges nearest the limb lines,
+/// at x = R cos δ on screen where the limb is at R; each deviates by R(1 − cos δ) along its
+/// length (at its ends it meets the rims, which are edge-on lines on the outline).
+#[test]
+fn cylinder_side_view_each_side_edge_deviates_by_its_offset_from_the_limb() {
+    let n = 16;
+    let eye = side_eye(n);
+    let i = input("cylinder-16", eye, None, ORTHO_HEIGHT);
+    let r = analyze(&i, &Config::single()).unwrap();
+    let u = across(eye.as_dvec3());
+    let side: Vec<&EdgeRecord> = edges(&r)
+        .into_iter()
+        .filter(|e| e.kind == ContourKind::Fold)
+        .collect();
+    assert_eq!(side.len(), 2, "{:?}", r.edges);
+    for e in side {
+        let p = position(&i, e.vertices[0]);
+        let expected = R_PX * (1.0 - p.dot(u).abs());
+        // δ lies between 0 and π/N: the offset is at most the polygon's sagitta.
+        assert!(expected > 0.01 && expected <= R_PX * (1.0 - (PI / n as f64).cos()));
+        assert!(
+            (e.predicted_px - expected).abs() <= CLOSED_FORM_TOL_PX,
+            "{} vs {expected} ({e:?})",
+            e.predicted_px
+        );
+    }
+    check_measured(&r, true);
+}
+
+/// Orthographic, side-on, apex up: a slant edge from the apex to the base vertex at x_b = R cos δ
+/// (screen px, axis at 0) lies, at height y above the base, k (1 − y/H) from the limb line, with
+/// k = (R − x_b) cos β and tan β = R/H (the limb line's angle to the axis), and y from the base
+/// line (the base rim, edge-on). Its distance to the outline is the smaller of the two, largest
+/// where they are equal: k H/(H + k).
+#[test]
+fn cone_side_view_each_slant_edge_deviates_by_its_closed_form() {
+    let n = 16;
+    let eye = side_eye(n);
+    let i = input("cone-16", eye, None, ORTHO_HEIGHT);
+    let r = analyze(&i, &Config::single()).unwrap();
+    let u = across(eye.as_dvec3());
+    let (radius, height) = (R_PX, 2.0 * R_PX);
+    let cos_beta = height / height.hypot(radius);
+    let slant: Vec<&EdgeRecord> = edges(&r)
+        .into_iter()
+        .filter(|e| e.length_px > 0.5 * height)
+        .collect();
+    assert_eq!(slant.len(), 2, "{:?}", r.edges);
+    for e in slant {
+        let base = e
+            .vertices
+            .map(|v| position(&i, v))
+            .into_iter()
+            .find(|p| p.y < 0.0)
+            .expect("a base vertex");
+        let k = (radius - R_PX * base.dot(u).abs()) * cos_beta;
+        let expected = k * height / (height + k);
+        assert!(
+            (e.predicted_px - expected).abs() <= CLOSED_FORM_TOL_PX,
+            "{} vs {expected} ({e:?})",
+            e.predicted_px
+        );
+    }
+    check_measured(&r, true);
+}
+
+/// The crack attribution agrees with the raster: on a sphere seen along its pole, most cracks
+/// on an equator chord have a covered pixel showing one of the chord's two faces (the others
+/// show a face farther in where the chord's own face is under a pixel wide on screen).
+#[test]
+fn crack_attribution_agrees_with_the_primitive_ids() {
+    let r = analyze(&pole_view("uv-sphere-32x16"), &Config::single()).unwrap();
+    let (on, all) = r
+        .edges
+        .iter()
+        .fold((0, 0), |(a, b), e| (a + e.cracks_on_faces, b + e.cracks));
+    assert!(all > 0 && on * 2 > all, "{on} of {all}");
+}
+
+/// Against a finer reference mesh the list is there too, and the coarse mesh's equator chords
+/// deviate from the fine one's outline by their sagitta less the fine one's.
+#[test]
+fn a_reference_mesh_gives_the_per_edge_list() {
+    let mut i = pole_view("uv-sphere-16x8");
+    i.reference = Some(analyze_silhouette::ReferenceMesh {
+        name: "uv-sphere-64x32".into(),
+        mesh: shadelab_mesh::generate::generate("uv-sphere-64x32")
+            .unwrap()
+            .mesh,
+    });
+    let r = analyze(&i, &Config::single()).unwrap();
+    let es = edges(&r);
+    assert_eq!(es.len(), 16);
+    let expected = R_PX * ((PI / 64.0).cos() - (PI / 16.0).cos());
+    for e in es {
+        // The fine polygon's vertices are 4 per coarse chord: the largest distance from the
+        // coarse chord's middle is to the fine chords beside it, within their sagitta.
+        let fine = R_PX * (1.0 - (PI / 64.0).cos());
+        assert!(
+            e.predicted_px >= expected - CLOSED_FORM_TOL_PX
+                && e.predicted_px <= expected + fine + CLOSED_FORM_TOL_PX,
+            "{} vs {expected} ({e:?})",
+            e.predicted_px
+        );
+    }
+    check_measured(&r, false);
+}
