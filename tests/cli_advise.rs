@@ -190,19 +190,10 @@ fn cli_advise_cylinder_and_cone_are_verified() {
 
 #[test]
 fn cli_advise_torus_is_verified_with_both_counts() {
-    // A request whose renders all lie above the silhouette analyzer's floor on the side view
-    // (about 0.016 px: the tube's top and bottom circles are seen edge-on there): at the
-    // default n = 32 and 5 % the highlight asks for torus-158x158, where the tube's predicted
-    // 0.0025 px is below that floor and the run reports the disagreement.
-    let v = family(&[
-        "torus",
-        "--size",
-        "128",
-        "--shininess",
-        "8",
-        "--eps-highlight",
-        "0.3",
-    ]);
+    // The default request: the highlight asks for torus-158x158, where the tube's silhouette
+    // from the side is 0.0025 px, which the analyzer measures (its outline bridges the tube's
+    // sub-pixel contour edges, and its reference keeps no hidden stretch within 0.01 px).
+    let v = family(&["torus", "--size", "128"]);
     assert_verified(
         &v,
         &[

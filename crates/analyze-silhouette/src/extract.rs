@@ -25,6 +25,18 @@ const SNAP_TO_END_PX: f64 = 2.0;
 /// centre may lie up to ~0.003 px to either side of the unsnapped edge seen here.
 const CROSS_TOL_PX: f64 = 0.01;
 
+/// Two outline pieces that do not meet are joined through the contour edges between them when a
+/// chain of at most this many edges, none of them crossed by a crack, connects their edges end
+/// to end on screen: contour edges shorter than a pixel (a fine mesh's outline, or a torus tube
+/// seen edge-on) often get no crack of their own, and a straight chord in their place would cut
+/// the curve they follow by L²/8ρ (0.01–0.02 px for the 1–1.4 px between cracks on a 12.8 px
+/// tube), more than the faceting being measured.
+const MAX_BRIDGE_EDGES: usize = 8;
+
+/// ... and of at most this total length (px): a bridge spans the gap between two cracks of one
+/// 2×2 cell of pixel centres, so a longer chain is not the outline there.
+const MAX_BRIDGE_PX: f64 = 3.0;
+
 /// Two pieces closer than this (px) meet: no chord is needed between them.
 const TOUCH_PX: f64 = 1e-6;
 
@@ -97,9 +109,12 @@ pub struct Outline {
     /// Crack midpoints with no contour edge crossing them (pixel-level geometry).
     pub pixel_points: Vec<DVec2>,
     /// Chords joining consecutive outline points (along the coverage boundary) that lie on
-    /// pieces which do not meet: where the outline is the envelope of contour edges crossing
-    /// each other within a pixel, or located only to the pixel.
+    /// pieces which do not meet and are not bridged: where the outline is the envelope of
+    /// contour edges crossing each other within a pixel, or located only to the pixel.
     pub chords: Vec<[DVec2; 2]>,
+    /// Contour edges crossed by no crack that join two outline pieces end to end on screen
+    /// (whole segments, px): the outline between two cracks on different edges.
+    pub bridges: Vec<[DVec2; 2]>,
     /// Cracks located on a contour edge.
     pub subpixel_cracks: usize,
     /// Covered pixels on the image border (the outline leaves the image there).
@@ -391,6 +406,60 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             .iter()
             .any(|&d| d <= TOUCH_PX)
     };
+    // Contour edges by their ends' screen keys, for bridges.
+    let segs = index.segments();
+    let mut at_end: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (e, [a, b]) in segs.iter().enumerate() {
+        at_end.entry(key(*a)).or_default().push(e);
+        at_end.entry(key(*b)).or_default().push(e);
+    }
+    let mut bridged = vec![false; segs.len()];
+    // The shortest chain (fewest edges, then first found in a fixed order) of contour edges
+    // crossed by no crack from an end of `sa`'s piece to an end of `sb`'s, within the limits;
+    // the pieces are whole edges there (snapped to their ends).
+    let bridge = |sa: usize, sb: usize| -> Option<Vec<usize>> {
+        let ends = |e: usize| [key(segs[e][0]), key(segs[e][1])];
+        let (pa, pb) = (&out.pieces[piece_of[sa]?], &out.pieces[piece_of[sb]?]);
+        let goal: Vec<(i64, i64)> = ends(sb)
+            .into_iter()
+            .zip([pb.a, pb.b])
+            .filter(|(k, p)| key(*p) == *k)
+            .map(|(k, _)| k)
+            .collect();
+        let mut frontier: Vec<((i64, i64), Vec<usize>, f64)> = ends(sa)
+            .into_iter()
+            .zip([pa.a, pa.b])
+            .filter(|(k, p)| key(*p) == *k)
+            .map(|(k, _)| (k, Vec::new(), 0.0))
+            .collect();
+        for _ in 0..=MAX_BRIDGE_EDGES {
+            if let Some((_, chain, _)) = frontier.iter().find(|(k, _, _)| goal.contains(k)) {
+                return (!chain.is_empty()).then(|| chain.clone());
+            }
+            let mut next = Vec::new();
+            for (k, chain, len) in &frontier {
+                for &e in at_end.get(k).map_or(&[][..], |v| v.as_slice()) {
+                    if e == sa || e == sb || piece_of[e].is_some() || chain.contains(&e) {
+                        continue;
+                    }
+                    let l = len + (segs[e][1] - segs[e][0]).length();
+                    if l > MAX_BRIDGE_PX {
+                        continue;
+                    }
+                    let [ka, kb] = ends(e);
+                    let far = if ka == *k { kb } else { ka };
+                    let mut c = chain.clone();
+                    c.push(e);
+                    next.push((far, c, l));
+                }
+            }
+            if next.is_empty() {
+                return None;
+            }
+            frontier = next;
+        }
+        None
+    };
     for y in 0..h.saturating_sub(1) {
         for x in 0..w.saturating_sub(1) {
             let i = y * w + x;
@@ -414,7 +483,18 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
                 let joined = match (sa, sb) {
                     (Some(sa), Some(sb)) if sa == sb => true,
                     (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
-                        (Some(p), Some(q)) => touch(&out.pieces[p], &out.pieces[q]),
+                        (Some(p), Some(q)) => {
+                            touch(&out.pieces[p], &out.pieces[q])
+                                || bridge(sa, sb).is_some_and(|chain| {
+                                    for e in chain {
+                                        if !bridged[e] {
+                                            bridged[e] = true;
+                                            out.bridges.push(index.segments()[e]);
+                                        }
+                                    }
+                                    true
+                                })
+                        }
                         _ => false,
                     },
                     _ => false,

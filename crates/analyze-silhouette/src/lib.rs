@@ -604,6 +604,7 @@ fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
     let mut segs: Vec<[DVec2; 2]> = o.pieces.iter().map(|p| [p.a, p.b]).collect();
     segs.extend(o.pixel_points.iter().map(|&p| [p, p]));
     segs.extend(o.chords.iter().copied());
+    segs.extend(o.bridges.iter().copied());
     geometry(segs, frame)
 }
 

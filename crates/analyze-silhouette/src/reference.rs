@@ -19,11 +19,14 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// Probe distances (px) to either side of a candidate point when deciding whether it is on the
 /// outline, tried in turn until the two probes disagree. A candidate hidden by less than the
-/// probe distance passes (a rim meeting the contour tangentially, within 0.01 px of it), so
-/// the probes are small; the ray tests resolve them (closed-form quadric intersections, and a
-/// torus tolerance of 1e-7 of its size, ~1000 times finer than 0.01 px at 512 px). The second
-/// resolves narrow wedges (a cone's apex), where a probe would cross the opposite contour line.
-pub const PROBES_PX: [f64; 2] = [0.01, 0.001];
+/// probe distance passes (a rim meeting the contour tangentially, or a torus's tube circle
+/// where it meets the top circle in a side view, within 0.001 px of it), so the probes are small:
+/// at 0.01 px those hidden stretches put ~0.008 px into the reference → input distance, above
+/// a fine torus's tube faceting (0.002 px). The ray tests resolve them (closed-form quadric
+/// intersections, and a torus tolerance of 1e-7 of its size, 5e-6 px at 128 px and 2e-5 px at
+/// 512 px). The second resolves narrow wedges (a cone's apex), where a probe would cross the
+/// opposite contour line.
+pub const PROBES_PX: [f64; 2] = [0.001, 0.0001];
 
 /// Samples of each closed candidate curve (circle, torus contour branch). At a projected radius
 /// of 1000 px consecutive samples are 0.8 px apart and the chord's sagitta is 7e-5 px.

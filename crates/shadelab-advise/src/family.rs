@@ -309,7 +309,7 @@ fn specs(f: Family) -> Vec<Spec> {
             sil(
                 "N",
                 "s (1 - cos(pi/N))",
-                "orthographic, seen from the side; worst when a facet faces sideways; measured there and at 4 turns of a facet",
+                "orthographic; worst seen from the side when a facet faces sideways; measured along the axis (the rim's N-gon, the same form)",
             ),
             hi(
                 "N",
@@ -325,7 +325,7 @@ fn specs(f: Family) -> Vec<Spec> {
             sil(
                 "N",
                 "s (1 - cos(pi/N)) (at the base corner)",
-                "orthographic, seen from the side; worst when a facet faces sideways; measured there and at 4 turns of a facet",
+                "orthographic; worst over views at the base corner; measured along the axis (the rim's N-gon, the same form; the side view gives k H/(H + k), below it)",
             ),
             hi(
                 "N",
@@ -591,8 +591,11 @@ impl Ctx<'_> {
                 v
             }
             // Along the axis the outline is the rim's N-gon, the same s (1 − cos(π/N)) as the
-            // side view's worst; the side view's rims, seen edge-on, are outside the analyzer's
-            // sub-pixel accuracy (0.3–0.5 px measured at N = 112 where the form gives 0.025).
+            // side view's worst. Seen from the side in the plane of a facet, the cylinder's
+            // outline is measured 0.600 px at N = 26 (64 px per unit) where the form gives
+            // 0.467, so that view is not used yet; the cone's side view is not its worst (the
+            // edge-on facet's base corner meets the edge-on base line: k H/(H + k) with
+            // k = s (1 − cos(π/N)) cos β, docs/model.md §4.2, "Per edge").
             (_, Family::Cylinder | Family::Cone) => vec![Vec3::Y],
             (Kind::SilhouetteTube, Family::Torus) => vec![Vec3::Z],
             (_, Family::Torus) => vec![Vec3::Y],

@@ -238,12 +238,7 @@ fn families(
         if dis.is_empty() {
             "Every family's measurement agrees with its prediction.".to_string()
         } else {
-            format!(
-                "These rows disagree: {} (a prediction below about 0.016 px is under the \
-                 silhouette analyzer's floor on the torus's side view, whose top and bottom \
-                 circles are seen edge-on).",
-                dis.join(", ")
-            )
+            format!("These rows disagree: {}.", dis.join(", "))
         },
         if unverified.is_empty() {
             "At every recommended mesh every criterion is within its threshold.".to_string()
