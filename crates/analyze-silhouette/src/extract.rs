@@ -9,7 +9,7 @@
 
 use crate::geom::{Projector, SegmentIndex, point_segment_distance, segment_crossing};
 use glam::{DVec2, DVec3};
-use shadelab_core::{Camera, Framebuffer, NO_PRIM, Scene};
+use shadelab_core::{Camera, NO_PRIM, RenderOutput, Scene};
 use std::collections::HashMap;
 
 /// A piece of a contour edge is snapped to the edge's end when its outermost crack crossing is
@@ -24,6 +24,18 @@ const SNAP_TO_END_PX: f64 = 2.0;
 /// crack's ends: the rasterizer snaps vertices to 1/256 px, so an edge drawn through a pixel
 /// centre may lie up to ~0.003 px to either side of the unsnapped edge seen here.
 const CROSS_TOL_PX: f64 = 0.01;
+
+/// Two outline pieces that do not meet are joined through the contour edges between them when a
+/// chain of at most this many edges, none of them crossed by a crack, connects their edges end
+/// to end on screen: contour edges shorter than a pixel (a fine mesh's outline, or a torus tube
+/// seen edge-on) often get no crack of their own, and a straight chord in their place would cut
+/// the curve they follow by L²/8ρ (0.01–0.02 px for the 1–1.4 px between cracks on a 12.8 px
+/// tube), more than the faceting being measured.
+const MAX_BRIDGE_EDGES: usize = 8;
+
+/// ... and of at most this total length (px): a bridge spans the gap between two cracks of one
+/// 2×2 cell of pixel centres, so a longer chain is not the outline there.
+const MAX_BRIDGE_PX: f64 = 3.0;
 
 /// Two pieces closer than this (px) meet: no chord is needed between them.
 const TOUCH_PX: f64 = 1e-6;
@@ -41,6 +53,31 @@ pub struct Piece {
     pub b: DVec2,
 }
 
+/// Why a mesh edge is a contour edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContourKind {
+    /// One face facing the viewer and one facing away (a fold of the surface seen edge-on).
+    Fold,
+    /// An edge of one face only (an open mesh's border).
+    Boundary,
+    /// An edge of a face seen exactly edge-on (its plane contains the view ray).
+    EdgeOn,
+}
+
+/// The mesh edge behind a contour segment on screen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContourEdge {
+    /// The instance drawn (index into the scene's instance list).
+    pub instance: u32,
+    /// Its two mesh vertices (ascending).
+    pub vertices: [u32; 2],
+    /// The mesh faces it borders (ascending, each once).
+    pub faces: Vec<u32>,
+    /// Why it is a contour edge.
+    pub kind: ContourKind,
+}
+
 /// An outline vertex where two outline edges meet, with the turning angle between them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Corner {
@@ -55,12 +92,29 @@ pub struct Corner {
 pub struct Outline {
     /// Outline pieces of contour edges (sub-pixel geometry).
     pub pieces: Vec<Piece>,
+    /// Per piece, the contour edge it lies on (index into `edges`).
+    pub piece_edge: Vec<usize>,
+    /// The contour edges on screen.
+    pub edges: Vec<ContourEdge>,
+    /// Their projected segments (px), in the same order.
+    pub segments: Vec<[DVec2; 2]>,
+    /// Per contour edge, the cracks located on it.
+    pub edge_cracks: Vec<u32>,
+    /// The sub-pixel outline points of those cracks, with their contour edge: where the
+    /// coverage ends, located on the edge.
+    pub crack_points: Vec<(usize, DVec2)>,
+    /// Per contour edge, those of its cracks whose covered pixel shows one of the edge's own
+    /// faces (the render's primitive ids): the attribution agrees with the raster.
+    pub edge_cracks_on_faces: Vec<u32>,
     /// Crack midpoints with no contour edge crossing them (pixel-level geometry).
     pub pixel_points: Vec<DVec2>,
     /// Chords joining consecutive outline points (along the coverage boundary) that lie on
-    /// pieces which do not meet: where the outline is the envelope of contour edges crossing
-    /// each other within a pixel, or located only to the pixel.
+    /// pieces which do not meet and are not bridged: where the outline is the envelope of
+    /// contour edges crossing each other within a pixel, or located only to the pixel.
     pub chords: Vec<[DVec2; 2]>,
+    /// Contour edges crossed by no crack that join two outline pieces end to end on screen
+    /// (whole segments, px): the outline between two cracks on different edges.
+    pub bridges: Vec<[DVec2; 2]>,
     /// Cracks located on a contour edge.
     pub subpixel_cracks: usize,
     /// Covered pixels on the image border (the outline leaves the image there).
@@ -95,19 +149,21 @@ pub fn to_viewer(camera: &Camera, p: DVec3) -> DVec3 {
 }
 
 /// Screen segments of the contour edges of every drawn instance, merged where two coincide on
-/// screen, and the number of edges skipped for being behind the eye.
+/// screen (the first one's mesh edge is kept), the mesh edge of each, and the number of edges
+/// skipped for being behind the eye.
 pub fn contour_edges(
     scene: &Scene,
     max_instances: usize,
     proj: &Projector,
-) -> (Vec<[DVec2; 2]>, usize) {
+) -> (Vec<[DVec2; 2]>, Vec<ContourEdge>, usize) {
     let Ok(instances) = scene.graph.instances(max_instances) else {
-        return (Vec::new(), 0);
+        return (Vec::new(), Vec::new(), 0);
     };
     let mut segs = Vec::new();
+    let mut info = Vec::new();
     let mut seen: HashMap<[(i64, i64); 2], ()> = HashMap::new();
     let mut behind = 0usize;
-    for inst in &instances {
+    for (ii, inst) in instances.iter().enumerate() {
         let mesh = &scene.meshes[inst.mesh];
         // World positions exactly as the renderer computes them (f32), then widened.
         let world: Vec<DVec3> = mesh
@@ -115,9 +171,10 @@ pub fn contour_edges(
             .iter()
             .map(|&p| inst.world_from_object.transform_point3(p).as_dvec3())
             .collect();
-        // Per undirected edge: (triangles, facing the viewer, facing away).
-        let mut edges: HashMap<(u32, u32), (u32, u32, u32)> = HashMap::new();
-        for face in mesh.faces() {
+        // Per undirected edge: (triangles, facing the viewer, facing away, faces).
+        type Tally = (u32, u32, u32, Vec<u32>);
+        let mut edges: HashMap<(u32, u32), Tally> = HashMap::new();
+        for (fi, face) in mesh.faces().enumerate() {
             // The renderer's fan; its interior diagonals are ordinary edges between two
             // triangles of one (planar) face, so they never become contour edges.
             for k in 1..face.len() - 1 {
@@ -131,6 +188,9 @@ pub fn contour_edges(
                 for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
                     let e = edges.entry((u.min(v), u.max(v))).or_default();
                     e.0 += 1;
+                    if !e.3.contains(&(fi as u32)) {
+                        e.3.push(fi as u32);
+                    }
                     if s > 0.0 {
                         e.1 += 1;
                     } else if s < 0.0 {
@@ -141,7 +201,7 @@ pub fn contour_edges(
         }
         let mut keys: Vec<_> = edges.into_iter().collect();
         keys.sort_unstable_by_key(|(k, _)| *k);
-        for ((u, v), (n, front, back)) in keys {
+        for ((u, v), (n, front, back, mut faces)) in keys {
             let boundary = n == 1;
             let fold = front > 0 && back > 0;
             let edge_on = front + back < n;
@@ -162,16 +222,31 @@ pub fn contour_edges(
             let k = if ka < kb { [ka, kb] } else { [kb, ka] };
             if seen.insert(k, ()).is_none() {
                 segs.push([a, b]);
+                faces.sort_unstable();
+                info.push(ContourEdge {
+                    instance: ii as u32,
+                    vertices: [u, v],
+                    faces,
+                    kind: if fold {
+                        ContourKind::Fold
+                    } else if boundary {
+                        ContourKind::Boundary
+                    } else {
+                        ContourKind::EdgeOn
+                    },
+                });
             }
         }
     }
-    (segs, behind)
+    (segs, info, behind)
 }
 
-/// Extract the outline of `fb`, rendered from `scene`.
-pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline {
+/// Extract the outline of `out`, rendered from `scene`.
+pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outline {
+    let (fb, prims) = (&out.fb, &out.primitives);
     let proj = Projector::new(&scene.camera, fb.width, fb.height);
-    let (segs, behind) = contour_edges(scene, max_instances, &proj);
+    let (segs, info, behind) = contour_edges(scene, max_instances, &proj);
+    let n_edges = segs.len();
     let (w, h) = (fb.width as usize, fb.height as usize);
     let lo = DVec2::splat(-2.0);
     let hi = DVec2::new(w as f64 + 2.0, h as f64 + 2.0);
@@ -184,7 +259,15 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         covered_count,
         edges_behind_eye: behind,
         contour_edges: index.segments().len(),
+        edge_cracks: vec![0; n_edges],
+        edge_cracks_on_faces: vec![0; n_edges],
         ..Default::default()
+    };
+    // Whether the covered pixel `i` shows a face of contour edge `s`.
+    let on_faces = |i: usize, s: usize| {
+        prims.get(fb.prim[i] as usize).is_some_and(|p| {
+            p.instance == info[s].instance && info[s].faces.binary_search(&p.face).is_ok()
+        })
     };
     // Per contour edge: the parameter range of crack crossings on it.
     let mut range: Vec<Option<(f64, f64)>> = vec![None; index.segments().len()];
@@ -211,6 +294,11 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         match best {
             Some((tc, s, t)) => {
                 out.subpixel_cracks += 1;
+                out.edge_cracks[s] += 1;
+                out.crack_points.push((s, c_in.lerp(c_out, tc)));
+                if on_faces(inside, s) {
+                    out.edge_cracks_on_faces[s] += 1;
+                }
                 let r = range[s].get_or_insert((t, t));
                 r.0 = r.0.min(t);
                 r.1 = r.1.max(t);
@@ -274,6 +362,7 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
             extend(t1, t1 + ext)
         };
         piece_of[s] = Some(out.pieces.len());
+        out.piece_edge.push(s);
         out.pieces.push(Piece {
             a: a.lerp(b, t0),
             b: a.lerp(b, t1),
@@ -317,6 +406,60 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
             .iter()
             .any(|&d| d <= TOUCH_PX)
     };
+    // Contour edges by their ends' screen keys, for bridges.
+    let segs = index.segments();
+    let mut at_end: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (e, [a, b]) in segs.iter().enumerate() {
+        at_end.entry(key(*a)).or_default().push(e);
+        at_end.entry(key(*b)).or_default().push(e);
+    }
+    let mut bridged = vec![false; segs.len()];
+    // The shortest chain (fewest edges, then first found in a fixed order) of contour edges
+    // crossed by no crack from an end of `sa`'s piece to an end of `sb`'s, within the limits;
+    // the pieces are whole edges there (snapped to their ends).
+    let bridge = |sa: usize, sb: usize| -> Option<Vec<usize>> {
+        let ends = |e: usize| [key(segs[e][0]), key(segs[e][1])];
+        let (pa, pb) = (&out.pieces[piece_of[sa]?], &out.pieces[piece_of[sb]?]);
+        let goal: Vec<(i64, i64)> = ends(sb)
+            .into_iter()
+            .zip([pb.a, pb.b])
+            .filter(|(k, p)| key(*p) == *k)
+            .map(|(k, _)| k)
+            .collect();
+        let mut frontier: Vec<((i64, i64), Vec<usize>, f64)> = ends(sa)
+            .into_iter()
+            .zip([pa.a, pa.b])
+            .filter(|(k, p)| key(*p) == *k)
+            .map(|(k, _)| (k, Vec::new(), 0.0))
+            .collect();
+        for _ in 0..=MAX_BRIDGE_EDGES {
+            if let Some((_, chain, _)) = frontier.iter().find(|(k, _, _)| goal.contains(k)) {
+                return (!chain.is_empty()).then(|| chain.clone());
+            }
+            let mut next = Vec::new();
+            for (k, chain, len) in &frontier {
+                for &e in at_end.get(k).map_or(&[][..], |v| v.as_slice()) {
+                    if e == sa || e == sb || piece_of[e].is_some() || chain.contains(&e) {
+                        continue;
+                    }
+                    let l = len + (segs[e][1] - segs[e][0]).length();
+                    if l > MAX_BRIDGE_PX {
+                        continue;
+                    }
+                    let [ka, kb] = ends(e);
+                    let far = if ka == *k { kb } else { ka };
+                    let mut c = chain.clone();
+                    c.push(e);
+                    next.push((far, c, l));
+                }
+            }
+            if next.is_empty() {
+                return None;
+            }
+            frontier = next;
+        }
+        None
+    };
     for y in 0..h.saturating_sub(1) {
         for x in 0..w.saturating_sub(1) {
             let i = y * w + x;
@@ -340,7 +483,18 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
                 let joined = match (sa, sb) {
                     (Some(sa), Some(sb)) if sa == sb => true,
                     (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
-                        (Some(p), Some(q)) => touch(&out.pieces[p], &out.pieces[q]),
+                        (Some(p), Some(q)) => {
+                            touch(&out.pieces[p], &out.pieces[q])
+                                || bridge(sa, sb).is_some_and(|chain| {
+                                    for e in chain {
+                                        if !bridged[e] {
+                                            bridged[e] = true;
+                                            out.bridges.push(index.segments()[e]);
+                                        }
+                                    }
+                                    true
+                                })
+                        }
                         _ => false,
                     },
                     _ => false,
@@ -352,5 +506,7 @@ pub fn extract(scene: &Scene, max_instances: usize, fb: &Framebuffer) -> Outline
         }
     }
     out.covered = covered;
+    out.edges = info;
+    out.segments = index.segments().to_vec();
     out
 }
