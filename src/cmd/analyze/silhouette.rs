@@ -6,7 +6,7 @@ use super::parse_vec3;
 use analyze_silhouette::{Config, Input as SilInput, ReferenceMesh, Report};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use shadelab_report::file_ids::{self, Origins};
+use shadelab_report::file_ids::{self, At, Origins};
 use shadelab_report::output::guard_inputs;
 use shadelab_report::plots::{LineChart, Mark, Series, line_chart};
 use shadelab_scene::input::{Input, ViewSpec, scene_for_mesh};
@@ -127,13 +127,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
         reference,
     };
     let report = analyze_silhouette::analyze(&input, &config)?;
-    print_summary(&report)?;
     let origins = Origins::new(
         origin_list,
         &input.scene,
         input.options.max_instances,
         name_meshes,
     );
+    print_summary(&report, &origins)?;
     a.common
         .write_json(&report, file_ids::SILHOUETTE, &origins)?;
     if let Some(dir) = a.common.plots_dir()? {
@@ -146,7 +146,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
 /// Contour edges listed in the text summary (the JSON has every one).
 const WORST_EDGES_SHOWN: usize = 5;
 
-fn print_summary(r: &Report) -> Result<()> {
+fn print_summary(r: &Report, origins: &Origins) -> Result<()> {
     outln!(
         "silhouette of {} against {} ({}×{}, {})",
         r.input,
@@ -228,7 +228,7 @@ fn print_summary(r: &Report) -> Result<()> {
             outln!(
                 "    {:>12}  {:>14}  {:<8}  {:9.2}  {:10.2}  {:12.5}  {:11.5}  {:13.2e}{}",
                 format!("instance {}", e.instance),
-                format!("{}–{}", e.vertices[0], e.vertices[1]),
+                origins.edge_name(At::Instance(e.instance), e.vertices),
                 format!("{:?}", e.kind).to_lowercase(),
                 e.length_px,
                 e.stretch_px,
