@@ -45,8 +45,10 @@ const PNG_IDAT_BYTES: usize = 1 << 20;
 /// Encode an RGB8 PNG of `width` × `height` into `out`, asking `row(y, buf)` for each row's
 /// `3 · width` bytes in turn (row 0 at the top). Streamed: the encoder holds a row, its filtered
 /// copy, the deflate state and one `IDAT` chunk, never the whole image or its compressed form,
-/// so a frame that fits in memory is written whatever its size. Balanced deflate and adaptive
-/// row filters (the `image` crate's defaults).
+/// so a frame that fits in memory is written whatever its size. Fast deflate (fdeflate) and
+/// adaptive row filters: the `image` crate's defaults, which the PNGs were written with before
+/// (balanced zlib halves a 640 × 480 render's file, 57 kB → 30 kB, but takes ~11 ms against the
+/// render's ~6 ms).
 fn encode_png_rows<W: std::io::Write>(
     out: W,
     width: u32,
@@ -56,7 +58,7 @@ fn encode_png_rows<W: std::io::Write>(
     let mut encoder = png::Encoder::new(out, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_compression(png::Compression::Fast);
     encoder.set_filter(png::Filter::Adaptive);
     let mut writer = encoder.write_header()?;
     {
