@@ -537,21 +537,12 @@ mod tests {
             let model = Inhibition::DEFAULT;
             let ppd = 30.0;
             let (sc, ss) = model.sigmas_px(ppd);
-            let blur = |sigma: f64| -> Vec<f64> {
-                let g = gaussian(sigma);
-                let mut rows = vec![0.0f64; w * h];
-                for y in 0..h {
-                    convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
-                }
-                let mut out = vec![0.0f64; w * h];
-                for x in 0..w {
-                    convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
-                }
-                out
-            };
             for sigma in [sc, ss] {
                 let g = gaussian(sigma);
-                let want: Vec<u64> = blur(sigma).iter().map(|v| v.to_bits()).collect();
+                let want: Vec<u64> = blur_by_pixels(&lum, w, h, sigma)
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
                 let got: Vec<u64> = separable_blur(&lum, w, h, &g)
                     .iter()
                     .map(|v| v.to_bits())
@@ -561,8 +552,22 @@ mod tests {
         }
     }
 
-    /// The perceived image as the model defines it, pixel by pixel: each Gaussian along every
-    /// row, then every column, with `convolve`.
+    /// The Gaussian of `sigma` as the model defines it, pixel by pixel: along every row, then
+    /// every column, with `convolve`.
+    fn blur_by_pixels(lum: &[f32], w: usize, h: usize, sigma: f64) -> Vec<f64> {
+        let g = gaussian(sigma);
+        let mut rows = vec![0.0f64; w * h];
+        for y in 0..h {
+            convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
+        }
+        let mut out = vec![0.0f64; w * h];
+        for x in 0..w {
+            convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
+        }
+        out
+    }
+
+    /// The perceived image as the model defines it, pixel by pixel ([`blur_by_pixels`]).
     fn perceive_by_pixels(
         lum: &[f32],
         w: usize,
@@ -570,20 +575,12 @@ mod tests {
         model: &Inhibition,
         ppd: f64,
     ) -> Vec<f32> {
-        let blur = |sigma: f64| -> Vec<f64> {
-            let g = gaussian(sigma);
-            let mut rows = vec![0.0f64; w * h];
-            for y in 0..h {
-                convolve(w, &g, |x| lum[y * w + x] as f64, |x, v| rows[y * w + x] = v);
-            }
-            let mut out = vec![0.0f64; w * h];
-            for x in 0..w {
-                convolve(h, &g, |y| rows[y * w + x], |y, v| out[y * w + x] = v);
-            }
-            out
-        };
         let (sc, ss) = model.sigmas_px(ppd);
-        combine(&blur(sc), &blur(ss), model)
+        combine(
+            &blur_by_pixels(lum, w, h, sc),
+            &blur_by_pixels(lum, w, h, ss),
+            model,
+        )
     }
 
     /// `perceive_2d` (which computes the blurs only near the pixels that differ from the
