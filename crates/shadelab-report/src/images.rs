@@ -74,12 +74,17 @@ fn encode_png_rows<W: std::io::Write>(
     Ok(())
 }
 
-/// Encode RGB8 pixels as PNG and write them atomically.
-pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
-    write_png_rows(path, width, height, |y, buf| {
+/// The rows of RGB8 pixels `rgb`, as [`encode_png_rows`] asks for them.
+fn rows_of(rgb: &[u8]) -> impl FnMut(usize, &mut [u8]) + '_ {
+    move |y, buf| {
         let n = buf.len();
         buf.copy_from_slice(&rgb[y * n..][..n]);
-    })
+    }
+}
+
+/// Encode RGB8 pixels as PNG and write them atomically.
+pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    write_png_rows(path, width, height, rows_of(rgb))
 }
 
 /// Write the PNG whose rows `row(y, buf)` fills (see [`encode_png_rows`]) atomically to `path`.
@@ -100,11 +105,7 @@ fn write_png_rows(
 /// an error.
 pub fn encode_png_rgb8(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>> {
     let mut bytes = crate::output::FallibleBuffer::default();
-    encode_png_rows(&mut bytes, width, height, |y, buf| {
-        let n = buf.len();
-        buf.copy_from_slice(&rgb[y * n..][..n]);
-    })
-    .context("encoding PNG")?;
+    encode_png_rows(&mut bytes, width, height, rows_of(rgb)).context("encoding PNG")?;
     Ok(bytes.into_inner())
 }
 
