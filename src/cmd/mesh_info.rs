@@ -9,6 +9,7 @@ use serde_json::json;
 use shadelab_mesh::ids::FileIds;
 use shadelab_mesh::obj::{NormalsSource, load_obj};
 use shadelab_mesh::topology::{TopologyOptions, topology};
+use shadelab_report::file_ids::{self, At, Id, Json, MeshOf, MeshOrigin, Origins, Rule};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::path::PathBuf;
@@ -16,6 +17,14 @@ use std::process::ExitCode;
 
 /// T-junctions listed one by one (text and JSON); the count is always complete.
 const MAX_LISTED_T_JUNCTIONS: usize = 1000;
+
+/// The T-junction list's ids: each T-vertex and the two ends of the edge it lies on, as the
+/// file's `v` records (`KEY_in_file`), the way the analyzers' reports carry them.
+const MESH_INFO: &[Rule] = &[Rule {
+    at: "t_junction_list[]",
+    mesh: MeshOf::First,
+    ids: &[("vertex", Id::Vertex), ("edge", Id::Vertex)],
+}];
 
 /// Arguments of `shadelab mesh-info`.
 #[derive(clap::Args, Debug)]
@@ -96,7 +105,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
 }
 
 /// One mesh's text block and JSON object.
-fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
+fn info(a: &Args, path: &Path) -> Result<(String, Json)> {
     let loaded = load_obj(path)?;
     let m = &loaded.mesh;
     let opts = TopologyOptions {
@@ -114,25 +123,20 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         NormalsSource::ComputedAreaWeighted => "computed (area-weighted)",
     };
     let listed = &r.t_junctions[..r.t_junctions.len().min(MAX_LISTED_T_JUNCTIONS)];
-    let ids = FileIds::of_obj(&loaded);
-    let in_file = |v: u32| {
-        ids.vertex(v).map_or(
-            serde_json::Value::Null,
-            |x| json!({"v": x.v, "line": x.line}),
-        )
-    };
-    let name = |v: u32| {
-        ids.vertex(v)
-            .map_or(format!("#{v}"), |x| format!("v{}", x.v))
-    };
+    let origins = Origins::single(
+        MeshOrigin::File {
+            path: path.display().to_string(),
+            ids: FileIds::of_obj(&loaded),
+        },
+        false,
+    );
+    let name = |v: u32| origins.vertex_name(At::First, v);
     let tj: Vec<_> = listed
         .iter()
         .map(|t| {
             json!({
                 "vertex": t.vertex,
-                "vertex_in_file": in_file(t.vertex),
                 "edge": [t.edge.0, t.edge.1],
-                "edge_in_file": [in_file(t.edge.0), in_file(t.edge.1)],
                 "t": t.t,
                 "position": t.position.to_array(),
             })
@@ -159,6 +163,8 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
         "weld_rel_tol": a.weld_tol,
         "t_junction_rel_tol": a.t_junction_tol,
     });
+    let mut v = Json::of(&v)?;
+    file_ids::annotate(&mut v, MESH_INFO, &origins);
     let mut text = String::new();
     macro_rules! w {
         ($($t:tt)*) => {{ let _ = writeln!(text, $($t)*); }};
@@ -179,10 +185,9 @@ fn info(a: &Args, path: &Path) -> Result<(String, serde_json::Value)> {
     w!("  normals             {normals}");
     for t in listed {
         w!(
-            "    T-vertex {} on edge {}–{} at t = {} {}",
+            "    T-vertex {} on edge {} at t = {} {}",
             name(t.vertex),
-            name(t.edge.0),
-            name(t.edge.1),
+            origins.edge_name(At::First, [t.edge.0, t.edge.1]),
             t.t,
             t.position
         );
