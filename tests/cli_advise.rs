@@ -176,15 +176,78 @@ fn cli_advise_icosphere_is_verified_and_k_follows_the_nearest_face_form() {
     );
 }
 
+/// The check's renders as (direction toward the eye, measured value).
+fn views(check: &serde_json::Value) -> Vec<([f64; 3], f64)> {
+    check["views"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| {
+            let d = v["from"].as_array().unwrap();
+            let d = [0, 1, 2].map(|i| d[i].as_f64().unwrap());
+            (d, v["measured"].as_f64().unwrap())
+        })
+        .collect()
+}
+
+/// Whether a view direction is horizontal (a side view of a y-axis surface) or the axis.
+fn is_side(d: [f64; 3]) -> bool {
+    d[1].abs() < 1e-6
+}
+
 #[test]
-fn cli_advise_cylinder_and_cone_are_verified() {
+fn cli_advise_cylinder_and_cone_are_verified_from_the_side() {
+    use std::f64::consts::PI;
+    let s = 64.0; // px per unit: 128 px over the diameter 2.
     for f in ["cylinder", "cone"] {
         let v = family(&[f, "--size", "128"]);
-        assert_verified(&v, &["silhouette", "highlight", "mach_band"]);
-        // s (1 − cos(π/N)) ≤ 0.5 with s = 64 px per unit.
+        let names: &[&str] = if f == "cone" {
+            &["silhouette", "silhouette_side", "highlight", "mach_band"]
+        } else {
+            &["silhouette", "highlight", "mach_band"]
+        };
+        assert_verified(&v, names);
+        // s (1 − cos(π/N)) ≤ 0.5.
         let first = |ok: &dyn Fn(u64) -> bool| (3u64..).find(|&n| (n..=2 * n).all(ok)).unwrap();
-        let n_sil = first(&|n| 64.0 * (1.0 - (std::f64::consts::PI / n as f64).cos()) <= 0.5);
-        assert_eq!(v["criteria"][0]["n_needed"].as_u64(), Some(n_sil), "{f}");
+        let sagitta = |n: u64| s * (1.0 - (PI / n as f64).cos());
+        let n_sil = first(&|n| sagitta(n) <= 0.5);
+        let sil = &v["criteria"][0];
+        assert_eq!(sil["n_needed"].as_u64(), Some(n_sil), "{f}");
+        // Every silhouette check is measured from the side in the plane of facet 0 (a quarter
+        // turn from longitude π/N) and along the axis, each render within 10 % + 1e-4 of the
+        // form on its own (not only their largest).
+        for k in sil["checks"].as_array().unwrap() {
+            let n = k["n"].as_u64().unwrap();
+            let p = k["predicted"].as_f64().unwrap();
+            assert!((p - sagitta(n)).abs() < 1e-9, "{f}: {k}");
+            let vs = views(k);
+            assert_eq!(vs.len(), 2, "{f}: {k}");
+            let (side, m) = vs[0];
+            assert!(is_side(side), "{f}: {k}");
+            let phi = PI / n as f64 + PI / 2.0;
+            assert!(
+                (side[0] - phi.cos()).abs() < 1e-6 && (side[2] - phi.sin()).abs() < 1e-6,
+                "{f}: {k}"
+            );
+            assert!((m - p).abs() <= 0.1 * p + 1e-4, "{f} side view: {k}");
+            assert!(vs[1].0 == [0.0, 1.0, 0.0], "{f}: {k}");
+            assert!((vs[1].1 - p).abs() <= 0.1 * p + 1e-4, "{f} axis view: {k}");
+        }
+        if f == "cone" {
+            // The mesh's outline → true outline alone, from the side: k H/(H + k) with
+            // k = s (1 − cos(π/N)) 2/√5 and H = 2 s, about 10.6 % below the sagitta.
+            let side = &v["criteria"][1];
+            for k in side["checks"].as_array().unwrap() {
+                let n = k["n"].as_u64().unwrap();
+                let kk = sagitta(n) * 2.0 / 5f64.sqrt();
+                let form = kk * 2.0 * s / (2.0 * s + kk);
+                let p = k["predicted"].as_f64().unwrap();
+                assert!((p - form).abs() < 1e-9, "{k}");
+                assert!(p < 0.9 * sagitta(n), "{k}");
+                let vs = views(k);
+                assert!(vs.len() == 1 && is_side(vs[0].0), "{k}");
+            }
+        }
     }
 }
 

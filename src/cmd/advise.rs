@@ -281,8 +281,19 @@ fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<
         );
         outln!("      conditions: {}", c.conditions);
         for k in &c.checks {
+            // Each render's value where there are several (the largest is `measured`).
+            let per_view = if k.views.len() > 1 {
+                let v: Vec<String> = k
+                    .views
+                    .iter()
+                    .map(|v| format!("{:.5}", v.measured))
+                    .collect();
+                format!(": {}", v.join(", "))
+            } else {
+                String::new()
+            };
             outln!(
-                "      {:<16} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders)",
+                "      {:<16} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders{})",
                 k.mesh,
                 k.predicted,
                 k.measured,
@@ -292,7 +303,8 @@ fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<
                 } else {
                     "DISAGREES with the prediction"
                 },
-                k.renders
+                k.renders,
+                per_view
             );
         }
     }

@@ -37,8 +37,13 @@ const MAX_BRIDGE_EDGES: usize = 8;
 /// 2×2 cell of pixel centres, so a longer chain is not the outline there.
 const MAX_BRIDGE_PX: f64 = 3.0;
 
-/// Two pieces closer than this (px) meet: no chord is needed between them.
-const TOUCH_PX: f64 = 1e-6;
+/// Two pieces closer than this (px) meet: no chord is needed between them. Ends that are one
+/// point in exact arithmetic can be two vertices here: a face's edge along the view ray projects
+/// to a point and is no contour segment (a cylinder's or cone's facet seen edge-on at the limb,
+/// its rim edge at the corner with the edge-on rim), and its two vertices' f32 positions put
+/// them up to ~6e-6 px apart at 64 px per unit. A chord in their place cuts the corner by
+/// a fraction of a pixel; a gap of 1e-3 px followed instead moves the outline by at most that.
+const TOUCH_PX: f64 = 1e-3;
 
 /// Screen positions are keyed at this resolution (1/64 px) to join edge ends that are the same
 /// point on screen (split vertices, shared corners).

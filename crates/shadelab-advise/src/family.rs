@@ -149,6 +149,19 @@ pub fn torus_highlight_cos(s: u32, r: u32) -> f64 {
     c / (1.0 + (c * (PI / r as f64).tan()).powi(2)).sqrt()
 }
 
+/// The cone's side view in the plane of facet 0, from the mesh's outline to the true one
+/// (docs/model.md §4.8): the facet's base corner lies on the true base line, s (1 − cos(π/N))
+/// inside the true base corner, so the facet's slanted side starts k = s (1 − cos(π/N)) cos β
+/// from the true side (cos β = 2/√5, the side's normal against the horizontal) and ends on it at
+/// the apex. At a fraction u of the way up it is H u from the base line (H = 2 s, the height in
+/// pixels) and k (1 − u) from the true side; the nearer of the two is largest where they meet,
+/// u = k/(H + k): k H/(H + k), about 10.6 % below s (1 − cos(π/N)).
+pub fn cone_side_deviation(scale: f64, n: u32) -> f64 {
+    let k = scale * (1.0 - (PI / n as f64).cos()) * 2.0 / 5f64.sqrt();
+    let h = 2.0 * scale;
+    k * h / (h + k)
+}
+
 /// The unit normal of `cone-N`'s side at longitude φ (base radius 1, height 2).
 fn cone_normal(phi: f64) -> DVec3 {
     DVec3::new(2.0 * phi.cos(), 1.0, 2.0 * phi.sin()).normalize()
@@ -181,6 +194,7 @@ pub fn cone_worst_delta(n: u32) -> (f64, f64) {
 enum Kind {
     Silhouette,
     SilhouetteTube,
+    SilhouetteSide,
     Highlight,
     Mach,
     MachTube,
@@ -204,6 +218,32 @@ pub struct FamilyCheck {
     pub agrees: bool,
     /// Views or placements rendered.
     pub renders: usize,
+    /// The measurement of each view or placement, in the order rendered (`measured` is their
+    /// largest).
+    pub views: Vec<ViewCheck>,
+}
+
+/// One render of a check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ViewCheck {
+    /// Unit direction from the mesh toward the eye (orthographic).
+    pub from: [f64; 3],
+    /// The value measured in that render.
+    pub measured: f64,
+}
+
+impl ViewCheck {
+    fn new(from: Vec3, measured: f64) -> Self {
+        Self {
+            from: from.as_dvec3().to_array(),
+            measured,
+        }
+    }
+}
+
+/// The largest value over `views` (0 when there are none).
+fn worst_of(views: &[ViewCheck]) -> f64 {
+    views.iter().map(|v| v.measured).fold(0.0, f64::max)
 }
 
 /// One criterion of a family's advice.
@@ -259,6 +299,8 @@ struct Spec {
 }
 
 const SIL_Q: &str = "largest distance of the outline from the true outline over the views (px)";
+const SIL_SIDE_Q: &str =
+    "largest distance of the mesh's outline from the true outline, that direction only (px)";
 const HI_Q: &str = "relative loss of the Gouraud specular peak, 1 - G/P, worst placement";
 const MACH_Q: &str = "band Gouraud's jumps add to the smooth surface's along the centre row, relative to the intensity";
 const MACH_F: &str = "max |(P(G) - G) - (P(S) - S)| / G, G Gouraud evaluated from the mesh, S the exact surface's row, P the 1-D difference of Gaussians";
@@ -309,7 +351,7 @@ fn specs(f: Family) -> Vec<Spec> {
             sil(
                 "N",
                 "s (1 - cos(pi/N))",
-                "orthographic; worst seen from the side when a facet faces sideways; measured along the axis (the rim's N-gon, the same form)",
+                "orthographic; worst seen from the side when a facet faces sideways (edge-on at the limb); measured from the side in the plane of facet 0 and along the axis (the capped rim's N-gon, the same form)",
             ),
             hi(
                 "N",
@@ -324,9 +366,17 @@ fn specs(f: Family) -> Vec<Spec> {
         Family::Cone => vec![
             sil(
                 "N",
-                "s (1 - cos(pi/N)) (at the base corner)",
-                "orthographic; worst over views at the base corner; measured along the axis (the rim's N-gon, the same form; the side view gives k H/(H + k), below it)",
+                "s (1 - cos(pi/N)) (the true base corner to the mesh's)",
+                "orthographic; seen from the side with a facet edge-on at the limb, the true outline's base corner lies that far beyond the mesh's; measured from the side in the plane of facet 0 and along the axis (the rim's N-gon, the same form)",
             ),
+            Spec {
+                kind: Kind::SilhouetteSide,
+                name: "silhouette_side",
+                count: "N",
+                quantity: SIL_SIDE_Q,
+                formula: "k H / (H + k), k = s (1 - cos(pi/N)) cos(beta), cos(beta) = 2/sqrt 5, H = 2 s",
+                conditions: "orthographic, from the side in the plane of facet 0; the mesh's outline to the true one only: the edge-on facet's base corner lies on the true base line, so its slanted side is nearest the true outline where the distances to the base (rising over H) and to the true side (falling from k) meet; never above the silhouette row",
+            },
             hi(
                 "N",
                 "1 - cos^n(2 delta), delta where the base-edge normal is as far from the base vertex normal as from the apex normal",
@@ -455,6 +505,12 @@ fn horizontal(a: f64) -> Vec3 {
     Vec3::new(a.cos() as f32, 0.0, a.sin() as f32)
 }
 
+/// The side view of the cylinder or the cone of `n` facets in the plane of facet 0 (longitudes 0
+/// to 2π/N): a quarter turn from its middle's normal, so that the facet is edge-on at the limb.
+fn facet_side_view(n: u32) -> Vec3 {
+    horizontal(PI / n as f64 + FRAC_PI_2)
+}
+
 /// The side views of the cylinder, the cone and the torus's S row: at longitude π/2 turned by
 /// each of [`equator::TURNS`] of a segment of `n`.
 fn turned_side_views(n: u32) -> Vec<Vec3> {
@@ -474,7 +530,9 @@ struct Ctx<'a> {
 impl Ctx<'_> {
     fn threshold(&self, k: Kind) -> f64 {
         match k {
-            Kind::Silhouette | Kind::SilhouetteTube => self.req.eps_silhouette_px,
+            Kind::Silhouette | Kind::SilhouetteTube | Kind::SilhouetteSide => {
+                self.req.eps_silhouette_px
+            }
             Kind::Highlight => self.req.eps_highlight,
             Kind::Mach | Kind::MachTube => WEBER_FRACTION,
         }
@@ -491,6 +549,7 @@ impl Ctx<'_> {
             }
             (Kind::Silhouette, Family::Torus) => s * (1.0 + a) * (1.0 - (PI / t.a as f64).cos()),
             (Kind::SilhouetteTube, _) => s * a * (1.0 - (PI / t.b as f64).cos()),
+            (Kind::SilhouetteSide, _) => cone_side_deviation(s, t.a),
             (Kind::Highlight, f) => {
                 let delta = match f {
                     Family::Icosphere => icosphere_nearest_cos(t.a).acos(),
@@ -500,7 +559,7 @@ impl Ctx<'_> {
                 };
                 analyze_highlights::predicted_loss(Specular::Phong, delta, self.req.shininess)
             }
-            (Kind::Mach | Kind::MachTube, _) => self.mach(k, t, false)?.0,
+            (Kind::Mach | Kind::MachTube, _) => worst_of(&self.mach(k, t, false)?),
         })
     }
 
@@ -540,13 +599,13 @@ impl Ctx<'_> {
         }
     }
 
-    /// The Mach criterion at `t`: predicted from the mesh, or (`measure`) on the rendered rows;
-    /// the worst over the views, and the views' count.
-    fn mach(&self, k: Kind, t: Tess, measure: bool) -> Result<(f64, usize)> {
+    /// The Mach criterion at `t` from each of its views: predicted from the mesh, or (`measure`)
+    /// on the rendered rows.
+    fn mach(&self, k: Kind, t: Tess, measure: bool) -> Result<Vec<ViewCheck>> {
         let g = t.build()?;
         let (views, bumps) = self.mach_views(k, t);
         let model = analyze_mach_bands::Inhibition::DEFAULT;
-        let mut worst: f64 = 0.0;
+        let mut out = Vec::new();
         for &dir in &views {
             let sc = scene(
                 g.mesh.clone(),
@@ -566,14 +625,16 @@ impl Ctx<'_> {
             } else {
                 row::predict_row(&sc.meshes[0], &sc.camera, dir, sc.width, sc.height)
             };
-            worst = worst.max(row::relative_excess(&line, &bumps, &model, self.req.ppd));
+            let excess = row::relative_excess(&line, &bumps, &model, self.req.ppd);
+            out.push(ViewCheck::new(dir, excess));
         }
-        Ok((worst, views.len()))
+        Ok(out)
     }
 
     /// The largest silhouette deviation measured over the criterion's views.
-    fn silhouette(&self, k: Kind, t: Tess) -> Result<(f64, usize)> {
-        // The cylinder is seen along its axis: its capped member shows the rim as a face.
+    fn silhouette(&self, k: Kind, t: Tess) -> Result<Vec<ViewCheck>> {
+        // The cylinder is also seen along its axis: its capped member shows the rim as a face
+        // (from the side the caps are edge-on, and the outline is the uncapped one's).
         let g = if self.family == Family::Cylinder {
             generate::cylinder(t.a, true).map_err(anyhow::Error::msg)?
         } else {
@@ -590,17 +651,15 @@ impl Ctx<'_> {
                 );
                 v
             }
-            // Along the axis the outline is the rim's N-gon, the same s (1 − cos(π/N)) as the
-            // side view's worst. Seen from the side in the plane of a facet, the cylinder's
-            // outline is measured 0.600 px at N = 26 (64 px per unit) where the form gives
-            // 0.467, so that view is not used yet; the cone's side view is not its worst (the
-            // edge-on facet's base corner meets the edge-on base line: k H/(H + k) with
-            // k = s (1 − cos(π/N)) cos β, docs/model.md §4.2, "Per edge").
-            (_, Family::Cylinder | Family::Cone) => vec![Vec3::Y],
+            // From the side in the plane of facet 0 (its middle's normal, at longitude π/N, in
+            // the image plane): the facet is edge-on at the limb, s (1 − cos(π/N)) inside the
+            // true outline; along the axis the outline is the rim's N-gon, the same form.
+            (Kind::SilhouetteSide, _) => vec![facet_side_view(t.a)],
+            (_, Family::Cylinder | Family::Cone) => vec![facet_side_view(t.a), Vec3::Y],
             (Kind::SilhouetteTube, Family::Torus) => vec![Vec3::Z],
             (_, Family::Torus) => vec![Vec3::Y],
         };
-        let mut worst_px: f64 = 0.0;
+        let mut out = Vec::new();
         for &dir in &views {
             // Aimed a quarter pixel off the centre along the image's up and right: a rim or an
             // outline seen edge-on at a whole number of pixels from the centre would otherwise
@@ -627,13 +686,19 @@ impl Ctx<'_> {
                 &analyze_silhouette::Config::single(),
             )
             .with_context(|| format!("silhouette of {} from {dir}", g.name))?;
-            worst_px = worst_px.max(rep.max_deviation_px);
+            // The side row is one direction of the two-way (Hausdorff) distance.
+            let px = if k == Kind::SilhouetteSide {
+                rep.input_to_reference.max_px
+            } else {
+                rep.max_deviation_px
+            };
+            out.push(ViewCheck::new(dir, px));
         }
-        Ok((worst_px, views.len()))
+        Ok(out)
     }
 
     /// The Gouraud highlight loss with the mirror normal where the criterion puts its worst case.
-    fn highlight(&self, t: Tess) -> Result<(f64, usize)> {
+    fn highlight(&self, t: Tess) -> Result<Vec<ViewCheck>> {
         let g = t.build()?;
         let mesh = &g.mesh;
         let (dir, target) = match self.family {
@@ -689,16 +754,19 @@ impl Ctx<'_> {
             material,
         )?;
         let m = analyze_highlights::compare_scene(&sc, &RenderOptions::DEFAULT, &cfg)?;
-        Ok((m.peak_loss, 1))
+        Ok(vec![ViewCheck::new(dir.as_vec3(), m.peak_loss)])
     }
 
     fn check(&self, k: Kind, t: Tess, n: u32) -> Result<FamilyCheck> {
         let predicted = self.predict(k, t)?;
-        let (measured, renders) = match k {
-            Kind::Silhouette | Kind::SilhouetteTube => self.silhouette(k, t)?,
+        let views = match k {
+            Kind::Silhouette | Kind::SilhouetteTube | Kind::SilhouetteSide => {
+                self.silhouette(k, t)?
+            }
             Kind::Highlight => self.highlight(t)?,
             Kind::Mach | Kind::MachTube => self.mach(k, t, true)?,
         };
+        let measured = worst_of(&views);
         Ok(FamilyCheck {
             mesh: t.name(),
             n,
@@ -706,7 +774,8 @@ impl Ctx<'_> {
             measured,
             within: measured <= self.threshold(k),
             agrees: (measured - predicted).abs() <= AGREE_REL * predicted.abs() + AGREE_ABS,
-            renders,
+            renders: views.len(),
+            views,
         })
     }
 }
@@ -997,8 +1066,8 @@ mod tests {
             a: 12,
             b: 0,
         };
-        let (p, _) = ctx.mach(Kind::Mach, t, false).unwrap();
-        let (m, _) = ctx.mach(Kind::Mach, t, true).unwrap();
+        let p = worst_of(&ctx.mach(Kind::Mach, t, false).unwrap());
+        let m = worst_of(&ctx.mach(Kind::Mach, t, true).unwrap());
         assert!(
             p > 0.0 && (p - m).abs() <= AGREE_REL * p + AGREE_ABS,
             "{p} vs {m}"

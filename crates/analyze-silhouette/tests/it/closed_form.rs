@@ -83,6 +83,70 @@ fn analytic_n_needed_for_eps_is_verified_by_rendering() {
     assert!(below.max_deviation_px > 0.5, "{below:?}");
 }
 
+/// Pixels per unit of the side views below: a 145 px image (odd: the centre is a pixel centre)
+/// with 8.5 px beyond the unit radius on either side.
+const SIDE_VIEW_PX_PER_UNIT: f64 = 64.0;
+
+/// `name` from the horizontal direction at longitude `phi`, orthographic, at
+/// [`SIDE_VIEW_PX_PER_UNIT`] in a 145 px square image.
+fn side_view(name: &str, phi: f64) -> analyze_silhouette::Input {
+    let mut i = input(name, Vec3::X, None, 1.0);
+    let dir = Vec3::new(phi.cos() as f32, 0.0, phi.sin() as f32);
+    let side = 145;
+    i.scene.camera = shadelab_core::Camera::new(
+        4.0 * dir,
+        Vec3::ZERO,
+        Vec3::Y,
+        shadelab_core::Projection::Orthographic {
+            height: (side as f64 / SIDE_VIEW_PX_PER_UNIT) as f32,
+        },
+        1.0,
+        7.0,
+    )
+    .unwrap();
+    i.scene.width = side;
+    i.scene.height = side;
+    i
+}
+
+/// Seen from the side in the plane of facet 0 (longitudes 0 to 2π/N), a quarter turn from its
+/// middle's normal: the facet is edge-on at the limb, its edge along the rim projects to a point
+/// at the outline's corner, and the outline's straight side lies s(1 − cos(π/N)) inside the true
+/// one. For the cylinder that is the largest distance both ways; for the cone it is the true
+/// base corner's distance to the mesh's, while the mesh's outline lies within k H/(H + k) of the
+/// true one (k = s(1 − cos(π/N)) cos β, cos β = 2/√5, H = 2s: docs/model.md §4.8). At the corner
+/// the side's and the rim's outline pieces end at two vertices a few 1e-6 px apart on screen;
+/// they must be followed to the corner, not joined by a chord between their last cracks (which
+/// measured 0.600 px at N = 26 here).
+#[test]
+fn analytic_side_views_in_a_facet_plane_give_the_sagitta_at_the_corners_too() {
+    let s = SIDE_VIEW_PX_PER_UNIT;
+    for n in [16u32, 26, 27] {
+        let phi = std::f64::consts::PI / n as f64 + std::f64::consts::FRAC_PI_2;
+        let sagitta = closed_form(s, n);
+        for family in ["cylinder", "cone"] {
+            let name = format!("{family}-{n}");
+            let r = analyze(&side_view(&name, phi), &Config::single()).unwrap();
+            assert!(
+                (r.max_deviation_px - sagitta).abs() < EXACT_TOL_PX,
+                "{name}: {} vs {sagitta}",
+                r.max_deviation_px
+            );
+            let to_true = if family == "cone" {
+                let (k, h) = (sagitta * 2.0 / 5f64.sqrt(), 2.0 * s);
+                k * h / (h + k)
+            } else {
+                sagitta
+            };
+            assert!(
+                (r.input_to_reference.max_px - to_true).abs() < EXACT_TOL_PX,
+                "{name}: {} vs {to_true}",
+                r.input_to_reference.max_px
+            );
+        }
+    }
+}
+
 #[test]
 fn analytic_torus_top_view_outer_circle_sets_the_deviation() {
     // Outer radius 1.25 at ortho height 3: r = 1.25 · 512 / 3 px.

@@ -182,7 +182,9 @@ fn families(
         "The other families at {} px diameter, the same shininess, viewing distance and \
          thresholds (docs/model.md §4.8): `icosphere-K` (silhouette s(1 − d_K), \
          d_K = 1/√(1 + (3 − √5)²/4^K)), `cylinder-N` and `cone-N` seen from the side \
-         (s(1 − cos(π/N)), measured along the axis), `torus-SxR` with both counts (from above \
+         (s(1 − cos(π/N)), measured from the side in the plane of a facet and along the axis; \
+         the cone's `silhouette_side` row is the mesh's outline → true outline distance in that \
+         side view alone, kH/(H + k)), `torus-SxR` with both counts (from above \
          on S, from the side on R; the highlight on S = R), each checked at the count before, at \
          and after the one it needs and at the recommended mesh. Recommended: {}.",
         num(req.size_px),
