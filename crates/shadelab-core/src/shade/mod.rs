@@ -255,13 +255,34 @@ struct Job<'a> {
     out: Out<'a>,
 }
 
-/// One chunk of [`LANES`] pixels while it is being shaded: inputs, the unit N and V, and the
-/// running colour. Kept small enough that the vector paths hold it in registers.
+/// One chunk of [`LANES`] pixels while it is being shaded: the positions, the unit N and V. The
+/// running colour ([`Colour`]) is a separate value, the only one the light passes write; both
+/// are filled in place chunk after chunk. With all four in one struct built per chunk and passed
+/// `&mut` to every pass, the compiler copied the chunk between stack slots after loading it and
+/// before the light loop (callgrind at m = 1: 95 ymm stores per chunk, 54 now).
 struct Chunk {
     p: [[f32; LANES]; 3],
     n: [[f32; LANES]; 3],
     v: [[f32; LANES]; 3],
-    c: [[f32; LANES]; 3],
+}
+
+/// A chunk's running colour: red, green, blue lanes.
+type Colour = [[f32; LANES]; 3];
+
+/// `dst` ← the chunk of `src` at `start` (`len` pixels, at most [`LANES`]), padded with `pad`
+/// past the end, written in place. A full chunk is one constant-length copy (vector moves); the
+/// tail is copied lane by lane: with `copy_from_slice` in both arms the compiler merged them into
+/// a call to memcpy(len), and returning the array by value went through a stack temporary.
+#[inline(always)]
+fn load_into(dst: &mut [f32; LANES], src: &[f32], start: usize, len: usize, pad: f32) {
+    match src[start..].get(..LANES).map(<&[f32; LANES]>::try_from) {
+        Some(Ok(full)) => *dst = *full,
+        _ => {
+            for (i, d) in dst.iter_mut().enumerate() {
+                *d = if i < len { src[start + i] } else { pad };
+            }
+        }
+    }
 }
 
 /// Adds one light's diffuse and specular terms to every lane of `ch`. First a lane loop for L,
@@ -276,7 +297,8 @@ struct Chunk {
 fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
     k: &K,
     s: Surf,
-    ch: &mut Chunk,
+    ch: &Chunk,
+    col: &mut Colour,
 ) {
     let mut diffuse = [0.0f32; LANES];
     let mut cosine = [0.0f32; LANES];
@@ -331,7 +353,7 @@ fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
     for i in 0..LANES {
         let (ad, as_) = (att[i] * diffuse[i], att[i] * spec[i]);
         for c in 0..3 {
-            ch.c[c][i] = madd(ad, k.kd_i[c], madd(as_, k.ks_i[c], ch.c[c][i]));
+            col[c][i] = madd(ad, k.kd_i[c], madd(as_, k.ks_i[c], col[c][i]));
         }
     }
 }
@@ -340,7 +362,8 @@ fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
 /// distance `|p − eye|` when `RADIAL`, then `I' = s0 (I − I_dc) + I_dc` per channel.
 #[inline(always)]
 fn depth_cue_pass<const RADIAL: bool>(
-    ch: &mut Chunk,
+    ch: &Chunk,
+    col: &mut Colour,
     dc: crate::illum::DepthCue,
     inv_range: f32,
     color: [f32; 3],
@@ -360,7 +383,7 @@ fn depth_cue_pass<const RADIAL: bool>(
         let t = ((z0 - dc.z_front) * inv_range).clamp(0.0, 1.0);
         let s0 = madd(t, dc.s_back - dc.s_front, dc.s_front);
         for c in 0..3 {
-            ch.c[c][i] = madd(s0, ch.c[c][i] - color[c], color[c]);
+            col[c][i] = madd(s0, col[c][i] - color[c], color[c]);
         }
     }
 }
@@ -420,26 +443,25 @@ fn shade_generic(job: Job<'_>) {
         fallback: fallback.to_array(),
     };
     let [out_r, out_g, out_b] = out.c;
+    // One chunk and one colour, filled in place chunk after chunk (see [`Chunk`]).
+    let mut ch = Chunk {
+        p: [[0.0; LANES]; 3],
+        n: [[0.0; LANES]; 3],
+        v: [[0.0; LANES]; 3],
+    };
+    let mut col: Colour;
     let mut start = 0;
     while start < n_pix {
         let len = LANES.min(n_pix - start);
-        // Full chunks load with constant-length copies (vector moves); only the tail pads.
-        let load = |src: &[f32], pad: f32| -> [f32; LANES] {
-            match src[start..].get(..LANES) {
-                Some(full) => full.try_into().unwrap_or([pad; LANES]),
-                None => {
-                    let mut a = [pad; LANES];
-                    a[..len].copy_from_slice(&src[start..start + len]);
-                    a
-                }
-            }
-        };
-        let mut ch = Chunk {
-            p: [load(g.p[0], 0.0), load(g.p[1], 0.0), load(g.p[2], 0.0)],
-            n: [load(g.n[0], 0.0), load(g.n[1], 0.0), load(g.n[2], 1.0)],
-            v: [[0.0; LANES]; 3],
-            c: ambient.map(|a| [a; LANES]),
-        };
+        // Written out, not a loop over c: as a loop the compiler kept it rolled.
+        load_into(&mut ch.p[0], g.p[0], start, len, 0.0);
+        load_into(&mut ch.p[1], g.p[1], start, len, 0.0);
+        load_into(&mut ch.p[2], g.p[2], start, len, 0.0);
+        // Padding lanes (never stored) get the unit normal +z.
+        load_into(&mut ch.n[0], g.n[0], start, len, 0.0);
+        load_into(&mut ch.n[1], g.n[1], start, len, 0.0);
+        load_into(&mut ch.n[2], g.n[2], start, len, 1.0);
+        col = ambient.map(|a| [a; LANES]);
         // Renormalise N (unless asked not to: decided per chunk); V toward the viewer.
         if renorm {
             unit_nv::<true>(&mut ch, view);
@@ -449,29 +471,29 @@ fn shade_generic(job: Job<'_>) {
         for k in &lights {
             // The light's kind and the specular model are decided once per chunk, not per lane.
             match (k.point, blinn, spec_always) {
-                (true, false, false) => light_pass::<true, false, false>(k, surf, &mut ch),
-                (true, true, false) => light_pass::<true, true, false>(k, surf, &mut ch),
-                (false, false, false) => light_pass::<false, false, false>(k, surf, &mut ch),
-                (false, true, false) => light_pass::<false, true, false>(k, surf, &mut ch),
-                (true, false, true) => light_pass::<true, false, true>(k, surf, &mut ch),
-                (true, true, true) => light_pass::<true, true, true>(k, surf, &mut ch),
-                (false, false, true) => light_pass::<false, false, true>(k, surf, &mut ch),
-                (false, true, true) => light_pass::<false, true, true>(k, surf, &mut ch),
+                (true, false, false) => light_pass::<true, false, false>(k, surf, &ch, &mut col),
+                (true, true, false) => light_pass::<true, true, false>(k, surf, &ch, &mut col),
+                (false, false, false) => light_pass::<false, false, false>(k, surf, &ch, &mut col),
+                (false, true, false) => light_pass::<false, true, false>(k, surf, &ch, &mut col),
+                (true, false, true) => light_pass::<true, false, true>(k, surf, &ch, &mut col),
+                (true, true, true) => light_pass::<true, true, true>(k, surf, &ch, &mut col),
+                (false, false, true) => light_pass::<false, false, true>(k, surf, &ch, &mut col),
+                (false, true, true) => light_pass::<false, true, true>(k, surf, &ch, &mut col),
             }
         }
         if let Some(dc) = dc {
             let inv_range = 1.0 / (dc.z_back - dc.z_front);
             let color = dc.color.to_array();
             if radial {
-                depth_cue_pass::<true>(&mut ch, dc, inv_range, color, viewer);
+                depth_cue_pass::<true>(&ch, &mut col, dc, inv_range, color, viewer);
             } else {
-                depth_cue_pass::<false>(&mut ch, dc, inv_range, color, viewer);
+                depth_cue_pass::<false>(&ch, &mut col, dc, inv_range, color, viewer);
             }
         }
         for (dst, src) in [
-            (&mut *out_r, &ch.c[0]),
-            (&mut *out_g, &ch.c[1]),
-            (&mut *out_b, &ch.c[2]),
+            (&mut *out_r, &col[0]),
+            (&mut *out_g, &col[1]),
+            (&mut *out_b, &col[2]),
         ] {
             // A whole chunk is stored as one 16-float value: with `copy_from_slice` in both arms
             // the compiler merged them into a call to memcpy(len) per channel and chunk
