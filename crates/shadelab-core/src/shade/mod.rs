@@ -22,7 +22,7 @@ use crate::illum::{
 use glam::Vec3;
 
 mod lanes;
-use lanes::{Surf, dot3, madd, pow_lanes, spec_cut, squaring_exponent};
+use lanes::{Surf, dot3, madd, pow_lanes, select, spec_cut, squaring_exponent};
 
 /// Lanes per chunk: 16 f32 = one AVX-512 register, two AVX2 registers.
 pub const LANES: usize = 16;
@@ -111,7 +111,10 @@ fn unit_nv<const RENORM: bool>(ch: &mut Chunk, view: ChunkView) {
     for i in 0..LANES {
         let n = [ch.n[0][i], ch.n[1][i], ch.n[2][i]];
         let l2 = dot3(n, n);
-        let ok = l2 > MIN_LEN2;
+        // A select by mask, not an `if`: in the AVX2 copy of the unrenormalised pass (N kept
+        // in place) the `if` compiled to masked stores (`vmaskmovps`) of the fallback in all
+        // three channels; with the select the compiler still makes one of x (objdump).
+        let ok = ((l2 > MIN_LEN2) as u32).wrapping_neg();
         let inv = 1.0 / l2.max(MIN_LEN2).sqrt();
         let v = match view.v_at_infinity {
             Some(v) => v,
@@ -127,7 +130,7 @@ fn unit_nv<const RENORM: bool>(ch: &mut Chunk, view: ChunkView) {
         };
         for c in 0..3 {
             let kept = if RENORM { n[c] * inv } else { n[c] };
-            ch.n[c][i] = if ok { kept } else { fallback[c] };
+            ch.n[c][i] = select(ok, kept, fallback[c]);
             ch.v[c][i] = v[c];
         }
     }
