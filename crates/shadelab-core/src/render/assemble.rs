@@ -6,7 +6,7 @@
 use super::vertex::Pool;
 use super::{
     Cull, Diagonal, FlatMode, PolygonMode, Primitive, RenderOptions, RenderStats, Shading,
-    TwoSided, in_parts, join,
+    TwoSided, in_parts, join, room,
 };
 use crate::illum::unit_normal;
 use crate::scene::{Instance, Scene};
@@ -54,10 +54,15 @@ pub(super) fn assemble(
         let mat = &scene.materials[inst.material];
         let b = base[ii];
         let face_range = |range: std::ops::Range<usize>| {
+            // At most one primitive per fan triangle, of at most 3 vertices (a scanline
+            // polygon's corners are no more than 3 per fan triangle); the first part holds room
+            // for the whole mesh (joined into it without regrowing).
+            let tris = |r: std::ops::Range<usize>| r.map(|f| mesh.face(f).len() - 2).sum();
+            let n = room(&range, mesh.triangle_count(), tris(range.clone()));
             let mut part = Assembled {
-                prims: Vec::with_capacity(range.len()),
-                verts: Vec::with_capacity(3 * range.len()),
-                ends: Vec::with_capacity(range.len()),
+                prims: Vec::with_capacity(n),
+                verts: Vec::with_capacity(3 * n),
+                ends: Vec::with_capacity(n),
                 stats: RenderStats::default(),
             };
             for f in range {
@@ -189,7 +194,9 @@ pub(super) fn assemble(
             }
             part
         };
-        for part in in_parts(threads, mesh.face_count(), face_range) {
+        let parts = in_parts(threads, mesh.face_count(), face_range);
+        prim_off.reserve(parts.iter().map(|p| p.ends.len()).sum());
+        for part in parts {
             let at = prim_verts.len();
             prim_off.extend(part.ends.iter().map(|&e| (at + e) as u32));
             join(&mut prim_verts, part.verts);

@@ -383,6 +383,15 @@ pub(super) fn join<T>(dst: &mut Vec<T>, part: Vec<T>) {
     }
 }
 
+/// Room to reserve for a part's table of a stage split by [`in_parts`]: the whole table's
+/// (`whole`) for the first part, which [`join`] then extends with the others without regrowing
+/// it, and the part's own (`own`) for the others. Regrowing the first part's tables for the
+/// second part (a copy of the first part and the new table's page faults, on one thread) was
+/// the longest serial step of a two-thread 1M-triangle frame.
+pub(super) fn room(range: &std::ops::Range<usize>, whole: usize, own: usize) -> usize {
+    if range.start == 0 { whole } else { own }
+}
+
 /// Fewest vertices, faces or primitives for which a per-frame stage is split across threads
 /// (below, a thread costs more than it saves).
 const SPLIT: usize = 8192;

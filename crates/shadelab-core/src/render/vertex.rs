@@ -3,7 +3,7 @@
 //! pool for the frame. The per-vertex rules themselves are [`crate::vertex`]'s, which the
 //! analyzers call too.
 
-use super::{RenderOptions, Shading, TwoSided, in_parts, join};
+use super::{RenderOptions, Shading, TwoSided, in_parts, join, room};
 use crate::scene::{Instance, Scene};
 use crate::vertex::{fallback_normals, gouraud_color_with, world_normal_by, world_position};
 use glam::{Mat4, Vec3, Vec4};
@@ -56,13 +56,15 @@ pub(super) fn vertex_stage(
         let gouraud = opts.shading == Shading::Gouraud;
         let back = gouraud && opts.two_sided == TwoSided::On;
         let vertex_range = |range: std::ops::Range<usize>| {
+            // The first part holds room for the whole mesh (joined into it without regrowing).
+            let n = room(&range, mesh.positions.len(), range.len());
             let mut part = Pool {
-                world: Vec::with_capacity(range.len()),
-                normal: Vec::with_capacity(range.len()),
-                clip: Vec::with_capacity(range.len()),
-                color: Vec::with_capacity(if gouraud { range.len() } else { 0 }),
-                back_color: Vec::with_capacity(if back { range.len() } else { 0 }),
-                scalar: Vec::with_capacity(range.len()),
+                world: Vec::with_capacity(n),
+                normal: Vec::with_capacity(n),
+                clip: Vec::with_capacity(n),
+                color: Vec::with_capacity(if gouraud { n } else { 0 }),
+                back_color: Vec::with_capacity(if back { n } else { 0 }),
+                scalar: Vec::with_capacity(n),
                 has_scalar: Vec::new(),
             };
             for v in range {
