@@ -267,46 +267,99 @@ struct TriGeom {
     n: [DVec3; 3],
 }
 
-/// Measure `input` (see the crate docs).
-pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+/// The scene the analysis renders: the input's, with the attribute on every mesh that has no
+/// scalars ([`ensure_attribute`]), the attribute's description and the warnings of that step.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The scene of the four renders.
+    pub scene: Scene,
+    attribute: String,
+    warnings: Vec<String>,
+}
+
+/// The scene `input`'s analysis renders (see [`Prepared`]). A caller that renders it with
+/// `input.options` for its own use can hand that render to [`analyze_prepared`], which then
+/// makes one render fewer.
+pub fn prepare(input: &Input) -> Prepared {
     let mut warnings = Vec::new();
     let mut scene = input.scene.clone();
+    let attribute = ensure_attribute(&mut scene, input.options.max_instances, &mut warnings);
+    Prepared {
+        scene,
+        attribute,
+        warnings,
+    }
+}
+
+/// Measure `input` (see the crate docs).
+pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
+    analyze_prepared(input, config, &prepare(input), None)
+}
+
+/// [`analyze`] with the scene already prepared (`prepared`, from [`prepare`] of this `input`)
+/// and, optionally, `given`: a render of `prepared.scene` with `input.options` that fills the
+/// colour and auxiliary buffers. When `input.options` are one of the four renders' (Gouraud or
+/// Phong shading), `given` stands in for that render; it is the same render, so the report has
+/// the bits [`analyze`] gives. A `given` of other options, another size or lacking those buffers
+/// is not used.
+pub fn analyze_prepared(
+    input: &Input,
+    config: &Config,
+    prepared: &Prepared,
+    given: Option<&RenderOutput>,
+) -> Result<Report, Error> {
     let opts = &input.options;
-    let attribute = ensure_attribute(&mut scene, opts.max_instances, &mut warnings);
+    let scene = &prepared.scene;
+    let mut warnings = prepared.warnings.clone();
+    let attribute = prepared.attribute.clone();
     let (w, h) = (scene.width, scene.height);
     if let Some(inside) = scene.camera_inside(opts.max_instances) {
         warnings.push(inside.warning());
     }
+    let given = given.filter(|g| {
+        let n = w as usize * h as usize;
+        g.fb.width == w
+            && g.fb.height == h
+            && g.fb.color.len() == n
+            && g.fb.scalar.len() == n
+            && matches!(opts.shading, Shading::Gouraud | Shading::Phong)
+    });
+    // A render of `shading` and `interpolation`: `given` when it is that render.
+    let variant = |shading: Shading,
+                   interpolation: Interpolation,
+                   outputs: Outputs,
+                   what: &'static str|
+     -> Result<std::borrow::Cow<'_, RenderOutput>, Error> {
+        match given {
+            Some(g) if opts.shading == shading && opts.interpolation == interpolation => {
+                Ok(std::borrow::Cow::Borrowed(g))
+            }
+            _ => render_with(scene, opts, shading, interpolation, outputs, what)
+                .map(std::borrow::Cow::Owned),
+        }
+    };
 
     // The Gouraud renders give the attribute (the scalar buffer) and the Gouraud colours; the
     // Phong renders are read for their colours and primitive ids only.
-    let gp = render_with(
-        &scene,
-        opts,
+    let gp = variant(
         Shading::Gouraud,
         Interpolation::Perspective,
         Outputs::ALL,
         "Gouraud, perspective-correct",
     )?;
-    let ga = render_with(
-        &scene,
-        opts,
+    let ga = variant(
         Shading::Gouraud,
         Interpolation::Affine,
         Outputs::ALL,
         "Gouraud, affine",
     )?;
-    let pp = render_with(
-        &scene,
-        opts,
+    let pp = variant(
         Shading::Phong,
         Interpolation::Perspective,
         Outputs::EXR,
         "Phong, perspective-correct",
     )?;
-    let pa = render_with(
-        &scene,
-        opts,
+    let pa = variant(
         Shading::Phong,
         Interpolation::Affine,
         Outputs::EXR,
@@ -407,6 +460,12 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
     // first pixel: the renderer's weights at a pixel are those of the first piece whose span
     // holds it (`raster::weights_at_pixel`, which sets the triangle up again at every call).
     let mut pieces: Vec<Option<[Vec<raster::TriSetup>; 2]>> = vec![None; gp.primitives.len()];
+    // The spans of those pieces on one row, for the primitive and row they were made for: a
+    // primitive's pixels on a row are consecutive, so each span is solved once per run rather
+    // than at every pixel (the same spans, so the same piece and weights).
+    let mut row_of_spans: Option<(u32, u32)> = None;
+    let (mut spans_a, mut spans_p): (Vec<Option<(u32, u32)>>, Vec<Option<(u32, u32)>>) =
+        (Vec::new(), Vec::new());
     let mut mismatched = 0usize;
     let wu = w as usize;
     for i in 0..n_pix {
@@ -438,15 +497,25 @@ pub fn analyze(input: &Input, config: &Config) -> Result<Report, Error> {
                     v
                 })
             });
-            let at = |set: &[raster::TriSetup]| {
+            if row_of_spans != Some((pid, y)) {
+                let spans = |set: &[raster::TriSetup], out: &mut Vec<Option<(u32, u32)>>| {
+                    out.clear();
+                    out.extend(
+                        set.iter()
+                            .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
+                    );
+                };
+                spans(affine, &mut spans_a);
+                spans(persp, &mut spans_p);
+                row_of_spans = Some((pid, y));
+            }
+            let at = |set: &[raster::TriSetup], spans: &[Option<(u32, u32)>]| {
                 set.iter()
-                    .find(|s| {
-                        (s.y0..=s.y1).contains(&y)
-                            && s.span(y).is_some_and(|(a, b)| (a..=b).contains(&x))
-                    })
-                    .map(|s| s.weights_at(x, y))
+                    .zip(spans)
+                    .find(|(_, sp)| sp.is_some_and(|(a, b)| (a..=b).contains(&x)))
+                    .map(|(s, _)| s.weights_at(x, y))
             };
-            if let (Some(wa), Some(wp)) = (at(affine), at(persp)) {
+            if let (Some(wa), Some(wp)) = (at(affine, &spans_a), at(persp, &spans_p)) {
                 let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
                 for k in 0..3 {
                     na += wa[k] as f64 * g.n[k];

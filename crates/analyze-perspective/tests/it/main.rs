@@ -2,4 +2,5 @@
 //! along an edge with depth ratio ρ has a largest affine error of (√ρ − 1)/(√ρ + 1).
 
 mod bound;
+mod given;
 mod receding_quad;
