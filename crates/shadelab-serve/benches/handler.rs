@@ -1,7 +1,11 @@
 //! One request of the page end to end, through `App::handle` as the HTTP edge calls it: a
 //! 640×480 view of a 64×32 UV sphere with the per-view measures (render, Mach bands, highlights,
-//! perspective, shared vertices, silhouette; PNG and JSON encoding), one thread. The rendering
-//! alone is measured beside it. Results and the machine: benches/README.md.
+//! perspective, shared vertices, silhouette; PNG and JSON encoding), one thread. Four cases:
+//! `cold`, each request answered by a new server (nothing kept, the mesh not yet built); and
+//! the next step of a drag of one control, never a repeat of the request before: `rotation`
+//! (reuses no kept measure), `light` (keeps the silhouette), `shading` (Gouraud and Phong in
+//! turn: keeps the silhouette, highlights and perspective). The rendering alone is measured
+//! beside it. Results and the machine: benches/README.md.
 //!
 //! `SHADELAB_BENCH_CLOCK=cpu` times with this thread's CPU time instead of the wall clock: on a
 //! shared machine the wall clock also counts the time other processes held the core (the
@@ -31,21 +35,77 @@ fn timed(iters: u64, cpu: bool, mut f: impl FnMut()) -> Duration {
 const HOST: &str = "127.0.0.1:8017";
 const QUERY: &str = "/api/view?mesh=uv-sphere-64x32&w=640&h=480&shading=gouraud&rot=10";
 
-fn handler(c: &mut Criterion) {
+/// The `k`-th request of a drag of `control`: each differs from the one before in that control
+/// only, so the server never answers a repeat of the request before it. Steps repeat after 64
+/// requests, far beyond the few views the server keeps measures for.
+fn drag(control: &str, k: u64) -> Request {
+    let step = (k % 64) as f32;
+    let base = "/api/view?mesh=uv-sphere-64x32&w=640&h=480";
+    let target = match control {
+        "rotation" | "cold" => format!("{base}&shading=gouraud&rot={}", 10.0 + 0.5 * step),
+        "shading" => format!(
+            "{base}&shading={}&rot=10",
+            ["gouraud", "phong"][k as usize % 2]
+        ),
+        _ => format!(
+            "{base}&shading=gouraud&rot=10&light={},0.5,0.768",
+            -0.4 + 0.0125 * step
+        ),
+    };
+    Request::get(&target, HOST)
+}
+
+/// A new server, as the HTTP edge makes it.
+fn server() -> App {
     let mut app = App::new(Catalog::default());
     app.allow_address(HOST.parse().unwrap());
-    let req = Request::get(QUERY, HOST);
-    assert_eq!(app.handle(&req).status, 200);
+    app
+}
+
+fn handler(c: &mut Criterion) {
     let cpu = cpu_clock();
     let mut g = c.benchmark_group("serve");
     g.sample_size(20);
-    g.bench_function("view_640x480_sphere_64x32_measures", |b| {
+    // Cold: every request to a new server, timed alone (the server is made and dropped
+    // outside the clock).
+    let mut k = 0u64;
+    g.bench_function("view_640x480_sphere_64x32_measures_cold", |b| {
         b.iter_custom(|n| {
-            timed(n, cpu, || {
-                black_box(app.handle(black_box(&req)));
-            })
+            let mut total = Duration::ZERO;
+            for _ in 0..n {
+                k += 1;
+                let (app, req) = (server(), drag("cold", k));
+                total += timed(1, cpu, || {
+                    black_box(app.handle(black_box(&req)));
+                });
+            }
+            total
         })
     });
+    let app = server();
+    assert_eq!(app.handle(&Request::get(QUERY, HOST)).status, 200);
+    for control in ["rotation", "light", "shading"] {
+        let mut k = 0u64;
+        g.bench_function(
+            format!("view_640x480_sphere_64x32_measures_{control}_step"),
+            |b| {
+                b.iter_custom(|n| {
+                    let reqs: Vec<Request> = (0..n)
+                        .map(|_| {
+                            k += 1;
+                            drag(control, k)
+                        })
+                        .collect();
+                    let mut next = reqs.iter();
+                    timed(n, cpu, || {
+                        if let Some(req) = next.next() {
+                            black_box(app.handle(black_box(req)));
+                        }
+                    })
+                })
+            },
+        );
+    }
     let catalog = Catalog::default();
     let settings = Settings::from_query(QUERY.split_once('?').unwrap().1).unwrap();
     let view = View::build(&catalog, &settings).unwrap();

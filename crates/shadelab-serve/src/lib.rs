@@ -99,7 +99,8 @@ impl Response {
 pub struct App {
     catalog: Catalog,
     hosts: Vec<String>,
-    frames: Mutex<(Frames, Frames)>,
+    /// The view's renderer, the stripe overlay's, and the kept measures.
+    frames: Mutex<(Frames, Frames, view::Memo)>,
     current: Mutex<Option<Arc<AtomicBool>>>,
     /// The latest rotation sweep (running or ended), for its progress and to stop it.
     rotation: Mutex<Option<Arc<SweepProgress>>>,
@@ -121,6 +122,7 @@ impl App {
                     rgb8: false,
                     aux: true,
                 }),
+                view::Memo::new(),
             )),
             current: Mutex::new(None),
             rotation: Mutex::new(None),
@@ -348,16 +350,17 @@ impl App {
         if cancel.load(Ordering::Relaxed) {
             return Err(ViewError::Superseded);
         }
-        let (shown, overlay) = &mut *frames;
+        let (shown, overlay, memo) = &mut *frames;
         let stripes = if settings.stripes {
             Some(base64(&view::stripes_png(overlay, &view, &cancel)?))
         } else {
             None
         };
         // One render of the view: the page's image and the measures that read that render.
-        let frame = shown.frame(&view.scene, &view.options, &cancel)?;
+        let prepared = view::frame_scene(&view);
+        let frame = shown.frame(&prepared.scene, &view.options, &cancel)?;
         let png = view::png_of(frame)?;
-        let measures = view::measures(&view, settings, frame, &cancel)?;
+        let measures = view::measures(&view, settings, frame, &prepared, memo, &cancel)?;
         Ok(json!({
             "query": settings.to_query(),
             "mesh": view.name,

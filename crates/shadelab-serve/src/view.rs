@@ -648,16 +648,141 @@ fn same_render(a: &RenderOptions, b: &RenderOptions) -> bool {
             } == *b)
 }
 
+/// Summaries kept per measure: the last few views' (a drag moves back and forth over a few).
+const MEMO_ENTRIES: usize = 4;
+
+/// What a kept measure was computed from: the inputs its analyzer reads, with those it does not
+/// read set to one fixed value (so that views differing only there share the entry).
+#[derive(Clone, Debug, PartialEq)]
+struct MemoKey {
+    name: String,
+    scene: Scene,
+    options: RenderOptions,
+    surface: Option<AnalyticSurface>,
+}
+
+impl MemoKey {
+    /// The silhouette reads the geometry, the camera, the image size and the render's primitive
+    /// ids; not the lights, the materials, the shading model or its Phong kernel (coverage is
+    /// the same under every shading model).
+    fn silhouette(view: &View) -> Self {
+        let mut scene = view.scene.clone();
+        scene.lighting = shadelab_core::Lighting::default();
+        for m in &mut scene.materials {
+            *m = Material::PLASTIC;
+        }
+        Self {
+            name: view.name.clone(),
+            scene,
+            options: RenderOptions {
+                shading: Shading::Flat,
+                kernel: RenderOptions::DEFAULT.kernel,
+                ..view.options
+            },
+            surface: view.surface,
+        }
+    }
+
+    /// The highlights analyzer renders both shading models whatever the view's is.
+    fn highlights(view: &View) -> Self {
+        Self {
+            name: String::new(),
+            scene: view.scene.clone(),
+            options: view.options.with_shading(Shading::Phong),
+            surface: None,
+        }
+    }
+
+    /// The perspective analyzer renders {Gouraud, Phong} × {perspective, affine} whatever the
+    /// view's shading and interpolation are.
+    fn perspective(view: &View) -> Self {
+        Self {
+            name: view.name.clone(),
+            scene: view.scene.clone(),
+            options: RenderOptions {
+                shading: Shading::Gouraud,
+                interpolation: shadelab_core::Interpolation::Perspective,
+                ..view.options
+            },
+            surface: None,
+        }
+    }
+}
+
+/// The last [`MEMO_ENTRIES`] summaries of one measure, most recently used first.
+#[derive(Debug, Default)]
+struct Kept(std::collections::VecDeque<(MemoKey, Value)>);
+
+impl Kept {
+    /// The summary kept for `key`, or `make()`'s (then kept).
+    fn get_or(&mut self, key: MemoKey, make: impl FnOnce() -> Value) -> Value {
+        if let Some(hit) = self
+            .0
+            .iter()
+            .position(|(k, _)| *k == key)
+            .and_then(|k| self.0.remove(k))
+        {
+            let v = hit.1.clone();
+            self.0.push_front(hit);
+            return v;
+        }
+        let v = make();
+        self.0.push_front((key, v.clone()));
+        self.0.truncate(MEMO_ENTRIES);
+        v
+    }
+}
+
+/// The explorer's kept measures: those that cannot change with the control being dragged are
+/// not measured again. Each is keyed by exactly the inputs its analyzer reads ([`MemoKey`]), so
+/// a kept summary is the one the analyzer gives for the view (this crate's tests compare them).
+/// The Mach bands and shared vertices read every input the page changes and are not kept.
+#[derive(Debug, Default)]
+pub struct Memo {
+    silhouette: Kept,
+    highlights: Kept,
+    perspective: Kept,
+}
+
+impl Memo {
+    /// An empty memo.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// The perspective analyzer's input for `view` (what `shadelab analyze perspective` reads from
+/// the exported scene).
+pub fn perspective_input(view: &View) -> analyze_perspective::Input {
+    analyze_perspective::Input {
+        name: view.name.clone(),
+        scene: view.scene.clone(),
+        options: view.options,
+    }
+}
+
+/// The scene the view's frame is rendered from: `view`'s, with the perspective analyzer's
+/// attribute on every mesh without scalars ([`analyze_perspective::prepare`]). The attribute
+/// fills only the scalar buffer, so the image and every buffer the other measures read have the
+/// bits of a render of `view.scene`; the perspective analysis then takes the frame as the one of
+/// its four renders that the view's options make.
+pub fn frame_scene(view: &View) -> analyze_perspective::Prepared {
+    analyze_perspective::prepare(&perspective_input(view))
+}
+
 /// The per-view measures: Mach bands (with the worst edge and the profile along `s.row`),
 /// highlight loss, perspective error, shared vertices and the silhouette, each the summary of
-/// the analyzer's report for `view`'s scene (or `{"error": …}`). `frame` is the view's render
-/// (`view.options`, [`VIEW_OUTPUTS`]): the silhouette is extracted from it, and the Mach bands
-/// are measured on it when their render would have the same bits; the other analyzers render
-/// the variants they compare (other shading models, interpolations, a repaired mesh).
+/// the analyzer's report for `view`'s scene (or `{"error": …}`). `frame` is the view's render:
+/// of `prepared.scene` ([`frame_scene`]) with `view.options`, filling [`VIEW_OUTPUTS`]. The
+/// silhouette is extracted from it, the Mach bands and the perspective error are measured on it
+/// when their render would have the same bits; the other analyzers render the variants they
+/// compare (other shading models, interpolations, a repaired mesh).
 pub fn measures(
     view: &View,
     s: &Settings,
     frame: &RenderOutput,
+    prepared: &analyze_perspective::Prepared,
+    memo: &mut Memo,
     cancel: &AtomicBool,
 ) -> Result<Value, ViewError> {
     let mut m = Map::new();
@@ -703,36 +828,33 @@ pub fn measures(
         },
     );
     check(cancel)?;
-    let hl = analyze_highlights::analyze(
-        &analyze_highlights::Input {
-            scene: view.scene.clone(),
-            options: view.options,
-        },
-        &analyze_highlights::Config::DEFAULT,
-    );
-    m.insert(
-        "highlights".into(),
-        match hl {
+    let hl = memo.highlights.get_or(
+        MemoKey::highlights(view),
+        || match analyze_highlights::analyze(
+            &analyze_highlights::Input {
+                scene: view.scene.clone(),
+                options: view.options,
+            },
+            &analyze_highlights::Config::DEFAULT,
+        ) {
             Ok(r) => summary(&r),
             Err(e) => json!({ "error": e.to_string() }),
         },
     );
+    m.insert("highlights".into(), hl);
     check(cancel)?;
-    let pe = analyze_perspective::analyze(
-        &analyze_perspective::Input {
-            name: view.name.clone(),
-            scene: view.scene.clone(),
-            options: view.options,
-        },
-        &analyze_perspective::Config::DEFAULT,
-    );
-    m.insert(
-        "perspective".into(),
-        match pe {
+    let pe = memo.perspective.get_or(MemoKey::perspective(view), || {
+        match analyze_perspective::analyze_prepared(
+            &perspective_input(view),
+            &analyze_perspective::Config::DEFAULT,
+            prepared,
+            Some(frame),
+        ) {
             Ok(r) => summary(&r),
             Err(e) => json!({ "error": e.to_string() }),
-        },
-    );
+        }
+    });
+    m.insert("perspective".into(), pe);
     check(cancel)?;
     let sv = analyze_shared_vertices::analyze(
         &analyze_shared_vertices::Input {
@@ -749,7 +871,10 @@ pub fn measures(
         },
     );
     check(cancel)?;
-    m.insert("silhouette".into(), silhouette_of(view, Some(frame)));
+    let sil = memo.silhouette.get_or(MemoKey::silhouette(view), || {
+        silhouette_of(view, Some(frame))
+    });
+    m.insert("silhouette".into(), sil);
     add_file_ids(&mut m, &view.origins);
     Ok(Value::Object(m))
 }
@@ -865,7 +990,7 @@ fn profile(r: &analyze_mach_bands::Report, row: Option<u32>) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shadelab_core::Interpolation;
+    use shadelab_core::{Interpolation, PolygonMode};
 
     /// The exported scene file, read by the CLI's scene reader with its mesh beside it, is the
     /// very scene and options the server renders and measures (every `f32` equal), over
@@ -907,5 +1032,205 @@ mod tests {
             assert_eq!(loaded.options, view.options, "{}", export.toml);
         }
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The highlights and perspective summaries of `view`, fresh (no memo).
+    fn fresh(view: &View) -> (Value, Value) {
+        let hl = match analyze_highlights::analyze(
+            &analyze_highlights::Input {
+                scene: view.scene.clone(),
+                options: view.options,
+            },
+            &analyze_highlights::Config::DEFAULT,
+        ) {
+            Ok(r) => summary(&r),
+            Err(e) => json!({ "error": e.to_string() }),
+        };
+        let pe = match analyze_perspective::analyze(
+            &perspective_input(view),
+            &analyze_perspective::Config::DEFAULT,
+        ) {
+            Ok(r) => summary(&r),
+            Err(e) => json!({ "error": e.to_string() }),
+        };
+        (hl, pe)
+    }
+
+    /// A view that differs from `base` only where `change` says.
+    fn varied(base: &Settings, change: impl FnOnce(&mut Settings)) -> Settings {
+        let mut s = base.clone();
+        change(&mut s);
+        s
+    }
+
+    /// Views that share a memo key get the same fresh summaries (so a kept one is the one the
+    /// analyzer gives), and changing any input the analyzer reads changes the key (a miss).
+    #[test]
+    fn views_sharing_a_kept_measure_have_the_same_fresh_measure() {
+        let catalog = Catalog::default();
+        let mut base = Settings::initial();
+        base.mesh = MeshChoice::Generator("uv-sphere-17x9".into());
+        (base.width, base.height) = (96, 72);
+        base.rotation_deg = 10.0;
+        let build = |s: &Settings| View::build(&catalog, s).expect("builds");
+        let b = build(&base);
+        let (b_hl, b_pe) = fresh(&b);
+        let b_sil = silhouette(&b);
+        let light = varied(&base, |s| s.light = [0.3, -0.2, 0.9]);
+        let phong = varied(&base, |s| s.shading = Shading::Phong);
+        let flat = varied(&base, |s| s.shading = Shading::Flat);
+        let affine = varied(&base, |s| s.interpolation = Interpolation::Affine);
+        let blinn = varied(&base, |s| s.specular = shadelab_core::Specular::BlinnPhong);
+        let shiny = varied(&base, |s| s.shininess = 7.5);
+        // The silhouette does not read the light, the model or the shading.
+        for s in [&light, &phong, &flat, &blinn, &shiny] {
+            let v = build(s);
+            assert_eq!(MemoKey::silhouette(&v), MemoKey::silhouette(&b), "{s:?}");
+            assert_eq!(silhouette(&v), b_sil, "{s:?}");
+        }
+        // Highlights and perspective do not read the view's shading; perspective not its
+        // interpolation either.
+        for s in [&phong, &flat] {
+            let v = build(s);
+            assert_eq!(MemoKey::highlights(&v), MemoKey::highlights(&b), "{s:?}");
+            assert_eq!(MemoKey::perspective(&v), MemoKey::perspective(&b), "{s:?}");
+            assert_eq!(fresh(&v), (b_hl.clone(), b_pe.clone()), "{s:?}");
+        }
+        let v = build(&affine);
+        assert_eq!(MemoKey::perspective(&v), MemoKey::perspective(&b));
+        assert_eq!(fresh(&v).1, b_pe);
+        // Inputs they read: every one changes the key.
+        let rotated = varied(&base, |s| s.rotation_deg = 11.0);
+        let other_mesh = varied(&base, |s| {
+            s.mesh = MeshChoice::Generator("uv-sphere-18x9".into())
+        });
+        let wider = varied(&base, |s| s.width = 97);
+        let fov = varied(&base, |s| s.fovy_deg = Some(41.0));
+        let scanline = varied(&base, |s| s.polygons = PolygonMode::Scanline);
+        for s in [&rotated, &other_mesh, &wider, &fov, &scanline] {
+            let v = build(s);
+            assert_ne!(MemoKey::silhouette(&v), MemoKey::silhouette(&b), "{s:?}");
+            assert_ne!(MemoKey::highlights(&v), MemoKey::highlights(&b), "{s:?}");
+            assert_ne!(MemoKey::perspective(&v), MemoKey::perspective(&b), "{s:?}");
+        }
+        assert_ne!(
+            MemoKey::silhouette(&build(&affine)),
+            MemoKey::silhouette(&b)
+        );
+        assert_ne!(
+            MemoKey::highlights(&build(&affine)),
+            MemoKey::highlights(&b)
+        );
+        for s in [&light, &blinn, &shiny] {
+            let v = build(s);
+            assert_ne!(MemoKey::highlights(&v), MemoKey::highlights(&b), "{s:?}");
+            assert_ne!(MemoKey::perspective(&v), MemoKey::perspective(&b), "{s:?}");
+        }
+    }
+
+    /// The view's frame, rendered from [`frame_scene`] (the perspective attribute added), has the
+    /// bits of a render of the view's own scene in every buffer but the scalar one and in its
+    /// primitive and instance tables: the image and the measures read from it are unchanged.
+    #[test]
+    fn the_frame_scene_renders_the_bits_of_the_views_scene() {
+        let catalog = Catalog::default();
+        let mut cases = Vec::new();
+        for (mesh, shading, interpolation, polygons) in [
+            (
+                "uv-sphere-17x9",
+                Shading::Gouraud,
+                Interpolation::Perspective,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "uv-sphere-17x9",
+                Shading::Phong,
+                Interpolation::Affine,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "torus-24x12",
+                Shading::Flat,
+                Interpolation::Perspective,
+                PolygonMode::Scanline,
+            ),
+            (
+                "plane-8x8",
+                Shading::Phong,
+                Interpolation::Perspective,
+                PolygonMode::Scanline,
+            ),
+            (
+                "cone-16-capped",
+                Shading::Gouraud,
+                Interpolation::Affine,
+                PolygonMode::Triangulate,
+            ),
+        ] {
+            let mut s = Settings::initial();
+            s.mesh = MeshChoice::Generator(mesh.into());
+            (s.width, s.height) = (96, 72);
+            (s.shading, s.interpolation, s.polygons) = (shading, interpolation, polygons);
+            s.rotation_deg = 20.0;
+            cases.push(s);
+        }
+        let cancel = AtomicBool::new(false);
+        let (mut own, mut prepared) = (Frames::for_views(), Frames::for_views());
+        for s in &cases {
+            let view = View::build(&catalog, s).expect("builds");
+            let a = own.frame(&view.scene, &view.options, &cancel).unwrap();
+            let b = prepared
+                .frame(&frame_scene(&view).scene, &view.options, &cancel)
+                .unwrap();
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let colour = |v: &[glam::Vec3]| {
+                v.iter()
+                    .flat_map(|c| c.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(colour(&a.fb.color), colour(&b.fb.color), "{s:?}");
+            assert_eq!(a.fb.rgb8, b.fb.rgb8, "{s:?}");
+            assert_eq!(bits(&a.fb.depth), bits(&b.fb.depth), "{s:?}");
+            assert_eq!(bits(&a.fb.eye_depth), bits(&b.fb.eye_depth), "{s:?}");
+            assert_eq!(a.fb.prim, b.fb.prim, "{s:?}");
+            assert_eq!(a.fb.coverage, b.fb.coverage, "{s:?}");
+            assert_eq!(format!("{:?}", a.primitives), format!("{:?}", b.primitives));
+            assert_eq!(format!("{:?}", a.instances), format!("{:?}", b.instances));
+        }
+    }
+
+    /// A drag through `measures` with one memo answers what fresh memos answer, request by
+    /// request (kept entries reused, evicted ones measured again).
+    #[test]
+    fn measures_with_kept_entries_are_the_fresh_measures() {
+        let catalog = Catalog::default();
+        let mut base = Settings::initial();
+        base.mesh = MeshChoice::Generator("uv-sphere-17x9".into());
+        (base.width, base.height) = (96, 72);
+        let mut steps = Vec::new();
+        for k in 0..MEMO_ENTRIES + 2 {
+            steps.push(varied(&base, |s| {
+                s.light = [-0.4 + 0.1 * k as f32, 0.5, 0.768]
+            }));
+        }
+        steps.push(varied(&base, |s| s.shading = Shading::Phong));
+        steps.push(varied(&base, |s| s.interpolation = Interpolation::Affine));
+        steps.push(varied(&base, |s| s.rotation_deg = 5.0));
+        steps.push(base.clone());
+        let cancel = AtomicBool::new(false);
+        let mut frames = Frames::for_views();
+        let mut memo = Memo::new();
+        for s in &steps {
+            let view = View::build(&catalog, s).expect("builds");
+            let prepared = frame_scene(&view);
+            let frame = frames
+                .frame(&prepared.scene, &view.options, &cancel)
+                .expect("renders")
+                .clone();
+            let kept = measures(&view, s, &frame, &prepared, &mut memo, &cancel).unwrap();
+            let new = measures(&view, s, &frame, &prepared, &mut Memo::new(), &cancel).unwrap();
+            assert_eq!(kept, new, "{s:?}");
+        }
+        assert!(memo.silhouette.0.len() <= MEMO_ENTRIES);
     }
 }
