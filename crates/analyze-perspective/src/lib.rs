@@ -464,8 +464,8 @@ pub fn analyze_prepared(
     // primitive's pixels on a row are consecutive, so each span is solved once per run rather
     // than at every pixel (the same spans, so the same piece and weights).
     let mut row_of_spans: Option<(u32, u32)> = None;
-    let (mut spans_a, mut spans_p): (Vec<Option<(u32, u32)>>, Vec<Option<(u32, u32)>>) =
-        (Vec::new(), Vec::new());
+    let mut spans_a: Vec<Option<(u32, u32)>> = Vec::new();
+    let mut spans_p: Vec<Option<(u32, u32)>> = Vec::new();
     let mut mismatched = 0usize;
     let wu = w as usize;
     for i in 0..n_pix {
