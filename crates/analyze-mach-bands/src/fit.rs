@@ -128,51 +128,13 @@ impl Poly {
         if scale <= 0.0 {
             return None;
         }
-        // Normal equations A c = b with A_ij = Σ u^(i+j), b_i = Σ u^i v, u in [−1, 1].
-        let m = degree + 1;
-        let mut a = [[0.0f64; MAX_DEGREE + 2]; MAX_DEGREE + 1];
-        for &(t, v) in samples {
-            let u = (t - origin) / scale;
-            let mut pw = [1.0f64; 2 * MAX_DEGREE + 1];
-            for k in 1..pw.len() {
-                pw[k] = pw[k - 1] * u;
-            }
-            for (i, row) in a.iter_mut().enumerate().take(m) {
-                for (j, x) in row.iter_mut().enumerate().take(m) {
-                    *x += pw[i + j];
-                }
-                row[m] += pw[i] * v;
-            }
-        }
-        // Gaussian elimination with partial pivoting; a pivot below RANK_FLOOR of the matrix's
-        // largest entry means the positions do not determine the coefficients.
-        const RANK_FLOOR: f64 = 1e-12;
-        let amax = a
-            .iter()
-            .take(m)
-            .flat_map(|r| r.iter().take(m))
-            .fold(0.0f64, |x, y| x.max(y.abs()));
-        for col in 0..m {
-            let piv = (col..m).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-            if a[piv][col].abs() <= RANK_FLOOR * amax {
-                return None;
-            }
-            a.swap(col, piv);
-            for r in col + 1..m {
-                let f = a[r][col] / a[col][col];
-                for k in col..=m {
-                    a[r][k] -= f * a[col][k];
-                }
-            }
-        }
-        let mut coeffs = [0.0f64; MAX_DEGREE + 1];
-        for i in (0..m).rev() {
-            let mut s = a[i][m];
-            for k in i + 1..m {
-                s -= a[i][k] * coeffs[k];
-            }
-            coeffs[i] = s / a[i][i];
-        }
+        let coeffs = match degree + 1 {
+            1 => solve::<1>(samples, origin, scale),
+            2 => solve::<2>(samples, origin, scale),
+            3 => solve::<3>(samples, origin, scale),
+            4 => solve::<4>(samples, origin, scale),
+            _ => solve::<5>(samples, origin, scale),
+        }?;
         coeffs.iter().all(|c| c.is_finite()).then_some(Self {
             origin,
             scale,
@@ -235,12 +197,165 @@ impl Poly {
     }
 }
 
+/// The least-squares coefficients of the polynomial with `M` coefficients through `samples`, in
+/// powers of `u = (t − origin) / scale`; `None` when the positions do not determine them.
+///
+/// Normal equations `A c = b` with `A_ij = Σ u^(i+j)`, `b_i = Σ u^i v`, u in [−1, 1]: `A_ij`
+/// depends on `i + j` only, so each of the `2M − 1` power sums is formed once (sample by sample,
+/// as every entry holding it would be) and read into every entry that holds it. `M` is a
+/// constant so that the loops unroll.
+fn solve<const M: usize>(
+    samples: &[(f64, f64)],
+    origin: f64,
+    scale: f64,
+) -> Option<[f64; MAX_DEGREE + 1]> {
+    let mut sums = [0.0f64; 2 * MAX_DEGREE + 1];
+    let mut rhs = [0.0f64; MAX_DEGREE + 1];
+    for &(t, v) in samples {
+        let u = (t - origin) / scale;
+        let mut pw = [1.0f64; 2 * MAX_DEGREE + 1];
+        for k in 1..2 * M - 1 {
+            pw[k] = pw[k - 1] * u;
+        }
+        for k in 0..2 * M - 1 {
+            sums[k] += pw[k];
+        }
+        for i in 0..M {
+            rhs[i] += pw[i] * v;
+        }
+    }
+    let mut a = [[0.0f64; MAX_DEGREE + 2]; MAX_DEGREE + 1];
+    for (i, row) in a.iter_mut().enumerate().take(M) {
+        row[..M].copy_from_slice(&sums[i..i + M]);
+        row[M] = rhs[i];
+    }
+    // Gaussian elimination with partial pivoting; a pivot below RANK_FLOOR of the matrix's
+    // largest entry means the positions do not determine the coefficients.
+    const RANK_FLOOR: f64 = 1e-12;
+    let mut amax = 0.0f64;
+    for row in a.iter().take(M) {
+        for x in row.iter().take(M) {
+            amax = amax.max(x.abs());
+        }
+    }
+    for col in 0..M {
+        let piv = (col..M).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[piv][col].abs() <= RANK_FLOOR * amax {
+            return None;
+        }
+        a.swap(col, piv);
+        for r in col + 1..M {
+            let f = a[r][col] / a[col][col];
+            for k in col..=M {
+                a[r][k] -= f * a[col][k];
+            }
+        }
+    }
+    let mut coeffs = [0.0f64; MAX_DEGREE + 1];
+    for i in (0..M).rev() {
+        let mut s = a[i][M];
+        for k in i + 1..M {
+            s -= a[i][k] * coeffs[k];
+        }
+        coeffs[i] = s / a[i][i];
+    }
+    Some(coeffs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// Rounding of f64 normal equations over a handful of samples of size ~1.
     const EXACT: f64 = 1e-9;
+
+    /// The normal equations entry by entry (every `A_ij` summed sample by sample on its own),
+    /// then the elimination of [`solve`]: the form `solve` must match bit for bit.
+    fn solve_by_entries(
+        samples: &[(f64, f64)],
+        origin: f64,
+        scale: f64,
+        m: usize,
+    ) -> Option<[f64; MAX_DEGREE + 1]> {
+        let mut a = [[0.0f64; MAX_DEGREE + 2]; MAX_DEGREE + 1];
+        for &(t, v) in samples {
+            let u = (t - origin) / scale;
+            let mut pw = [1.0f64; 2 * MAX_DEGREE + 1];
+            for k in 1..pw.len() {
+                pw[k] = pw[k - 1] * u;
+            }
+            for (i, row) in a.iter_mut().enumerate().take(m) {
+                for (j, x) in row.iter_mut().enumerate().take(m) {
+                    *x += pw[i + j];
+                }
+                row[m] += pw[i] * v;
+            }
+        }
+        const RANK_FLOOR: f64 = 1e-12;
+        let amax = a
+            .iter()
+            .take(m)
+            .flat_map(|r| r.iter().take(m))
+            .fold(0.0f64, |x, y| x.max(y.abs()));
+        for col in 0..m {
+            let piv = (col..m).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+            if a[piv][col].abs() <= RANK_FLOOR * amax {
+                return None;
+            }
+            a.swap(col, piv);
+            for r in col + 1..m {
+                let f = a[r][col] / a[col][col];
+                for k in col..=m {
+                    a[r][k] -= f * a[col][k];
+                }
+            }
+        }
+        let mut coeffs = [0.0f64; MAX_DEGREE + 1];
+        for i in (0..m).rev() {
+            let mut s = a[i][m];
+            for k in i + 1..m {
+                s -= a[i][k] * coeffs[k];
+            }
+            coeffs[i] = s / a[i][i];
+        }
+        Some(coeffs)
+    }
+
+    /// Forming each power sum once gives the bits of the entry-by-entry normal equations, for
+    /// every degree, on irregular samples (and `None` on the same rank-deficient ones).
+    #[test]
+    fn the_power_sums_give_the_entry_by_entry_fit_bit_for_bit() {
+        let mut state = 987_654_321u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..200 {
+            let n = 1 + case % 9;
+            let origin = 10.0 + next();
+            let samples: Vec<(f64, f64)> = (0..n)
+                .map(|i| (origin + 0.5 + i as f64 * (0.5 + next()), 0.3 + next() * 0.1))
+                .collect();
+            let scale = samples
+                .iter()
+                .map(|s| (s.0 - origin).abs())
+                .fold(0.0, f64::max);
+            let bits = |c: Option<[f64; MAX_DEGREE + 1]>| c.map(|c| c.map(f64::to_bits));
+            for m in 1..=MAX_DEGREE + 1 {
+                let got = match m {
+                    1 => solve::<1>(&samples, origin, scale),
+                    2 => solve::<2>(&samples, origin, scale),
+                    3 => solve::<3>(&samples, origin, scale),
+                    4 => solve::<4>(&samples, origin, scale),
+                    _ => solve::<5>(&samples, origin, scale),
+                };
+                let want = solve_by_entries(&samples, origin, scale, m);
+                assert_eq!(bits(got), bits(want), "case {case}, {m} coefficients");
+            }
+        }
+    }
 
     #[test]
     fn a_cubic_is_reproduced_and_read_at_the_origin() {
