@@ -60,6 +60,7 @@ use shadelab_core::{
 use shadelab_mesh::normals::DEFAULT_WELD_REL_TOL;
 use shadelab_mesh::topology::{EdgeKey, FaceEdges};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use thiserror::Error;
 
 /// Screen position (pixels, centres at +0.5) of a world point, or `None` if it is behind the eye.
@@ -618,33 +619,42 @@ fn analyze_frame(
         .zip(&raw)
         .map(|(&p, v)| p != NO_PRIM && v.is_finite())
         .collect();
-    let filled = fill_from_nearest(&raw, &covered, w, h);
+    // The crossings and their bands lie on the surface: within its bounding box.
+    let surface = perception::bounding_window(w, h, |i| fb.prim[i] != NO_PRIM)
+        .unwrap_or(perception::Window::EMPTY);
+    let kernel_reach = perception::reach_px(&cfg.inhibition, cfg.ppd);
+    // `filled`: the signal with the background filled from the nearest surface pixel, where
+    // the crossings' bands read it (the surface's box and the kernel's reach around it), or
+    // everywhere for the scalar signal, which is that image. With every pixel covered it is the
+    // signal itself.
+    let all_covered = covered.iter().all(|&c| c);
     let signal: Vec<f32> = match cfg.signal {
         Signal::Luminance => raw.clone(),
-        Signal::Scalar => filled.clone(),
+        Signal::Scalar => fill_from_nearest(&raw, &covered, w, h),
     };
+    let filled_is_signal = cfg.signal == Signal::Scalar || all_covered;
     // The whole perceived image, unless only some rows of it are asked for and the crossings'
     // bands below do not read it.
-    let perceived: Option<Vec<f32>> = (band_rows.is_none() || filled == signal)
+    let perceived: Option<Vec<f32>> = (band_rows.is_none() || filled_is_signal)
         .then(|| perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd));
     // The bands at a Mach edge are measured without the silhouettes: on the surface with the
     // background filled from the nearest surface pixel, so a step to the background does not
     // add its own band to edges near the outline.
-    let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled == signal) {
+    let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled_is_signal) {
         p.iter().zip(&signal).map(|(p, s)| p - s).collect()
     } else {
-        // Read only at covered pixels (the sides of crossings), so blurred only within their
-        // bounding box: the same values there, NaN beyond.
-        let surface = perception::bounding_window(w, h, |i| fb.prim[i] != NO_PRIM)
-            .unwrap_or(perception::Window::EMPTY);
-        let p = perception::perceive_2d_within(&filled, w, h, &cfg.inhibition, cfg.ppd, surface);
-        p.iter().zip(&filled).map(|(p, s)| p - s).collect()
+        // Read only at the sides of crossings, on the surface, so blurred only within its
+        // bounding box (the same values there, NaN beyond), which reads the filled image no
+        // farther than the kernel's reach beyond the box.
+        let region = surface.grown(kernel_reach, w, h);
+        let filled = perception::fill_from_nearest_within(&raw, &covered, w, h, region);
+        perception::band_within(&filled, w, h, &cfg.inhibition, cfg.ppd, surface)
     };
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
     let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;
     // Crossings whose surround reaches the background are reported apart.
-    let reach = perception::reach_px(&cfg.inhibition, cfg.ppd);
-    let outline_dist = perception::distance_to_uncovered(&covered, w, h);
+    let reach = kernel_reach;
+    let outline = perception::UncoveredNear::new(&covered, w, h, reach);
 
     let mut topo: Vec<Option<FaceEdges>> = vec![None; scene.meshes.len()];
     for inst in instances.iter() {
@@ -659,7 +669,7 @@ fn analyze_frame(
             .expect("built for every instance")
     };
     // Screen positions of edge vertices, cached per (instance, vertex).
-    let mut screen_cache: HashMap<(u32, u32), Option<DVec2>> = HashMap::new();
+    let mut screen_cache: FastMap<(u32, u32), Option<DVec2>> = FastMap::default();
     let mut vertex_screen = |inst: u32, v: u32| -> Option<DVec2> {
         *screen_cache.entry((inst, v)).or_insert_with(|| {
             let i = &instances[inst as usize];
@@ -670,31 +680,42 @@ fn analyze_frame(
 
     let predictor = predict::Predictor::new(scene, &input.options, instances, primitives);
     let mut counts = Counts::default();
-    let mut edge_index: HashMap<(u32, u32, u32, EdgeKey), usize> = HashMap::new();
+    let mut edge_index: FastMap<(u32, u32, u32, EdgeKey), usize> = FastMap::default();
     let mut edge_keys: Vec<(u32, [u32; 2], EdgeKey, [DVec2; 2])> = Vec::new();
     let mut accs: Vec<EdgeAcc> = Vec::new();
     let mut crossings: Vec<Crossing> = Vec::new();
     let mut map_c0 = vec![f32::NAN; w * h];
     let mut map_c1 = vec![f32::NAN; w * h];
 
-    let scans = (0..h)
-        .map(|y| Scan {
-            axis: Axis::Row,
-            line: y as u32,
-            base: y * w,
-            stride: 1,
-            n: w,
+    // Every primitive change lies on a row or column of the surface's box, between a pixel in
+    // it and one next to it: the scans cover those pairs only (the rest are background pairs).
+    let scans = (surface.y0..surface.y1)
+        .map(|y| {
+            let scan = Scan {
+                axis: Axis::Row,
+                line: y as u32,
+                base: y * w,
+                stride: 1,
+                n: w,
+            };
+            (scan, surface.x0, surface.x1)
         })
-        .chain((0..w).map(|x| Scan {
-            axis: Axis::Column,
-            line: x as u32,
-            base: x,
-            stride: w,
-            n: h,
+        .chain((surface.x0..surface.x1).map(|x| {
+            let scan = Scan {
+                axis: Axis::Column,
+                line: x as u32,
+                base: x,
+                stride: w,
+                n: h,
+            };
+            (scan, surface.y0, surface.y1)
         }));
-    for scan in scans {
+    // Each side's samples and band values, reused from crossing to crossing.
+    let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    let mut sides: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
-        for i in 0..scan.n.saturating_sub(1) {
+        for i in first.saturating_sub(1)..end.min(scan.n.saturating_sub(1)) {
             let (ia, ib) = (scan.pix(i), scan.pix(i + 1));
             let (pa, pb) = (fb.prim[ia], fb.prim[ib]);
             if pa == pb {
@@ -772,8 +793,8 @@ fn analyze_frame(
                 continue;
             }
             // Fits: up to k pixels on each side within the same primitive.
-            let side = |start: usize, step: isize, prim: u32| -> Vec<(f64, f64)> {
-                let mut s = Vec::with_capacity(cfg.fit_pixels);
+            let side = |s: &mut Vec<(f64, f64)>, start: usize, step: isize, prim: u32| {
+                s.clear();
                 let mut j = start as isize;
                 while s.len() < cfg.fit_pixels && j >= 0 && (j as usize) < scan.n {
                     let k = scan.pix(j as usize);
@@ -783,10 +804,9 @@ fn analyze_frame(
                     s.push((j as f64 + 0.5, raw[k] as f64));
                     j += step;
                 }
-                s
             };
-            let sa = side(i, -1, pa);
-            let sb = side(i + 1, 1, pb);
+            side(&mut sa, i, -1, pa);
+            side(&mut sb, i + 1, 1, pb);
             let fit = |s: &[(f64, f64)]| {
                 (s.len() >= cfg.min_fit_pixels)
                     .then(|| Poly::fit_smooth(s, pos, cfg.fit_degree, cfg.min_fit_pixels))
@@ -821,7 +841,9 @@ fn analyze_frame(
                 });
             // Bands: perceived − actual within the window on each of the edge's two faces, the
             // Mach-signed extreme of each side (perception::SideBands).
-            let mut sides: [Vec<f64>; 2] = [Vec::with_capacity(window), Vec::with_capacity(window)];
+            for s in &mut sides {
+                s.clear();
+            }
             for (side, (start, step, face)) in
                 [(i as isize, -1isize, qa.face), (i as isize + 1, 1, qb.face)]
                     .into_iter()
@@ -847,7 +869,7 @@ fn analyze_frame(
                 SideBands::new(&sides[1], &sides[0])
             };
             let (over, under) = (bands.overshoot(), bands.undershoot());
-            let near_outline = outline_dist[ia].min(outline_dist[ib]) as usize <= reach;
+            let near_outline = outline.near(ia) || outline.near(ib);
             let (f_lo, f_hi) = (qa.face.min(qb.face), qa.face.max(qb.face));
             let next = edge_keys.len();
             let ei = *edge_index.entry((inst, f_lo, f_hi, edge)).or_insert(next);
@@ -1067,6 +1089,36 @@ fn analyze_frame(
         },
         warnings,
     })
+}
+
+/// A hash map keyed by small integer tuples, with a multiplicative hash (the keys come from the
+/// render, not from an adversary, and the map's order is never read).
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
+
+/// Fx-style hashing of integers: each word is mixed into the state by a rotate, an xor and a
+/// multiplication by an odd constant.
+#[derive(Default)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        const K: u64 = 0x517c_c1b7_2722_0a95;
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(K);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
 }
 
 /// Mean of the values, `None` for none.

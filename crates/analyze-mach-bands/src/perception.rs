@@ -145,19 +145,22 @@ pub fn perceive_2d(
     model: &Inhibition,
     ppd: f64,
 ) -> Vec<f32> {
-    let varying = luminance
-        .first()
-        .and_then(|v| bounding_window(width, height, |i| luminance[i].to_bits() != v.to_bits()));
-    let (sc, ss) = model.sigmas_px(ppd);
-    let blur = |sigma: f64| {
-        let g = gaussian(sigma);
-        let r = g.len() / 2;
-        let v = luminance.first().map_or(0.0, |&v| v as f64);
-        let outside = constant_blur(v, &g);
-        let win = varying.map_or(Window::EMPTY, |b| b.grown(r, width, height));
-        blur_window(luminance, width, height, &g, win, outside)
+    let Some(&first) = luminance.first() else {
+        return Vec::new();
     };
-    combine(&blur(sc), &blur(ss), model)
+    let kernels = Kernels::new(model, ppd);
+    let v = first as f64;
+    let outside = kernels.combine(
+        constant_blur(v, &kernels.centre),
+        constant_blur(v, &kernels.surround),
+    );
+    let mut out = vec![outside; width * height];
+    let varying = bounding_window(width, height, |i| luminance[i].to_bits() != first.to_bits());
+    if let Some(b) = varying {
+        let win = b.grown(kernels.radius(), width, height);
+        kernels.perceive_into(luminance, width, height, win, &mut out, |p, _| p);
+    }
+    out
 }
 
 /// [`perceive_2d`] at the pixels of `win` only (bit for bit the same values there); NaN
@@ -171,12 +174,98 @@ pub fn perceive_2d_within(
     ppd: f64,
     win: Window,
 ) -> Vec<f32> {
-    let (sc, ss) = model.sigmas_px(ppd);
-    let blur = |sigma: f64| blur_window(luminance, width, height, &gaussian(sigma), win, f64::NAN);
-    combine(&blur(sc), &blur(ss), model)
+    let mut out = vec![f32::NAN; width * height];
+    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, &mut out, |p, _| p);
+    out
+}
+
+/// `perceived − actual` ([`perceive_2d_within`] minus `luminance`, each rounded to `f32` as
+/// there) at the pixels of `win`; NaN elsewhere.
+pub fn band_within(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    model: &Inhibition,
+    ppd: f64,
+    win: Window,
+) -> Vec<f32> {
+    let mut out = vec![f32::NAN; width * height];
+    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, &mut out, |p, l| p - l);
+    out
+}
+
+/// The model's two Gaussians at a viewing distance.
+struct Kernels {
+    centre: Vec<f64>,
+    surround: Vec<f64>,
+    strength: f64,
+}
+
+impl Kernels {
+    fn new(model: &Inhibition, ppd: f64) -> Self {
+        let (sc, ss) = model.sigmas_px(ppd);
+        Self {
+            centre: gaussian(sc),
+            surround: gaussian(ss),
+            strength: model.strength,
+        }
+    }
+
+    /// The larger kernel radius.
+    fn radius(&self) -> usize {
+        self.centre.len().max(self.surround.len()) / 2
+    }
+
+    /// `(1 + s) · centre − s · surround`.
+    #[inline]
+    fn combine(&self, c: f64, s: f64) -> f32 {
+        ((1.0 + self.strength) * c - self.strength * s) as f32
+    }
+
+    /// `out[i] = then(perceived, luminance[i])` at every pixel `i` of `win` (clamped to the
+    /// image); the rest of `out` is left as it is.
+    fn perceive_into(
+        &self,
+        luminance: &[f32],
+        width: usize,
+        height: usize,
+        win: Window,
+        out: &mut [f32],
+        then: impl Fn(f32, f32) -> f32,
+    ) {
+        let win = Window {
+            x1: win.x1.min(width),
+            y1: win.y1.min(height),
+            ..win
+        };
+        if win.is_empty() {
+            return;
+        }
+        let [c, s] = blur_window(
+            luminance,
+            width,
+            height,
+            [&self.centre, &self.surround],
+            win,
+        );
+        let ww = win.x1 - win.x0;
+        for y in win.y0..win.y1 {
+            let at = y * width + win.x0;
+            let row = (y - win.y0) * ww;
+            for (((o, &l), &c), &s) in out[at..at + ww]
+                .iter_mut()
+                .zip(&luminance[at..at + ww])
+                .zip(&c[row..row + ww])
+                .zip(&s[row..row + ww])
+            {
+                *o = then(self.combine(c, s), l);
+            }
+        }
+    }
 }
 
 /// `(1 + s) · centre − s · surround`, per pixel.
+#[cfg(test)]
 fn combine(c: &[f64], s: &[f64], model: &Inhibition) -> Vec<f32> {
     c.iter()
         .zip(s)
@@ -220,6 +309,12 @@ impl Window {
             y1: (self.y1 + r).min(height),
         }
     }
+
+    /// Whether pixel (`x`, `y`) lies inside.
+    #[inline]
+    pub fn contains(&self, x: usize, y: usize) -> bool {
+        (self.x0..self.x1).contains(&x) && (self.y0..self.y1).contains(&y)
+    }
 }
 
 /// The smallest window holding every pixel `i` (row-major in a `width × height` image) for
@@ -262,16 +357,17 @@ fn constant_blur(v: f64, g: &[f64]) -> f64 {
 /// Outputs computed together by the blur passes, each sum kept in a register across the taps.
 const BLOCK: usize = 8;
 
-/// `out[i] = Σ_j g[j] · line[at + i + j]` (j ascending, from 0.0) for every `i` of `out`: a
-/// block of [`BLOCK`] outputs at a time.
+/// `out[i] = Σ_j g[j] · line[i + j]` (j ascending, from 0.0) for every `i` of `out`: a
+/// block of [`BLOCK`] outputs at a time. `line` holds at least `out.len() + g.len() − 1`
+/// samples.
 #[inline]
-fn taps_along(line: &[f64], at: usize, g: &[f64], out: &mut [f64]) {
+fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
+    let n = g.len();
     let mut chunks = out.chunks_exact_mut(BLOCK);
-    let mut i = at;
+    let mut i = 0;
     for chunk in &mut chunks {
         let mut a = [0.0f64; BLOCK];
-        for (j, &w) in g.iter().enumerate() {
-            let src: &[f64; BLOCK] = line[i + j..i + j + BLOCK].try_into().expect("a block");
+        for (&w, src) in g.iter().zip(line[i..i + BLOCK + n - 1].windows(BLOCK)) {
             for k in 0..BLOCK {
                 a[k] += w * src[k];
             }
@@ -281,85 +377,166 @@ fn taps_along(line: &[f64], at: usize, g: &[f64], out: &mut [f64]) {
     }
     for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
         let mut a = 0.0f64;
-        for (j, &w) in g.iter().enumerate() {
-            a += w * line[i + k + j];
+        for (&w, &x) in g.iter().zip(&line[i + k..i + k + n]) {
+            a += w * x;
         }
         *o = a;
     }
 }
 
-/// `luminance` blurred by the separable kernel `g` along rows, then along columns (ends
-/// clamped as in `convolve`), at the pixels of `win`; `outside` everywhere else.
+/// The column pass of one kernel `g` for output rows `y` and `y + 1` (`two`) at once, columns
+/// `x..x + out0.len()` of the row-pass buffer `rows` (`ww` wide): output row `y` sums tap `t`
+/// (weight `g[t]`) from the row at offset `offs[t]`, output row `y + 1` tap `t` from
+/// `offs[t + 1]`, so the two share every row they read. Each sum is the column pass of one
+/// pixel: its taps in ascending order, from 0.0.
+#[inline]
+fn taps_across(
+    rows: &[f64],
+    offs: &[usize],
+    g: &[f64],
+    x: usize,
+    out0: &mut [f64],
+    out1: Option<&mut [f64]>,
+) {
+    let n = g.len();
+    let m = out0.len();
+    match out1 {
+        Some(out1) if m == BLOCK => {
+            let (mut a0, mut a1) = ([0.0f64; BLOCK], [0.0f64; BLOCK]);
+            let s = &rows[offs[0] + x..][..BLOCK];
+            for k in 0..BLOCK {
+                a0[k] += g[0] * s[k];
+            }
+            for ((&off, &w0), &w1) in offs[1..n].iter().zip(&g[1..]).zip(&g[..n - 1]) {
+                let s = &rows[off + x..][..BLOCK];
+                for k in 0..BLOCK {
+                    a0[k] += w0 * s[k];
+                    a1[k] += w1 * s[k];
+                }
+            }
+            let s = &rows[offs[n] + x..][..BLOCK];
+            for k in 0..BLOCK {
+                a1[k] += g[n - 1] * s[k];
+            }
+            out0.copy_from_slice(&a0);
+            out1.copy_from_slice(&a1);
+        }
+        Some(out1) => {
+            for k in 0..m {
+                let mut a = 0.0f64;
+                for (&off, &w) in offs[..n].iter().zip(g) {
+                    a += w * rows[off + x + k];
+                }
+                out0[k] = a;
+                let mut a = 0.0f64;
+                for (&off, &w) in offs[1..=n].iter().zip(g) {
+                    a += w * rows[off + x + k];
+                }
+                out1[k] = a;
+            }
+        }
+        None if m == BLOCK => {
+            let mut a = [0.0f64; BLOCK];
+            for (&off, &w) in offs[..n].iter().zip(g) {
+                let s = &rows[off + x..][..BLOCK];
+                for k in 0..BLOCK {
+                    a[k] += w * s[k];
+                }
+            }
+            out0.copy_from_slice(&a);
+        }
+        None => {
+            for k in 0..m {
+                let mut a = 0.0f64;
+                for (&off, &w) in offs[..n].iter().zip(g) {
+                    a += w * rows[off + x + k];
+                }
+                out0[k] = a;
+            }
+        }
+    }
+}
+
+/// `luminance` blurred by each separable kernel of `gs` along rows, then along columns (ends
+/// clamped as in `convolve`), at the pixels of `win` (within the image, not empty): one
+/// `ww × wh` buffer per kernel, row-major over the window.
 ///
 /// Every output is the sum `convolve` forms, tap by tap in the same order (j ascending, from
 /// 0.0), so the values are bit for bit those of a pixel-by-pixel pass; only the order in which
-/// independent sums advance differs. The row pass copies each row into a line padded by the
-/// kernel's radius with its end values (the clamped reads of `convolve`), for the rows the
-/// window's column sums read (`win` grown by the radius, clamped) and its columns only; the
-/// column pass sums those rows for each output row. Both keep [`BLOCK`] neighbouring sums in
+/// independent sums advance differs. The row pass copies the part of each row the window's
+/// taps read into a line padded with the row's end values (the clamped reads of `convolve`),
+/// for the rows the window's column sums read (`win` grown by the radius, clamped); the column
+/// pass sums those rows for two output rows at a time. Both keep [`BLOCK`] neighbouring sums in
 /// registers across the taps instead of reading and writing them at every tap.
-fn blur_window(
+fn blur_window<const K: usize>(
     luminance: &[f32],
     width: usize,
     height: usize,
-    g: &[f64],
+    gs: [&[f64]; K],
     win: Window,
-    outside: f64,
-) -> Vec<f64> {
-    let mut out = vec![outside; width * height];
-    let win = Window {
-        x1: win.x1.min(width),
-        y1: win.y1.min(height),
-        ..win
-    };
-    if win.is_empty() {
-        return out;
-    }
-    let r = g.len() / 2;
+) -> [Vec<f64>; K] {
     let ww = win.x1 - win.x0;
-    let (ry0, ry1) = (win.y0.saturating_sub(r), (win.y1 + r).min(height));
-    let mut rows = vec![0.0f64; ww * (ry1 - ry0)];
-    let mut line = vec![0.0f64; width + 2 * r];
+    let rmax = gs.iter().map(|g| g.len() / 2).max().unwrap_or(0);
+    // The padded line: row samples x0 − rmax .. x1 + rmax, clamped to the row.
+    let lo = win.x0 as isize - rmax as isize;
+    let mut line = vec![0.0f64; ww + 2 * rmax];
+    let spans = gs.map(|g| {
+        let r = g.len() / 2;
+        (win.y0.saturating_sub(r), (win.y1 + r).min(height))
+    });
+    let mut rows: [Vec<f64>; K] =
+        std::array::from_fn(|k| vec![0.0f64; ww * (spans[k].1 - spans[k].0)]);
+    let (ry0, ry1) = spans
+        .iter()
+        .fold((height, 0), |(a, b), &(s0, s1)| (a.min(s0), b.max(s1)));
     for y in ry0..ry1 {
         let src = &luminance[y * width..(y + 1) * width];
-        for (i, d) in line.iter_mut().enumerate() {
-            *d = src[i.saturating_sub(r).min(width - 1)] as f64;
+        for (t, d) in line.iter_mut().enumerate() {
+            *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
         }
-        let acc = &mut rows[(y - ry0) * ww..(y - ry0 + 1) * ww];
-        taps_along(&line, win.x0, g, acc);
-    }
-    let r = r as i64;
-    let mut col = vec![0.0f64; ww];
-    // Tap j of output row y reads the row-pass row `at[j]` (clamped), as (weight, offset).
-    let mut taps: Vec<(f64, usize)> = vec![(0.0, 0); g.len()];
-    for y in win.y0..win.y1 {
-        for (j, (t, &w)) in taps.iter_mut().zip(g).enumerate() {
-            let s = (y as i64 + j as i64 - r).clamp(0, height as i64 - 1) as usize - ry0;
-            *t = (w, s * ww);
-        }
-        let mut chunks = col.chunks_exact_mut(BLOCK);
-        let mut x = 0;
-        for chunk in &mut chunks {
-            let mut a = [0.0f64; BLOCK];
-            for &(w, at) in &taps {
-                let src: &[f64; BLOCK] = rows[at + x..at + x + BLOCK].try_into().expect("a block");
-                for k in 0..BLOCK {
-                    a[k] += w * src[k];
-                }
+        for k in 0..K {
+            let (s0, s1) = spans[k];
+            if !(s0..s1).contains(&y) {
+                continue;
             }
-            chunk.copy_from_slice(&a);
-            x += BLOCK;
+            let r = gs[k].len() / 2;
+            let acc = &mut rows[k][(y - s0) * ww..(y - s0 + 1) * ww];
+            taps_along(&line[rmax - r..], gs[k], acc);
         }
-        for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
-            let mut a = 0.0f64;
-            for &(w, at) in &taps {
-                a += w * rows[at + x + k];
-            }
-            *o = a;
-        }
-        out[y * width + win.x0..y * width + win.x1].copy_from_slice(&col);
     }
-    out
+    let wh = win.y1 - win.y0;
+    std::array::from_fn(|k| {
+        let g = gs[k];
+        let (n, r, s0) = (g.len(), (g.len() / 2) as i64, spans[k].0);
+        let rows = &rows[k];
+        let mut out = vec![0.0f64; ww * wh];
+        let mut offs = vec![0usize; n + 1];
+        for (pair, outs) in out.chunks_mut(2 * ww).enumerate() {
+            let y = win.y0 + 2 * pair;
+            let two = outs.len() == 2 * ww;
+            // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
+            for (t, o) in offs
+                .iter_mut()
+                .enumerate()
+                .take(if two { n + 1 } else { n })
+            {
+                let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
+                *o = (s - s0) * ww;
+            }
+            let (o0, o1) = outs.split_at_mut(ww);
+            let mut x = 0;
+            for (c0, c1) in o0.chunks_mut(BLOCK).zip(
+                o1.chunks_mut(BLOCK)
+                    .map(Some)
+                    .chain(std::iter::repeat_with(|| None)),
+            ) {
+                let len = c0.len();
+                taps_across(rows, &offs, g, x, c0, c1);
+                x += len;
+            }
+        }
+        out
+    })
 }
 
 /// `luminance` blurred by `g` at every pixel (see [`blur_window`]).
@@ -371,7 +548,8 @@ fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> 
         y0: 0,
         y1: height,
     };
-    blur_window(luminance, width, height, g, all, f64::NAN)
+    let [b] = blur_window(luminance, width, height, [g], all);
+    b
 }
 
 /// `values` with every pixel where `known` is false replaced by the value of the nearest known
@@ -380,36 +558,149 @@ fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> 
 /// background does not add its own (Chevreul) band to the Mach bands measured on the surface.
 /// An image with no known pixel is returned unchanged.
 pub fn fill_from_nearest(values: &[f32], known: &[bool], width: usize, height: usize) -> Vec<f32> {
+    let all = Window {
+        x0: 0,
+        x1: width,
+        y0: 0,
+        y1: height,
+    };
+    fill_from_nearest_within(values, known, width, height, all)
+}
+
+/// [`fill_from_nearest`] at the pixels of `region`, a window holding every known pixel: the
+/// same values there (the rest of the image is `values` as given).
+///
+/// Why the values are the same: every known pixel lies in the rectangle, so a pixel just outside
+/// it is one step farther from each of them than its neighbour inside; the search reaches it
+/// only after that neighbour, and nothing inside is ever reached from outside. Within the
+/// rectangle the search meets the pixels in the same order as over the whole image. A known
+/// pixel whose four neighbours are all known reaches nothing, so the search starts from the
+/// known pixels next to an unknown one only, in the same row order.
+pub fn fill_from_nearest_within(
+    values: &[f32],
+    known: &[bool],
+    width: usize,
+    height: usize,
+    region: Window,
+) -> Vec<f32> {
     let mut out = values.to_vec();
-    let mut done = known.to_vec();
+    let region = Window {
+        x1: region.x1.min(width),
+        y1: region.y1.min(height),
+        ..region
+    };
+    if region.is_empty() {
+        return out;
+    }
+    let (rw, rh) = (region.x1 - region.x0, region.y1 - region.y0);
+    let global = |i: usize| (region.y0 + i / rw) * width + region.x0 + i % rw;
+    let mut done: Vec<bool> = Vec::with_capacity(rw * rh);
+    for y in region.y0..region.y1 {
+        done.extend_from_slice(&known[y * width + region.x0..y * width + region.x1]);
+    }
     // First in, first out: every pixel enters once, so a vector read from the front serves.
-    let mut queue: Vec<usize> = Vec::with_capacity(width * height);
-    queue.extend((0..width * height).filter(|&i| known[i]));
+    let mut queue: Vec<u32> = Vec::new();
+    for y in 0..rh {
+        for x in 0..rw {
+            let i = y * rw + x;
+            let open = |j: usize| !done[j];
+            if done[i]
+                && ((x > 0 && open(i - 1))
+                    || (x + 1 < rw && open(i + 1))
+                    || (y > 0 && open(i - rw))
+                    || (y + 1 < rh && open(i + rw)))
+            {
+                queue.push(i as u32);
+            }
+        }
+    }
     let mut head = 0;
     while let Some(&i) = queue.get(head) {
         head += 1;
-        let (x, y) = (i % width, i / width);
+        let i = i as usize;
+        let (x, y) = (i % rw, i / rw);
+        let v = out[global(i)];
         let mut visit = |j: usize| {
             if !done[j] {
                 done[j] = true;
-                out[j] = out[i];
-                queue.push(j);
+                out[global(j)] = v;
+                queue.push(j as u32);
             }
         };
         if x > 0 {
             visit(i - 1);
         }
-        if x + 1 < width {
+        if x + 1 < rw {
             visit(i + 1);
         }
         if y > 0 {
-            visit(i - width);
+            visit(i - rw);
         }
-        if y + 1 < height {
-            visit(i + width);
+        if y + 1 < rh {
+            visit(i + rw);
         }
     }
     out
+}
+
+/// Whether a pixel lies within a chessboard distance `reach` of a pixel where `covered` is
+/// false: [`distance_to_uncovered`]` ≤ reach`, read from counts of the uncovered pixels in
+/// every rectangle of the covered pixels' bounding box (a summed-area table), since every
+/// pixel outside that box is uncovered.
+pub struct UncoveredNear {
+    width: usize,
+    height: usize,
+    reach: usize,
+    /// The bounding box of the covered pixels (`None`: none is covered).
+    bbox: Option<Window>,
+    /// `sat[(y + 1) · (bw + 1) + x + 1]`: uncovered pixels in the box's rows `..=y`, columns
+    /// `..=x` (box coordinates).
+    sat: Vec<u32>,
+}
+
+impl UncoveredNear {
+    /// The table for `covered` (`width × height`, row-major) and `reach`.
+    pub fn new(covered: &[bool], width: usize, height: usize, reach: usize) -> Self {
+        let bbox = bounding_window(width, height, |i| covered[i]);
+        let mut sat = Vec::new();
+        if let Some(b) = bbox {
+            let bw = b.x1 - b.x0;
+            sat = vec![0u32; (bw + 1) * (b.y1 - b.y0 + 1)];
+            for y in b.y0..b.y1 {
+                let row = &covered[y * width + b.x0..y * width + b.x1];
+                let at = (y - b.y0 + 1) * (bw + 1);
+                let mut run = 0u32;
+                for (x, &c) in row.iter().enumerate() {
+                    run += u32::from(!c);
+                    sat[at + x + 1] = sat[at - (bw + 1) + x + 1] + run;
+                }
+            }
+        }
+        Self {
+            width,
+            height,
+            reach,
+            bbox,
+            sat,
+        }
+    }
+
+    /// Whether pixel `i` is within the reach of an uncovered pixel.
+    pub fn near(&self, i: usize) -> bool {
+        let Some(b) = self.bbox else {
+            return true;
+        };
+        let (x, y) = (i % self.width, i / self.width);
+        let r = self.reach;
+        let (x0, x1) = (x.saturating_sub(r), (x + r + 1).min(self.width));
+        let (y0, y1) = (y.saturating_sub(r), (y + r + 1).min(self.height));
+        if x0 < b.x0 || x1 > b.x1 || y0 < b.y0 || y1 > b.y1 {
+            return true;
+        }
+        let bw1 = b.x1 - b.x0 + 1;
+        let at = |x: usize, y: usize| self.sat[(y - b.y0) * bw1 + x - b.x0];
+        at(x1, y1) + at(x0, y0) - at(x0, y1) - at(x1, y0) > 0
+    }
 }
 
 /// How far the model's kernel reaches, pixels: a pixel this close to another feels it (the
@@ -683,6 +974,163 @@ mod tests {
         let b = SideBands::new(&after, &before);
         assert!(b.overshoot() > 0.0);
         assert!(b.overshoot() > 5.0 * b.undershoot(), "{b:?}");
+    }
+
+    /// A covered blob (a disc, clipped by the image where it reaches the border) with scattered
+    /// holes, `w × h`.
+    fn blob_mask(w: usize, h: usize, cx: f64, cy: f64, rad: f64, seed: u32) -> Vec<bool> {
+        let mut state = seed;
+        (0..w * h)
+            .map(|i| {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+                let d = ((x - cx).powi(2) + (y - cy).powi(2)).sqrt();
+                d < rad && !(state >> 16).is_multiple_of(23)
+            })
+            .collect()
+    }
+
+    /// The masks the tests below run on: blobs inside the image, against its border, covering
+    /// all of it with holes, no pixel covered and every pixel covered.
+    fn masks() -> Vec<(usize, usize, Vec<bool>)> {
+        vec![
+            (41, 29, blob_mask(41, 29, 20.0, 14.0, 9.0, 7)),
+            (41, 29, blob_mask(41, 29, 3.0, 26.0, 12.0, 11)),
+            (23, 17, blob_mask(23, 17, 11.0, 8.0, 40.0, 13)),
+            (12, 9, vec![false; 12 * 9]),
+            (12, 9, vec![true; 12 * 9]),
+        ]
+    }
+
+    /// The nearest fill as a breadth-first search from every known pixel of the whole image, in
+    /// row order: the form [`fill_from_nearest_within`] must match.
+    fn fill_by_search(values: &[f32], known: &[bool], width: usize, height: usize) -> Vec<f32> {
+        let mut out = values.to_vec();
+        let mut done = known.to_vec();
+        let mut queue: Vec<usize> = (0..width * height).filter(|&i| known[i]).collect();
+        let mut head = 0;
+        while let Some(&i) = queue.get(head) {
+            head += 1;
+            let (x, y) = (i % width, i / width);
+            let mut visit = |j: usize| {
+                if !done[j] {
+                    done[j] = true;
+                    out[j] = out[i];
+                    queue.push(j);
+                }
+            };
+            if x > 0 {
+                visit(i - 1);
+            }
+            if x + 1 < width {
+                visit(i + 1);
+            }
+            if y > 0 {
+                visit(i - width);
+            }
+            if y + 1 < height {
+                visit(i + width);
+            }
+        }
+        out
+    }
+
+    /// The fill over the whole image, and within a window holding every known pixel (the known
+    /// pixels' box, grown by 0, 2 and past the border), gives the whole-image search's bits
+    /// there.
+    #[test]
+    fn the_nearest_fill_within_a_window_has_the_bits_of_the_whole_search() {
+        for (w, h, known) in masks() {
+            let values: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    if known[i] {
+                        0.1 + 0.01 * (i % 37) as f32
+                    } else {
+                        f32::NAN
+                    }
+                })
+                .collect();
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+            let want = fill_by_search(&values, &known, w, h);
+            assert_eq!(bits(&fill_from_nearest(&values, &known, w, h)), bits(&want));
+            let Some(b) = bounding_window(w, h, |i| known[i]) else {
+                continue;
+            };
+            for grow in [0, 2, 100] {
+                let region = b.grown(grow, w, h);
+                let got = fill_from_nearest_within(&values, &known, w, h, region);
+                for y in 0..h {
+                    for x in 0..w {
+                        let i = y * w + x;
+                        let want = if region.contains(x, y) {
+                            want[i]
+                        } else {
+                            values[i]
+                        };
+                        assert_eq!(
+                            got[i].to_bits(),
+                            want.to_bits(),
+                            "{w}×{h} +{grow} ({x}, {y})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`UncoveredNear`] answers `distance_to_uncovered ≤ reach` at every pixel.
+    #[test]
+    fn uncovered_near_is_the_distance_within_the_reach() {
+        for (w, h, covered) in masks() {
+            let d = distance_to_uncovered(&covered, w, h);
+            for reach in [0, 1, 3, 8, 50] {
+                let near = UncoveredNear::new(&covered, w, h, reach);
+                for i in 0..w * h {
+                    assert_eq!(
+                        near.near(i),
+                        d[i] as usize <= reach,
+                        "{w}×{h} r {reach} at {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// `band_within` is `perceive_2d_within − luminance` bit for bit in its window, NaN beyond.
+    #[test]
+    fn the_band_within_a_window_is_the_perceived_minus_the_actual() {
+        let model = Inhibition::DEFAULT;
+        let ppd = 60.0;
+        for (w, h, covered) in masks() {
+            let lum: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    if covered[i] {
+                        0.3 + 0.004 * (i % w) as f32
+                    } else {
+                        0.05
+                    }
+                })
+                .collect();
+            let win = bounding_window(w, h, |i| covered[i]).unwrap_or(Window {
+                x0: 1,
+                x1: 5,
+                y0: 2,
+                y1: 3,
+            });
+            let p = perceive_2d_within(&lum, w, h, &model, ppd, win);
+            let got = band_within(&lum, w, h, &model, ppd, win);
+            for i in 0..w * h {
+                if win.contains(i % w, i / w) {
+                    assert_eq!(
+                        got[i].to_bits(),
+                        (p[i] - lum[i]).to_bits(),
+                        "{w}×{h} at {i}"
+                    );
+                } else {
+                    assert!(got[i].is_nan(), "{w}×{h} at {i}");
+                }
+            }
+        }
     }
 
     #[test]
