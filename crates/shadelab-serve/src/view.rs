@@ -586,6 +586,25 @@ fn summary<T: serde::Serialize>(report: &T) -> Value {
     Value::Object(kept)
 }
 
+/// [`summary`] of an analyzer's report, or `{"error": …}` with its message.
+fn summary_of<T: serde::Serialize, E: std::fmt::Display>(report: Result<T, E>) -> Value {
+    match report {
+        Ok(r) => summary(&r),
+        Err(e) => json!({ "error": e.to_string() }),
+    }
+}
+
+/// The highlights summary of `view` (`shadelab analyze highlights SCENE --json`'s values).
+fn highlights_of(view: &View) -> Value {
+    summary_of(analyze_highlights::analyze(
+        &analyze_highlights::Input {
+            scene: view.scene.clone(),
+            options: view.options,
+        },
+        &analyze_highlights::Config::DEFAULT,
+    ))
+}
+
 /// `v` as the CLI's JSON has it: through JSON text, so that an `f32` is the decimal `serde_json`
 /// writes for it (its shortest `f32` form) read back, as a reader of the CLI's file gets it, not
 /// the `f64` widening `serde_json::to_value` would keep. The crate turns on `serde_json`'s
@@ -629,10 +648,7 @@ fn silhouette_of(view: &View, frame: Option<&RenderOutput>) -> Value {
         Some(out) => analyze_silhouette::analyze_rendered(&input, &config, out),
         None => analyze_silhouette::analyze(&input, &config),
     };
-    match report {
-        Ok(r) => summary(&r),
-        Err(e) => json!({ "error": e.to_string() }),
-    }
+    summary_of(report)
 }
 
 /// Whether a render with options `a` has the bits of one with `b`: equal options, or options
@@ -828,31 +844,18 @@ pub fn measures(
         },
     );
     check(cancel)?;
-    let hl = memo.highlights.get_or(
-        MemoKey::highlights(view),
-        || match analyze_highlights::analyze(
-            &analyze_highlights::Input {
-                scene: view.scene.clone(),
-                options: view.options,
-            },
-            &analyze_highlights::Config::DEFAULT,
-        ) {
-            Ok(r) => summary(&r),
-            Err(e) => json!({ "error": e.to_string() }),
-        },
-    );
+    let hl = memo
+        .highlights
+        .get_or(MemoKey::highlights(view), || highlights_of(view));
     m.insert("highlights".into(), hl);
     check(cancel)?;
     let pe = memo.perspective.get_or(MemoKey::perspective(view), || {
-        match analyze_perspective::analyze_prepared(
+        summary_of(analyze_perspective::analyze_prepared(
             &perspective_input(view),
             &analyze_perspective::Config::DEFAULT,
             prepared,
             Some(frame),
-        ) {
-            Ok(r) => summary(&r),
-            Err(e) => json!({ "error": e.to_string() }),
-        }
+        ))
     });
     m.insert("perspective".into(), pe);
     check(cancel)?;
@@ -863,13 +866,7 @@ pub fn measures(
         },
         &analyze_shared_vertices::Config::DEFAULT,
     );
-    m.insert(
-        "shared_vertices".into(),
-        match sv {
-            Ok(r) => summary(&r),
-            Err(e) => json!({ "error": e.to_string() }),
-        },
-    );
+    m.insert("shared_vertices".into(), summary_of(sv));
     check(cancel)?;
     let sil = memo.silhouette.get_or(MemoKey::silhouette(view), || {
         silhouette_of(view, Some(frame))
@@ -1036,24 +1033,11 @@ mod tests {
 
     /// The highlights and perspective summaries of `view`, fresh (no memo).
     fn fresh(view: &View) -> (Value, Value) {
-        let hl = match analyze_highlights::analyze(
-            &analyze_highlights::Input {
-                scene: view.scene.clone(),
-                options: view.options,
-            },
-            &analyze_highlights::Config::DEFAULT,
-        ) {
-            Ok(r) => summary(&r),
-            Err(e) => json!({ "error": e.to_string() }),
-        };
-        let pe = match analyze_perspective::analyze(
+        let pe = summary_of(analyze_perspective::analyze(
             &perspective_input(view),
             &analyze_perspective::Config::DEFAULT,
-        ) {
-            Ok(r) => summary(&r),
-            Err(e) => json!({ "error": e.to_string() }),
-        };
-        (hl, pe)
+        ));
+        (highlights_of(view), pe)
     }
 
     /// A view that differs from `base` only where `change` says.
