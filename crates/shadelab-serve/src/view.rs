@@ -750,7 +750,7 @@ impl Kept {
 }
 
 /// The explorer's kept measures: those that cannot change with the control being dragged are
-/// not measured again. Each is keyed by exactly the inputs its analyzer reads ([`MemoKey`]), so
+/// not measured again. Each is keyed by exactly the inputs its analyzer reads (`MemoKey`), so
 /// a kept summary is the one the analyzer gives for the view (this crate's tests compare them).
 /// The Mach bands and shared vertices read every input the page changes and are not kept.
 #[derive(Debug, Default)]
