@@ -268,7 +268,7 @@ struct TriGeom {
 }
 
 /// The scene the analysis renders: the input's, with the attribute on every mesh that has no
-/// scalars ([`ensure_attribute`]), the attribute's description and the warnings of that step.
+/// scalars (`ensure_attribute`), the attribute's description and the warnings of that step.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     /// The scene of the four renders.
