@@ -16,6 +16,11 @@ use glam::Vec3;
 /// Largest Phong batch shaded at once (pixels): keeps the batch's columns in L1/L2.
 const PHONG_BATCH: usize = 1024;
 
+/// A Phong run's weights and batch columns are computed for its length rounded up to a multiple
+/// of this (the widest vector of f32 lanes), so the loops end without a scalar remainder; the
+/// extra lanes are scratch, never shaded or stored.
+const RUN_PAD: usize = 8;
+
 /// Visibility-buffer value of a pixel whose visible fragment comes from a scanline polygon; its
 /// record is in the tile's [`Scratch::poly_vis`]. Triangle pieces store their index (< [`POLY_BIT`]).
 const POLY_MARK: u32 = u32::MAX - 1;
@@ -50,20 +55,24 @@ impl PhongBatch {
         self.material.as_ref() == Some(m)
     }
 
-    /// Append pixels `j..j + n` and return their six columns (p x, y, z, n x, y, z) to fill.
-    fn extend(&mut self, j: usize, n: usize) -> [&mut [f32]; 6] {
+    /// Append pixels `j..j + n` and return their six columns (p x, y, z, n x, y, z) to fill,
+    /// each `n_fill ≥ n` long: entries past the `n` pixels are scratch room (overwritten by the
+    /// next append, never shaded), so a caller may fill whole vector widths.
+    #[inline(always)]
+    fn extend(&mut self, j: usize, n: usize, n_fill: usize) -> [&mut [f32]; 6] {
+        debug_assert!(n <= n_fill);
         let start = self.len;
         self.len += n;
-        if self.len > self.cols[0].len() {
+        let end = start + n_fill;
+        if end > self.cols[0].len() {
             for c in self.cols.iter_mut().chain(&mut self.out) {
-                c.resize(self.len, 0.0);
+                c.resize(end, 0.0);
             }
         }
         match self.runs.last_mut() {
             Some((j0, n0)) if *j0 + *n0 == j => *n0 += n,
             _ => self.runs.push((j, n)),
         }
-        let end = self.len;
         let [a, b, c, d, e, f] = &mut self.cols;
         [
             &mut a[start..end],
@@ -76,7 +85,7 @@ impl PhongBatch {
     }
 
     fn push(&mut self, j: usize, p: Vec3, n: Vec3) {
-        let cols = self.extend(j, 1);
+        let cols = self.extend(j, 1, 1);
         for k in 0..3 {
             cols[k][0] = p[k];
             cols[k + 3][0] = n[k];
@@ -228,14 +237,14 @@ impl Scratch {
             depth: Vec::with_capacity(tile_pixels),
             z: vec![0.0; width],
             new_depth: vec![0.0; width],
-            w: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
+            w: std::array::from_fn(|_| vec![0.0; width + RUN_PAD]),
             rgb: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
                 vec![PolyVis::default(); tile_pixels]
             } else {
                 Vec::new()
             },
-            batch: PhongBatch::with_capacity(PHONG_BATCH.max(width)),
+            batch: PhongBatch::with_capacity(PHONG_BATCH.max(width) + RUN_PAD),
         }
     }
 }
@@ -630,7 +639,13 @@ fn shade_run(
         batch,
         ..
     } = scratch;
-    let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+    // Phong weights for whole vector widths (the lanes past `n` are scratch).
+    let n_fill = if f.shading == Shading::Phong {
+        n.next_multiple_of(RUN_PAD)
+    } else {
+        n
+    };
+    let (w0, w1, w2) = (&mut w0[..n_fill], &mut w1[..n_fill], &mut w2[..n_fill]);
     let vv = piece.verts.map(|q| q as usize);
     if f.shading == Shading::Flat && !aux {
         // Nothing per pixel but the colour: no weights needed.
@@ -687,21 +702,8 @@ fn shade_run(
                 batch.material = Some(*material);
             }
             let facet = facet_of(pr);
-            let [px, py, pz, nx, ny, nz] = batch.extend(j, n);
-            for t in 0..n {
-                let wt = [w0[t], w1[t], w2[t]];
-                let p = lerp3(wt, world);
-                let normal = lerp3(wt, nn);
-                // Degenerate interpolated normals fall back to the facet normal here, so the
-                // batch holds only normalisable ones.
-                let normal = if unit_normal(normal).is_some() {
-                    normal
-                } else {
-                    facet
-                };
-                (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
-                (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
-            }
+            let [px, py, pz, nx, ny, nz] = batch.extend(j, n, n_fill);
+            phong_columns((w0, w1, w2), (world, nn, facet), (px, py, pz), (nx, ny, nz));
             if aux {
                 let eye = &mut tile.eye_depth[j..end];
                 for t in 0..n {
@@ -709,6 +711,36 @@ fn shade_run(
                 }
             }
         }
+    }
+}
+
+/// A Phong run's interpolated positions and normals into the batch's columns, lane by lane
+/// (every slice of one length). Its own function so that the slices are known not to overlap:
+/// inlined in the run loop, the compiler otherwise checks their overlap at run time per run.
+#[inline(always)]
+fn phong_columns(
+    (w0, w1, w2): (&[f32], &[f32], &[f32]),
+    (world, nn, facet): ([Vec3; 3], [Vec3; 3], Vec3),
+    (px, py, pz): (&mut [f32], &mut [f32], &mut [f32]),
+    (nx, ny, nz): (&mut [f32], &mut [f32], &mut [f32]),
+) {
+    let n = w0.len();
+    let (w1, w2) = (&w1[..n], &w2[..n]);
+    let (px, py, pz) = (&mut px[..n], &mut py[..n], &mut pz[..n]);
+    let (nx, ny, nz) = (&mut nx[..n], &mut ny[..n], &mut nz[..n]);
+    for t in 0..n {
+        let wt = [w0[t], w1[t], w2[t]];
+        let p = lerp3(wt, world);
+        let normal = lerp3(wt, nn);
+        // Degenerate interpolated normals fall back to the facet normal here, so the batch
+        // holds only normalisable ones.
+        let normal = if unit_normal(normal).is_some() {
+            normal
+        } else {
+            facet
+        };
+        (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
+        (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
     }
 }
 
