@@ -235,8 +235,8 @@ impl Scratch {
                 .flat_map(|_| background.to_array().map(to_u8_linear))
                 .collect(),
             depth: Vec::with_capacity(tile_pixels),
-            z: vec![0.0; width],
-            new_depth: vec![0.0; width],
+            z: vec![0.0; width + RUN_PAD],
+            new_depth: vec![0.0; width + RUN_PAD],
             w: std::array::from_fn(|_| vec![0.0; width + RUN_PAD]),
             rgb: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
             poly_vis: if polys {
@@ -441,31 +441,48 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
                     *c = c.saturating_add(1);
                 }
             }
-            let d = &mut depth[i0..i0 + n];
-            let z = &mut scratch.z[..n];
+            // Whole vector widths where the tile's rows have room: the lanes past the span keep
+            // their pixels' depth and piece (rewritten unchanged), so no loop has a remainder.
+            let padded = n.next_multiple_of(RUN_PAD);
+            let n_fill = if i0 + padded <= depth.len() {
+                padded
+            } else {
+                n
+            };
+            let z = &mut scratch.z[..n_fill];
             s.depth_row(a, y, z);
-            let nd = &mut scratch.new_depth[..n];
-            let p = &mut tile.prim[i0..i0 + n];
-            for t in 0..n {
-                // Less-than depth test on window depth; GL clips outside [0, 1]. Every operand
-                // is loaded, the tests are combined without short-circuiting and the new depth
-                // goes to another buffer (copied to `d` after), so the loop compiles to plain
-                // vector loads, blends and stores: storing a location's own value where a test
-                // fails (`d` or `z`), or loading `p` only there, compiles to masked stores and
-                // loads, which are slow on some CPUs (AMD Zen).
-                let (zt, dt, pt) = (z[t], d[t], p[t]);
-                // Not `contains`: its `&&` is the short-circuit this loop avoids.
-                #[allow(clippy::manual_range_contains)]
-                let pass = (zt < dt) & (zt >= 0.0) & (zt <= 1.0);
-                nd[t] = if pass { zt } else { dt };
-                p[t] = if pass { item } else { pt };
-            }
+            let nd = &mut scratch.new_depth[..n_fill];
+            let d = &mut depth[i0..i0 + n_fill];
+            depth_test(z, d, nd, &mut tile.prim[i0..i0 + n_fill], n, item);
             d.copy_from_slice(nd);
         }
     }
     scratch.depth = own_depth;
     tile.fragments = fragments;
     shade_tile(f, tile, scratch);
+}
+
+/// Less-than depth test of a span's first `n` pixels (window depths `z`, stored depths `d`,
+/// pieces `p`, all of one length ≥ n): the new depths go to `nd` (the caller copies them to `d`)
+/// and `item` to `p` where the test passes; lanes from `n` on never pass. Its own function so
+/// that the slices are known not to overlap (no run-time overlap checks per span).
+#[inline(always)]
+fn depth_test(z: &[f32], d: &[f32], nd: &mut [f32], p: &mut [u32], n: usize, item: u32) {
+    let len = z.len();
+    let (d, nd, p) = (&d[..len], &mut nd[..len], &mut p[..len]);
+    for t in 0..len {
+        // GL clips outside [0, 1]. Every operand is loaded, the tests are combined without
+        // short-circuiting and the new depth goes to another buffer (copied to `d` after), so
+        // the loop compiles to plain vector loads, blends and stores: storing a location's own
+        // value where a test fails (`d` or `z`), or loading `p` only there, compiles to masked
+        // stores and loads, which are slow on some CPUs (AMD Zen).
+        let (zt, dt, pt) = (z[t], d[t], p[t]);
+        // Not `contains`: its `&&` is the short-circuit this loop avoids.
+        #[allow(clippy::manual_range_contains)]
+        let pass = ((t as i32) < (n as i32)) & (zt < dt) & (zt >= 0.0) & (zt <= 1.0);
+        nd[t] = if pass { zt } else { dt };
+        p[t] = if pass { item } else { pt };
+    }
 }
 
 /// Depth-test a scanline polygon's fragments on the tile's rows into `depth`; returns the
