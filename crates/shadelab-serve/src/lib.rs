@@ -16,6 +16,7 @@
 
 pub mod http;
 pub mod params;
+pub mod summary;
 pub mod view;
 
 use params::Settings;

@@ -7,6 +7,7 @@
 use crate::params::{
     BadRequest, MeshChoice, Settings, interpolation_name, polygons_name, specular_name,
 };
+use crate::summary::summary;
 use glam::{Quat, Vec3};
 use serde_json::{Map, Value, json};
 use shadelab_core::{
@@ -20,11 +21,6 @@ use shadelab_scene::input::{ViewSpec, bounding_sphere, frame_camera};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
-
-/// Largest serialized object kept in a measure's summary (bytes): the summary carries the
-/// report's scalar fields and its small objects (peaks, map summaries), not its per-edge or
-/// per-pixel lists.
-const MAX_SUMMARY_OBJECT_BYTES: usize = 2048;
 
 /// Ambient intensity of a mesh view (the CLI's bare-mesh default).
 const AMBIENT: f32 = ViewSpec::DEFAULT.ambient;
@@ -557,33 +553,6 @@ pub fn stripes_png(
         .collect();
     shadelab_report::images::encode_png_rgb8(fb.width, fb.height, &rgb)
         .map_err(|e| ViewError::Internal(format!("{e:#}")))
-}
-
-/// A report's summary: its scalar fields and small objects (per-edge, per-pixel and other lists
-/// dropped), exactly as its JSON has them. The report is written as the CLI writes it, and only
-/// the kept fields are read back (the lists, which are most of the text, are skipped unread).
-fn summary<T: serde::Serialize>(report: &T) -> Value {
-    let Ok(text) = serde_json::to_string(report) else {
-        return Value::Null;
-    };
-    let Ok(fields) = serde_json::from_str::<
-        std::collections::BTreeMap<String, &serde_json::value::RawValue>,
-    >(&text) else {
-        return Value::Null;
-    };
-    let mut kept = Map::new();
-    for (k, raw) in fields {
-        let r = raw.get();
-        let keep = match r.as_bytes().first() {
-            Some(b'[') => false,
-            Some(b'{') => r.len() <= MAX_SUMMARY_OBJECT_BYTES,
-            _ => true,
-        };
-        if keep && let Ok(v) = serde_json::from_str(r) {
-            kept.insert(k, v);
-        }
-    }
-    Value::Object(kept)
 }
 
 /// [`summary`] of an analyzer's report, or `{"error": …}` with its message.
@@ -1216,5 +1185,77 @@ mod tests {
             assert_eq!(kept, new, "{s:?}");
         }
         assert!(memo.silhouette.0.len() <= MEMO_ENTRIES);
+    }
+
+    /// Every analyzer's summary, collected field by field, is the one read back from the
+    /// report's whole JSON text (the text of `shadelab analyze … --json`), to the last digit.
+    #[test]
+    fn the_summaries_are_those_of_the_reports_whole_text() {
+        use crate::summary::summary_through_text;
+        let catalog = Catalog::default();
+        let mut base = Settings::initial();
+        base.mesh = MeshChoice::Generator("uv-sphere-17x9".into());
+        (base.width, base.height) = (96, 72);
+        let same = |a: Value, b: Value, what: &str| {
+            assert_eq!(
+                serde_json::to_string(&a).unwrap(),
+                serde_json::to_string(&b).unwrap(),
+                "{what}"
+            );
+            assert!(a.as_object().is_some_and(|m| !m.is_empty()), "{what}: {a}");
+        };
+        for s in [
+            base.clone(),
+            varied(&base, |s| s.shading = Shading::Phong),
+            varied(&base, |s| s.interpolation = Interpolation::Affine),
+        ] {
+            let view = View::build(&catalog, &s).expect("builds");
+            let mb = analyze_mach_bands::analyze(
+                &analyze_mach_bands::Input {
+                    scene: view.scene.clone(),
+                    options: view.options,
+                },
+                &analyze_mach_bands::Config::DEFAULT,
+            )
+            .expect("Mach bands");
+            same(summary(&mb), summary_through_text(&mb), "Mach bands");
+            let hl = analyze_highlights::analyze(
+                &analyze_highlights::Input {
+                    scene: view.scene.clone(),
+                    options: view.options,
+                },
+                &analyze_highlights::Config::DEFAULT,
+            )
+            .expect("highlights");
+            same(summary(&hl), summary_through_text(&hl), "highlights");
+            let pe = analyze_perspective::analyze(
+                &perspective_input(&view),
+                &analyze_perspective::Config::DEFAULT,
+            )
+            .expect("perspective");
+            same(summary(&pe), summary_through_text(&pe), "perspective");
+            let sv = analyze_shared_vertices::analyze(
+                &analyze_shared_vertices::Input {
+                    scene: view.scene.clone(),
+                    options: view.options,
+                },
+                &analyze_shared_vertices::Config::DEFAULT,
+            )
+            .expect("shared vertices");
+            same(summary(&sv), summary_through_text(&sv), "shared vertices");
+            let input = analyze_silhouette::Input {
+                name: view.name.clone(),
+                scene: view.scene.clone(),
+                options: view.options,
+                surface: view.surface,
+                reference: None,
+            };
+            let config = analyze_silhouette::Config {
+                sweep_n: Vec::new(),
+                target_eps_px: None,
+            };
+            let si = analyze_silhouette::analyze(&input, &config).expect("silhouette");
+            same(summary(&si), summary_through_text(&si), "silhouette");
+        }
     }
 }
