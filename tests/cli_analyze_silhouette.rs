@@ -258,6 +258,16 @@ fn cli_per_edge_list_names_the_files_records() {
             e["measured_px"].as_f64().unwrap(),
         );
         assert!((p - m).abs() <= 1e-3, "{e}");
+        // The coverage interval, where given, holds the prediction (against the fine mesh's
+        // outline: the coverage fields are there, whether or not an edge closes).
+        assert!(e["coverage_cracks"].as_u64().is_some(), "{e}");
+        if e["coverage_compared"] == true {
+            let (lo, hi) = (
+                e["coverage_lo_px"].as_f64().unwrap(),
+                e["coverage_hi_px"].as_f64().unwrap(),
+            );
+            assert!(p >= lo - 1e-3 && p <= hi + 1e-3, "{e}");
+        }
     }
     let o = shadelab(&[
         "analyze",

@@ -92,6 +92,24 @@ pub struct Corner {
     pub turning: f64,
 }
 
+/// One crack of the coverage: a covered pixel centre beside an uncovered one (4-neighbours),
+/// with what the render says about it and which contour edge the extraction located on it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crack {
+    /// The covered pixel centre (px).
+    pub inside: DVec2,
+    /// The uncovered pixel centre (px).
+    pub outside: DVec2,
+    /// The (instance, face) the covered pixel shows (the render's primitive ids).
+    pub shows: Option<(u32, u32)>,
+    /// The contour edge the extraction located the crack on (the one crossing it nearest the
+    /// uncovered centre), if any: geometry, not coverage.
+    pub located: Option<usize>,
+    /// The cracks before and after it along the coverage boundary (the marching-squares
+    /// pairing of [`extract`]); `None` where the boundary leaves the image.
+    pub neighbours: [Option<u32>; 2],
+}
+
 /// The outline extracted from one render.
 #[derive(Clone, Debug, Default)]
 pub struct Outline {
@@ -113,6 +131,10 @@ pub struct Outline {
     pub edge_cracks_on_faces: Vec<u32>,
     /// Crack midpoints with no contour edge crossing them (pixel-level geometry).
     pub pixel_points: Vec<DVec2>,
+    /// Every crack of the coverage, in scan order, with its neighbours along the boundary.
+    pub cracks: Vec<Crack>,
+    /// Per (instance, face), the contour edges (indices into `edges`) that border it.
+    pub face_edges: HashMap<(u32, u32), Vec<usize>>,
     /// Chords joining consecutive outline points (along the coverage boundary) that lie on
     /// pieces which do not meet and are not bridged: where the outline is the envelope of
     /// contour edges crossing each other within a pixel, or located only to the pixel.
@@ -279,43 +301,55 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     let mut cand = Vec::new();
     // Per crack, its outline point and the contour edge it lies on (None: pixel-level), for the
     // horizontal neighbour pairs (x, y)–(x + 1, y) and the vertical ones (x, y)–(x, y + 1).
-    type Crack = Option<(DVec2, Option<usize>)>;
-    let mut hcrack: Vec<Crack> = vec![None; w * h];
-    let mut vcrack: Vec<Crack> = vec![None; w * h];
-    let mut crack = |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>) {
-        let (c_in, c_out) = (centre(inside), centre(outside));
-        index.near_segment(c_in, c_out, &mut cand);
-        // The outline is where coverage ends: of the edges crossing the crack, the one nearest
-        // the uncovered centre.
-        let mut best: Option<(f64, usize, f64)> = None;
-        for &s in &cand {
-            let [a, b] = index.segments()[s];
-            if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
-                && best.is_none_or(|(bt, _, _)| t_crack > bt)
-            {
-                best = Some((t_crack, s, t_seg));
-            }
-        }
-        match best {
-            Some((tc, s, t)) => {
-                out.subpixel_cracks += 1;
-                out.edge_cracks[s] += 1;
-                out.crack_points.push((s, c_in.lerp(c_out, tc)));
-                if on_faces(inside, s) {
-                    out.edge_cracks_on_faces[s] += 1;
+    // The crack's index into `Outline::cracks` rides along.
+    type CrackAt = Option<(DVec2, Option<usize>, u32)>;
+    let mut hcrack: Vec<CrackAt> = vec![None; w * h];
+    let mut vcrack: Vec<CrackAt> = vec![None; w * h];
+    let shows = |i: usize| prims.get(fb.prim[i] as usize).map(|p| (p.instance, p.face));
+    let mut crack =
+        |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>, u32) {
+            let (c_in, c_out) = (centre(inside), centre(outside));
+            let id = out.cracks.len() as u32;
+            out.cracks.push(Crack {
+                inside: c_in,
+                outside: c_out,
+                shows: shows(inside),
+                located: None,
+                neighbours: [None; 2],
+            });
+            index.near_segment(c_in, c_out, &mut cand);
+            // The outline is where coverage ends: of the edges crossing the crack, the one nearest
+            // the uncovered centre.
+            let mut best: Option<(f64, usize, f64)> = None;
+            for &s in &cand {
+                let [a, b] = index.segments()[s];
+                if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
+                    && best.is_none_or(|(bt, _, _)| t_crack > bt)
+                {
+                    best = Some((t_crack, s, t_seg));
                 }
-                let r = range[s].get_or_insert((t, t));
-                r.0 = r.0.min(t);
-                r.1 = r.1.max(t);
-                (c_in.lerp(c_out, tc), Some(s))
             }
-            None => {
-                let m = 0.5 * (c_in + c_out);
-                out.pixel_points.push(m);
-                (m, None)
+            match best {
+                Some((tc, s, t)) => {
+                    out.subpixel_cracks += 1;
+                    out.edge_cracks[s] += 1;
+                    out.crack_points.push((s, c_in.lerp(c_out, tc)));
+                    if on_faces(inside, s) {
+                        out.edge_cracks_on_faces[s] += 1;
+                    }
+                    let r = range[s].get_or_insert((t, t));
+                    r.0 = r.0.min(t);
+                    r.1 = r.1.max(t);
+                    out.cracks[id as usize].located = Some(s);
+                    (c_in.lerp(c_out, tc), Some(s), id)
+                }
+                None => {
+                    let m = 0.5 * (c_in + c_out);
+                    out.pixel_points.push(m);
+                    (m, None, id)
+                }
             }
-        }
-    };
+        };
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
@@ -482,9 +516,14 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
                 } else {
                     (a, b)
                 };
-                let (Some((pa, sa)), Some((pb, sb))) = (sides[a], sides[b]) else {
+                let (Some((pa, sa, ia)), Some((pb, sb, ib))) = (sides[a], sides[b]) else {
                     continue;
                 };
+                for (from, to) in [(ia, ib), (ib, ia)] {
+                    let n = &mut out.cracks[from as usize].neighbours;
+                    let slot = usize::from(n[0].is_some());
+                    n[slot.min(1)] = Some(to);
+                }
                 let joined = match (sa, sb) {
                     (Some(sa), Some(sb)) if sa == sb => true,
                     (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
@@ -508,6 +547,11 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
                     out.chords.push([pa, pb]);
                 }
             }
+        }
+    }
+    for (s, e) in info.iter().enumerate() {
+        for &f in &e.faces {
+            out.face_edges.entry((e.instance, f)).or_default().push(s);
         }
     }
     out.covered = covered;

@@ -7,12 +7,16 @@
 //! - The reference is the analytic outline of the generator's surface ([`reference`](mod@reference)), or the
 //!   outline of a finer reference mesh extracted the same way as the input's.
 //! - Deviation is measured both ways (input → reference and reference → input), Hausdorff-style.
+//! - Per contour edge, the deviation predicted from the geometry is set beside the one measured
+//!   on the outline, and beside an interval read from the coverage and primitive ids alone
+//!   ([`coverage`]), which the prediction must lie in.
 //! - A sweep over N rebuilds the generator family ([`family`]) under the same camera, beside the
 //!   closed form, and the N needed for a target ε is computed and verified by rendering.
 //!
 //! Invariant: every figure is in pixels of the input's image; the camera is the input's for every
 //! render (sweep members, reference mesh), so only the tessellation changes.
 
+pub mod coverage;
 pub mod extract;
 pub mod family;
 pub mod geom;
@@ -359,7 +363,47 @@ pub struct EdgeRecord {
     /// The stretch spans at least [`MIN_STRETCH_PX`] and [`MIN_STRETCH_COVER`] of the edge, so
     /// the two are held to [`EDGE_AGREEMENT_PX`].
     pub compared: bool,
+    /// Cracks of the edge read from the coverage alone ([`coverage::edge_cracks`]): their covered
+    /// pixel and both neighbours' along the outline show one of its faces.
+    pub coverage_cracks: u32,
+    /// Length (px) of their span along their principal axis, if they bound a line.
+    pub coverage_span_px: Option<f64>,
+    /// Length (px) of the outer extent the largest deviation is taken over: to where the
+    /// neighbouring edges' fitted lines meet this one's, or the crack span at an end with none.
+    pub coverage_extent_px: Option<f64>,
+    /// Both ends of the outer extent are closed by a neighbour's fitted line within
+    /// [`MAX_END_EXTENSION_PX`] (else `coverage_hi_px` is over the crack span at an open end, and
+    /// bounds the deviation only if the peak lies within the span).
+    pub coverage_closed: bool,
+    /// Range (px) of the offset of the lines consistent with them, at their centre.
+    pub coverage_offset_range_px: Option<f64>,
+    /// Range of those lines' slopes (radians, to first order).
+    pub coverage_slope_range: Option<f64>,
+    /// Smallest deviation (px) from the reference outline, over the crack span, of a line
+    /// consistent with the cracks (docs/model.md §4.2, "From the coverage").
+    pub coverage_lo_px: Option<f64>,
+    /// Largest such deviation (px).
+    pub coverage_hi_px: Option<f64>,
+    /// The edge is `compared`, its crack span is at least [`MIN_STRETCH_PX`], and a neighbouring
+    /// edge's fitted line closes it at both ends within [`MAX_END_EXTENSION_PX`], so the
+    /// prediction is held to the interval.
+    pub coverage_compared: bool,
+    /// How far (px) `predicted_px` lies outside `[coverage_lo_px, coverage_hi_px]` (0 inside).
+    pub coverage_outside_px: Option<f64>,
 }
+
+/// A coverage-compared edge's neighbours' lines must meet its lines within this distance (px)
+/// beyond its first and last cracks: the corner is [`coverage::NEIGHBOUR_DEPTH`] cracks (2–3 px)
+/// beyond them, and nearly parallel neighbours whose lines may meet much farther make an
+/// interval too wide to say anything.
+pub const MAX_END_EXTENSION_PX: f64 = 6.0;
+
+/// How far (px) the prediction may lie outside a compared edge's coverage interval and still be
+/// within it: both take the largest distance over samples 0.25 px apart (the prediction over
+/// the edge, the interval over the crack span, with their own starts), which miss the true
+/// maximum by ~4 d δ²/L² (δ = 0.125 px, far below 1e-3 px); the reference's chords add 7e-5 px
+/// and the golden-section search 1e-10 of the polygon's extent.
+pub const COVERAGE_AGREEMENT_PX: f64 = 1e-3;
 
 /// Summary of the per-edge comparison.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -378,6 +422,16 @@ pub struct EdgeSummary {
     pub max_predicted_px: f64,
     /// Largest measured deviation over the listed edges (px).
     pub max_measured_px: f64,
+    /// Listed edges whose prediction is held to their coverage interval.
+    pub coverage_compared: usize,
+    /// Of those, the ones whose prediction lies within it (to [`COVERAGE_AGREEMENT_PX`]).
+    pub coverage_within: usize,
+    /// Largest interval width `hi − lo` over the coverage-compared edges (px).
+    pub max_coverage_width_px: f64,
+    /// Largest distance of a prediction outside its interval over them (px).
+    pub max_coverage_outside_px: f64,
+    /// [`COVERAGE_AGREEMENT_PX`].
+    pub coverage_bound_px: f64,
 }
 
 /// The per-edge records of `o` against the reference outline `reference`.
@@ -397,6 +451,8 @@ fn edge_records(
             at_cracks[s] = at_cracks[s].max(max_dist(&[p]));
         }
     }
+    let per_edge = coverage::edge_cracks(o);
+    let (fits, nbrs) = coverage::fits_and_neighbours(o, &per_edge);
     let mut recs = Vec::new();
     let mut buf = Vec::new();
     for (piece, &s) in o.pieces.iter().zip(&o.piece_edge) {
@@ -413,6 +469,30 @@ fn edge_records(
         }
         let measured = max_dist(&buf);
         let (length, stretch) = ((b - a).length(), (piece.b - piece.a).length());
+        let fit = fits[s].as_ref();
+        // The outer extent: to where the neighbouring edges' lines meet this one's.
+        let ends = fit.map(|f| {
+            [0, 1].map(|i| {
+                let dir = if i == 0 { -1.0 } else { 1.0 };
+                nbrs[s][i]
+                    .and_then(|g| fits[g].as_ref())
+                    .and_then(|g| coverage::end_beyond(f, g, dir))
+            })
+        });
+        let closed = fit.is_some_and(|f| {
+            let e = ends.unwrap_or_default();
+            matches!(e, [Some(t0), Some(t1)]
+                if f.span[0] - t0 <= MAX_END_EXTENSION_PX && t1 - f.span[1] <= MAX_END_EXTENSION_PX)
+        });
+        let iv = fit.and_then(|f| {
+            let e = ends.unwrap_or_default();
+            let outer = [e[0].unwrap_or(f.span[0]), e[1].unwrap_or(f.span[1])];
+            coverage::interval(f, outer, &reference.index, |p| frame.keeps(p))
+        });
+        let span = fit.map(|f| f.span_px());
+        let compared = stretch >= MIN_STRETCH_PX && stretch >= MIN_STRETCH_COVER * length;
+        let coverage_compared =
+            compared && closed && iv.is_some() && span.is_some_and(|l| l >= MIN_STRETCH_PX);
         recs.push(EdgeRecord {
             instance: e.instance,
             vertices: e.vertices,
@@ -428,10 +508,24 @@ fn edge_records(
             measured_px: measured,
             difference_px: measured - predicted,
             at_cracks_px: at_cracks[s],
-            compared: stretch >= MIN_STRETCH_PX && stretch >= MIN_STRETCH_COVER * length,
+            compared,
+            coverage_cracks: per_edge[s].len() as u32,
+            coverage_span_px: span,
+            coverage_closed: closed,
+            coverage_offset_range_px: fit.map(|f| f.offset_range()),
+            coverage_slope_range: fit.map(|f| f.slope_range()),
+            coverage_extent_px: iv.and(fit).map(|f| {
+                let e = ends.unwrap_or_default();
+                e[1].unwrap_or(f.span[1]) - e[0].unwrap_or(f.span[0])
+            }),
+            coverage_lo_px: iv.map(|v| v[0]),
+            coverage_hi_px: iv.map(|v| v[1]),
+            coverage_compared,
+            coverage_outside_px: iv.map(|[lo, hi]| (lo - predicted).max(predicted - hi).max(0.0)),
         });
     }
     let compared: Vec<&EdgeRecord> = recs.iter().filter(|r| r.compared).collect();
+    let cov: Vec<&EdgeRecord> = recs.iter().filter(|r| r.coverage_compared).collect();
     let summary = EdgeSummary {
         on_outline: recs.len(),
         off_outline: o.edges.len() - recs.len(),
@@ -443,6 +537,23 @@ fn edge_records(
         bound_px: EDGE_AGREEMENT_PX,
         max_predicted_px: recs.iter().map(|r| r.predicted_px).fold(0.0, f64::max),
         max_measured_px: recs.iter().map(|r| r.measured_px).fold(0.0, f64::max),
+        coverage_compared: cov.len(),
+        coverage_within: cov
+            .iter()
+            .filter(|r| {
+                r.coverage_outside_px
+                    .is_some_and(|d| d <= COVERAGE_AGREEMENT_PX)
+            })
+            .count(),
+        max_coverage_width_px: cov
+            .iter()
+            .filter_map(|r| Some(r.coverage_hi_px? - r.coverage_lo_px?))
+            .fold(0.0, f64::max),
+        max_coverage_outside_px: cov
+            .iter()
+            .filter_map(|r| r.coverage_outside_px)
+            .fold(0.0, f64::max),
+        coverage_bound_px: COVERAGE_AGREEMENT_PX,
     };
     (recs, summary)
 }

@@ -216,6 +216,16 @@ fn print_summary(r: &Report, origins: &Origins) -> Result<()> {
             es.max_abs_difference_px,
             es.bound_px
         );
+        outln!(
+            "  from the coverage alone (docs/model.md §4.2): {} edges compared, {} with the \
+             prediction in their interval (to {:.0e} px); widest interval {:.4} px, largest \
+             distance outside {:.4} px",
+            es.coverage_compared,
+            es.coverage_within,
+            es.coverage_bound_px,
+            es.max_coverage_width_px,
+            es.max_coverage_outside_px
+        );
         let mut worst: Vec<&analyze_silhouette::EdgeRecord> = r.edges.iter().collect();
         worst.sort_by(|a, b| b.measured_px.total_cmp(&a.measured_px));
         if !worst.is_empty() {

@@ -4,9 +4,11 @@
 
 use crate::scenes::{ORTHO_HEIGHT, R_PX, SIDE, input, pole_view};
 use analyze_silhouette::{
-    Config, EDGE_AGREEMENT_PX, EdgeRecord, Input, Report, analyze, extract::ContourKind,
+    COVERAGE_AGREEMENT_PX, Config, EDGE_AGREEMENT_PX, EdgeRecord, Input, Report, analyze,
+    analyze_rendered, extract::ContourKind,
 };
 use glam::{DVec3, Vec3};
+use shadelab_core::Camera;
 use std::f64::consts::PI;
 
 /// How close a predicted deviation must be to its closed form (px): the prediction takes the
@@ -14,6 +16,43 @@ use std::f64::consts::PI;
 /// it misses the peak by ~4 d δ²/L² (δ = 0.125 px: under 1e-4 px here) and the curve's chords
 /// by 7e-5 px; the vertices are f32 (≈1e-5 px at these sizes).
 const CLOSED_FORM_TOL_PX: f64 = 1e-3;
+
+/// The widest coverage interval (px) allowed on an edge whose cracks span at least
+/// [`NARROW_SPAN_PX`] and which is not axis-aligned on screen (an axis-aligned edge's cracks all
+/// lie at the same two pixel centres across it, and bound its offset only to a pixel): the
+/// offset is bound to about 1/L px and the direction to 1/L², so the deviation over the span to
+/// about 1/L; measured up to 0.29 px on the 16-gon's 77 px chords, 0.46 px on 24 px ones.
+const NARROW_WIDTH_PX: f64 = 0.5;
+
+/// See [`NARROW_WIDTH_PX`].
+const NARROW_SPAN_PX: f64 = 20.0;
+
+/// Every coverage-compared edge of `r` has `expected(e)` (its closed form) within its coverage
+/// interval, and its prediction too; at least `min_compared` are compared, and those spanning
+/// [`NARROW_SPAN_PX`] (if `narrow`) are narrower than [`NARROW_WIDTH_PX`].
+fn check_coverage(
+    r: &Report,
+    min_compared: usize,
+    narrow: bool,
+    expected: impl Fn(&EdgeRecord) -> f64,
+) {
+    let s = r.edge_summary.expect("the per-edge summary");
+    assert!(s.coverage_compared >= min_compared, "{s:?}");
+    assert_eq!(s.coverage_within, s.coverage_compared, "{s:?}");
+    assert!(s.max_coverage_outside_px <= COVERAGE_AGREEMENT_PX, "{s:?}");
+    for e in r.edges.iter().filter(|e| e.coverage_compared) {
+        let (lo, hi) = (e.coverage_lo_px.unwrap(), e.coverage_hi_px.unwrap());
+        let x = expected(e);
+        let tol = COVERAGE_AGREEMENT_PX + CLOSED_FORM_TOL_PX;
+        assert!(
+            x >= lo - tol && x <= hi + tol,
+            "closed form {x} outside [{lo}, {hi}]: {e:?}"
+        );
+        if narrow && e.coverage_span_px.unwrap() >= NARROW_SPAN_PX {
+            assert!(hi - lo <= NARROW_WIDTH_PX, "{e:?}");
+        }
+    }
+}
 
 fn edges(r: &Report) -> Vec<&EdgeRecord> {
     r.edges.iter().filter(|e| e.compared).collect()
@@ -81,6 +120,9 @@ fn sphere_pole_view_each_equator_chord_deviates_by_its_sagitta() {
             );
         }
         check_measured(&r, true);
+        // Every chord bounded by both neighbours' lines (the 48-gon's chords a third of whose
+        // neighbours meet them farther than 6 px beyond their cracks are left out).
+        check_coverage(&r, n as usize / 2, true, |_| sagitta);
     }
 }
 
@@ -110,12 +152,17 @@ fn sphere_perspective_axis_view_each_ring_chord_deviates_by_its_sagitta_on_the_l
     );
     let es = edges(&r);
     assert_eq!(es.len(), n as usize);
+    let expected = |e: &EdgeRecord| {
+        let p = position(&i, e.vertices[0]);
+        let rho = (p.x * p.x + p.z * p.z).sqrt();
+        limb - f * rho * (PI / n as f64).cos() / (d - p.y)
+    };
+    check_coverage(&r, n as usize, true, expected);
     for e in es {
         let p = position(&i, e.vertices[0]);
         let q = position(&i, e.vertices[1]);
         assert!((p.y - q.y).abs() < 1e-6, "a ring chord {e:?}");
-        let rho = (p.x * p.x + p.z * p.z).sqrt();
-        let expected = limb - f * rho * (PI / n as f64).cos() / (d - p.y);
+        let expected = expected(e);
         assert!(
             (e.predicted_px - expected).abs() <= CLOSED_FORM_TOL_PX,
             "{} vs {expected} ({e:?})",
@@ -151,6 +198,8 @@ fn cylinder_side_view_each_side_edge_deviates_by_its_offset_from_the_limb() {
         .filter(|e| e.kind == ContourKind::Fold)
         .collect();
     assert_eq!(side.len(), 2, "{:?}", r.edges);
+    // The side edges are vertical on screen: their interval is a pixel wide (not narrowed).
+    check_coverage(&r, 1, false, |e| cylinder_closed_form(&i, e, u));
     for e in side {
         let p = position(&i, e.vertices[0]);
         let expected = R_PX * (1.0 - p.dot(u).abs());
@@ -163,6 +212,53 @@ fn cylinder_side_view_each_side_edge_deviates_by_its_offset_from_the_limb() {
         );
     }
     check_measured(&r, true);
+}
+
+/// A cylinder side-on: a side edge (fold) deviates by R(1 − cos δ), a rim edge (edge-on, on the
+/// outline) by 0.
+fn cylinder_closed_form(i: &Input, e: &EdgeRecord, u: DVec3) -> f64 {
+    if e.kind == ContourKind::Fold {
+        R_PX * (1.0 - position(i, e.vertices[0]).dot(u).abs())
+    } else {
+        0.0
+    }
+}
+
+/// `i` with its camera rolled by `deg` degrees about the view direction.
+fn rolled(mut i: Input, deg: f32) -> Input {
+    let c = i.scene.camera;
+    let f = (c.target - c.eye).normalize();
+    let up = glam::Quat::from_axis_angle(f, deg.to_radians()) * c.up;
+    i.scene.camera = Camera::new(c.eye, c.target, up, c.projection, c.near, c.far).unwrap();
+    i
+}
+
+/// The cylinder side-on, rolled 17° about the view direction so that no outline edge is
+/// axis-aligned: the coverage then bounds the side edges' lines to a fraction of a pixel, and
+/// their closed form R(1 − cos δ) (unchanged by the roll) lies within the interval.
+#[test]
+fn cylinder_rolled_side_view_coverage_interval_holds_the_closed_form() {
+    let n = 16;
+    let eye = side_eye(n);
+    let i = rolled(input("cylinder-16", eye, None, ORTHO_HEIGHT), 17.0);
+    let r = analyze(&i, &Config::single()).unwrap();
+    let u = across(eye.as_dvec3());
+    check_measured(&r, true);
+    check_coverage(&r, 1, true, |e| cylinder_closed_form(&i, e, u));
+    let side: Vec<&EdgeRecord> = r
+        .edges
+        .iter()
+        .filter(|e| e.kind == ContourKind::Fold && e.coverage_compared)
+        .collect();
+    // The far limb's rim edges get no cracks of their own (their facets' pixels beside the
+    // outline show faces bordered by two contour edges that both cross them), so its side edge
+    // is open at both ends; the near one is compared.
+    assert!(!side.is_empty(), "a side edge compared: {:?}", r.edges);
+    for e in side {
+        // 400 px of cracks at a slant: the line is bound to a few hundredths of a pixel.
+        let w = e.coverage_hi_px.unwrap() - e.coverage_lo_px.unwrap();
+        assert!(w < 0.05, "{w} {e:?}");
+    }
 }
 
 /// Orthographic, side-on, apex up: a slant edge from the apex to the base vertex at x_b = R cos δ
@@ -184,6 +280,7 @@ fn cone_side_view_each_slant_edge_deviates_by_its_closed_form() {
         .filter(|e| e.length_px > 0.5 * height)
         .collect();
     assert_eq!(slant.len(), 2, "{:?}", r.edges);
+    let mut with_interval = 0;
     for e in slant {
         let base = e
             .vertices
@@ -193,13 +290,58 @@ fn cone_side_view_each_slant_edge_deviates_by_its_closed_form() {
             .expect("a base vertex");
         let k = (radius - R_PX * base.dot(u).abs()) * cos_beta;
         let expected = k * height / (height + k);
+        // The apex end is open (the other slant edge's facet covers no pixel centre beside the
+        // outline), so no slant edge is coverage-compared; where the coverage bounds a line, the
+        // peak a few pixels above the base corner is within the crack span, and the closed form
+        // within the interval.
+        if let (Some(lo), Some(hi)) = (e.coverage_lo_px, e.coverage_hi_px) {
+            with_interval += 1;
+            assert!(
+                expected >= lo - COVERAGE_AGREEMENT_PX && expected <= hi + COVERAGE_AGREEMENT_PX,
+                "{expected} outside [{lo}, {hi}]: {e:?}"
+            );
+            assert!(hi - lo < 0.05, "{e:?}");
+        }
         assert!(
             (e.predicted_px - expected).abs() <= CLOSED_FORM_TOL_PX,
             "{} vs {expected} ({e:?})",
             e.predicted_px
         );
     }
+    assert!(with_interval >= 1, "{:?}", r.edges);
     check_measured(&r, true);
+}
+
+/// A planted error the coverage measurement must see: the frame is rendered with the camera
+/// moved 0.3 px to the side (screen x), the prediction made with the camera unmoved. The
+/// predictions of the chords facing that way then lie outside their coverage intervals; the
+/// unmoved render (the same scene) puts every one inside.
+#[test]
+fn a_sub_pixel_camera_shift_puts_predictions_outside_the_coverage_intervals() {
+    let i = input("uv-sphere-32x16", Vec3::Y * 4.0, Some(40.0), ORTHO_HEIGHT);
+    let c = i.scene.camera;
+    // One pixel at the sphere's centre depth, in world units, along the screen's x axis.
+    let f = 0.5 * SIDE as f32 / (0.5 * 40f32.to_radians()).tan();
+    let right = (c.target - c.eye).normalize().cross(c.up).normalize();
+    let d = right * (0.3 * c.eye.length() / f);
+    let mut moved = i.clone();
+    moved.scene.camera =
+        Camera::new(c.eye + d, c.target + d, c.up, c.projection, c.near, c.far).unwrap();
+    let out = shadelab_core::render(&moved.scene, &moved.options).unwrap();
+    let r = analyze_rendered(&i, &Config::single(), &out).unwrap();
+    let s = r.edge_summary.unwrap();
+    assert!(s.coverage_compared >= 8, "{s:?}");
+    let outside = s.coverage_compared - s.coverage_within;
+    assert!(
+        outside * 4 >= s.coverage_compared,
+        "{outside} of {}: {s:?}",
+        s.coverage_compared
+    );
+    assert!(s.max_coverage_outside_px >= 0.1, "{s:?}");
+    let same = shadelab_core::render(&i.scene, &i.options).unwrap();
+    let r = analyze_rendered(&i, &Config::single(), &same).unwrap();
+    let s = r.edge_summary.unwrap();
+    assert_eq!(s.coverage_within, s.coverage_compared, "{s:?}");
 }
 
 /// The crack attribution agrees with the raster: on a sphere seen along its pole, most cracks

@@ -124,7 +124,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
              the edge's stretch of the rendered outline. From the pole the {} equator chords are \
              the outline; the {} compared (stretch at least {} px and {} % of the edge) agree \
              with their predictions within {} px (largest |difference| {} px), each being the \
-             sagitta r(1 − cos(π/N)) = {} px.",
+             sagitta r(1 − cos(π/N)) = {} px. Read from the coverage alone (\"From the \
+             coverage\": the lines consistent with the edge's cracks, closed by its neighbours' \
+             lines), the deviation lies in an interval: {} edges are compared that way, {} with \
+             the prediction inside (to {} px), widest interval {} px, largest distance outside \
+             {} px.",
             es.on_outline,
             es.compared,
             num(analyze_silhouette::MIN_STRETCH_PX),
@@ -132,6 +136,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             num(es.bound_px),
             num(es.max_abs_difference_px),
             num(cf),
+            es.coverage_compared,
+            es.coverage_within,
+            num(es.coverage_bound_px),
+            num(es.max_coverage_width_px),
+            num(es.max_coverage_outside_px),
         )));
     }
     edge_table(&mut sec, &g, &v)?;
@@ -251,11 +260,18 @@ fn edge_table(
          compared, largest |difference| {} px. \"at cracks\" is the distance at the crack \
          points alone (where the coverage ends, about a pixel apart), and \"cracks (on its \
          faces)\" counts the cracks attributed to the edge and those whose covered pixel shows \
-         one of its own faces (primitive ids). The {} largest measured:",
+         one of its own faces (primitive ids). \"coverage\" is the interval of the deviation \
+         over the lines consistent with the edge's cracks read from the coverage and the \
+         primitive ids alone (docs/model.md §4.2, \"From the coverage\"), with its crack count; \
+         * marks an interval closed at both ends by the neighbours' lines. Seen this way the \
+         outline's short, zig-zagging edges seldom close: {} edges are compared, {} with the \
+         prediction inside. The {} largest measured:",
         es.on_outline,
         es.off_outline,
         es.compared,
         num(es.max_abs_difference_px),
+        es.coverage_compared,
+        es.coverage_within,
         EDGE_ROWS.min(r.edges.len()),
     )));
     let mut et = Table::new([
@@ -267,6 +283,7 @@ fn edge_table(
         "measured (px)",
         "difference (px)",
         "at cracks (px)",
+        "coverage (px)",
     ]);
     let mut rows: Vec<&analyze_silhouette::EdgeRecord> = r.edges.iter().collect();
     rows.sort_by(|a, b| {
@@ -288,6 +305,16 @@ fn edge_table(
                 format!("{:.2e}", e.difference_px)
             },
             num(e.at_cracks_px),
+            match (e.coverage_lo_px, e.coverage_hi_px) {
+                (Some(lo), Some(hi)) => format!(
+                    "[{}, {}]{} ({})",
+                    num(lo),
+                    num(hi),
+                    if e.coverage_closed { "*" } else { "" },
+                    e.coverage_cracks
+                ),
+                _ => format!("— ({})", e.coverage_cracks),
+            },
         ]);
     }
     sec.push(Block::Table(et));
