@@ -51,9 +51,12 @@ pub const MIN_FIT_CRACKS: usize = 4;
 /// from: a polygon touching it is unbounded by the cracks, and gets no interval.
 const BOX: [f64; 2] = [4.0, 1.0];
 
-/// Golden-section steps of the search for `lo` (per level): the bracket shrinks to 0.618^48 ≈
-/// 1e-10 of the polygon's extent.
-const GOLDEN_STEPS: usize = 48;
+/// Golden-section steps of the search for `lo` (per level): the bracket shrinks to 0.618^28 ≈
+/// 1.4e-6 of the polygon's extent (its offset range is at most a pixel or two, its slope range
+/// a few thousandths), so `lo` is within ~1e-5 px of the minimum, far inside
+/// [`COVERAGE_AGREEMENT_PX`](crate::COVERAGE_AGREEMENT_PX). Each step costs a nearest-segment
+/// query per candidate sample and the search is nested, so more steps cost the report minutes.
+const GOLDEN_STEPS: usize = 28;
 
 /// An edge's cracks and the lines consistent with them.
 #[derive(Clone, Debug, PartialEq)]
