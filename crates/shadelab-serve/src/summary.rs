@@ -1,6 +1,6 @@
 //! A report's summary without writing the whole report: its top-level fields are visited one
 //! by one (a serializer that collects them), each field's JSON kind is found by a serializer
-//! that writes nothing ([`Kind`]), and only the kept fields are written as `serde_json` writes
+//! that writes nothing (`Kind`), and only the kept fields are written as `serde_json` writes
 //! them and read back. The lists (per-edge, per-pixel, per-triangle records), which are most of a
 //! report's text, are never written.
 //!
