@@ -316,49 +316,28 @@ impl ser::Serializer for KindOf {
     }
 }
 
-impl ser::SerializeSeq for Ignore {
-    type Ok = Kind;
-    type Error = Error;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, _: &T) -> Result<(), Error> {
-        Ok(())
-    }
-    fn end(self) -> Result<Kind, Error> {
-        Ok(self.0)
-    }
+/// The compound serializers of `Ignore` whose one method takes a value: it is ignored.
+macro_rules! ignore_values {
+    ($($trait:ident::$method:ident),* $(,)?) => {$(
+        impl ser::$trait for Ignore {
+            type Ok = Kind;
+            type Error = Error;
+            fn $method<T: Serialize + ?Sized>(&mut self, _: &T) -> Result<(), Error> {
+                Ok(())
+            }
+            fn end(self) -> Result<Kind, Error> {
+                Ok(self.0)
+            }
+        }
+    )*};
 }
 
-impl ser::SerializeTuple for Ignore {
-    type Ok = Kind;
-    type Error = Error;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, _: &T) -> Result<(), Error> {
-        Ok(())
-    }
-    fn end(self) -> Result<Kind, Error> {
-        Ok(self.0)
-    }
-}
-
-impl ser::SerializeTupleStruct for Ignore {
-    type Ok = Kind;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, _: &T) -> Result<(), Error> {
-        Ok(())
-    }
-    fn end(self) -> Result<Kind, Error> {
-        Ok(self.0)
-    }
-}
-
-impl ser::SerializeTupleVariant for Ignore {
-    type Ok = Kind;
-    type Error = Error;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, _: &T) -> Result<(), Error> {
-        Ok(())
-    }
-    fn end(self) -> Result<Kind, Error> {
-        Ok(self.0)
-    }
-}
+ignore_values!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field,
+);
 
 impl ser::SerializeMap for Ignore {
     type Ok = Kind;
