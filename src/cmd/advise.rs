@@ -93,19 +93,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
             outln!("      conditions: {}", c.conditions);
             for k in &c.checks {
-                outln!(
-                    "      N = {:<4} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders)",
-                    k.n,
-                    k.predicted,
-                    k.measured,
-                    if k.within { "within" } else { "above" },
-                    if k.agrees {
-                        "agrees"
-                    } else {
-                        "DISAGREES with the prediction"
-                    },
-                    k.renders
-                );
+                outln!("{}", check_line(&format!("N = {:<4}", k.n), k, ""));
             }
         }
         if let Some(n) = yours {
@@ -239,7 +227,8 @@ fn run_family(a: &Args, req: &Request, f: Family, yours: Option<Vec<u32>>) -> Re
         .iter()
         .filter_map(|c| {
             let k = c.checks.iter().find(|k| &k.mesh == rec)?;
-            (!k.within).then(|| format!("{} (measured {} at {})", c.name, k.measured, k.mesh))
+            (!k.check.within)
+                .then(|| format!("{} (measured {} at {})", c.name, k.check.measured, k.mesh))
         })
         .collect();
     if !failed.is_empty() {
@@ -259,6 +248,23 @@ fn run_family(a: &Args, req: &Request, f: Family, yours: Option<Vec<u32>>) -> Re
     Ok(finding_status(!failed.is_empty()))
 }
 
+/// One check's line under its criterion: `label` names the tessellation rendered, `extra`
+/// follows the render count inside the parentheses.
+fn check_line(label: &str, k: &shadelab_advise::Check, extra: &str) -> String {
+    format!(
+        "      {label} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders{extra})",
+        k.predicted,
+        k.measured,
+        if k.within { "within" } else { "above" },
+        if k.agrees {
+            "agrees"
+        } else {
+            "DISAGREES with the prediction"
+        },
+        k.renders,
+    )
+}
+
 fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<()> {
     let r = &adv.request;
     outln!(
@@ -274,7 +280,7 @@ fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<
         outln!(
             "  {:<15} needs {} >= {:<4} ({}; threshold {:.4})",
             c.name,
-            c.count,
+            c.count.unwrap_or("N"),
             c.n_needed,
             c.formula,
             c.threshold
@@ -293,18 +299,8 @@ fn print_family(arg: &str, adv: &FamilyAdvice, yours: Option<&[u32]>) -> Result<
                 String::new()
             };
             outln!(
-                "      {:<16} predicted {:<10.5} measured {:<10.5} {:<6} {} ({} renders{})",
-                k.mesh,
-                k.predicted,
-                k.measured,
-                if k.within { "within" } else { "above" },
-                if k.agrees {
-                    "agrees"
-                } else {
-                    "DISAGREES with the prediction"
-                },
-                k.renders,
-                per_view
+                "{}",
+                check_line(&format!("{:<16}", k.mesh), &k.check, &per_view)
             );
         }
     }

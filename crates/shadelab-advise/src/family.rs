@@ -37,8 +37,8 @@
 //! opposite every segment ring, so that both views above see what their closed forms assume).
 
 use super::{
-    AGREE_ABS, AGREE_REL, MAX_N, Request, WEBER_FRACTION, equator, phong_peak_point, row, side,
-    up_for, worst,
+    Check, Criterion, MAX_N, Request, WEBER_FRACTION, equator, phong_peak_point, row, side, up_for,
+    verdict, worst,
 };
 use anyhow::{Context, Result};
 use glam::{DVec3, Vec3};
@@ -200,27 +200,25 @@ enum Kind {
     MachTube,
 }
 
-/// A criterion checked at one tessellation.
+/// A criterion checked at one tessellation of a family: the check, the mesh rendered and each
+/// view's value (the JSON has the mesh first, then the check's fields, then the views).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FamilyCheck {
     /// The mesh rendered (`torus-32x16`).
     pub mesh: String,
-    /// The criterion's count there (K, N, S or R).
-    pub n: u32,
-    /// The prediction at that tessellation (its worst case).
-    pub predicted: f64,
-    /// The measured value: the largest over the views or placements rendered.
-    pub measured: f64,
-    /// Whether the measured value is within the threshold.
-    pub within: bool,
-    /// Whether the measurement agrees with the prediction (within [`AGREE_REL`] of it plus
-    /// [`AGREE_ABS`]).
-    pub agrees: bool,
-    /// Views or placements rendered.
-    pub renders: usize,
+    /// The check; its `n` is the criterion's count there (K, N, S or R), its `measured` the
+    /// largest over the views or placements rendered.
+    #[serde(flatten)]
+    pub check: Check,
     /// The measurement of each view or placement, in the order rendered (`measured` is their
     /// largest).
     pub views: Vec<ViewCheck>,
+}
+
+impl AsRef<Check> for FamilyCheck {
+    fn as_ref(&self) -> &Check {
+        &self.check
+    }
 }
 
 /// One render of a check.
@@ -246,26 +244,8 @@ fn worst_of(views: &[ViewCheck]) -> f64 {
     views.iter().map(|v| v.measured).fold(0.0, f64::max)
 }
 
-/// One criterion of a family's advice.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct FamilyCriterion {
-    /// Key (`silhouette`, `silhouette_tube`, `highlight`, `mach_band`, `mach_band_tube`).
-    pub name: &'static str,
-    /// Which count it sets (`K`, `N`, `S`, `R`, or `S=R`).
-    pub count: &'static str,
-    /// What the value is.
-    pub quantity: &'static str,
-    /// The threshold.
-    pub threshold: f64,
-    /// The count the prediction asks for.
-    pub n_needed: u32,
-    /// The formula used.
-    pub formula: &'static str,
-    /// Where it holds and where the verification puts the worst case.
-    pub conditions: &'static str,
-    /// Renders around the needed count and at the recommended tessellation.
-    pub checks: Vec<FamilyCheck>,
-}
+/// One criterion of a family's advice (its `count` is always set).
+pub type FamilyCriterion = Criterion<FamilyCheck>;
 
 /// The advice for a family.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -769,12 +749,7 @@ impl Ctx<'_> {
         let measured = worst_of(&views);
         Ok(FamilyCheck {
             mesh: t.name(),
-            n,
-            predicted,
-            measured,
-            within: measured <= self.threshold(k),
-            agrees: (measured - predicted).abs() <= AGREE_REL * predicted.abs() + AGREE_ABS,
-            renders: views.len(),
+            check: Check::new(n, predicted, measured, self.threshold(k), views.len()),
             views,
         })
     }
@@ -890,7 +865,7 @@ pub fn advise_family(family: Family, req: &Request, threads: usize) -> Result<Fa
         .zip(&needed)
         .map(|(s, &n)| FamilyCriterion {
             name: s.name,
-            count: s.count,
+            count: Some(s.count),
             quantity: s.quantity,
             threshold: ctx.threshold(s.kind),
             n_needed: n,
@@ -903,21 +878,7 @@ pub fn advise_family(family: Family, req: &Request, threads: usize) -> Result<Fa
         criteria[i].checks.push(c);
     }
     let rec_name = recommended.name();
-    let verified = criteria.iter().all(|c| {
-        c.checks
-            .iter()
-            .find(|k| k.mesh == rec_name)
-            .is_some_and(|k| k.within)
-    });
-    let disagreements = criteria
-        .iter()
-        .flat_map(|c| {
-            c.checks
-                .iter()
-                .filter(|k| !k.agrees)
-                .map(move |k| format!("{} at {}", c.name, k.mesh))
-        })
-        .collect();
+    let (verified, disagreements) = verdict(&criteria, |k| k.mesh == rec_name, |k| k.mesh.clone());
     Ok(FamilyAdvice {
         family,
         request: req.clone(),
@@ -937,6 +898,7 @@ pub fn advise_family(family: Family, req: &Request, threads: usize) -> Result<Fa
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{AGREE_ABS, AGREE_REL};
 
     fn request(size: f64) -> Request {
         Request {

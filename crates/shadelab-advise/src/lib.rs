@@ -151,7 +151,13 @@ pub struct Check {
 }
 
 impl Check {
-    fn new(n: u32, predicted: f64, measured: f64, threshold: f64, renders: usize) -> Self {
+    pub(crate) fn new(
+        n: u32,
+        predicted: f64,
+        measured: f64,
+        threshold: f64,
+        renders: usize,
+    ) -> Self {
         Self {
             n,
             predicted,
@@ -163,23 +169,63 @@ impl Check {
     }
 }
 
-/// One criterion: its threshold, the N it asks for, and its checks.
+impl AsRef<Check> for Check {
+    fn as_ref(&self) -> &Check {
+        self
+    }
+}
+
+/// One criterion: its threshold, the count it asks for, and its checks: [`Check`]s in the
+/// sphere's advice, [`family::FamilyCheck`]s (a check with the mesh rendered and each view's
+/// value) in a family's.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Criterion {
-    /// Key (`silhouette`, `highlight`, `mach_band`, `affine`).
+pub struct Criterion<C = Check> {
+    /// Key (`silhouette`, `highlight`, `mach_band`, `affine`; a family's also
+    /// `silhouette_tube`, `silhouette_side`, `mach_band_tube`).
     pub name: &'static str,
+    /// Which count a family's criterion sets (`K`, `N`, `S`, `R`, or `S=R`); `None` (and absent
+    /// from the JSON) in the sphere's advice, whose criteria all set N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<&'static str>,
     /// What the value is.
     pub quantity: &'static str,
     /// The threshold.
     pub threshold: f64,
-    /// N the prediction asks for.
+    /// The count the prediction asks for.
     pub n_needed: u32,
     /// The formula used.
     pub formula: &'static str,
     /// Where the formula holds and where the verification puts the worst case.
     pub conditions: &'static str,
-    /// Renders at N/2 (if at least 3), N, 2N and the recommended N, in increasing N.
-    pub checks: Vec<Check>,
+    /// The sphere's: renders at N/2 (if at least 3), N, 2N and the recommended N, in increasing
+    /// N; a family's: renders around the needed count and at the recommended tessellation.
+    pub checks: Vec<C>,
+}
+
+/// Whether every criterion's check at the recommended tessellation (the one `recommended`
+/// picks) is within its threshold, and every check whose measurement disagrees with its
+/// prediction, as `criterion at LABEL` with `label` naming the check's tessellation.
+pub(crate) fn verdict<C: AsRef<Check>>(
+    criteria: &[Criterion<C>],
+    recommended: impl Fn(&C) -> bool,
+    label: impl Fn(&C) -> String,
+) -> (bool, Vec<String>) {
+    let verified = criteria.iter().all(|c| {
+        c.checks
+            .iter()
+            .find(|k| recommended(k))
+            .is_some_and(|k| k.as_ref().within)
+    });
+    let disagreements = criteria
+        .iter()
+        .flat_map(|c| {
+            c.checks
+                .iter()
+                .filter(|k| !k.as_ref().agrees)
+                .map(|k| format!("{} at {}", c.name, label(k)))
+        })
+        .collect();
+    (verified, disagreements)
 }
 
 /// The advice.
@@ -646,6 +692,7 @@ pub fn advise(req: &Request, threads: usize) -> Result<Advice> {
         .zip(&needed)
         .map(|(s, &n)| Criterion {
             name: s.name,
+            count: None,
             quantity: s.quantity,
             threshold: match s.name {
                 "silhouette" => req.eps_silhouette_px,
@@ -662,21 +709,8 @@ pub fn advise(req: &Request, threads: usize) -> Result<Advice> {
     for (&(i, _), c) in jobs.iter().zip(checks) {
         criteria[i].checks.push(c);
     }
-    let verified = criteria.iter().all(|c| {
-        c.checks
-            .iter()
-            .find(|k| k.n == n_rec)
-            .is_some_and(|k| k.within)
-    });
-    let disagreements = criteria
-        .iter()
-        .flat_map(|c| {
-            c.checks
-                .iter()
-                .filter(|k| !k.agrees)
-                .map(move |k| format!("{} at N = {}", c.name, k.n))
-        })
-        .collect();
+    let (verified, disagreements) =
+        verdict(&criteria, |k| k.n == n_rec, |k| format!("N = {}", k.n));
     Ok(Advice {
         request: req.clone(),
         radius_px: r,

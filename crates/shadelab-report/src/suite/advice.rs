@@ -80,17 +80,16 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     ]);
     for c in &a.criteria {
         for k in &c.checks {
-            t.row([
-                c.name.to_string(),
-                num(c.threshold),
-                c.n_needed.to_string(),
-                k.n.to_string(),
-                k.renders.to_string(),
-                num(k.predicted),
-                num(k.measured),
-                if k.agrees { "yes" } else { "no" }.to_string(),
-                if k.within { "yes" } else { "no" }.to_string(),
-            ]);
+            t.row(
+                [
+                    c.name.to_string(),
+                    num(c.threshold),
+                    c.n_needed.to_string(),
+                    k.n.to_string(),
+                ]
+                .into_iter()
+                .chain(check_cells(k)),
+            );
         }
     }
     sec.push(Block::Table(t));
@@ -207,17 +206,16 @@ fn families(
     for a in &out {
         for c in &a.criteria {
             for k in &c.checks {
-                t.row([
-                    a.family.name().to_string(),
-                    c.name.to_string(),
-                    format!("{} = {}", c.count, c.n_needed),
-                    k.mesh.clone(),
-                    k.renders.to_string(),
-                    num(k.predicted),
-                    num(k.measured),
-                    if k.agrees { "yes" } else { "no" }.to_string(),
-                    if k.within { "yes" } else { "no" }.to_string(),
-                ]);
+                t.row(
+                    [
+                        a.family.name().to_string(),
+                        c.name.to_string(),
+                        format!("{} = {}", c.count.unwrap_or("N"), c.n_needed),
+                        k.mesh.clone(),
+                    ]
+                    .into_iter()
+                    .chain(check_cells(&k.check)),
+                );
             }
         }
     }
@@ -252,4 +250,16 @@ fn families(
         }
     ));
     Ok(out)
+}
+
+/// A check's cells after the tessellation rendered: renders, predicted, measured, agrees,
+/// within threshold.
+fn check_cells(k: &shadelab_advise::Check) -> [String; 5] {
+    [
+        k.renders.to_string(),
+        num(k.predicted),
+        num(k.measured),
+        if k.agrees { "yes" } else { "no" }.to_string(),
+        if k.within { "yes" } else { "no" }.to_string(),
+    ]
 }
