@@ -49,6 +49,9 @@ const TOUCH_PX: f64 = 1e-3;
 /// point on screen (split vertices, shared corners).
 const KEY_SCALE: f64 = 64.0;
 
+/// No crack between a pixel and its neighbour (see [`extract`]).
+const NO_CRACK: u32 = u32::MAX;
+
 /// A piece of a contour edge that the coverage shows to be on the outline.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Piece {
@@ -299,57 +302,59 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     // Per contour edge: the parameter range of crack crossings on it.
     let mut range: Vec<Option<(f64, f64)>> = vec![None; index.segments().len()];
     let mut cand = Vec::new();
-    // Per crack, its outline point and the contour edge it lies on (None: pixel-level), for the
-    // horizontal neighbour pairs (x, y)–(x + 1, y) and the vertical ones (x, y)–(x, y + 1).
-    // The crack's index into `Outline::cracks` rides along.
-    type CrackAt = Option<(DVec2, Option<usize>, u32)>;
-    let mut hcrack: Vec<CrackAt> = vec![None; w * h];
-    let mut vcrack: Vec<CrackAt> = vec![None; w * h];
+    // Per crack (by its index into `Outline::cracks`), its outline point and the contour edge it
+    // lies on (None: pixel-level); per pixel, the index of the crack of the horizontal
+    // neighbour pair (x, y)–(x + 1, y) and of the vertical one (x, y)–(x, y + 1), or NO_CRACK.
+    let mut located: Vec<(DVec2, Option<usize>)> = Vec::new();
+    // The 2×2 cells of pixel centres (by their top-left pixel) with a crack on a side: only
+    // they pair cracks.
+    let mut cells: Vec<usize> = Vec::new();
+    let mut hcrack: Vec<u32> = vec![NO_CRACK; w * h];
+    let mut vcrack: Vec<u32> = vec![NO_CRACK; w * h];
     let shows = |i: usize| prims.get(fb.prim[i] as usize).map(|p| (p.instance, p.face));
-    let mut crack =
-        |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>, u32) {
-            let (c_in, c_out) = (centre(inside), centre(outside));
-            let id = out.cracks.len() as u32;
-            out.cracks.push(Crack {
-                inside: c_in,
-                outside: c_out,
-                shows: shows(inside),
-                located: None,
-                neighbours: [None; 2],
-            });
-            index.near_segment(c_in, c_out, &mut cand);
-            // The outline is where coverage ends: of the edges crossing the crack, the one nearest
-            // the uncovered centre.
-            let mut best: Option<(f64, usize, f64)> = None;
-            for &s in &cand {
-                let [a, b] = index.segments()[s];
-                if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
-                    && best.is_none_or(|(bt, _, _)| t_crack > bt)
-                {
-                    best = Some((t_crack, s, t_seg));
-                }
+    let mut crack = |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>) {
+        let (c_in, c_out) = (centre(inside), centre(outside));
+        let id = out.cracks.len() as u32;
+        out.cracks.push(Crack {
+            inside: c_in,
+            outside: c_out,
+            shows: shows(inside),
+            located: None,
+            neighbours: [None; 2],
+        });
+        index.near_segment(c_in, c_out, &mut cand);
+        // The outline is where coverage ends: of the edges crossing the crack, the one nearest
+        // the uncovered centre.
+        let mut best: Option<(f64, usize, f64)> = None;
+        for &s in &cand {
+            let [a, b] = index.segments()[s];
+            if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
+                && best.is_none_or(|(bt, _, _)| t_crack > bt)
+            {
+                best = Some((t_crack, s, t_seg));
             }
-            match best {
-                Some((tc, s, t)) => {
-                    out.subpixel_cracks += 1;
-                    out.edge_cracks[s] += 1;
-                    out.crack_points.push((s, c_in.lerp(c_out, tc)));
-                    if on_faces(inside, s) {
-                        out.edge_cracks_on_faces[s] += 1;
-                    }
-                    let r = range[s].get_or_insert((t, t));
-                    r.0 = r.0.min(t);
-                    r.1 = r.1.max(t);
-                    out.cracks[id as usize].located = Some(s);
-                    (c_in.lerp(c_out, tc), Some(s), id)
+        }
+        match best {
+            Some((tc, s, t)) => {
+                out.subpixel_cracks += 1;
+                out.edge_cracks[s] += 1;
+                out.crack_points.push((s, c_in.lerp(c_out, tc)));
+                if on_faces(inside, s) {
+                    out.edge_cracks_on_faces[s] += 1;
                 }
-                None => {
-                    let m = 0.5 * (c_in + c_out);
-                    out.pixel_points.push(m);
-                    (m, None, id)
-                }
+                let r = range[s].get_or_insert((t, t));
+                r.0 = r.0.min(t);
+                r.1 = r.1.max(t);
+                out.cracks[id as usize].located = Some(s);
+                (c_in.lerp(c_out, tc), Some(s))
             }
-        };
+            None => {
+                let m = 0.5 * (c_in + c_out);
+                out.pixel_points.push(m);
+                (m, None)
+            }
+        }
+    };
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
@@ -358,11 +363,27 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             }
             if x + 1 < w && covered[i] != covered[i + 1] {
                 let (a, b) = if covered[i] { (i, i + 1) } else { (i + 1, i) };
-                hcrack[i] = Some(crack(a, b, &mut out));
+                hcrack[i] = located.len() as u32;
+                located.push(crack(a, b, &mut out));
+                // The top side of cell i and the bottom side of the cell above.
+                if y + 1 < h {
+                    cells.push(i);
+                }
+                if y >= 1 {
+                    cells.push(i - w);
+                }
             }
             if y + 1 < h && covered[i] != covered[i + w] {
                 let (a, b) = if covered[i] { (i, i + w) } else { (i + w, i) };
-                vcrack[i] = Some(crack(a, b, &mut out));
+                vcrack[i] = located.len() as u32;
+                located.push(crack(a, b, &mut out));
+                // The left side of cell i and the right side of the cell to its left.
+                if x + 1 < w {
+                    cells.push(i);
+                }
+                if x >= 1 {
+                    cells.push(i - 1);
+                }
             }
         }
     }
@@ -499,10 +520,18 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
         }
         None
     };
-    for y in 0..h.saturating_sub(1) {
-        for x in 0..w.saturating_sub(1) {
-            let i = y * w + x;
-            let sides = [hcrack[i], vcrack[i + 1], hcrack[i + w], vcrack[i]]; // top right bottom left
+    cells.sort_unstable();
+    cells.dedup();
+    let side = |c: u32| (c != NO_CRACK).then(|| (located[c as usize].0, located[c as usize].1, c));
+    for i in cells {
+        {
+            // top right bottom left
+            let sides = [
+                side(hcrack[i]),
+                side(vcrack[i + 1]),
+                side(hcrack[i + w]),
+                side(vcrack[i]),
+            ];
             let pairs: &[(usize, usize)] = match sides.iter().filter(|c| c.is_some()).count() {
                 2 => &[(9, 9)],
                 4 if covered[i] => &[(0, 3), (1, 2)],

@@ -89,6 +89,16 @@ pub fn segment_crossing(
     (inside(t_p, ep) && inside(t_q, eq)).then(|| (t_p.clamp(0.0, 1.0), t_q.clamp(0.0, 1.0)))
 }
 
+/// Points within this distance (px) of a run's first share its gathering of near segments
+/// ([`SegmentIndex::nearest_distances`]): a wider run gathers more cells once, and compares
+/// more segments per point.
+pub const RUN_PX: f64 = 1.0;
+
+/// Slack (px) on the reach within which a segment can be nearest to a point near a query point
+/// (the bound `d + 2e` is exact in real arithmetic, and the rounding of its terms, ~1e-12 px at
+/// image coordinates, is far below this); a wider reach only keeps more segments to compare.
+pub const NEAR_SLACK_PX: f64 = 1e-6;
+
 /// Most cells a grid may have (bounds memory for huge or scattered inputs).
 const MAX_CELLS: usize = 1 << 22;
 
@@ -200,6 +210,95 @@ impl SegmentIndex {
         best
     }
 
+    /// Indices of the segments filed in the cells a point within `radius` (px) of `p` can lie
+    /// in, with one ring of margin: a superset of the segments within `radius` of `p`. `None`
+    /// (and `out` empty) when that disc does not lie inside the grid.
+    pub fn within(&self, p: DVec2, radius: f64, out: &mut Vec<usize>) -> Option<()> {
+        out.clear();
+        let (lo, hi) = (
+            (p - radius - self.origin) / self.cell,
+            (p + radius - self.origin) / self.cell,
+        );
+        if !(lo.x >= 0.0 && lo.y >= 0.0 && hi.x < self.nx as f64 && hi.y < self.ny as f64) {
+            return None;
+        }
+        // A segment is filed in every cell it passes through or in a neighbour of it (see
+        // `new`): one ring of margin.
+        let (ax, ay) = (lo.x.floor() as usize, lo.y.floor() as usize);
+        let (bx, by) = (hi.x.floor() as usize, hi.y.floor() as usize);
+        for y in ay.saturating_sub(1)..=(by + 1).min(self.ny - 1) {
+            for x in ax.saturating_sub(1)..=(bx + 1).min(self.nx - 1) {
+                out.extend(self.cells[y * self.nx + x].iter().map(|&s| s as usize));
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        Some(())
+    }
+
+    /// The distance [`nearest`](Self::nearest) gives for `p` (infinite for an empty index),
+    /// from `near`, which must hold every segment within that distance (plus rounding) of `p`,
+    /// with `p` inside the grid. The least distance to them is that distance where the ring
+    /// search is sure to have visited the nearest segment (below ¾ of a cell: its cell is in
+    /// ring 1 at most, and rings 0 and 1 are always searched); farther, `nearest` answers.
+    pub fn nearest_distance_among(&self, p: DVec2, near: &[[DVec2; 2]]) -> f64 {
+        let d = near
+            .iter()
+            .map(|&[a, b]| point_segment_distance(p, a, b))
+            .fold(f64::INFINITY, f64::min);
+        if d < 0.75 * self.cell {
+            d
+        } else {
+            self.nearest(p).map_or(f64::INFINITY, |(d, _)| d)
+        }
+    }
+
+    /// The distance [`nearest`](Self::nearest) gives for each of `pts`, in order, into `out`
+    /// (cleared first): one ring search and one gathering of the segments near a run of
+    /// consecutive points within [`RUN_PX`] of the run's first, then the least distance to those
+    /// (see [`nearest_distance_among`](Self::nearest_distance_among)).
+    pub fn nearest_distances(&self, pts: &[DVec2], out: &mut Vec<f64>) {
+        out.clear();
+        let (mut cells, mut near) = (Vec::new(), Vec::new());
+        let mut i = 0;
+        while i < pts.len() {
+            let q = pts[i];
+            let d = self.nearest(q).map_or(f64::INFINITY, |(d, _)| d);
+            out.push(d);
+            let mut j = i + 1;
+            let mut e = 0.0f64;
+            while j < pts.len() && pts[j].distance(q) <= RUN_PX {
+                e = e.max(pts[j].distance(q));
+                j += 1;
+            }
+            if j > i + 1 {
+                // A point within `e` of `q` has its nearest segment within `d + 2e` of `q`.
+                let reach = d + 2.0 * e + NEAR_SLACK_PX;
+                near.clear();
+                if d.is_finite() && self.within(q, reach, &mut cells).is_some() {
+                    near.extend(
+                        cells
+                            .iter()
+                            .map(|&s| self.segs[s])
+                            .filter(|&[a, b]| point_segment_distance(q, a, b) <= reach),
+                    );
+                    out.extend(
+                        pts[i + 1..j]
+                            .iter()
+                            .map(|&p| self.nearest_distance_among(p, &near)),
+                    );
+                } else {
+                    out.extend(
+                        pts[i + 1..j]
+                            .iter()
+                            .map(|&p| self.nearest(p).map_or(f64::INFINITY, |(d, _)| d)),
+                    );
+                }
+            }
+            i = j;
+        }
+    }
+
     /// Indices of segments filed within one cell of the bounding box of `[a, b]`.
     pub fn near_segment(&self, a: DVec2, b: DVec2, out: &mut Vec<usize>) {
         out.clear();
@@ -253,6 +352,36 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             let (d, _) = idx.nearest(p).unwrap();
             assert!((d - brute).abs() < 1e-12, "{d} vs {brute} at {p}");
+        }
+    }
+
+    #[test]
+    fn run_distances_equal_nearest_bit_for_bit() {
+        // Short chords of a circle (an outline) and points along lines near it and far off.
+        let segs: Vec<[DVec2; 2]> = (0..400)
+            .map(|k| {
+                let at = |k: usize| {
+                    let a = k as f64 * std::f64::consts::TAU / 400.0;
+                    DVec2::new(50.0 + 30.0 * a.cos(), 40.0 + 30.0 * a.sin())
+                };
+                [at(k), at(k + 1)]
+            })
+            .collect();
+        let idx = SegmentIndex::new(segs, DVec2::ZERO, DVec2::new(100.0, 80.0), 2.0);
+        let mut pts = Vec::new();
+        for (a, b) in [
+            (DVec2::new(20.3, 40.1), DVec2::new(20.1, 70.0)),
+            (DVec2::new(50.0, 9.7), DVec2::new(80.0, 12.0)),
+            (DVec2::new(48.0, 40.0), DVec2::new(99.0, 79.0)),
+            (DVec2::new(-5.0, -5.0), DVec2::new(5.0, 3.0)),
+        ] {
+            sample_segment(a, b, 0.25, &mut pts);
+        }
+        let mut d = Vec::new();
+        idx.nearest_distances(&pts, &mut d);
+        assert_eq!(d.len(), pts.len());
+        for (p, d) in pts.iter().zip(&d) {
+            assert_eq!(d.to_bits(), idx.nearest(*p).unwrap().0.to_bits(), "at {p}");
         }
     }
 

@@ -440,10 +440,10 @@ fn edge_records(
     reference: &Geometry,
     frame: &Frame,
 ) -> (Vec<EdgeRecord>, EdgeSummary) {
-    let max_dist = |pts: &[DVec2]| {
-        pts.iter()
-            .map(|&p| reference.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
-            .fold(0.0, f64::max)
+    let mut ds = Vec::new();
+    let mut max_dist = |pts: &[DVec2]| {
+        reference.index.nearest_distances(pts, &mut ds);
+        ds.iter().copied().fold(0.0, f64::max)
     };
     let mut at_cracks = vec![0.0f64; o.edges.len()];
     for &(s, p) in &o.crack_points {
@@ -721,10 +721,9 @@ fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
 
 /// Distances of `from`'s samples to `to`.
 fn distances(from: &Geometry, to: &Geometry) -> Vec<f64> {
-    from.samples
-        .iter()
-        .map(|&p| to.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
-        .collect()
+    let mut d = Vec::with_capacity(from.samples.len());
+    to.index.nearest_distances(&from.samples, &mut d);
+    d
 }
 
 fn direction(d: &[f64]) -> Direction {
