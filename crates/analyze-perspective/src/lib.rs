@@ -447,7 +447,7 @@ pub fn analyze_prepared(
         ));
     }
 
-    // Per pixel.
+    // Per pixel, row by row (a pixel's index is `y * w + x`).
     let nan = vec![f32::NAN; n_pix];
     let mut maps = Maps {
         attribute: nan.clone(),
@@ -455,6 +455,10 @@ pub fn analyze_prepared(
         phong: nan.clone(),
         normal_deg: nan,
     };
+    // The pixels compared, in index order: every finite value of the maps is at one of them, so
+    // a summary over them sees the finite values a summary over the whole map sees, in the same
+    // order (the same sums, the same bits).
+    let mut compared: Vec<u32> = Vec::new();
     let mut per_prim: Vec<(usize, f64)> = vec![(0, 0.0); gp.primitives.len()];
     // Each primitive's set-up pieces under affine and perspective interpolation, made at its
     // first pixel: the renderer's weights at a pixel are those of the first piece whose span
@@ -468,64 +472,72 @@ pub fn analyze_prepared(
     let mut spans_p: Vec<Option<(u32, u32)>> = Vec::new();
     let mut mismatched = 0usize;
     let wu = w as usize;
-    for i in 0..n_pix {
-        let pid = gp.fb.prim[i];
-        if pid == NO_PRIM {
-            continue;
-        }
-        if ga.fb.prim[i] != pid || pp.fb.prim[i] != pid || pa.fb.prim[i] != pid {
-            mismatched += 1;
-            continue;
-        }
-        let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
-        maps.attribute[i] = da;
-        maps.gouraud[i] = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
-        maps.phong[i] = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
-        let (rho, _, geom) = &prim_info[pid as usize];
-        if rho.is_finite() {
-            let e = &mut per_prim[pid as usize];
-            e.0 += 1;
-            e.1 = e.1.max(da as f64);
-        }
-        if let Some(g) = geom {
-            // The weights the renderer gives this pixel under each interpolation.
-            let (x, y) = ((i % wu) as u32, (i / wu) as u32);
-            let [affine, persp] = pieces[pid as usize].get_or_insert_with(|| {
-                [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
-                    let mut v = Vec::new();
-                    raster::setup_triangle(g.clip, vp, interp, |s| v.push(s));
-                    v
-                })
-            });
-            if row_of_spans != Some((pid, y)) {
-                let spans = |set: &[raster::TriSetup], out: &mut Vec<Option<(u32, u32)>>| {
-                    out.clear();
-                    out.extend(
-                        set.iter()
-                            .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
-                    );
-                };
-                spans(affine, &mut spans_a);
-                spans(persp, &mut spans_p);
-                row_of_spans = Some((pid, y));
+    for y in 0..h {
+        let row = y as usize * wu..(y as usize + 1) * wu;
+        let prim_gp = &gp.fb.prim[row.clone()];
+        let prim_ga = &ga.fb.prim[row.clone()];
+        let prim_pp = &pp.fb.prim[row.clone()];
+        let prim_pa = &pa.fb.prim[row.clone()];
+        for (x, &pid) in prim_gp.iter().enumerate() {
+            if pid == NO_PRIM {
+                continue;
             }
-            let at = |set: &[raster::TriSetup], spans: &[Option<(u32, u32)>]| {
-                set.iter()
-                    .zip(spans)
-                    .find(|(_, sp)| sp.is_some_and(|(a, b)| (a..=b).contains(&x)))
-                    .map(|(s, _)| s.weights_at(x, y))
-            };
-            if let (Some(wa), Some(wp)) = (at(affine, &spans_a), at(persp, &spans_p)) {
-                let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
-                for k in 0..3 {
-                    na += wa[k] as f64 * g.n[k];
-                    np += wp[k] as f64 * g.n[k];
+            if prim_ga[x] != pid || prim_pp[x] != pid || prim_pa[x] != pid {
+                mismatched += 1;
+                continue;
+            }
+            let i = row.start + x;
+            compared.push(i as u32);
+            let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
+            maps.attribute[i] = da;
+            maps.gouraud[i] = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
+            maps.phong[i] = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
+            let (rho, _, geom) = &prim_info[pid as usize];
+            if rho.is_finite() {
+                let e = &mut per_prim[pid as usize];
+                e.0 += 1;
+                e.1 = e.1.max(da as f64);
+            }
+            if let Some(g) = geom {
+                // The weights the renderer gives this pixel under each interpolation.
+                let x = x as u32;
+                let [affine, persp] = pieces[pid as usize].get_or_insert_with(|| {
+                    [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
+                        let mut v = Vec::new();
+                        raster::setup_triangle(g.clip, vp, interp, |s| v.push(s));
+                        v
+                    })
+                });
+                if row_of_spans != Some((pid, y)) {
+                    let spans = |set: &[raster::TriSetup], out: &mut Vec<Option<(u32, u32)>>| {
+                        out.clear();
+                        out.extend(
+                            set.iter()
+                                .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
+                        );
+                    };
+                    spans(affine, &mut spans_a);
+                    spans(persp, &mut spans_p);
+                    row_of_spans = Some((pid, y));
                 }
-                // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
-                // where acos turns f64 rounding of the dot product into ~1e-6°.
-                if na != DVec3::ZERO && np != DVec3::ZERO {
-                    let angle = na.cross(np).length().atan2(na.dot(np));
-                    maps.normal_deg[i] = angle.to_degrees() as f32;
+                let at = |set: &[raster::TriSetup], spans: &[Option<(u32, u32)>]| {
+                    set.iter()
+                        .zip(spans)
+                        .find(|(_, sp)| sp.is_some_and(|(a, b)| (a..=b).contains(&x)))
+                        .map(|(s, _)| s.weights_at(x, y))
+                };
+                if let (Some(wa), Some(wp)) = (at(affine, &spans_a), at(persp, &spans_p)) {
+                    let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
+                    for k in 0..3 {
+                        na += wa[k] as f64 * g.n[k];
+                        np += wp[k] as f64 * g.n[k];
+                    }
+                    // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
+                    // where acos turns f64 rounding of the dot product into ~1e-6°.
+                    if na != DVec3::ZERO && np != DVec3::ZERO {
+                        let angle = na.cross(np).length().atan2(na.dot(np));
+                        maps.normal_deg[i] = angle.to_degrees() as f32;
+                    }
                 }
             }
         }
@@ -536,7 +548,7 @@ pub fn analyze_prepared(
         ));
     }
     let summary = |m: &[f32]| {
-        let s = shadelab_core::stats::summarize(m.iter().map(|&v| v as f64));
+        let s = shadelab_core::stats::summarize(compared.iter().map(|&i| m[i as usize] as f64));
         MapSummary {
             max: s.max,
             mean: s.mean,

@@ -3,4 +3,5 @@
 
 mod bound;
 mod given;
+mod per_pixel;
 mod receding_quad;
