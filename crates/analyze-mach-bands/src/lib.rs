@@ -643,12 +643,29 @@ fn analyze_frame(
     let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled_is_signal) {
         p.iter().zip(&signal).map(|(p, s)| p - s).collect()
     } else {
-        // Read only at the sides of crossings, on the surface, so blurred only within its
-        // bounding box (the same values there, NaN beyond), which reads the filled image no
-        // farther than the kernel's reach beyond the box.
+        // Read only at the sides of crossings, on the surface (pixels with a primitive), so
+        // blurred only within its bounding box and there only between each row's first and
+        // last pixel with a primitive (the same values there, NaN beyond), which reads the
+        // filled image no farther than the kernel's reach beyond the box.
         let region = surface.grown(kernel_reach, w, h);
         let filled = perception::fill_from_nearest_within(&raw, &covered, w, h, region);
-        perception::band_within(&filled, w, h, &cfg.inhibition, cfg.ppd, surface)
+        let on_surface: Vec<(usize, usize)> = (surface.y0..surface.y1)
+            .map(|y| {
+                let row = &fb.prim[y * w + surface.x0..y * w + surface.x1];
+                let first = row.iter().position(|&p| p != NO_PRIM);
+                let last = row.iter().rposition(|&p| p != NO_PRIM);
+                first.zip(last).map_or((0, 0), |(a, b)| (a, b + 1))
+            })
+            .collect();
+        perception::band_within_rows(
+            &filled,
+            w,
+            h,
+            &cfg.inhibition,
+            cfg.ppd,
+            surface,
+            Some(&on_surface),
+        )
     };
     let (_, sigma_s) = cfg.inhibition.sigmas_px(cfg.ppd);
     let window = (cfg.band_window_sigmas * sigma_s).ceil().max(1.0) as usize;

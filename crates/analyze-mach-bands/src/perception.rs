@@ -158,7 +158,7 @@ pub fn perceive_2d(
     let varying = bounding_window(width, height, |i| luminance[i].to_bits() != first.to_bits());
     if let Some(b) = varying {
         let win = b.grown(kernels.radius(), width, height);
-        kernels.perceive_into(luminance, width, height, win, &mut out, |p, _| p);
+        kernels.perceive_into(luminance, width, height, win, None, &mut out, |p, _| p);
     }
     out
 }
@@ -175,7 +175,7 @@ pub fn perceive_2d_within(
     win: Window,
 ) -> Vec<f32> {
     let mut out = vec![f32::NAN; width * height];
-    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, &mut out, |p, _| p);
+    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, None, &mut out, |p, _| p);
     out
 }
 
@@ -189,8 +189,32 @@ pub fn band_within(
     ppd: f64,
     win: Window,
 ) -> Vec<f32> {
+    band_within_rows(luminance, width, height, model, ppd, win, None)
+}
+
+/// [`band_within`] at the pixels of `win` that `need` names (when given): `need[y − win.y0]`
+/// is the range of columns, in window coordinates, wanted on image row `y` (within the image).
+/// The same bits there; NaN elsewhere. For a caller that reads the band only on the surface
+/// (the covered pixels of each row), so the blurs skip the box's corners.
+pub fn band_within_rows(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    model: &Inhibition,
+    ppd: f64,
+    win: Window,
+    need: Option<&[(usize, usize)]>,
+) -> Vec<f32> {
     let mut out = vec![f32::NAN; width * height];
-    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, &mut out, |p, l| p - l);
+    Kernels::new(model, ppd).perceive_into(
+        luminance,
+        width,
+        height,
+        win,
+        need,
+        &mut out,
+        |p, l| p - l,
+    );
     out
 }
 
@@ -223,13 +247,15 @@ impl Kernels {
     }
 
     /// `out[i] = then(perceived, luminance[i])` at every pixel `i` of `win` (clamped to the
-    /// image); the rest of `out` is left as it is.
+    /// image), or only at those `need` names (per window row, a range of the window's
+    /// columns; see [`blur_window`]); the rest of `out` is left as it is.
     fn perceive_into(
         &self,
         luminance: &[f32],
         width: usize,
         height: usize,
         win: Window,
+        need: Option<&[(usize, usize)]>,
         out: &mut [f32],
         then: impl Fn(f32, f32) -> f32,
     ) {
@@ -241,22 +267,35 @@ impl Kernels {
         if win.is_empty() {
             return;
         }
+        let ww = win.x1 - win.x0;
+        let all: Vec<(usize, usize)>;
+        let need = match need {
+            Some(n) => n,
+            None => {
+                all = vec![(0, ww); win.y1 - win.y0];
+                &all
+            }
+        };
         let [c, s] = blur_window(
             luminance,
             width,
             height,
             [&self.centre, &self.surround],
             win,
+            need,
         );
-        let ww = win.x1 - win.x0;
         for y in win.y0..win.y1 {
+            let (a, b) = need[y - win.y0];
+            if a >= b {
+                continue;
+            }
             let at = y * width + win.x0;
             let row = (y - win.y0) * ww;
-            for (((o, &l), &c), &s) in out[at..at + ww]
+            for (((o, &l), &c), &s) in out[at + a..at + b]
                 .iter_mut()
-                .zip(&luminance[at..at + ww])
-                .zip(&c[row..row + ww])
-                .zip(&s[row..row + ww])
+                .zip(&luminance[at + a..at + b])
+                .zip(&c[row + a..row + b])
+                .zip(&s[row + a..row + b])
             {
                 *o = then(self.combine(c, s), l);
             }
@@ -458,24 +497,32 @@ fn taps_across(
 }
 
 /// `luminance` blurred by each separable kernel of `gs` along rows, then along columns (ends
-/// clamped as in `convolve`), at the pixels of `win` (within the image, not empty): one
-/// `ww × wh` buffer per kernel, row-major over the window.
+/// clamped as in `convolve`), at the pixels of `win` (within the image, not empty) that `need`
+/// names: `need[y − win.y0]` is the range of columns (window coordinates, `..ww`) wanted on
+/// window row `y`. One `ww × wh` buffer per kernel, row-major over the window; its values
+/// beyond `need` mean nothing.
 ///
 /// Every output is the sum `convolve` forms, tap by tap in the same order (j ascending, from
 /// 0.0), so the values are bit for bit those of a pixel-by-pixel pass; only the order in which
 /// independent sums advance differs. The row pass copies the part of each row the window's
 /// taps read into a line padded with the row's end values (the clamped reads of `convolve`),
-/// for the rows the window's column sums read (`win` grown by the radius, clamped); the column
-/// pass sums those rows for two output rows at a time. Both keep [`BLOCK`] neighbouring sums in
-/// registers across the taps instead of reading and writing them at every tap.
+/// for the rows the window's column sums read (`win` grown by the radius, clamped), and sums
+/// on each such row only the columns that a wanted pixel within the kernel's radius of it
+/// reads (a column sum at row `y` reads rows `y − r ..= y + r`, clamped: within `r` of `y`);
+/// the column pass sums those rows for two output rows at a time, over the columns either of
+/// the two wants. Both keep [`BLOCK`] neighbouring sums in registers across the taps instead of
+/// reading and writing them at every tap.
 fn blur_window<const K: usize>(
     luminance: &[f32],
     width: usize,
     height: usize,
     gs: [&[f64]; K],
     win: Window,
+    need: &[(usize, usize)],
 ) -> [Vec<f64>; K] {
     let ww = win.x1 - win.x0;
+    let wh = win.y1 - win.y0;
+    debug_assert_eq!(need.len(), wh);
     let rmax = gs.iter().map(|g| g.len() / 2).max().unwrap_or(0);
     // The padded line: row samples x0 − rmax .. x1 + rmax, clamped to the row.
     let lo = win.x0 as isize - rmax as isize;
@@ -484,14 +531,47 @@ fn blur_window<const K: usize>(
         let r = g.len() / 2;
         (win.y0.saturating_sub(r), (win.y1 + r).min(height))
     });
+    // The union of two column ranges (an empty one adds nothing).
+    let union = |a: (usize, usize), b: (usize, usize)| {
+        if a.0 >= a.1 {
+            b
+        } else if b.0 >= b.1 {
+            a
+        } else {
+            (a.0.min(b.0), a.1.max(b.1))
+        }
+    };
+    // Per kernel, the columns each row-pass row must hold: the union of the wants of the
+    // output rows within the kernel's radius.
+    let reads: [Vec<(usize, usize)>; K] = std::array::from_fn(|k| {
+        let r = gs[k].len() / 2;
+        let (s0, s1) = spans[k];
+        (s0..s1)
+            .map(|s| {
+                let (a, b) = (s.saturating_sub(r).max(win.y0), (s + r + 1).min(win.y1));
+                (a..b).fold((0, 0), |u, y| union(u, need[y - win.y0]))
+            })
+            .collect()
+    });
     let mut rows: [Vec<f64>; K] =
         std::array::from_fn(|k| vec![0.0f64; ww * (spans[k].1 - spans[k].0)]);
     let (ry0, ry1) = spans
         .iter()
         .fold((height, 0), |(a, b), &(s0, s1)| (a.min(s0), b.max(s1)));
     for y in ry0..ry1 {
+        let cols = (0..K)
+            .filter(|&k| (spans[k].0..spans[k].1).contains(&y))
+            .fold((0, 0), |u, k| union(u, reads[k][y - spans[k].0]));
+        if cols.0 >= cols.1 {
+            continue;
+        }
         let src = &luminance[y * width..(y + 1) * width];
-        for (t, d) in line.iter_mut().enumerate() {
+        for (t, d) in line
+            .iter_mut()
+            .enumerate()
+            .take(cols.1 + 2 * rmax)
+            .skip(cols.0)
+        {
             *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
         }
         for k in 0..K {
@@ -499,12 +579,15 @@ fn blur_window<const K: usize>(
             if !(s0..s1).contains(&y) {
                 continue;
             }
+            let (a, b) = reads[k][y - s0];
+            if a >= b {
+                continue;
+            }
             let r = gs[k].len() / 2;
-            let acc = &mut rows[k][(y - s0) * ww..(y - s0 + 1) * ww];
-            taps_along(&line[rmax - r..], gs[k], acc);
+            let acc = &mut rows[k][(y - s0) * ww + a..(y - s0) * ww + b];
+            taps_along(&line[rmax - r + a..], gs[k], acc);
         }
     }
-    let wh = win.y1 - win.y0;
     std::array::from_fn(|k| {
         let g = gs[k];
         let (n, r, s0) = (g.len(), (g.len() / 2) as i64, spans[k].0);
@@ -514,6 +597,14 @@ fn blur_window<const K: usize>(
         for (pair, outs) in out.chunks_mut(2 * ww).enumerate() {
             let y = win.y0 + 2 * pair;
             let two = outs.len() == 2 * ww;
+            let (w0, w1) = (
+                need[2 * pair],
+                if two { need[2 * pair + 1] } else { (0, 0) },
+            );
+            let cols = union(w0, w1);
+            if cols.0 >= cols.1 {
+                continue;
+            }
             // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
             for (t, o) in offs
                 .iter_mut()
@@ -524,9 +615,11 @@ fn blur_window<const K: usize>(
                 *o = (s - s0) * ww;
             }
             let (o0, o1) = outs.split_at_mut(ww);
-            let mut x = 0;
-            for (c0, c1) in o0.chunks_mut(BLOCK).zip(
-                o1.chunks_mut(BLOCK)
+            let m1 = o1.len();
+            let mut x = cols.0;
+            for (c0, c1) in o0[cols.0..cols.1].chunks_mut(BLOCK).zip(
+                o1[cols.0.min(m1)..cols.1.min(m1)]
+                    .chunks_mut(BLOCK)
                     .map(Some)
                     .chain(std::iter::repeat_with(|| None)),
             ) {
@@ -548,7 +641,14 @@ fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> 
         y0: 0,
         y1: height,
     };
-    let [b] = blur_window(luminance, width, height, [g], all);
+    let [b] = blur_window(
+        luminance,
+        width,
+        height,
+        [g],
+        all,
+        &vec![(0, width); height],
+    );
     b
 }
 
@@ -1091,6 +1191,65 @@ mod tests {
                         d[i] as usize <= reach,
                         "{w}×{h} r {reach} at {i}"
                     );
+                }
+            }
+        }
+    }
+
+    /// `band_within_rows` has the bits of `band_within` at the pixels its ranges name (each
+    /// row's covered span, and irregular ranges, some empty), NaN elsewhere.
+    #[test]
+    fn the_band_on_some_columns_of_each_row_has_the_bits_of_the_whole_window() {
+        let model = Inhibition::DEFAULT;
+        let ppd = 60.0;
+        for (case, (w, h, covered)) in masks().into_iter().enumerate() {
+            let lum: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    let (x, y) = ((i % w) as f32, (i / w) as f32);
+                    if covered[i] {
+                        0.3 + 0.004 * x - 0.002 * y + 1e-4 * x * y
+                    } else {
+                        0.05 + 1e-3 * y
+                    }
+                })
+                .collect();
+            let Some(win) = bounding_window(w, h, |i| covered[i]) else {
+                continue;
+            };
+            let whole = band_within(&lum, w, h, &model, ppd, win);
+            let ww = win.x1 - win.x0;
+            let spans: Vec<(usize, usize)> = (win.y0..win.y1)
+                .map(|y| {
+                    let row = &covered[y * w + win.x0..y * w + win.x1];
+                    match row.iter().position(|&c| c) {
+                        Some(a) => (a, row.iter().rposition(|&c| c).map_or(a, |b| b) + 1),
+                        None => (0, 0),
+                    }
+                })
+                .collect();
+            let irregular: Vec<(usize, usize)> = (0..win.y1 - win.y0)
+                .map(|r| {
+                    let k = r * 7 + case * 3;
+                    match k % 5 {
+                        0 => (0, 0),
+                        1 => (0, ww),
+                        _ => ((k * 13) % ww, ((k * 13) % ww + 1 + k % 11).min(ww)),
+                    }
+                })
+                .collect();
+            for need in [spans, irregular] {
+                let got = band_within_rows(&lum, w, h, &model, ppd, win, Some(&need));
+                for i in 0..w * h {
+                    let (x, y) = (i % w, i / w);
+                    let wanted = win.contains(x, y) && {
+                        let (a, b) = need[y - win.y0];
+                        (win.x0 + a..win.x0 + b).contains(&x)
+                    };
+                    if wanted {
+                        assert_eq!(got[i].to_bits(), whole[i].to_bits(), "{w}×{h} at {i}");
+                    } else {
+                        assert!(got[i].is_nan(), "{w}×{h} at {i}");
+                    }
                 }
             }
         }

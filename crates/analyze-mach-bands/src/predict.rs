@@ -43,6 +43,20 @@ struct Corner {
     scalar: f64,
 }
 
+/// A primitive's corners and the doubled signed area of their screen triangle (nonzero and
+/// finite: a primitive without such an area has no interpolant to evaluate).
+#[derive(Clone, Copy, Debug)]
+struct Corners {
+    c: [Corner; 3],
+    area: f64,
+}
+
+/// `(b − a) ⊥· (p − a)`: the edge function of screen points.
+#[inline]
+fn edge(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    (b - a).perp_dot(p - a)
+}
+
 /// Evaluates the interpolants of a render's primitives.
 pub struct Predictor<'a> {
     scene: &'a Scene,
@@ -50,8 +64,9 @@ pub struct Predictor<'a> {
     primitives: &'a [Primitive],
     stages: Vec<VertexStage<'a>>,
     clip: DMat4,
-    /// Each primitive's corners, made at its first use (a primitive borders many crossings).
-    corners: Vec<OnceCell<Option<[Corner; 3]>>>,
+    /// Each primitive's corners and screen area, made at its first use (a primitive borders
+    /// many crossings).
+    corners: Vec<OnceCell<Option<Corners>>>,
 }
 
 impl<'a> Predictor<'a> {
@@ -81,9 +96,16 @@ impl<'a> Predictor<'a> {
         }
     }
 
-    /// Primitive `prim`'s corners ([`Self::make_corners`], once).
-    fn corners(&self, prim: u32) -> Option<[Corner; 3]> {
-        *self.corners[prim as usize].get_or_init(|| self.make_corners(prim))
+    /// Primitive `prim`'s corners and area ([`Self::make_corners`], once); `None` for a
+    /// scanline polygon, a corner behind the eye, or a zero or non-finite area.
+    fn corners(&self, prim: u32) -> Option<&Corners> {
+        self.corners[prim as usize]
+            .get_or_init(|| {
+                let c = self.make_corners(prim)?;
+                let area = edge(c[0].screen, c[1].screen, c[2].screen);
+                (area != 0.0 && area.is_finite()).then_some(Corners { c, area })
+            })
+            .as_ref()
     }
 
     fn make_corners(&self, prim: u32) -> Option<[Corner; 3]> {
@@ -123,13 +145,10 @@ impl<'a> Predictor<'a> {
     }
 
     /// The value of primitive `prim`'s interpolant at screen point `s`, for `signal`.
-    fn value(&self, prim: u32, c: &[Corner; 3], s: DVec2, signal: Signal) -> Option<f64> {
+    fn value(&self, prim: u32, corners: &Corners, s: DVec2, signal: Signal) -> Option<f64> {
         let q = &self.primitives[prim as usize];
-        let edge = |a: DVec2, b: DVec2, p: DVec2| (b - a).perp_dot(p - a);
-        let area = edge(c[0].screen, c[1].screen, c[2].screen);
-        if area == 0.0 || !area.is_finite() {
-            return None;
-        }
+        let Corners { c, area } = corners;
+        let area = *area;
         let b = [
             edge(c[1].screen, c[2].screen, s) / area,
             edge(c[2].screen, c[0].screen, s) / area,
@@ -183,7 +202,7 @@ impl<'a> Predictor<'a> {
         signal: Signal,
     ) -> Option<(f64, f64)> {
         let c = self.corners(prim)?;
-        let f = |t: f64| self.value(prim, &c, s + dir * t, signal);
+        let f = |t: f64| self.value(prim, c, s + dir * t, signal);
         let v = f(0.0)?;
         let d = |h: f64| Some((f(h)? - f(-h)?) / (2.0 * h));
         let (d1, d2) = (d(DIFF_STEP_PX)?, d(0.5 * DIFF_STEP_PX)?);
