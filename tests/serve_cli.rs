@@ -92,6 +92,7 @@ fn the_silhouette_is_the_cli_silhouette_in_the_shared_view() {
             "silhouette",
             &name,
             "--no-sweep",
+            "--no-coverage",
             "--json",
             "-",
         ];

@@ -76,6 +76,11 @@ pub struct Config {
     pub sweep_n: Vec<u32>,
     /// Target deviation ε (px) for which the needed N is computed and verified.
     pub target_eps_px: Option<f64>,
+    /// Whether each edge's deviation interval from the coverage alone ([`coverage`]) is
+    /// searched: most of the analysis's time on a smooth mesh. Without it the edge records'
+    /// `coverage_lo_px` / `coverage_hi_px` are `None` (so no edge is `coverage_compared`) and
+    /// the edge summary has no `coverage` part; every other field has the same bits.
+    pub coverage: bool,
 }
 
 impl Config {
@@ -84,6 +89,7 @@ impl Config {
         Self {
             sweep_n: vec![8, 16, 32, 64, 128],
             target_eps_px: Some(0.5),
+            coverage: true,
         }
     }
 
@@ -92,6 +98,7 @@ impl Config {
         Self {
             sweep_n: Vec::new(),
             target_eps_px: None,
+            coverage: true,
         }
     }
 }
@@ -422,16 +429,30 @@ pub struct EdgeSummary {
     pub max_predicted_px: f64,
     /// Largest measured deviation over the listed edges (px).
     pub max_measured_px: f64,
+    /// The comparison with the coverage intervals ([`Config::coverage`]; `None` without it).
+    /// Its fields sit beside the others in the JSON.
+    #[serde(flatten)]
+    pub coverage: Option<CoverageSummary>,
+}
+
+/// Summary of the comparison of the predictions with the coverage intervals.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CoverageSummary {
     /// Listed edges whose prediction is held to their coverage interval.
-    pub coverage_compared: usize,
+    #[serde(rename = "coverage_compared")]
+    pub compared: usize,
     /// Of those, the ones whose prediction lies within it (to [`COVERAGE_AGREEMENT_PX`]).
-    pub coverage_within: usize,
+    #[serde(rename = "coverage_within")]
+    pub within: usize,
     /// Largest interval width `hi − lo` over the coverage-compared edges (px).
-    pub max_coverage_width_px: f64,
+    #[serde(rename = "max_coverage_width_px")]
+    pub max_width_px: f64,
     /// Largest distance of a prediction outside its interval over them (px).
-    pub max_coverage_outside_px: f64,
+    #[serde(rename = "max_coverage_outside_px")]
+    pub max_outside_px: f64,
     /// [`COVERAGE_AGREEMENT_PX`].
-    pub coverage_bound_px: f64,
+    #[serde(rename = "coverage_bound_px")]
+    pub bound_px: f64,
 }
 
 /// The per-edge records of `o` against the reference outline `reference`.
@@ -439,6 +460,7 @@ fn edge_records(
     o: &Outline,
     reference: &Geometry,
     frame: &Frame,
+    with_coverage: bool,
 ) -> (Vec<EdgeRecord>, EdgeSummary) {
     let mut ds = Vec::new();
     let mut max_dist = |pts: &[DVec2]| {
@@ -484,7 +506,7 @@ fn edge_records(
             matches!(e, [Some(t0), Some(t1)]
                 if f.span[0] - t0 <= MAX_END_EXTENSION_PX && t1 - f.span[1] <= MAX_END_EXTENSION_PX)
         });
-        let iv = fit.and_then(|f| {
+        let iv = fit.filter(|_| with_coverage).and_then(|f| {
             let e = ends.unwrap_or_default();
             let outer = [e[0].unwrap_or(f.span[0]), e[1].unwrap_or(f.span[1])];
             coverage::interval(f, outer, &reference.index, |p| frame.keeps(p))
@@ -537,23 +559,25 @@ fn edge_records(
         bound_px: EDGE_AGREEMENT_PX,
         max_predicted_px: recs.iter().map(|r| r.predicted_px).fold(0.0, f64::max),
         max_measured_px: recs.iter().map(|r| r.measured_px).fold(0.0, f64::max),
-        coverage_compared: cov.len(),
-        coverage_within: cov
-            .iter()
-            .filter(|r| {
-                r.coverage_outside_px
-                    .is_some_and(|d| d <= COVERAGE_AGREEMENT_PX)
-            })
-            .count(),
-        max_coverage_width_px: cov
-            .iter()
-            .filter_map(|r| Some(r.coverage_hi_px? - r.coverage_lo_px?))
-            .fold(0.0, f64::max),
-        max_coverage_outside_px: cov
-            .iter()
-            .filter_map(|r| r.coverage_outside_px)
-            .fold(0.0, f64::max),
-        coverage_bound_px: COVERAGE_AGREEMENT_PX,
+        coverage: with_coverage.then(|| CoverageSummary {
+            compared: cov.len(),
+            within: cov
+                .iter()
+                .filter(|r| {
+                    r.coverage_outside_px
+                        .is_some_and(|d| d <= COVERAGE_AGREEMENT_PX)
+                })
+                .count(),
+            max_width_px: cov
+                .iter()
+                .filter_map(|r| Some(r.coverage_hi_px? - r.coverage_lo_px?))
+                .fold(0.0, f64::max),
+            max_outside_px: cov
+                .iter()
+                .filter_map(|r| r.coverage_outside_px)
+                .fold(0.0, f64::max),
+            bound_px: COVERAGE_AGREEMENT_PX,
+        }),
     };
     (recs, summary)
 }
@@ -964,7 +988,7 @@ fn analyze_frame(
     let input_geom = outline_geometry(&measured, &frame);
     // Against a reference mesh too: its outline is then a render's (of the finer mesh), but the
     // prediction still reads no render of the input.
-    let (edges, edge_summary) = edge_records(&measured, &ref_geom, &frame);
+    let (edges, edge_summary) = edge_records(&measured, &ref_geom, &frame, config.coverage);
     let edge_summary = Some(edge_summary);
     let cmp = compare(&input_geom, &ref_geom);
     let (to_ref, from_ref) = (direction(&cmp.to_ref), direction(&cmp.from_ref));

@@ -594,8 +594,10 @@ fn check(cancel: &AtomicBool) -> Result<(), ViewError> {
     }
 }
 
-/// The silhouette of `view` against the generator's exact outline, without the sweep (the
-/// values `shadelab analyze silhouette GENERATOR --no-sweep --json` gives in the same view).
+/// The silhouette of `view` against the generator's exact outline, without the sweep and the
+/// per-edge coverage intervals (the values `shadelab analyze silhouette GENERATOR --no-sweep
+/// --no-coverage --json` gives in the same view): the intervals' search is most of the
+/// analysis's time and the page shows none of them.
 pub fn silhouette(view: &View) -> Value {
     silhouette_of(view, None)
 }
@@ -612,6 +614,7 @@ fn silhouette_of(view: &View, frame: Option<&RenderOutput>) -> Value {
     let config = analyze_silhouette::Config {
         sweep_n: Vec::new(),
         target_eps_px: None,
+        coverage: false,
     };
     let report = match frame {
         Some(out) => analyze_silhouette::analyze_rendered(&input, &config, out),
@@ -1253,6 +1256,7 @@ mod tests {
             let config = analyze_silhouette::Config {
                 sweep_n: Vec::new(),
                 target_eps_px: None,
+                coverage: false,
             };
             let si = analyze_silhouette::analyze(&input, &config).expect("silhouette");
             same(summary(&si), summary_through_text(&si), "silhouette");

@@ -34,6 +34,12 @@ pub struct Args {
     /// Skip the sweep over N and the target check (only the input itself is measured).
     #[arg(long)]
     pub no_sweep: bool,
+    /// Skip each contour edge's deviation interval from the coverage alone (docs/model.md §4.2,
+    /// "From the coverage"), most of the analysis's time on a smooth mesh: the edge records'
+    /// `coverage_lo_px` / `coverage_hi_px` are then null and the edge summary has no coverage
+    /// fields; every other value is the same. The explorer's live view measures this way.
+    #[arg(long)]
+    pub no_coverage: bool,
     /// Target deviation ε in pixels: N ≥ π / acos(1 − ε/r) is computed and verified by rendering.
     #[arg(long, value_name = "PX", default_value_t = 0.5)]
     pub target_eps: f64,
@@ -118,6 +124,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             a.sweep.clone()
         },
         target_eps_px: (!a.no_sweep).then_some(a.target_eps),
+        coverage: !a.no_coverage,
     };
     let input = SilInput {
         name,
@@ -216,16 +223,18 @@ fn print_summary(r: &Report, origins: &Origins) -> Result<()> {
             es.max_abs_difference_px,
             es.bound_px
         );
-        outln!(
-            "  from the coverage alone (docs/model.md §4.2): {} edges compared, {} with the \
-             prediction in their interval (to {:.0e} px); widest interval {:.4} px, largest \
-             distance outside {:.4} px",
-            es.coverage_compared,
-            es.coverage_within,
-            es.coverage_bound_px,
-            es.max_coverage_width_px,
-            es.max_coverage_outside_px
-        );
+        if let Some(cs) = &es.coverage {
+            outln!(
+                "  from the coverage alone (docs/model.md §4.2): {} edges compared, {} with the \
+                 prediction in their interval (to {:.0e} px); widest interval {:.4} px, largest \
+                 distance outside {:.4} px",
+                cs.compared,
+                cs.within,
+                cs.bound_px,
+                cs.max_width_px,
+                cs.max_outside_px
+            );
+        }
         let mut worst: Vec<&analyze_silhouette::EdgeRecord> = r.edges.iter().collect();
         worst.sort_by(|a, b| b.measured_px.total_cmp(&a.measured_px));
         if !worst.is_empty() {

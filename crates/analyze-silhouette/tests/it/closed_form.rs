@@ -21,6 +21,7 @@ fn analytic_uv_sphere_pole_view_deviation_is_the_sagitta_for_n_8_to_128() {
         &Config {
             sweep_n: vec![8, 12, 16, 24, 32, 48, 64, 96, 128],
             target_eps_px: None,
+            coverage: true,
         },
     )
     .unwrap();
@@ -71,6 +72,7 @@ fn analytic_n_needed_for_eps_is_verified_by_rendering() {
         &Config {
             sweep_n: vec![],
             target_eps_px: Some(0.5),
+            coverage: true,
         },
     )
     .unwrap();
@@ -170,6 +172,7 @@ fn analytic_perspective_pole_view_is_near_the_closed_form() {
     let cfg = Config {
         sweep_n: vec![64, 128],
         target_eps_px: None,
+        coverage: true,
     };
     let r = analyze(
         &input("uv-sphere-64x32", Vec3::Y * 4.0, Some(40.0), 0.0),
@@ -191,6 +194,7 @@ fn analytic_oblique_views_converge_quadratically() {
     let cfg = Config {
         sweep_n: vec![32, 64, 128],
         target_eps_px: None,
+        coverage: true,
     };
     for inp in [
         input("torus-32x16", oblique(), None, 3.0),
@@ -277,6 +281,7 @@ fn analytic_target_search_returns_an_n_that_meets_eps() {
         &Config {
             sweep_n: vec![],
             target_eps_px: Some(0.5),
+            coverage: true,
         },
     )
     .unwrap();
@@ -300,6 +305,7 @@ fn analytic_target_at_least_half_the_radius_is_trivial() {
         &Config {
             sweep_n: vec![],
             target_eps_px: Some(R_PX),
+            coverage: true,
         },
     )
     .unwrap();

@@ -4,8 +4,8 @@
 
 use crate::scenes::{ORTHO_HEIGHT, R_PX, SIDE, input, pole_view};
 use analyze_silhouette::{
-    COVERAGE_AGREEMENT_PX, Config, EDGE_AGREEMENT_PX, EdgeRecord, Input, Report, analyze,
-    analyze_rendered, extract::ContourKind,
+    COVERAGE_AGREEMENT_PX, Config, CoverageSummary, EDGE_AGREEMENT_PX, EdgeRecord, Input, Report,
+    analyze, analyze_rendered, extract::ContourKind,
 };
 use glam::{DVec3, Vec3};
 use shadelab_core::Camera;
@@ -36,10 +36,10 @@ fn check_coverage(
     narrow: bool,
     expected: impl Fn(&EdgeRecord) -> f64,
 ) {
-    let s = r.edge_summary.expect("the per-edge summary");
-    assert!(s.coverage_compared >= min_compared, "{s:?}");
-    assert_eq!(s.coverage_within, s.coverage_compared, "{s:?}");
-    assert!(s.max_coverage_outside_px <= COVERAGE_AGREEMENT_PX, "{s:?}");
+    let s = coverage(r);
+    assert!(s.compared >= min_compared, "{s:?}");
+    assert_eq!(s.within, s.compared, "{s:?}");
+    assert!(s.max_outside_px <= COVERAGE_AGREEMENT_PX, "{s:?}");
     for e in r.edges.iter().filter(|e| e.coverage_compared) {
         let (lo, hi) = (e.coverage_lo_px.unwrap(), e.coverage_hi_px.unwrap());
         let x = expected(e);
@@ -52,6 +52,14 @@ fn check_coverage(
             assert!(hi - lo <= NARROW_WIDTH_PX, "{e:?}");
         }
     }
+}
+
+/// The coverage part of `r`'s edge summary.
+fn coverage(r: &Report) -> CoverageSummary {
+    r.edge_summary
+        .expect("the per-edge summary")
+        .coverage
+        .expect("the coverage summary")
 }
 
 fn edges(r: &Report) -> Vec<&EdgeRecord> {
@@ -329,19 +337,48 @@ fn a_sub_pixel_camera_shift_puts_predictions_outside_the_coverage_intervals() {
         Camera::new(c.eye + d, c.target + d, c.up, c.projection, c.near, c.far).unwrap();
     let out = shadelab_core::render(&moved.scene, &moved.options).unwrap();
     let r = analyze_rendered(&i, &Config::single(), &out).unwrap();
-    let s = r.edge_summary.unwrap();
-    assert!(s.coverage_compared >= 8, "{s:?}");
-    let outside = s.coverage_compared - s.coverage_within;
+    let s = coverage(&r);
+    assert!(s.compared >= 8, "{s:?}");
+    let outside = s.compared - s.within;
     assert!(
-        outside * 4 >= s.coverage_compared,
+        outside * 4 >= s.compared,
         "{outside} of {}: {s:?}",
-        s.coverage_compared
+        s.compared
     );
-    assert!(s.max_coverage_outside_px >= 0.1, "{s:?}");
+    assert!(s.max_outside_px >= 0.1, "{s:?}");
     let same = shadelab_core::render(&i.scene, &i.options).unwrap();
     let r = analyze_rendered(&i, &Config::single(), &same).unwrap();
-    let s = r.edge_summary.unwrap();
-    assert_eq!(s.coverage_within, s.coverage_compared, "{s:?}");
+    let s = coverage(&r);
+    assert_eq!(s.within, s.compared, "{s:?}");
+}
+
+/// Without the coverage intervals ([`Config::coverage`] off) the report is the one with them
+/// but for the intervals and what is read from them.
+#[test]
+fn without_the_coverage_intervals_every_other_value_is_the_same() {
+    let i = pole_view("uv-sphere-16x8");
+    let with = analyze(&i, &Config::single()).unwrap();
+    let without = analyze(
+        &i,
+        &Config {
+            coverage: false,
+            ..Config::single()
+        },
+    )
+    .unwrap();
+    assert!(coverage(&with).compared >= 16, "{:?}", with.edge_summary);
+    let mut expected = with.clone();
+    for e in &mut expected.edges {
+        e.coverage_extent_px = None;
+        e.coverage_lo_px = None;
+        e.coverage_hi_px = None;
+        e.coverage_compared = false;
+        e.coverage_outside_px = None;
+    }
+    if let Some(es) = &mut expected.edge_summary {
+        es.coverage = None;
+    }
+    assert_eq!(without, expected);
 }
 
 /// The crack attribution agrees with the raster: on a sphere seen along its pole, most cracks

@@ -55,6 +55,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
     let cfg = Config {
         sweep_n,
         target_eps_px: Some(0.5),
+        coverage: true,
     };
     let r = analyze(
         &Input {
@@ -118,6 +119,7 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
         )));
     }
     if let Some(es) = &r.edge_summary {
+        let cs = coverage_of(es)?;
         sec.push(Block::Para(format!(
             "Per contour edge (docs/model.md §4.2, \"Per edge\"): each edge's deviation is \
              predicted from the projected edge and the analytic outline alone, and measured on \
@@ -136,11 +138,11 @@ fn run(ctx: &Ctx) -> Result<SectionOut> {
             num(es.bound_px),
             num(es.max_abs_difference_px),
             num(cf),
-            es.coverage_compared,
-            es.coverage_within,
-            num(es.coverage_bound_px),
-            num(es.max_coverage_width_px),
-            num(es.max_coverage_outside_px),
+            cs.compared,
+            cs.within,
+            num(cs.bound_px),
+            num(cs.max_width_px),
+            num(cs.max_outside_px),
         )));
     }
     edge_table(&mut sec, &g, &v)?;
@@ -252,6 +254,7 @@ fn edge_table(
     let Some(es) = &r.edge_summary else {
         return Ok(());
     };
+    let cs = coverage_of(es)?;
     sec.push(Block::Para(format!(
         "Seen from (1, 2, 3), the outline runs along {} contour edges ({} other contour edges \
          are hidden or inside the coverage). Where an edge's stretch is its whole length the \
@@ -270,8 +273,8 @@ fn edge_table(
         es.off_outline,
         es.compared,
         num(es.max_abs_difference_px),
-        es.coverage_compared,
-        es.coverage_within,
+        cs.compared,
+        cs.within,
         EDGE_ROWS.min(r.edges.len()),
     )));
     let mut et = Table::new([
@@ -319,4 +322,12 @@ fn edge_table(
     }
     sec.push(Block::Table(et));
     Ok(())
+}
+
+/// The coverage part of an edge summary (the section's analyses search the intervals).
+fn coverage_of(
+    es: &analyze_silhouette::EdgeSummary,
+) -> Result<analyze_silhouette::CoverageSummary> {
+    es.coverage
+        .context("the silhouette analysis ran without its coverage intervals")
 }
