@@ -273,6 +273,29 @@ pub struct TriSetup {
     pd: [f64; 3],
 }
 
+/// A triangle's window-depth plane along one row ([`TriSetup::depth_row`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthRow {
+    /// The plane's constant term.
+    c: f64,
+    /// Its change per column.
+    a: f64,
+    /// Its row term (change per row × rows from the origin).
+    b: f64,
+    /// Column offset of pixel 0 of the row from the plane's origin.
+    t0: i32,
+}
+
+impl DepthRow {
+    /// Window depth at pixel `t` of the row (`t` from the row's first column): `eval` of the
+    /// plane there, `(c + a dx) + b dy`.
+    #[inline(always)]
+    pub fn at(&self, t: usize) -> f32 {
+        let dx = (self.t0 + t as i32) as f64;
+        (self.c + self.a * dx + self.b) as f32
+    }
+}
+
 /// Plane evaluation in the order every caller uses: `(c + a dx) + b dy`.
 #[inline(always)]
 fn eval(pl: &[f64; 3], dx: f64, dy: f64) -> f64 {
@@ -367,15 +390,17 @@ impl TriSetup {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// [`TriSetup::depth_at`] for the pixels `x, x + 1, …` of row `y`, into `out` (one loop the
-    /// compiler vectorises: the planes are evaluated per pixel, never accumulated).
+    /// The window-depth plane along row `y` from column `x`: [`DepthRow::at`]`(t)` is
+    /// [`TriSetup::depth_at`]`(x + t, y)`, bit for bit (the same operations in the same order;
+    /// the row's term is the same product at every pixel). A caller evaluates it inside its own
+    /// per-pixel loop, so no row of depths goes through memory.
     #[inline(always)]
-    pub fn depth_row(&self, x: u32, y: u32, out: &mut [f32]) {
-        let dy = (y - self.y0) as f64;
-        let t0 = (x - self.x0) as i32;
-        for (t, z) in out.iter_mut().enumerate() {
-            let dx = (t0 + t as i32) as f64;
-            *z = eval(&self.pz, dx, dy) as f32;
+    pub fn depth_row(&self, x: u32, y: u32) -> DepthRow {
+        DepthRow {
+            c: self.pz[0],
+            a: self.pz[1],
+            b: self.pz[2] * (y - self.y0) as f64,
+            t0: (x - self.x0) as i32,
         }
     }
 

@@ -217,7 +217,6 @@ pub(super) struct Scratch {
     background8: Vec<u8>,
     /// The tile's depth buffer when the framebuffer keeps none.
     depth: Vec<f32>,
-    z: Vec<f32>,
     /// A row's depths after the depth test.
     new_depth: Vec<f32>,
     w: [Vec<f32>; 3],
@@ -235,7 +234,6 @@ impl Scratch {
                 .flat_map(|_| background.to_array().map(to_u8_linear))
                 .collect(),
             depth: Vec::with_capacity(tile_pixels),
-            z: vec![0.0; width + RUN_PAD],
             new_depth: vec![0.0; width + RUN_PAD],
             w: std::array::from_fn(|_| vec![0.0; width + RUN_PAD]),
             rgb: [vec![0.0; width], vec![0.0; width], vec![0.0; width]],
@@ -449,11 +447,16 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
             } else {
                 n
             };
-            let z = &mut scratch.z[..n_fill];
-            s.depth_row(a, y, z);
             let nd = &mut scratch.new_depth[..n_fill];
             let d = &mut depth[i0..i0 + n_fill];
-            depth_test(z, d, nd, &mut tile.prim[i0..i0 + n_fill], n, item);
+            depth_test(
+                s.depth_row(a, y),
+                d,
+                nd,
+                &mut tile.prim[i0..i0 + n_fill],
+                n,
+                item,
+            );
             d.copy_from_slice(nd);
         }
     }
@@ -462,27 +465,36 @@ fn draw_tile_generic(f: &Frame<'_>, tile: &mut Tile<'_>, scratch: &mut Scratch) 
     shade_tile(f, tile, scratch);
 }
 
-/// Less-than depth test of a span's first `n` pixels (window depths `z`, stored depths `d`,
-/// pieces `p`, all of one length ≥ n): the new depths go to `nd` (the caller copies them to `d`)
-/// and `item` to `p` where the test passes; lanes from `n` on never pass. Its own function so
-/// that the slices are known not to overlap (no run-time overlap checks per span).
+/// Less-than depth test of a span's first `n` pixels (window depths from the plane `z`, evaluated
+/// in the loop, stored depths `d`, pieces `p`, all of one length ≥ n): the new depths go to `nd`
+/// (the caller copies them to `d`) and `item` to `p` where the test passes; lanes from `n` on
+/// never pass. Its own function so that the slices are known not to overlap (no run-time overlap
+/// checks per span).
 #[inline(always)]
-fn depth_test(z: &[f32], d: &[f32], nd: &mut [f32], p: &mut [u32], n: usize, item: u32) {
-    let len = z.len();
-    let (d, nd, p) = (&d[..len], &mut nd[..len], &mut p[..len]);
+fn depth_test(z: raster::DepthRow, d: &[f32], nd: &mut [f32], p: &mut [u32], n: usize, item: u32) {
+    let len = d.len();
+    let (nd, p) = (&mut nd[..len], &mut p[..len]);
     for t in 0..len {
-        // GL clips outside [0, 1]. Every operand is loaded, the tests are combined without
+        // GL clips outside [0, 1]. Every stored operand is loaded, the tests are combined without
         // short-circuiting and the new depth goes to another buffer (copied to `d` after), so
         // the loop compiles to plain vector loads, blends and stores: storing a location's own
         // value where a test fails (`d` or `z`), or loading `p` only there, compiles to masked
         // stores and loads, which are slow on some CPUs (AMD Zen).
-        let (zt, dt, pt) = (z[t], d[t], p[t]);
-        // Not `contains`: its `&&` is the short-circuit this loop avoids.
-        #[allow(clippy::manual_range_contains)]
-        let pass = ((t as i32) < (n as i32)) & (zt < dt) & (zt >= 0.0) & (zt <= 1.0);
+        let (zt, dt, pt) = (z.at(t), d[t], p[t]);
+        let pass = ((t as i32) < (n as i32)) & (zt < dt) & in_unit(zt);
         nd[t] = if pass { zt } else { dt };
         p[t] = if pass { item } else { pt };
     }
+}
+
+/// `0.0 <= z && z <= 1.0`, on the bits: the f32s in [+0, 1] are the bit patterns up to 1.0's,
+/// and −0 (which compares equal to 0) is the one other. Tested on the bits because LLVM moves a
+/// float comparison with a constant before the `f64 → f32` rounding of the depth plane (exact
+/// for constants), onto the plane's 4-lane f64 halves, and then packs the masks to 8 lanes.
+#[inline(always)]
+fn in_unit(z: f32) -> bool {
+    let u = z.to_bits();
+    (u <= 1.0f32.to_bits()) | (u == (-0.0f32).to_bits())
 }
 
 /// Depth-test a scanline polygon's fragments on the tile's rows into `depth`; returns the
@@ -780,5 +792,42 @@ fn facet_of(pr: &Primitive) -> Vec3 {
         -pr.facet_normal
     } else {
         pr.facet_normal
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// [`super::in_unit`] is `0 <= z <= 1` for every class of f32 around the interval.
+    #[test]
+    fn in_unit_is_the_float_range_test() {
+        let mut zs = vec![
+            0.0f32,
+            -0.0,
+            1.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x8000_0001),
+            1.0 + f32::EPSILON,
+            1.0 - f32::EPSILON / 2.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7fc0_0001),
+            f32::from_bits(0xffc0_0001),
+            f32::MAX,
+            f32::MIN,
+        ];
+        zs.extend((0..=4096).map(|i| i as f32 / 2048.0 - 0.5));
+        zs.extend((0u32..=u32::MAX).step_by(65_521).map(f32::from_bits));
+        for z in zs {
+            assert_eq!(
+                super::in_unit(z),
+                (0.0..=1.0).contains(&z),
+                "{z:e} ({:#x})",
+                z.to_bits()
+            );
+        }
     }
 }
