@@ -10,7 +10,8 @@ use shadelab_core::{
 };
 use shadelab_mesh::generate::generate;
 
-fn scene(name: &str, eye: Vec3, projection: Projection, near: f32) -> Scene {
+/// A generator mesh seen from `eye` toward the origin, lit by one directional light.
+pub(crate) fn scene(name: &str, eye: Vec3, projection: Projection, near: f32) -> Scene {
     let g = generate(name).unwrap();
     let camera = Camera::new(eye, Vec3::ZERO, Vec3::Y, projection, near, 20.0).unwrap();
     let lighting = Lighting {

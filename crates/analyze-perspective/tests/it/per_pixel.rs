@@ -3,27 +3,15 @@
 //! each map summarised over the whole image. The analyzer solves spans once per primitive row
 //! and summarises only the pixels it compared; the report must have the same bits.
 
+use super::given::scene;
 use analyze_perspective::{Config, Input, MapSummary, analyze, prepare};
 use glam::{DVec3, Vec3, Vec4};
 use shadelab_core::buffers::luminance;
 use shadelab_core::raster::{self, Viewport};
 use shadelab_core::vertex::{self, vertex_normals};
 use shadelab_core::{
-    Camera, Interpolation, Light, Lighting, Material, NO_PRIM, PolygonMode, Projection,
-    RenderOptions, Renderer, Scene, Shading, stats,
+    Interpolation, NO_PRIM, PolygonMode, Projection, RenderOptions, Renderer, Shading, stats,
 };
-use shadelab_mesh::generate::generate;
-
-fn scene(name: &str, eye: Vec3, projection: Projection, near: f32) -> Scene {
-    let g = generate(name).unwrap();
-    let camera = Camera::new(eye, Vec3::ZERO, Vec3::Y, projection, near, 20.0).unwrap();
-    let lighting = Lighting {
-        ambient: Vec3::splat(0.1),
-        lights: vec![Light::directional(Vec3::new(1.0, 2.0, 3.0), Vec3::ONE).unwrap()],
-        ..Default::default()
-    };
-    Scene::single(g.mesh, Material::PLASTIC, camera, lighting, 96, 80)
-}
 
 /// The four maps of `input` computed pixel by pixel.
 fn reference_maps(input: &Input) -> [Vec<f32>; 4] {
