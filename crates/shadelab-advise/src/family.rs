@@ -57,6 +57,22 @@ pub const MAX_K: u32 = 7;
 /// measured (fewer than the UV sphere's: each analyzer call is a full render).
 pub const FAMILY_SPREAD_VIEWS: usize = 4;
 
+/// Largest half-width in pixels of the disc a highlight check frames: its scale is at most this
+/// over the family's extent (the loss is a ratio of intensities, independent of the scale).
+pub const HIGHLIGHT_MAX_SCALE: f64 = 200.0;
+
+/// Smallest width in pixels of a cone facet's base edge at which its highlight is verified. The
+/// Gouraud peak is the ridge along the facet's slanted edge from base vertex 0 to the apex (both
+/// ends equally bright), which in the check's view (up = +y) runs within about a degree of
+/// vertical at N = 100 (less at larger N) and crosses less than a pixel's width of the image: its nearest covered pixel centre
+/// can lie half a pixel off it, where Gouraud has fallen by a large part of its drop across a
+/// narrow facet. At `--size 96` (48 px per unit) cone-100's facets are 3.0 px wide and the check
+/// measured 0.02384 against the predicted 0.01256 (cone-114, 2.6 px: 0.01848 against 0.00967;
+/// cone-57, 5.3 px: 0.03864 against 0.03816); at 128 px per unit cone-200's, 4.0 px wide, measured
+/// 0.00317 against 0.00315. The loss does not depend on the scale, so narrower facets are rendered
+/// larger (up to [`HIGHLIGHT_MAX_SCALE`]).
+pub const CONE_HIGHLIGHT_FACET_PX: f64 = 4.0;
+
 /// The families `advise` covers besides the UV sphere.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -677,10 +693,24 @@ impl Ctx<'_> {
         Ok(out)
     }
 
+    /// Pixels per unit at which the highlight check renders `t`. The loss is a ratio of
+    /// intensities, independent of the scale, so the check renders at the request's scale, at most
+    /// [`HIGHLIGHT_MAX_SCALE`] over the extent; a cone's facets at least
+    /// [`CONE_HIGHLIGHT_FACET_PX`] wide at the base (the pixel grid must resolve the Gouraud ridge
+    /// along the facet's slanted edge).
+    fn highlight_scale(&self, t: Tess) -> f64 {
+        let mut scale = self.scale;
+        if self.family == Family::Cone {
+            scale = scale.max(CONE_HIGHLIGHT_FACET_PX * t.a as f64 / TAU);
+        }
+        scale.min(HIGHLIGHT_MAX_SCALE / self.family.extent())
+    }
+
     /// The Gouraud highlight loss with the mirror normal where the criterion puts its worst case.
     fn highlight(&self, t: Tess) -> Result<Vec<ViewCheck>> {
         let g = t.build()?;
         let mesh = &g.mesh;
+        let scale = self.highlight_scale(t);
         let (dir, target) = match self.family {
             Family::Icosphere => {
                 let (f, normal, _) = worst::nearest_face(mesh);
@@ -703,7 +733,7 @@ impl Ctx<'_> {
                 let on_edge = (1.0 - tt) * p0 + tt * p1;
                 // A third of a pixel into the facet, so that the peak's pixel centre is covered.
                 let apex = mesh.positions[n].as_dvec3();
-                let inward = (apex - on_edge).normalize() * (1.0 / (3.0 * self.scale));
+                let inward = (apex - on_edge).normalize() * (1.0 / (3.0 * scale));
                 (h, (on_edge + inward).as_vec3())
             }
             Family::Torus => {
@@ -724,7 +754,6 @@ impl Ctx<'_> {
             component: analyze_highlights::Component::Specular,
             ..analyze_highlights::Config::DEFAULT
         };
-        let scale = self.scale.min(200.0 / self.family.extent());
         let sc = scene(
             g.mesh.clone(),
             scale,
@@ -1034,6 +1063,30 @@ mod tests {
             p > 0.0 && (p - m).abs() <= AGREE_REL * p + AGREE_ABS,
             "{p} vs {m}"
         );
+    }
+
+    #[test]
+    fn cone_highlight_agrees_where_the_facets_are_narrow() {
+        // At 48 px per unit cone-100's facets are 3 px wide at the base: the pixel grid missed
+        // the Gouraud ridge and measured 0.02384 against the predicted 0.01256.
+        let ctx = Ctx {
+            family: Family::Cone,
+            req: &request(96.0),
+            scale: 48.0,
+        };
+        for n in [100u32, 200] {
+            let t = Tess {
+                family: Family::Cone,
+                a: n,
+                b: 0,
+            };
+            let p = ctx.predict(Kind::Highlight, t).unwrap();
+            let m = worst_of(&ctx.highlight(t).unwrap());
+            assert!(
+                (p - m).abs() <= AGREE_REL * p + AGREE_ABS,
+                "cone-{n}: predicted {p}, measured {m}"
+            );
+        }
     }
 
     #[test]
