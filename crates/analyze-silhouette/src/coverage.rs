@@ -22,7 +22,7 @@
 //! input's image.
 
 use crate::extract::Outline;
-use crate::geom::{NEAR_SLACK_PX, SegmentIndex, point_segment_distance, segment_crossing};
+use crate::geom::{SegmentIndex, segment_crossing};
 use glam::DVec2;
 
 /// How far (px) a pixel centre may lie on the wrong side of the unsnapped projected line and
@@ -397,21 +397,15 @@ fn extreme(
     // line of the polygon: that point lies within `e` of the centroid line's point `q`, so its
     // nearest segment lies within `d + 2e` of `q`. The distance is the least over them, the
     // value `nearest` gives (`None`: the disc leaves the index's rectangle; ask `nearest`).
-    let mut buf = Vec::new();
+    let mut cells = Vec::new();
     let cand: Vec<(f64, Option<Vec<[DVec2; 2]>>)> = at
         .iter()
         .filter(|(_, d, e)| d + e >= floor)
         .map(|&(t, d, e)| {
-            let q = fit.point(centroid, t);
-            let reach = d + 2.0 * e + NEAR_SLACK_PX;
-            let near =
-                (d.is_finite() && reference.within(q, reach, &mut buf).is_some()).then(|| {
-                    buf.iter()
-                        .map(|&s| reference.segments()[s])
-                        .filter(|&[a, b]| point_segment_distance(q, a, b) <= reach)
-                        .collect()
-                });
-            (t, near)
+            let mut near = Vec::new();
+            let gathered =
+                reference.segments_near(fit.point(centroid, t), d, e, &mut cells, &mut near);
+            (t, gathered.then_some(near))
         })
         .collect();
     let dev = |ab: DVec2| {

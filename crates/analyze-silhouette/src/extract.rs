@@ -524,57 +524,55 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     cells.dedup();
     let side = |c: u32| (c != NO_CRACK).then(|| (located[c as usize].0, located[c as usize].1, c));
     for i in cells {
-        {
-            // top right bottom left
-            let sides = [
-                side(hcrack[i]),
-                side(vcrack[i + 1]),
-                side(hcrack[i + w]),
-                side(vcrack[i]),
-            ];
-            let pairs: &[(usize, usize)] = match sides.iter().filter(|c| c.is_some()).count() {
-                2 => &[(9, 9)],
-                4 if covered[i] => &[(0, 3), (1, 2)],
-                4 => &[(0, 1), (2, 3)],
-                _ => &[],
+        // top right bottom left
+        let sides = [
+            side(hcrack[i]),
+            side(vcrack[i + 1]),
+            side(hcrack[i + w]),
+            side(vcrack[i]),
+        ];
+        let pairs: &[(usize, usize)] = match sides.iter().filter(|c| c.is_some()).count() {
+            2 => &[(9, 9)],
+            4 if covered[i] => &[(0, 3), (1, 2)],
+            4 => &[(0, 1), (2, 3)],
+            _ => &[],
+        };
+        let present: Vec<usize> = (0..4).filter(|&k| sides[k].is_some()).collect();
+        for &(a, b) in pairs {
+            let (a, b) = if a == 9 {
+                (present[0], present[1])
+            } else {
+                (a, b)
             };
-            let present: Vec<usize> = (0..4).filter(|&k| sides[k].is_some()).collect();
-            for &(a, b) in pairs {
-                let (a, b) = if a == 9 {
-                    (present[0], present[1])
-                } else {
-                    (a, b)
-                };
-                let (Some((pa, sa, ia)), Some((pb, sb, ib))) = (sides[a], sides[b]) else {
-                    continue;
-                };
-                for (from, to) in [(ia, ib), (ib, ia)] {
-                    let n = &mut out.cracks[from as usize].neighbours;
-                    let slot = usize::from(n[0].is_some());
-                    n[slot.min(1)] = Some(to);
-                }
-                let joined = match (sa, sb) {
-                    (Some(sa), Some(sb)) if sa == sb => true,
-                    (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
-                        (Some(p), Some(q)) => {
-                            touch(&out.pieces[p], &out.pieces[q])
-                                || bridge(sa, sb).is_some_and(|chain| {
-                                    for e in chain {
-                                        if !bridged[e] {
-                                            bridged[e] = true;
-                                            out.bridges.push(index.segments()[e]);
-                                        }
+            let (Some((pa, sa, ia)), Some((pb, sb, ib))) = (sides[a], sides[b]) else {
+                continue;
+            };
+            for (from, to) in [(ia, ib), (ib, ia)] {
+                let n = &mut out.cracks[from as usize].neighbours;
+                let slot = usize::from(n[0].is_some());
+                n[slot.min(1)] = Some(to);
+            }
+            let joined = match (sa, sb) {
+                (Some(sa), Some(sb)) if sa == sb => true,
+                (Some(sa), Some(sb)) => match (piece_of[sa], piece_of[sb]) {
+                    (Some(p), Some(q)) => {
+                        touch(&out.pieces[p], &out.pieces[q])
+                            || bridge(sa, sb).is_some_and(|chain| {
+                                for e in chain {
+                                    if !bridged[e] {
+                                        bridged[e] = true;
+                                        out.bridges.push(index.segments()[e]);
                                     }
-                                    true
-                                })
-                        }
-                        _ => false,
-                    },
+                                }
+                                true
+                            })
+                    }
                     _ => false,
-                };
-                if !joined {
-                    out.chords.push([pa, pb]);
-                }
+                },
+                _ => false,
+            };
+            if !joined {
+                out.chords.push([pa, pb]);
             }
         }
     }

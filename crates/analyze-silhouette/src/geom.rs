@@ -89,12 +89,8 @@ pub fn segment_crossing(
     (inside(t_p, ep) && inside(t_q, eq)).then(|| (t_p.clamp(0.0, 1.0), t_q.clamp(0.0, 1.0)))
 }
 
-/// Points within this distance (px) of a run's first share its gathering of near segments
-/// ([`SegmentIndex::nearest_distances`]): a wider run gathers more cells once, and compares
-/// more segments per point.
-pub const RUN_PX: f64 = 1.0;
-
 /// Slack (px) on the reach within which a segment can be nearest to a point near a query point
+/// ([`SegmentIndex::segments_near`])
 /// (the bound `d + 2e` is exact in real arithmetic, and the rounding of its terms, ~1e-12 px at
 /// image coordinates, is far below this); a wider reach only keeps more segments to compare.
 pub const NEAR_SLACK_PX: f64 = 1e-6;
@@ -253,50 +249,32 @@ impl SegmentIndex {
         }
     }
 
-    /// The distance [`nearest`](Self::nearest) gives for each of `pts`, in order, into `out`
-    /// (cleared first): one ring search and one gathering of the segments near a run of
-    /// consecutive points within [`RUN_PX`] of the run's first, then the least distance to those
-    /// (see [`nearest_distance_among`](Self::nearest_distance_among)).
-    pub fn nearest_distances(&self, pts: &[DVec2], out: &mut Vec<f64>) {
+    /// The segments that can be nearest to any point within `e` (px) of `q`, into `out`
+    /// (cleared first; `cells` is scratch): a point within `e` of `q` has its nearest segment
+    /// within `d + 2e` of `q`, `d` the distance from `q` to its own nearest. Then
+    /// [`nearest_distance_among`](Self::nearest_distance_among)`(p, out)` is the distance
+    /// [`nearest`](Self::nearest) gives for such a point `p`. `false` (and `out` empty) when `q`
+    /// has no nearest segment or that reach leaves the grid: ask `nearest` itself.
+    pub fn segments_near(
+        &self,
+        q: DVec2,
+        d: f64,
+        e: f64,
+        cells: &mut Vec<usize>,
+        out: &mut Vec<[DVec2; 2]>,
+    ) -> bool {
         out.clear();
-        let (mut cells, mut near) = (Vec::new(), Vec::new());
-        let mut i = 0;
-        while i < pts.len() {
-            let q = pts[i];
-            let d = self.nearest(q).map_or(f64::INFINITY, |(d, _)| d);
-            out.push(d);
-            let mut j = i + 1;
-            let mut e = 0.0f64;
-            while j < pts.len() && pts[j].distance(q) <= RUN_PX {
-                e = e.max(pts[j].distance(q));
-                j += 1;
-            }
-            if j > i + 1 {
-                // A point within `e` of `q` has its nearest segment within `d + 2e` of `q`.
-                let reach = d + 2.0 * e + NEAR_SLACK_PX;
-                near.clear();
-                if d.is_finite() && self.within(q, reach, &mut cells).is_some() {
-                    near.extend(
-                        cells
-                            .iter()
-                            .map(|&s| self.segs[s])
-                            .filter(|&[a, b]| point_segment_distance(q, a, b) <= reach),
-                    );
-                    out.extend(
-                        pts[i + 1..j]
-                            .iter()
-                            .map(|&p| self.nearest_distance_among(p, &near)),
-                    );
-                } else {
-                    out.extend(
-                        pts[i + 1..j]
-                            .iter()
-                            .map(|&p| self.nearest(p).map_or(f64::INFINITY, |(d, _)| d)),
-                    );
-                }
-            }
-            i = j;
+        let reach = d + 2.0 * e + NEAR_SLACK_PX;
+        if !(d.is_finite() && self.within(q, reach, cells).is_some()) {
+            return false;
         }
+        out.extend(
+            cells
+                .iter()
+                .map(|&s| self.segs[s])
+                .filter(|&[a, b]| point_segment_distance(q, a, b) <= reach),
+        );
+        true
     }
 
     /// Indices of segments filed within one cell of the bounding box of `[a, b]`.
@@ -356,8 +334,10 @@ mod tests {
     }
 
     #[test]
-    fn run_distances_equal_nearest_bit_for_bit() {
-        // Short chords of a circle (an outline) and points along lines near it and far off.
+    fn distances_among_the_segments_near_equal_nearest_bit_for_bit() {
+        // Short chords of a circle (an outline) and points along lines near it and far off,
+        // each compared through the segments near a query point within `E` of it.
+        const E: f64 = 1.0;
         let segs: Vec<[DVec2; 2]> = (0..400)
             .map(|k| {
                 let at = |k: usize| {
@@ -377,12 +357,23 @@ mod tests {
         ] {
             sample_segment(a, b, 0.25, &mut pts);
         }
-        let mut d = Vec::new();
-        idx.nearest_distances(&pts, &mut d);
-        assert_eq!(d.len(), pts.len());
-        for (p, d) in pts.iter().zip(&d) {
-            assert_eq!(d.to_bits(), idx.nearest(*p).unwrap().0.to_bits(), "at {p}");
+        let (mut cells, mut near) = (Vec::new(), Vec::new());
+        let mut gathered = 0;
+        for (k, &q) in pts.iter().enumerate() {
+            let d = idx.nearest(q).map_or(f64::INFINITY, |(d, _)| d);
+            if !idx.segments_near(q, d, E, &mut cells, &mut near) {
+                continue;
+            }
+            gathered += 1;
+            for &p in pts[k..].iter().take_while(|p| p.distance(q) <= E) {
+                assert_eq!(
+                    idx.nearest_distance_among(p, &near).to_bits(),
+                    idx.nearest(p).unwrap().0.to_bits(),
+                    "at {p} from {q}"
+                );
+            }
         }
+        assert!(gathered * 2 > pts.len(), "{gathered} of {}", pts.len());
     }
 
     #[test]

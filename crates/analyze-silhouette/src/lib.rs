@@ -462,10 +462,10 @@ fn edge_records(
     frame: &Frame,
     with_coverage: bool,
 ) -> (Vec<EdgeRecord>, EdgeSummary) {
-    let mut ds = Vec::new();
-    let mut max_dist = |pts: &[DVec2]| {
-        reference.index.nearest_distances(pts, &mut ds);
-        ds.iter().copied().fold(0.0, f64::max)
+    let max_dist = |pts: &[DVec2]| {
+        pts.iter()
+            .map(|&p| reference.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+            .fold(0.0, f64::max)
     };
     let mut at_cracks = vec![0.0f64; o.edges.len()];
     for &(s, p) in &o.crack_points {
@@ -745,9 +745,10 @@ fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
 
 /// Distances of `from`'s samples to `to`.
 fn distances(from: &Geometry, to: &Geometry) -> Vec<f64> {
-    let mut d = Vec::with_capacity(from.samples.len());
-    to.index.nearest_distances(&from.samples, &mut d);
-    d
+    from.samples
+        .iter()
+        .map(|&p| to.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+        .collect()
 }
 
 fn direction(d: &[f64]) -> Direction {
