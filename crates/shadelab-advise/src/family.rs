@@ -64,9 +64,9 @@ pub const HIGHLIGHT_MAX_SCALE: f64 = 200.0;
 /// Smallest width in pixels of a cone facet's base edge at which its highlight is verified. The
 /// Gouraud peak is the ridge along the facet's slanted edge from base vertex 0 to the apex (both
 /// ends equally bright), which in the check's view (up = +y) runs within about a degree of
-/// vertical at N = 100 (less at larger N) and crosses less than a pixel's width of the image: its nearest covered pixel centre
-/// can lie half a pixel off it, where Gouraud has fallen by a large part of its drop across a
-/// narrow facet. At `--size 96` (48 px per unit) cone-100's facets are 3.0 px wide and the check
+/// vertical at N = 100 (less at larger N) and crosses less than a pixel's width of the image:
+/// its nearest covered pixel centre can lie half a pixel off it, where Gouraud has fallen by a
+/// large part of its drop across a narrow facet. At `--size 96` (48 px per unit) cone-100's facets are 3.0 px wide and the check
 /// measured 0.02384 against the predicted 0.01256 (cone-114, 2.6 px: 0.01848 against 0.00967;
 /// cone-57, 5.3 px: 0.03864 against 0.03816); at 128 px per unit cone-200's, 4.0 px wide, measured
 /// 0.00317 against 0.00315. The loss does not depend on the scale, so narrower facets are rendered
@@ -927,7 +927,7 @@ pub fn advise_family(family: Family, req: &Request, threads: usize) -> Result<Fa
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{AGREE_ABS, AGREE_REL};
+    use crate::agrees;
 
     fn request(size: f64) -> Request {
         Request {
@@ -1059,10 +1059,7 @@ mod tests {
         };
         let p = worst_of(&ctx.mach(Kind::Mach, t, false).unwrap());
         let m = worst_of(&ctx.mach(Kind::Mach, t, true).unwrap());
-        assert!(
-            p > 0.0 && (p - m).abs() <= AGREE_REL * p + AGREE_ABS,
-            "{p} vs {m}"
-        );
+        assert!(p > 0.0 && agrees(p, m), "{p} vs {m}");
     }
 
     #[test]
@@ -1082,10 +1079,7 @@ mod tests {
             };
             let p = ctx.predict(Kind::Highlight, t).unwrap();
             let m = worst_of(&ctx.highlight(t).unwrap());
-            assert!(
-                (p - m).abs() <= AGREE_REL * p + AGREE_ABS,
-                "cone-{n}: predicted {p}, measured {m}"
-            );
+            assert!(agrees(p, m), "cone-{n}: predicted {p}, measured {m}");
         }
     }
 

@@ -163,10 +163,15 @@ impl Check {
             predicted,
             measured,
             within: measured <= threshold,
-            agrees: (measured - predicted).abs() <= AGREE_REL * predicted.abs() + AGREE_ABS,
+            agrees: agrees(predicted, measured),
             renders,
         }
     }
+}
+
+/// Whether `measured` agrees with `predicted`: within [`AGREE_REL`] of it plus [`AGREE_ABS`].
+pub(crate) fn agrees(predicted: f64, measured: f64) -> bool {
+    (measured - predicted).abs() <= AGREE_REL * predicted.abs() + AGREE_ABS
 }
 
 impl AsRef<Check> for Check {
