@@ -296,6 +296,36 @@ impl DepthRow {
     }
 }
 
+/// A triangle's weight planes along one row ([`TriSetup::weights_plane_row`]): the denominator
+/// plane (index 0) and the three numerators.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WeightsRow {
+    /// The planes' constant terms.
+    c: [f64; 4],
+    /// Their changes per column.
+    a: [f64; 4],
+    /// Their row terms (change per row × rows from the origin).
+    b: [f64; 4],
+    /// Column offset of pixel 0 of the row from the planes' origin.
+    t0: i32,
+}
+
+impl WeightsRow {
+    /// Weights of the three vertices at pixel `t` of the row (`t` from the row's first column):
+    /// each numerator plane `(c + a dx) + b dy` times the reciprocal of the denominator's.
+    #[inline(always)]
+    pub fn at(&self, t: usize) -> [f32; 3] {
+        let dx = (self.t0 + t as i32) as f64;
+        let e = |k: usize| self.c[k] + self.a[k] * dx + self.b[k];
+        let inv_den = 1.0 / e(0);
+        [
+            (e(1) * inv_den) as f32,
+            (e(2) * inv_den) as f32,
+            (e(3) * inv_den) as f32,
+        ]
+    }
+}
+
 /// Plane evaluation in the order every caller uses: `(c + a dx) + b dy`.
 #[inline(always)]
 fn eval(pl: &[f64; 3], dx: f64, dy: f64) -> f64 {
@@ -400,6 +430,21 @@ impl TriSetup {
             c: self.pz[0],
             a: self.pz[1],
             b: self.pz[2] * (y - self.y0) as f64,
+            t0: (x - self.x0) as i32,
+        }
+    }
+
+    /// The weight planes along row `y` from column `x`: [`WeightsRow::at`]`(t)` is
+    /// [`TriSetup::weights_at`]`(x + t, y)`, bit for bit (the same operations in the same order;
+    /// the row's terms are the same products at every pixel), for a caller's own per-pixel loop.
+    #[inline(always)]
+    pub fn weights_plane_row(&self, x: u32, y: u32) -> WeightsRow {
+        let dy = (y - self.y0) as f64;
+        let planes = [self.pd, self.pw[0], self.pw[1], self.pw[2]];
+        WeightsRow {
+            c: planes.map(|p| p[0]),
+            a: planes.map(|p| p[1]),
+            b: planes.map(|p| p[2] * dy),
             t0: (x - self.x0) as i32,
         }
     }
@@ -984,6 +1029,70 @@ mod tests {
             Vec4::new(1.8, 2.4, 0.9, 2.8),
             Vec4::new(-0.7, 0.6, 0.2, 1.1),
         ]
+    }
+
+    /// The set-ups of many pseudo-random triangles in `vp` (large, small, thin, with horizontal
+    /// and vertical edges, both windings, under perspective).
+    fn random_setups(vp: Viewport, count: usize) -> Vec<TriSetup> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut out = Vec::new();
+        for i in 0..count {
+            let scale = [1.2, 0.3, 0.05][i % 3];
+            let mut v: [Vec4; 3] = std::array::from_fn(|_| {
+                let w = 1.0 + 2.0 * next();
+                Vec4::new(
+                    (scale * (2.0 * next() - 1.0)) as f32 * w as f32,
+                    (scale * (2.0 * next() - 1.0)) as f32 * w as f32,
+                    0.5 * w as f32,
+                    w as f32,
+                )
+            });
+            match i % 5 {
+                // A horizontal and a vertical edge (a column step or a row step of zero).
+                1 => {
+                    v[1].y = v[0].y / v[0].w * v[1].w;
+                    v[2].x = v[0].x / v[0].w * v[2].w;
+                }
+                // A sliver.
+                2 => v[2] = v[0].lerp(v[1], 0.37) + Vec4::new(0.003, -0.002, 0.0, 0.0),
+                _ => {}
+            }
+            setup_triangle(v, vp, Interpolation::Perspective, |s| out.push(s));
+        }
+        out
+    }
+
+    #[test]
+    fn the_row_planes_are_the_pixel_evaluations() {
+        let vp = Viewport {
+            width: 301,
+            height: 203,
+        };
+        let mut pixels = 0;
+        for s in random_setups(vp, 600) {
+            for y in [s.y0, (s.y0 + s.y1) / 2, s.y1] {
+                let Some((a, b)) = s.span(y) else { continue };
+                let (z, wr) = (s.depth_row(a, y), s.weights_plane_row(a, y));
+                let mut w: [Vec<f32>; 3] = std::array::from_fn(|_| vec![0.0; (b - a + 1) as usize]);
+                let [w0, w1, w2] = &mut w;
+                s.weights_row(a, y, [w0, w1, w2]);
+                for x in a..=b {
+                    let t = (x - a) as usize;
+                    assert_eq!(z.at(t).to_bits(), s.depth_at(x, y).to_bits());
+                    let at = s.weights_at(x, y).map(f32::to_bits);
+                    assert_eq!(wr.at(t).map(f32::to_bits), at, "{s:?} ({x}, {y})");
+                    assert_eq!([w[0][t], w[1][t], w[2][t]].map(f32::to_bits), at);
+                    pixels += 1;
+                }
+            }
+        }
+        assert!(pixels > 10_000, "{pixels} pixels");
     }
 
     #[test]

@@ -29,6 +29,9 @@ const POLY_MARK: u32 = u32::MAX - 1;
 /// pixels and shaded together (lane kernel or scalar model).
 struct PhongBatch {
     material: Option<crate::Material>,
+    /// The index of [`PhongBatch::material`] in the frame's materials, when known: a run of the
+    /// same index is accepted without comparing the material's values.
+    material_index: Option<usize>,
     /// Pixels held (a prefix of every column).
     len: usize,
     /// Runs of consecutive tile pixels: (first pixel, length), in batch order.
@@ -44,6 +47,7 @@ impl PhongBatch {
         let v = || vec![0.0f32; n];
         Self {
             material: None,
+            material_index: None,
             len: 0,
             runs: Vec::new(),
             cols: [v(), v(), v(), v(), v(), v()],
@@ -51,8 +55,27 @@ impl PhongBatch {
         }
     }
 
-    fn accepts(&self, m: &crate::Material) -> bool {
-        self.material.as_ref() == Some(m)
+    /// Whether pixels of material `m` (index `index` in the frame's materials) join the batch:
+    /// the batch's material has the same values (a kept index implies it).
+    #[inline(always)]
+    fn accepts(&mut self, index: usize, m: &crate::Material) -> bool {
+        if self.material_index == Some(index) {
+            return true;
+        }
+        let same = self.material.as_ref() == Some(m);
+        if same {
+            self.material_index = Some(index);
+        }
+        same
+    }
+
+    /// Start the (empty) batch on material `m`, index `index` in the frame's materials. The
+    /// index is kept only for a material equal to itself (no NaN), so that accepting by index
+    /// takes the batches the value comparison takes.
+    #[inline(always)]
+    fn set_material(&mut self, index: usize, m: &crate::Material) {
+        self.material = Some(*m);
+        self.material_index = PartialEq::eq(m, m).then_some(index);
     }
 
     /// Append pixels `j..j + n` and return their six columns (p x, y, z, n x, y, z) to fill,
@@ -635,10 +658,10 @@ fn phong_push(
     if unit_normal(n).is_none() {
         n = facet_of(pr);
     }
-    let material = &f.materials[f.instances[pr.instance as usize].material];
-    if !batch.accepts(material) || batch.len >= PHONG_BATCH {
+    let mi = f.instances[pr.instance as usize].material;
+    if !batch.accepts(mi, &f.materials[mi]) || batch.len >= PHONG_BATCH {
         batch.flush(f.model, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
-        batch.material = Some(*material);
+        batch.set_material(mi, &f.materials[mi]);
     }
     batch.push(k, pw, n);
 }
@@ -681,9 +704,14 @@ fn shade_run(
         put_fill(tile.color, tile.rgb8, j, end, pr.flat_color);
         return;
     }
-    piece
-        .setup
-        .weights_row(x, y, [&mut *w0, &mut *w1, &mut *w2]);
+    let has_scalar = aux && pool.has_scalar[pr.instance as usize];
+    // Phong evaluates its weights inside its own lane loop (`phong_columns`): the row of
+    // weights is needed only for the scalar attribute.
+    if f.shading != Shading::Phong || has_scalar {
+        piece
+            .setup
+            .weights_row(x, y, [&mut *w0, &mut *w1, &mut *w2]);
+    }
     let world = vv.map(|q| pool.world[q]);
     if aux && f.shading != Shading::Phong {
         let eye = &mut tile.eye_depth[j..end];
@@ -692,7 +720,7 @@ fn shade_run(
             eye[t] = (pw - f.cam.eye).dot(f.forward);
         }
     }
-    if aux && pool.has_scalar[pr.instance as usize] {
+    if has_scalar {
         let sca = &mut tile.scalar[j..end];
         let s = vv.map(|q| pool.scalar[q]);
         for t in 0..n {
@@ -725,14 +753,18 @@ fn shade_run(
             // A back face under two-sided lighting: the vertex normals negated once per run
             // (exact), nothing per pixel.
             let nn = if pr.back_facing { nn.map(|n| -n) } else { nn };
-            let material = &f.materials[f.instances[pr.instance as usize].material];
-            if !batch.accepts(material) || batch.len + n > PHONG_BATCH {
+            let mi = f.instances[pr.instance as usize].material;
+            if !batch.accepts(mi, &f.materials[mi]) || batch.len + n > PHONG_BATCH {
                 batch.flush(f.model, f.cam, f.kernel, f.isa, tile.color, tile.rgb8);
-                batch.material = Some(*material);
+                batch.set_material(mi, &f.materials[mi]);
             }
             let facet = facet_of(pr);
             let [px, py, pz, nx, ny, nz] = batch.extend(j, n, n_fill);
-            phong_columns((w0, w1, w2), (world, nn, facet), (px, py, pz), (nx, ny, nz));
+            phong_columns(
+                piece.setup.weights_plane_row(x, y),
+                (world, nn, facet),
+                [px, py, pz, nx, ny, nz],
+            );
             if aux {
                 let eye = &mut tile.eye_depth[j..end];
                 for t in 0..n {
@@ -743,33 +775,40 @@ fn shade_run(
     }
 }
 
-/// A Phong run's interpolated positions and normals into the batch's columns, lane by lane
-/// (every slice of one length). Its own function so that the slices are known not to overlap:
-/// inlined in the run loop, the compiler otherwise checks their overlap at run time per run.
+/// A Phong run's weights (from the row of weight planes `wr`), interpolated positions and
+/// normals into the batch's six columns (p x, y, z, n x, y, z; each the same multiple of
+/// [`RUN_PAD`] long), one [`RUN_PAD`]-lane chunk at a time. The weights never go through memory,
+/// and each chunk's lanes are computed into local arrays and then stored whole, so the compiler
+/// needs no run-time check that the columns do not overlap (a lane loop over six output slices
+/// checked that per run, ~150 instructions).
 #[inline(always)]
 fn phong_columns(
-    (w0, w1, w2): (&[f32], &[f32], &[f32]),
+    wr: raster::WeightsRow,
     (world, nn, facet): ([Vec3; 3], [Vec3; 3], Vec3),
-    (px, py, pz): (&mut [f32], &mut [f32], &mut [f32]),
-    (nx, ny, nz): (&mut [f32], &mut [f32], &mut [f32]),
+    cols: [&mut [f32]; 6],
 ) {
-    let n = w0.len();
-    let (w1, w2) = (&w1[..n], &w2[..n]);
-    let (px, py, pz) = (&mut px[..n], &mut py[..n], &mut pz[..n]);
-    let (nx, ny, nz) = (&mut nx[..n], &mut ny[..n], &mut nz[..n]);
-    for t in 0..n {
-        let wt = [w0[t], w1[t], w2[t]];
-        let p = lerp3(wt, world);
-        let normal = lerp3(wt, nn);
-        // Degenerate interpolated normals fall back to the facet normal here, so the batch
-        // holds only normalisable ones.
-        let normal = if unit_normal(normal).is_some() {
-            normal
-        } else {
-            facet
-        };
-        (px[t], py[t], pz[t]) = (p.x, p.y, p.z);
-        (nx[t], ny[t], nz[t]) = (normal.x, normal.y, normal.z);
+    let [px, py, pz, nx, ny, nz] = cols.map(|c| c.as_chunks_mut::<RUN_PAD>().0);
+    let chunks = px.len();
+    let (py, pz) = (&mut py[..chunks], &mut pz[..chunks]);
+    let (nx, ny, nz) = (&mut nx[..chunks], &mut ny[..chunks], &mut nz[..chunks]);
+    for c in 0..chunks {
+        let mut o = [[0.0f32; RUN_PAD]; 6];
+        for l in 0..RUN_PAD {
+            let wt = wr.at(c * RUN_PAD + l);
+            let p = lerp3(wt, world);
+            let normal = lerp3(wt, nn);
+            // Degenerate interpolated normals fall back to the facet normal here, so the batch
+            // holds only normalisable ones.
+            let normal = if unit_normal(normal).is_some() {
+                normal
+            } else {
+                facet
+            };
+            (o[0][l], o[1][l], o[2][l]) = (p.x, p.y, p.z);
+            (o[3][l], o[4][l], o[5][l]) = (normal.x, normal.y, normal.z);
+        }
+        (px[c], py[c], pz[c]) = (o[0], o[1], o[2]);
+        (nx[c], ny[c], nz[c]) = (o[3], o[4], o[5]);
     }
 }
 
