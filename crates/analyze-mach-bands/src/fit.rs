@@ -9,6 +9,8 @@
 //! positions as it has coefficients (a line: two), and then reproduces any polynomial data of
 //! its degree to rounding.
 
+use std::cmp::Ordering;
+
 /// A fitted line `value(t) = intercept + slope · (t − t0)`, centred at the samples' mean `t0`
 /// for conditioning.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,7 +90,13 @@ pub const RESIDUAL_ABS: f64 = 1e-9;
 /// How far from its fit a sample may lie before the run is taken to cross a kink:
 /// [`RESIDUAL_REL`] of the largest |value| plus [`RESIDUAL_ABS`].
 pub fn residual_tolerance(samples: &[(f64, f64)]) -> f64 {
-    RESIDUAL_REL * samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max) + RESIDUAL_ABS
+    // The largest |value| by `>`: the same as folding `f64::max` from +0 (each |value| is +0 or
+    // more, or NaN, which neither takes).
+    let largest = samples.iter().fold(0.0f64, |m, s| {
+        let a = s.1.abs();
+        if a > m { a } else { m }
+    });
+    RESIDUAL_REL * largest + RESIDUAL_ABS
 }
 
 /// A polynomial `value(t) = Σ c_i ((t − origin) / scale)^i` fitted by least squares, read at its
@@ -121,10 +129,18 @@ impl Poly {
         {
             return None;
         }
-        let scale = samples
-            .iter()
-            .map(|s| (s.0 - origin).abs())
-            .fold(0.0, f64::max);
+        Self::fit_finite(samples, origin, degree)
+    }
+
+    /// [`Self::fit`] of samples and an origin the caller found finite, `degree` ≤
+    /// [`MAX_DEGREE`] and at least `degree + 1` samples.
+    fn fit_finite(samples: &[(f64, f64)], origin: f64, degree: usize) -> Option<Self> {
+        // The largest |t − origin|: for finite values (each ≥ +0) taking the larger by `>` is
+        // `f64::max`, bit for bit.
+        let scale = samples.iter().fold(0.0f64, |m, s| {
+            let d = (s.0 - origin).abs();
+            if d > m { d } else { m }
+        });
         if scale <= 0.0 {
             return None;
         }
@@ -159,10 +175,24 @@ impl Poly {
     ) -> Option<Self> {
         let tol = residual_tolerance(samples);
         let lo = min_samples.max(2).min(samples.len());
+        // `Self::fit` gives no fit for a run holding a non-finite sample, nor for any run when
+        // the origin is not finite: the runs up to the first such sample are the ones tried.
+        let finite = if origin.is_finite() {
+            samples
+                .iter()
+                .position(|(t, v)| !t.is_finite() || !v.is_finite())
+                .unwrap_or(samples.len())
+        } else {
+            0
+        };
         let mut last = None;
-        for n in (lo..=samples.len()).rev() {
+        for n in (lo..=finite).rev() {
             let run = &samples[..n];
-            let Some(p) = Self::fit(run, origin, degree_for(n, max_degree)) else {
+            let degree = degree_for(n, max_degree);
+            if n < degree + 1 {
+                continue;
+            }
+            let Some(p) = Self::fit_finite(run, origin, degree) else {
                 continue;
             };
             // A run its polynomial interpolates has no residual to judge: taken as it is.
@@ -232,21 +262,29 @@ fn solve<const M: usize>(
     // Gaussian elimination with partial pivoting; a pivot below RANK_FLOOR of the matrix's
     // largest entry means the positions do not determine the coefficients.
     const RANK_FLOOR: f64 = 1e-12;
-    let mut amax = 0.0f64;
-    for row in a.iter().take(M) {
-        for x in row.iter().take(M) {
-            amax = amax.max(x.abs());
-        }
-    }
+    // The matrix holds the power sums and nothing else (`A_ij` = `sums[i + j]`), so its
+    // largest |entry| is theirs: the same set of values, whose `f64::max` does not depend on
+    // the order.
+    let amax = sums[..2 * M - 1].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for col in 0..M {
-        let piv = (col..M).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        // The last of the largest |a[i][col]| (i ≥ col), as `Iterator::max_by` picks it.
+        let mut piv = col;
+        for i in col + 1..M {
+            if a[i][col].abs().total_cmp(&a[piv][col].abs()) != Ordering::Less {
+                piv = i;
+            }
+        }
         if a[piv][col].abs() <= RANK_FLOOR * amax {
             return None;
         }
         a.swap(col, piv);
         for r in col + 1..M {
             let f = a[r][col] / a[col][col];
-            for k in col..=M {
+            // The whole row: columns before `col` are never read again (the pivots read column
+            // `col` on, the back substitution the entries right of the diagonal), and each
+            // column's update reads only that column, so updating them too changes no value
+            // that is read, and the fixed length unrolls.
+            for k in 0..=M {
                 a[r][k] -= f * a[col][k];
             }
         }
@@ -353,6 +391,134 @@ mod tests {
                 };
                 let want = solve_by_entries(&samples, origin, scale, m);
                 assert_eq!(bits(got), bits(want), "case {case}, {m} coefficients");
+            }
+        }
+    }
+
+    /// [`Poly::fit`] as defined: every check on every call, the scale by `f64::max`, the
+    /// entry-by-entry normal equations and their elimination.
+    fn fit_by_definition(samples: &[(f64, f64)], origin: f64, degree: usize) -> Option<Poly> {
+        if degree > MAX_DEGREE
+            || samples.len() < degree + 1
+            || !origin.is_finite()
+            || samples
+                .iter()
+                .any(|(t, v)| !t.is_finite() || !v.is_finite())
+        {
+            return None;
+        }
+        let scale = samples
+            .iter()
+            .map(|s| (s.0 - origin).abs())
+            .fold(0.0, f64::max);
+        if scale <= 0.0 {
+            return None;
+        }
+        let coeffs = solve_by_entries(samples, origin, scale, degree + 1)?;
+        coeffs.iter().all(|c| c.is_finite()).then_some(Poly {
+            origin,
+            scale,
+            coeffs,
+            degree,
+            samples: samples.len(),
+        })
+    }
+
+    /// [`Poly::fit_smooth`] as defined: [`fit_by_definition`] of every run from the longest
+    /// down, the tolerance by `f64::max`.
+    fn fit_smooth_by_definition(
+        samples: &[(f64, f64)],
+        origin: f64,
+        max_degree: usize,
+        min_samples: usize,
+    ) -> Option<Poly> {
+        let tol =
+            RESIDUAL_REL * samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max) + RESIDUAL_ABS;
+        let lo = min_samples.max(2).min(samples.len());
+        let mut last = None;
+        for n in (lo..=samples.len()).rev() {
+            let run = &samples[..n];
+            let Some(p) = fit_by_definition(run, origin, degree_for(n, max_degree)) else {
+                continue;
+            };
+            if n <= p.degree + 1 || run.iter().all(|&(t, v)| (p.at(t) - v).abs() <= tol) {
+                return Some(p);
+            }
+            last = Some(p);
+        }
+        last
+    }
+
+    /// Every field of a fit, floats as bits.
+    fn fit_bits(p: Option<Poly>) -> Option<(u64, u64, [u64; MAX_DEGREE + 1], usize, usize)> {
+        p.map(|p| {
+            (
+                p.origin.to_bits(),
+                p.scale.to_bits(),
+                p.coeffs.map(f64::to_bits),
+                p.degree,
+                p.samples,
+            )
+        })
+    }
+
+    /// `Poly::fit` and `Poly::fit_smooth` (which checks the samples once and fits the runs
+    /// before the first non-finite one) give the bits of their definitions, on smooth and
+    /// kinked profiles, with non-finite samples and origins, repeated and coincident positions,
+    /// every degree and run length.
+    #[test]
+    fn the_fits_have_the_bits_of_their_definitions() {
+        let mut state = 123_456_789u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..3000 {
+            let n = case % 13;
+            let origin = match case % 97 {
+                0 => f64::NAN,
+                1 => f64::INFINITY,
+                _ => 20.0 + next(),
+            };
+            let dir = if case % 2 == 0 { 1.0 } else { -1.0 };
+            let kink = 1.0 + 8.0 * next();
+            let mut samples: Vec<(f64, f64)> = (0..n)
+                .map(|i| {
+                    let u = i as f64 + 0.5;
+                    let v = 0.4 + 0.01 * u - 3e-4 * u * u
+                        + if u > kink { 2e-3 * (u - kink) } else { 0.0 }
+                        + 1e-7 * next();
+                    (20.5 + dir * i as f64, v)
+                })
+                .collect();
+            match case % 11 {
+                0 if n > 0 => samples[(case / 11) % n].1 = f64::NAN,
+                1 if n > 0 => samples[(case / 11) % n].0 = f64::INFINITY,
+                2 if n > 1 => samples[1].0 = samples[0].0,
+                3 => samples.iter_mut().for_each(|s| s.0 = 20.5),
+                4 => samples.iter_mut().for_each(|s| s.1 = -0.0),
+                _ => {}
+            }
+            for degree in 0..=MAX_DEGREE + 1 {
+                assert_eq!(
+                    fit_bits(Poly::fit(&samples, origin, degree)),
+                    fit_bits(fit_by_definition(&samples, origin, degree)),
+                    "case {case}, degree {degree}"
+                );
+            }
+            for (max_degree, min_samples) in [(4, 2), (3, 2), (1, 2), (4, 5), (2, 0), (9, 20)] {
+                assert_eq!(
+                    fit_bits(Poly::fit_smooth(&samples, origin, max_degree, min_samples)),
+                    fit_bits(fit_smooth_by_definition(
+                        &samples,
+                        origin,
+                        max_degree,
+                        min_samples
+                    )),
+                    "case {case}, up to degree {max_degree}, at least {min_samples}"
+                );
             }
         }
     }

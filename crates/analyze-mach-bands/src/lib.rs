@@ -484,6 +484,39 @@ struct EdgeAcc {
     predicted: Vec<[f64; 5]>,
 }
 
+/// The largest and smallest `perceived − actual` over one side of a crossing, folded sample by
+/// sample as [`SideBands::new`] folds them (`f64::max` from −∞, `f64::min` from +∞), so that
+/// the bands are those bits without collecting the samples.
+#[derive(Clone, Copy)]
+struct BandExtremes {
+    max: f64,
+    min: f64,
+    any: bool,
+}
+
+impl BandExtremes {
+    const EMPTY: Self = Self {
+        max: f64::NEG_INFINITY,
+        min: f64::INFINITY,
+        any: false,
+    };
+
+    #[inline]
+    fn add(&mut self, v: f64) {
+        self.max = self.max.max(v);
+        self.min = self.min.min(v);
+        self.any = true;
+    }
+
+    /// [`SideBands::new`] of this side as the higher one and `low` as the lower.
+    fn bands_above(&self, low: &Self) -> SideBands {
+        SideBands {
+            high: if self.any { self.max } else { 0.0 },
+            low: if low.any { low.min } else { 0.0 },
+        }
+    }
+}
+
 /// A scanline: pixel `i` along it is `fb` index `base + i * stride`; `n` pixels.
 #[derive(Clone, Copy)]
 struct Scan {
@@ -498,6 +531,15 @@ impl Scan {
     #[inline]
     fn pix(&self, i: usize) -> usize {
         self.base + i * self.stride
+    }
+    /// The `fb` indices of up to `max` pixels from pixel `start` (< `n`) stepping by `step`
+    /// (−1 or +1) along the scan, stopping at its ends.
+    #[inline]
+    fn walk(&self, start: usize, step: isize, max: usize) -> impl Iterator<Item = usize> {
+        let avail = if step < 0 { start + 1 } else { self.n - start };
+        let delta = (self.stride as isize * step) as usize;
+        let first = self.pix(start);
+        (0..avail.min(max)).map(move |c| first.wrapping_add(c.wrapping_mul(delta)))
     }
     /// (along, across) coordinates of a screen point for this scan direction.
     #[inline]
@@ -729,7 +771,6 @@ fn analyze_frame(
         }));
     // Each side's samples and band values, reused from crossing to crossing.
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
-    let mut sides: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
     for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
         for i in first.saturating_sub(1)..end.min(scan.n.saturating_sub(1)) {
@@ -813,8 +854,7 @@ fn analyze_frame(
             let side = |s: &mut Vec<(f64, f64)>, start: usize, step: isize, prim: u32| {
                 s.clear();
                 let mut j = start as isize;
-                while s.len() < cfg.fit_pixels && j >= 0 && (j as usize) < scan.n {
-                    let k = scan.pix(j as usize);
+                for k in scan.walk(start, step, cfg.fit_pixels) {
                     if fb.prim[k] != prim || !raw[k].is_finite() {
                         break;
                     }
@@ -858,32 +898,32 @@ fn analyze_frame(
                 });
             // Bands: perceived − actual within the window on each of the edge's two faces, the
             // Mach-signed extreme of each side (perception::SideBands).
-            for s in &mut sides {
-                s.clear();
-            }
-            for (side, (start, step, face)) in
-                [(i as isize, -1isize, qa.face), (i as isize + 1, 1, qb.face)]
-                    .into_iter()
-                    .enumerate()
-            {
-                let mut j = start;
-                while sides[side].len() < window && j >= 0 && (j as usize) < scan.n {
-                    let k = scan.pix(j as usize);
+            // A pixel of the primitive last accepted is on the face without a lookup (the
+            // side's own primitive, where it starts, is).
+            let side_band = |start: usize, step: isize, prim: u32, face: u32| {
+                let mut ext = BandExtremes::EMPTY;
+                let mut known = prim;
+                for k in scan.walk(start, step, window) {
                     let p = fb.prim[k];
-                    if p == NO_PRIM
-                        || primitives[p as usize].instance != inst
-                        || primitives[p as usize].face != face
-                    {
-                        break;
+                    if p != known {
+                        if p == NO_PRIM
+                            || primitives[p as usize].instance != inst
+                            || primitives[p as usize].face != face
+                        {
+                            break;
+                        }
+                        known = p;
                     }
-                    sides[side].push(band_at_edges[k] as f64);
-                    j += step;
+                    ext.add(band_at_edges[k] as f64);
                 }
-            }
+                ext
+            };
+            let before = side_band(i, -1, pa, qa.face);
+            let after = side_band(i + 1, 1, pb, qb.face);
             let bands = if va >= vb {
-                SideBands::new(&sides[0], &sides[1])
+                before.bands_above(&after)
             } else {
-                SideBands::new(&sides[1], &sides[0])
+                after.bands_above(&before)
             };
             let (over, under) = (bands.overshoot(), bands.undershoot());
             let near_outline = outline.near(ia) || outline.near(ib);
@@ -1198,5 +1238,49 @@ fn pick_profile(
         perceived,
         covered,
         edges,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bands folded sample by sample ([`BandExtremes`]) are `SideBands::new` of the
+    /// collected samples bit for bit, whichever side is the higher, with empty sides and zeros.
+    /// No sample is −0: `f64::max` leaves the sign of a tie of zeros unspecified, and a band
+    /// value (`perceived − actual` in f32) is never −0: a difference is −0 only for −0 minus
+    /// +0, and a perceived value `(1 + s)·c − s·c′` is −0 only where `c` is, which a blur, a sum
+    /// started at +0 (a sum is −0 only when both terms are), never is.
+    #[test]
+    fn the_folded_bands_are_those_of_the_collected_samples() {
+        let mut state = 42u32;
+        let mut next = || {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            ((state >> 8) as f64 / (1u32 << 24) as f64 - 0.5) * 0.02
+        };
+        for case in 0..500 {
+            let sides: [Vec<f64>; 2] = std::array::from_fn(|s| {
+                (0..(case * 7 + s * 3) % 20)
+                    .map(|i| match (case + i) % 13 {
+                        0 => 0.0,
+                        _ => next(),
+                    })
+                    .collect()
+            });
+            let ext = sides.clone().map(|v| {
+                let mut e = BandExtremes::EMPTY;
+                v.iter().for_each(|&x| e.add(x));
+                e
+            });
+            for (hi, lo) in [(0, 1), (1, 0)] {
+                let want = SideBands::new(&sides[hi], &sides[lo]);
+                let got = ext[hi].bands_above(&ext[lo]);
+                assert_eq!(
+                    (got.high.to_bits(), got.low.to_bits()),
+                    (want.high.to_bits(), want.low.to_bits()),
+                    "case {case}"
+                );
+            }
+        }
     }
 }
