@@ -173,18 +173,39 @@ impl Poly {
         max_degree: usize,
         min_samples: usize,
     ) -> Option<Self> {
+        // `Self::fit` gives no fit for a run holding a non-finite sample: the runs up to the
+        // first such sample are the ones tried.
+        let finite = samples
+            .iter()
+            .position(|(t, v)| !t.is_finite() || !v.is_finite())
+            .unwrap_or(samples.len());
+        Self::fit_smooth_before(samples, finite, origin, max_degree, min_samples)
+    }
+
+    /// [`Self::fit_smooth`] of samples the caller found finite, every one.
+    pub(crate) fn fit_smooth_finite(
+        samples: &[(f64, f64)],
+        origin: f64,
+        max_degree: usize,
+        min_samples: usize,
+    ) -> Option<Self> {
+        debug_assert!(samples.iter().all(|(t, v)| t.is_finite() && v.is_finite()));
+        Self::fit_smooth_before(samples, samples.len(), origin, max_degree, min_samples)
+    }
+
+    /// [`Self::fit_smooth`] where `finite` is the index of the first non-finite sample (or
+    /// their count).
+    fn fit_smooth_before(
+        samples: &[(f64, f64)],
+        finite: usize,
+        origin: f64,
+        max_degree: usize,
+        min_samples: usize,
+    ) -> Option<Self> {
         let tol = residual_tolerance(samples);
         let lo = min_samples.max(2).min(samples.len());
-        // `Self::fit` gives no fit for a run holding a non-finite sample, nor for any run when
-        // the origin is not finite: the runs up to the first such sample are the ones tried.
-        let finite = if origin.is_finite() {
-            samples
-                .iter()
-                .position(|(t, v)| !t.is_finite() || !v.is_finite())
-                .unwrap_or(samples.len())
-        } else {
-            0
-        };
+        // Nor any fit when the origin is not finite.
+        let finite = if origin.is_finite() { finite } else { 0 };
         let mut last = None;
         for n in (lo..=finite).rev() {
             let run = &samples[..n];
@@ -519,6 +540,18 @@ mod tests {
                     )),
                     "case {case}, up to degree {max_degree}, at least {min_samples}"
                 );
+                if samples.iter().all(|(t, v)| t.is_finite() && v.is_finite()) {
+                    assert_eq!(
+                        fit_bits(Poly::fit_smooth_finite(
+                            &samples,
+                            origin,
+                            max_degree,
+                            min_samples
+                        )),
+                        fit_bits(Poly::fit_smooth(&samples, origin, max_degree, min_samples)),
+                        "case {case}, finite, up to degree {max_degree}, at least {min_samples}"
+                    );
+                }
             }
         }
     }

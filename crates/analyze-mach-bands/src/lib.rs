@@ -773,9 +773,17 @@ fn analyze_frame(
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
     for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
-        for i in first.saturating_sub(1)..end.min(scan.n.saturating_sub(1)) {
-            let (ia, ib) = (scan.pix(i), scan.pix(i + 1));
-            let (pa, pb) = (fb.prim[ia], fb.prim[ib]);
+        let (lo, hi) = (first.saturating_sub(1), end.min(scan.n.saturating_sub(1)));
+        if lo >= hi {
+            continue;
+        }
+        // Pixel `i + 1` of one step is pixel `i` of the next: each primitive id read once.
+        let mut ib = scan.pix(lo);
+        let mut pb = fb.prim[ib];
+        for i in lo..hi {
+            let (ia, pa) = (ib, pb);
+            ib = ia + scan.stride;
+            pb = fb.prim[ib];
             if pa == pb {
                 continue;
             }
@@ -864,12 +872,19 @@ fn analyze_frame(
             };
             side(&mut sa, i, -1, pa);
             side(&mut sb, i + 1, 1, pb);
+            // The samples are finite (`side` stops before any other). A crossing without both
+            // fits is skipped, so the second is not made when the first is missing.
             let fit = |s: &[(f64, f64)]| {
                 (s.len() >= cfg.min_fit_pixels)
-                    .then(|| Poly::fit_smooth(s, pos, cfg.fit_degree, cfg.min_fit_pixels))
+                    .then(|| Poly::fit_smooth_finite(s, pos, cfg.fit_degree, cfg.min_fit_pixels))
                     .flatten()
             };
-            let (Some(la), Some(lb)) = (fit(&sa), fit(&sb)) else {
+            let both = if sa.len().min(sb.len()) < cfg.min_fit_pixels {
+                None
+            } else {
+                fit(&sa).and_then(|la| fit(&sb).map(|lb| (la, lb)))
+            };
+            let Some((la, lb)) = both else {
                 counts.short_fit += 1;
                 continue;
             };
@@ -1052,12 +1067,7 @@ fn analyze_frame(
             });
             let mut p = vec![f32::NAN; w * h];
             for win in windows {
-                let part =
-                    perception::perceive_2d_within(&signal, w, h, &cfg.inhibition, cfg.ppd, win);
-                for y in win.y0..win.y1 {
-                    let r = y * w + win.x0..y * w + win.x1;
-                    p[r.clone()].copy_from_slice(&part[r]);
-                }
+                perception::perceive_2d_into(&signal, w, h, &cfg.inhibition, cfg.ppd, win, &mut p);
             }
             p
         }

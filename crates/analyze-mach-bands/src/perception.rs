@@ -175,8 +175,22 @@ pub fn perceive_2d_within(
     win: Window,
 ) -> Vec<f32> {
     let mut out = vec![f32::NAN; width * height];
-    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, None, &mut out, |p, _| p);
+    perceive_2d_into(luminance, width, height, model, ppd, win, &mut out);
     out
+}
+
+/// [`perceive_2d_within`] written into `out` (`width × height`) at the pixels of `win`; the
+/// rest of `out` is left as it is. For a caller that gathers several windows into one image.
+pub fn perceive_2d_into(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    model: &Inhibition,
+    ppd: f64,
+    win: Window,
+    out: &mut [f32],
+) {
+    Kernels::new(model, ppd).perceive_into(luminance, width, height, win, None, out, |p, _| p);
 }
 
 /// `perceived − actual` ([`perceive_2d_within`] minus `luminance`, each rounded to `f32` as
@@ -693,22 +707,29 @@ pub fn fill_from_nearest_within(
         return out;
     }
     let (rw, rh) = (region.x1 - region.x0, region.y1 - region.y0);
-    let global = |i: usize| (region.y0 + i / rw) * width + region.x0 + i % rw;
-    let mut done: Vec<bool> = Vec::with_capacity(rw * rh);
-    for y in region.y0..region.y1 {
-        done.extend_from_slice(&known[y * width + region.x0..y * width + region.x1]);
+    // The region with a border of one pixel marked done all round, so that a neighbour across
+    // the region's edge is never open (as the bounds tests of the search over the region have
+    // it) and a pixel's neighbours are ±1 and ±`pw` away: `done` and the values `val` there.
+    let pw = rw + 2;
+    let mut done = vec![true; pw * (rh + 2)];
+    let mut val = vec![0.0f32; pw * (rh + 2)];
+    for y in 0..rh {
+        let src = (region.y0 + y) * width + region.x0;
+        let at = (y + 1) * pw + 1;
+        done[at..at + rw].copy_from_slice(&known[src..src + rw]);
+        val[at..at + rw].copy_from_slice(&values[src..src + rw]);
     }
+    let open = |d: &[bool], j: usize| !d[j];
     // First in, first out: every pixel enters once, so a vector read from the front serves.
     let mut queue: Vec<u32> = Vec::new();
     for y in 0..rh {
         for x in 0..rw {
-            let i = y * rw + x;
-            let open = |j: usize| !done[j];
+            let i = (y + 1) * pw + x + 1;
             if done[i]
-                && ((x > 0 && open(i - 1))
-                    || (x + 1 < rw && open(i + 1))
-                    || (y > 0 && open(i - rw))
-                    || (y + 1 < rh && open(i + rw)))
+                && (open(&done, i - 1)
+                    || open(&done, i + 1)
+                    || open(&done, i - pw)
+                    || open(&done, i + pw))
             {
                 queue.push(i as u32);
             }
@@ -718,27 +739,19 @@ pub fn fill_from_nearest_within(
     while let Some(&i) = queue.get(head) {
         head += 1;
         let i = i as usize;
-        let (x, y) = (i % rw, i / rw);
-        let v = out[global(i)];
-        let mut visit = |j: usize| {
+        let v = val[i];
+        for j in [i - 1, i + 1, i - pw, i + pw] {
             if !done[j] {
                 done[j] = true;
-                out[global(j)] = v;
+                val[j] = v;
                 queue.push(j as u32);
             }
-        };
-        if x > 0 {
-            visit(i - 1);
         }
-        if x + 1 < rw {
-            visit(i + 1);
-        }
-        if y > 0 {
-            visit(i - rw);
-        }
-        if y + 1 < rh {
-            visit(i + rw);
-        }
+    }
+    for y in 0..rh {
+        let dst = (region.y0 + y) * width + region.x0;
+        let at = (y + 1) * pw + 1;
+        out[dst..dst + rw].copy_from_slice(&val[at..at + rw]);
     }
     out
 }
