@@ -218,7 +218,7 @@ impl Poly {
             };
             // A run its polynomial interpolates has no residual to judge: taken as it is.
             let exact = n <= p.degree + 1;
-            if exact || run.iter().all(|&(t, v)| (p.at(t) - v).abs() <= tol) {
+            if exact || p.follows(run, tol) {
                 return Some(p);
             }
             last = Some(p);
@@ -236,6 +236,31 @@ impl Poly {
     #[inline]
     pub fn slope(&self) -> f64 {
         self.coeffs[1] / self.scale
+    }
+
+    /// Whether every sample lies within `tol` of the polynomial (`|at(t) − v| ≤ tol`), the
+    /// polynomial evaluated as [`Self::at`] does, its degree a constant so that the loop
+    /// unrolls.
+    fn follows(&self, samples: &[(f64, f64)], tol: f64) -> bool {
+        match self.degree {
+            0 => self.follows_deg::<0>(samples, tol),
+            1 => self.follows_deg::<1>(samples, tol),
+            2 => self.follows_deg::<2>(samples, tol),
+            3 => self.follows_deg::<3>(samples, tol),
+            _ => self.follows_deg::<4>(samples, tol),
+        }
+    }
+
+    fn follows_deg<const D: usize>(&self, samples: &[(f64, f64)], tol: f64) -> bool {
+        debug_assert_eq!(self.degree, D);
+        samples.iter().all(|&(t, v)| {
+            let u = (t - self.origin) / self.scale;
+            let at = self.coeffs[..=D]
+                .iter()
+                .rev()
+                .fold(0.0, |acc, c| acc * u + c);
+            (at - v).abs() <= tol
+        })
     }
 
     /// The fitted value at `t`.

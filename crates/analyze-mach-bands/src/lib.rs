@@ -737,6 +737,13 @@ fn analyze_frame(
         })
     };
 
+    // The shared edges of each (instance, face, other face) met, in `shared_edges` order, with
+    // their ends on screen: `pair_list[e0..e1]` for the pair's `(e0, e1)`, made at its first
+    // meeting (an edge is crossed by many scanlines).
+    let mut pair_edges: FastMap<(u32, u32, u32), (usize, usize)> = FastMap::default();
+    type SharedEdge = (EdgeKey, Option<DVec2>, Option<DVec2>);
+    let mut pair_list: Vec<SharedEdge> = Vec::new();
+
     let predictor = predict::Predictor::new(scene, &input.options, instances, primitives);
     let mut counts = Counts::default();
     let mut edge_index: FastMap<(u32, u32, u32, EdgeKey), usize> = FastMap::default();
@@ -808,10 +815,18 @@ fn analyze_frame(
             let mut best: Option<(EdgeKey, f64, f64, [DVec2; 2])> = None;
             let mut any_shared = false;
             let mut grazing = false;
-            for e in t.shared_edges(qa.face as usize, qb.face as usize) {
+            let (e0, e1) = *pair_edges
+                .entry((inst, qa.face, qb.face))
+                .or_insert_with(|| {
+                    let e0 = pair_list.len();
+                    for e in t.shared_edges(qa.face as usize, qb.face as usize) {
+                        pair_list.push((e, vertex_screen(inst, e.0), vertex_screen(inst, e.1)));
+                    }
+                    (e0, pair_list.len())
+                });
+            for &(e, a, b) in &pair_list[e0..e1] {
                 any_shared = true;
-                let (Some(a), Some(b)) = (vertex_screen(inst, e.0), vertex_screen(inst, e.1))
-                else {
+                let (Some(a), Some(b)) = (a, b) else {
                     continue;
                 };
                 let (a_al, a_ac) = scan.coords(a);

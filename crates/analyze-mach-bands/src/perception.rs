@@ -411,13 +411,29 @@ fn constant_blur(v: f64, g: &[f64]) -> f64 {
 const BLOCK: usize = 8;
 
 /// `out[i] = Σ_j g[j] · line[i + j]` (j ascending, from 0.0) for every `i` of `out`: a
-/// block of [`BLOCK`] outputs at a time. `line` holds at least `out.len() + g.len() − 1`
+/// block of 2 × [`BLOCK`] outputs at a time, then of [`BLOCK`]. `line` holds at least `out.len() + g.len() − 1`
 /// samples.
 #[inline]
 fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
     let n = g.len();
-    let mut chunks = out.chunks_exact_mut(BLOCK);
     let mut i = 0;
+    // Two blocks at a time first: the taps' loop runs once for twice the sums.
+    let mut pairs = out.chunks_exact_mut(2 * BLOCK);
+    for chunk in &mut pairs {
+        let mut a = [0.0f64; 2 * BLOCK];
+        for (&w, src) in g
+            .iter()
+            .zip(line[i..i + 2 * BLOCK + n - 1].windows(2 * BLOCK))
+        {
+            for k in 0..2 * BLOCK {
+                a[k] += w * src[k];
+            }
+        }
+        chunk.copy_from_slice(&a);
+        i += 2 * BLOCK;
+    }
+    let rest = pairs.into_remainder();
+    let mut chunks = rest.chunks_exact_mut(BLOCK);
     for chunk in &mut chunks {
         let mut a = [0.0f64; BLOCK];
         for (&w, src) in g.iter().zip(line[i..i + BLOCK + n - 1].windows(BLOCK)) {
