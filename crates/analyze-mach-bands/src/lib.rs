@@ -776,7 +776,7 @@ fn analyze_frame(
             };
             (scan, surface.y0, surface.y1)
         }));
-    // Each side's samples and band values, reused from crossing to crossing.
+    // Each side's fit samples, reused from crossing to crossing.
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
     for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
