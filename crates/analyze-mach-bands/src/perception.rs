@@ -14,6 +14,8 @@
 //! sign of the bend: bright on the high side of a concave knee, dark at a convex one.
 
 use serde::Serialize;
+use shadelab_core::SimdPath;
+use shadelab_core::arch::{Isa, Multiversioned, dispatch};
 
 /// Parameters of the difference-of-Gaussians model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -413,7 +415,7 @@ const BLOCK: usize = 8;
 /// `out[i] = Σ_j g[j] · line[i + j]` (j ascending, from 0.0) for every `i` of `out`: a
 /// block of 2 × [`BLOCK`] outputs at a time, then of [`BLOCK`]. `line` holds at least `out.len() + g.len() − 1`
 /// samples.
-#[inline]
+#[inline(always)]
 fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
     let n = g.len();
     let mut i = 0;
@@ -458,7 +460,7 @@ fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
 /// (weight `g[t]`) from the row at offset `offs[t]`, output row `y + 1` tap `t` from
 /// `offs[t + 1]`, so the two share every row they read. Each sum is the column pass of one
 /// pixel: its taps in ascending order, from 0.0.
-#[inline]
+#[inline(always)]
 fn taps_across(
     rows: &[f64],
     offs: &[usize],
@@ -542,7 +544,68 @@ fn taps_across(
 /// the column pass sums those rows for two output rows at a time, over the columns either of
 /// the two wants. Both keep [`BLOCK`] neighbouring sums in registers across the taps instead of
 /// reading and writing them at every tap.
+///
+/// The passes are compiled once per vector unit (`shadelab_core::arch::dispatch`) and run on
+/// the process's widest path: every path sums the same products in the same order (f64
+/// multiplies and adds, never fused), so the values do not depend on the path.
 fn blur_window<const K: usize>(
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    gs: [&[f64]; K],
+    win: Window,
+    need: &[(usize, usize)],
+) -> [Vec<f64>; K] {
+    blur_window_on(
+        Isa::new(SimdPath::Widest),
+        Blur {
+            luminance,
+            width,
+            height,
+            gs,
+            win,
+            need,
+        },
+    )
+}
+
+/// [`blur_window`]'s arguments, as the loop compiled per vector unit takes them.
+struct Blur<'a, const K: usize> {
+    luminance: &'a [f32],
+    width: usize,
+    height: usize,
+    gs: [&'a [f64]; K],
+    win: Window,
+    need: &'a [(usize, usize)],
+}
+
+impl<const K: usize> Multiversioned for Blur<'_, K> {
+    type Output = [Vec<f64>; K];
+
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        blur_window_body(
+            self.luminance,
+            self.width,
+            self.height,
+            self.gs,
+            self.win,
+            self.need,
+        )
+    }
+}
+
+/// [`blur_window`] on the vector unit `isa` (the baseline copy when `None`).
+fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f64>; K] {
+    match isa {
+        Some(isa) => dispatch(isa, job),
+        None => job.run(),
+    }
+}
+
+/// The body of [`blur_window`], inlined into each vector unit's copy.
+#[inline(always)]
+fn blur_window_body<const K: usize>(
     luminance: &[f32],
     width: usize,
     height: usize,
@@ -618,10 +681,38 @@ fn blur_window<const K: usize>(
             taps_along(&line[rmax - r + a..], gs[k], acc);
         }
     }
-    std::array::from_fn(|k| {
-        let g = gs[k];
-        let (n, r, s0) = (g.len(), (g.len() / 2) as i64, spans[k].0);
-        let rows = &rows[k];
+    // A loop, not `array::from_fn`'s closure, so that the column pass is inlined into the
+    // vector unit's copy.
+    let mut outs: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
+    for k in 0..K {
+        outs[k] = column_pass(&rows[k], gs[k], spans[k].0, win, height, need);
+    }
+    outs
+}
+
+/// The column pass of [`blur_window`] for one kernel `g`: `rows` is its row pass, rows
+/// `s0..` of the image, `win`'s width wide.
+#[inline(always)]
+fn column_pass(
+    rows: &[f64],
+    g: &[f64],
+    s0: usize,
+    win: Window,
+    height: usize,
+    need: &[(usize, usize)],
+) -> Vec<f64> {
+    let union = |a: (usize, usize), b: (usize, usize)| {
+        if a.0 >= a.1 {
+            b
+        } else if b.0 >= b.1 {
+            a
+        } else {
+            (a.0.min(b.0), a.1.max(b.1))
+        }
+    };
+    let (ww, wh) = (win.x1 - win.x0, win.y1 - win.y0);
+    {
+        let (n, r) = (g.len(), (g.len() / 2) as i64);
         let mut out = vec![0.0f64; ww * wh];
         let mut offs = vec![0usize; n + 1];
         for (pair, outs) in out.chunks_mut(2 * ww).enumerate() {
@@ -659,25 +750,41 @@ fn blur_window<const K: usize>(
             }
         }
         out
-    })
+    }
 }
 
 /// `luminance` blurred by `g` at every pixel (see [`blur_window`]).
 #[cfg(test)]
 fn separable_blur(luminance: &[f32], width: usize, height: usize, g: &[f64]) -> Vec<f64> {
+    separable_blur_on(Isa::new(SimdPath::Widest), luminance, width, height, g)
+}
+
+/// [`separable_blur`] on the vector unit `isa` (the baseline copy when `None`).
+#[cfg(test)]
+fn separable_blur_on(
+    isa: Option<Isa>,
+    luminance: &[f32],
+    width: usize,
+    height: usize,
+    g: &[f64],
+) -> Vec<f64> {
     let all = Window {
         x0: 0,
         x1: width,
         y0: 0,
         y1: height,
     };
-    let [b] = blur_window(
-        luminance,
-        width,
-        height,
-        [g],
-        all,
-        &vec![(0, width); height],
+    let need = vec![(0, width); height];
+    let [b] = blur_window_on(
+        isa,
+        Blur {
+            luminance,
+            width,
+            height,
+            gs: [g],
+            win: all,
+            need: &need,
+        },
     );
     b
 }
@@ -968,6 +1075,15 @@ mod tests {
                     .map(|v| v.to_bits())
                     .collect();
                 assert_eq!(got, want, "{w}×{h}, sigma {sigma}");
+                // Every vector unit this CPU has, and the baseline copy, give the same bits.
+                let paths = SimdPath::available().into_iter().map(Isa::new);
+                for isa in paths.chain([None]) {
+                    let got: Vec<u64> = separable_blur_on(isa, &lum, w, h, &g)
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .collect();
+                    assert_eq!(got, want, "{w}×{h}, sigma {sigma}, {isa:?}");
+                }
             }
         }
     }

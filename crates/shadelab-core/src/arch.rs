@@ -82,13 +82,14 @@ enum Level {
 }
 
 /// A code path this CPU supports: a value exists only after its target features were detected,
-/// which is what makes calling the feature-enabled copies sound.
+/// which is what makes calling the feature-enabled copies sound (other crates get one from
+/// [`Isa::new`] only, and hand it to [`dispatch`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Isa(Level);
+pub struct Isa(Level);
 
 impl Isa {
     /// `path` resolved on this CPU: `None` if it lacks the path's features.
-    pub(crate) fn new(path: SimdPath) -> Option<Self> {
+    pub fn new(path: SimdPath) -> Option<Self> {
         match path {
             SimdPath::Widest => Some(match DEFAULT_CAP.load(Ordering::Relaxed) {
                 1 => Isa(Level::Avx512),
@@ -137,8 +138,9 @@ fn has_avx2() -> bool {
 /// A hot loop compiled once per vector unit by [`dispatch`]: `run` must be `#[inline(always)]`
 /// so that each feature-enabled copy of the caller inlines it (a closure would not do: it is
 /// compiled for the baseline unless the optimiser happens to inline it into the feature-enabled
-/// frame).
-pub(crate) trait Multiversioned {
+/// frame). Another crate's loop may implement it too, to be compiled per vector unit by the
+/// same rules (the invariant above: the same IEEE operations in the same order on every path).
+pub trait Multiversioned {
     /// What the loop returns.
     type Output;
     /// The loop body.
@@ -148,7 +150,7 @@ pub(crate) trait Multiversioned {
 /// `k.run()` compiled for the vector unit `isa`. No copy enables `fma`: the copies must round
 /// alike.
 #[inline]
-pub(crate) fn dispatch<K: Multiversioned>(isa: Isa, k: K) -> K::Output {
+pub fn dispatch<K: Multiversioned>(isa: Isa, k: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f,avx512vl,avx2")]
