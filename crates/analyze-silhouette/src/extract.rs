@@ -271,6 +271,46 @@ pub fn contour_edges(
     (segs, info, behind)
 }
 
+/// The contour edge (of `cand`, indices into `segs`) a crack from the covered centre `c_in` to
+/// the uncovered `c_out` is located on, as `(t_crack, edge, t_edge)`: the outline is where
+/// coverage ends, so of the edges crossing the crack (within [`CROSS_TOL_PX`]), the one nearest
+/// `c_out`. Crossings within [`CROSS_TOL_PX`] of the nearest are one place to the raster's
+/// precision, and there an edge that crosses the crack itself comes before one that only comes
+/// within the tolerance of it: where the outline turns at a vertex within the tolerance of the
+/// crack, the other edge extended to the crack lies outside the edge that crosses it (by ~1e-4
+/// px), and would take the crack; the edge that crosses it is then left between two cracks of
+/// other edges, unbridged (docs/model.md §4.2). Ties keep the first in `cand`'s order.
+fn locate(
+    segs: &[[DVec2; 2]],
+    cand: &[usize],
+    c_in: DVec2,
+    c_out: DVec2,
+) -> Option<(f64, usize, f64)> {
+    // The nearest crossing of all, and the nearest of those without the tolerance: if any of the
+    // latter is within the window of the nearest, that one is.
+    let mut best: Option<(f64, usize, f64)> = None;
+    let mut best_exact = best;
+    for &s in cand {
+        let [a, b] = segs[s];
+        if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX) {
+            let c = Some((t_crack, s, t_seg));
+            if best.is_none_or(|(bt, _, _)| t_crack > bt) {
+                best = c;
+            }
+            if segment_crossing(a, b, c_in, c_out, 0.0).is_some()
+                && best_exact.is_none_or(|(bt, _, _)| t_crack > bt)
+            {
+                best_exact = c;
+            }
+        }
+    }
+    let window = CROSS_TOL_PX / c_in.distance(c_out);
+    match (best, best_exact) {
+        (Some((far, _, _)), Some(e)) if far - e.0 <= window => Some(e),
+        _ => best,
+    }
+}
+
 /// Extract the outline of `out`, rendered from `scene`.
 pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outline {
     let (fb, prims) = (&out.fb, &out.primitives);
@@ -323,18 +363,7 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             neighbours: [None; 2],
         });
         index.near_segment(c_in, c_out, &mut cand);
-        // The outline is where coverage ends: of the edges crossing the crack, the one nearest
-        // the uncovered centre.
-        let mut best: Option<(f64, usize, f64)> = None;
-        for &s in &cand {
-            let [a, b] = index.segments()[s];
-            if let Some((t_seg, t_crack)) = segment_crossing(a, b, c_in, c_out, CROSS_TOL_PX)
-                && best.is_none_or(|(bt, _, _)| t_crack > bt)
-            {
-                best = Some((t_crack, s, t_seg));
-            }
-        }
-        match best {
+        match locate(index.segments(), &cand, c_in, c_out) {
             Some((tc, s, t)) => {
                 out.subpixel_cracks += 1;
                 out.edge_cracks[s] += 1;
@@ -585,4 +614,40 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     out.edges = info;
     out.segments = index.segments().to_vec();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A convex outline turning at a vertex 0.005 px short of a horizontal crack (the figures of
+    /// the torus-158x158 side view at 38.4 px per unit): the edge before the vertex crosses the
+    /// crack, the one after it only comes within the tolerance, and lies farther out there (it is
+    /// the outer of the two lines beyond their common vertex).
+    #[test]
+    fn a_crack_goes_to_the_edge_that_crosses_it_not_the_next_one_extended() {
+        let v = DVec2::new(103.4955, 61.4948);
+        let before = [DVec2::new(103.3002, 61.8228), v];
+        let after = [v, DVec2::new(103.6775, 61.1593)];
+        let (c_in, c_out) = (DVec2::new(102.5, 61.5), DVec2::new(103.5, 61.5));
+        let crosses = |s: [DVec2; 2]| segment_crossing(s[0], s[1], c_in, c_out, 0.0).is_some();
+        assert!(crosses(before) && !crosses(after));
+        let near = |s: [DVec2; 2]| segment_crossing(s[0], s[1], c_in, c_out, CROSS_TOL_PX);
+        // The extended edge's crossing is the nearer to the uncovered centre, by less than the
+        // tolerance: the nearest alone would be the edge that does not cross the crack.
+        let (t_before, t_after) = (near(before).unwrap().1, near(after).unwrap().1);
+        assert!(t_after > t_before && t_after - t_before < CROSS_TOL_PX);
+        for segs in [[before, after], [after, before]] {
+            let want = usize::from(segs[0] != before);
+            let (_, s, _) = locate(&segs, &[0, 1], c_in, c_out).unwrap();
+            assert_eq!(s, want);
+        }
+        // Without an edge that crosses it, the tolerance still places the crack.
+        let (_, s, _) = locate(&[after], &[0], c_in, c_out).unwrap();
+        assert_eq!(s, 0);
+        // A crossing nearer the covered centre by more than the tolerance does not win.
+        let inner = [DVec2::new(102.8, 62.0), DVec2::new(103.0, 61.0)];
+        let (_, s, _) = locate(&[inner, after], &[0, 1], c_in, c_out).unwrap();
+        assert_eq!(s, 1);
+    }
 }

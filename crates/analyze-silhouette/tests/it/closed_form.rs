@@ -317,3 +317,53 @@ fn analytic_target_at_least_half_the_radius_is_trivial() {
         r.warnings
     );
 }
+
+/// How close both directions' largest distances must come to the tube's sagitta in the torus
+/// side view below. Both are the distance between the tube's R-gon and its circle at a chord's
+/// middle: the input's chords (0.38 px) are sampled at their middles (two steps of at most 0.25
+/// px), and the reference's 8192-gon lies 7e-7 px inside the circle with samples 0.007 px apart;
+/// what is left is the outline's own rounding, far below this. It is advise's absolute term.
+const TUBE_SAGITTA_TOL_PX: f64 = 1e-4;
+
+/// torus-158x158 seen from the side along z, in the plane of segment ring 0, orthographically at
+/// 38.4 px per unit in a 113 px image aimed a quarter pixel off the centre (the view of
+/// `shadelab advise torus --size 96`, docs/model.md §4.8): the outline is the tube's 158-gon at
+/// both ends and the flat band of edge-on faces at its top and bottom, all s a (1 − cos(π/R))
+/// inside the true outline. The tube's contour edges are 0.38 px long and most get no crack.
+/// Here a ring vertex lies 0.005 px from the two cracks of one uncovered pixel: each crack
+/// belongs to the vertex's edge that crosses it, not to the other one extended to it, or the
+/// chain from a crack's edge to the next crack's passes an edge with a piece of its own, which is
+/// not bridged, and a chord across the 1.2 px between the cracks cuts the tube by L²/8ρ
+/// (0.01844 px measured one way, 0.01908 px the other).
+#[test]
+fn analytic_torus_side_view_tube_deviation_is_its_sagitta() {
+    let s = 38.4;
+    let (side, minor) = (113u32, 0.25);
+    let mut i = input("torus-158x158", Vec3::Z, None, 1.0);
+    let dir = Vec3::Z;
+    let target = (0.25 / s) as f32 * (Vec3::Y + dir.cross(Vec3::Y).normalize());
+    i.scene.camera = shadelab_core::Camera::new(
+        target + 4.5 * dir,
+        target,
+        Vec3::Y,
+        shadelab_core::Projection::Orthographic {
+            height: (side as f64 / s) as f32,
+        },
+        1.0,
+        8.0,
+    )
+    .unwrap();
+    i.scene.width = side;
+    i.scene.height = side;
+    let r = analyze(&i, &Config::single()).unwrap();
+    let expected = closed_form(s * minor, 158);
+    for (what, got) in [
+        ("input → reference", r.input_to_reference.max_px),
+        ("reference → input", r.reference_to_input.max_px),
+    ] {
+        assert!(
+            (got - expected).abs() <= TUBE_SAGITTA_TOL_PX,
+            "{what}: {got} px, sagitta {expected} px"
+        );
+    }
+}
