@@ -134,6 +134,20 @@ pub enum Error {
          behind the surfaces, or the mesh is out of view)"
     )]
     NoHighlight,
+    /// A render handed to [`analyze_rendered`] is not of the scene's image size or lacks a
+    /// buffer the comparison reads.
+    #[error(
+        "highlights: the {what} render handed in is not of the {width}×{height} image or lacks \
+         its colour buffer"
+    )]
+    NotTheRender {
+        /// which render
+        what: &'static str,
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
     /// A render failed.
     #[error("highlights: rendering the scene: {0}")]
     Render(#[from] RenderError),
@@ -327,6 +341,33 @@ fn prepared(scene: &Scene, component: Component) -> Scene {
     s
 }
 
+/// The scene the comparison of `scene` renders under `cfg` (specular only under
+/// [`Component::Specular`]: every material's k_a and k_d 0, no depth cue).
+pub fn render_scene(scene: &Scene, cfg: &Config) -> Scene {
+    prepared(scene, cfg.component)
+}
+
+/// The options of the comparison's render under `shading` of a scene rendered with `opts`:
+/// `opts` with that shading and Gouraud's vertex colours unclamped.
+pub fn render_options(opts: &RenderOptions, shading: Shading) -> RenderOptions {
+    RenderOptions {
+        clamp_vertex_colors: ClampVertexColors::Unclamped,
+        ..opts.with_shading(shading)
+    }
+}
+
+/// The buffers the comparison reads from its renders: the colours and primitive ids (each
+/// buffer a render fills has the bits of a render of every buffer).
+pub const RENDER_OUTPUTS: Outputs = Outputs::EXR;
+
+/// The checks [`analyze`] makes before it renders (the configuration, a light, a specular
+/// material), with the same errors: a caller that renders for [`analyze_rendered`] makes them
+/// first, so that it reports what [`analyze`] would.
+pub fn check(input: &Input, cfg: &Config) -> Result<(), Error> {
+    cfg.validate()?;
+    check_scene(&input.scene)
+}
+
 fn check_scene(scene: &Scene) -> Result<(), Error> {
     if scene.lighting.lights.is_empty() {
         return Err(Error::NoLights);
@@ -371,15 +412,39 @@ struct Measured {
 fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured, Error> {
     check_scene(scene)?;
     let s = prepared(scene, cfg.component);
+    let render =
+        |shading| Renderer::with_outputs(RENDER_OUTPUTS).render(&s, &render_options(opts, shading));
+    let phong = render(Shading::Phong)?;
+    let gouraud = render(Shading::Gouraud)?;
+    compare_rendered(&s, opts, cfg, &phong, &gouraud)
+}
+
+/// The comparison of `phong` and `gouraud`, the renders of `s` (the prepared scene) with
+/// [`render_options`]`(opts, …)` of each shading, filling at least [`RENDER_OUTPUTS`].
+fn compare_rendered(
+    s: &Scene,
+    opts: &RenderOptions,
+    cfg: &Config,
+    phong: &RenderOutput,
+    gouraud: &RenderOutput,
+) -> Result<Measured, Error> {
+    let n = s.width as usize * s.height as usize;
+    for (what, r) in [("Phong", phong), ("Gouraud", gouraud)] {
+        let fb = &r.fb;
+        if fb.width != s.width || fb.height != s.height || fb.prim.len() != n || fb.color.len() != n
+        {
+            return Err(Error::NotTheRender {
+                what,
+                width: s.width,
+                height: s.height,
+            });
+        }
+    }
+    // Gouraud's vertex colours as rendered, for the predicted maxima.
     let opts = RenderOptions {
         clamp_vertex_colors: ClampVertexColors::Unclamped,
         ..*opts
     };
-    // Read for their colours and primitive ids only (the same bits as a render of every buffer).
-    let render =
-        |shading| Renderer::with_outputs(Outputs::EXR).render(&s, &opts.with_shading(shading));
-    let phong = render(Shading::Phong)?;
-    let gouraud = render(Shading::Gouraud)?;
     let mut warnings = Vec::new();
     let fb = &phong.fb;
     let (w, h) = (fb.width as usize, fb.height as usize);
@@ -397,8 +462,8 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
             .map(|(&c, &p)| if p == NO_PRIM { f32::NAN } else { luminance(c) })
             .collect()
     };
-    let lp = lum_of(&phong);
-    let lg = lum_of(&gouraud);
+    let lp = lum_of(phong);
+    let lg = lum_of(gouraud);
     let max_of = |l: &[f32]| {
         l.iter()
             .copied()
@@ -457,7 +522,7 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
         .map(|k| {
             let q = &phong.primitives[k];
-            let pred = predict_triangle(&s, &opts, &phong, q);
+            let pred = predict_triangle(s, &opts, phong, q);
             TriangleRecord {
                 prim: k as u32,
                 instance: q.instance,
@@ -475,7 +540,7 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         .collect();
     triangles.sort_by(|a, b| b.missed.total_cmp(&a.missed).then(a.prim.cmp(&b.prim)));
 
-    let prediction = predict_for(&s, &opts, &phong, &in_p, &mut warnings);
+    let prediction = predict_for(s, &opts, phong, &in_p, &mut warnings);
     let comparison = Comparison {
         peak_loss: 1.0 - g_peak / p_peak,
         peak_shift_px: ((p_at[0] - g_at[0]).powi(2) + (p_at[1] - g_at[1]).powi(2)).sqrt(),
@@ -592,6 +657,30 @@ const L_EQUALS_V_TOL: f32 = 1e-5;
 pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     cfg.validate()?;
     let m = compare(&input.scene, &input.options, cfg)?;
+    finish(input, cfg, m)
+}
+
+/// [`analyze`] on renders made by the caller: `phong` and `gouraud` are the renders of
+/// [`render_scene`]`(&input.scene, cfg)` with [`render_options`]`(&input.options, …)` under
+/// Phong and Gouraud shading, filling at least [`RENDER_OUTPUTS`]. Renders of that scene and
+/// those options have the bits of the analyzer's own (however the caller's renderer kept its
+/// buffers), so the report has the bits [`analyze`] gives; the caller makes [`check`] first
+/// (as [`analyze`] does before it renders) to report the same errors. A render of another size
+/// or without the colour buffer is [`Error::NotTheRender`].
+pub fn analyze_rendered(
+    input: &Input,
+    cfg: &Config,
+    phong: &RenderOutput,
+    gouraud: &RenderOutput,
+) -> Result<Report, Error> {
+    check(input, cfg)?;
+    let s = prepared(&input.scene, cfg.component);
+    let m = compare_rendered(&s, &input.options, cfg, phong, gouraud)?;
+    finish(input, cfg, m)
+}
+
+/// The report of the comparison `m` of `input` (the sweep run if configured).
+fn finish(input: &Input, cfg: &Config, m: Measured) -> Result<Report, Error> {
     let mut warnings = m.warnings;
     if let Some(inside) = input.scene.camera_inside(input.options.max_instances) {
         warnings.push(inside.warning());

@@ -79,6 +79,20 @@ pub enum Error {
         /// why
         source: RenderError,
     },
+    /// A render handed to [`analyze_renders`] is not of the prepared scene's image size or lacks
+    /// a buffer the analysis reads.
+    #[error(
+        "the {what} render handed in is not of the {width}×{height} image or lacks a buffer the \
+         analysis reads"
+    )]
+    NotTheRender {
+        /// which render
+        what: &'static str,
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
     /// Nothing covers a pixel.
     #[error("the scene covers no pixel of the {width}×{height} image: nothing to compare")]
     NothingVisible {
@@ -197,24 +211,101 @@ pub struct Report {
     pub maps: Maps,
 }
 
-/// A render of `scene` with `shading` and `interpolation` filling `outputs` (each buffer it
-/// fills has the bits of a render of every buffer).
-fn render_with(
+/// One of the four renders the analysis compares: {Gouraud, Phong} × {perspective-correct,
+/// affine}, each of the prepared scene ([`prepare`]) under the input's options with its shading
+/// and interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// Gouraud, perspective-correct: the attribute, the Gouraud colours, the primitive table.
+    GouraudPerspective,
+    /// Gouraud, affine.
+    GouraudAffine,
+    /// Phong, perspective-correct: read for its colours and primitive ids only.
+    PhongPerspective,
+    /// Phong, affine.
+    PhongAffine,
+}
+
+impl Variant {
+    /// The four, in the order [`analyze_renders`] takes them (and [`analyze`] renders them).
+    pub const ALL: [Variant; 4] = [
+        Variant::GouraudPerspective,
+        Variant::GouraudAffine,
+        Variant::PhongPerspective,
+        Variant::PhongAffine,
+    ];
+
+    /// Its shading model.
+    pub fn shading(self) -> Shading {
+        match self {
+            Variant::GouraudPerspective | Variant::GouraudAffine => Shading::Gouraud,
+            Variant::PhongPerspective | Variant::PhongAffine => Shading::Phong,
+        }
+    }
+
+    /// Its interpolation.
+    pub fn interpolation(self) -> Interpolation {
+        match self {
+            Variant::GouraudPerspective | Variant::PhongPerspective => Interpolation::Perspective,
+            Variant::GouraudAffine | Variant::PhongAffine => Interpolation::Affine,
+        }
+    }
+
+    /// The render options of this variant for an input rendered with `options`.
+    pub fn options(self, options: &RenderOptions) -> RenderOptions {
+        RenderOptions {
+            shading: self.shading(),
+            interpolation: self.interpolation(),
+            ..*options
+        }
+    }
+
+    /// The buffers the analysis reads from this render: the Gouraud renders give the attribute
+    /// (the scalar buffer, an auxiliary one) and the Gouraud colours; the Phong renders are read
+    /// for their colours and primitive ids only. Each buffer a render fills has the bits of a
+    /// render of every buffer.
+    pub fn outputs(self) -> Outputs {
+        match self.shading() {
+            Shading::Phong => Outputs::EXR,
+            _ => Outputs::ALL,
+        }
+    }
+
+    /// Its name, as [`Error::Render`] gives it.
+    pub fn what(self) -> &'static str {
+        match self {
+            Variant::GouraudPerspective => "Gouraud, perspective-correct",
+            Variant::GouraudAffine => "Gouraud, affine",
+            Variant::PhongPerspective => "Phong, perspective-correct",
+            Variant::PhongAffine => "Phong, affine",
+        }
+    }
+
+    /// Whether `out` has the size of `scene`'s image and the buffers [`Variant::outputs`] names.
+    fn fits(self, out: &RenderOutput, scene: &Scene) -> bool {
+        let n = scene.width as usize * scene.height as usize;
+        let fb = &out.fb;
+        fb.width == scene.width
+            && fb.height == scene.height
+            && fb.prim.len() == n
+            && fb.color.len() == n
+            && (!self.outputs().aux || fb.scalar.len() == n)
+    }
+}
+
+/// The render of `variant` that the analysis of a scene rendered with `opts` makes of its
+/// prepared scene `scene` ([`Prepared::scene`]), filling [`Variant::outputs`].
+pub fn render_variant(
     scene: &Scene,
     opts: &RenderOptions,
-    shading: Shading,
-    interpolation: Interpolation,
-    outputs: Outputs,
-    what: &'static str,
+    variant: Variant,
 ) -> Result<RenderOutput, Error> {
-    let opts = RenderOptions {
-        shading,
-        interpolation,
-        ..*opts
-    };
-    Renderer::with_outputs(outputs)
-        .render(scene, &opts)
-        .map_err(|source| Error::Render { what, source })
+    Renderer::with_outputs(variant.outputs())
+        .render(scene, &variant.options(opts))
+        .map_err(|source| Error::Render {
+            what: variant.what(),
+            source,
+        })
 }
 
 /// Give every mesh without scalars the eye depth of its vertices (under its first instance),
@@ -310,61 +401,61 @@ pub fn analyze_prepared(
 ) -> Result<Report, Error> {
     let opts = &input.options;
     let scene = &prepared.scene;
+    // The colour and auxiliary buffers of the image's size (what a Gouraud variant fills).
+    let given = given.filter(|g| {
+        matches!(opts.shading, Shading::Gouraud | Shading::Phong)
+            && Variant::GouraudPerspective.fits(g, scene)
+    });
+    // A render of each variant: `given` when it is that render, else the analyzer's own, made
+    // in the order of `Variant::ALL` (the first that fails is the error).
+    let mut own: [Option<RenderOutput>; 4] = Default::default();
+    for (k, v) in Variant::ALL.into_iter().enumerate() {
+        if given.is_none() || v.options(opts) != *opts {
+            own[k] = Some(render_variant(scene, opts, v)?);
+        }
+    }
+    let pick = |k: usize| own[k].as_ref().or(given).expect("rendered or given");
+    analyze_renders(
+        input,
+        config,
+        prepared,
+        [pick(0), pick(1), pick(2), pick(3)],
+    )
+}
+
+/// [`analyze`] on renders made by the caller: `renders[k]` is the render of
+/// `Variant::ALL[k]` of `prepared.scene` (from [`prepare`] of this `input`) with
+/// [`Variant::options`]`(&input.options)`, filling at least [`Variant::outputs`] (what
+/// [`render_variant`] makes). Renders of those options have the bits of the analyzer's own
+/// (however the caller's renderer kept its buffers), so the report has the bits [`analyze`]
+/// gives: a caller that renders the variants into buffers it keeps between analyses (the
+/// explorer) saves their allocation, or hands in its own frame for the variant its view is
+/// (see [`analyze_prepared`]). A render of another size or without those buffers is
+/// [`Error::NotTheRender`].
+pub fn analyze_renders(
+    input: &Input,
+    config: &Config,
+    prepared: &Prepared,
+    renders: [&RenderOutput; 4],
+) -> Result<Report, Error> {
+    let opts = &input.options;
+    let scene = &prepared.scene;
     let mut warnings = prepared.warnings.clone();
     let attribute = prepared.attribute.clone();
     let (w, h) = (scene.width, scene.height);
     if let Some(inside) = scene.camera_inside(opts.max_instances) {
         warnings.push(inside.warning());
     }
-    let given = given.filter(|g| {
-        let n = w as usize * h as usize;
-        g.fb.width == w
-            && g.fb.height == h
-            && g.fb.color.len() == n
-            && g.fb.scalar.len() == n
-            && matches!(opts.shading, Shading::Gouraud | Shading::Phong)
-    });
-    // A render of `shading` and `interpolation`: `given` when it is that render.
-    let variant = |shading: Shading,
-                   interpolation: Interpolation,
-                   outputs: Outputs,
-                   what: &'static str|
-     -> Result<std::borrow::Cow<'_, RenderOutput>, Error> {
-        match given {
-            Some(g) if opts.shading == shading && opts.interpolation == interpolation => {
-                Ok(std::borrow::Cow::Borrowed(g))
-            }
-            _ => render_with(scene, opts, shading, interpolation, outputs, what)
-                .map(std::borrow::Cow::Owned),
+    for (v, r) in Variant::ALL.into_iter().zip(renders) {
+        if !v.fits(r, scene) {
+            return Err(Error::NotTheRender {
+                what: v.what(),
+                width: w,
+                height: h,
+            });
         }
-    };
-
-    // The Gouraud renders give the attribute (the scalar buffer) and the Gouraud colours; the
-    // Phong renders are read for their colours and primitive ids only.
-    let gp = variant(
-        Shading::Gouraud,
-        Interpolation::Perspective,
-        Outputs::ALL,
-        "Gouraud, perspective-correct",
-    )?;
-    let ga = variant(
-        Shading::Gouraud,
-        Interpolation::Affine,
-        Outputs::ALL,
-        "Gouraud, affine",
-    )?;
-    let pp = variant(
-        Shading::Phong,
-        Interpolation::Perspective,
-        Outputs::EXR,
-        "Phong, perspective-correct",
-    )?;
-    let pa = variant(
-        Shading::Phong,
-        Interpolation::Affine,
-        Outputs::EXR,
-        "Phong, affine",
-    )?;
+    }
+    let [gp, ga, pp, pa] = renders;
     let n_pix = gp.fb.prim.len();
     if gp.fb.covered_pixels() == 0 {
         return Err(Error::NothingVisible {

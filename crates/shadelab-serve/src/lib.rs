@@ -100,8 +100,9 @@ impl Response {
 pub struct App {
     catalog: Catalog,
     hosts: Vec<String>,
-    /// The view's renderer, the stripe overlay's, and the kept measures.
-    frames: Mutex<(Frames, Frames, view::Memo)>,
+    /// The view's renderer, the stripe overlay's, the kept measures, and the renderers of the
+    /// highlights and perspective analyses.
+    frames: Mutex<(Frames, Frames, view::Memo, view::AnalyzerFrames)>,
     current: Mutex<Option<Arc<AtomicBool>>>,
     /// The latest rotation sweep (running or ended), for its progress and to stop it.
     rotation: Mutex<Option<Arc<SweepProgress>>>,
@@ -124,6 +125,7 @@ impl App {
                     aux: true,
                 }),
                 view::Memo::new(),
+                view::AnalyzerFrames::new(),
             )),
             current: Mutex::new(None),
             rotation: Mutex::new(None),
@@ -351,7 +353,7 @@ impl App {
         if cancel.load(Ordering::Relaxed) {
             return Err(ViewError::Superseded);
         }
-        let (shown, overlay, memo) = &mut *frames;
+        let (shown, overlay, memo, renders) = &mut *frames;
         let stripes = if settings.stripes {
             Some(base64(&view::stripes_png(overlay, &view, &cancel)?))
         } else {
@@ -361,7 +363,7 @@ impl App {
         let prepared = view::frame_scene(&view);
         let frame = shown.frame(&prepared.scene, &view.options, &cancel)?;
         let png = view::png_of(frame)?;
-        let measures = view::measures(&view, settings, frame, &prepared, memo, &cancel)?;
+        let measures = view::measures(&view, settings, frame, &prepared, memo, renders, &cancel)?;
         Ok(json!({
             "query": settings.to_query(),
             "mesh": view.name,

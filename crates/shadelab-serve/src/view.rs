@@ -474,6 +474,11 @@ impl Frames {
         }
     }
 
+    /// The last frame rendered, if any.
+    fn last(&self) -> Option<&RenderOutput> {
+        self.out.as_ref()
+    }
+
     /// The PNG `shadelab render SCENE -o OUT.png` writes for `view`'s scene (cancelled between
     /// tiles when `cancel` is set).
     pub fn png(&mut self, view: &View, cancel: &AtomicBool) -> Result<Vec<u8>, ViewError> {
@@ -501,6 +506,43 @@ impl Frames {
     /// A renderer of [`VIEW_OUTPUTS`].
     pub fn for_views() -> Self {
         Self::with_outputs(VIEW_OUTPUTS)
+    }
+}
+
+/// The renders the highlights and perspective analyses compare, made by the explorer into
+/// buffers (and renderer tables) it keeps from view to view, each filling the buffers its
+/// analyzer reads: the analyzers would allocate and first touch every buffer of every render at
+/// each view. A render into kept buffers has the bits of a fresh one (the core's
+/// `Renderer::render_into`), so the measures are the analyzers' own (`analyze_rendered`,
+/// `analyze_renders`; this crate's tests compare them).
+pub struct AnalyzerFrames {
+    /// Perspective's renders, in the order of `analyze_perspective::Variant::ALL` (the one the
+    /// view's frame is, when it is one, left unused).
+    perspective: [Frames; 4],
+    /// Highlights' Phong and Gouraud renders.
+    highlights: [Frames; 2],
+}
+
+impl Default for AnalyzerFrames {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for AnalyzerFrames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AnalyzerFrames").finish_non_exhaustive()
+    }
+}
+
+impl AnalyzerFrames {
+    /// Renderers of the buffers each analyzer reads, nothing allocated yet.
+    pub fn new() -> Self {
+        Self {
+            perspective: analyze_perspective::Variant::ALL
+                .map(|v| Frames::with_outputs(v.outputs())),
+            highlights: [(); 2].map(|()| Frames::with_outputs(analyze_highlights::RENDER_OUTPUTS)),
+        }
     }
 }
 
@@ -563,7 +605,9 @@ fn summary_of<T: serde::Serialize, E: std::fmt::Display>(report: Result<T, E>) -
     }
 }
 
-/// The highlights summary of `view` (`shadelab analyze highlights SCENE --json`'s values).
+/// The highlights summary of `view` (`shadelab analyze highlights SCENE --json`'s values), from
+/// the analyzer's own renders: what [`highlights_rendered`] is tested against.
+#[cfg(test)]
 fn highlights_of(view: &View) -> Value {
     summary_of(analyze_highlights::analyze(
         &analyze_highlights::Input {
@@ -572,6 +616,101 @@ fn highlights_of(view: &View) -> Value {
         },
         &analyze_highlights::Config::DEFAULT,
     ))
+}
+
+/// [`highlights_of`] from the analyzer's two renders made into `frames` (kept buffers), with the
+/// errors `analyze` gives, in its order: its checks, then a render that fails.
+fn highlights_rendered(
+    view: &View,
+    frames: &mut [Frames; 2],
+    cancel: &AtomicBool,
+) -> Result<Value, ViewError> {
+    use analyze_highlights::{Error, Report, render_options};
+    let input = analyze_highlights::Input {
+        scene: view.scene.clone(),
+        options: view.options,
+    };
+    let cfg = analyze_highlights::Config::DEFAULT;
+    if let Err(e) = analyze_highlights::check(&input, &cfg) {
+        return Ok(summary_of::<Report, _>(Err(e)));
+    }
+    let scene = analyze_highlights::render_scene(&input.scene, &cfg);
+    let [phong, gouraud] = frames;
+    let render = |f: &mut Frames, shading| match f.frame(
+        &scene,
+        &render_options(&view.options, shading),
+        cancel,
+    ) {
+        Ok(_) => Ok(None),
+        Err(ViewError::Render(e)) => Ok(Some(summary_of::<Report, _>(Err(Error::Render(e))))),
+        Err(e) => Err(e),
+    };
+    for (f, shading) in [
+        (&mut *phong, Shading::Phong),
+        (&mut *gouraud, Shading::Gouraud),
+    ] {
+        if let Some(error) = render(f, shading)? {
+            return Ok(error);
+        }
+    }
+    let (Some(p), Some(g)) = (phong.last(), gouraud.last()) else {
+        return Err(ViewError::Internal(
+            "highlights: a render is missing".into(),
+        ));
+    };
+    Ok(summary_of(analyze_highlights::analyze_rendered(
+        &input, &cfg, p, g,
+    )))
+}
+
+/// The perspective summary of `view` (`shadelab analyze perspective SCENE --json`'s values) from
+/// `frame`, the view's render of `prepared.scene` ([`frame_scene`]) with `view.options` filling
+/// [`VIEW_OUTPUTS`], for the variant the view's options are, and the other variants rendered
+/// into `frames` (kept buffers), in the analyzer's order, with its error for one that fails.
+fn perspective_rendered(
+    view: &View,
+    frame: &RenderOutput,
+    prepared: &analyze_perspective::Prepared,
+    frames: &mut [Frames; 4],
+    cancel: &AtomicBool,
+) -> Result<Value, ViewError> {
+    use analyze_perspective::{Error, Report, Variant};
+    let input = perspective_input(view);
+    let opts = &view.options;
+    // The frame is the variant the view's options are (flat shading is none of them).
+    let is_frame = |v: Variant| {
+        matches!(opts.shading, Shading::Gouraud | Shading::Phong) && v.options(opts) == *opts
+    };
+    for (f, v) in frames.iter_mut().zip(Variant::ALL) {
+        if is_frame(v) {
+            continue;
+        }
+        match f.frame(&prepared.scene, &v.options(opts), cancel) {
+            Ok(_) => {}
+            Err(ViewError::Render(source)) => {
+                return Ok(summary_of::<Report, _>(Err(Error::Render {
+                    what: v.what(),
+                    source,
+                })));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let mut renders = Vec::with_capacity(4);
+    for (f, v) in frames.iter().zip(Variant::ALL) {
+        let r = if is_frame(v) { Some(frame) } else { f.last() };
+        renders
+            .push(r.ok_or_else(|| ViewError::Internal("perspective: a render is missing".into()))?);
+    }
+    let [gp, ga, pp, pa] = renders[..] else {
+        return Err(ViewError::Internal("perspective: four renders".into()));
+    };
+    Ok(summary_of(analyze_perspective::analyze_renders(
+        &input,
+        &analyze_perspective::Config::DEFAULT,
+        prepared,
+        [gp, ga, pp, pa],
+    )))
 }
 
 /// `v` as the CLI's JSON has it: through JSON text, so that an `f32` is the decimal `serde_json`
@@ -635,6 +774,15 @@ fn same_render(a: &RenderOptions, b: &RenderOptions) -> bool {
                 ..*a
             } == *b)
 }
+
+// The renders a view's measures share, and why each is the render its analyzer would make:
+// - the Mach bands measure the frame when `same_render(render_options(view), view)`;
+// - the silhouette reads the frame's primitive ids (the analyzer renders `view.options`);
+// - perspective takes the frame as its variant `v` when `v.options(view) == view.options`
+//   (a Gouraud or Phong view): the frame's scene is the analyzer's prepared scene;
+// - highlights shares none: its scene is the view's with every k_a and k_d 0 and no depth cue
+//   (`Component::Specular`, what the explorer measures), so no other render has its colours.
+// The other renders are made into kept buffers (`AnalyzerFrames`), never shared between views.
 
 /// Summaries kept per measure: the last few views' (a drag moves back and forth over a few).
 const MEMO_ENTRIES: usize = 4;
@@ -721,6 +869,30 @@ impl Kept {
     }
 }
 
+impl Kept {
+    /// [`Kept::get_or`] with a `make` that may fail (then nothing is kept).
+    fn try_get_or(
+        &mut self,
+        key: MemoKey,
+        make: impl FnOnce() -> Result<Value, ViewError>,
+    ) -> Result<Value, ViewError> {
+        if let Some(hit) = self
+            .0
+            .iter()
+            .position(|(k, _)| *k == key)
+            .and_then(|k| self.0.remove(k))
+        {
+            let v = hit.1.clone();
+            self.0.push_front(hit);
+            return Ok(v);
+        }
+        let v = make()?;
+        self.0.push_front((key, v.clone()));
+        self.0.truncate(MEMO_ENTRIES);
+        Ok(v)
+    }
+}
+
 /// The explorer's kept measures: those that cannot change with the control being dragged are
 /// not measured again. Each is keyed by exactly the inputs its analyzer reads (`MemoKey`), so
 /// a kept summary is the one the analyzer gives for the view (this crate's tests compare them).
@@ -764,13 +936,15 @@ pub fn frame_scene(view: &View) -> analyze_perspective::Prepared {
 /// of `prepared.scene` ([`frame_scene`]) with `view.options`, filling [`VIEW_OUTPUTS`]. The
 /// silhouette is extracted from it, the Mach bands and the perspective error are measured on it
 /// when their render would have the same bits; the other analyzers render the variants they
-/// compare (other shading models, interpolations, a repaired mesh).
+/// compare (other shading models, interpolations, a repaired mesh): highlights and perspective
+/// into the kept buffers of `renders`.
 pub fn measures(
     view: &View,
     s: &Settings,
     frame: &RenderOutput,
     prepared: &analyze_perspective::Prepared,
     memo: &mut Memo,
+    renders: &mut AnalyzerFrames,
     cancel: &AtomicBool,
 ) -> Result<Value, ViewError> {
     let mut m = Map::new();
@@ -816,19 +990,16 @@ pub fn measures(
         },
     );
     check(cancel)?;
-    let hl = memo
-        .highlights
-        .get_or(MemoKey::highlights(view), || highlights_of(view));
+    let hl = memo.highlights.try_get_or(MemoKey::highlights(view), || {
+        highlights_rendered(view, &mut renders.highlights, cancel)
+    })?;
     m.insert("highlights".into(), hl);
     check(cancel)?;
-    let pe = memo.perspective.get_or(MemoKey::perspective(view), || {
-        summary_of(analyze_perspective::analyze_prepared(
-            &perspective_input(view),
-            &analyze_perspective::Config::DEFAULT,
-            prepared,
-            Some(frame),
-        ))
-    });
+    let pe = memo
+        .perspective
+        .try_get_or(MemoKey::perspective(view), || {
+            perspective_rendered(view, frame, prepared, &mut renders.perspective, cancel)
+        })?;
     m.insert("perspective".into(), pe);
     check(cancel)?;
     let sv = analyze_shared_vertices::analyze(
@@ -1176,6 +1347,7 @@ mod tests {
         let cancel = AtomicBool::new(false);
         let mut frames = Frames::for_views();
         let mut memo = Memo::new();
+        let mut renders = AnalyzerFrames::new();
         for s in &steps {
             let view = View::build(&catalog, s).expect("builds");
             let prepared = frame_scene(&view);
@@ -1183,11 +1355,134 @@ mod tests {
                 .frame(&prepared.scene, &view.options, &cancel)
                 .expect("renders")
                 .clone();
-            let kept = measures(&view, s, &frame, &prepared, &mut memo, &cancel).unwrap();
-            let new = measures(&view, s, &frame, &prepared, &mut Memo::new(), &cancel).unwrap();
+            let kept = measures(
+                &view,
+                s,
+                &frame,
+                &prepared,
+                &mut memo,
+                &mut renders,
+                &cancel,
+            )
+            .unwrap();
+            let new = measures(
+                &view,
+                s,
+                &frame,
+                &prepared,
+                &mut Memo::new(),
+                &mut AnalyzerFrames::new(),
+                &cancel,
+            )
+            .unwrap();
             assert_eq!(kept, new, "{s:?}");
         }
         assert!(memo.silhouette.0.len() <= MEMO_ENTRIES);
+    }
+
+    /// The highlights and perspective measures, rendered into one kept [`AnalyzerFrames`] (and
+    /// the view's frame where it is one of perspective's variants) over views of other sizes,
+    /// meshes, shading models, interpolations and polygon modes, are the summaries of the
+    /// analyzers' own `analyze` (fresh renders), with the file ids `measures` adds; an analyzer's
+    /// error too (a patch and a plane without a highlight).
+    #[test]
+    fn measures_from_kept_renders_are_the_analyzers_own() {
+        let catalog = Catalog::default();
+        let mut cases = Vec::new();
+        for (mesh, (w, h), shading, interpolation, polygons) in [
+            (
+                "uv-sphere-17x9",
+                (96, 72),
+                Shading::Gouraud,
+                Interpolation::Perspective,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "uv-sphere-17x9",
+                (96, 72),
+                Shading::Phong,
+                Interpolation::Affine,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "torus-24x12",
+                (120, 64),
+                Shading::Flat,
+                Interpolation::Perspective,
+                PolygonMode::Scanline,
+            ),
+            (
+                "cone-16-capped",
+                (64, 48),
+                Shading::Phong,
+                Interpolation::Perspective,
+                PolygonMode::Scanline,
+            ),
+            (
+                "plane-8x8",
+                (80, 60),
+                Shading::Gouraud,
+                Interpolation::Affine,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "t-junction-patch",
+                (120, 90),
+                Shading::Phong,
+                Interpolation::Perspective,
+                PolygonMode::Triangulate,
+            ),
+            (
+                "uv-sphere-17x9",
+                (96, 72),
+                Shading::Gouraud,
+                Interpolation::Affine,
+                PolygonMode::Triangulate,
+            ),
+        ] {
+            let mut s = Settings::initial();
+            s.mesh = MeshChoice::Generator(mesh.into());
+            (s.width, s.height) = (w, h);
+            (s.shading, s.interpolation, s.polygons) = (shading, interpolation, polygons);
+            s.rotation_deg = 20.0;
+            cases.push(s);
+        }
+        let cancel = AtomicBool::new(false);
+        let mut frames = Frames::for_views();
+        let mut renders = AnalyzerFrames::new();
+        let mut errors = 0;
+        for s in &cases {
+            let view = View::build(&catalog, s).expect("builds");
+            let prepared = frame_scene(&view);
+            let frame = frames
+                .frame(&prepared.scene, &view.options, &cancel)
+                .expect("renders")
+                .clone();
+            let got = measures(
+                &view,
+                s,
+                &frame,
+                &prepared,
+                &mut Memo::new(),
+                &mut renders,
+                &cancel,
+            )
+            .unwrap();
+            let (hl, pe) = fresh(&view);
+            errors += usize::from(hl.get("error").is_some());
+            let mut want = Map::new();
+            want.insert("highlights".into(), hl);
+            want.insert("perspective".into(), pe);
+            add_file_ids(&mut want, &view.origins);
+            for key in ["highlights", "perspective"] {
+                assert_eq!(
+                    serde_json::to_string(&got[key]).unwrap(),
+                    serde_json::to_string(&want[key]).unwrap(),
+                    "{key} {s:?}"
+                );
+            }
+        }
+        assert!(errors >= 1, "no view without a highlight");
     }
 
     /// Every analyzer's summary, collected field by field, is the one read back from the

@@ -3,5 +3,6 @@
 //! between Blinn–Phong and Phong, a highlight on a vertex, a default scene, and bad input.
 
 mod errors;
+mod rendered;
 mod scene;
 mod sweep;

@@ -162,3 +162,89 @@ fn a_frame_that_is_not_one_of_the_four_renders_is_not_used() {
     // shading.
     assert_eq!(bits(&flat_own), bits(&own));
 }
+
+/// The four variants rendered by the caller into buffers it keeps (`Renderer::render_into`,
+/// over frames of other sizes and scenes) give, through `analyze_renders`, the bits of
+/// `analyze`'s own renders; a render of another size or without a buffer read is refused.
+#[test]
+fn renders_into_kept_buffers_give_the_bits_of_the_analyzers_own() {
+    use analyze_perspective::{Error, Variant, analyze_renders, render_variant};
+    use shadelab_core::RenderOutput;
+    let fov = |d: f32| Projection::Perspective {
+        fovy: d.to_radians(),
+    };
+    let mut wide = scene("torus-16x8", Vec3::new(0.0, 0.6, 1.6), fov(70.0), 0.05);
+    (wide.width, wide.height) = (120, 64);
+    let scenes = [
+        scene("plane-6x6", Vec3::new(0.0, -1.3, 0.25), fov(90.0), 0.05),
+        wide,
+        scene("cube", Vec3::new(1.4, 1.1, 2.0), fov(50.0), 0.05),
+        scene("uv-sphere-16x8", Vec3::new(0.5, 0.8, 1.6), fov(60.0), 0.05),
+    ];
+    let mut renderers = Variant::ALL.map(|v| Renderer::with_outputs(v.outputs()));
+    let mut kept: [Option<RenderOutput>; 4] = Default::default();
+    for sc in &scenes {
+        for polygon_mode in [PolygonMode::Triangulate, PolygonMode::Scanline] {
+            for interpolation in [Interpolation::Perspective, Interpolation::Affine] {
+                let options = RenderOptions {
+                    interpolation,
+                    polygon_mode,
+                    ..RenderOptions::DEFAULT
+                };
+                let input = Input {
+                    name: "kept".into(),
+                    scene: sc.clone(),
+                    options,
+                };
+                let own = analyze(&input, &Config::DEFAULT).unwrap();
+                let prepared = prepare(&input);
+                for ((r, out), v) in renderers.iter_mut().zip(&mut kept).zip(Variant::ALL) {
+                    let o = v.options(&options);
+                    match out {
+                        Some(out) => r.render_into(&prepared.scene, &o, out).unwrap(),
+                        None => *out = Some(r.render(&prepared.scene, &o).unwrap()),
+                    }
+                }
+                let [Some(gp), Some(ga), Some(pp), Some(pa)] = &kept else {
+                    unreachable!()
+                };
+                let given =
+                    analyze_renders(&input, &Config::DEFAULT, &prepared, [gp, ga, pp, pa]).unwrap();
+                assert_eq!(
+                    bits(&given),
+                    bits(&own),
+                    "{polygon_mode:?} {interpolation:?}"
+                );
+                // `render_variant` is the analyzer's own render.
+                let fresh =
+                    Variant::ALL.map(|v| render_variant(&prepared.scene, &options, v).unwrap());
+                let [a, b, c, d] = &fresh;
+                let again =
+                    analyze_renders(&input, &Config::DEFAULT, &prepared, [a, b, c, d]).unwrap();
+                assert_eq!(bits(&again), bits(&own));
+            }
+        }
+    }
+    // Refused: a Gouraud render without the scalar buffer, a Phong one of another size.
+    let input = Input {
+        name: "refused".into(),
+        scene: scenes[3].clone(),
+        options: RenderOptions::DEFAULT,
+    };
+    let prepared = prepare(&input);
+    let fresh = Variant::ALL.map(|v| render_variant(&prepared.scene, &input.options, v).unwrap());
+    let exr = Renderer::with_outputs(Outputs::EXR)
+        .render(
+            &prepared.scene,
+            &Variant::GouraudAffine.options(&input.options),
+        )
+        .unwrap();
+    let mut small = prepared.scene.clone();
+    small.width = 40;
+    let small = render_variant(&small, &input.options, Variant::PhongAffine).unwrap();
+    let [a, b, c, d] = &fresh;
+    for renders in [[a, &exr, c, d], [a, b, c, &small]] {
+        let e = analyze_renders(&input, &Config::DEFAULT, &prepared, renders).unwrap_err();
+        assert!(matches!(e, Error::NotTheRender { .. }), "{e}");
+    }
+}
