@@ -382,12 +382,14 @@ fn check_scene(scene: &Scene) -> Result<(), Error> {
     Ok(())
 }
 
-/// Centroid (pixels) of the covered pixels within `tie_rel` of `peak`.
-fn peak_centroid(lum: &[f32], prim: &[u32], width: usize, peak: f64, tie_rel: f64) -> [f64; 2] {
+/// Centroid (pixels) of the covered pixels (`covered`, in index order) within `tie_rel` of
+/// `peak`.
+fn peak_centroid(lum: &[f32], covered: &[u32], width: usize, peak: f64, tie_rel: f64) -> [f64; 2] {
     let floor = peak - tie_rel * peak.abs();
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
-    for (i, (&l, &p)) in lum.iter().zip(prim).enumerate() {
-        if p != NO_PRIM && l as f64 >= floor {
+    for &i in covered {
+        let i = i as usize;
+        if lum[i] as f64 >= floor {
             sx += (i % width) as f64 + 0.5;
             sy += (i / width) as f64 + 0.5;
             n += 1;
@@ -447,7 +449,7 @@ fn compare_rendered(
     };
     let mut warnings = Vec::new();
     let fb = &phong.fb;
-    let (w, h) = (fb.width as usize, fb.height as usize);
+    let w = fb.width as usize;
     if gouraud.fb.prim != fb.prim {
         warnings.push(
             "the Gouraud and Phong renders cover different pixels (they should not): \
@@ -455,44 +457,60 @@ fn compare_rendered(
                 .into(),
         );
     }
-    let lum_of = |o: &RenderOutput| -> Vec<f32> {
-        o.fb.color
-            .iter()
-            .zip(&o.fb.prim)
-            .map(|(&c, &p)| if p == NO_PRIM { f32::NAN } else { luminance(c) })
-            .collect()
+    // The covered pixels of each render, in index order: every finite luminance is at one of
+    // them (the others are NaN), so each pass below over them sees the values a pass over the
+    // whole image sees, in the same order (the same folds and sums, the same bits).
+    let covered = |o: &RenderOutput| -> Vec<u32> {
+        let mut c = Vec::new();
+        for (i, &p) in o.fb.prim.iter().enumerate() {
+            if p != NO_PRIM {
+                c.push(i as u32);
+            }
+        }
+        c
     };
-    let lp = lum_of(phong);
-    let lg = lum_of(gouraud);
-    let max_of = |l: &[f32]| {
-        l.iter()
-            .copied()
+    let (cov_p, cov_g) = (covered(phong), covered(gouraud));
+    let lum_of = |o: &RenderOutput, cov: &[u32]| -> Vec<f32> {
+        let mut l = vec![f32::NAN; n];
+        for &i in cov {
+            l[i as usize] = luminance(o.fb.color[i as usize]);
+        }
+        l
+    };
+    let lp = lum_of(phong, &cov_p);
+    let lg = lum_of(gouraud, &cov_g);
+    let max_of = |l: &[f32], cov: &[u32]| {
+        cov.iter()
+            .map(|&i| l[i as usize])
             .filter(|v| v.is_finite())
             .fold(f64::NEG_INFINITY, |a, b| a.max(b as f64))
     };
-    let p_peak = max_of(&lp);
-    let g_peak = max_of(&lg);
+    let p_peak = max_of(&lp, &cov_p);
+    let g_peak = max_of(&lg, &cov_g);
     if !(p_peak.is_finite() && p_peak > 0.0) {
         return Err(Error::NoHighlight);
     }
-    let p_at = peak_centroid(&lp, &fb.prim, w, p_peak, cfg.tie_rel);
-    let g_at = peak_centroid(&lg, &gouraud.fb.prim, w, g_peak, cfg.tie_rel);
+    let p_at = peak_centroid(&lp, &cov_p, w, p_peak, cfg.tie_rel);
+    let g_at = peak_centroid(&lg, &cov_g, w, g_peak, cfg.tie_rel);
     let half = 0.5 * p_peak;
-    let in_p: Vec<bool> = lp.iter().map(|&v| v as f64 >= half).collect();
-    let in_g: Vec<bool> = lg.iter().map(|&v| v as f64 >= half).collect();
-    let area_p = in_p.iter().filter(|&&b| b).count();
-    let area_g = in_g.iter().filter(|&&b| b).count();
-    let lost = in_p.iter().zip(&in_g).filter(|&(&p, &g)| p && !g).count();
+    // The pixels at or above half the Phong peak under Phong shading, in index order.
+    let in_p: Vec<u32> = cov_p
+        .iter()
+        .copied()
+        .filter(|&i| lp[i as usize] as f64 >= half)
+        .collect();
+    let in_g = |i: u32| lg[i as usize] as f64 >= half;
+    let area_p = in_p.len();
+    let area_g = cov_g.iter().filter(|&&i| in_g(i)).count();
+    let lost = in_p.iter().filter(|&&i| !in_g(i)).count();
 
     // Per primitive: brightest pixel under each model.
     let np = phong.primitives.len();
     let mut pmax = vec![f64::NEG_INFINITY; np];
     let mut gmax = vec![f64::NEG_INFINITY; np];
-    for i in 0..w * h {
+    for &i in &cov_p {
+        let i = i as usize;
         let p = fb.prim[i];
-        if p == NO_PRIM {
-            continue;
-        }
         pmax[p as usize] = pmax[p as usize].max(lp[i] as f64);
         if lg[i].is_finite() {
             gmax[p as usize] = gmax[p as usize].max(lg[i] as f64);
@@ -507,17 +525,10 @@ fn compare_rendered(
             }
         })
         .collect();
-    let map_missed: Vec<f32> = fb
-        .prim
-        .iter()
-        .map(|&p| {
-            if p == NO_PRIM {
-                f32::NAN
-            } else {
-                missed[p as usize] as f32
-            }
-        })
-        .collect();
+    let mut map_missed = vec![f32::NAN; n];
+    for &i in &cov_p {
+        map_missed[i as usize] = missed[fb.prim[i as usize] as usize] as f32;
+    }
     let mut triangles: Vec<TriangleRecord> = (0..np)
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
         .map(|k| {
@@ -573,13 +584,14 @@ fn compare_rendered(
 }
 
 /// The closed form for the rendered scene: the vertex normal nearest the mirror normal among
-/// the vertices of the primitives that show the Phong highlight (≥ half its peak), with the
-/// first light (warning if there are more: the closed form is for one highlight).
+/// the vertices of the primitives that show the Phong highlight (≥ half its peak: the pixels
+/// `in_highlight`, in index order), with the first light (warning if there are more: the closed
+/// form is for one highlight).
 fn predict_for(
     scene: &Scene,
     opts: &RenderOptions,
     out: &RenderOutput,
-    in_highlight: &[bool],
+    in_highlight: &[u32],
     warnings: &mut Vec<String>,
 ) -> Option<Prediction> {
     let light = scene.lighting.lights.first()?;
@@ -598,9 +610,9 @@ fn predict_for(
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
     let mut normals_cache: Vec<Option<Cow<[Vec3]>>> = vec![None; scene.meshes.len()];
     let mut best: Option<(f64, u32, u32)> = None;
-    for (i, &inside) in in_highlight.iter().enumerate() {
-        let p = out.fb.prim[i];
-        if !inside || p == NO_PRIM {
+    for &i in in_highlight {
+        let p = out.fb.prim[i as usize];
+        if p == NO_PRIM {
             continue;
         }
         let q = &out.primitives[p as usize];

@@ -351,6 +351,48 @@ fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<
     }
 }
 
+/// The running figures of a [`MapSummary`]: those `shadelab_core::stats::summarize` keeps of
+/// the finite values (their count, sum and largest), added in the same order with the same
+/// operations (so the same bits), without its sum of squares and smallest value, which the
+/// summary does not report.
+#[derive(Clone, Copy, Debug)]
+struct Sums {
+    n: usize,
+    sum: f64,
+    hi: f64,
+}
+
+impl Sums {
+    const EMPTY: Self = Self {
+        n: 0,
+        sum: 0.0,
+        hi: f64::NEG_INFINITY,
+    };
+
+    /// Add `x` if it is finite.
+    #[inline(always)]
+    fn add(&mut self, x: f32) {
+        let x = x as f64;
+        if x.is_finite() {
+            self.n += 1;
+            self.sum += x;
+            self.hi = self.hi.max(x);
+        }
+    }
+
+    /// The summary (zeros for no value, as `summarize` gives).
+    fn summary(self) -> MapSummary {
+        if self.n == 0 {
+            return MapSummary::default();
+        }
+        MapSummary {
+            max: self.hi,
+            mean: self.sum / self.n as f64,
+            pixels: self.n,
+        }
+    }
+}
+
 /// Per-primitive data for the normal map: clip-space corners and unit world normals, as the
 /// renderer's vertex stage gives them.
 struct TriGeom {
@@ -539,89 +581,125 @@ pub fn analyze_renders(
     }
 
     // Per pixel, row by row (a pixel's index is `y * w + x`).
-    let nan = vec![f32::NAN; n_pix];
     let mut maps = Maps {
-        attribute: nan.clone(),
-        gouraud: nan.clone(),
-        phong: nan.clone(),
-        normal_deg: nan,
+        attribute: vec![f32::NAN; n_pix],
+        gouraud: vec![f32::NAN; n_pix],
+        phong: vec![f32::NAN; n_pix],
+        normal_deg: vec![f32::NAN; n_pix],
     };
-    // The pixels compared, in index order: every finite value of the maps is at one of them, so
-    // a summary over them sees the finite values a summary over the whole map sees, in the same
-    // order (the same sums, the same bits).
-    let mut compared: Vec<u32> = Vec::new();
+    // Each map's summary, added up over the pixels compared in index order: every finite value
+    // of the maps is at one of them, so it sees the finite values a summary over the whole map
+    // sees, in the same order (the same sums, the same bits).
+    let [
+        mut sum_attribute,
+        mut sum_gouraud,
+        mut sum_phong,
+        mut sum_normal,
+    ] = [Sums::EMPTY; 4];
     let mut per_prim: Vec<(usize, f64)> = vec![(0, 0.0); gp.primitives.len()];
     // Each primitive's set-up pieces under affine and perspective interpolation, made at its
     // first pixel: the renderer's weights at a pixel are those of the first piece whose span
     // holds it (`raster::weights_at_pixel`, which sets the triangle up again at every call).
     let mut pieces: Vec<Option<[Vec<raster::TriSetup>; 2]>> = vec![None; gp.primitives.len()];
-    // The spans of those pieces on one row, for the primitive and row they were made for: a
-    // primitive's pixels on a row are consecutive, so each span is solved once per run rather
-    // than at every pixel (the same spans, so the same piece and weights).
-    let mut row_of_spans: Option<(u32, u32)> = None;
-    let mut spans_a: Vec<Option<(u32, u32)>> = Vec::new();
-    let mut spans_p: Vec<Option<(u32, u32)>> = Vec::new();
-    let mut mismatched = 0usize;
+    // A run's weights under each interpolation (`[interpolation][vertex][pixel of the run]`)
+    // and whether a piece holds the pixel (the first `end - x` entries of each are the run's).
     let wu = w as usize;
+    let mut run_w = [(); 2].map(|()| [(); 3].map(|()| vec![0f32; wu]));
+    let mut run_has = [vec![false; wu], vec![false; wu]];
+    let mut spans: Vec<Option<(u32, u32)>> = Vec::new();
+    let mut mismatched = 0usize;
     for y in 0..h {
         let row = y as usize * wu..(y as usize + 1) * wu;
         let prim_gp = &gp.fb.prim[row.clone()];
         let prim_ga = &ga.fb.prim[row.clone()];
         let prim_pp = &pp.fb.prim[row.clone()];
         let prim_pa = &pa.fb.prim[row.clone()];
-        for (x, &pid) in prim_gp.iter().enumerate() {
+        let mut x = 0usize;
+        while x < wu {
+            let pid = prim_gp[x];
+            // The run of pixels of `pid` on this row: `x..end`.
+            let mut end = x + 1;
+            while end < wu && prim_gp[end] == pid {
+                end += 1;
+            }
             if pid == NO_PRIM {
+                x = end;
                 continue;
             }
-            if prim_ga[x] != pid || prim_pp[x] != pid || prim_pa[x] != pid {
-                mismatched += 1;
-                continue;
-            }
-            let i = row.start + x;
-            compared.push(i as u32);
-            let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
-            maps.attribute[i] = da;
-            maps.gouraud[i] = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
-            maps.phong[i] = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
             let (rho, _, geom) = &prim_info[pid as usize];
-            if rho.is_finite() {
-                let e = &mut per_prim[pid as usize];
-                e.0 += 1;
-                e.1 = e.1.max(da as f64);
-            }
+            // The weights the renderer gives the run's pixels under each interpolation: those of
+            // the first piece whose span holds the pixel, as `TriSetup::weights_row` evaluates
+            // them (the renderer's own evaluation, the bits of `weights_at`).
             if let Some(g) = geom {
-                // The weights the renderer gives this pixel under each interpolation.
-                let x = x as u32;
-                let [affine, persp] = pieces[pid as usize].get_or_insert_with(|| {
+                let sets = pieces[pid as usize].get_or_insert_with(|| {
                     [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
                         let mut v = Vec::new();
                         raster::setup_triangle(g.clip, vp, interp, |s| v.push(s));
                         v
                     })
                 });
-                if row_of_spans != Some((pid, y)) {
-                    let spans = |set: &[raster::TriSetup], out: &mut Vec<Option<(u32, u32)>>| {
-                        out.clear();
-                        out.extend(
-                            set.iter()
-                                .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
-                        );
+                let n = end - x;
+                for ((set, ws), has) in sets.iter().zip(&mut run_w).zip(&mut run_has) {
+                    spans.clear();
+                    spans.extend(
+                        set.iter()
+                            .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
+                    );
+                    let piece_of = |px: u32| {
+                        spans
+                            .iter()
+                            .position(|sp| sp.is_some_and(|(a, b)| (a..=b).contains(&px)))
                     };
-                    spans(affine, &mut spans_a);
-                    spans(persp, &mut spans_p);
-                    row_of_spans = Some((pid, y));
+                    let mut t = 0;
+                    while t < n {
+                        let piece = piece_of((x + t) as u32);
+                        let mut e = t + 1;
+                        while e < n && piece_of((x + e) as u32) == piece {
+                            e += 1;
+                        }
+                        if let Some(k) = piece {
+                            let [w0, w1, w2] = ws;
+                            set[k].weights_row(
+                                (x + t) as u32,
+                                y,
+                                [&mut w0[t..e], &mut w1[t..e], &mut w2[t..e]],
+                            );
+                        }
+                        has[t..e].fill(piece.is_some());
+                        t = e;
+                    }
                 }
-                let at = |set: &[raster::TriSetup], spans: &[Option<(u32, u32)>]| {
-                    set.iter()
-                        .zip(spans)
-                        .find(|(_, sp)| sp.is_some_and(|(a, b)| (a..=b).contains(&x)))
-                        .map(|(s, _)| s.weights_at(x, y))
-                };
-                if let (Some(wa), Some(wp)) = (at(affine, &spans_a), at(persp, &spans_p)) {
+            }
+            for xi in x..end {
+                if prim_ga[xi] != pid || prim_pp[xi] != pid || prim_pa[xi] != pid {
+                    mismatched += 1;
+                    continue;
+                }
+                let i = row.start + xi;
+                let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
+                maps.attribute[i] = da;
+                sum_attribute.add(da);
+                let dg = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
+                maps.gouraud[i] = dg;
+                sum_gouraud.add(dg);
+                let dp = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
+                maps.phong[i] = dp;
+                sum_phong.add(dp);
+                if rho.is_finite() {
+                    let e = &mut per_prim[pid as usize];
+                    e.0 += 1;
+                    e.1 = e.1.max(da as f64);
+                }
+                let t = xi - x;
+                if let Some(g) = geom
+                    && run_has[0][t]
+                    && run_has[1][t]
+                {
+                    let [wa, wp] = &run_w;
                     let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
                     for k in 0..3 {
-                        na += wa[k] as f64 * g.n[k];
-                        np += wp[k] as f64 * g.n[k];
+                        na += wa[k][t] as f64 * g.n[k];
+                        np += wp[k][t] as f64 * g.n[k];
                     }
                     // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
                     // where acos turns f64 rounding of the dot product into ~1e-6°.
@@ -630,7 +708,9 @@ pub fn analyze_renders(
                         maps.normal_deg[i] = angle.to_degrees() as f32;
                     }
                 }
+                sum_normal.add(maps.normal_deg[i]);
             }
+            x = end;
         }
     }
     if mismatched > 0 {
@@ -638,15 +718,7 @@ pub fn analyze_renders(
             "{mismatched} pixels saw different primitives in the four renders and were skipped"
         ));
     }
-    let summary = |m: &[f32]| {
-        let s = shadelab_core::stats::summarize(compared.iter().map(|&i| m[i as usize] as f64));
-        MapSummary {
-            max: s.max,
-            mean: s.mean,
-            pixels: s.count,
-        }
-    };
-    let attribute_map = summary(&maps.attribute);
+    let attribute_map = sum_attribute.summary();
 
     // Per triangle.
     let mut triangles: Vec<TriangleRecord> = gp
@@ -738,9 +810,9 @@ pub fn analyze_renders(
         max_normalized_error,
         bound_violations,
         attribute_map,
-        gouraud_intensity: summary(&maps.gouraud),
-        phong_lighting: summary(&maps.phong),
-        phong_normal_deg: summary(&maps.normal_deg),
+        gouraud_intensity: sum_gouraud.summary(),
+        phong_lighting: sum_phong.summary(),
+        phong_normal_deg: sum_normal.summary(),
         by_rho,
         triangles_total,
         triangles,

@@ -160,3 +160,57 @@ fn renders_of_another_size_are_refused_and_checks_come_first() {
         own
     );
 }
+
+/// The maps are those of a plain pass over every pixel of the two renders: luminance where the
+/// render covers the pixel (NaN elsewhere), and each Phong-covered pixel's primitive's `missed`.
+#[test]
+fn the_maps_are_those_of_a_pass_over_every_pixel() {
+    let fov = Projection::Perspective {
+        fovy: 40f32.to_radians(),
+    };
+    for sc in [
+        scene("uv-sphere-16x8", Vec3::new(0.2, 0.3, 3.0), fov, (96, 80)),
+        scene("torus-16x8", Vec3::new(0.3, 1.2, 2.6), fov, (90, 70)),
+    ] {
+        let input = Input {
+            scene: sc,
+            options: RenderOptions::DEFAULT,
+        };
+        let cfg = Config::DEFAULT;
+        let r = analyze(&input, &cfg).unwrap();
+        let s = render_scene(&input.scene, &cfg);
+        let render = |m| {
+            Renderer::with_outputs(RENDER_OUTPUTS)
+                .render(&s, &render_options(&input.options, m))
+                .unwrap()
+        };
+        let (p, g) = (render(Shading::Phong), render(Shading::Gouraud));
+        let lum = |o: &RenderOutput| -> Vec<u32> {
+            o.fb.color
+                .iter()
+                .zip(&o.fb.prim)
+                .map(|(&c, &q)| {
+                    if q == shadelab_core::NO_PRIM {
+                        f32::NAN
+                    } else {
+                        shadelab_core::buffers::luminance(c)
+                    }
+                })
+                .map(f32::to_bits)
+                .collect()
+        };
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&r.maps.phong), lum(&p));
+        assert_eq!(bits(&r.maps.gouraud), lum(&g));
+        let covered = p.fb.covered_pixels();
+        assert!(covered > 1000, "{covered}");
+        for (i, &q) in p.fb.prim.iter().enumerate() {
+            let m = r.maps.missed[i];
+            if q == shadelab_core::NO_PRIM {
+                assert!(m.is_nan());
+            } else if let Some(t) = r.triangles.iter().find(|t| t.prim == q) {
+                assert_eq!(m.to_bits(), (t.missed as f32).to_bits());
+            }
+        }
+    }
+}
