@@ -134,6 +134,20 @@ pub enum Error {
          behind the surfaces, or the mesh is out of view)"
     )]
     NoHighlight,
+    /// A render handed to [`analyze_rendered`] is not of the scene's image size or lacks a
+    /// buffer the comparison reads.
+    #[error(
+        "highlights: the {what} render handed in is not of the {width}×{height} image or lacks \
+         its colour buffer"
+    )]
+    NotTheRender {
+        /// which render
+        what: &'static str,
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
     /// A render failed.
     #[error("highlights: rendering the scene: {0}")]
     Render(#[from] RenderError),
@@ -327,6 +341,33 @@ fn prepared(scene: &Scene, component: Component) -> Scene {
     s
 }
 
+/// The scene the comparison of `scene` renders under `cfg` (specular only under
+/// [`Component::Specular`]: every material's k_a and k_d 0, no depth cue).
+pub fn render_scene(scene: &Scene, cfg: &Config) -> Scene {
+    prepared(scene, cfg.component)
+}
+
+/// The options of the comparison's render under `shading` of a scene rendered with `opts`:
+/// `opts` with that shading and Gouraud's vertex colours unclamped.
+pub fn render_options(opts: &RenderOptions, shading: Shading) -> RenderOptions {
+    RenderOptions {
+        clamp_vertex_colors: ClampVertexColors::Unclamped,
+        ..opts.with_shading(shading)
+    }
+}
+
+/// The buffers the comparison reads from its renders: the colours and primitive ids (each
+/// buffer a render fills has the bits of a render of every buffer).
+pub const RENDER_OUTPUTS: Outputs = Outputs::EXR;
+
+/// The checks [`analyze`] makes before it renders (the configuration, a light, a specular
+/// material), with the same errors: a caller that renders for [`analyze_rendered`] makes them
+/// first, so that it reports what [`analyze`] would.
+pub fn check(input: &Input, cfg: &Config) -> Result<(), Error> {
+    cfg.validate()?;
+    check_scene(&input.scene)
+}
+
 fn check_scene(scene: &Scene) -> Result<(), Error> {
     if scene.lighting.lights.is_empty() {
         return Err(Error::NoLights);
@@ -341,12 +382,14 @@ fn check_scene(scene: &Scene) -> Result<(), Error> {
     Ok(())
 }
 
-/// Centroid (pixels) of the covered pixels within `tie_rel` of `peak`.
-fn peak_centroid(lum: &[f32], prim: &[u32], width: usize, peak: f64, tie_rel: f64) -> [f64; 2] {
+/// Centroid (pixels) of the covered pixels (`covered`, in index order) within `tie_rel` of
+/// `peak`.
+fn peak_centroid(lum: &[f32], covered: &[u32], width: usize, peak: f64, tie_rel: f64) -> [f64; 2] {
     let floor = peak - tie_rel * peak.abs();
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
-    for (i, (&l, &p)) in lum.iter().zip(prim).enumerate() {
-        if p != NO_PRIM && l as f64 >= floor {
+    for &i in covered {
+        let i = i as usize;
+        if lum[i] as f64 >= floor {
             sx += (i % width) as f64 + 0.5;
             sy += (i / width) as f64 + 0.5;
             n += 1;
@@ -371,18 +414,42 @@ struct Measured {
 fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured, Error> {
     check_scene(scene)?;
     let s = prepared(scene, cfg.component);
+    let render =
+        |shading| Renderer::with_outputs(RENDER_OUTPUTS).render(&s, &render_options(opts, shading));
+    let phong = render(Shading::Phong)?;
+    let gouraud = render(Shading::Gouraud)?;
+    compare_rendered(&s, opts, cfg, &phong, &gouraud)
+}
+
+/// The comparison of `phong` and `gouraud`, the renders of `s` (the prepared scene) with
+/// [`render_options`]`(opts, …)` of each shading, filling at least [`RENDER_OUTPUTS`].
+fn compare_rendered(
+    s: &Scene,
+    opts: &RenderOptions,
+    cfg: &Config,
+    phong: &RenderOutput,
+    gouraud: &RenderOutput,
+) -> Result<Measured, Error> {
+    let n = s.width as usize * s.height as usize;
+    for (what, r) in [("Phong", phong), ("Gouraud", gouraud)] {
+        let fb = &r.fb;
+        if fb.width != s.width || fb.height != s.height || fb.prim.len() != n || fb.color.len() != n
+        {
+            return Err(Error::NotTheRender {
+                what,
+                width: s.width,
+                height: s.height,
+            });
+        }
+    }
+    // Gouraud's vertex colours as rendered, for the predicted maxima.
     let opts = RenderOptions {
         clamp_vertex_colors: ClampVertexColors::Unclamped,
         ..*opts
     };
-    // Read for their colours and primitive ids only (the same bits as a render of every buffer).
-    let render =
-        |shading| Renderer::with_outputs(Outputs::EXR).render(&s, &opts.with_shading(shading));
-    let phong = render(Shading::Phong)?;
-    let gouraud = render(Shading::Gouraud)?;
     let mut warnings = Vec::new();
     let fb = &phong.fb;
-    let (w, h) = (fb.width as usize, fb.height as usize);
+    let w = fb.width as usize;
     if gouraud.fb.prim != fb.prim {
         warnings.push(
             "the Gouraud and Phong renders cover different pixels (they should not): \
@@ -390,44 +457,60 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
                 .into(),
         );
     }
-    let lum_of = |o: &RenderOutput| -> Vec<f32> {
-        o.fb.color
-            .iter()
-            .zip(&o.fb.prim)
-            .map(|(&c, &p)| if p == NO_PRIM { f32::NAN } else { luminance(c) })
-            .collect()
+    // The covered pixels of each render, in index order: every finite luminance is at one of
+    // them (the others are NaN), so each pass below over them sees the values a pass over the
+    // whole image sees, in the same order (the same folds and sums, the same bits).
+    let covered = |o: &RenderOutput| -> Vec<u32> {
+        let mut c = Vec::new();
+        for (i, &p) in o.fb.prim.iter().enumerate() {
+            if p != NO_PRIM {
+                c.push(i as u32);
+            }
+        }
+        c
     };
-    let lp = lum_of(&phong);
-    let lg = lum_of(&gouraud);
-    let max_of = |l: &[f32]| {
-        l.iter()
-            .copied()
+    let (cov_p, cov_g) = (covered(phong), covered(gouraud));
+    let lum_of = |o: &RenderOutput, cov: &[u32]| -> Vec<f32> {
+        let mut l = vec![f32::NAN; n];
+        for &i in cov {
+            l[i as usize] = luminance(o.fb.color[i as usize]);
+        }
+        l
+    };
+    let lp = lum_of(phong, &cov_p);
+    let lg = lum_of(gouraud, &cov_g);
+    let max_of = |l: &[f32], cov: &[u32]| {
+        cov.iter()
+            .map(|&i| l[i as usize])
             .filter(|v| v.is_finite())
             .fold(f64::NEG_INFINITY, |a, b| a.max(b as f64))
     };
-    let p_peak = max_of(&lp);
-    let g_peak = max_of(&lg);
+    let p_peak = max_of(&lp, &cov_p);
+    let g_peak = max_of(&lg, &cov_g);
     if !(p_peak.is_finite() && p_peak > 0.0) {
         return Err(Error::NoHighlight);
     }
-    let p_at = peak_centroid(&lp, &fb.prim, w, p_peak, cfg.tie_rel);
-    let g_at = peak_centroid(&lg, &gouraud.fb.prim, w, g_peak, cfg.tie_rel);
+    let p_at = peak_centroid(&lp, &cov_p, w, p_peak, cfg.tie_rel);
+    let g_at = peak_centroid(&lg, &cov_g, w, g_peak, cfg.tie_rel);
     let half = 0.5 * p_peak;
-    let in_p: Vec<bool> = lp.iter().map(|&v| v as f64 >= half).collect();
-    let in_g: Vec<bool> = lg.iter().map(|&v| v as f64 >= half).collect();
-    let area_p = in_p.iter().filter(|&&b| b).count();
-    let area_g = in_g.iter().filter(|&&b| b).count();
-    let lost = in_p.iter().zip(&in_g).filter(|&(&p, &g)| p && !g).count();
+    // The pixels at or above half the Phong peak under Phong shading, in index order.
+    let in_p: Vec<u32> = cov_p
+        .iter()
+        .copied()
+        .filter(|&i| lp[i as usize] as f64 >= half)
+        .collect();
+    let in_g = |i: u32| lg[i as usize] as f64 >= half;
+    let area_p = in_p.len();
+    let area_g = cov_g.iter().filter(|&&i| in_g(i)).count();
+    let lost = in_p.iter().filter(|&&i| !in_g(i)).count();
 
     // Per primitive: brightest pixel under each model.
     let np = phong.primitives.len();
     let mut pmax = vec![f64::NEG_INFINITY; np];
     let mut gmax = vec![f64::NEG_INFINITY; np];
-    for i in 0..w * h {
+    for &i in &cov_p {
+        let i = i as usize;
         let p = fb.prim[i];
-        if p == NO_PRIM {
-            continue;
-        }
         pmax[p as usize] = pmax[p as usize].max(lp[i] as f64);
         if lg[i].is_finite() {
             gmax[p as usize] = gmax[p as usize].max(lg[i] as f64);
@@ -442,22 +525,15 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
             }
         })
         .collect();
-    let map_missed: Vec<f32> = fb
-        .prim
-        .iter()
-        .map(|&p| {
-            if p == NO_PRIM {
-                f32::NAN
-            } else {
-                missed[p as usize] as f32
-            }
-        })
-        .collect();
+    let mut map_missed = vec![f32::NAN; n];
+    for &i in &cov_p {
+        map_missed[i as usize] = missed[fb.prim[i as usize] as usize] as f32;
+    }
     let mut triangles: Vec<TriangleRecord> = (0..np)
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
         .map(|k| {
             let q = &phong.primitives[k];
-            let pred = predict_triangle(&s, &opts, &phong, q);
+            let pred = predict_triangle(s, &opts, phong, q);
             TriangleRecord {
                 prim: k as u32,
                 instance: q.instance,
@@ -475,7 +551,7 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         .collect();
     triangles.sort_by(|a, b| b.missed.total_cmp(&a.missed).then(a.prim.cmp(&b.prim)));
 
-    let prediction = predict_for(&s, &opts, &phong, &in_p, &mut warnings);
+    let prediction = predict_for(s, &opts, phong, &in_p, &mut warnings);
     let comparison = Comparison {
         peak_loss: 1.0 - g_peak / p_peak,
         peak_shift_px: ((p_at[0] - g_at[0]).powi(2) + (p_at[1] - g_at[1]).powi(2)).sqrt(),
@@ -508,13 +584,14 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
 }
 
 /// The closed form for the rendered scene: the vertex normal nearest the mirror normal among
-/// the vertices of the primitives that show the Phong highlight (≥ half its peak), with the
-/// first light (warning if there are more: the closed form is for one highlight).
+/// the vertices of the primitives that show the Phong highlight (≥ half its peak: the pixels
+/// `in_highlight`, in index order), with the first light (warning if there are more: the closed
+/// form is for one highlight).
 fn predict_for(
     scene: &Scene,
     opts: &RenderOptions,
     out: &RenderOutput,
-    in_highlight: &[bool],
+    in_highlight: &[u32],
     warnings: &mut Vec<String>,
 ) -> Option<Prediction> {
     let light = scene.lighting.lights.first()?;
@@ -533,9 +610,9 @@ fn predict_for(
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
     let mut normals_cache: Vec<Option<Cow<[Vec3]>>> = vec![None; scene.meshes.len()];
     let mut best: Option<(f64, u32, u32)> = None;
-    for (i, &inside) in in_highlight.iter().enumerate() {
-        let p = out.fb.prim[i];
-        if !inside || p == NO_PRIM {
+    for &i in in_highlight {
+        let p = out.fb.prim[i as usize];
+        if p == NO_PRIM {
             continue;
         }
         let q = &out.primitives[p as usize];
@@ -592,6 +669,30 @@ const L_EQUALS_V_TOL: f32 = 1e-5;
 pub fn analyze(input: &Input, cfg: &Config) -> Result<Report, Error> {
     cfg.validate()?;
     let m = compare(&input.scene, &input.options, cfg)?;
+    finish(input, cfg, m)
+}
+
+/// [`analyze`] on renders made by the caller: `phong` and `gouraud` are the renders of
+/// [`render_scene`]`(&input.scene, cfg)` with [`render_options`]`(&input.options, …)` under
+/// Phong and Gouraud shading, filling at least [`RENDER_OUTPUTS`]. Renders of that scene and
+/// those options have the bits of the analyzer's own (however the caller's renderer kept its
+/// buffers), so the report has the bits [`analyze`] gives; the caller makes [`check`] first
+/// (as [`analyze`] does before it renders) to report the same errors. A render of another size
+/// or without the colour buffer is [`Error::NotTheRender`].
+pub fn analyze_rendered(
+    input: &Input,
+    cfg: &Config,
+    phong: &RenderOutput,
+    gouraud: &RenderOutput,
+) -> Result<Report, Error> {
+    check(input, cfg)?;
+    let s = prepared(&input.scene, cfg.component);
+    let m = compare_rendered(&s, &input.options, cfg, phong, gouraud)?;
+    finish(input, cfg, m)
+}
+
+/// The report of the comparison `m` of `input` (the sweep run if configured).
+fn finish(input: &Input, cfg: &Config, m: Measured) -> Result<Report, Error> {
     let mut warnings = m.warnings;
     if let Some(inside) = input.scene.camera_inside(input.options.max_instances) {
         warnings.push(inside.warning());

@@ -79,6 +79,20 @@ pub enum Error {
         /// why
         source: RenderError,
     },
+    /// A render handed to [`analyze_renders`] is not of the prepared scene's image size or lacks
+    /// a buffer the analysis reads.
+    #[error(
+        "the {what} render handed in is not of the {width}×{height} image or lacks a buffer the \
+         analysis reads"
+    )]
+    NotTheRender {
+        /// which render
+        what: &'static str,
+        /// width
+        width: u32,
+        /// height
+        height: u32,
+    },
     /// Nothing covers a pixel.
     #[error("the scene covers no pixel of the {width}×{height} image: nothing to compare")]
     NothingVisible {
@@ -197,24 +211,101 @@ pub struct Report {
     pub maps: Maps,
 }
 
-/// A render of `scene` with `shading` and `interpolation` filling `outputs` (each buffer it
-/// fills has the bits of a render of every buffer).
-fn render_with(
+/// One of the four renders the analysis compares: {Gouraud, Phong} × {perspective-correct,
+/// affine}, each of the prepared scene ([`prepare`]) under the input's options with its shading
+/// and interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// Gouraud, perspective-correct: the attribute, the Gouraud colours, the primitive table.
+    GouraudPerspective,
+    /// Gouraud, affine.
+    GouraudAffine,
+    /// Phong, perspective-correct: read for its colours and primitive ids only.
+    PhongPerspective,
+    /// Phong, affine.
+    PhongAffine,
+}
+
+impl Variant {
+    /// The four, in the order [`analyze_renders`] takes them (and [`analyze`] renders them).
+    pub const ALL: [Variant; 4] = [
+        Variant::GouraudPerspective,
+        Variant::GouraudAffine,
+        Variant::PhongPerspective,
+        Variant::PhongAffine,
+    ];
+
+    /// Its shading model.
+    pub fn shading(self) -> Shading {
+        match self {
+            Variant::GouraudPerspective | Variant::GouraudAffine => Shading::Gouraud,
+            Variant::PhongPerspective | Variant::PhongAffine => Shading::Phong,
+        }
+    }
+
+    /// Its interpolation.
+    pub fn interpolation(self) -> Interpolation {
+        match self {
+            Variant::GouraudPerspective | Variant::PhongPerspective => Interpolation::Perspective,
+            Variant::GouraudAffine | Variant::PhongAffine => Interpolation::Affine,
+        }
+    }
+
+    /// The render options of this variant for an input rendered with `options`.
+    pub fn options(self, options: &RenderOptions) -> RenderOptions {
+        RenderOptions {
+            shading: self.shading(),
+            interpolation: self.interpolation(),
+            ..*options
+        }
+    }
+
+    /// The buffers the analysis reads from this render: the Gouraud renders give the attribute
+    /// (the scalar buffer, an auxiliary one) and the Gouraud colours; the Phong renders are read
+    /// for their colours and primitive ids only. Each buffer a render fills has the bits of a
+    /// render of every buffer.
+    pub fn outputs(self) -> Outputs {
+        match self.shading() {
+            Shading::Phong => Outputs::EXR,
+            _ => Outputs::ALL,
+        }
+    }
+
+    /// Its name, as [`Error::Render`] gives it.
+    pub fn what(self) -> &'static str {
+        match self {
+            Variant::GouraudPerspective => "Gouraud, perspective-correct",
+            Variant::GouraudAffine => "Gouraud, affine",
+            Variant::PhongPerspective => "Phong, perspective-correct",
+            Variant::PhongAffine => "Phong, affine",
+        }
+    }
+
+    /// Whether `out` has the size of `scene`'s image and the buffers [`Variant::outputs`] names.
+    fn fits(self, out: &RenderOutput, scene: &Scene) -> bool {
+        let n = scene.width as usize * scene.height as usize;
+        let fb = &out.fb;
+        fb.width == scene.width
+            && fb.height == scene.height
+            && fb.prim.len() == n
+            && fb.color.len() == n
+            && (!self.outputs().aux || fb.scalar.len() == n)
+    }
+}
+
+/// The render of `variant` that the analysis of a scene rendered with `opts` makes of its
+/// prepared scene `scene` ([`Prepared::scene`]), filling [`Variant::outputs`].
+pub fn render_variant(
     scene: &Scene,
     opts: &RenderOptions,
-    shading: Shading,
-    interpolation: Interpolation,
-    outputs: Outputs,
-    what: &'static str,
+    variant: Variant,
 ) -> Result<RenderOutput, Error> {
-    let opts = RenderOptions {
-        shading,
-        interpolation,
-        ..*opts
-    };
-    Renderer::with_outputs(outputs)
-        .render(scene, &opts)
-        .map_err(|source| Error::Render { what, source })
+    Renderer::with_outputs(variant.outputs())
+        .render(scene, &variant.options(opts))
+        .map_err(|source| Error::Render {
+            what: variant.what(),
+            source,
+        })
 }
 
 /// Give every mesh without scalars the eye depth of its vertices (under its first instance),
@@ -257,6 +348,48 @@ fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<
             "mesh scalars; {g} of {n} meshes have none and use their vertices' eye depth, \
              normalised to [0, 1]"
         ),
+    }
+}
+
+/// The running figures of a [`MapSummary`]: those `shadelab_core::stats::summarize` keeps of
+/// the finite values (their count, sum and largest), added in the same order with the same
+/// operations (so the same bits), without its sum of squares and smallest value, which the
+/// summary does not report.
+#[derive(Clone, Copy, Debug)]
+struct Sums {
+    n: usize,
+    sum: f64,
+    hi: f64,
+}
+
+impl Sums {
+    const EMPTY: Self = Self {
+        n: 0,
+        sum: 0.0,
+        hi: f64::NEG_INFINITY,
+    };
+
+    /// Add `x` if it is finite.
+    #[inline(always)]
+    fn add(&mut self, x: f32) {
+        let x = x as f64;
+        if x.is_finite() {
+            self.n += 1;
+            self.sum += x;
+            self.hi = self.hi.max(x);
+        }
+    }
+
+    /// The summary (zeros for no value, as `summarize` gives).
+    fn summary(self) -> MapSummary {
+        if self.n == 0 {
+            return MapSummary::default();
+        }
+        MapSummary {
+            max: self.hi,
+            mean: self.sum / self.n as f64,
+            pixels: self.n,
+        }
     }
 }
 
@@ -310,61 +443,61 @@ pub fn analyze_prepared(
 ) -> Result<Report, Error> {
     let opts = &input.options;
     let scene = &prepared.scene;
+    // The colour and auxiliary buffers of the image's size (what a Gouraud variant fills).
+    let given = given.filter(|g| {
+        matches!(opts.shading, Shading::Gouraud | Shading::Phong)
+            && Variant::GouraudPerspective.fits(g, scene)
+    });
+    // A render of each variant: `given` when it is that render, else the analyzer's own, made
+    // in the order of `Variant::ALL` (the first that fails is the error).
+    let mut own: [Option<RenderOutput>; 4] = Default::default();
+    for (k, v) in Variant::ALL.into_iter().enumerate() {
+        if given.is_none() || v.options(opts) != *opts {
+            own[k] = Some(render_variant(scene, opts, v)?);
+        }
+    }
+    let pick = |k: usize| own[k].as_ref().or(given).expect("rendered or given");
+    analyze_renders(
+        input,
+        config,
+        prepared,
+        [pick(0), pick(1), pick(2), pick(3)],
+    )
+}
+
+/// [`analyze`] on renders made by the caller: `renders[k]` is the render of
+/// `Variant::ALL[k]` of `prepared.scene` (from [`prepare`] of this `input`) with
+/// [`Variant::options`]`(&input.options)`, filling at least [`Variant::outputs`] (what
+/// [`render_variant`] makes). Renders of those options have the bits of the analyzer's own
+/// (however the caller's renderer kept its buffers), so the report has the bits [`analyze`]
+/// gives: a caller that renders the variants into buffers it keeps between analyses (the
+/// explorer) saves their allocation, or hands in its own frame for the variant its view is
+/// (see [`analyze_prepared`]). A render of another size or without those buffers is
+/// [`Error::NotTheRender`].
+pub fn analyze_renders(
+    input: &Input,
+    config: &Config,
+    prepared: &Prepared,
+    renders: [&RenderOutput; 4],
+) -> Result<Report, Error> {
+    let opts = &input.options;
+    let scene = &prepared.scene;
     let mut warnings = prepared.warnings.clone();
     let attribute = prepared.attribute.clone();
     let (w, h) = (scene.width, scene.height);
     if let Some(inside) = scene.camera_inside(opts.max_instances) {
         warnings.push(inside.warning());
     }
-    let given = given.filter(|g| {
-        let n = w as usize * h as usize;
-        g.fb.width == w
-            && g.fb.height == h
-            && g.fb.color.len() == n
-            && g.fb.scalar.len() == n
-            && matches!(opts.shading, Shading::Gouraud | Shading::Phong)
-    });
-    // A render of `shading` and `interpolation`: `given` when it is that render.
-    let variant = |shading: Shading,
-                   interpolation: Interpolation,
-                   outputs: Outputs,
-                   what: &'static str|
-     -> Result<std::borrow::Cow<'_, RenderOutput>, Error> {
-        match given {
-            Some(g) if opts.shading == shading && opts.interpolation == interpolation => {
-                Ok(std::borrow::Cow::Borrowed(g))
-            }
-            _ => render_with(scene, opts, shading, interpolation, outputs, what)
-                .map(std::borrow::Cow::Owned),
+    for (v, r) in Variant::ALL.into_iter().zip(renders) {
+        if !v.fits(r, scene) {
+            return Err(Error::NotTheRender {
+                what: v.what(),
+                width: w,
+                height: h,
+            });
         }
-    };
-
-    // The Gouraud renders give the attribute (the scalar buffer) and the Gouraud colours; the
-    // Phong renders are read for their colours and primitive ids only.
-    let gp = variant(
-        Shading::Gouraud,
-        Interpolation::Perspective,
-        Outputs::ALL,
-        "Gouraud, perspective-correct",
-    )?;
-    let ga = variant(
-        Shading::Gouraud,
-        Interpolation::Affine,
-        Outputs::ALL,
-        "Gouraud, affine",
-    )?;
-    let pp = variant(
-        Shading::Phong,
-        Interpolation::Perspective,
-        Outputs::EXR,
-        "Phong, perspective-correct",
-    )?;
-    let pa = variant(
-        Shading::Phong,
-        Interpolation::Affine,
-        Outputs::EXR,
-        "Phong, affine",
-    )?;
+    }
+    let [gp, ga, pp, pa] = renders;
     let n_pix = gp.fb.prim.len();
     if gp.fb.covered_pixels() == 0 {
         return Err(Error::NothingVisible {
@@ -448,89 +581,125 @@ pub fn analyze_prepared(
     }
 
     // Per pixel, row by row (a pixel's index is `y * w + x`).
-    let nan = vec![f32::NAN; n_pix];
     let mut maps = Maps {
-        attribute: nan.clone(),
-        gouraud: nan.clone(),
-        phong: nan.clone(),
-        normal_deg: nan,
+        attribute: vec![f32::NAN; n_pix],
+        gouraud: vec![f32::NAN; n_pix],
+        phong: vec![f32::NAN; n_pix],
+        normal_deg: vec![f32::NAN; n_pix],
     };
-    // The pixels compared, in index order: every finite value of the maps is at one of them, so
-    // a summary over them sees the finite values a summary over the whole map sees, in the same
-    // order (the same sums, the same bits).
-    let mut compared: Vec<u32> = Vec::new();
+    // Each map's summary, added up over the pixels compared in index order: every finite value
+    // of the maps is at one of them, so it sees the finite values a summary over the whole map
+    // sees, in the same order (the same sums, the same bits).
+    let [
+        mut sum_attribute,
+        mut sum_gouraud,
+        mut sum_phong,
+        mut sum_normal,
+    ] = [Sums::EMPTY; 4];
     let mut per_prim: Vec<(usize, f64)> = vec![(0, 0.0); gp.primitives.len()];
     // Each primitive's set-up pieces under affine and perspective interpolation, made at its
     // first pixel: the renderer's weights at a pixel are those of the first piece whose span
     // holds it (`raster::weights_at_pixel`, which sets the triangle up again at every call).
     let mut pieces: Vec<Option<[Vec<raster::TriSetup>; 2]>> = vec![None; gp.primitives.len()];
-    // The spans of those pieces on one row, for the primitive and row they were made for: a
-    // primitive's pixels on a row are consecutive, so each span is solved once per run rather
-    // than at every pixel (the same spans, so the same piece and weights).
-    let mut row_of_spans: Option<(u32, u32)> = None;
-    let mut spans_a: Vec<Option<(u32, u32)>> = Vec::new();
-    let mut spans_p: Vec<Option<(u32, u32)>> = Vec::new();
-    let mut mismatched = 0usize;
+    // A run's weights under each interpolation (`[interpolation][vertex][pixel of the run]`)
+    // and whether a piece holds the pixel (the first `end - x` entries of each are the run's).
     let wu = w as usize;
+    let mut run_w = [(); 2].map(|()| [(); 3].map(|()| vec![0f32; wu]));
+    let mut run_has = [vec![false; wu], vec![false; wu]];
+    let mut spans: Vec<Option<(u32, u32)>> = Vec::new();
+    let mut mismatched = 0usize;
     for y in 0..h {
         let row = y as usize * wu..(y as usize + 1) * wu;
         let prim_gp = &gp.fb.prim[row.clone()];
         let prim_ga = &ga.fb.prim[row.clone()];
         let prim_pp = &pp.fb.prim[row.clone()];
         let prim_pa = &pa.fb.prim[row.clone()];
-        for (x, &pid) in prim_gp.iter().enumerate() {
+        let mut x = 0usize;
+        while x < wu {
+            let pid = prim_gp[x];
+            // The run of pixels of `pid` on this row: `x..end`.
+            let mut end = x + 1;
+            while end < wu && prim_gp[end] == pid {
+                end += 1;
+            }
             if pid == NO_PRIM {
+                x = end;
                 continue;
             }
-            if prim_ga[x] != pid || prim_pp[x] != pid || prim_pa[x] != pid {
-                mismatched += 1;
-                continue;
-            }
-            let i = row.start + x;
-            compared.push(i as u32);
-            let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
-            maps.attribute[i] = da;
-            maps.gouraud[i] = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
-            maps.phong[i] = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
             let (rho, _, geom) = &prim_info[pid as usize];
-            if rho.is_finite() {
-                let e = &mut per_prim[pid as usize];
-                e.0 += 1;
-                e.1 = e.1.max(da as f64);
-            }
+            // The weights the renderer gives the run's pixels under each interpolation: those of
+            // the first piece whose span holds the pixel, as `TriSetup::weights_row` evaluates
+            // them (the renderer's own evaluation, the bits of `weights_at`).
             if let Some(g) = geom {
-                // The weights the renderer gives this pixel under each interpolation.
-                let x = x as u32;
-                let [affine, persp] = pieces[pid as usize].get_or_insert_with(|| {
+                let sets = pieces[pid as usize].get_or_insert_with(|| {
                     [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
                         let mut v = Vec::new();
                         raster::setup_triangle(g.clip, vp, interp, |s| v.push(s));
                         v
                     })
                 });
-                if row_of_spans != Some((pid, y)) {
-                    let spans = |set: &[raster::TriSetup], out: &mut Vec<Option<(u32, u32)>>| {
-                        out.clear();
-                        out.extend(
-                            set.iter()
-                                .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
-                        );
+                let n = end - x;
+                for ((set, ws), has) in sets.iter().zip(&mut run_w).zip(&mut run_has) {
+                    spans.clear();
+                    spans.extend(
+                        set.iter()
+                            .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
+                    );
+                    let piece_of = |px: u32| {
+                        spans
+                            .iter()
+                            .position(|sp| sp.is_some_and(|(a, b)| (a..=b).contains(&px)))
                     };
-                    spans(affine, &mut spans_a);
-                    spans(persp, &mut spans_p);
-                    row_of_spans = Some((pid, y));
+                    let mut t = 0;
+                    while t < n {
+                        let piece = piece_of((x + t) as u32);
+                        let mut e = t + 1;
+                        while e < n && piece_of((x + e) as u32) == piece {
+                            e += 1;
+                        }
+                        if let Some(k) = piece {
+                            let [w0, w1, w2] = ws;
+                            set[k].weights_row(
+                                (x + t) as u32,
+                                y,
+                                [&mut w0[t..e], &mut w1[t..e], &mut w2[t..e]],
+                            );
+                        }
+                        has[t..e].fill(piece.is_some());
+                        t = e;
+                    }
                 }
-                let at = |set: &[raster::TriSetup], spans: &[Option<(u32, u32)>]| {
-                    set.iter()
-                        .zip(spans)
-                        .find(|(_, sp)| sp.is_some_and(|(a, b)| (a..=b).contains(&x)))
-                        .map(|(s, _)| s.weights_at(x, y))
-                };
-                if let (Some(wa), Some(wp)) = (at(affine, &spans_a), at(persp, &spans_p)) {
+            }
+            for xi in x..end {
+                if prim_ga[xi] != pid || prim_pp[xi] != pid || prim_pa[xi] != pid {
+                    mismatched += 1;
+                    continue;
+                }
+                let i = row.start + xi;
+                let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
+                maps.attribute[i] = da;
+                sum_attribute.add(da);
+                let dg = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
+                maps.gouraud[i] = dg;
+                sum_gouraud.add(dg);
+                let dp = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
+                maps.phong[i] = dp;
+                sum_phong.add(dp);
+                if rho.is_finite() {
+                    let e = &mut per_prim[pid as usize];
+                    e.0 += 1;
+                    e.1 = e.1.max(da as f64);
+                }
+                let t = xi - x;
+                if let Some(g) = geom
+                    && run_has[0][t]
+                    && run_has[1][t]
+                {
+                    let [wa, wp] = &run_w;
                     let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
                     for k in 0..3 {
-                        na += wa[k] as f64 * g.n[k];
-                        np += wp[k] as f64 * g.n[k];
+                        na += wa[k][t] as f64 * g.n[k];
+                        np += wp[k][t] as f64 * g.n[k];
                     }
                     // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
                     // where acos turns f64 rounding of the dot product into ~1e-6°.
@@ -539,7 +708,9 @@ pub fn analyze_prepared(
                         maps.normal_deg[i] = angle.to_degrees() as f32;
                     }
                 }
+                sum_normal.add(maps.normal_deg[i]);
             }
+            x = end;
         }
     }
     if mismatched > 0 {
@@ -547,15 +718,7 @@ pub fn analyze_prepared(
             "{mismatched} pixels saw different primitives in the four renders and were skipped"
         ));
     }
-    let summary = |m: &[f32]| {
-        let s = shadelab_core::stats::summarize(compared.iter().map(|&i| m[i as usize] as f64));
-        MapSummary {
-            max: s.max,
-            mean: s.mean,
-            pixels: s.count,
-        }
-    };
-    let attribute_map = summary(&maps.attribute);
+    let attribute_map = sum_attribute.summary();
 
     // Per triangle.
     let mut triangles: Vec<TriangleRecord> = gp
@@ -647,9 +810,9 @@ pub fn analyze_prepared(
         max_normalized_error,
         bound_violations,
         attribute_map,
-        gouraud_intensity: summary(&maps.gouraud),
-        phong_lighting: summary(&maps.phong),
-        phong_normal_deg: summary(&maps.normal_deg),
+        gouraud_intensity: sum_gouraud.summary(),
+        phong_lighting: sum_phong.summary(),
+        phong_normal_deg: sum_normal.summary(),
         by_rho,
         triangles_total,
         triangles,
