@@ -579,22 +579,6 @@ struct Blur<'a, const K: usize> {
     need: &'a [(usize, usize)],
 }
 
-impl<const K: usize> Multiversioned for Blur<'_, K> {
-    type Output = [Vec<f64>; K];
-
-    #[inline(always)]
-    fn run(self) -> Self::Output {
-        blur_window_body(
-            self.luminance,
-            self.width,
-            self.height,
-            self.gs,
-            self.win,
-            self.need,
-        )
-    }
-}
-
 /// [`blur_window`] on the vector unit `isa` (the baseline copy when `None`).
 fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f64>; K] {
     match isa {
@@ -604,90 +588,95 @@ fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f6
 }
 
 /// The body of [`blur_window`], inlined into each vector unit's copy.
-#[inline(always)]
-fn blur_window_body<const K: usize>(
-    luminance: &[f32],
-    width: usize,
-    height: usize,
-    gs: [&[f64]; K],
-    win: Window,
-    need: &[(usize, usize)],
-) -> [Vec<f64>; K] {
-    let ww = win.x1 - win.x0;
-    let wh = win.y1 - win.y0;
-    debug_assert_eq!(need.len(), wh);
-    let rmax = gs.iter().map(|g| g.len() / 2).max().unwrap_or(0);
-    // The padded line: row samples x0 − rmax .. x1 + rmax, clamped to the row.
-    let lo = win.x0 as isize - rmax as isize;
-    let mut line = vec![0.0f64; ww + 2 * rmax];
-    let spans = gs.map(|g| {
-        let r = g.len() / 2;
-        (win.y0.saturating_sub(r), (win.y1 + r).min(height))
-    });
-    // The union of two column ranges (an empty one adds nothing).
-    let union = |a: (usize, usize), b: (usize, usize)| {
-        if a.0 >= a.1 {
-            b
-        } else if b.0 >= b.1 {
-            a
-        } else {
-            (a.0.min(b.0), a.1.max(b.1))
-        }
-    };
-    // Per kernel, the columns each row-pass row must hold: the union of the wants of the
-    // output rows within the kernel's radius.
-    let reads: [Vec<(usize, usize)>; K] = std::array::from_fn(|k| {
-        let r = gs[k].len() / 2;
-        let (s0, s1) = spans[k];
-        (s0..s1)
-            .map(|s| {
-                let (a, b) = (s.saturating_sub(r).max(win.y0), (s + r + 1).min(win.y1));
-                (a..b).fold((0, 0), |u, y| union(u, need[y - win.y0]))
-            })
-            .collect()
-    });
-    let mut rows: [Vec<f64>; K] =
-        std::array::from_fn(|k| vec![0.0f64; ww * (spans[k].1 - spans[k].0)]);
-    let (ry0, ry1) = spans
-        .iter()
-        .fold((height, 0), |(a, b), &(s0, s1)| (a.min(s0), b.max(s1)));
-    for y in ry0..ry1 {
-        let cols = (0..K)
-            .filter(|&k| (spans[k].0..spans[k].1).contains(&y))
-            .fold((0, 0), |u, k| union(u, reads[k][y - spans[k].0]));
-        if cols.0 >= cols.1 {
-            continue;
-        }
-        let src = &luminance[y * width..(y + 1) * width];
-        for (t, d) in line
-            .iter_mut()
-            .enumerate()
-            .take(cols.1 + 2 * rmax)
-            .skip(cols.0)
-        {
-            *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
-        }
-        for k in 0..K {
-            let (s0, s1) = spans[k];
-            if !(s0..s1).contains(&y) {
-                continue;
+impl<const K: usize> Multiversioned for Blur<'_, K> {
+    type Output = [Vec<f64>; K];
+
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let Blur {
+            luminance,
+            width,
+            height,
+            gs,
+            win,
+            need,
+        } = self;
+        let ww = win.x1 - win.x0;
+        let wh = win.y1 - win.y0;
+        debug_assert_eq!(need.len(), wh);
+        let rmax = gs.iter().map(|g| g.len() / 2).max().unwrap_or(0);
+        // The padded line: row samples x0 − rmax .. x1 + rmax, clamped to the row.
+        let lo = win.x0 as isize - rmax as isize;
+        let mut line = vec![0.0f64; ww + 2 * rmax];
+        let spans = gs.map(|g| {
+            let r = g.len() / 2;
+            (win.y0.saturating_sub(r), (win.y1 + r).min(height))
+        });
+        // The union of two column ranges (an empty one adds nothing).
+        let union = |a: (usize, usize), b: (usize, usize)| {
+            if a.0 >= a.1 {
+                b
+            } else if b.0 >= b.1 {
+                a
+            } else {
+                (a.0.min(b.0), a.1.max(b.1))
             }
-            let (a, b) = reads[k][y - s0];
-            if a >= b {
-                continue;
-            }
+        };
+        // Per kernel, the columns each row-pass row must hold: the union of the wants of the
+        // output rows within the kernel's radius.
+        let reads: [Vec<(usize, usize)>; K] = std::array::from_fn(|k| {
             let r = gs[k].len() / 2;
-            let acc = &mut rows[k][(y - s0) * ww + a..(y - s0) * ww + b];
-            taps_along(&line[rmax - r + a..], gs[k], acc);
+            let (s0, s1) = spans[k];
+            (s0..s1)
+                .map(|s| {
+                    let (a, b) = (s.saturating_sub(r).max(win.y0), (s + r + 1).min(win.y1));
+                    (a..b).fold((0, 0), |u, y| union(u, need[y - win.y0]))
+                })
+                .collect()
+        });
+        let mut rows: [Vec<f64>; K] =
+            std::array::from_fn(|k| vec![0.0f64; ww * (spans[k].1 - spans[k].0)]);
+        let (ry0, ry1) = spans
+            .iter()
+            .fold((height, 0), |(a, b), &(s0, s1)| (a.min(s0), b.max(s1)));
+        for y in ry0..ry1 {
+            let cols = (0..K)
+                .filter(|&k| (spans[k].0..spans[k].1).contains(&y))
+                .fold((0, 0), |u, k| union(u, reads[k][y - spans[k].0]));
+            if cols.0 >= cols.1 {
+                continue;
+            }
+            let src = &luminance[y * width..(y + 1) * width];
+            for (t, d) in line
+                .iter_mut()
+                .enumerate()
+                .take(cols.1 + 2 * rmax)
+                .skip(cols.0)
+            {
+                *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
+            }
+            for k in 0..K {
+                let (s0, s1) = spans[k];
+                if !(s0..s1).contains(&y) {
+                    continue;
+                }
+                let (a, b) = reads[k][y - s0];
+                if a >= b {
+                    continue;
+                }
+                let r = gs[k].len() / 2;
+                let acc = &mut rows[k][(y - s0) * ww + a..(y - s0) * ww + b];
+                taps_along(&line[rmax - r + a..], gs[k], acc);
+            }
         }
+        // A loop, not `array::from_fn`'s closure, so that the column pass is inlined into the
+        // vector unit's copy.
+        let mut outs: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
+        for k in 0..K {
+            outs[k] = column_pass(&rows[k], gs[k], spans[k].0, win, height, need);
+        }
+        outs
     }
-    // A loop, not `array::from_fn`'s closure, so that the column pass is inlined into the
-    // vector unit's copy.
-    let mut outs: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
-    for k in 0..K {
-        outs[k] = column_pass(&rows[k], gs[k], spans[k].0, win, height, need);
-    }
-    outs
 }
 
 /// The column pass of [`blur_window`] for one kernel `g`: `rows` is its row pass, rows
