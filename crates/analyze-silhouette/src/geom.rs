@@ -292,9 +292,13 @@ impl SegmentIndex {
     }
 }
 
-/// Points every `step` pixels along `[a, b]`, both ends included.
+/// Points at most `step` pixels apart along `[a, b]`, evenly spaced, both ends and the midpoint
+/// included: the count of steps is rounded up to an even one, because a chord of a convex
+/// outline deviates from it most near its middle, and a piece shorter than `step` sampled at its
+/// ends alone would show none of that deviation.
 pub fn sample_segment(a: DVec2, b: DVec2, step: f64, out: &mut Vec<DVec2>) {
     let n = ((b - a).length() / step).ceil().clamp(1.0, 1e6) as usize;
+    let n = n + n % 2;
     for k in 0..=n {
         out.push(a.lerp(b, k as f64 / n as f64));
     }
@@ -303,6 +307,28 @@ pub fn sample_segment(a: DVec2, b: DVec2, step: f64, out: &mut Vec<DVec2>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every segment is sampled at its ends and its midpoint, at most `step` apart: a piece
+    /// shorter than a step gets three points, and an odd count of steps is rounded up.
+    #[test]
+    fn a_segment_is_sampled_at_its_ends_and_midpoint() {
+        let a = DVec2::new(1.0, 2.0);
+        for (len, points) in [(0.2, 3), (0.25, 3), (0.6, 5), (1.0, 5), (1.1, 7)] {
+            let b = a + DVec2::new(0.6, 0.8) * len;
+            let mut out = Vec::new();
+            sample_segment(a, b, 0.25, &mut out);
+            assert_eq!(out.len(), points, "length {len}");
+            assert_eq!((out[0], out[points - 1]), (a, b), "length {len}");
+            assert!(
+                (out[points / 2] - a.lerp(b, 0.5)).length() < 1e-12,
+                "length {len}"
+            );
+            assert!(
+                out.windows(2)
+                    .all(|w| (w[1] - w[0]).length() <= 0.25 + 1e-12)
+            );
+        }
+    }
 
     #[test]
     fn nearest_matches_brute_force() {
