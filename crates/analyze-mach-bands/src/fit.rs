@@ -405,17 +405,22 @@ mod tests {
         Some(coeffs)
     }
 
-    /// Forming each power sum once gives the bits of the entry-by-entry normal equations, for
-    /// every degree, on irregular samples (and `None` on the same rank-deficient ones).
-    #[test]
-    fn the_power_sums_give_the_entry_by_entry_fit_bit_for_bit() {
-        let mut state = 987_654_321u64;
-        let mut next = || {
+    /// Pseudo-random numbers in [0, 1) from `seed` (a 64-bit linear congruential generator's
+    /// top 53 bits), the same sequence on every run.
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    /// Forming each power sum once gives the bits of the entry-by-entry normal equations, for
+    /// every degree, on irregular samples (and `None` on the same rank-deficient ones).
+    #[test]
+    fn the_power_sums_give_the_entry_by_entry_fit_bit_for_bit() {
+        let mut next = uniform(987_654_321u64);
         for case in 0..200 {
             let n = 1 + case % 9;
             let origin = 10.0 + next();
@@ -514,13 +519,7 @@ mod tests {
     /// every degree and run length.
     #[test]
     fn the_fits_have_the_bits_of_their_definitions() {
-        let mut state = 123_456_789u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(123_456_789u64);
         for case in 0..3000 {
             let n = case % 13;
             let origin = match case % 97 {

@@ -515,6 +515,7 @@ impl Frames {
 /// each view. A render into kept buffers has the bits of a fresh one (the core's
 /// `Renderer::render_into`), so the measures are the analyzers' own (`analyze_rendered`,
 /// `analyze_renders`; this crate's tests compare them).
+#[derive(Debug)]
 pub struct AnalyzerFrames {
     /// Perspective's renders, in the order of `analyze_perspective::Variant::ALL` (the one the
     /// view's frame is, when it is one, left unused).
@@ -526,12 +527,6 @@ pub struct AnalyzerFrames {
 impl Default for AnalyzerFrames {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-impl std::fmt::Debug for AnalyzerFrames {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AnalyzerFrames").finish_non_exhaustive()
     }
 }
 
