@@ -105,7 +105,50 @@ pub struct SegmentIndex {
     cell: f64,
     nx: usize,
     ny: usize,
-    cells: Vec<Vec<u32>>,
+    /// Cell `c` holds the segments `ids[start[c]..start[c + 1]]`, ascending (a segment is listed
+    /// once per cell, or twice in a row where its walk leaves a cell and comes back by rounding:
+    /// every use below takes a minimum or sorts and deduplicates).
+    start: Vec<usize>,
+    ids: Vec<u32>,
+    /// The segments of `ids`, in the same order, with their differences ready.
+    data: Vec<Seg>,
+    /// Every segment is finite and was walked in steps of at most a quarter cell, so every point
+    /// of it lies within ⅛ cell (plus rounding) of a point filed in a cell it is listed in: the
+    /// bound [`nearest_distance`](Self::nearest_distance) prunes cells by.
+    walked: bool,
+}
+
+/// A segment as the distance needs it: `a`, `b − a` and its squared length (the values
+/// [`point_segment_distance`] computes from `[a, b]`, so distances from it have the same bits).
+#[derive(Clone, Copy, Debug)]
+struct Seg {
+    a: DVec2,
+    ab: DVec2,
+    len2: f64,
+}
+
+impl Seg {
+    fn new([a, b]: [DVec2; 2]) -> Self {
+        let ab = b - a;
+        Self {
+            a,
+            ab,
+            len2: ab.length_squared(),
+        }
+    }
+
+    /// The square of [`point_segment_distance`]`(p, a, b)` before its square root: the least of
+    /// these has the square root of the least distance (the root is monotone and correctly
+    /// rounded), with the same bits.
+    #[inline]
+    fn dist2(&self, p: DVec2) -> f64 {
+        let t = if self.len2 > 0.0 {
+            ((p - self.a).dot(self.ab) / self.len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (p - (self.a + t * self.ab)).length_squared()
+    }
 }
 
 impl SegmentIndex {
@@ -125,28 +168,58 @@ impl SegmentIndex {
             cell,
             nx,
             ny,
-            cells: vec![Vec::new(); nx * ny],
+            start: Vec::new(),
+            ids: Vec::new(),
+            data: Vec::new(),
+            walked: true,
         };
+        // (cell, segment) in the order of the segments, each segment's cells in walk order.
+        let mut filed: Vec<(u32, u32)> = Vec::with_capacity(idx.segs.len() * 2);
         for i in 0..idx.segs.len() {
             let [a, b] = idx.segs[i];
             // Walk the segment in quarter-cell steps; a cell it only grazes lands in a neighbour,
             // which the queries allow for with one ring of margin.
-            let steps = ((b - a).length() / (0.25 * cell)).ceil().clamp(1.0, 1e6) as usize;
+            let steps = ((b - a).length() / (0.25 * cell)).ceil();
+            idx.walked &= a.is_finite() && b.is_finite() && steps <= 1e6;
+            let steps = steps.clamp(1.0, 1e6) as usize;
             let mut last = usize::MAX;
             for k in 0..=steps {
                 let c = idx.cell_of(a.lerp(b, k as f64 / steps as f64));
                 let ci = c.1 * nx + c.0;
                 if ci != last {
-                    idx.cells[ci].push(i as u32);
+                    filed.push((ci as u32, i as u32));
                     last = ci;
                 }
             }
         }
-        for c in &mut idx.cells {
-            c.sort_unstable();
-            c.dedup();
+        // A counting sort by cell, stable: each cell's segments stay ascending.
+        let mut start = vec![0usize; nx * ny + 1];
+        for &(c, _) in &filed {
+            start[c as usize + 1] += 1;
         }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut at = start.clone();
+        let mut ids = vec![0u32; filed.len()];
+        for &(c, s) in &filed {
+            ids[at[c as usize]] = s;
+            at[c as usize] += 1;
+        }
+        idx.data = ids
+            .iter()
+            .map(|&s| Seg::new(idx.segs[s as usize]))
+            .collect();
+        idx.start = start;
+        idx.ids = ids;
         idx
+    }
+
+    /// The segments filed in cell `(x, y)`.
+    #[inline]
+    fn cell_ids(&self, x: usize, y: usize) -> &[u32] {
+        let c = y * self.nx + x;
+        &self.ids[self.start[c]..self.start[c + 1]]
     }
 
     /// The segments.
@@ -190,7 +263,7 @@ impl SegmentIndex {
                 let mut x = x0;
                 while x <= x1 {
                     if x >= 0 && x < self.nx as i64 {
-                        for &s in &self.cells[y as usize * self.nx + x as usize] {
+                        for &s in self.cell_ids(x as usize, y as usize) {
                             let [a, b] = self.segs[s as usize];
                             let d = point_segment_distance(p, a, b);
                             if best.is_none_or(|(bd, _)| d < bd) {
@@ -204,6 +277,94 @@ impl SegmentIndex {
             }
         }
         best
+    }
+
+    /// The distance [`nearest`](Self::nearest) gives for `p` (infinite for an empty index), with
+    /// less work: the cell of `p` first, then only the cells near enough to hold a nearer segment.
+    /// `hint` is a segment (index into [`segments`](Self::segments), any value to start) likely
+    /// to be near `p`, such as the previous query's along a line of samples; it is set to the
+    /// nearest segment found.
+    ///
+    /// Exact: a segment at distance `δ` from `p` has a point filed within `δ + cell/8` of `p`
+    /// (see [`new`](Self::new)), so every cell whose box lies farther than `min(best, ¾ cell) +
+    /// cell/8` (plus [`NEAR_SLACK_PX`] for rounding) is skipped only when it cannot hold a
+    /// segment nearer than `best` or nearer than ¾ cell. Below ¾ cell the least distance found
+    /// is then the least of all, which is what `nearest` gives there (its rings 0 and 1 hold that
+    /// segment, and they are always searched); at ¾ cell or beyond, and for a point outside the
+    /// grid, `nearest` itself answers.
+    pub fn nearest_distance(&self, p: DVec2, hint: &mut usize) -> f64 {
+        if self.segs.is_empty() {
+            return f64::INFINITY;
+        }
+        let fallback = || self.nearest(p).map_or(f64::INFINITY, |(d, _)| d);
+        let c = (p - self.origin) / self.cell;
+        if !(self.walked
+            && c.x >= 0.0
+            && c.y >= 0.0
+            && c.x < self.nx as f64
+            && c.y < self.ny as f64)
+        {
+            return fallback();
+        }
+        let (cx, cy) = (c.x as usize, c.y as usize);
+        let (mut best2, mut best) = match self.segs.get(*hint) {
+            Some(&s) => (Seg::new(s).dist2(p), *hint),
+            None => (f64::INFINITY, usize::MAX),
+        };
+        let scan = |x: usize, y: usize, best2: &mut f64, best: &mut usize| {
+            let k = y * self.nx + x;
+            let (s0, s1) = (self.start[k], self.start[k + 1]);
+            for (d, &id) in self.data[s0..s1].iter().zip(&self.ids[s0..s1]) {
+                let d2 = d.dist2(p);
+                if d2 < *best2 {
+                    *best2 = d2;
+                    *best = id as usize;
+                }
+            }
+        };
+        scan(cx, cy, &mut best2, &mut best);
+        let cap = 0.75 * self.cell;
+        // How far (in cells) a cell's box may lie from `p` and still hold a segment nearer than
+        // the best so far and than the cap.
+        let reach =
+            |best2: f64| (best2.sqrt().min(cap) + 0.125 * self.cell + NEAR_SLACK_PX) / self.cell;
+        let mut r = reach(best2);
+        let span = |v: f64, n: usize| {
+            (
+                (v - r).floor().max(0.0) as usize,
+                ((v + r).floor() as usize).min(n - 1),
+            )
+        };
+        let ((x0, x1), (y0, y1)) = (span(c.x, self.nx), span(c.y, self.ny));
+        let gap = |v: f64, i: usize, ci: usize| {
+            if i < ci {
+                v - (i + 1) as f64
+            } else if i > ci {
+                i as f64 - v
+            } else {
+                0.0
+            }
+        };
+        for y in y0..=y1 {
+            let dy = gap(c.y, y, cy);
+            for x in x0..=x1 {
+                if x == cx && y == cy {
+                    continue;
+                }
+                let dx = gap(c.x, x, cx);
+                if dx * dx + dy * dy > r * r {
+                    continue;
+                }
+                let before = best2;
+                scan(x, y, &mut best2, &mut best);
+                if best2 < before {
+                    r = reach(best2);
+                }
+            }
+        }
+        *hint = best;
+        let d = best2.sqrt();
+        if d < cap { d } else { fallback() }
     }
 
     /// Indices of the segments filed in the cells a point within `radius` (px) of `p` can lie
@@ -224,7 +385,7 @@ impl SegmentIndex {
         let (bx, by) = (hi.x.floor() as usize, hi.y.floor() as usize);
         for y in ay.saturating_sub(1)..=(by + 1).min(self.ny - 1) {
             for x in ax.saturating_sub(1)..=(bx + 1).min(self.nx - 1) {
-                out.extend(self.cells[y * self.nx + x].iter().map(|&s| s as usize));
+                out.extend(self.cell_ids(x, y).iter().map(|&s| s as usize));
             }
         }
         out.sort_unstable();
@@ -284,7 +445,7 @@ impl SegmentIndex {
         let (bx, by) = self.cell_of(a.max(b));
         for y in ay.saturating_sub(1)..=(by + 1).min(self.ny - 1) {
             for x in ax.saturating_sub(1)..=(bx + 1).min(self.nx - 1) {
-                out.extend(self.cells[y * self.nx + x].iter().map(|&s| s as usize));
+                out.extend(self.cell_ids(x, y).iter().map(|&s| s as usize));
             }
         }
         out.sort_unstable();
@@ -400,6 +561,72 @@ mod tests {
             }
         }
         assert!(gathered * 2 > pts.len(), "{gathered} of {}", pts.len());
+    }
+
+    /// `nearest_distance` gives `nearest`'s distance bit for bit, whatever the hint: along lines
+    /// of samples near a polyline of short chords (an analytic outline), across a scatter of
+    /// longer segments and points, far from both, and outside the grid.
+    #[test]
+    fn nearest_distance_equals_nearest_bit_for_bit() {
+        let mut s = 987654321u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut segs: Vec<[DVec2; 2]> = (0..3000)
+            .map(|k| {
+                let at = |k: usize| {
+                    let a = k as f64 * std::f64::consts::TAU / 3000.0;
+                    DVec2::new(60.0 + 35.0 * a.cos(), 45.0 + 30.0 * a.sin())
+                };
+                [at(k), at(k + 1)]
+            })
+            .collect();
+        for _ in 0..150 {
+            let a = DVec2::new(rnd() * 120.0, rnd() * 90.0);
+            let len = if rnd() < 0.3 { 0.0 } else { rnd() * 20.0 };
+            segs.push([a, a + DVec2::new(rnd() - 0.5, rnd() - 0.5) * len]);
+        }
+        let idx = SegmentIndex::new(segs, DVec2::ZERO, DVec2::new(120.0, 90.0), 2.0);
+        let mut pts = Vec::new();
+        for _ in 0..40 {
+            let a = DVec2::new(rnd() * 140.0 - 10.0, rnd() * 110.0 - 10.0);
+            let b = a + DVec2::new(rnd() - 0.5, rnd() - 0.5) * 60.0;
+            sample_segment(a, b, 0.25, &mut pts);
+        }
+        sample_segment(
+            DVec2::new(25.2, 45.0),
+            DVec2::new(95.3, 44.0),
+            0.25,
+            &mut pts,
+        );
+        // Chords of a nearby ellipse, as a rendered outline's pieces lie beside the reference.
+        for k in 0..64 {
+            let at = |k: usize| {
+                let a = k as f64 * std::f64::consts::TAU / 64.0;
+                DVec2::new(60.0 + 35.3 * a.cos(), 45.0 + 29.8 * a.sin())
+            };
+            sample_segment(at(k), at(k + 1), 0.25, &mut pts);
+        }
+        let (mut hint, mut near, mut far) = (0, 0, 0);
+        for (k, &p) in pts.iter().enumerate() {
+            let want = idx.nearest(p).unwrap().0;
+            if k % 7 == 0 {
+                hint = k * 31;
+            }
+            let got = idx.nearest_distance(p, &mut hint);
+            assert_eq!(got.to_bits(), want.to_bits(), "at {p}");
+            if want < 0.75 * idx.cell {
+                near += 1;
+            } else {
+                far += 1;
+            }
+        }
+        assert!(near > 1000 && far > 100, "{near} near, {far} far");
+        let empty = SegmentIndex::new(Vec::new(), DVec2::ZERO, DVec2::ONE, 2.0);
+        assert_eq!(empty.nearest_distance(DVec2::ZERO, &mut 0), f64::INFINITY);
     }
 
     #[test]

@@ -462,9 +462,11 @@ fn edge_records(
     frame: &Frame,
     with_coverage: bool,
 ) -> (Vec<EdgeRecord>, EdgeSummary) {
-    let max_dist = |pts: &[DVec2]| {
+    // The nearest segment of the previous query: samples come along lines.
+    let mut hint = 0;
+    let mut max_dist = |pts: &[DVec2]| {
         pts.iter()
-            .map(|&p| reference.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+            .map(|&p| reference.index.nearest_distance(p, &mut hint))
             .fold(0.0, f64::max)
     };
     let mut at_cracks = vec![0.0f64; o.edges.len()];
@@ -745,9 +747,10 @@ fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
 
 /// Distances of `from`'s samples to `to`.
 fn distances(from: &Geometry, to: &Geometry) -> Vec<f64> {
+    let mut hint = 0;
     from.samples
         .iter()
-        .map(|&p| to.index.nearest(p).map_or(f64::INFINITY, |(d, _)| d))
+        .map(|&p| to.index.nearest_distance(p, &mut hint))
         .collect()
 }
 
