@@ -49,7 +49,7 @@ const TOUCH_PX: f64 = 1e-3;
 /// point on screen (split vertices, shared corners).
 const KEY_SCALE: f64 = 64.0;
 
-/// No crack between a pixel and its neighbour (see [`extract`]).
+/// No crack on a side of a 2×2 cell of pixel centres (see [`extract`]).
 const NO_CRACK: u32 = u32::MAX;
 
 /// A piece of a contour edge that the coverage shows to be on the outline.
@@ -201,9 +201,10 @@ pub fn contour_edges(
             .iter()
             .map(|&p| inst.world_from_object.transform_point3(p).as_dvec3())
             .collect();
-        // Per undirected edge: (triangles, facing the viewer, facing away, faces).
-        type Tally = (u32, u32, u32, Vec<u32>);
-        let mut edges: HashMap<(u32, u32), Tally> = HashMap::new();
+        // Per triangle side: its undirected edge `(u << 32) | v` (u < v), the face, and whether
+        // the triangle faces the viewer (1), away (-1) or neither (0); sorted by edge and face,
+        // each edge's sides are a run: (triangles, facing the viewer, facing away, faces).
+        let mut sides: Vec<(u64, u32, i8)> = Vec::with_capacity(3 * mesh.face_count());
         for (fi, face) in mesh.faces().enumerate() {
             // The renderer's fan; its interior diagonals are ordinary edges between two
             // triangles of one (planar) face, so they never become contour edges.
@@ -215,23 +216,24 @@ pub fn contour_edges(
                     continue;
                 }
                 let s = n.dot(to_viewer(&scene.camera, (a + b + c) / 3.0));
+                let facing = if s > 0.0 {
+                    1
+                } else if s < 0.0 {
+                    -1
+                } else {
+                    0
+                };
                 for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                    let e = edges.entry((u.min(v), u.max(v))).or_default();
-                    e.0 += 1;
-                    if !e.3.contains(&(fi as u32)) {
-                        e.3.push(fi as u32);
-                    }
-                    if s > 0.0 {
-                        e.1 += 1;
-                    } else if s < 0.0 {
-                        e.2 += 1;
-                    }
+                    let key = (u64::from(u.min(v)) << 32) | u64::from(u.max(v));
+                    sides.push((key, fi as u32, facing));
                 }
             }
         }
-        let mut keys: Vec<_> = edges.into_iter().collect();
-        keys.sort_unstable_by_key(|(k, _)| *k);
-        for ((u, v), (n, front, back, mut faces)) in keys {
+        sides.sort_unstable_by_key(|&(key, face, _)| (key, face));
+        for run in sides.chunk_by(|x, y| x.0 == y.0) {
+            let (u, v) = ((run[0].0 >> 32) as u32, run[0].0 as u32);
+            let count = |f: i8| run.iter().filter(|x| x.2 == f).count();
+            let (n, front, back) = (run.len(), count(1), count(-1));
             let boundary = n == 1;
             let fold = front > 0 && back > 0;
             let edge_on = front + back < n;
@@ -252,7 +254,8 @@ pub fn contour_edges(
             let k = if ka < kb { [ka, kb] } else { [kb, ka] };
             if seen.insert(k, ()).is_none() {
                 segs.push([a, b]);
-                faces.sort_unstable();
+                let mut faces: Vec<u32> = run.iter().map(|x| x.1).collect();
+                faces.dedup();
                 info.push(ContourEdge {
                     instance: ii as u32,
                     vertices: [u, v],
@@ -343,14 +346,15 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     let mut range: Vec<Option<(f64, f64)>> = vec![None; index.segments().len()];
     let mut cand = Vec::new();
     // Per crack (by its index into `Outline::cracks`), its outline point and the contour edge it
-    // lies on (None: pixel-level); per pixel, the index of the crack of the horizontal
-    // neighbour pair (x, y)–(x + 1, y) and of the vertical one (x, y)–(x, y + 1), or NO_CRACK.
+    // lies on (None: pixel-level).
     let mut located: Vec<(DVec2, Option<usize>)> = Vec::new();
     // The 2×2 cells of pixel centres (by their top-left pixel) with a crack on a side: only
     // they pair cracks.
     let mut cells: Vec<usize> = Vec::new();
-    let mut hcrack: Vec<u32> = vec![NO_CRACK; w * h];
-    let mut vcrack: Vec<u32> = vec![NO_CRACK; w * h];
+    // The cracks of horizontal pixel pairs (x, y)–(x + 1, y) and of vertical ones (x, y)–(x, y +
+    // 1), as (pixel index of (x, y), crack index), in scan order (ascending pixel index).
+    let mut hcrack: Vec<(usize, u32)> = Vec::new();
+    let mut vcrack: Vec<(usize, u32)> = Vec::new();
     let shows = |i: usize| prims.get(fb.prim[i] as usize).map(|p| (p.instance, p.face));
     let mut crack = |inside: usize, outside: usize, out: &mut Outline| -> (DVec2, Option<usize>) {
         let (c_in, c_out) = (centre(inside), centre(outside));
@@ -392,7 +396,7 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             }
             if x + 1 < w && covered[i] != covered[i + 1] {
                 let (a, b) = if covered[i] { (i, i + 1) } else { (i + 1, i) };
-                hcrack[i] = located.len() as u32;
+                hcrack.push((i, located.len() as u32));
                 located.push(crack(a, b, &mut out));
                 // The top side of cell i and the bottom side of the cell above.
                 if y + 1 < h {
@@ -404,7 +408,7 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             }
             if y + 1 < h && covered[i] != covered[i + w] {
                 let (a, b) = if covered[i] { (i, i + w) } else { (i + w, i) };
-                vcrack[i] = located.len() as u32;
+                vcrack.push((i, located.len() as u32));
                 located.push(crack(a, b, &mut out));
                 // The left side of cell i and the right side of the cell to its left.
                 if x + 1 < w {
@@ -552,13 +556,24 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
     cells.sort_unstable();
     cells.dedup();
     let side = |c: u32| (c != NO_CRACK).then(|| (located[c as usize].0, located[c as usize].1, c));
+    // The crack of pixel `i` in `list` (or NO_CRACK), for ascending `i` along one cursor.
+    let find = |list: &[(usize, u32)], at: &mut usize, i: usize| -> u32 {
+        while *at < list.len() && list[*at].0 < i {
+            *at += 1;
+        }
+        match list.get(*at) {
+            Some(&(j, c)) if j == i => c,
+            _ => NO_CRACK,
+        }
+    };
+    let mut at = [0usize; 4];
     for i in cells {
         // top right bottom left
         let sides = [
-            side(hcrack[i]),
-            side(vcrack[i + 1]),
-            side(hcrack[i + w]),
-            side(vcrack[i]),
+            side(find(&hcrack, &mut at[0], i)),
+            side(find(&vcrack, &mut at[1], i + 1)),
+            side(find(&hcrack, &mut at[2], i + w)),
+            side(find(&vcrack, &mut at[3], i)),
         ];
         let pairs: &[(usize, usize)] = match sides.iter().filter(|c| c.is_some()).count() {
             2 => &[(9, 9)],
