@@ -696,6 +696,11 @@ impl Frame<'_> {
             return false;
         }
         let r = BORDER_EXCLUSION_PX;
+        let (top, bottom) = (p.y <= r + 0.5, p.y >= hf - r - 0.5);
+        let (left, right) = (p.x <= r + 0.5, p.x >= wf - r - 0.5);
+        if !(top || bottom || left || right) {
+            return true;
+        }
         let (w, h) = (self.w as i64, self.h as i64);
         let near = |x: i64, y: i64| {
             (0..w).contains(&x)
@@ -714,10 +719,10 @@ impl Frame<'_> {
                 }
             })
         };
-        !((p.y <= r + 0.5 && near_side(0, x0, x1, false))
-            || (p.y >= hf - r - 0.5 && near_side(h - 1, x0, x1, false))
-            || (p.x <= r + 0.5 && near_side(0, y0, y1, true))
-            || (p.x >= wf - r - 0.5 && near_side(w - 1, y0, y1, true)))
+        !((top && near_side(0, x0, x1, false))
+            || (bottom && near_side(h - 1, x0, x1, false))
+            || (left && near_side(0, y0, y1, true))
+            || (right && near_side(w - 1, y0, y1, true)))
     }
 }
 
