@@ -371,7 +371,14 @@ fn extreme(
     let ts: Vec<f64> = (0..=m)
         .map(|k| t0 + (t1 - t0) * k as f64 / m as f64)
         .collect();
-    let dist = |p: DVec2| reference.nearest(p).map_or(f64::INFINITY, |(d, _)| d);
+    // The previous query's nearest segment: the searches move in small steps.
+    let hint = std::cell::Cell::new(0);
+    let dist = |p: DVec2| {
+        let mut h = hint.get();
+        let d = reference.nearest_distance(p, &mut h);
+        hint.set(h);
+        d
+    };
     let centroid = fit.polygon.iter().copied().sum::<DVec2>() / fit.polygon.len() as f64;
     // The samples that can hold the maximum somewhere on the polygon: a distance moves by at
     // most the sample's own displacement (1-Lipschitz).

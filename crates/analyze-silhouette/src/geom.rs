@@ -108,7 +108,7 @@ pub struct SegmentIndex {
     /// Cell `c` holds the segments `ids[start[c]..start[c + 1]]`, ascending (a segment is listed
     /// once per cell, or twice in a row where its walk leaves a cell and comes back by rounding:
     /// every use below takes a minimum or sorts and deduplicates).
-    start: Vec<usize>,
+    start: Vec<u32>,
     ids: Vec<u32>,
     /// The segments of `ids`, in the same order, with their differences ready.
     data: Vec<Seg>,
@@ -125,15 +125,22 @@ struct Seg {
     a: DVec2,
     ab: DVec2,
     len2: f64,
+    /// The midpoint, and half the length plus [`NEAR_SLACK_PX`]: no point of the segment lies
+    /// farther than `reach` from `mid` (the slack covers the rounding of both).
+    mid: DVec2,
+    reach: f64,
 }
 
 impl Seg {
     fn new([a, b]: [DVec2; 2]) -> Self {
         let ab = b - a;
+        let len2 = ab.length_squared();
         Self {
             a,
             ab,
-            len2: ab.length_squared(),
+            len2,
+            mid: a + 0.5 * ab,
+            reach: 0.5 * len2.sqrt() + NEAR_SLACK_PX,
         }
     }
 
@@ -192,19 +199,20 @@ impl SegmentIndex {
                 }
             }
         }
-        // A counting sort by cell, stable: each cell's segments stay ascending.
-        let mut start = vec![0usize; nx * ny + 1];
+        // A counting sort by cell, stable: each cell's segments stay ascending. `start[c]` counts
+        // cell c's, then ends it, then (filled from the back) starts it.
+        let mut start = vec![0u32; nx * ny + 1];
         for &(c, _) in &filed {
-            start[c as usize + 1] += 1;
+            start[c as usize] += 1;
         }
-        for c in 0..nx * ny {
-            start[c + 1] += start[c];
+        for c in 1..nx * ny {
+            start[c] += start[c - 1];
         }
-        let mut at = start.clone();
+        start[nx * ny] = filed.len() as u32;
         let mut ids = vec![0u32; filed.len()];
-        for &(c, s) in &filed {
-            ids[at[c as usize]] = s;
-            at[c as usize] += 1;
+        for &(c, s) in filed.iter().rev() {
+            start[c as usize] -= 1;
+            ids[start[c as usize] as usize] = s;
         }
         idx.data = ids
             .iter()
@@ -219,7 +227,7 @@ impl SegmentIndex {
     #[inline]
     fn cell_ids(&self, x: usize, y: usize) -> &[u32] {
         let c = y * self.nx + x;
-        &self.ids[self.start[c]..self.start[c + 1]]
+        &self.ids[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
     /// The segments.
@@ -307,32 +315,41 @@ impl SegmentIndex {
             return fallback();
         }
         let (cx, cy) = (c.x as usize, c.y as usize);
-        let (mut best2, mut best) = match self.segs.get(*hint) {
-            Some(&s) => (Seg::new(s).dist2(p), *hint),
-            None => (f64::INFINITY, usize::MAX),
+        // The least squared distance so far, its root, and its segment.
+        let mut best = match self.segs.get(*hint) {
+            Some(&s) => {
+                let d2 = Seg::new(s).dist2(p);
+                (d2, d2.sqrt(), *hint)
+            }
+            None => (f64::INFINITY, f64::INFINITY, usize::MAX),
         };
-        let scan = |x: usize, y: usize, best2: &mut f64, best: &mut usize| {
+        // A segment whose midpoint lies farther than the best distance plus its half length is
+        // not nearer (its `reach` holds the rounding), and is passed over.
+        let scan = |x: usize, y: usize, best: &mut (f64, f64, usize)| {
             let k = y * self.nx + x;
-            let (s0, s1) = (self.start[k], self.start[k + 1]);
+            let (s0, s1) = (self.start[k] as usize, self.start[k + 1] as usize);
             for (d, &id) in self.data[s0..s1].iter().zip(&self.ids[s0..s1]) {
+                let far = best.1 + d.reach;
+                if (p - d.mid).length_squared() > far * far {
+                    continue;
+                }
                 let d2 = d.dist2(p);
-                if d2 < *best2 {
-                    *best2 = d2;
-                    *best = id as usize;
+                if d2 < best.0 {
+                    *best = (d2, d2.sqrt(), id as usize);
                 }
             }
         };
-        scan(cx, cy, &mut best2, &mut best);
+        scan(cx, cy, &mut best);
         let cap = 0.75 * self.cell;
         // How far (in cells) a cell's box may lie from `p` and still hold a segment nearer than
         // the best so far and than the cap.
-        let reach =
-            |best2: f64| (best2.sqrt().min(cap) + 0.125 * self.cell + NEAR_SLACK_PX) / self.cell;
-        let mut r = reach(best2);
+        let reach = |best: f64| (best.min(cap) + 0.125 * self.cell + NEAR_SLACK_PX) / self.cell;
+        let mut r = reach(best.1);
+        // Both ends are non-negative here, so truncation is the floor.
         let span = |v: f64, n: usize| {
             (
-                (v - r).floor().max(0.0) as usize,
-                ((v + r).floor() as usize).min(n - 1),
+                if v - r > 0.0 { (v - r) as usize } else { 0 },
+                ((v + r) as usize).min(n - 1),
             )
         };
         let ((x0, x1), (y0, y1)) = (span(c.x, self.nx), span(c.y, self.ny));
@@ -355,16 +372,15 @@ impl SegmentIndex {
                 if dx * dx + dy * dy > r * r {
                     continue;
                 }
-                let before = best2;
-                scan(x, y, &mut best2, &mut best);
-                if best2 < before {
-                    r = reach(best2);
+                let before = best.0;
+                scan(x, y, &mut best);
+                if best.0 < before {
+                    r = reach(best.1);
                 }
             }
         }
-        *hint = best;
-        let d = best2.sqrt();
-        if d < cap { d } else { fallback() }
+        *hint = best.2;
+        if best.1 < cap { best.1 } else { fallback() }
     }
 
     /// Indices of the segments filed in the cells a point within `radius` (px) of `p` can lie
