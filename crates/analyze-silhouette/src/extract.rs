@@ -388,11 +388,32 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
             }
         }
     };
-    for y in 0..h {
+    // Covered pixels on the image border, each once.
+    if w > 0 && h > 0 {
+        let c = |i: usize| usize::from(covered[i]);
         for x in 0..w {
+            out.border_pixels += c(x) + if h > 1 { c((h - 1) * w + x) } else { 0 };
+        }
+        for y in 1..h - 1 {
+            out.border_pixels += c(y * w) + if w > 1 { c(y * w + w - 1) } else { 0 };
+        }
+    }
+    // Eight pixels as one word of their coverage bytes.
+    let word = |i: usize| {
+        let b: [bool; 8] = covered[i..i + 8].try_into().expect("eight pixels");
+        u64::from_le_bytes(b.map(u8::from))
+    };
+    for y in 0..h {
+        let mut x = 0;
+        while x < w {
             let i = y * w + x;
-            if covered[i] && (x == 0 || y == 0 || x + 1 == w || y + 1 == h) {
-                out.border_pixels += 1;
+            // Eight pixels with no crack to their right or below are passed over at once.
+            if x + 9 <= w && y + 1 < h {
+                let c = word(i);
+                if (c ^ word(i + 1)) | (c ^ word(i + w)) == 0 {
+                    x += 8;
+                    continue;
+                }
             }
             if x + 1 < w && covered[i] != covered[i + 1] {
                 let (a, b) = if covered[i] { (i, i + 1) } else { (i + 1, i) };
@@ -418,6 +439,7 @@ pub fn extract(scene: &Scene, max_instances: usize, out: &RenderOutput) -> Outli
                     cells.push(i - 1);
                 }
             }
+            x += 1;
         }
     }
 
