@@ -455,12 +455,21 @@ pub struct CoverageSummary {
     pub bound_px: f64,
 }
 
+/// The distances to the reference of the samples of an outline's pieces, from its geometry.
+struct Pieces<'a> {
+    /// Per piece of the outline, its samples' range in the geometry.
+    ranges: &'a [SampleRange],
+    /// The distances of the geometry's samples to the reference.
+    to_ref: &'a [f64],
+}
+
 /// The per-edge records of `o` against the reference outline `reference`.
 fn edge_records(
     o: &Outline,
     reference: &Geometry,
     frame: &Frame,
     with_coverage: bool,
+    pieces: &Pieces,
 ) -> (Vec<EdgeRecord>, EdgeSummary) {
     // The nearest segment of the previous query: samples come along lines.
     let mut hint = 0;
@@ -479,19 +488,27 @@ fn edge_records(
     let (fits, nbrs) = coverage::fits_and_neighbours(o, &per_edge);
     let mut recs = Vec::new();
     let mut buf = Vec::new();
-    for (piece, &s) in o.pieces.iter().zip(&o.piece_edge) {
+    for ((piece, &s), r) in o.pieces.iter().zip(&o.piece_edge).zip(pieces.ranges) {
         let e = &o.edges[s];
         let [a, b] = o.segments[s];
-        buf.clear();
-        sample_segment(a, b, SAMPLE_STEP_PX, &mut buf);
-        let predicted = max_dist(&buf);
-        buf.clear();
-        sample_segment(piece.a, piece.b, SAMPLE_STEP_PX, &mut buf);
-        buf.retain(|&p| frame.keeps(p));
-        if buf.is_empty() {
+        // The piece's kept samples (see `geometry_with_ranges`), their distances computed.
+        if r.first == r.end {
             continue;
         }
-        let measured = max_dist(&buf);
+        let measured = pieces.to_ref[r.first..r.end]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        // The whole edge, every sample kept: the samples of the prediction are these.
+        let whole = [piece.a, piece.b].map(|p| [p.x.to_bits(), p.y.to_bits()])
+            == [a, b].map(|p| [p.x.to_bits(), p.y.to_bits()]);
+        let predicted = if whole && r.all_kept {
+            measured
+        } else {
+            buf.clear();
+            sample_segment(a, b, SAMPLE_STEP_PX, &mut buf);
+            max_dist(&buf)
+        };
         let (length, stretch) = ((b - a).length(), (piece.b - piece.a).length());
         let fit = fits[s].as_ref();
         // The outer extent: to where the neighbouring edges' lines meet this one's.
@@ -728,26 +745,72 @@ impl Frame<'_> {
 
 /// Geometry of segments and points; samples only where comparable (see [`Frame`]).
 fn geometry(segs: Vec<[DVec2; 2]>, frame: &Frame) -> Geometry {
+    geometry_with_ranges(segs, frame).0
+}
+
+/// Where one segment's samples lie in [`Geometry::samples`].
+#[derive(Clone, Copy, Debug)]
+struct SampleRange {
+    /// Its kept samples are `samples[first..end]` (a repeat of the sample before them dropped:
+    /// `first` is then that one's index), none when `first == end`.
+    first: usize,
+    end: usize,
+    /// All its samples were kept.
+    all_kept: bool,
+}
+
+/// [`geometry`], and per segment the range of its samples: every segment's samples (see
+/// [`sample_segment`]) where [`Frame::keeps`] them, without consecutive repeats.
+fn geometry_with_ranges(segs: Vec<[DVec2; 2]>, frame: &Frame) -> (Geometry, Vec<SampleRange>) {
     let (w, h) = (frame.w, frame.h);
-    let mut samples = Vec::new();
+    let mut samples: Vec<DVec2> = Vec::new();
+    let mut ranges = Vec::with_capacity(segs.len());
+    let mut buf = Vec::new();
     for &[a, b] in &segs {
-        sample_segment(a, b, SAMPLE_STEP_PX, &mut samples);
+        buf.clear();
+        sample_segment(a, b, SAMPLE_STEP_PX, &mut buf);
+        let mut r = SampleRange {
+            first: samples.len(),
+            end: samples.len(),
+            all_kept: true,
+        };
+        let mut any = false;
+        for &p in &buf {
+            if !frame.keeps(p) {
+                r.all_kept = false;
+                continue;
+            }
+            if samples.last() != Some(&p) {
+                samples.push(p);
+            } else if !any {
+                r.first -= 1;
+            }
+            any = true;
+        }
+        r.end = samples.len();
+        ranges.push(r);
     }
-    samples.retain(|&p| frame.keeps(p));
-    samples.dedup();
     let (lo, hi) = bounds(w, h);
-    Geometry {
-        index: SegmentIndex::new(segs, lo, hi, 2.0),
-        samples,
-    }
+    (
+        Geometry {
+            index: SegmentIndex::new(segs, lo, hi, 2.0),
+            samples,
+        },
+        ranges,
+    )
 }
 
 fn outline_geometry(o: &Outline, frame: &Frame) -> Geometry {
+    outline_geometry_with_ranges(o, frame).0
+}
+
+/// [`outline_geometry`], with the sample ranges of its segments: `o`'s pieces first, in order.
+fn outline_geometry_with_ranges(o: &Outline, frame: &Frame) -> (Geometry, Vec<SampleRange>) {
     let mut segs: Vec<[DVec2; 2]> = o.pieces.iter().map(|p| [p.a, p.b]).collect();
     segs.extend(o.pixel_points.iter().map(|&p| [p, p]));
     segs.extend(o.chords.iter().copied());
     segs.extend(o.bridges.iter().copied());
-    geometry(segs, frame)
+    geometry_with_ranges(segs, frame)
 }
 
 /// Distances of `from`'s samples to `to`.
@@ -777,7 +840,11 @@ struct Comparison {
 }
 
 fn compare(input: &Geometry, reference: &Geometry) -> Comparison {
-    let to_ref = distances(input, reference);
+    compare_given(input, reference, distances(input, reference))
+}
+
+/// [`compare`] with `to_ref`, the distances of `input`'s samples to `reference`.
+fn compare_given(input: &Geometry, reference: &Geometry, to_ref: Vec<f64>) -> Comparison {
     let from_ref = distances(reference, input);
     let (a, b) = (direction(&to_ref), direction(&from_ref));
     Comparison {
@@ -872,7 +939,7 @@ fn analyze_frame(
             &rendered
         }
     };
-    let measured = extract::extract(scene, opts.max_instances, out);
+    let mut measured = extract::extract(scene, opts.max_instances, out);
     if measured.covered_count == 0 {
         return Err(Error::NothingVisible {
             width: w,
@@ -994,12 +1061,20 @@ fn analyze_frame(
         .map(|p| p.distance(centroid))
         .fold(0.0, f64::max);
 
-    let input_geom = outline_geometry(&measured, &frame);
+    let (input_geom, ranges) = outline_geometry_with_ranges(&measured, &frame);
+    // The distances of the input outline's samples to the reference: the comparison's, and each
+    // piece's measured deviation from them.
+    let to_ref = distances(&input_geom, &ref_geom);
+    let pieces = Pieces {
+        ranges: &ranges[..measured.pieces.len()],
+        to_ref: &to_ref,
+    };
     // Against a reference mesh too: its outline is then a render's (of the finer mesh), but the
     // prediction still reads no render of the input.
-    let (edges, edge_summary) = edge_records(&measured, &ref_geom, &frame, config.coverage);
+    let (edges, edge_summary) =
+        edge_records(&measured, &ref_geom, &frame, config.coverage, &pieces);
     let edge_summary = Some(edge_summary);
-    let cmp = compare(&input_geom, &ref_geom);
+    let cmp = compare_given(&input_geom, &ref_geom, to_ref);
     let (to_ref, from_ref) = (direction(&cmp.to_ref), direction(&cmp.from_ref));
 
     let family = Family::parse(&input.name);
@@ -1127,7 +1202,7 @@ fn analyze_frame(
             .zip(&cmp.from_ref)
             .map(|(p, d)| [p.x, p.y, *d])
             .collect(),
-        covered: measured.covered.clone(),
+        covered: std::mem::take(&mut measured.covered),
         centroid: [centroid.x, centroid.y],
     };
     Ok(Report {
