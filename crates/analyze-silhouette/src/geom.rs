@@ -235,14 +235,21 @@ impl SegmentIndex {
         &self.segs
     }
 
+    /// The cell of `p`: the floor of its cell coordinates, clamped to the grid (0 where not
+    /// finite). Below 0 (or not finite) that is 0, at `n − 1` or beyond `n − 1`, and between
+    /// them the truncation, which is the floor there (and needs no call).
     fn cell_of(&self, p: DVec2) -> (usize, usize) {
         let c = (p - self.origin) / self.cell;
-        let cx = if c.x.is_finite() { c.x.floor() } else { 0.0 };
-        let cy = if c.y.is_finite() { c.y.floor() } else { 0.0 };
-        (
-            cx.clamp(0.0, (self.nx - 1) as f64) as usize,
-            cy.clamp(0.0, (self.ny - 1) as f64) as usize,
-        )
+        let clamp = |v: f64, n: usize| {
+            if !(0.0..f64::INFINITY).contains(&v) {
+                0
+            } else if v >= (n - 1) as f64 {
+                n - 1
+            } else {
+                v as u32 as usize
+            }
+        };
+        (clamp(c.x, self.nx), clamp(c.y, self.ny))
     }
 
     /// Distance from `p` to the nearest segment and its index, or `None` if the index is empty.
@@ -314,7 +321,8 @@ impl SegmentIndex {
         {
             return fallback();
         }
-        let (cx, cy) = (c.x as usize, c.y as usize);
+        // Non-negative and below 2^22 cells (`MAX_CELLS`): u32 truncation is the floor.
+        let (cx, cy) = (c.x as u32 as usize, c.y as u32 as usize);
         // The least squared distance so far, its root, and its segment.
         let mut best = match self.segs.get(*hint) {
             Some(&s) => {
@@ -348,8 +356,12 @@ impl SegmentIndex {
         // Both ends are non-negative here, so truncation is the floor.
         let span = |v: f64, n: usize| {
             (
-                if v - r > 0.0 { (v - r) as usize } else { 0 },
-                ((v + r) as usize).min(n - 1),
+                if v - r > 0.0 {
+                    (v - r) as u32 as usize
+                } else {
+                    0
+                },
+                ((v + r) as u32 as usize).min(n - 1),
             )
         };
         let ((x0, x1), (y0, y1)) = (span(c.x, self.nx), span(c.y, self.ny));
