@@ -18,7 +18,7 @@ pub mod fixture;
 
 pub use fixture::{QuadView, closed_form, receding_quad};
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{DVec3, Vec4};
 use serde::Serialize;
 use shadelab_core::buffers::luminance;
 use shadelab_core::raster::{self, Viewport};
@@ -393,6 +393,46 @@ impl Sums {
     }
 }
 
+/// Relative width allowed, either way, around the series value of [`degrees_of_atan2`] for the
+/// degrees the library's `atan2` and `to_degrees` give: 2^-40. The series and its f64 evaluation
+/// are within 2^-49 of the true angle (see there); the library's `atan2` is documented within an
+/// ulp or two (2^-52 relative), so this allows it hundreds of times that error, and it still
+/// leaves a f32 rounding boundary inside the interval (where `atan2` itself is called) at only
+/// about one pixel in 30 000.
+const ATAN2_MARGIN: f64 = 1.0 / (1u64 << 40) as f64;
+
+/// Largest `y / x` [`degrees_of_atan2`] evaluates by its series: 1/16, where the series' terms
+/// up to t¹¹ leave an error below t¹³/13 < 2^-51.7 t.
+const ATAN2_SERIES_MAX: f64 = 1.0 / 16.0;
+
+/// `y.atan2(x).to_degrees() as f32`, bit for bit, calling `atan2` only when a cheaper evaluation
+/// cannot decide the f32: for `+0 ≤ y ≤ x / 16` (x finite) the angle is the series
+/// t − t³/3 + t⁵/5 − t⁷/7 + t⁹/9 − t¹¹/11 of t = y / x. That value is within 2^-49 of the true
+/// angle (t's rounding 2^-53, the series' remainder 2^-51.7, the evaluation a few 2^-53 on a
+/// term at most t/768, the degrees' rounding 2^-52), and the library's `atan2` and `to_degrees`
+/// give a value within the same of it; so both lie within [`ATAN2_MARGIN`] of the series' degrees
+/// d. The f32 rounding is monotone, so when d·(1 − margin) and d·(1 + margin) round to the same
+/// f32, every value between them does, and that is the f32 of the library's angle too.
+/// Elsewhere, and when they differ, it is that expression itself.
+#[inline]
+fn degrees_of_atan2(y: f64, x: f64) -> f32 {
+    if x > 0.0 && x < f64::INFINITY && y.is_sign_positive() && y <= x * ATAN2_SERIES_MAX {
+        let t = y / x;
+        let t2 = t * t;
+        let tail = -1.0 / 3.0
+            + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0))));
+        let d = (t + t * t2 * tail) * (180.0f64 / std::f64::consts::PI);
+        let (lo, hi) = (
+            (d * (1.0 - ATAN2_MARGIN)) as f32,
+            (d * (1.0 + ATAN2_MARGIN)) as f32,
+        );
+        if lo == hi {
+            return lo;
+        }
+    }
+    y.atan2(x).to_degrees() as f32
+}
+
 /// Per-primitive data for the normal map: clip-space corners and unit world normals, as the
 /// renderer's vertex stage gives them.
 struct TriGeom {
@@ -521,36 +561,33 @@ pub fn analyze_renders(
         .map(|pr| {
             let inst = &gp.instances[pr.instance as usize];
             let mesh = &scene.meshes[inst.mesh];
-            let verts: Vec<u32> = if pr.polygon {
-                mesh.face(pr.face as usize).to_vec()
+            let verts: &[u32] = if pr.polygon {
+                mesh.face(pr.face as usize)
             } else {
-                pr.corners.to_vec()
+                &pr.corners
             };
-            let world: Vec<Vec3> = verts
-                .iter()
-                .map(|&v| vertex::world_position(inst, mesh.positions[v as usize]))
-                .collect();
-            let clip: Vec<Vec4> = world
-                .iter()
-                .map(|p| clip_from_world * p.extend(1.0))
-                .collect();
-            let ws: Vec<f64> = clip.iter().map(|c| c.w as f64).collect();
-            let (wmin, wmax) = ws
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
+            // Over the vertices in order: the folds of w (the clip-space depth) and of the
+            // attribute, and the first three clip-space positions (a triangle's corners).
+            let mut clip3 = [Vec4::ZERO; 3];
+            let (mut wmin, mut wmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            let (mut smax, mut smin) = (f64::NEG_INFINITY, f64::INFINITY);
+            for (k, &v) in verts.iter().enumerate() {
+                let world = vertex::world_position(inst, mesh.positions[v as usize]);
+                let clip = clip_from_world * world.extend(1.0);
+                if k < 3 {
+                    clip3[k] = clip;
+                }
+                let cw = clip.w as f64;
+                (wmin, wmax) = (wmin.min(cw), wmax.max(cw));
+                let sc = mesh.scalars[v as usize] as f64;
+                (smax, smin) = (smax.max(sc), smin.min(sc));
+            }
             let rho = if wmin > 0.0 {
                 wmax / wmin
             } else {
                 f64::INFINITY
             };
-            let sc: Vec<f64> = verts
-                .iter()
-                .map(|&v| mesh.scalars[v as usize] as f64)
-                .collect();
-            let range = sc.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                - sc.iter().copied().fold(f64::INFINITY, f64::min);
+            let range = smax - smin;
             if wmin <= 0.0 {
                 behind_eye += 1;
             }
@@ -560,7 +597,7 @@ pub fn analyze_renders(
             } else {
                 let normals = &normals[inst.mesh];
                 Some(TriGeom {
-                    clip: [clip[0], clip[1], clip[2]],
+                    clip: clip3,
                     n: [0, 1, 2]
                         .map(|k| vertex::world_normal(inst, normals[verts[k] as usize]).as_dvec3()),
                 })
@@ -608,12 +645,25 @@ pub fn analyze_renders(
     let mut run_has = [vec![false; wu], vec![false; wu]];
     let mut spans: Vec<Option<(u32, u32)>> = Vec::new();
     let mut mismatched = 0usize;
+    let Maps {
+        attribute: map_attribute,
+        gouraud: map_gouraud,
+        phong: map_phong,
+        normal_deg: map_normal,
+    } = &mut maps;
     for y in 0..h {
         let row = y as usize * wu..(y as usize + 1) * wu;
         let prim_gp = &gp.fb.prim[row.clone()];
         let prim_ga = &ga.fb.prim[row.clone()];
         let prim_pp = &pp.fb.prim[row.clone()];
         let prim_pa = &pa.fb.prim[row.clone()];
+        let (scalar_gp, scalar_ga) = (&gp.fb.scalar[row.clone()], &ga.fb.scalar[row.clone()]);
+        let (color_gp, color_ga) = (&gp.fb.color[row.clone()], &ga.fb.color[row.clone()]);
+        let (color_pp, color_pa) = (&pp.fb.color[row.clone()], &pa.fb.color[row.clone()]);
+        let row_attribute = &mut map_attribute[row.clone()];
+        let row_gouraud = &mut map_gouraud[row.clone()];
+        let row_phong = &mut map_phong[row.clone()];
+        let row_normal = &mut map_normal[row.clone()];
         let mut x = 0usize;
         while x < wu {
             let pid = prim_gp[x];
@@ -627,6 +677,7 @@ pub fn analyze_renders(
                 continue;
             }
             let (rho, _, geom) = &prim_info[pid as usize];
+            let n = end - x;
             // The weights the renderer gives the run's pixels under each interpolation: those of
             // the first piece whose span holds the pixel, as `TriSetup::weights_row` evaluates
             // them (the renderer's own evaluation, the bits of `weights_at`).
@@ -638,59 +689,70 @@ pub fn analyze_renders(
                         v
                     })
                 });
-                let n = end - x;
                 for ((set, ws), has) in sets.iter().zip(&mut run_w).zip(&mut run_has) {
                     spans.clear();
                     spans.extend(
                         set.iter()
                             .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
                     );
-                    let piece_of = |px: u32| {
-                        spans
-                            .iter()
-                            .position(|sp| sp.is_some_and(|(a, b)| (a..=b).contains(&px)))
-                    };
-                    let mut t = 0;
-                    while t < n {
-                        let piece = piece_of((x + t) as u32);
-                        let mut e = t + 1;
-                        while e < n && piece_of((x + e) as u32) == piece {
-                            e += 1;
+                    // The run in stretches of one piece (or none): at column `px` the first piece
+                    // whose span holds it, until its span ends or an earlier piece's begins.
+                    let (x0, x1) = (x as u32, end as u32);
+                    let mut px = x0;
+                    while px < x1 {
+                        let (mut piece, mut next) = (None, x1);
+                        for (k, sp) in spans.iter().enumerate() {
+                            let Some((a, b)) = *sp else { continue };
+                            if a <= px && px <= b {
+                                piece = Some(k);
+                                next = next.min(b + 1);
+                                break;
+                            }
+                            if a > px {
+                                next = next.min(a);
+                            }
                         }
+                        let (t, e) = ((px - x0) as usize, (next - x0) as usize);
                         if let Some(k) = piece {
                             let [w0, w1, w2] = ws;
                             set[k].weights_row(
-                                (x + t) as u32,
+                                px,
                                 y,
                                 [&mut w0[t..e], &mut w1[t..e], &mut w2[t..e]],
                             );
                         }
                         has[t..e].fill(piece.is_some());
-                        t = e;
+                        px = next;
                     }
                 }
             }
-            for xi in x..end {
-                if prim_ga[xi] != pid || prim_pp[xi] != pid || prim_pa[xi] != pid {
+            let (prim_ga, prim_pp, prim_pa) =
+                (&prim_ga[x..end], &prim_pp[x..end], &prim_pa[x..end]);
+            let (scalar_gp, scalar_ga) = (&scalar_gp[x..end], &scalar_ga[x..end]);
+            let (color_gp, color_ga) = (&color_gp[x..end], &color_ga[x..end]);
+            let (color_pp, color_pa) = (&color_pp[x..end], &color_pa[x..end]);
+            let row_attribute = &mut row_attribute[x..end];
+            let row_gouraud = &mut row_gouraud[x..end];
+            let row_phong = &mut row_phong[x..end];
+            let row_normal = &mut row_normal[x..end];
+            // The primitive's pixel count and largest attribute error, added up over the run.
+            let (mut count, mut max_error) = per_prim[pid as usize];
+            for t in 0..n {
+                if prim_ga[t] != pid || prim_pp[t] != pid || prim_pa[t] != pid {
                     mismatched += 1;
                     continue;
                 }
-                let i = row.start + xi;
-                let da = (ga.fb.scalar[i] - gp.fb.scalar[i]).abs();
-                maps.attribute[i] = da;
+                let da = (scalar_ga[t] - scalar_gp[t]).abs();
+                row_attribute[t] = da;
                 sum_attribute.add(da);
-                let dg = (luminance(ga.fb.color[i]) - luminance(gp.fb.color[i])).abs();
-                maps.gouraud[i] = dg;
+                let dg = (luminance(color_ga[t]) - luminance(color_gp[t])).abs();
+                row_gouraud[t] = dg;
                 sum_gouraud.add(dg);
-                let dp = (luminance(pa.fb.color[i]) - luminance(pp.fb.color[i])).abs();
-                maps.phong[i] = dp;
+                let dp = (luminance(color_pa[t]) - luminance(color_pp[t])).abs();
+                row_phong[t] = dp;
                 sum_phong.add(dp);
-                if rho.is_finite() {
-                    let e = &mut per_prim[pid as usize];
-                    e.0 += 1;
-                    e.1 = e.1.max(da as f64);
-                }
-                let t = xi - x;
+                count += 1;
+                max_error = max_error.max(da as f64);
                 if let Some(g) = geom
                     && run_has[0][t]
                     && run_has[1][t]
@@ -701,14 +763,16 @@ pub fn analyze_renders(
                         na += wa[k][t] as f64 * g.n[k];
                         np += wp[k][t] as f64 * g.n[k];
                     }
-                    // atan2 of |a × b| and a · b, not acos: the two normals are nearly parallel,
-                    // where acos turns f64 rounding of the dot product into ~1e-6°.
+                    // The angle atan2(|a × b|, a · b), not acos: the two normals are nearly
+                    // parallel, where acos turns f64 rounding of the dot product into ~1e-6°.
                     if na != DVec3::ZERO && np != DVec3::ZERO {
-                        let angle = na.cross(np).length().atan2(na.dot(np));
-                        maps.normal_deg[i] = angle.to_degrees() as f32;
+                        row_normal[t] = degrees_of_atan2(na.cross(np).length(), na.dot(np));
                     }
                 }
-                sum_normal.add(maps.normal_deg[i]);
+                sum_normal.add(row_normal[t]);
+            }
+            if rho.is_finite() {
+                per_prim[pid as usize] = (count, max_error);
             }
             x = end;
         }
@@ -819,4 +883,73 @@ pub fn analyze_renders(
         warnings,
         maps,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::degrees_of_atan2;
+
+    /// The expression `degrees_of_atan2` stands for.
+    fn direct(y: f64, x: f64) -> f32 {
+        y.atan2(x).to_degrees() as f32
+    }
+
+    /// A small xorshift generator: the same inputs at every run.
+    struct Rng(u64);
+    impl Rng {
+        fn unit(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn degrees_of_atan2_has_the_bits_of_the_library_expression() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut series = 0usize;
+        for _ in 0..2_000_000 {
+            // x around 1 (unit normals' dot product), y / x log-uniform in [2^-60, 2^-2].
+            let x = 0.25 + 2.0 * rng.unit();
+            let t = (2.0f64).powf(-60.0 + 58.0 * rng.unit());
+            let y = t * x;
+            let got = degrees_of_atan2(y, x);
+            assert_eq!(got.to_bits(), direct(y, x).to_bits(), "y {y:e}, x {x:e}");
+            series += (y <= x / 16.0) as usize;
+        }
+        assert!(
+            series > 1_000_000,
+            "the series path was taken {series} times"
+        );
+        // Near the series' limit, exact zeros, signed zeros, tiny and special values, and
+        // angles the series does not cover.
+        let specials = [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (0.0, -1.0),
+            (1.0 / 16.0, 1.0),
+            (1.0 / 16.0 + 1e-17, 1.0),
+            (f64::MIN_POSITIVE, 1.0),
+            (5e-324, 1.0),
+            (5e-324, 1e300),
+            (1e-300, 1e-300),
+            (1e300, 1e300),
+            (1.0, f64::INFINITY),
+            (f64::INFINITY, 1.0),
+            (f64::NAN, 1.0),
+            (1e-3, f64::NAN),
+            (1e-3, 0.0),
+            (1e-3, -1.0),
+            (1.0, 1.0),
+            (1e-20, 1e-300),
+        ];
+        for (y, x) in specials {
+            assert_eq!(
+                degrees_of_atan2(y, x).to_bits(),
+                direct(y, x).to_bits(),
+                "y {y:e}, x {x:e}"
+            );
+        }
+    }
 }
