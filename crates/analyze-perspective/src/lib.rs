@@ -380,6 +380,14 @@ impl Sums {
         }
     }
 
+    /// [`Sums::add`] each of `xs` in order.
+    #[inline(always)]
+    fn add_all(&mut self, xs: &[f32]) {
+        for &x in xs {
+            self.add(x);
+        }
+    }
+
     /// The summary (zeros for no value, as `summarize` gives).
     fn summary(self) -> MapSummary {
         if self.n == 0 {
@@ -431,6 +439,21 @@ fn degrees_of_atan2(y: f64, x: f64) -> f32 {
         }
     }
     y.atan2(x).to_degrees() as f32
+}
+
+/// The angle (degrees, as the normal map stores it) between the normals the weights `wa`
+/// (affine) and `wp` (perspective-correct) interpolate from the triangle's vertex normals, or
+/// `None` if either is zero. It is atan2(|a × b|, a · b), not acos: the two normals are nearly
+/// parallel, where acos turns f64 rounding of the dot product into ~1e-6°.
+#[inline(always)]
+fn normal_angle(g: &TriGeom, wa: [f32; 3], wp: [f32; 3]) -> Option<f32> {
+    let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
+    for k in 0..3 {
+        na += wa[k] as f64 * g.n[k];
+        np += wp[k] as f64 * g.n[k];
+    }
+    (na != DVec3::ZERO && np != DVec3::ZERO)
+        .then(|| degrees_of_atan2(na.cross(np).length(), na.dot(np)))
 }
 
 /// Per-primitive data for the normal map: clip-space corners and unit world normals, as the
@@ -737,39 +760,83 @@ pub fn analyze_renders(
             let row_normal = &mut row_normal[x..end];
             // The primitive's pixel count and largest attribute error, added up over the run.
             let (mut count, mut max_error) = per_prim[pid as usize];
-            for t in 0..n {
-                if prim_ga[t] != pid || prim_pp[t] != pid || prim_pa[t] != pid {
-                    mismatched += 1;
-                    continue;
-                }
-                let da = (scalar_ga[t] - scalar_gp[t]).abs();
-                row_attribute[t] = da;
-                sum_attribute.add(da);
-                let dg = (luminance(color_ga[t]) - luminance(color_gp[t])).abs();
-                row_gouraud[t] = dg;
-                sum_gouraud.add(dg);
-                let dp = (luminance(color_pa[t]) - luminance(color_pp[t])).abs();
-                row_phong[t] = dp;
-                sum_phong.add(dp);
-                count += 1;
-                max_error = max_error.max(da as f64);
-                if let Some(g) = geom
-                    && run_has[0][t]
-                    && run_has[1][t]
+            let normal_weights = |t: usize| {
+                geom.as_ref()
+                    .filter(|_| run_has[0][t] && run_has[1][t])
+                    .map(|g| {
+                        (
+                            g,
+                            [0, 1, 2].map(|k| run_w[0][k][t]),
+                            [0, 1, 2].map(|k| run_w[1][k][t]),
+                        )
+                    })
+            };
+            if prim_ga
+                .iter()
+                .chain(prim_pp)
+                .chain(prim_pa)
+                .all(|&p| p == pid)
+            {
+                // Every pixel of the run is compared: each map's run in its own loop, then its
+                // sums in pixel order (the order of the per-pixel loop below).
+                for (d, (a, b)) in row_attribute
+                    .iter_mut()
+                    .zip(scalar_ga.iter().zip(scalar_gp))
                 {
-                    let [wa, wp] = &run_w;
-                    let (mut na, mut np) = (DVec3::ZERO, DVec3::ZERO);
-                    for k in 0..3 {
-                        na += wa[k][t] as f64 * g.n[k];
-                        np += wp[k][t] as f64 * g.n[k];
-                    }
-                    // The angle atan2(|a × b|, a · b), not acos: the two normals are nearly
-                    // parallel, where acos turns f64 rounding of the dot product into ~1e-6°.
-                    if na != DVec3::ZERO && np != DVec3::ZERO {
-                        row_normal[t] = degrees_of_atan2(na.cross(np).length(), na.dot(np));
+                    *d = (a - b).abs();
+                }
+                for (d, (a, b)) in row_gouraud.iter_mut().zip(color_ga.iter().zip(color_gp)) {
+                    *d = (luminance(*a) - luminance(*b)).abs();
+                }
+                for (d, (a, b)) in row_phong.iter_mut().zip(color_pa.iter().zip(color_pp)) {
+                    *d = (luminance(*a) - luminance(*b)).abs();
+                }
+                sum_attribute.add_all(row_attribute);
+                sum_gouraud.add_all(row_gouraud);
+                sum_phong.add_all(row_phong);
+                count += n;
+                for &da in row_attribute.iter() {
+                    max_error = max_error.max(da as f64);
+                }
+                if let Some(g) = geom {
+                    let [[a0, a1, a2], [p0, p1, p2]] =
+                        run_w.each_ref().map(|ws| ws.each_ref().map(|v| &v[..n]));
+                    let (has_a, has_p) = (&run_has[0][..n], &run_has[1][..n]);
+                    for t in 0..n {
+                        if has_a[t] && has_p[t] {
+                            if let Some(d) =
+                                normal_angle(g, [a0[t], a1[t], a2[t]], [p0[t], p1[t], p2[t]])
+                            {
+                                row_normal[t] = d;
+                            }
+                        }
                     }
                 }
-                sum_normal.add(row_normal[t]);
+                sum_normal.add_all(row_normal);
+            } else {
+                for t in 0..n {
+                    if prim_ga[t] != pid || prim_pp[t] != pid || prim_pa[t] != pid {
+                        mismatched += 1;
+                        continue;
+                    }
+                    let da = (scalar_ga[t] - scalar_gp[t]).abs();
+                    row_attribute[t] = da;
+                    sum_attribute.add(da);
+                    let dg = (luminance(color_ga[t]) - luminance(color_gp[t])).abs();
+                    row_gouraud[t] = dg;
+                    sum_gouraud.add(dg);
+                    let dp = (luminance(color_pa[t]) - luminance(color_pp[t])).abs();
+                    row_phong[t] = dp;
+                    sum_phong.add(dp);
+                    count += 1;
+                    max_error = max_error.max(da as f64);
+                    if let Some((g, wa, wp)) = normal_weights(t)
+                        && let Some(d) = normal_angle(g, wa, wp)
+                    {
+                        row_normal[t] = d;
+                    }
+                    sum_normal.add(row_normal[t]);
+                }
             }
             if rho.is_finite() {
                 per_prim[pid as usize] = (count, max_error);
