@@ -457,65 +457,66 @@ fn compare_rendered(
                 .into(),
         );
     }
-    // The covered pixels of each render, in index order: every finite luminance is at one of
-    // them (the others are NaN), so each pass below over them sees the values a pass over the
-    // whole image sees, in the same order (the same folds and sums, the same bits).
-    let covered = |o: &RenderOutput| -> Vec<u32> {
-        let mut c = Vec::new();
-        for (i, &p) in o.fb.prim.iter().enumerate() {
-            if p != NO_PRIM {
-                c.push(i as u32);
+    // One pass over the pixels: each render's luminance at its covered pixels (NaN elsewhere),
+    // its covered pixels in index order, its peak (the largest finite luminance) and, over the
+    // Phong render's covered pixels, each primitive's brightest pixel under each model. Every
+    // finite luminance is at a covered pixel, so each fold sees the values a pass over the whole
+    // image sees, in the same order (the same folds and sums, the same bits).
+    let np = phong.primitives.len();
+    let (prim_p, prim_g) = (&fb.prim[..n], &gouraud.fb.prim[..n]);
+    let (color_p, color_g) = (&fb.color[..n], &gouraud.fb.color[..n]);
+    let covered_count = |prim: &[u32]| prim.iter().filter(|&&p| p != NO_PRIM).count();
+    let mut cov_p: Vec<u32> = Vec::with_capacity(covered_count(prim_p));
+    let mut cov_g: Vec<u32> = Vec::with_capacity(covered_count(prim_g));
+    let mut lp = vec![f32::NAN; n];
+    let mut lg = vec![f32::NAN; n];
+    let (mut p_peak, mut g_peak) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let mut pmax = vec![f64::NEG_INFINITY; np];
+    let mut gmax = vec![f64::NEG_INFINITY; np];
+    for i in 0..n {
+        if prim_g[i] != NO_PRIM {
+            let l = luminance(color_g[i]);
+            lg[i] = l;
+            cov_g.push(i as u32);
+            if l.is_finite() {
+                g_peak = g_peak.max(l as f64);
             }
         }
-        c
-    };
-    let (cov_p, cov_g) = (covered(phong), covered(gouraud));
-    let lum_of = |o: &RenderOutput, cov: &[u32]| -> Vec<f32> {
-        let mut l = vec![f32::NAN; n];
-        for &i in cov {
-            l[i as usize] = luminance(o.fb.color[i as usize]);
+        let p = prim_p[i];
+        if p != NO_PRIM {
+            let l = luminance(color_p[i]);
+            lp[i] = l;
+            cov_p.push(i as u32);
+            if l.is_finite() {
+                p_peak = p_peak.max(l as f64);
+            }
+            let k = p as usize;
+            pmax[k] = pmax[k].max(l as f64);
+            if lg[i].is_finite() {
+                gmax[k] = gmax[k].max(lg[i] as f64);
+            }
         }
-        l
-    };
-    let lp = lum_of(phong, &cov_p);
-    let lg = lum_of(gouraud, &cov_g);
-    let max_of = |l: &[f32], cov: &[u32]| {
-        cov.iter()
-            .map(|&i| l[i as usize])
-            .filter(|v| v.is_finite())
-            .fold(f64::NEG_INFINITY, |a, b| a.max(b as f64))
-    };
-    let p_peak = max_of(&lp, &cov_p);
-    let g_peak = max_of(&lg, &cov_g);
+    }
     if !(p_peak.is_finite() && p_peak > 0.0) {
         return Err(Error::NoHighlight);
     }
     let p_at = peak_centroid(&lp, &cov_p, w, p_peak, cfg.tie_rel);
     let g_at = peak_centroid(&lg, &cov_g, w, g_peak, cfg.tie_rel);
     let half = 0.5 * p_peak;
-    // The pixels at or above half the Phong peak under Phong shading, in index order.
-    let in_p: Vec<u32> = cov_p
-        .iter()
-        .copied()
-        .filter(|&i| lp[i as usize] as f64 >= half)
-        .collect();
+    // The pixels at or above half the Phong peak under Phong shading, in index order, and those
+    // of them where Gouraud is not.
     let in_g = |i: u32| lg[i as usize] as f64 >= half;
-    let area_p = in_p.len();
-    let area_g = cov_g.iter().filter(|&&i| in_g(i)).count();
-    let lost = in_p.iter().filter(|&&i| !in_g(i)).count();
-
-    // Per primitive: brightest pixel under each model.
-    let np = phong.primitives.len();
-    let mut pmax = vec![f64::NEG_INFINITY; np];
-    let mut gmax = vec![f64::NEG_INFINITY; np];
+    let mut in_p: Vec<u32> = Vec::new();
+    let mut lost = 0usize;
     for &i in &cov_p {
-        let i = i as usize;
-        let p = fb.prim[i];
-        pmax[p as usize] = pmax[p as usize].max(lp[i] as f64);
-        if lg[i].is_finite() {
-            gmax[p as usize] = gmax[p as usize].max(lg[i] as f64);
+        if lp[i as usize] as f64 >= half {
+            in_p.push(i);
+            lost += !in_g(i) as usize;
         }
     }
+    let area_p = in_p.len();
+    let area_g = cov_g.iter().filter(|&&i| in_g(i)).count();
+
     let missed: Vec<f64> = (0..np)
         .map(|k| {
             if pmax[k].is_finite() && gmax[k].is_finite() {
@@ -527,7 +528,7 @@ fn compare_rendered(
         .collect();
     let mut map_missed = vec![f32::NAN; n];
     for &i in &cov_p {
-        map_missed[i as usize] = missed[fb.prim[i as usize] as usize] as f32;
+        map_missed[i as usize] = missed[prim_p[i as usize] as usize] as f32;
     }
     let mut triangles: Vec<TriangleRecord> = (0..np)
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
@@ -610,9 +611,11 @@ fn predict_for(
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
     let mut normals_cache: Vec<Option<Cow<[Vec3]>>> = vec![None; scene.meshes.len()];
     let mut best: Option<(f64, u32, u32)> = None;
+    // A primitive's corners are all in `seen` after its first pixel: its later pixels add none.
+    let mut done = vec![false; out.primitives.len()];
     for &i in in_highlight {
         let p = out.fb.prim[i as usize];
-        if p == NO_PRIM {
+        if p == NO_PRIM || std::mem::replace(&mut done[p as usize], true) {
             continue;
         }
         let q = &out.primitives[p as usize];
