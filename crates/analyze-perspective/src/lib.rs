@@ -562,7 +562,7 @@ pub fn analyze_renders(
     }
     let [gp, ga, pp, pa] = renders;
     let n_pix = gp.fb.prim.len();
-    if gp.fb.covered_pixels() == 0 {
+    if !gp.fb.prim.iter().any(|&p| p != NO_PRIM) {
         return Err(Error::NothingVisible {
             width: w,
             height: h,
