@@ -353,8 +353,8 @@ fn ensure_attribute(scene: &mut Scene, max_instances: usize, warnings: &mut Vec<
 
 /// The running figures of a [`MapSummary`]: those `shadelab_core::stats::summarize` keeps of
 /// the finite values (their count, sum and largest), added in the same order with the same
-/// operations (so the same bits), without its sum of squares and smallest value, which the
-/// summary does not report.
+/// operations (so the same bits; the largest by [`larger`], the maps' values being never −0),
+/// without its sum of squares and smallest value, which the summary does not report.
 #[derive(Clone, Copy, Debug)]
 struct Sums {
     n: usize,
@@ -373,10 +373,14 @@ impl Sums {
     #[inline(always)]
     fn add(&mut self, x: f32) {
         let x = x as f64;
+        debug_assert!(
+            x.is_nan() || x.is_sign_positive(),
+            "a map value is never negative or −0"
+        );
         if x.is_finite() {
             self.n += 1;
             self.sum += x;
-            self.hi = self.hi.max(x);
+            self.hi = larger(self.hi, x);
         }
     }
 
@@ -414,17 +418,18 @@ const ATAN2_MARGIN: f64 = 1.0 / (1u64 << 40) as f64;
 const ATAN2_SERIES_MAX: f64 = 1.0 / 16.0;
 
 /// `y.atan2(x).to_degrees() as f32`, bit for bit, calling `atan2` only when a cheaper evaluation
-/// cannot decide the f32: for `+0 ≤ y ≤ x / 16` (x finite) the angle is the series
+/// cannot decide the f32: for `+0 ≤ y ≤ x / 16` the angle is the series
 /// t − t³/3 + t⁵/5 − t⁷/7 + t⁹/9 − t¹¹/11 of t = y / x. That value is within 2^-49 of the true
 /// angle (t's rounding 2^-53, the series' remainder 2^-51.7, the evaluation a few 2^-53 on a
 /// term at most t/768, the degrees' rounding 2^-52), and the library's `atan2` and `to_degrees`
 /// give a value within the same of it; so both lie within [`ATAN2_MARGIN`] of the series' degrees
 /// d. The f32 rounding is monotone, so when d·(1 − margin) and d·(1 + margin) round to the same
 /// f32, every value between them does, and that is the f32 of the library's angle too.
+/// (With x = +∞ the series gives +0, atan2's value; y = x = +∞ gives NaN bounds, which differ.)
 /// Elsewhere, and when they differ, it is that expression itself.
 #[inline]
 fn degrees_of_atan2(y: f64, x: f64) -> f32 {
-    if x > 0.0 && x < f64::INFINITY && y.is_sign_positive() && y <= x * ATAN2_SERIES_MAX {
+    if x > 0.0 && y.is_sign_positive() && y <= x * ATAN2_SERIES_MAX {
         let t = y / x;
         let t2 = t * t;
         let tail = -1.0 / 3.0
@@ -454,6 +459,14 @@ fn normal_angle(g: &TriGeom, wa: [f32; 3], wp: [f32; 3]) -> Option<f32> {
     }
     (na != DVec3::ZERO && np != DVec3::ZERO)
         .then(|| degrees_of_atan2(na.cross(np).length(), na.dot(np)))
+}
+
+/// `hi.max(x)` for `hi` not NaN and `x` not −0 nor negative (a map value: an absolute
+/// difference or an angle, never −0): the larger by `>`, which is what `f64::max` gives there
+/// (NaN `x` leaves `hi`; an equal `x` has `hi`'s bits, zeros being +0), in one comparison.
+#[inline(always)]
+fn larger(hi: f64, x: f64) -> f64 {
+    if x > hi { x } else { hi }
 }
 
 /// Per-primitive data for the normal map: clip-space corners and unit world normals, as the
@@ -796,12 +809,14 @@ pub fn analyze_renders(
                 sum_phong.add_all(row_phong);
                 count += n;
                 for &da in row_attribute.iter() {
-                    max_error = max_error.max(da as f64);
+                    max_error = larger(max_error, da as f64);
                 }
                 if let Some(g) = geom {
-                    let [[a0, a1, a2], [p0, p1, p2]] =
-                        run_w.each_ref().map(|ws| ws.each_ref().map(|v| &v[..n]));
+                    let [[a0, a1, a2], [p0, p1, p2]] = &run_w;
+                    let (a0, a1, a2) = (&a0[..n], &a1[..n], &a2[..n]);
+                    let (p0, p1, p2) = (&p0[..n], &p1[..n], &p2[..n]);
                     let (has_a, has_p) = (&run_has[0][..n], &run_has[1][..n]);
+                    let row_normal = &mut row_normal[..n];
                     for t in 0..n {
                         if has_a[t] && has_p[t] {
                             if let Some(d) =
@@ -829,7 +844,7 @@ pub fn analyze_renders(
                     row_phong[t] = dp;
                     sum_phong.add(dp);
                     count += 1;
-                    max_error = max_error.max(da as f64);
+                    max_error = larger(max_error, da as f64);
                     if let Some((g, wa, wp)) = normal_weights(t)
                         && let Some(d) = normal_angle(g, wa, wp)
                     {
