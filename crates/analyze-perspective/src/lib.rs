@@ -679,7 +679,7 @@ pub fn analyze_renders(
     let wu = w as usize;
     let mut run_w = [(); 2].map(|()| [(); 3].map(|()| vec![0f32; wu]));
     let mut run_has = [vec![false; wu], vec![false; wu]];
-    let mut spans: Vec<Option<(u32, u32)>> = Vec::new();
+    let mut spans: [Vec<Option<(u32, u32)>>; 2] = Default::default();
     let mut mismatched = 0usize;
     let Maps {
         attribute: map_attribute,
@@ -714,9 +714,20 @@ pub fn analyze_renders(
             }
             let (rho, _, geom) = &prim_info[pid as usize];
             let n = end - x;
+            let (prim_ga, prim_pp, prim_pa) =
+                (&prim_ga[x..end], &prim_pp[x..end], &prim_pa[x..end]);
+            // Whether every pixel of the run saw its primitive in the four renders.
+            let same = prim_ga
+                .iter()
+                .chain(prim_pp)
+                .chain(prim_pa)
+                .all(|&p| p == pid);
             // The weights the renderer gives the run's pixels under each interpolation: those of
             // the first piece whose span holds the pixel, as `TriSetup::weights_row` evaluates
-            // them (the renderer's own evaluation, the bits of `weights_at`).
+            // them (the renderer's own evaluation, the bits of `weights_at`). When one piece holds
+            // the whole run under both and the run is compared, its planes are evaluated pixel by
+            // pixel instead (`TriSetup::weights_plane_row`, the same bits).
+            let mut planes = None;
             if let Some(g) = geom {
                 let sets = pieces[pid as usize].get_or_insert_with(|| {
                     [Interpolation::Affine, Interpolation::Perspective].map(|interp| {
@@ -725,45 +736,63 @@ pub fn analyze_renders(
                         v
                     })
                 });
-                for ((set, ws), has) in sets.iter().zip(&mut run_w).zip(&mut run_has) {
+                let (x0, x1) = (x as u32, end as u32);
+                for (set, spans) in sets.iter().zip(&mut spans) {
                     spans.clear();
                     spans.extend(
                         set.iter()
                             .map(|s| (s.y0..=s.y1).contains(&y).then(|| s.span(y)).flatten()),
                     );
-                    // The run in stretches of one piece (or none): at column `px` the first piece
-                    // whose span holds it, until its span ends or an earlier piece's begins.
-                    let (x0, x1) = (x as u32, end as u32);
-                    let mut px = x0;
-                    while px < x1 {
-                        let (mut piece, mut next) = (None, x1);
-                        for (k, sp) in spans.iter().enumerate() {
-                            let Some((a, b)) = *sp else { continue };
-                            if a <= px && px <= b {
-                                piece = Some(k);
-                                next = next.min(b + 1);
-                                break;
-                            }
-                            if a > px {
-                                next = next.min(a);
-                            }
+                }
+                // The run in stretches of one piece (or none): at column `px` the first piece
+                // whose span holds it, until its span ends or an earlier piece's begins.
+                let stretch = |spans: &[Option<(u32, u32)>], px: u32| {
+                    let (mut piece, mut next) = (None, x1);
+                    for (k, sp) in spans.iter().enumerate() {
+                        let Some((a, b)) = *sp else { continue };
+                        if a <= px && px <= b {
+                            piece = Some(k);
+                            next = next.min(b + 1);
+                            break;
                         }
-                        let (t, e) = ((px - x0) as usize, (next - x0) as usize);
-                        if let Some(k) = piece {
-                            let [w0, w1, w2] = ws;
-                            set[k].weights_row(
-                                px,
-                                y,
-                                [&mut w0[t..e], &mut w1[t..e], &mut w2[t..e]],
-                            );
+                        if a > px {
+                            next = next.min(a);
                         }
-                        has[t..e].fill(piece.is_some());
-                        px = next;
+                    }
+                    (piece, next)
+                };
+                let whole = |spans: &[Option<(u32, u32)>]| match stretch(spans, x0) {
+                    (Some(k), next) if next == x1 => Some(k),
+                    _ => None,
+                };
+                if same && let (Some(ka), Some(kp)) = (whole(&spans[0]), whole(&spans[1])) {
+                    planes = Some((
+                        g,
+                        sets[0][ka].weights_plane_row(x0, y),
+                        sets[1][kp].weights_plane_row(x0, y),
+                    ));
+                } else {
+                    for (((set, spans), ws), has) in
+                        sets.iter().zip(&spans).zip(&mut run_w).zip(&mut run_has)
+                    {
+                        let mut px = x0;
+                        while px < x1 {
+                            let (piece, next) = stretch(spans, px);
+                            let (t, e) = ((px - x0) as usize, (next - x0) as usize);
+                            if let Some(k) = piece {
+                                let [w0, w1, w2] = ws;
+                                set[k].weights_row(
+                                    px,
+                                    y,
+                                    [&mut w0[t..e], &mut w1[t..e], &mut w2[t..e]],
+                                );
+                            }
+                            has[t..e].fill(piece.is_some());
+                            px = next;
+                        }
                     }
                 }
             }
-            let (prim_ga, prim_pp, prim_pa) =
-                (&prim_ga[x..end], &prim_pp[x..end], &prim_pa[x..end]);
             let (scalar_gp, scalar_ga) = (&scalar_gp[x..end], &scalar_ga[x..end]);
             let (color_gp, color_ga) = (&color_gp[x..end], &color_ga[x..end]);
             let (color_pp, color_pa) = (&color_pp[x..end], &color_pa[x..end]);
@@ -784,12 +813,7 @@ pub fn analyze_renders(
                         )
                     })
             };
-            if prim_ga
-                .iter()
-                .chain(prim_pp)
-                .chain(prim_pa)
-                .all(|&p| p == pid)
-            {
+            if same {
                 // Every pixel of the run is compared: each map's run in its own loop, then its
                 // sums in pixel order (the order of the per-pixel loop below).
                 for (d, (a, b)) in row_attribute
@@ -811,7 +835,13 @@ pub fn analyze_renders(
                 for &da in row_attribute.iter() {
                     max_error = larger(max_error, da as f64);
                 }
-                if let Some(g) = geom {
+                if let Some((g, ra, rp)) = &planes {
+                    for (t, d) in row_normal.iter_mut().enumerate() {
+                        if let Some(v) = normal_angle(g, ra.at(t), rp.at(t)) {
+                            *d = v;
+                        }
+                    }
+                } else if let Some(g) = geom {
                     let [[a0, a1, a2], [p0, p1, p2]] = &run_w;
                     let (a0, a1, a2) = (&a0[..n], &a1[..n], &a2[..n]);
                     let (p0, p1, p2) = (&p0[..n], &p1[..n], &p2[..n]);
