@@ -418,7 +418,7 @@ fn compare(scene: &Scene, opts: &RenderOptions, cfg: &Config) -> Result<Measured
         |shading| Renderer::with_outputs(RENDER_OUTPUTS).render(&s, &render_options(opts, shading));
     let phong = render(Shading::Phong)?;
     let gouraud = render(Shading::Gouraud)?;
-    compare_rendered(&s, opts, cfg, &phong, &gouraud)
+    compare_rendered(&s, opts, cfg, &phong, &gouraud, Parts::ALL)
 }
 
 /// The comparison of `phong` and `gouraud`, the renders of `s` (the prepared scene) with
@@ -429,6 +429,7 @@ fn compare_rendered(
     cfg: &Config,
     phong: &RenderOutput,
     gouraud: &RenderOutput,
+    parts: Parts,
 ) -> Result<Measured, Error> {
     let n = s.width as usize * s.height as usize;
     for (what, r) in [("Phong", phong), ("Gouraud", gouraud)] {
@@ -526,11 +527,15 @@ fn compare_rendered(
             }
         })
         .collect();
-    let mut map_missed = vec![f32::NAN; n];
-    for &i in &cov_p {
-        map_missed[i as usize] = missed[prim_p[i as usize] as usize] as f32;
+    let mut map_missed = Vec::new();
+    if parts.maps {
+        map_missed = vec![f32::NAN; n];
+        for &i in &cov_p {
+            map_missed[i as usize] = missed[prim_p[i as usize] as usize] as f32;
+        }
     }
     let mut triangles: Vec<TriangleRecord> = (0..np)
+        .filter(|_| parts.records)
         .filter(|&k| pmax[k].is_finite() && pmax[k] >= cfg.record_min_rel * p_peak)
         .map(|k| {
             let q = &phong.primitives[k];
@@ -573,12 +578,16 @@ fn compare_rendered(
     Ok(Measured {
         comparison,
         triangles,
-        maps: Maps {
-            width: fb.width,
-            height: fb.height,
-            phong: lp,
-            gouraud: lg,
-            missed: map_missed,
+        maps: if parts.maps {
+            Maps {
+                width: fb.width,
+                height: fb.height,
+                phong: lp,
+                gouraud: lg,
+                missed: map_missed,
+            }
+        } else {
+            Maps::default()
         },
         warnings,
     })
@@ -688,9 +697,47 @@ pub fn analyze_rendered(
     phong: &RenderOutput,
     gouraud: &RenderOutput,
 ) -> Result<Report, Error> {
+    analyze_rendered_parts(input, cfg, phong, gouraud, Parts::ALL)
+}
+
+/// The parts of a [`Report`] [`analyze_rendered_parts`] makes besides its figures (every scalar
+/// field, the comparison and the warnings, which it always makes, with the bits [`analyze`]
+/// gives).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Parts {
+    /// The per-primitive records ([`Report::triangles`], with their predicted maxima, which
+    /// search each record's triangle); without them the list is empty.
+    pub records: bool,
+    /// The image-sized maps ([`Report::maps`]); without them [`Maps::default`].
+    pub maps: bool,
+}
+
+impl Parts {
+    /// Everything: the report [`analyze`] gives.
+    pub const ALL: Self = Self {
+        records: true,
+        maps: true,
+    };
+    /// The figures only: for a caller that reads the report's scalar fields and its comparison
+    /// (the explorer's summary, which leaves out every list and the maps).
+    pub const FIGURES: Self = Self {
+        records: false,
+        maps: false,
+    };
+}
+
+/// [`analyze_rendered`] making only `parts` of the report besides its figures, which have the
+/// bits [`analyze`] gives whatever `parts` are.
+pub fn analyze_rendered_parts(
+    input: &Input,
+    cfg: &Config,
+    phong: &RenderOutput,
+    gouraud: &RenderOutput,
+    parts: Parts,
+) -> Result<Report, Error> {
     check(input, cfg)?;
     let s = prepared(&input.scene, cfg.component);
-    let m = compare_rendered(&s, &input.options, cfg, phong, gouraud)?;
+    let m = compare_rendered(&s, &input.options, cfg, phong, gouraud, parts)?;
     finish(input, cfg, m)
 }
 

@@ -3,8 +3,8 @@
 //! own renders, bit for bit; renders that are not of the scene's size are refused.
 
 use analyze_highlights::{
-    Component, Config, Error, Input, RENDER_OUTPUTS, analyze, analyze_rendered, check,
-    render_options, render_scene,
+    Component, Config, Error, Input, Maps, Parts, RENDER_OUTPUTS, analyze, analyze_rendered,
+    analyze_rendered_parts, check, render_options, render_scene,
 };
 use glam::Vec3;
 use shadelab_core::{
@@ -103,15 +103,34 @@ fn renders_into_kept_buffers_give_the_bits_of_the_analyzers_own() {
                         unreachable!()
                     };
                     let given = analyze_rendered(&input, &cfg, p, g);
-                    match (own, given) {
-                        (Ok(own), Ok(given)) => {
+                    // The figures alone: the report without its records and maps.
+                    let figures = analyze_rendered_parts(&input, &cfg, p, g, Parts::FIGURES);
+                    let without_parts = |r: &analyze_highlights::Report| {
+                        let mut r = r.clone();
+                        r.triangles.clear();
+                        r.maps = Maps::default();
+                        bits(&r)
+                    };
+                    match (own, given, figures) {
+                        (Ok(own), Ok(given), Ok(figures)) => {
                             assert_eq!(bits(&given), bits(&own), "{polygon_mode:?} {shading:?}");
+                            assert!(figures.triangles.is_empty());
+                            assert_eq!(figures.maps, Maps::default());
+                            assert_eq!(
+                                bits(&figures),
+                                without_parts(&own),
+                                "{polygon_mode:?} {shading:?}"
+                            );
                             compared += 1;
                         }
-                        (own, given) => assert_eq!(
-                            own.map(|r| bits(&r)).map_err(|e| e.to_string()),
-                            given.map(|r| bits(&r)).map_err(|e| e.to_string())
-                        ),
+                        (own, given, figures) => {
+                            let own = own.map(|r| bits(&r)).map_err(|e| e.to_string());
+                            assert_eq!(own, given.map(|r| bits(&r)).map_err(|e| e.to_string()));
+                            assert_eq!(
+                                own.map(|_| ()),
+                                figures.map(|_| ()).map_err(|e| e.to_string())
+                            );
+                        }
                     }
                 }
             }
