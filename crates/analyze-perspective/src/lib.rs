@@ -848,12 +848,12 @@ pub fn analyze_renders(
                     let (has_a, has_p) = (&run_has[0][..n], &run_has[1][..n]);
                     let row_normal = &mut row_normal[..n];
                     for t in 0..n {
-                        if has_a[t] && has_p[t] {
-                            if let Some(d) =
+                        if has_a[t]
+                            && has_p[t]
+                            && let Some(d) =
                                 normal_angle(g, [a0[t], a1[t], a2[t]], [p0[t], p1[t], p2[t]])
-                            {
-                                row_normal[t] = d;
-                            }
+                        {
+                            row_normal[t] = d;
                         }
                     }
                 }
