@@ -473,17 +473,6 @@ pub fn shading_name(s: Shading) -> &'static str {
     }
 }
 
-#[derive(Default)]
-struct EdgeAcc {
-    c0: Vec<f64>,
-    c1: Vec<f64>,
-    over: Vec<f64>,
-    under: Vec<f64>,
-    /// (predicted C0, predicted C1, measured C0, measured C1, fewest pixels on a side) of the
-    /// crossings with a prediction.
-    predicted: Vec<[f64; 5]>,
-}
-
 /// The largest and smallest `perceived − actual` over one side of a crossing, folded sample by
 /// sample as [`SideBands::new`] folds them (`f64::max` from −∞, `f64::min` from +∞), so that
 /// the bands are those bits without collecting the samples.
@@ -748,7 +737,6 @@ fn analyze_frame(
     let mut counts = Counts::default();
     let mut edge_index: FastMap<(u32, u32, u32, EdgeKey), usize> = FastMap::default();
     let mut edge_keys: Vec<(u32, [u32; 2], EdgeKey, [DVec2; 2])> = Vec::new();
-    let mut accs: Vec<EdgeAcc> = Vec::new();
     let mut crossings: Vec<Crossing> = Vec::new();
     let mut map_c0 = vec![f32::NAN; w * h];
     let mut map_c1 = vec![f32::NAN; w * h];
@@ -962,16 +950,6 @@ fn analyze_frame(
             let ei = *edge_index.entry((inst, f_lo, f_hi, edge)).or_insert(next);
             if ei == next {
                 edge_keys.push((inst, [f_lo, f_hi], edge, ends));
-                accs.push(EdgeAcc::default());
-            }
-            let acc = &mut accs[ei];
-            acc.c0.push(c0);
-            acc.c1.push(c1);
-            acc.over.push(over);
-            acc.under.push(under);
-            if let Some((p0, p1)) = predicted {
-                acc.predicted
-                    .push([p0, p1, c0, c1, la.samples.min(lb.samples) as f64]);
             }
             for k in [ia, ib] {
                 map_c0[k] = map_c0[k].max(c0.abs() as f32);
@@ -997,6 +975,21 @@ fn analyze_frame(
         }
     }
 
+    // Each edge's crossings, in the order they were measured: `members[start[e]..start[e + 1]]`
+    // (a counting sort by edge, stable).
+    let mut start = vec![0usize; edge_keys.len() + 1];
+    for c in &crossings {
+        start[c.edge + 1] += 1;
+    }
+    for e in 0..edge_keys.len() {
+        start[e + 1] += start[e];
+    }
+    let mut members = vec![0usize; crossings.len()];
+    let mut fill = start.clone();
+    for (ci, c) in crossings.iter().enumerate() {
+        members[fill[c.edge]] = ci;
+        fill[c.edge] += 1;
+    }
     // Per-edge records, sorted; crossings re-pointed at the sorted order.
     let mut order: Vec<usize> = (0..edge_keys.len()).collect();
     order.sort_by_key(|&i| {
@@ -1010,16 +1003,25 @@ fn analyze_frame(
         .map(|(new, &old)| {
             new_index[old] = new;
             let (instance, faces, e, ends) = edge_keys[old];
-            let a = &accs[old];
-            let s0 = summarize(a.c0.iter().copied());
-            let s1 = summarize(a.c1.iter().copied());
-            let so = summarize(a.over.iter().copied());
-            let su = summarize(a.under.iter().copied());
-            let compared = || {
-                a.predicted
+            let of_edge = || {
+                members[start[old]..start[old + 1]]
                     .iter()
-                    .filter(|p| p[4] >= COMPARE_MIN_SIDE_PX as f64)
+                    .map(|&i| &crossings[i])
             };
+            let s0 = summarize(of_edge().map(|c| c.c0));
+            let s1 = summarize(of_edge().map(|c| c.c1));
+            let so = summarize(of_edge().map(|c| c.overshoot));
+            let su = summarize(of_edge().map(|c| c.undershoot));
+            // (predicted C0, predicted C1, measured C0, measured C1, fewest pixels on a side) of
+            // the crossings with a prediction.
+            let predicted = || {
+                of_edge().filter_map(|c| {
+                    let (p0, p1) = c.predicted_c0.zip(c.predicted_c1)?;
+                    let fewest = c.fit_used[0].min(c.fit_used[1]);
+                    Some([p0, p1, c.c0, c.c1, fewest as f64])
+                })
+            };
+            let compared = || predicted().filter(|p| p[4] >= COMPARE_MIN_SIDE_PX as f64);
             EdgeRecord {
                 instance,
                 vertices: [e.0, e.1],
@@ -1038,10 +1040,10 @@ fn analyze_frame(
                 overshoot_max: so.max,
                 undershoot_mean: su.mean,
                 undershoot_max: su.max,
-                predicted_count: a.predicted.len(),
+                predicted_count: predicted().count(),
                 compared_count: compared().count(),
-                predicted_c0_mean: mean(a.predicted.iter().map(|p| p[0])),
-                predicted_c1_mean: mean(a.predicted.iter().map(|p| p[1])),
+                predicted_c0_mean: mean(predicted().map(|p| p[0])),
+                predicted_c1_mean: mean(predicted().map(|p| p[1])),
                 c0_diff_max: max(compared().map(|p| (p[2] - p[0]).abs())),
                 c1_diff_max: max(compared().map(|p| (p[3] - p[1]).abs())),
                 c1_diff_rel_max: max(
