@@ -413,40 +413,24 @@ fn constant_blur(v: f64, g: &[f64]) -> f64 {
 const BLOCK: usize = 8;
 
 /// `out[i] = Σ_j g[j] · line[i + j]` (j ascending, from 0.0) for every `i` of `out`: a
-/// block of 2 × [`BLOCK`] outputs at a time, then of [`BLOCK`]. `line` holds at least `out.len() + g.len() − 1`
-/// samples.
+/// block of 4 × [`BLOCK`] outputs at a time, then of [`BLOCK`], then one by one. `line` holds
+/// at least `out.len() + g.len() − 1` samples.
 #[inline(always)]
 fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
-    let n = g.len();
     let mut i = 0;
-    // Two blocks at a time first: the taps' loop runs once for twice the sums.
-    let mut pairs = out.chunks_exact_mut(2 * BLOCK);
-    for chunk in &mut pairs {
-        let mut a = [0.0f64; 2 * BLOCK];
-        for (&w, src) in g
-            .iter()
-            .zip(line[i..i + 2 * BLOCK + n - 1].windows(2 * BLOCK))
-        {
-            for k in 0..2 * BLOCK {
-                a[k] += w * src[k];
-            }
-        }
-        chunk.copy_from_slice(&a);
-        i += 2 * BLOCK;
+    let mut wide = out.chunks_exact_mut(4 * BLOCK);
+    for chunk in &mut wide {
+        taps_along_block::<{ 4 * BLOCK }>(&line[i..], g, chunk);
+        i += 4 * BLOCK;
     }
-    let rest = pairs.into_remainder();
-    let mut chunks = rest.chunks_exact_mut(BLOCK);
-    for chunk in &mut chunks {
-        let mut a = [0.0f64; BLOCK];
-        for (&w, src) in g.iter().zip(line[i..i + BLOCK + n - 1].windows(BLOCK)) {
-            for k in 0..BLOCK {
-                a[k] += w * src[k];
-            }
-        }
-        chunk.copy_from_slice(&a);
+    let rest = wide.into_remainder();
+    let mut blocks = rest.chunks_exact_mut(BLOCK);
+    for chunk in &mut blocks {
+        taps_along_block::<BLOCK>(&line[i..], g, chunk);
         i += BLOCK;
     }
-    for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
+    let n = g.len();
+    for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
         let mut a = 0.0f64;
         for (&w, &x) in g.iter().zip(&line[i + k..i + k + n]) {
             a += w * x;
@@ -455,13 +439,26 @@ fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
     }
 }
 
+/// [`taps_along`] of `C` outputs (`out.len()`), their sums kept in registers across the taps.
+#[inline(always)]
+fn taps_along_block<const C: usize>(line: &[f64], g: &[f64], out: &mut [f64]) {
+    let mut a = [0.0f64; C];
+    for (&w, src) in g.iter().zip(line[..C + g.len() - 1].windows(C)) {
+        for k in 0..C {
+            a[k] += w * src[k];
+        }
+    }
+    out.copy_from_slice(&a);
+}
+
 /// The column pass of one kernel `g` for output rows `y` and `y + 1` (`two`) at once, columns
 /// `x..x + out0.len()` of the row-pass buffer `rows` (`ww` wide): output row `y` sums tap `t`
 /// (weight `g[t]`) from the row at offset `offs[t]`, output row `y + 1` tap `t` from
 /// `offs[t + 1]`, so the two share every row they read. Each sum is the column pass of one
-/// pixel: its taps in ascending order, from 0.0.
+/// pixel: its taps in ascending order, from 0.0. `C` columns (a block kept in registers across
+/// the taps) when `out0` has `C`, fewer one by one.
 #[inline(always)]
-fn taps_across(
+fn taps_across<const C: usize>(
     rows: &[f64],
     offs: &[usize],
     g: &[f64],
@@ -472,21 +469,21 @@ fn taps_across(
     let n = g.len();
     let m = out0.len();
     match out1 {
-        Some(out1) if m == BLOCK => {
-            let (mut a0, mut a1) = ([0.0f64; BLOCK], [0.0f64; BLOCK]);
-            let s = &rows[offs[0] + x..][..BLOCK];
-            for k in 0..BLOCK {
+        Some(out1) if m == C => {
+            let (mut a0, mut a1) = ([0.0f64; C], [0.0f64; C]);
+            let s = &rows[offs[0] + x..][..C];
+            for k in 0..C {
                 a0[k] += g[0] * s[k];
             }
             for ((&off, &w0), &w1) in offs[1..n].iter().zip(&g[1..]).zip(&g[..n - 1]) {
-                let s = &rows[off + x..][..BLOCK];
-                for k in 0..BLOCK {
+                let s = &rows[off + x..][..C];
+                for k in 0..C {
                     a0[k] += w0 * s[k];
                     a1[k] += w1 * s[k];
                 }
             }
-            let s = &rows[offs[n] + x..][..BLOCK];
-            for k in 0..BLOCK {
+            let s = &rows[offs[n] + x..][..C];
+            for k in 0..C {
                 a1[k] += g[n - 1] * s[k];
             }
             out0.copy_from_slice(&a0);
@@ -506,11 +503,11 @@ fn taps_across(
                 out1[k] = a;
             }
         }
-        None if m == BLOCK => {
-            let mut a = [0.0f64; BLOCK];
+        None if m == C => {
+            let mut a = [0.0f64; C];
             for (&off, &w) in offs[..n].iter().zip(g) {
-                let s = &rows[off + x..][..BLOCK];
-                for k in 0..BLOCK {
+                let s = &rows[off + x..][..C];
+                for k in 0..C {
                     a[k] += w * s[k];
                 }
             }
@@ -623,14 +620,24 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             }
         };
         // Per kernel, the columns each row-pass row must hold: the union of the wants of the
-        // output rows within the kernel's radius.
+        // output rows within the kernel's radius (`union`'s, with an empty want as
+        // (usize::MAX, 0), which `min`/`max` leave out, and an empty union as (0, 0)).
+        let wants: Vec<(usize, usize)> = need
+            .iter()
+            .map(|&(a, b)| if a < b { (a, b) } else { (usize::MAX, 0) })
+            .collect();
         let reads: [Vec<(usize, usize)>; K] = std::array::from_fn(|k| {
             let r = gs[k].len() / 2;
             let (s0, s1) = spans[k];
             (s0..s1)
                 .map(|s| {
                     let (a, b) = (s.saturating_sub(r).max(win.y0), (s + r + 1).min(win.y1));
-                    (a..b).fold((0, 0), |u, y| union(u, need[y - win.y0]))
+                    let (lo, hi) = wants[a - win.y0..b - win.y0]
+                        .iter()
+                        .fold((usize::MAX, 0), |(lo, hi), &(x0, x1)| {
+                            (lo.min(x0), hi.max(x1))
+                        });
+                    if lo < hi { (lo, hi) } else { (0, 0) }
                 })
                 .collect()
         });
@@ -646,15 +653,20 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             if cols.0 >= cols.1 {
                 continue;
             }
+            // line[t] = src[clamp(lo + t)] for t in cols.0 .. cols.1 + 2 rmax: the row's
+            // first value before it, its last after it, the row between.
             let src = &luminance[y * width..(y + 1) * width];
-            for (t, d) in line
-                .iter_mut()
-                .enumerate()
-                .take(cols.1 + 2 * rmax)
-                .skip(cols.0)
-            {
-                *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
+            let (t0, t1) = (cols.0, cols.1 + 2 * rmax);
+            let ta = ((-lo).max(0) as usize).clamp(t0, t1);
+            let tb = ((width as isize - lo).max(0) as usize).clamp(ta, t1);
+            line[t0..ta].fill(src[0] as f64);
+            if ta < tb {
+                let from = (lo + ta as isize) as usize;
+                for (d, &v) in line[ta..tb].iter_mut().zip(&src[from..from + (tb - ta)]) {
+                    *d = v as f64;
+                }
             }
+            line[tb..t1].fill(src[width - 1] as f64);
             for k in 0..K {
                 let (s0, s1) = spans[k];
                 if !(s0..s1).contains(&y) {
@@ -724,17 +736,22 @@ fn column_pass(
                 let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
                 *o = (s - s0) * ww;
             }
+            // Blocks of 2 × BLOCK columns, then of BLOCK, then the rest one by one.
             let (o0, o1) = outs.split_at_mut(ww);
-            let m1 = o1.len();
             let mut x = cols.0;
-            for (c0, c1) in o0[cols.0..cols.1].chunks_mut(BLOCK).zip(
-                o1[cols.0.min(m1)..cols.1.min(m1)]
-                    .chunks_mut(BLOCK)
-                    .map(Some)
-                    .chain(std::iter::repeat_with(|| None)),
-            ) {
-                let len = c0.len();
-                taps_across(rows, &offs, g, x, c0, c1);
+            while x < cols.1 {
+                let len = if cols.1 - x >= 2 * BLOCK {
+                    2 * BLOCK
+                } else {
+                    (cols.1 - x).min(BLOCK)
+                };
+                let c0 = &mut o0[x..x + len];
+                let c1 = two.then(|| &mut o1[x..x + len]);
+                if len == 2 * BLOCK {
+                    taps_across::<{ 2 * BLOCK }>(rows, &offs, g, x, c0, c1);
+                } else {
+                    taps_across::<BLOCK>(rows, &offs, g, x, c0, c1);
+                }
                 x += len;
             }
         }
