@@ -490,10 +490,18 @@ impl BandExtremes {
         any: false,
     };
 
+    /// `max.max(v)` and `min.min(v)` by `>` and `<`: the same bits, as `max` and `min` are
+    /// never NaN (they start at ∓∞, and `f64::max`/`f64::min` of a NaN and a number is the
+    /// number), a NaN `v` leaves both as they are, as `f64::max`/`f64::min` do, and no sample
+    /// is −0 (see the test), so no tie of zeros is left to a choice.
     #[inline]
     fn add(&mut self, v: f64) {
-        self.max = self.max.max(v);
-        self.min = self.min.min(v);
+        if v > self.max {
+            self.max = v;
+        }
+        if v < self.min {
+            self.min = v;
+        }
         self.any = true;
     }
 
@@ -766,22 +774,31 @@ fn analyze_frame(
         }));
     // Each side's fit samples, reused from crossing to crossing.
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    // The steps `i` of a scan whose pixels `i` and `i + 1` differ in primitive.
+    let mut changes: Vec<usize> = Vec::new();
     for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
         let (lo, hi) = (first.saturating_sub(1), end.min(scan.n.saturating_sub(1)));
         if lo >= hi {
             continue;
         }
-        // Pixel `i + 1` of one step is pixel `i` of the next: each primitive id read once.
-        let mut ib = scan.pix(lo);
-        let mut pb = fb.prim[ib];
+        // Found first in a loop of their own (pixel `i + 1` of one step is pixel `i` of the
+        // next: each primitive id read once), then classified in order.
+        changes.clear();
+        let mut k = scan.pix(lo);
+        let mut p = fb.prim[k];
         for i in lo..hi {
-            let (ia, pa) = (ib, pb);
-            ib = ia + scan.stride;
-            pb = fb.prim[ib];
-            if pa == pb {
-                continue;
+            k += scan.stride;
+            let q = fb.prim[k];
+            if q != p {
+                changes.push(i);
             }
+            p = q;
+        }
+        for &i in &changes {
+            let ia = scan.pix(i);
+            let ib = ia + scan.stride;
+            let (pa, pb) = (fb.prim[ia], fb.prim[ib]);
             counts.prim_changes += 1;
             if pa == NO_PRIM || pb == NO_PRIM {
                 counts.silhouette += 1;
@@ -1273,7 +1290,8 @@ mod tests {
     use super::*;
 
     /// The bands folded sample by sample ([`BandExtremes`]) are `SideBands::new` of the
-    /// collected samples bit for bit, whichever side is the higher, with empty sides and zeros.
+    /// collected samples bit for bit, whichever side is the higher, with empty sides, zeros and
+    /// NaN samples (sides of NaNs only included).
     /// No sample is −0: `f64::max` leaves the sign of a tie of zeros unspecified, and a band
     /// value (`perceived − actual` in f32) is never −0: a difference is −0 only for −0 minus
     /// +0, and a perceived value `(1 + s)·c − s·c′` is −0 only where `c` is, which a blur, a sum
@@ -1290,6 +1308,7 @@ mod tests {
                 (0..(case * 7 + s * 3) % 20)
                     .map(|i| match (case + i) % 13 {
                         0 => 0.0,
+                        5 => f64::NAN,
                         _ => next(),
                     })
                     .collect()
