@@ -667,20 +667,22 @@ fn analyze_frame(
     // everywhere for the scalar signal, which is that image. With every pixel covered it is the
     // signal itself.
     let all_covered = covered.iter().all(|&c| c);
-    let signal: Vec<f32> = match cfg.signal {
-        Signal::Luminance => raw.clone(),
-        Signal::Scalar => fill_from_nearest(&raw, &covered, w, h),
+    // The luminance is the signal as rendered (not a copy of it).
+    let scalar_filled: Option<Vec<f32>> = match cfg.signal {
+        Signal::Luminance => None,
+        Signal::Scalar => Some(fill_from_nearest(&raw, &covered, w, h)),
     };
+    let signal: &[f32] = scalar_filled.as_deref().unwrap_or(&raw);
     let filled_is_signal = cfg.signal == Signal::Scalar || all_covered;
     // The whole perceived image, unless only some rows of it are asked for and the crossings'
     // bands below do not read it.
     let perceived: Option<Vec<f32>> = (band_rows.is_none() || filled_is_signal)
-        .then(|| perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd));
+        .then(|| perceive_2d(signal, w, h, &cfg.inhibition, cfg.ppd));
     // The bands at a Mach edge are measured without the silhouettes: on the surface with the
     // background filled from the nearest surface pixel, so a step to the background does not
     // add its own band to edges near the outline.
     let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled_is_signal) {
-        p.iter().zip(&signal).map(|(p, s)| p - s).collect()
+        p.iter().zip(signal).map(|(p, s)| p - s).collect()
     } else {
         // Read only at the sides of crossings, on the surface (pixels with a primitive), so
         // blurred only within its bounding box and there only between each row's first and
@@ -1101,12 +1103,12 @@ fn analyze_frame(
             });
             let mut p = vec![f32::NAN; w * h];
             for win in windows {
-                perception::perceive_2d_into(&signal, w, h, &cfg.inhibition, cfg.ppd, win, &mut p);
+                perception::perceive_2d_into(signal, w, h, &cfg.inhibition, cfg.ppd, win, &mut p);
             }
             p
         }
     };
-    let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    let band: Vec<f32> = perceived.iter().zip(signal).map(|(p, s)| p - s).collect();
     let profile = pick_profile(&crossings, line, |axis, line| {
         let scan = match axis {
             Axis::Row => Scan {
@@ -1185,7 +1187,7 @@ fn analyze_frame(
         maps: Maps {
             c0: map_c0,
             c1: map_c1,
-            signal,
+            signal: scalar_filled.unwrap_or(raw),
             band,
         },
         warnings,
