@@ -292,30 +292,25 @@ impl Kernels {
                 &all
             }
         };
-        let [c, s] = blur_window(
+        blur_window(
             luminance,
             width,
             height,
             [&self.centre, &self.surround],
             win,
             need,
+            |y, (a, b), [c, s]| {
+                let at = y * width + win.x0;
+                for (((o, &l), &c), &s) in out[at + a..at + b]
+                    .iter_mut()
+                    .zip(&luminance[at + a..at + b])
+                    .zip(&c[a..b])
+                    .zip(&s[a..b])
+                {
+                    *o = then(self.combine(c, s), l);
+                }
+            },
         );
-        for y in win.y0..win.y1 {
-            let (a, b) = need[y - win.y0];
-            if a >= b {
-                continue;
-            }
-            let at = y * width + win.x0;
-            let row = (y - win.y0) * ww;
-            for (((o, &l), &c), &s) in out[at + a..at + b]
-                .iter_mut()
-                .zip(&luminance[at + a..at + b])
-                .zip(&c[row + a..row + b])
-                .zip(&s[row + a..row + b])
-            {
-                *o = then(self.combine(c, s), l);
-            }
-        }
     }
 }
 
@@ -528,8 +523,9 @@ fn taps_across<const C: usize>(
 /// `luminance` blurred by each separable kernel of `gs` along rows, then along columns (ends
 /// clamped as in `convolve`), at the pixels of `win` (within the image, not empty) that `need`
 /// names: `need[y − win.y0]` is the range of columns (window coordinates, `..ww`) wanted on
-/// window row `y`. One `ww × wh` buffer per kernel, row-major over the window; its values
-/// beyond `need` mean nothing.
+/// window row `y`. Each image row `y` of the window with a want is given to `sink` with its
+/// want and, per kernel, the blurred row (`ww` values, window columns; its values beyond the
+/// want mean nothing), in row order.
 ///
 /// Every output is the sum `convolve` forms, tap by tap in the same order (j ascending, from
 /// 0.0), so the values are bit for bit those of a pixel-by-pixel pass; only the order in which
@@ -545,14 +541,15 @@ fn taps_across<const C: usize>(
 /// The passes are compiled once per vector unit (`shadelab_core::arch::dispatch`) and run on
 /// the process's widest path: every path sums the same products in the same order (f64
 /// multiplies and adds, never fused), so the values do not depend on the path.
-fn blur_window<const K: usize>(
+fn blur_window<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])>(
     luminance: &[f32],
     width: usize,
     height: usize,
     gs: [&[f64]; K],
     win: Window,
     need: &[(usize, usize)],
-) -> [Vec<f64>; K] {
+    sink: S,
+) {
     blur_window_on(
         Isa::new(SimdPath::Widest),
         Blur {
@@ -562,22 +559,27 @@ fn blur_window<const K: usize>(
             gs,
             win,
             need,
+            sink,
         },
     )
 }
 
 /// [`blur_window`]'s arguments, as the loop compiled per vector unit takes them.
-struct Blur<'a, const K: usize> {
+struct Blur<'a, const K: usize, S> {
     luminance: &'a [f32],
     width: usize,
     height: usize,
     gs: [&'a [f64]; K],
     win: Window,
     need: &'a [(usize, usize)],
+    sink: S,
 }
 
 /// [`blur_window`] on the vector unit `isa` (the baseline copy when `None`).
-fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f64>; K] {
+fn blur_window_on<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])>(
+    isa: Option<Isa>,
+    job: Blur<'_, K, S>,
+) {
     match isa {
         Some(isa) => dispatch(isa, job),
         None => job.run(),
@@ -585,8 +587,10 @@ fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f6
 }
 
 /// The body of [`blur_window`], inlined into each vector unit's copy.
-impl<const K: usize> Multiversioned for Blur<'_, K> {
-    type Output = [Vec<f64>; K];
+impl<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])> Multiversioned
+    for Blur<'_, K, S>
+{
+    type Output = ();
 
     #[inline(always)]
     fn run(self) -> Self::Output {
@@ -597,6 +601,7 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             gs,
             win,
             need,
+            mut sink,
         } = self;
         let ww = win.x1 - win.x0;
         let wh = win.y1 - win.y0;
@@ -681,81 +686,90 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
                 taps_along(&line[rmax - r + a..], gs[k], acc);
             }
         }
-        // A loop, not `array::from_fn`'s closure, so that the column pass is inlined into the
-        // vector unit's copy.
-        let mut outs: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
-        for k in 0..K {
-            outs[k] = column_pass(&rows[k], gs[k], spans[k].0, win, height, need);
-        }
-        outs
-    }
-}
-
-/// The column pass of [`blur_window`] for one kernel `g`: `rows` is its row pass, rows
-/// `s0..` of the image, `win`'s width wide.
-#[inline(always)]
-fn column_pass(
-    rows: &[f64],
-    g: &[f64],
-    s0: usize,
-    win: Window,
-    height: usize,
-    need: &[(usize, usize)],
-) -> Vec<f64> {
-    let union = |a: (usize, usize), b: (usize, usize)| {
-        if a.0 >= a.1 {
-            b
-        } else if b.0 >= b.1 {
-            a
-        } else {
-            (a.0.min(b.0), a.1.max(b.1))
-        }
-    };
-    let (ww, wh) = (win.x1 - win.x0, win.y1 - win.y0);
-    {
-        let (n, r) = (g.len(), (g.len() / 2) as i64);
-        let mut out = vec![0.0f64; ww * wh];
-        let mut offs = vec![0usize; n + 1];
-        for (pair, outs) in out.chunks_mut(2 * ww).enumerate() {
-            let y = win.y0 + 2 * pair;
-            let two = outs.len() == 2 * ww;
-            let (w0, w1) = (
-                need[2 * pair],
-                if two { need[2 * pair + 1] } else { (0, 0) },
-            );
+        // The column pass, two output rows at a time, every kernel for them, then the two rows
+        // to the sink: per kernel one buffer of the two rows (`pair`) and the rows each tap
+        // reads (`offs`). Loops, not `array::from_fn`'s closures, so that the column pass is
+        // inlined into the vector unit's copy.
+        let mut pair: [Vec<f64>; K] = std::array::from_fn(|_| vec![0.0f64; 2 * ww]);
+        let mut offs: [Vec<usize>; K] = std::array::from_fn(|k| vec![0usize; gs[k].len() + 1]);
+        for p in 0..wh.div_ceil(2) {
+            let y = win.y0 + 2 * p;
+            let two = y + 1 < win.y1;
+            let (w0, w1) = (need[2 * p], if two { need[2 * p + 1] } else { (0, 0) });
             let cols = union(w0, w1);
             if cols.0 >= cols.1 {
                 continue;
             }
-            // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
-            for (t, o) in offs
-                .iter_mut()
-                .enumerate()
-                .take(if two { n + 1 } else { n })
-            {
-                let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
-                *o = (s - s0) * ww;
+            for k in 0..K {
+                column_pair(
+                    &rows[k],
+                    gs[k],
+                    spans[k].0,
+                    (y, two, cols),
+                    height,
+                    &mut offs[k],
+                    &mut pair[k],
+                );
             }
-            // Blocks of 2 × BLOCK columns, then of BLOCK, then the rest one by one.
-            let (o0, o1) = outs.split_at_mut(ww);
-            let mut x = cols.0;
-            while x < cols.1 {
-                let len = if cols.1 - x >= 2 * BLOCK {
-                    2 * BLOCK
-                } else {
-                    (cols.1 - x).min(BLOCK)
-                };
-                let c0 = &mut o0[x..x + len];
-                let c1 = two.then(|| &mut o1[x..x + len]);
-                if len == 2 * BLOCK {
-                    taps_across::<{ 2 * BLOCK }>(rows, &offs, g, x, c0, c1);
-                } else {
-                    taps_across::<BLOCK>(rows, &offs, g, x, c0, c1);
+            let mut at: [&[f64]; K] = [&[]; K];
+            for k in 0..K {
+                at[k] = &pair[k][..ww];
+            }
+            if w0.0 < w0.1 {
+                sink(y, w0, at);
+            }
+            if w1.0 < w1.1 {
+                for k in 0..K {
+                    at[k] = &pair[k][ww..];
                 }
-                x += len;
+                sink(y + 1, w1, at);
             }
         }
-        out
+    }
+}
+
+/// The column pass of [`blur_window`] for one kernel `g` at output rows `y` and, when `two`,
+/// `y + 1`, columns `cols` of the window: `rows` is its row pass, rows `s0..` of the image,
+/// the window's width `ww` wide; the two output rows are written to `out` (`2 ww`: row `y`,
+/// then row `y + 1`), `offs` (`g.len() + 1`) holds the rows the taps read.
+#[inline(always)]
+fn column_pair(
+    rows: &[f64],
+    g: &[f64],
+    s0: usize,
+    (y, two, cols): (usize, bool, (usize, usize)),
+    height: usize,
+    offs: &mut [usize],
+    out: &mut [f64],
+) {
+    let ww = out.len() / 2;
+    let (n, r) = (g.len(), (g.len() / 2) as i64);
+    // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
+    for (t, o) in offs
+        .iter_mut()
+        .enumerate()
+        .take(if two { n + 1 } else { n })
+    {
+        let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
+        *o = (s - s0) * ww;
+    }
+    // Blocks of 2 × BLOCK columns, then of BLOCK, then the rest one by one.
+    let (o0, o1) = out.split_at_mut(ww);
+    let mut x = cols.0;
+    while x < cols.1 {
+        let len = if cols.1 - x >= 2 * BLOCK {
+            2 * BLOCK
+        } else {
+            (cols.1 - x).min(BLOCK)
+        };
+        let c0 = &mut o0[x..x + len];
+        let c1 = two.then(|| &mut o1[x..x + len]);
+        if len == 2 * BLOCK {
+            taps_across::<{ 2 * BLOCK }>(rows, offs, g, x, c0, c1);
+        } else {
+            taps_across::<BLOCK>(rows, offs, g, x, c0, c1);
+        }
+        x += len;
     }
 }
 
@@ -781,7 +795,8 @@ fn separable_blur_on(
         y1: height,
     };
     let need = vec![(0, width); height];
-    let [b] = blur_window_on(
+    let mut b = vec![f64::NAN; width * height];
+    blur_window_on(
         isa,
         Blur {
             luminance,
@@ -790,6 +805,9 @@ fn separable_blur_on(
             gs: [g],
             win: all,
             need: &need,
+            sink: |y: usize, (x0, x1): (usize, usize), [row]: [&[f64]; 1]| {
+                b[y * width + x0..y * width + x1].copy_from_slice(&row[x0..x1]);
+            },
         },
     );
     b
