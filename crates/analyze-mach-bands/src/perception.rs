@@ -869,16 +869,32 @@ pub fn fill_from_nearest_within(
     let open = |d: &[bool], j: usize| !d[j];
     // First in, first out: every pixel enters once, so a vector read from the front serves.
     let mut queue: Vec<u32> = Vec::new();
+    // Eight pixels at a time are passed over where none can start the search: none done, or
+    // they, their row neighbours and the pixels above and below all done.
+    const RUN: usize = 8;
     for y in 0..rh {
-        for x in 0..rw {
-            let i = (y + 1) * pw + x + 1;
-            if done[i]
-                && (open(&done, i - 1)
-                    || open(&done, i + 1)
-                    || open(&done, i - pw)
-                    || open(&done, i + pw))
+        let row = (y + 1) * pw + 1;
+        let mut x = 0;
+        while x < rw {
+            let (i0, n) = (row + x, RUN.min(rw - x));
+            x += n;
+            if n == RUN
+                && (done[i0..i0 + RUN] == [false; RUN]
+                    || (done[i0 - 1..i0 + RUN + 1] == [true; RUN + 2]
+                        && done[i0 - pw..i0 - pw + RUN] == [true; RUN]
+                        && done[i0 + pw..i0 + pw + RUN] == [true; RUN]))
             {
-                queue.push(i as u32);
+                continue;
+            }
+            for i in i0..i0 + n {
+                if done[i]
+                    && (open(&done, i - 1)
+                        || open(&done, i + 1)
+                        || open(&done, i - pw)
+                        || open(&done, i + pw))
+                {
+                    queue.push(i as u32);
+                }
             }
         }
     }
