@@ -473,17 +473,6 @@ pub fn shading_name(s: Shading) -> &'static str {
     }
 }
 
-#[derive(Default)]
-struct EdgeAcc {
-    c0: Vec<f64>,
-    c1: Vec<f64>,
-    over: Vec<f64>,
-    under: Vec<f64>,
-    /// (predicted C0, predicted C1, measured C0, measured C1, fewest pixels on a side) of the
-    /// crossings with a prediction.
-    predicted: Vec<[f64; 5]>,
-}
-
 /// The largest and smallest `perceived − actual` over one side of a crossing, folded sample by
 /// sample as [`SideBands::new`] folds them (`f64::max` from −∞, `f64::min` from +∞), so that
 /// the bands are those bits without collecting the samples.
@@ -501,10 +490,18 @@ impl BandExtremes {
         any: false,
     };
 
+    /// `max.max(v)` and `min.min(v)` by `>` and `<`: the same bits, as `max` and `min` are
+    /// never NaN (they start at ∓∞, and `f64::max`/`f64::min` of a NaN and a number is the
+    /// number), a NaN `v` leaves both as they are, as `f64::max`/`f64::min` do, and no sample
+    /// is −0 (see the test), so no tie of zeros is left to a choice.
     #[inline]
     fn add(&mut self, v: f64) {
-        self.max = self.max.max(v);
-        self.min = self.min.min(v);
+        if v > self.max {
+            self.max = v;
+        }
+        if v < self.min {
+            self.min = v;
+        }
         self.any = true;
     }
 
@@ -670,20 +667,22 @@ fn analyze_frame(
     // everywhere for the scalar signal, which is that image. With every pixel covered it is the
     // signal itself.
     let all_covered = covered.iter().all(|&c| c);
-    let signal: Vec<f32> = match cfg.signal {
-        Signal::Luminance => raw.clone(),
-        Signal::Scalar => fill_from_nearest(&raw, &covered, w, h),
+    // The luminance is the signal as rendered (not a copy of it).
+    let scalar_filled: Option<Vec<f32>> = match cfg.signal {
+        Signal::Luminance => None,
+        Signal::Scalar => Some(fill_from_nearest(&raw, &covered, w, h)),
     };
+    let signal: &[f32] = scalar_filled.as_deref().unwrap_or(&raw);
     let filled_is_signal = cfg.signal == Signal::Scalar || all_covered;
     // The whole perceived image, unless only some rows of it are asked for and the crossings'
     // bands below do not read it.
     let perceived: Option<Vec<f32>> = (band_rows.is_none() || filled_is_signal)
-        .then(|| perceive_2d(&signal, w, h, &cfg.inhibition, cfg.ppd));
+        .then(|| perceive_2d(signal, w, h, &cfg.inhibition, cfg.ppd));
     // The bands at a Mach edge are measured without the silhouettes: on the surface with the
     // background filled from the nearest surface pixel, so a step to the background does not
     // add its own band to edges near the outline.
     let band_at_edges: Vec<f32> = if let Some(p) = perceived.as_ref().filter(|_| filled_is_signal) {
-        p.iter().zip(&signal).map(|(p, s)| p - s).collect()
+        p.iter().zip(signal).map(|(p, s)| p - s).collect()
     } else {
         // Read only at the sides of crossings, on the surface (pixels with a primitive), so
         // blurred only within its bounding box and there only between each row's first and
@@ -748,7 +747,6 @@ fn analyze_frame(
     let mut counts = Counts::default();
     let mut edge_index: FastMap<(u32, u32, u32, EdgeKey), usize> = FastMap::default();
     let mut edge_keys: Vec<(u32, [u32; 2], EdgeKey, [DVec2; 2])> = Vec::new();
-    let mut accs: Vec<EdgeAcc> = Vec::new();
     let mut crossings: Vec<Crossing> = Vec::new();
     let mut map_c0 = vec![f32::NAN; w * h];
     let mut map_c1 = vec![f32::NAN; w * h];
@@ -778,22 +776,31 @@ fn analyze_frame(
         }));
     // Each side's fit samples, reused from crossing to crossing.
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    // The steps `i` of a scan whose pixels `i` and `i + 1` differ in primitive.
+    let mut changes: Vec<usize> = Vec::new();
     for (scan, first, end) in scans {
         let across = scan.line as f64 + 0.5;
         let (lo, hi) = (first.saturating_sub(1), end.min(scan.n.saturating_sub(1)));
         if lo >= hi {
             continue;
         }
-        // Pixel `i + 1` of one step is pixel `i` of the next: each primitive id read once.
-        let mut ib = scan.pix(lo);
-        let mut pb = fb.prim[ib];
+        // Found first in a loop of their own (pixel `i + 1` of one step is pixel `i` of the
+        // next: each primitive id read once), then classified in order.
+        changes.clear();
+        let mut k = scan.pix(lo);
+        let mut p = fb.prim[k];
         for i in lo..hi {
-            let (ia, pa) = (ib, pb);
-            ib = ia + scan.stride;
-            pb = fb.prim[ib];
-            if pa == pb {
-                continue;
+            k += scan.stride;
+            let q = fb.prim[k];
+            if q != p {
+                changes.push(i);
             }
+            p = q;
+        }
+        for &i in &changes {
+            let ia = scan.pix(i);
+            let ib = ia + scan.stride;
+            let (pa, pb) = (fb.prim[ia], fb.prim[ib]);
             counts.prim_changes += 1;
             if pa == NO_PRIM || pb == NO_PRIM {
                 counts.silhouette += 1;
@@ -962,16 +969,6 @@ fn analyze_frame(
             let ei = *edge_index.entry((inst, f_lo, f_hi, edge)).or_insert(next);
             if ei == next {
                 edge_keys.push((inst, [f_lo, f_hi], edge, ends));
-                accs.push(EdgeAcc::default());
-            }
-            let acc = &mut accs[ei];
-            acc.c0.push(c0);
-            acc.c1.push(c1);
-            acc.over.push(over);
-            acc.under.push(under);
-            if let Some((p0, p1)) = predicted {
-                acc.predicted
-                    .push([p0, p1, c0, c1, la.samples.min(lb.samples) as f64]);
             }
             for k in [ia, ib] {
                 map_c0[k] = map_c0[k].max(c0.abs() as f32);
@@ -997,6 +994,21 @@ fn analyze_frame(
         }
     }
 
+    // Each edge's crossings, in the order they were measured: `members[start[e]..start[e + 1]]`
+    // (a counting sort by edge, stable).
+    let mut start = vec![0usize; edge_keys.len() + 1];
+    for c in &crossings {
+        start[c.edge + 1] += 1;
+    }
+    for e in 0..edge_keys.len() {
+        start[e + 1] += start[e];
+    }
+    let mut members = vec![0usize; crossings.len()];
+    let mut fill = start.clone();
+    for (ci, c) in crossings.iter().enumerate() {
+        members[fill[c.edge]] = ci;
+        fill[c.edge] += 1;
+    }
     // Per-edge records, sorted; crossings re-pointed at the sorted order.
     let mut order: Vec<usize> = (0..edge_keys.len()).collect();
     order.sort_by_key(|&i| {
@@ -1010,16 +1022,25 @@ fn analyze_frame(
         .map(|(new, &old)| {
             new_index[old] = new;
             let (instance, faces, e, ends) = edge_keys[old];
-            let a = &accs[old];
-            let s0 = summarize(a.c0.iter().copied());
-            let s1 = summarize(a.c1.iter().copied());
-            let so = summarize(a.over.iter().copied());
-            let su = summarize(a.under.iter().copied());
-            let compared = || {
-                a.predicted
+            let of_edge = || {
+                members[start[old]..start[old + 1]]
                     .iter()
-                    .filter(|p| p[4] >= COMPARE_MIN_SIDE_PX as f64)
+                    .map(|&i| &crossings[i])
             };
+            let s0 = summarize(of_edge().map(|c| c.c0));
+            let s1 = summarize(of_edge().map(|c| c.c1));
+            let so = summarize(of_edge().map(|c| c.overshoot));
+            let su = summarize(of_edge().map(|c| c.undershoot));
+            // (predicted C0, predicted C1, measured C0, measured C1, fewest pixels on a side) of
+            // the crossings with a prediction.
+            let predicted = || {
+                of_edge().filter_map(|c| {
+                    let (p0, p1) = c.predicted_c0.zip(c.predicted_c1)?;
+                    let fewest = c.fit_used[0].min(c.fit_used[1]);
+                    Some([p0, p1, c.c0, c.c1, fewest as f64])
+                })
+            };
+            let compared = || predicted().filter(|p| p[4] >= COMPARE_MIN_SIDE_PX as f64);
             EdgeRecord {
                 instance,
                 vertices: [e.0, e.1],
@@ -1038,10 +1059,10 @@ fn analyze_frame(
                 overshoot_max: so.max,
                 undershoot_mean: su.mean,
                 undershoot_max: su.max,
-                predicted_count: a.predicted.len(),
+                predicted_count: predicted().count(),
                 compared_count: compared().count(),
-                predicted_c0_mean: mean(a.predicted.iter().map(|p| p[0])),
-                predicted_c1_mean: mean(a.predicted.iter().map(|p| p[1])),
+                predicted_c0_mean: mean(predicted().map(|p| p[0])),
+                predicted_c1_mean: mean(predicted().map(|p| p[1])),
                 c0_diff_max: max(compared().map(|p| (p[2] - p[0]).abs())),
                 c1_diff_max: max(compared().map(|p| (p[3] - p[1]).abs())),
                 c1_diff_rel_max: max(
@@ -1082,12 +1103,12 @@ fn analyze_frame(
             });
             let mut p = vec![f32::NAN; w * h];
             for win in windows {
-                perception::perceive_2d_into(&signal, w, h, &cfg.inhibition, cfg.ppd, win, &mut p);
+                perception::perceive_2d_into(signal, w, h, &cfg.inhibition, cfg.ppd, win, &mut p);
             }
             p
         }
     };
-    let band: Vec<f32> = perceived.iter().zip(&signal).map(|(p, s)| p - s).collect();
+    let band: Vec<f32> = perceived.iter().zip(signal).map(|(p, s)| p - s).collect();
     let profile = pick_profile(&crossings, line, |axis, line| {
         let scan = match axis {
             Axis::Row => Scan {
@@ -1166,7 +1187,7 @@ fn analyze_frame(
         maps: Maps {
             c0: map_c0,
             c1: map_c1,
-            signal,
+            signal: scalar_filled.unwrap_or(raw),
             band,
         },
         warnings,
@@ -1271,7 +1292,8 @@ mod tests {
     use super::*;
 
     /// The bands folded sample by sample ([`BandExtremes`]) are `SideBands::new` of the
-    /// collected samples bit for bit, whichever side is the higher, with empty sides and zeros.
+    /// collected samples bit for bit, whichever side is the higher, with empty sides, zeros and
+    /// NaN samples (sides of NaNs only included).
     /// No sample is −0: `f64::max` leaves the sign of a tie of zeros unspecified, and a band
     /// value (`perceived − actual` in f32) is never −0: a difference is −0 only for −0 minus
     /// +0, and a perceived value `(1 + s)·c − s·c′` is −0 only where `c` is, which a blur, a sum
@@ -1288,6 +1310,7 @@ mod tests {
                 (0..(case * 7 + s * 3) % 20)
                     .map(|i| match (case + i) % 13 {
                         0 => 0.0,
+                        5 => f64::NAN,
                         _ => next(),
                     })
                     .collect()

@@ -292,30 +292,25 @@ impl Kernels {
                 &all
             }
         };
-        let [c, s] = blur_window(
+        blur_window(
             luminance,
             width,
             height,
             [&self.centre, &self.surround],
             win,
             need,
+            |y, (a, b), [c, s]| {
+                let at = y * width + win.x0;
+                for (((o, &l), &c), &s) in out[at + a..at + b]
+                    .iter_mut()
+                    .zip(&luminance[at + a..at + b])
+                    .zip(&c[a..b])
+                    .zip(&s[a..b])
+                {
+                    *o = then(self.combine(c, s), l);
+                }
+            },
         );
-        for y in win.y0..win.y1 {
-            let (a, b) = need[y - win.y0];
-            if a >= b {
-                continue;
-            }
-            let at = y * width + win.x0;
-            let row = (y - win.y0) * ww;
-            for (((o, &l), &c), &s) in out[at + a..at + b]
-                .iter_mut()
-                .zip(&luminance[at + a..at + b])
-                .zip(&c[row + a..row + b])
-                .zip(&s[row + a..row + b])
-            {
-                *o = then(self.combine(c, s), l);
-            }
-        }
     }
 }
 
@@ -413,40 +408,24 @@ fn constant_blur(v: f64, g: &[f64]) -> f64 {
 const BLOCK: usize = 8;
 
 /// `out[i] = Σ_j g[j] · line[i + j]` (j ascending, from 0.0) for every `i` of `out`: a
-/// block of 2 × [`BLOCK`] outputs at a time, then of [`BLOCK`]. `line` holds at least `out.len() + g.len() − 1`
-/// samples.
+/// block of 4 × [`BLOCK`] outputs at a time, then of [`BLOCK`], then one by one. `line` holds
+/// at least `out.len() + g.len() − 1` samples.
 #[inline(always)]
 fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
-    let n = g.len();
     let mut i = 0;
-    // Two blocks at a time first: the taps' loop runs once for twice the sums.
-    let mut pairs = out.chunks_exact_mut(2 * BLOCK);
-    for chunk in &mut pairs {
-        let mut a = [0.0f64; 2 * BLOCK];
-        for (&w, src) in g
-            .iter()
-            .zip(line[i..i + 2 * BLOCK + n - 1].windows(2 * BLOCK))
-        {
-            for k in 0..2 * BLOCK {
-                a[k] += w * src[k];
-            }
-        }
-        chunk.copy_from_slice(&a);
-        i += 2 * BLOCK;
+    let mut wide = out.chunks_exact_mut(4 * BLOCK);
+    for chunk in &mut wide {
+        taps_along_block::<{ 4 * BLOCK }>(&line[i..], g, chunk);
+        i += 4 * BLOCK;
     }
-    let rest = pairs.into_remainder();
-    let mut chunks = rest.chunks_exact_mut(BLOCK);
-    for chunk in &mut chunks {
-        let mut a = [0.0f64; BLOCK];
-        for (&w, src) in g.iter().zip(line[i..i + BLOCK + n - 1].windows(BLOCK)) {
-            for k in 0..BLOCK {
-                a[k] += w * src[k];
-            }
-        }
-        chunk.copy_from_slice(&a);
+    let rest = wide.into_remainder();
+    let mut blocks = rest.chunks_exact_mut(BLOCK);
+    for chunk in &mut blocks {
+        taps_along_block::<BLOCK>(&line[i..], g, chunk);
         i += BLOCK;
     }
-    for (k, o) in chunks.into_remainder().iter_mut().enumerate() {
+    let n = g.len();
+    for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
         let mut a = 0.0f64;
         for (&w, &x) in g.iter().zip(&line[i + k..i + k + n]) {
             a += w * x;
@@ -455,13 +434,26 @@ fn taps_along(line: &[f64], g: &[f64], out: &mut [f64]) {
     }
 }
 
+/// [`taps_along`] of `C` outputs (`out.len()`), their sums kept in registers across the taps.
+#[inline(always)]
+fn taps_along_block<const C: usize>(line: &[f64], g: &[f64], out: &mut [f64]) {
+    let mut a = [0.0f64; C];
+    for (&w, src) in g.iter().zip(line[..C + g.len() - 1].windows(C)) {
+        for k in 0..C {
+            a[k] += w * src[k];
+        }
+    }
+    out.copy_from_slice(&a);
+}
+
 /// The column pass of one kernel `g` for output rows `y` and `y + 1` (`two`) at once, columns
 /// `x..x + out0.len()` of the row-pass buffer `rows` (`ww` wide): output row `y` sums tap `t`
 /// (weight `g[t]`) from the row at offset `offs[t]`, output row `y + 1` tap `t` from
 /// `offs[t + 1]`, so the two share every row they read. Each sum is the column pass of one
-/// pixel: its taps in ascending order, from 0.0.
+/// pixel: its taps in ascending order, from 0.0. `C` columns (a block kept in registers across
+/// the taps) when `out0` has `C`, fewer one by one.
 #[inline(always)]
-fn taps_across(
+fn taps_across<const C: usize>(
     rows: &[f64],
     offs: &[usize],
     g: &[f64],
@@ -472,21 +464,21 @@ fn taps_across(
     let n = g.len();
     let m = out0.len();
     match out1 {
-        Some(out1) if m == BLOCK => {
-            let (mut a0, mut a1) = ([0.0f64; BLOCK], [0.0f64; BLOCK]);
-            let s = &rows[offs[0] + x..][..BLOCK];
-            for k in 0..BLOCK {
+        Some(out1) if m == C => {
+            let (mut a0, mut a1) = ([0.0f64; C], [0.0f64; C]);
+            let s = &rows[offs[0] + x..][..C];
+            for k in 0..C {
                 a0[k] += g[0] * s[k];
             }
             for ((&off, &w0), &w1) in offs[1..n].iter().zip(&g[1..]).zip(&g[..n - 1]) {
-                let s = &rows[off + x..][..BLOCK];
-                for k in 0..BLOCK {
+                let s = &rows[off + x..][..C];
+                for k in 0..C {
                     a0[k] += w0 * s[k];
                     a1[k] += w1 * s[k];
                 }
             }
-            let s = &rows[offs[n] + x..][..BLOCK];
-            for k in 0..BLOCK {
+            let s = &rows[offs[n] + x..][..C];
+            for k in 0..C {
                 a1[k] += g[n - 1] * s[k];
             }
             out0.copy_from_slice(&a0);
@@ -506,11 +498,11 @@ fn taps_across(
                 out1[k] = a;
             }
         }
-        None if m == BLOCK => {
-            let mut a = [0.0f64; BLOCK];
+        None if m == C => {
+            let mut a = [0.0f64; C];
             for (&off, &w) in offs[..n].iter().zip(g) {
-                let s = &rows[off + x..][..BLOCK];
-                for k in 0..BLOCK {
+                let s = &rows[off + x..][..C];
+                for k in 0..C {
                     a[k] += w * s[k];
                 }
             }
@@ -531,8 +523,9 @@ fn taps_across(
 /// `luminance` blurred by each separable kernel of `gs` along rows, then along columns (ends
 /// clamped as in `convolve`), at the pixels of `win` (within the image, not empty) that `need`
 /// names: `need[y − win.y0]` is the range of columns (window coordinates, `..ww`) wanted on
-/// window row `y`. One `ww × wh` buffer per kernel, row-major over the window; its values
-/// beyond `need` mean nothing.
+/// window row `y`. Each image row `y` of the window with a want is given to `sink` with its
+/// want and, per kernel, the blurred row (`ww` values, window columns; its values beyond the
+/// want mean nothing), in row order.
 ///
 /// Every output is the sum `convolve` forms, tap by tap in the same order (j ascending, from
 /// 0.0), so the values are bit for bit those of a pixel-by-pixel pass; only the order in which
@@ -548,14 +541,15 @@ fn taps_across(
 /// The passes are compiled once per vector unit (`shadelab_core::arch::dispatch`) and run on
 /// the process's widest path: every path sums the same products in the same order (f64
 /// multiplies and adds, never fused), so the values do not depend on the path.
-fn blur_window<const K: usize>(
+fn blur_window<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])>(
     luminance: &[f32],
     width: usize,
     height: usize,
     gs: [&[f64]; K],
     win: Window,
     need: &[(usize, usize)],
-) -> [Vec<f64>; K] {
+    sink: S,
+) {
     blur_window_on(
         Isa::new(SimdPath::Widest),
         Blur {
@@ -565,22 +559,27 @@ fn blur_window<const K: usize>(
             gs,
             win,
             need,
+            sink,
         },
     )
 }
 
 /// [`blur_window`]'s arguments, as the loop compiled per vector unit takes them.
-struct Blur<'a, const K: usize> {
+struct Blur<'a, const K: usize, S> {
     luminance: &'a [f32],
     width: usize,
     height: usize,
     gs: [&'a [f64]; K],
     win: Window,
     need: &'a [(usize, usize)],
+    sink: S,
 }
 
 /// [`blur_window`] on the vector unit `isa` (the baseline copy when `None`).
-fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f64>; K] {
+fn blur_window_on<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])>(
+    isa: Option<Isa>,
+    job: Blur<'_, K, S>,
+) {
     match isa {
         Some(isa) => dispatch(isa, job),
         None => job.run(),
@@ -588,8 +587,10 @@ fn blur_window_on<const K: usize>(isa: Option<Isa>, job: Blur<'_, K>) -> [Vec<f6
 }
 
 /// The body of [`blur_window`], inlined into each vector unit's copy.
-impl<const K: usize> Multiversioned for Blur<'_, K> {
-    type Output = [Vec<f64>; K];
+impl<const K: usize, S: FnMut(usize, (usize, usize), [&[f64]; K])> Multiversioned
+    for Blur<'_, K, S>
+{
+    type Output = ();
 
     #[inline(always)]
     fn run(self) -> Self::Output {
@@ -600,6 +601,7 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             gs,
             win,
             need,
+            mut sink,
         } = self;
         let ww = win.x1 - win.x0;
         let wh = win.y1 - win.y0;
@@ -623,14 +625,24 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             }
         };
         // Per kernel, the columns each row-pass row must hold: the union of the wants of the
-        // output rows within the kernel's radius.
+        // output rows within the kernel's radius (`union`'s, with an empty want as
+        // (usize::MAX, 0), which `min`/`max` leave out, and an empty union as (0, 0)).
+        let wants: Vec<(usize, usize)> = need
+            .iter()
+            .map(|&(a, b)| if a < b { (a, b) } else { (usize::MAX, 0) })
+            .collect();
         let reads: [Vec<(usize, usize)>; K] = std::array::from_fn(|k| {
             let r = gs[k].len() / 2;
             let (s0, s1) = spans[k];
             (s0..s1)
                 .map(|s| {
                     let (a, b) = (s.saturating_sub(r).max(win.y0), (s + r + 1).min(win.y1));
-                    (a..b).fold((0, 0), |u, y| union(u, need[y - win.y0]))
+                    let (lo, hi) = wants[a - win.y0..b - win.y0]
+                        .iter()
+                        .fold((usize::MAX, 0), |(lo, hi), &(x0, x1)| {
+                            (lo.min(x0), hi.max(x1))
+                        });
+                    if lo < hi { (lo, hi) } else { (0, 0) }
                 })
                 .collect()
         });
@@ -646,15 +658,20 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
             if cols.0 >= cols.1 {
                 continue;
             }
+            // line[t] = src[clamp(lo + t)] for t in cols.0 .. cols.1 + 2 rmax: the row's
+            // first value before it, its last after it, the row between.
             let src = &luminance[y * width..(y + 1) * width];
-            for (t, d) in line
-                .iter_mut()
-                .enumerate()
-                .take(cols.1 + 2 * rmax)
-                .skip(cols.0)
-            {
-                *d = src[(lo + t as isize).clamp(0, width as isize - 1) as usize] as f64;
+            let (t0, t1) = (cols.0, cols.1 + 2 * rmax);
+            let ta = ((-lo).max(0) as usize).clamp(t0, t1);
+            let tb = ((width as isize - lo).max(0) as usize).clamp(ta, t1);
+            line[t0..ta].fill(src[0] as f64);
+            if ta < tb {
+                let from = (lo + ta as isize) as usize;
+                for (d, &v) in line[ta..tb].iter_mut().zip(&src[from..from + (tb - ta)]) {
+                    *d = v as f64;
+                }
             }
+            line[tb..t1].fill(src[width - 1] as f64);
             for k in 0..K {
                 let (s0, s1) = spans[k];
                 if !(s0..s1).contains(&y) {
@@ -669,76 +686,90 @@ impl<const K: usize> Multiversioned for Blur<'_, K> {
                 taps_along(&line[rmax - r + a..], gs[k], acc);
             }
         }
-        // A loop, not `array::from_fn`'s closure, so that the column pass is inlined into the
-        // vector unit's copy.
-        let mut outs: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
-        for k in 0..K {
-            outs[k] = column_pass(&rows[k], gs[k], spans[k].0, win, height, need);
-        }
-        outs
-    }
-}
-
-/// The column pass of [`blur_window`] for one kernel `g`: `rows` is its row pass, rows
-/// `s0..` of the image, `win`'s width wide.
-#[inline(always)]
-fn column_pass(
-    rows: &[f64],
-    g: &[f64],
-    s0: usize,
-    win: Window,
-    height: usize,
-    need: &[(usize, usize)],
-) -> Vec<f64> {
-    let union = |a: (usize, usize), b: (usize, usize)| {
-        if a.0 >= a.1 {
-            b
-        } else if b.0 >= b.1 {
-            a
-        } else {
-            (a.0.min(b.0), a.1.max(b.1))
-        }
-    };
-    let (ww, wh) = (win.x1 - win.x0, win.y1 - win.y0);
-    {
-        let (n, r) = (g.len(), (g.len() / 2) as i64);
-        let mut out = vec![0.0f64; ww * wh];
-        let mut offs = vec![0usize; n + 1];
-        for (pair, outs) in out.chunks_mut(2 * ww).enumerate() {
-            let y = win.y0 + 2 * pair;
-            let two = outs.len() == 2 * ww;
-            let (w0, w1) = (
-                need[2 * pair],
-                if two { need[2 * pair + 1] } else { (0, 0) },
-            );
+        // The column pass, two output rows at a time, every kernel for them, then the two rows
+        // to the sink: per kernel one buffer of the two rows (`pair`) and the rows each tap
+        // reads (`offs`). Loops, not `array::from_fn`'s closures, so that the column pass is
+        // inlined into the vector unit's copy.
+        let mut pair: [Vec<f64>; K] = std::array::from_fn(|_| vec![0.0f64; 2 * ww]);
+        let mut offs: [Vec<usize>; K] = std::array::from_fn(|k| vec![0usize; gs[k].len() + 1]);
+        for p in 0..wh.div_ceil(2) {
+            let y = win.y0 + 2 * p;
+            let two = y + 1 < win.y1;
+            let (w0, w1) = (need[2 * p], if two { need[2 * p + 1] } else { (0, 0) });
             let cols = union(w0, w1);
             if cols.0 >= cols.1 {
                 continue;
             }
-            // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
-            for (t, o) in offs
-                .iter_mut()
-                .enumerate()
-                .take(if two { n + 1 } else { n })
-            {
-                let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
-                *o = (s - s0) * ww;
+            for k in 0..K {
+                column_pair(
+                    &rows[k],
+                    gs[k],
+                    spans[k].0,
+                    (y, two, cols),
+                    height,
+                    &mut offs[k],
+                    &mut pair[k],
+                );
             }
-            let (o0, o1) = outs.split_at_mut(ww);
-            let m1 = o1.len();
-            let mut x = cols.0;
-            for (c0, c1) in o0[cols.0..cols.1].chunks_mut(BLOCK).zip(
-                o1[cols.0.min(m1)..cols.1.min(m1)]
-                    .chunks_mut(BLOCK)
-                    .map(Some)
-                    .chain(std::iter::repeat_with(|| None)),
-            ) {
-                let len = c0.len();
-                taps_across(rows, &offs, g, x, c0, c1);
-                x += len;
+            let mut at: [&[f64]; K] = [&[]; K];
+            for k in 0..K {
+                at[k] = &pair[k][..ww];
+            }
+            if w0.0 < w0.1 {
+                sink(y, w0, at);
+            }
+            if w1.0 < w1.1 {
+                for k in 0..K {
+                    at[k] = &pair[k][ww..];
+                }
+                sink(y + 1, w1, at);
             }
         }
-        out
+    }
+}
+
+/// The column pass of [`blur_window`] for one kernel `g` at output rows `y` and, when `two`,
+/// `y + 1`, columns `cols` of the window: `rows` is its row pass, rows `s0..` of the image,
+/// the window's width `ww` wide; the two output rows are written to `out` (`2 ww`: row `y`,
+/// then row `y + 1`), `offs` (`g.len() + 1`) holds the rows the taps read.
+#[inline(always)]
+fn column_pair(
+    rows: &[f64],
+    g: &[f64],
+    s0: usize,
+    (y, two, cols): (usize, bool, (usize, usize)),
+    height: usize,
+    offs: &mut [usize],
+    out: &mut [f64],
+) {
+    let ww = out.len() / 2;
+    let (n, r) = (g.len(), (g.len() / 2) as i64);
+    // Tap t of output row y reads row-pass row y + t − r, clamped; t = n only for y + 1.
+    for (t, o) in offs
+        .iter_mut()
+        .enumerate()
+        .take(if two { n + 1 } else { n })
+    {
+        let s = (y as i64 + t as i64 - r).clamp(0, height as i64 - 1) as usize;
+        *o = (s - s0) * ww;
+    }
+    // Blocks of 2 × BLOCK columns, then of BLOCK, then the rest one by one.
+    let (o0, o1) = out.split_at_mut(ww);
+    let mut x = cols.0;
+    while x < cols.1 {
+        let len = if cols.1 - x >= 2 * BLOCK {
+            2 * BLOCK
+        } else {
+            (cols.1 - x).min(BLOCK)
+        };
+        let c0 = &mut o0[x..x + len];
+        let c1 = two.then(|| &mut o1[x..x + len]);
+        if len == 2 * BLOCK {
+            taps_across::<{ 2 * BLOCK }>(rows, offs, g, x, c0, c1);
+        } else {
+            taps_across::<BLOCK>(rows, offs, g, x, c0, c1);
+        }
+        x += len;
     }
 }
 
@@ -764,7 +795,8 @@ fn separable_blur_on(
         y1: height,
     };
     let need = vec![(0, width); height];
-    let [b] = blur_window_on(
+    let mut b = vec![f64::NAN; width * height];
+    blur_window_on(
         isa,
         Blur {
             luminance,
@@ -773,6 +805,9 @@ fn separable_blur_on(
             gs: [g],
             win: all,
             need: &need,
+            sink: |y: usize, (x0, x1): (usize, usize), [row]: [&[f64]; 1]| {
+                b[y * width + x0..y * width + x1].copy_from_slice(&row[x0..x1]);
+            },
         },
     );
     b
@@ -834,16 +869,32 @@ pub fn fill_from_nearest_within(
     let open = |d: &[bool], j: usize| !d[j];
     // First in, first out: every pixel enters once, so a vector read from the front serves.
     let mut queue: Vec<u32> = Vec::new();
+    // Eight pixels at a time are passed over where none can start the search: none done, or
+    // they, their row neighbours and the pixels above and below all done.
+    const RUN: usize = 8;
     for y in 0..rh {
-        for x in 0..rw {
-            let i = (y + 1) * pw + x + 1;
-            if done[i]
-                && (open(&done, i - 1)
-                    || open(&done, i + 1)
-                    || open(&done, i - pw)
-                    || open(&done, i + pw))
+        let row = (y + 1) * pw + 1;
+        let mut x = 0;
+        while x < rw {
+            let (i0, n) = (row + x, RUN.min(rw - x));
+            x += n;
+            if n == RUN
+                && (done[i0..i0 + RUN] == [false; RUN]
+                    || (done[i0 - 1..i0 + RUN + 1] == [true; RUN + 2]
+                        && done[i0 - pw..i0 - pw + RUN] == [true; RUN]
+                        && done[i0 + pw..i0 + pw + RUN] == [true; RUN]))
             {
-                queue.push(i as u32);
+                continue;
+            }
+            for i in i0..i0 + n {
+                if done[i]
+                    && (open(&done, i - 1)
+                        || open(&done, i + 1)
+                        || open(&done, i - pw)
+                        || open(&done, i + pw))
+                {
+                    queue.push(i as u32);
+                }
             }
         }
     }
