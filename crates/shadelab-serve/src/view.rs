@@ -614,7 +614,10 @@ fn highlights_of(view: &View) -> Value {
 }
 
 /// [`highlights_of`] from the analyzer's two renders made into `frames` (kept buffers), with the
-/// errors `analyze` gives, in its order: its checks, then a render that fails.
+/// errors `analyze` gives, in its order: its checks, then a render that fails. The report is made
+/// without its per-triangle records and maps (`Parts::FIGURES`): the summary holds no list and no
+/// map, so it is the same, and the records' search of each triangle's predicted maximum is
+/// skipped.
 fn highlights_rendered(
     view: &View,
     frames: &mut [Frames; 2],
@@ -653,8 +656,12 @@ fn highlights_rendered(
             "highlights: a render is missing".into(),
         ));
     };
-    Ok(summary_of(analyze_highlights::analyze_rendered(
-        &input, &cfg, p, g,
+    Ok(summary_of(analyze_highlights::analyze_rendered_parts(
+        &input,
+        &cfg,
+        p,
+        g,
+        analyze_highlights::Parts::FIGURES,
     )))
 }
 
