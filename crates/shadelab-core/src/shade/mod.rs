@@ -361,6 +361,22 @@ fn light_pass<const POINT: bool, const BLINN: bool, const ALWAYS: bool>(
     }
 }
 
+/// [`light_pass`] for light `k`, its kind and the specular model decided once per chunk, not per
+/// lane.
+#[inline(always)]
+fn light(k: &K, surf: Surf, blinn: bool, spec_always: bool, ch: &Chunk, col: &mut Colour) {
+    match (k.point, blinn, spec_always) {
+        (true, false, false) => light_pass::<true, false, false>(k, surf, ch, col),
+        (true, true, false) => light_pass::<true, true, false>(k, surf, ch, col),
+        (false, false, false) => light_pass::<false, false, false>(k, surf, ch, col),
+        (false, true, false) => light_pass::<false, true, false>(k, surf, ch, col),
+        (true, false, true) => light_pass::<true, false, true>(k, surf, ch, col),
+        (true, true, true) => light_pass::<true, true, true>(k, surf, ch, col),
+        (false, false, true) => light_pass::<false, false, true>(k, surf, ch, col),
+        (false, true, true) => light_pass::<false, true, true>(k, surf, ch, col),
+    }
+}
+
 /// Depth cueing of a chunk: `s0` from the eye depth `(p − eye)·forward`, or from the radial
 /// distance `|p − eye|` when `RADIAL`, then `I' = s0 (I − I_dc) + I_dc` per channel.
 #[inline(always)]
@@ -471,17 +487,15 @@ fn shade_generic(job: Job<'_>) {
         } else {
             unit_nv::<false>(&mut ch, view);
         }
-        for k in &lights {
-            // The light's kind and the specular model are decided once per chunk, not per lane.
-            match (k.point, blinn, spec_always) {
-                (true, false, false) => light_pass::<true, false, false>(k, surf, &ch, &mut col),
-                (true, true, false) => light_pass::<true, true, false>(k, surf, &ch, &mut col),
-                (false, false, false) => light_pass::<false, false, false>(k, surf, &ch, &mut col),
-                (false, true, false) => light_pass::<false, true, false>(k, surf, &ch, &mut col),
-                (true, false, true) => light_pass::<true, false, true>(k, surf, &ch, &mut col),
-                (true, true, true) => light_pass::<true, true, true>(k, surf, &ch, &mut col),
-                (false, false, true) => light_pass::<false, false, true>(k, surf, &ch, &mut col),
-                (false, true, true) => light_pass::<false, true, true>(k, surf, &ch, &mut col),
+        // One light (the common case) is shaded outside the light loop: with the loop's back
+        // edge the compiler copied the chunk's N, V and positions to other stack slots before
+        // it (18 ymm loads and stores per chunk on AVX2).
+        match lights.as_slice() {
+            [k] => light(k, surf, blinn, spec_always, &ch, &mut col),
+            lights => {
+                for k in lights {
+                    light(k, surf, blinn, spec_always, &ch, &mut col);
+                }
             }
         }
         if let Some(dc) = dc {
