@@ -461,7 +461,14 @@ fn shade_generic(job: Job<'_>) {
         v_at_infinity: viewer.at_infinity.then(|| (-viewer.forward).to_array()),
         fallback: fallback.to_array(),
     };
-    let [out_r, out_g, out_b] = out.c;
+    // Every slice cut to the first one's length, so that the compiler knows they are all as long
+    // and tests a chunk's bounds once, not per slice (a shorter one panics here, as its chunk
+    // would below).
+    let g = GBuf {
+        p: g.p.map(|s| &s[..n_pix]),
+        n: g.n.map(|s| &s[..n_pix]),
+    };
+    let [out_r, out_g, out_b] = out.c.map(|s| &mut s[..n_pix]);
     // One chunk and one colour, filled in place chunk after chunk (see [`Chunk`]).
     let mut ch = Chunk {
         p: [[0.0; LANES]; 3],
