@@ -644,6 +644,14 @@ fn vertex_weights(t: &[CVert; 3], interp: Interpolation) -> ([Vec3; 3], [f32; 3]
     (wts, inv_w)
 }
 
+/// `a.map(f)` for three elements, written out: the set-up's `map`s on arrays compiled to
+/// out-of-line `try_map` calls (~150 instructions a triangle with their copies).
+#[inline(always)]
+fn map3<T, U>(a: [T; 3], f: impl Fn(T) -> U) -> [U; 3] {
+    let [x, y, z] = a;
+    [f(x), f(y), f(z)]
+}
+
 /// The planes of the screen barycentrics b_k = C_k + A_k dx + B_k dy of a set-up triangle, with
 /// (dx, dy) the offset from the pixel centre `first` (the box's first pixel): `p` are its snapped
 /// vertices (edge functions positive inside, doubled `area` in sub-pixel units), `sf` the same
@@ -677,7 +685,7 @@ fn barycentric_planes(
     let (ox, oy) = (px0 as f64 + 0.5, py0 as f64 + 0.5);
     if unsnapped {
         let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
-        fends.map(|(a, b)| {
+        map3(fends, |(a, b)| {
             let inv = 1.0 / interp_area;
             [
                 fedge(a, b, ox, oy) * inv,
@@ -686,7 +694,7 @@ fn barycentric_planes(
             ]
         })
     } else {
-        [0, 1, 2].map(|k| {
+        map3([0, 1, 2], |k| {
             let (a, b) = ends[k];
             let inv = 1.0 / area as f64;
             let c = edge(a, b, cx0, cy0) as f64;
@@ -711,7 +719,7 @@ fn setup_clipped(
     if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
         return true;
     }
-    let s = t.map(|v| vp.to_screen(v.clip));
+    let s = map3(*t, |v| vp.to_screen(v.clip));
     if s.iter().any(|v| !v.is_finite()) {
         return true;
     }
@@ -720,14 +728,14 @@ fn setup_clipped(
         // snapped position would overflow the integer edge functions. Nothing to draw.
         return true;
     }
-    let mut p = s.map(|v| IPoint {
+    let mut p = map3(s, |v| IPoint {
         x: snap_to_subpixel(v.x),
         y: snap_to_subpixel(v.y),
     });
     let (mut wts, mut inv_w) = vertex_weights(t, interp);
-    let mut z = s.map(|v| v.z);
+    let mut z = map3(s, |v| v.z);
     // Unsnapped screen positions for the weights (see `interp_area` below).
-    let mut sf = s.map(|v| (v.x as f64, v.y as f64));
+    let mut sf = map3(s, |v| (v.x as f64, v.y as f64));
     let mut area = edge(p[0], p[1], p[2].x, p[2].y);
     if area == 0 {
         return true;
@@ -755,12 +763,12 @@ fn setup_clipped(
     }
     // Edge k is opposite vertex k: e0 = edge(p1, p2), proportional to λ0.
     let ends = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
-    let bias: [i64; 3] = ends.map(|(a, b)| if owns_edge(a, b) { 0 } else { -1 });
-    let step_x: [i64; 3] = ends.map(|(a, b)| -(b.y - a.y) << SUBPIXEL_BITS);
-    let step_y: [i64; 3] = ends.map(|(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
+    let bias: [i64; 3] = map3(ends, |(a, b)| if owns_edge(a, b) { 0 } else { -1 });
+    let step_x: [i64; 3] = map3(ends, |(a, b)| -(b.y - a.y) << SUBPIXEL_BITS);
+    let step_y: [i64; 3] = map3(ends, |(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
-    let row0: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    let row0: [i64; 3] = map3([0, 1, 2], |k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
     let bary_planes = barycentric_planes(&p, &sf, area, (px0, py0));
     // Planes stay in f64: it keeps the weights within ~1e-7 of exact under strong perspective
     // (1/w varying tenfold).
