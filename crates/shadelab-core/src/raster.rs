@@ -208,7 +208,25 @@ struct IPoint {
 /// [`TriSetup`]).
 #[inline]
 pub fn snap_to_subpixel(v: f32) -> i64 {
-    (v as f64 * SUB).round() as i64
+    round_half_away(v as f64 * SUB)
+}
+
+/// `x.round() as i64` (half away from zero, saturating, NaN to 0) without the call to the C
+/// library's `round` the baseline target makes (six a triangle in the set-up): the truncation
+/// `i` is exact, and so is `x − i` (the fraction of a double, or 0 for |x| ≥ 2^52), so testing it
+/// against ±0.5 rounds exactly as `round` does; outside the i64 range the truncation saturates and
+/// the step saturates with it.
+#[inline]
+fn round_half_away(x: f64) -> i64 {
+    let i = x as i64;
+    let f = x - i as f64;
+    if f >= 0.5 {
+        i.saturating_add(1)
+    } else if f <= -0.5 {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
 }
 
 /// [`snap_to_subpixel`] in pixels (exact: a multiple of 1/256).
@@ -768,7 +786,9 @@ fn setup_clipped(
     let step_y: [i64; 3] = map3(ends, |(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
-    let row0: [i64; 3] = map3([0, 1, 2], |k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    let row0: [i64; 3] = map3([0, 1, 2], |k| {
+        edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]
+    });
     let bary_planes = barycentric_planes(&p, &sf, area, (px0, py0));
     // Planes stay in f64: it keeps the weights within ~1e-7 of exact under strong perspective
     // (1/w varying tenfold).
@@ -1203,6 +1223,47 @@ mod tests {
                 );
                 assert!(!(0.0..=1.0).contains(&expect), "{expect}");
             }
+        }
+    }
+
+    #[test]
+    fn rounding_without_the_libm_call_is_round() {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.499_999_999_999_999_94,
+            -0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            9_007_199_254_740_993.0,
+            // 2^63 (i64::MAX + 1, saturating) and −2^63 (i64::MIN).
+            9_223_372_036_854_775_808.0,
+            -9_223_372_036_854_775_808.0,
+            1.5 * 9_223_372_036_854_775_808.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in special {
+            assert_eq!(round_half_away(x), x.round() as i64, "{x}");
+        }
+        // Every 65 521st f32 bit pattern (all classes and exponents), scaled as the snap does,
+        // and each one's neighbours at ±0.5 from it.
+        for bits in (0..=u32::MAX).step_by(65_521) {
+            let v = f32::from_bits(bits) as f64 * SUB;
+            for x in [v, v + 0.5, v - 0.5] {
+                assert_eq!(round_half_away(x), x.round() as i64, "{x}");
+            }
+            let v = f32::from_bits(bits);
+            assert_eq!(snap_to_subpixel(v), (v as f64 * SUB).round() as i64, "{v}");
         }
     }
 
