@@ -208,7 +208,25 @@ struct IPoint {
 /// [`TriSetup`]).
 #[inline]
 pub fn snap_to_subpixel(v: f32) -> i64 {
-    (v as f64 * SUB).round() as i64
+    round_half_away(v as f64 * SUB)
+}
+
+/// `x.round() as i64` (half away from zero, saturating, NaN to 0) without the call to the C
+/// library's `round` the baseline target makes (six a triangle in the set-up): the truncation
+/// `i` is exact, and so is `x − i` (the fraction of a double, or 0 for |x| ≥ 2^52), so testing it
+/// against ±0.5 rounds exactly as `round` does; outside the i64 range the truncation saturates and
+/// the step saturates with it.
+#[inline]
+fn round_half_away(x: f64) -> i64 {
+    let i = x as i64;
+    let f = x - i as f64;
+    if f >= 0.5 {
+        i.saturating_add(1)
+    } else if f <= -0.5 {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
 }
 
 /// [`snap_to_subpixel`] in pixels (exact: a multiple of 1/256).
@@ -644,6 +662,14 @@ fn vertex_weights(t: &[CVert; 3], interp: Interpolation) -> ([Vec3; 3], [f32; 3]
     (wts, inv_w)
 }
 
+/// `a.map(f)` for three elements, written out: the set-up's `map`s on arrays compiled to
+/// out-of-line `try_map` calls (~150 instructions a triangle with their copies).
+#[inline(always)]
+fn map3<T, U>(a: [T; 3], f: impl Fn(T) -> U) -> [U; 3] {
+    let [x, y, z] = a;
+    [f(x), f(y), f(z)]
+}
+
 /// The planes of the screen barycentrics b_k = C_k + A_k dx + B_k dy of a set-up triangle, with
 /// (dx, dy) the offset from the pixel centre `first` (the box's first pixel): `p` are its snapped
 /// vertices (edge functions positive inside, doubled `area` in sub-pixel units), `sf` the same
@@ -677,7 +703,7 @@ fn barycentric_planes(
     let (ox, oy) = (px0 as f64 + 0.5, py0 as f64 + 0.5);
     if unsnapped {
         let fends = [(sf[1], sf[2]), (sf[2], sf[0]), (sf[0], sf[1])];
-        fends.map(|(a, b)| {
+        map3(fends, |(a, b)| {
             let inv = 1.0 / interp_area;
             [
                 fedge(a, b, ox, oy) * inv,
@@ -686,7 +712,7 @@ fn barycentric_planes(
             ]
         })
     } else {
-        [0, 1, 2].map(|k| {
+        map3([0, 1, 2], |k| {
             let (a, b) = ends[k];
             let inv = 1.0 / area as f64;
             let c = edge(a, b, cx0, cy0) as f64;
@@ -711,7 +737,7 @@ fn setup_clipped(
     if t.iter().any(|v| v.clip.w.is_nan() || v.clip.w <= 0.0) {
         return true;
     }
-    let s = t.map(|v| vp.to_screen(v.clip));
+    let s = map3(*t, |v| vp.to_screen(v.clip));
     if s.iter().any(|v| !v.is_finite()) {
         return true;
     }
@@ -720,14 +746,14 @@ fn setup_clipped(
         // snapped position would overflow the integer edge functions. Nothing to draw.
         return true;
     }
-    let mut p = s.map(|v| IPoint {
+    let mut p = map3(s, |v| IPoint {
         x: snap_to_subpixel(v.x),
         y: snap_to_subpixel(v.y),
     });
     let (mut wts, mut inv_w) = vertex_weights(t, interp);
-    let mut z = s.map(|v| v.z);
+    let mut z = map3(s, |v| v.z);
     // Unsnapped screen positions for the weights (see `interp_area` below).
-    let mut sf = s.map(|v| (v.x as f64, v.y as f64));
+    let mut sf = map3(s, |v| (v.x as f64, v.y as f64));
     let mut area = edge(p[0], p[1], p[2].x, p[2].y);
     if area == 0 {
         return true;
@@ -755,12 +781,14 @@ fn setup_clipped(
     }
     // Edge k is opposite vertex k: e0 = edge(p1, p2), proportional to λ0.
     let ends = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
-    let bias: [i64; 3] = ends.map(|(a, b)| if owns_edge(a, b) { 0 } else { -1 });
-    let step_x: [i64; 3] = ends.map(|(a, b)| -(b.y - a.y) << SUBPIXEL_BITS);
-    let step_y: [i64; 3] = ends.map(|(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
+    let bias: [i64; 3] = map3(ends, |(a, b)| if owns_edge(a, b) { 0 } else { -1 });
+    let step_x: [i64; 3] = map3(ends, |(a, b)| -(b.y - a.y) << SUBPIXEL_BITS);
+    let step_y: [i64; 3] = map3(ends, |(a, b)| (b.x - a.x) << SUBPIXEL_BITS);
     let cx0 = (px0 << SUBPIXEL_BITS) + HALF;
     let cy0 = (py0 << SUBPIXEL_BITS) + HALF;
-    let row0: [i64; 3] = [0, 1, 2].map(|k| edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]);
+    let row0: [i64; 3] = map3([0, 1, 2], |k| {
+        edge(ends[k].0, ends[k].1, cx0, cy0) + bias[k]
+    });
     let bary_planes = barycentric_planes(&p, &sf, area, (px0, py0));
     // Planes stay in f64: it keeps the weights within ~1e-7 of exact under strong perspective
     // (1/w varying tenfold).
@@ -1195,6 +1223,47 @@ mod tests {
                 );
                 assert!(!(0.0..=1.0).contains(&expect), "{expect}");
             }
+        }
+    }
+
+    #[test]
+    fn rounding_without_the_libm_call_is_round() {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.499_999_999_999_999_94,
+            -0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            9_007_199_254_740_993.0,
+            // 2^63 (i64::MAX + 1, saturating) and −2^63 (i64::MIN).
+            9_223_372_036_854_775_808.0,
+            -9_223_372_036_854_775_808.0,
+            1.5 * 9_223_372_036_854_775_808.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in special {
+            assert_eq!(round_half_away(x), x.round() as i64, "{x}");
+        }
+        // Every 65 521st f32 bit pattern (all classes and exponents), scaled as the snap does,
+        // and each one's neighbours at ±0.5 from it.
+        for bits in (0..=u32::MAX).step_by(65_521) {
+            let v = f32::from_bits(bits) as f64 * SUB;
+            for x in [v, v + 0.5, v - 0.5] {
+                assert_eq!(round_half_away(x), x.round() as i64, "{x}");
+            }
+            let v = f32::from_bits(bits);
+            assert_eq!(snap_to_subpixel(v), (v as f64 * SUB).round() as i64, "{v}");
         }
     }
 
