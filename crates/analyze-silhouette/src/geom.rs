@@ -497,6 +497,26 @@ pub fn sample_segment(a: DVec2, b: DVec2, step: f64, out: &mut Vec<DVec2>) {
 mod tests {
     use super::*;
 
+    /// A seeded uniform generator on [0, 1) (a 64-bit LCG's top 53 bits): the tests' scatters.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The `n` chords of the ellipse of centre `c` and semi-axes `r` (an analytic outline).
+    fn chords(n: usize, c: DVec2, r: DVec2) -> Vec<[DVec2; 2]> {
+        let at = |k: usize| {
+            let a = k as f64 * std::f64::consts::TAU / n as f64;
+            c + r * DVec2::new(a.cos(), a.sin())
+        };
+        (0..n).map(|k| [at(k), at(k + 1)]).collect()
+    }
+
     /// Every segment is sampled at its ends and its midpoint, at most `step` apart: a piece
     /// shorter than a step gets three points, and an odd count of steps is rounded up.
     #[test]
@@ -523,13 +543,7 @@ mod tests {
     fn nearest_matches_brute_force() {
         // A deterministic scatter of segments of mixed lengths.
         let mut segs = Vec::new();
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(12345);
         for _ in 0..200 {
             let a = DVec2::new(rnd() * 100.0, rnd() * 80.0);
             let len = if rnd() < 0.2 { 40.0 } else { 2.0 };
@@ -553,15 +567,7 @@ mod tests {
         // Short chords of a circle (an outline) and points along lines near it and far off,
         // each compared through the segments near a query point within `E` of it.
         const E: f64 = 1.0;
-        let segs: Vec<[DVec2; 2]> = (0..400)
-            .map(|k| {
-                let at = |k: usize| {
-                    let a = k as f64 * std::f64::consts::TAU / 400.0;
-                    DVec2::new(50.0 + 30.0 * a.cos(), 40.0 + 30.0 * a.sin())
-                };
-                [at(k), at(k + 1)]
-            })
-            .collect();
+        let segs = chords(400, DVec2::new(50.0, 40.0), DVec2::new(30.0, 30.0));
         let idx = SegmentIndex::new(segs, DVec2::ZERO, DVec2::new(100.0, 80.0), 2.0);
         let mut pts = Vec::new();
         for (a, b) in [
@@ -596,22 +602,8 @@ mod tests {
     /// longer segments and points, far from both, and outside the grid.
     #[test]
     fn nearest_distance_equals_nearest_bit_for_bit() {
-        let mut s = 987654321u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut segs: Vec<[DVec2; 2]> = (0..3000)
-            .map(|k| {
-                let at = |k: usize| {
-                    let a = k as f64 * std::f64::consts::TAU / 3000.0;
-                    DVec2::new(60.0 + 35.0 * a.cos(), 45.0 + 30.0 * a.sin())
-                };
-                [at(k), at(k + 1)]
-            })
-            .collect();
+        let mut rnd = uniform(987654321);
+        let mut segs = chords(3000, DVec2::new(60.0, 45.0), DVec2::new(35.0, 30.0));
         for _ in 0..150 {
             let a = DVec2::new(rnd() * 120.0, rnd() * 90.0);
             let len = if rnd() < 0.3 { 0.0 } else { rnd() * 20.0 };
@@ -631,12 +623,8 @@ mod tests {
             &mut pts,
         );
         // Chords of a nearby ellipse, as a rendered outline's pieces lie beside the reference.
-        for k in 0..64 {
-            let at = |k: usize| {
-                let a = k as f64 * std::f64::consts::TAU / 64.0;
-                DVec2::new(60.0 + 35.3 * a.cos(), 45.0 + 29.8 * a.sin())
-            };
-            sample_segment(at(k), at(k + 1), 0.25, &mut pts);
+        for [a, b] in chords(64, DVec2::new(60.0, 45.0), DVec2::new(35.3, 29.8)) {
+            sample_segment(a, b, 0.25, &mut pts);
         }
         let (mut hint, mut near, mut far) = (0, 0, 0);
         for (k, &p) in pts.iter().enumerate() {
