@@ -1185,6 +1185,23 @@ mod tests {
         (highlights_of(view), pe)
     }
 
+    /// The view of `s`, its frame scene and its frame rendered into `frames`, as the server
+    /// makes them before it measures.
+    fn framed(
+        catalog: &Catalog,
+        s: &Settings,
+        frames: &mut Frames,
+        cancel: &AtomicBool,
+    ) -> (View, analyze_perspective::Prepared, RenderOutput) {
+        let view = View::build(catalog, s).expect("builds");
+        let prepared = frame_scene(&view);
+        let frame = frames
+            .frame(&prepared.scene, &view.options, cancel)
+            .expect("renders")
+            .clone();
+        (view, prepared, frame)
+    }
+
     /// A view that differs from `base` only where `change` says.
     fn varied(base: &Settings, change: impl FnOnce(&mut Settings)) -> Settings {
         let mut s = base.clone();
@@ -1351,12 +1368,7 @@ mod tests {
         let mut memo = Memo::new();
         let mut renders = AnalyzerFrames::new();
         for s in &steps {
-            let view = View::build(&catalog, s).expect("builds");
-            let prepared = frame_scene(&view);
-            let frame = frames
-                .frame(&prepared.scene, &view.options, &cancel)
-                .expect("renders")
-                .clone();
+            let (view, prepared, frame) = framed(&catalog, s, &mut frames, &cancel);
             let kept = measures(
                 &view,
                 s,
@@ -1454,12 +1466,7 @@ mod tests {
         let mut renders = AnalyzerFrames::new();
         let mut errors = 0;
         for s in &cases {
-            let view = View::build(&catalog, s).expect("builds");
-            let prepared = frame_scene(&view);
-            let frame = frames
-                .frame(&prepared.scene, &view.options, &cancel)
-                .expect("renders")
-                .clone();
+            let (view, prepared, frame) = framed(&catalog, s, &mut frames, &cancel);
             let got = measures(
                 &view,
                 s,

@@ -95,20 +95,40 @@ fn side_view(name: &str, phi: f64) -> analyze_silhouette::Input {
     let mut i = input(name, Vec3::X, None, 1.0);
     let dir = Vec3::new(phi.cos() as f32, 0.0, phi.sin() as f32);
     let side = 145;
-    i.scene.camera = shadelab_core::Camera::new(
+    square_orthographic(
+        &mut i,
         4.0 * dir,
         Vec3::ZERO,
+        SIDE_VIEW_PX_PER_UNIT,
+        side,
+        7.0,
+    );
+    i
+}
+
+/// `i`'s camera made an orthographic one at `eye` looking at `target` (up +y, near plane 1,
+/// far plane `far`), on a `side` × `side` image of `px_per_unit` pixels per scene unit.
+fn square_orthographic(
+    i: &mut analyze_silhouette::Input,
+    eye: Vec3,
+    target: Vec3,
+    px_per_unit: f64,
+    side: u32,
+    far: f32,
+) {
+    i.scene.camera = shadelab_core::Camera::new(
+        eye,
+        target,
         Vec3::Y,
         shadelab_core::Projection::Orthographic {
-            height: (side as f64 / SIDE_VIEW_PX_PER_UNIT) as f32,
+            height: (side as f64 / px_per_unit) as f32,
         },
         1.0,
-        7.0,
+        far,
     )
     .unwrap();
     i.scene.width = side;
     i.scene.height = side;
-    i
 }
 
 /// Seen from the side in the plane of facet 0 (longitudes 0 to 2π/N), a quarter turn from its
@@ -342,19 +362,7 @@ fn analytic_torus_side_view_tube_deviation_is_its_sagitta() {
     let mut i = input("torus-158x158", Vec3::Z, None, 1.0);
     let dir = Vec3::Z;
     let target = (0.25 / s) as f32 * (Vec3::Y + dir.cross(Vec3::Y).normalize());
-    i.scene.camera = shadelab_core::Camera::new(
-        target + 4.5 * dir,
-        target,
-        Vec3::Y,
-        shadelab_core::Projection::Orthographic {
-            height: (side as f64 / s) as f32,
-        },
-        1.0,
-        8.0,
-    )
-    .unwrap();
-    i.scene.width = side;
-    i.scene.height = side;
+    square_orthographic(&mut i, target + 4.5 * dir, target, s, side, 8.0);
     let r = analyze(&i, &Config::single()).unwrap();
     let expected = closed_form(s * minor, 158);
     for (what, got) in [
